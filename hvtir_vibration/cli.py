@@ -1,0 +1,47 @@
+"""``python -m hvtir_vibration COMMAND``: the ROS-free command line.
+
+Each command lives in its own module under ``hvtir_vibration.commands`` with two
+functions, ``add_arguments(parser)`` and ``run(args) -> int``; this module only
+dispatches, importing the chosen command lazily so that a quick command does not pay for
+the imports of a heavy one.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from hvtir_vibration.errors import HvtirError
+
+#: command name -> (module under hvtir_vibration.commands, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "simulate": ("simulate", "run the reference landing scenario and summarise each output"),
+    "modes": ("modes", "natural frequencies and static deflection/contact forces"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m hvtir_vibration",
+        description="HVTIR-line coupled landing vibration: model, MPU6050, comparator.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, (module_name, help_text) in COMMANDS.items():
+        module = importlib.import_module(f"hvtir_vibration.commands.{module_name}")
+        command_parser = sub.add_parser(name, help=help_text, description=help_text)
+        module.add_arguments(command_parser)
+        command_parser.set_defaults(_module=module)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args._module.run(args) or 0)
+    except HvtirError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,87 @@
+"""The MPU6050 digital low-pass filter (DLPF_CFG) and a streaming stand-in for it.
+
+The register map (RM-MPU-6000A rev 4.2, register 26 CONFIG) gives, per DLPF_CFG, the
+accelerometer and gyroscope bandwidth and delay; the filter itself is undocumented.  A
+second-order Butterworth low-pass at the listed bandwidth is used as its stand-in: its
+low-frequency group delay (sqrt(2) / (2 pi f_c)) is within a few milliseconds of the listed
+delays for the settings that matter here (44 Hz and up).  The model's virtual IMU, the
+chip emulator and the comparator all filter through this one class, so that prediction
+and measurement are compared like with like.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+from hvtir_vibration.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class DlpfSetting:
+    accel_bandwidth_hz: float
+    accel_delay_s: float
+    gyro_bandwidth_hz: float
+    gyro_delay_s: float
+    gyro_output_rate_hz: float
+
+
+#: DLPF_CFG 0..6 -> bandwidths and delays from the register map, register 26.
+DLPF_SETTINGS: dict[int, DlpfSetting] = {
+    0: DlpfSetting(260.0, 0.0, 256.0, 0.98e-3, 8000.0),
+    1: DlpfSetting(184.0, 2.0e-3, 188.0, 1.9e-3, 1000.0),
+    2: DlpfSetting(94.0, 3.0e-3, 98.0, 2.8e-3, 1000.0),
+    3: DlpfSetting(44.0, 4.9e-3, 42.0, 4.8e-3, 1000.0),
+    4: DlpfSetting(21.0, 8.5e-3, 20.0, 8.3e-3, 1000.0),
+    5: DlpfSetting(10.0, 13.8e-3, 10.0, 13.4e-3, 1000.0),
+    6: DlpfSetting(5.0, 19.0e-3, 5.0, 18.6e-3, 1000.0),
+}
+
+
+def dlpf_setting(dlpf_cfg: int) -> DlpfSetting:
+    try:
+        return DLPF_SETTINGS[int(dlpf_cfg)]
+    except (KeyError, ValueError, TypeError):
+        raise ConfigError(f"dlpf_cfg must be an integer 0..6, got {dlpf_cfg!r}") from None
+
+
+class LowPass:
+    """Streaming 2nd-order Butterworth low-pass over ``channels`` parallel signals.
+
+    Feeding a signal in one call or in many chunks gives the same output (the filter
+    state is carried), which is what lets live nodes and offline replay agree.
+    """
+
+    def __init__(self, bandwidth_hz: float, sample_rate_hz: float, channels: int = 1):
+        nyquist = 0.5 * sample_rate_hz
+        if not 0.0 < bandwidth_hz < nyquist:
+            raise ConfigError(
+                f"low-pass bandwidth {bandwidth_hz} Hz must lie between 0 and the Nyquist "
+                f"frequency {nyquist} Hz of the {sample_rate_hz} Hz sample rate"
+            )
+        self.bandwidth_hz = float(bandwidth_hz)
+        self.sample_rate_hz = float(sample_rate_hz)
+        self.channels = int(channels)
+        self._sos = signal.butter(2, bandwidth_hz, fs=sample_rate_hz, output="sos")
+        self._zi_unit = signal.sosfilt_zi(self._sos)  # (sections, 2) for a unit step
+        self._zi: np.ndarray | None = None
+
+    @classmethod
+    def for_dlpf(cls, dlpf_cfg: int, sample_rate_hz: float, channels: int = 1) -> LowPass:
+        return cls(dlpf_setting(dlpf_cfg).accel_bandwidth_hz, sample_rate_hz, channels)
+
+    def reset(self, initial: np.ndarray | float) -> None:
+        """Start in steady state at ``initial`` (per channel), so a constant passes unchanged."""
+        initial = np.broadcast_to(np.asarray(initial, dtype=float), (self.channels,))
+        self._zi = self._zi_unit[:, :, None] * initial[None, None, :]
+
+    def apply(self, samples: np.ndarray) -> np.ndarray:
+        """Filter ``samples`` of shape (K, channels); the first call starts at samples[0]."""
+        samples = np.asarray(samples, dtype=float).reshape(-1, self.channels)
+        if samples.shape[0] == 0:
+            return samples.copy()
+        if self._zi is None:
+            self.reset(samples[0])
+        out, self._zi = signal.sosfilt(self._sos, samples, axis=0, zi=self._zi)
+        return out

@@ -1,0 +1,51 @@
+"""ament_python package that is also a plain pip-installable Python package.
+
+On a ROS 2 machine ``colcon build`` installs the node executables under
+``lib/hvtir_vibration`` (see setup.cfg) where ``ros2 run`` finds them.  Without ROS,
+``pip install -e ".[test]"`` installs the ROS-free core and ``python -m hvtir_vibration``
+runs its commands.
+"""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "hvtir_vibration"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "test.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/config", sorted(glob("config/*.yaml"))),
+        (f"share/{PACKAGE}/config/params", sorted(glob("config/params/*.yaml"))),
+    ],
+    package_data={PACKAGE: ["py.typed"]},
+    python_requires=">=3.10",
+    install_requires=[
+        "numpy>=1.24",
+        "scipy>=1.10",
+        "PyYAML>=6.0",
+        "smbus2>=0.4",
+        "rosbags>=0.10",
+    ],
+    extras_require={
+        "test": ["pytest>=7"],
+        "plot": ["matplotlib>=3.6"],
+    },
+    zip_safe=True,
+    maintainer="hvtir_vibration maintainers",
+    maintainer_email="maintainers@users.noreply.github.com",
+    description="HVTIR-line coupled landing vibration: model, MPU6050 driver, comparator, ROS 2 nodes",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            f"model_node = {PACKAGE}.nodes.model_node:main",
+            f"imu_node = {PACKAGE}.nodes.imu_node:main",
+            f"comparator_node = {PACKAGE}.nodes.comparator_node:main",
+            f"rotor_profile = {PACKAGE}.nodes.rotor_profile_node:main",
+            f"bringup = {PACKAGE}.nodes.bringup:main",
+        ],
+    },
+)
