@@ -1,0 +1,82 @@
+"""How a sensor is mounted: the rotation from its frame to the world (REP 103: z up).
+
+Shared by the MPU6050 calibration (which way is "up" while still), the emulator (turning a
+true vertical specific force into what each axis reads) and the comparator (projecting a
+measured specific force on the vertical).  Conversions are pure functions of the rotation.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from hvtir_vibration.errors import ConfigError
+
+_AXES = {"x": 0, "y": 1, "z": 2}
+
+
+def _rotation_taking(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest rotation R with R @ a == b, for unit vectors a and b."""
+    v = np.cross(a, b)
+    c = float(a @ b)
+    if c < -1.0 + 1e-12:  # opposite: half a turn about any axis normal to a
+        normal = np.eye(3)[np.argmin(np.abs(a))]
+        axis = np.cross(a, normal)
+        axis /= np.linalg.norm(axis)
+        return 2.0 * np.outer(axis, axis) - np.eye(3)
+    vx = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    return np.eye(3) + vx + vx @ vx / (1.0 + c)
+
+
+@dataclass(frozen=True)
+class Mounting:
+    """``rotation`` is R_world_from_sensor: world = rotation @ sensor."""
+
+    rotation: np.ndarray
+
+    def __post_init__(self) -> None:
+        r = np.asarray(self.rotation, dtype=float)
+        if r.shape != (3, 3) or not np.all(np.isfinite(r)):
+            raise ConfigError(f"mounting rotation must be a finite 3x3 matrix, got {self.rotation!r}")
+        if not np.allclose(r @ r.T, np.eye(3), atol=1e-6) or np.linalg.det(r) < 0:
+            raise ConfigError("mounting rotation must be a proper rotation (orthonormal, det +1)")
+        object.__setattr__(self, "rotation", r)
+
+    @classmethod
+    def up_axis(cls, axis: str) -> Mounting:
+        """A sensor whose axis ``axis`` ("+z", "-x", …) points up."""
+        text = str(axis).strip().lower()
+        sign = -1.0 if text.startswith("-") else 1.0
+        name = text.lstrip("+-")
+        if name not in _AXES or len(text) - len(name) > 1:
+            raise ConfigError(f"up axis must be one of +x -x +y -y +z -z, got {axis!r}")
+        sensor_up = np.zeros(3)
+        sensor_up[_AXES[name]] = sign
+        return cls(_rotation_taking(sensor_up, np.array([0.0, 0.0, 1.0])))
+
+    @classmethod
+    def parse(cls, value: str | Sequence[Sequence[float]]) -> Mounting:
+        """From an up-axis string or a 3x3 rotation matrix (rows of R_world_from_sensor)."""
+        if isinstance(value, str):
+            return cls.up_axis(value)
+        try:
+            return cls(np.asarray(value, dtype=float))
+        except (TypeError, ValueError):
+            raise ConfigError(f"mounting must be an up axis like '+z' or a 3x3 matrix, got {value!r}") from None
+
+    @property
+    def up_in_sensor(self) -> np.ndarray:
+        """World up (+z) as a unit vector in the sensor frame."""
+        return self.rotation[2, :].copy()
+
+    def vertical(self, sensor_vectors: np.ndarray) -> np.ndarray:
+        """World-vertical component of sensor-frame vectors, shape (..., 3) -> (...)."""
+        return np.asarray(sensor_vectors, dtype=float) @ self.up_in_sensor
+
+    def to_sensor(self, world_vectors: np.ndarray) -> np.ndarray:
+        """World-frame vectors (..., 3) expressed in the sensor frame."""
+        return np.asarray(world_vectors, dtype=float) @ self.rotation
+
+    def to_world(self, sensor_vectors: np.ndarray) -> np.ndarray:
+        return np.asarray(sensor_vectors, dtype=float) @ self.rotation.T
