@@ -1,0 +1,117 @@
+"""Exact discretisation of a continuous system and fast multi-step propagation.
+
+The input is taken as linear between grid samples (first-order hold), which makes the
+step exact for the piecewise-linear input the grid carries:
+
+    x[k+1] = Phi x[k] + E0 u[k] + E1 u[k+1],   y[k] = C x[k] + D u[k]
+
+``BlockPropagator`` advances N samples at a time with precomputed block matrices, so a
+long run costs a few large matrix products instead of one small product per sample.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg import expm
+
+from hvtir_vibration.model.statespace import ContinuousSystem
+
+
+@dataclass(frozen=True)
+class DiscreteSystem:
+    dt: float  # s
+    phi: np.ndarray = field(repr=False)  # (s, s)
+    e0: np.ndarray = field(repr=False)  # (s, m)
+    e1: np.ndarray = field(repr=False)  # (s, m)
+    c: np.ndarray = field(repr=False)  # (p, s)
+    d: np.ndarray = field(repr=False)  # (p, m)
+
+    def step(self, x: np.ndarray, u_now: np.ndarray, u_next: np.ndarray) -> np.ndarray:
+        return self.phi @ x + self.e0 @ u_now + self.e1 @ u_next
+
+    def output(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        return self.c @ x + self.d @ u
+
+
+def discretise(system: ContinuousSystem, dt: float) -> DiscreteSystem:
+    """First-order-hold discretisation by one matrix exponential (Van Loan's block form)."""
+    if not dt > 0:
+        raise ValueError(f"dt must be positive, got {dt}")
+    s, m = system.b.shape
+    block = np.zeros((s + 2 * m, s + 2 * m))
+    block[:s, :s] = system.a * dt
+    block[:s, s:s + m] = system.b * dt
+    block[s:s + m, s + m:] = np.eye(m)
+    exp = expm(block)
+    phi = exp[:s, :s]
+    gamma0 = exp[:s, s:s + m]  # response to a held input
+    gamma1 = exp[:s, s + m:]  # response to an input ramping by one unit over the step
+    return DiscreteSystem(dt, phi, gamma0 - gamma1, gamma1, system.c, system.d)
+
+
+class BlockPropagator:
+    """Advance a ``DiscreteSystem`` over many samples, ``block`` samples per product.
+
+    For one block from x[0] with inputs u[0..N]:
+    x[N] = Phi^N x[0] + S u_blk and y[1..N] = O x[0] + T u_blk, with u_blk the N+1 stacked
+    inputs; blocks are chained through x and their outputs computed all at once.
+    """
+
+    def __init__(self, system: DiscreteSystem, block: int = 64):
+        if block < 1:
+            raise ValueError("block length must be at least 1")
+        self.system = system
+        self.block = block
+        s, m = system.e0.shape
+        p = system.c.shape[0]
+        n = block
+        powers = [np.eye(s)]
+        for _ in range(n):
+            powers.append(system.phi @ powers[-1])
+        h = [pw @ system.e0 for pw in powers]  # Phi^i E0
+        f = [pw @ system.e1 for pw in powers]  # Phi^i E1
+        self.phi_block = powers[n]
+        self.state_gain = np.hstack([self._input_gain(h, f, n, j) for j in range(n + 1)])
+        self.observe = np.vstack([system.c @ powers[k] for k in range(1, n + 1)])
+        toeplitz = np.zeros((n * p, (n + 1) * m))
+        for k in range(1, n + 1):
+            for j in range(k + 1):
+                gain = system.c @ self._input_gain(h, f, k, j)
+                if j == k:
+                    gain = gain + system.d
+                toeplitz[(k - 1) * p:k * p, j * m:(j + 1) * m] = gain
+        self.toeplitz = toeplitz
+
+    @staticmethod
+    def _input_gain(h: list[np.ndarray], f: list[np.ndarray], k: int, j: int) -> np.ndarray:
+        """d x[k] / d u[j]: E0 from step j (if j < k) and E1 from step j - 1 (if j >= 1)."""
+        gain = np.zeros_like(h[0])
+        if j <= k - 1:
+            gain = gain + h[k - 1 - j]
+        if 1 <= j <= k:
+            gain = gain + f[k - j]
+        return gain
+
+    def run(self, x0: np.ndarray, inputs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Outputs y[1..K] (K, p) and x[K] from x[0] and inputs u[0..K] of shape (K+1, m)."""
+        sys = self.system
+        total = inputs.shape[0] - 1
+        blocks, rest = divmod(total, self.block)
+        outputs = np.empty((total, sys.c.shape[0]))
+        x = x0
+        if blocks:
+            n = self.block
+            starts = np.arange(blocks) * n
+            stacked = inputs[starts[:, None] + np.arange(n + 1)[None, :]].reshape(blocks, -1)
+            driven = stacked @ self.state_gain.T  # (blocks, s)
+            x_starts = np.empty((blocks, x0.shape[0]))
+            for b in range(blocks):
+                x_starts[b] = x
+                x = self.phi_block @ x + driven[b]
+            y = x_starts @ self.observe.T + stacked @ self.toeplitz.T
+            outputs[: blocks * n] = y.reshape(blocks * n, -1)
+        for k in range(blocks * self.block, total):
+            x = sys.step(x, inputs[k], inputs[k + 1])
+            outputs[k] = sys.output(x, inputs[k + 1])
+        return outputs, x

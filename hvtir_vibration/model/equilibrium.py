@@ -1,0 +1,43 @@
+"""Static equilibria and the harmonic steady state of the rotor unbalance (MODEL.md section 5)."""
+from __future__ import annotations
+
+import numpy as np
+
+from hvtir_vibration.errors import HvtirError
+from hvtir_vibration.model.config import RotorConfig
+from hvtir_vibration.model.inputs import ROTOR_COUNT, unbalance
+from hvtir_vibration.model.statespace import ContinuousSystem
+
+
+def static_displacement(system: ContinuousSystem, u: np.ndarray) -> np.ndarray:
+    """m (rad for tilts), solution of K x = B u."""
+    try:
+        return np.linalg.solve(system.assembly.stiffness, system.input_matrix @ u)
+    except np.linalg.LinAlgError:
+        raise HvtirError(
+            f"no static equilibrium with contacts {sorted(system.engaged) or 'none'} engaged: "
+            "the robot is not held by the line"
+        ) from None
+
+
+def unbalance_steady_state(
+    system: ContinuousSystem, rotors: RotorConfig, speeds_rads: np.ndarray, phases_rad: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Displacement and velocity of the unbalance forces' harmonic steady state at the phases given.
+
+    x_h = Re{(K - w^2 M + i w C)^-1 b A e^(i phi)}, velocity Re{i w (...)}, summed over rotors.
+    """
+    asm = system.assembly
+    n = len(asm.dofs)
+    x = np.zeros(n)
+    v = np.zeros(n)
+    for i in range(ROTOR_COUNT):
+        w = float(speeds_rads[i])
+        amplitude = float(unbalance(rotors, np.array(w), np.array(0.0)))
+        if amplitude == 0.0:
+            continue
+        dynamic = asm.stiffness - w**2 * asm.mass + 1j * w * asm.damping
+        response = np.linalg.solve(dynamic, system.input_matrix[:, i] * amplitude * np.exp(1j * phases_rad[i]))
+        x += response.real
+        v += (1j * w * response).real
+    return x, v

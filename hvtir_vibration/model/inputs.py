@@ -1,0 +1,52 @@
+"""Rotor speeds -> the force inputs of the state space (MODEL.md section 4).
+
+Per rotor i: lift F_i = C_F rho n_i^2 D_p^4 with n_i = omega_i / 2 pi, plus the unbalance
+T_i = A (omega_i / omega_hover)^2 cos(phi_i), whose phase phi_i is integrated from the speed
+(omega * t is wrong once the speed changes).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hvtir_vibration.model.config import ROTORS, RotorConfig
+
+ROTOR_COUNT = len(ROTORS)
+
+
+def lift(config: RotorConfig, speed_rads: np.ndarray) -> np.ndarray:
+    """N, lift of rotors turning at ``speed_rads`` (rad/s)."""
+    revs = np.asarray(speed_rads) / (2.0 * math.pi)
+    return config.lift_per_rev2 * revs**2
+
+
+def unbalance(config: RotorConfig, speed_rads: np.ndarray, phase_rad: np.ndarray) -> np.ndarray:
+    """N, vertical unbalance force; it fades with the square of the speed."""
+    ratio = np.asarray(speed_rads) / config.hover_speed
+    return config.unbalance_amplitude * ratio**2 * np.cos(phase_rad)
+
+
+def integrate_phase(phase0: np.ndarray, speed0: np.ndarray, speeds: np.ndarray, dt: float) -> np.ndarray:
+    """rad, rotor phases at each row of ``speeds`` (K, 4), trapezoidal from (phase0, speed0).
+
+    Exact when the speed is linear between grid samples, which is how the grid carries it.
+    """
+    both = np.vstack([speed0[None, :], speeds])
+    increments = 0.5 * dt * (both[1:] + both[:-1])
+    return phase0[None, :] + np.cumsum(increments, axis=0)
+
+
+def input_rows(config: RotorConfig, gravity: float, speeds: np.ndarray, phases: np.ndarray) -> np.ndarray:
+    """State-space inputs u (K, 5): rotor forces a..d in N, then g in m/s^2."""
+    forces = lift(config, speeds) + unbalance(config, speeds, phases)
+    return _with_gravity(forces, gravity)
+
+
+def static_input_rows(config: RotorConfig, gravity: float, speeds: np.ndarray) -> np.ndarray:
+    """Inputs u (K, 5) of lift and gravity alone, for static equilibria."""
+    return _with_gravity(lift(config, speeds), gravity)
+
+
+def _with_gravity(forces: np.ndarray, gravity: float) -> np.ndarray:
+    return np.column_stack([forces, np.full(forces.shape[0], gravity)])

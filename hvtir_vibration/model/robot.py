@@ -1,0 +1,104 @@
+"""The robot: four rotor chains and two gripper chains hanging off a body with two tilts.
+
+Body attachment points move with the body, z_P = q + a_P theta_x + b_P theta_y
+(MODEL.md section 2); each chain is part -> part -> body point through spring-dampers.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from hvtir_vibration.model.config import GRIPPERS, ROTORS, LumpedPart, RobotConfig
+from hvtir_vibration.model.elements import GROUND, Dof, Element, Point
+
+BODY = "body"
+TILT_X = "body_tilt_x"
+TILT_Y = "body_tilt_y"
+
+#: (a_P, b_P) in units of the attachment radius r, for each body point.
+BODY_POINT_LEVERS: dict[str, tuple[float, float]] = {
+    "a": (-1.0, 0.0),
+    "c": (1.0, 0.0),
+    "b": (0.0, -1.0),
+    "d": (0.0, 1.0),
+    "e": (-0.5, -0.5),
+    "f": (0.5, 0.5),
+}
+
+
+def rotor_dof(rotor: str) -> str:
+    return f"rotor_{rotor}"
+
+
+def rotor_arm_dof(rotor: str) -> str:
+    return f"rotor_arm_{rotor}"
+
+
+def gripper_dof(gripper: str) -> str:
+    return f"gripper_{gripper}"
+
+
+def gripper_arm_dof(gripper: str) -> str:
+    return f"gripper_arm_{gripper}"
+
+
+@dataclass(frozen=True)
+class Robot:
+    config: RobotConfig
+
+    def body_point(self, name: str) -> Point:
+        a, b = BODY_POINT_LEVERS[name]
+        r = self.config.body.attachment_radius
+        return Point.combine({BODY: 1.0, TILT_X: a * r, TILT_Y: b * r})
+
+    @property
+    def dofs(self) -> tuple[Dof, ...]:
+        cfg = self.config
+        body = cfg.body
+        dofs = [Dof(rotor_dof(i), cfg.rotor_component.mass) for i in ROTORS]
+        dofs += [Dof(rotor_arm_dof(i), cfg.rotor_arm.mass) for i in ROTORS]
+        dofs += [
+            Dof(BODY, body.mass),
+            Dof(TILT_X, body.tilt_inertia, translational=False),
+            Dof(TILT_Y, body.tilt_inertia, translational=False),
+        ]
+        dofs += [Dof(gripper_arm_dof(j), cfg.gripper_arm.mass) for j in GRIPPERS]
+        dofs += [Dof(gripper_dof(j), cfg.gripper.mass) for j in GRIPPERS]
+        return tuple(dofs)
+
+    @property
+    def elements(self) -> tuple[Element, ...]:
+        cfg = self.config
+        elements: list[Element] = []
+        for i in ROTORS:
+            elements += _chain(
+                f"rotor_{i}", rotor_dof(i), rotor_arm_dof(i), self.body_point(i),
+                cfg.rotor_component, cfg.rotor_arm,
+            )
+        for j in GRIPPERS:
+            elements += _chain(
+                f"gripper_{j}", gripper_dof(j), gripper_arm_dof(j), self.body_point(j),
+                cfg.gripper, cfg.gripper_arm,
+            )
+        return tuple(elements)
+
+    def roll_restoring(self, gravity: float) -> Element:
+        """Pendulum stiffness about the E-F axis, phi = (theta_x - theta_y) / sqrt 2.
+
+        Both grippers lie on the line, so no spring of the paper restrains this roll;
+        gravity does, like a pendulum of depth ``hang_depth`` (MODEL.md section 3).
+        """
+        phi = Point.combine({TILT_X: 1.0 / math.sqrt(2.0), TILT_Y: -1.0 / math.sqrt(2.0)})
+        k_roll = self.config.total_mass * gravity * self.config.hang_depth
+        return Element("roll_restoring", phi, GROUND, k_roll, 0.0)
+
+
+def _chain(
+    name: str, outer: str, inner: str, anchor: Point, outer_part: LumpedPart, inner_part: LumpedPart
+) -> list[Element]:
+    """outer part -> inner part -> body anchor, each link with its part's spring-damper."""
+    return [
+        Element(f"{name}_component", Point.of(outer), Point.of(inner),
+                outer_part.stiffness, outer_part.damping),
+        Element(f"{name}_arm", Point.of(inner), anchor, inner_part.stiffness, inner_part.damping),
+    ]

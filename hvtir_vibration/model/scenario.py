@@ -1,0 +1,45 @@
+"""The reference landing scenario (MODEL.md section 6, paper Fig. 11).
+
+Hover for ``hold_s``, then the lift falls linearly to zero over ``ramp_s``
+(omega = omega_hover sqrt(1 - ramp), since lift goes with omega^2), then ``stopped_s`` with
+the rotors stopped; grippers engaged throughout.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hvtir_vibration.errors import HvtirError
+from hvtir_vibration.model.inputs import ROTOR_COUNT
+
+
+@dataclass(frozen=True)
+class LandingProfile:
+    hover_speed_rads: float
+    hold_s: float = 0.5
+    ramp_s: float = 2.0
+    stopped_s: float = 1.5
+
+    def __post_init__(self) -> None:
+        if not self.hover_speed_rads > 0:
+            raise HvtirError(f"hover speed must be positive, got {self.hover_speed_rads} rad/s")
+        if self.hold_s < 0 or self.ramp_s <= 0 or self.stopped_s < 0:
+            raise HvtirError("landing profile: hold and stopped times must be >= 0 s, ramp > 0 s")
+
+    @property
+    def duration_s(self) -> float:
+        return self.hold_s + self.ramp_s + self.stopped_s
+
+    @property
+    def ramp_window_s(self) -> tuple[float, float]:
+        return self.hold_s, self.hold_s + self.ramp_s
+
+    def lift_fraction(self, time_s: np.ndarray) -> np.ndarray:
+        """Lift as a fraction of hover lift: 1, then linearly down to 0, then 0."""
+        ramp = np.clip((np.asarray(time_s, dtype=float) - self.hold_s) / self.ramp_s, 0.0, 1.0)
+        return 1.0 - ramp
+
+    def speeds_at(self, time_s: np.ndarray) -> np.ndarray:
+        speed = self.hover_speed_rads * np.sqrt(self.lift_fraction(time_s))
+        return np.repeat(speed[:, None], ROTOR_COUNT, axis=1)

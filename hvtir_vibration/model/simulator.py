@@ -1,0 +1,205 @@
+"""The streaming model: advance on a fixed dt grid, return output samples with their times.
+
+One class serves the live node (advance to "now" every timer tick, holding the latest
+command) and offline replay (advance over a whole recorded command track).  The grid is
+counted in whole steps from the start time, so feeding the same inputs in one call or in
+many small calls gives the same samples (to round-off).
+"""
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hvtir_vibration.dlpf import LowPass
+from hvtir_vibration.errors import HvtirError
+from hvtir_vibration.model.config import GRIPPERS, ModelConfig
+from hvtir_vibration.model.discrete import BlockPropagator, discretise
+from hvtir_vibration.model.equilibrium import static_displacement, unbalance_steady_state
+from hvtir_vibration.model.inputs import input_rows, integrate_phase, static_input_rows
+from hvtir_vibration.model.schedules import SpeedSchedule, as_rotor_speeds
+from hvtir_vibration.model.statespace import ContinuousSystem, continuous_system
+from hvtir_vibration.model.structure import Structure, build_structure, contact_switch
+
+#: Time tolerance (in steps) below which t_end counts as lying on the grid.
+_GRID_SLACK = 1e-9
+
+
+@dataclass(frozen=True)
+class ModelSamples:
+    """Grid samples (k = 1..K after the previous call's last sample)."""
+
+    time_s: np.ndarray  # (K,) s
+    output_names: tuple[str, ...]
+    outputs: np.ndarray = field(repr=False)  # (K, p): accelerations m/s^2 (no gravity), forces N
+    imu_names: tuple[str, ...]
+    specific_force_mps2: np.ndarray = field(repr=False)  # (K, q) virtual IMUs: a + g, DLPF'd
+    rotor_speed_rads: np.ndarray = field(repr=False)  # (K, 4)
+
+    def __len__(self) -> int:
+        return len(self.time_s)
+
+    def output(self, name: str) -> np.ndarray:
+        return self.outputs[:, self.output_names.index(name)]
+
+    def specific_force(self, name: str) -> np.ndarray:
+        return self.specific_force_mps2[:, self.imu_names.index(name)]
+
+    @staticmethod
+    def concatenate(parts: list[ModelSamples]) -> ModelSamples:
+        if not parts:
+            raise ValueError("nothing to concatenate")
+        first = parts[0]
+        return ModelSamples(
+            np.concatenate([p.time_s for p in parts]),
+            first.output_names,
+            np.vstack([p.outputs for p in parts]),
+            first.imu_names,
+            np.vstack([p.specific_force_mps2 for p in parts]),
+            np.vstack([p.rotor_speed_rads for p in parts]),
+        )
+
+
+def _contact_states(structure: Structure) -> list[frozenset[str]]:
+    switches = structure.switches
+    return [
+        frozenset(combo)
+        for r in range(len(switches) + 1)
+        for combo in itertools.combinations(switches, r)
+    ]
+
+
+class VibrationModel:
+    """The HVTIR-line model stepping on a grid of ``dt`` seconds from ``start_time_s``.
+
+    It starts in steady hover at ``initial_speeds_rads`` (default: all rotors at hover
+    speed) with every contact engaged unless ``engaged`` says otherwise.  ``dlpf_cfg``
+    passes the virtual IMU outputs through the MPU6050 low-pass of that setting.
+    """
+
+    def __init__(
+        self,
+        config: ModelConfig,
+        *,
+        dt: float = 1e-3,
+        start_time_s: float = 0.0,
+        initial_speeds_rads: np.ndarray | None = None,
+        engaged: frozenset[str] | None = None,
+        dlpf_cfg: int | None = None,
+        block: int = 64,
+    ):
+        if not (math.isfinite(dt) and dt > 0):
+            raise HvtirError(f"dt must be a positive number of seconds, got {dt!r}")
+        self.config = config
+        self.dt = float(dt)
+        self.structure = build_structure(config)
+        self._continuous: dict[frozenset[str], ContinuousSystem] = {}
+        self._propagators: dict[frozenset[str], BlockPropagator] = {}
+        for state in _contact_states(self.structure):
+            system = continuous_system(self.structure, state)
+            self._continuous[state] = system
+            self._propagators[state] = BlockPropagator(discretise(system, self.dt), block)
+        acc_names = tuple(p.name for p in self.structure.accelerations)
+        self.output_names = self.structure.output_names
+        self.imu_names = acc_names
+        self._imu_columns = np.arange(len(acc_names))
+        self._lowpass = (
+            LowPass.for_dlpf(dlpf_cfg, 1.0 / self.dt, len(acc_names)) if dlpf_cfg is not None else None
+        )
+        all_engaged = frozenset(self.structure.switches)
+        self.reset(
+            start_time_s,
+            initial_speeds_rads if initial_speeds_rads is not None else self.hover_speeds,
+            all_engaged if engaged is None else frozenset(engaged),
+        )
+
+    # -- state -------------------------------------------------------------------------
+    @property
+    def hover_speeds(self) -> np.ndarray:
+        return np.full(len(self.structure.rotor_points), self.config.rotors.hover_speed)
+
+    @property
+    def time_s(self) -> float:
+        """s, time of the latest grid sample (the model's state)."""
+        return self._start_s + self._steps * self.dt
+
+    @property
+    def engaged(self) -> frozenset[str]:
+        return self._engaged
+
+    @property
+    def state(self) -> np.ndarray:
+        """[displacements (m, rad), velocities] over ``structure.dofs``."""
+        return self._x.copy()
+
+    @state.setter
+    def state(self, x: np.ndarray) -> None:
+        x = np.asarray(x, dtype=float)
+        if x.shape != self._x.shape:
+            raise HvtirError(f"state must have shape {self._x.shape}, got {x.shape}")
+        self._x = x.copy()
+
+    @property
+    def system(self) -> ContinuousSystem:
+        """The continuous system of the present contact state."""
+        return self._continuous[self._engaged]
+
+    def reset(self, time_s: float, speeds_rads: np.ndarray, engaged: frozenset[str] | None = None) -> None:
+        """Restart in steady hover at ``speeds_rads``, on a grid starting at ``time_s``.
+
+        Used at start-up and when the clock jumps back (a bag played in a loop).
+        """
+        speeds = as_rotor_speeds(speeds_rads)
+        if engaged is not None:
+            self._engaged = frozenset(engaged)
+        system = self._continuous[self._engaged]
+        self._start_s = float(time_s)
+        self._steps = 0
+        self._speeds = speeds
+        self._phases = np.array(self.config.rotors.unbalance_phases, dtype=float)
+        self._u = input_rows(self.config.rotors, self.config.gravity, speeds[None, :], self._phases[None, :])[0]
+        u_static = static_input_rows(self.config.rotors, self.config.gravity, speeds[None, :])[0]
+        x_static = static_displacement(system, u_static)
+        x_h, v_h = unbalance_steady_state(system, self.config.rotors, speeds, self._phases)
+        self._x = np.concatenate([x_static + x_h, v_h])
+        if self._lowpass is not None:
+            y0 = self._propagators[self._engaged].system.output(self._x, self._u)
+            self._lowpass.reset(y0[self._imu_columns] + self.config.gravity)
+
+    def set_contact(self, gripper: str, engaged: bool) -> None:
+        """Engage or open a gripper from the present grid time on; the state carries over."""
+        if gripper not in GRIPPERS:
+            raise HvtirError(f"unknown gripper {gripper!r}; expected one of {GRIPPERS}")
+        switch = contact_switch(gripper)
+        self._engaged = self._engaged | {switch} if engaged else self._engaged - {switch}
+
+    # -- stepping ------------------------------------------------------------------------
+    def steps_until(self, t_end_s: float) -> int:
+        """Whole grid steps from the present sample up to ``t_end_s`` (0 if it is not later)."""
+        steps = math.floor((t_end_s - self._start_s) / self.dt + _GRID_SLACK) - self._steps
+        return max(steps, 0)
+
+    def advance_to(self, t_end_s: float, schedule: SpeedSchedule) -> ModelSamples:
+        """Every grid sample in (time_s, t_end_s]."""
+        return self.advance(self.steps_until(t_end_s), schedule)
+
+    def advance(self, steps: int, schedule: SpeedSchedule) -> ModelSamples:
+        """The next ``steps`` grid samples, rotor speeds taken from ``schedule`` at each."""
+        k = self._steps + np.arange(1, steps + 1)
+        times = self._start_s + k * self.dt
+        speeds = np.asarray(schedule.speeds_at(times), dtype=float).reshape(steps, -1)
+        if steps and (not np.all(np.isfinite(speeds)) or np.any(speeds < 0)):
+            raise HvtirError("speed schedule gave non-finite or negative rotor speeds")
+        phases = integrate_phase(self._phases, self._speeds, speeds, self.dt)
+        u = input_rows(self.config.rotors, self.config.gravity, speeds, phases)
+        outputs, x_end = self._propagators[self._engaged].run(self._x, np.vstack([self._u, u]))
+        if steps:
+            self._x, self._u = x_end, u[-1]
+            self._speeds, self._phases = speeds[-1], phases[-1]
+            self._steps += steps
+        specific = outputs[:, self._imu_columns] + self.config.gravity
+        if self._lowpass is not None:
+            specific = self._lowpass.apply(specific)
+        return ModelSamples(times, self.output_names, outputs, self.imu_names, specific, speeds)

@@ -1,0 +1,69 @@
+"""Continuous state space of a structure for one set of engaged contacts.
+
+M x'' + C x' + K x = B u, state [x, x'], input u = [rotor forces (N) in ROTORS order, g].
+Outputs are exact from state and input: an acceleration is d M^-1 (B u - C x' - K x),
+never a finite difference; an element force is -(k d x + c d x').
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hvtir_vibration.model.config import ROTORS
+from hvtir_vibration.model.elements import Assembly, assemble, dof_index
+from hvtir_vibration.model.structure import Structure
+
+INPUT_NAMES: tuple[str, ...] = tuple(f"force_rotor_{i}" for i in ROTORS) + ("gravity",)
+GRAVITY_INPUT = len(ROTORS)
+
+
+@dataclass(frozen=True)
+class ContinuousSystem:
+    structure: Structure
+    engaged: frozenset[str]
+    assembly: Assembly = field(repr=False)
+    input_matrix: np.ndarray = field(repr=False)  # B over DOFs, (n, m)
+    a: np.ndarray = field(repr=False)  # (2n, 2n)
+    b: np.ndarray = field(repr=False)  # (2n, m)
+    c: np.ndarray = field(repr=False)  # (p, 2n)
+    d: np.ndarray = field(repr=False)  # (p, m)
+
+    @property
+    def dof_count(self) -> int:
+        return len(self.assembly.dofs)
+
+
+def input_matrix(structure: Structure) -> np.ndarray:
+    index = dof_index(structure.dofs)
+    columns = [point.row(index) for point in structure.rotor_points]
+    columns.append(np.array([-dof.inertia if dof.translational else 0.0 for dof in structure.dofs]))
+    return np.column_stack(columns)
+
+
+def continuous_system(structure: Structure, engaged: frozenset[str]) -> ContinuousSystem:
+    unknown = engaged - set(structure.switches)
+    if unknown:
+        raise ValueError(f"unknown contact switch(es) {sorted(unknown)}")
+    asm = assemble(structure.dofs, structure.elements, engaged)
+    n = len(structure.dofs)
+    inv_mass = np.diag(1.0 / np.diag(asm.mass))
+    b_dof = input_matrix(structure)
+    a = np.block([[np.zeros((n, n)), np.eye(n)],
+                  [-inv_mass @ asm.stiffness, -inv_mass @ asm.damping]])
+    b = np.vstack([np.zeros_like(b_dof), inv_mass @ b_dof])
+    index = dof_index(structure.dofs)
+    c_rows, d_rows = [], []
+    for probe in structure.accelerations:
+        row = probe.point.row(index)
+        c_rows.append(row @ a[n:, :])
+        d_rows.append(row @ b[n:, :])
+    for probe in structure.forces:
+        element = structure.element(probe.element)
+        row = element.difference_row(index)
+        present = element.switch is None or element.switch in engaged
+        gain = 1.0 if present else 0.0
+        c_rows.append(-gain * np.concatenate([element.stiffness * row, element.damping * row]))
+        d_rows.append(np.zeros(b.shape[1]))
+    return ContinuousSystem(structure, frozenset(engaged), asm, b_dof, a, b,
+                            np.array(c_rows), np.array(d_rows))
