@@ -1,0 +1,157 @@
+"""Pure conversions between ROS messages and the core's numbers (SI, REP 103/145).
+
+Every builder takes a ``MessageTypes`` and fills every field, so it works for rclpy's
+classes and for rosbags' (which have no defaults).  Readers raise ``MessageError`` with
+one message naming what is wrong; callers skip and count such messages.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from hvtir_vibration.errors import HvtirError
+from hvtir_vibration.messages import MessageTypes
+
+NS_PER_S = 1_000_000_000
+#: REP 145 / sensor_msgs/Imu: covariance[0] = -1 marks a field the source does not report.
+NOT_REPORTED = np.array([-1.0, 0, 0, 0, 0, 0, 0, 0, 0])
+
+
+class MessageError(HvtirError):
+    """A message that cannot be used (missing joint, NaN, bad stamp...)."""
+
+
+# -- time ------------------------------------------------------------------------------
+def stamp_to_ns(stamp) -> int:  # noqa: ANN001 - builtin_interfaces/Time of either library
+    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+
+
+def ns_to_stamp(types: MessageTypes, ns: int):  # noqa: ANN201
+    sec, nanosec = divmod(int(ns), NS_PER_S)
+    return types.Time(sec=sec, nanosec=nanosec)
+
+
+def seconds_to_ns(seconds: float) -> int:
+    return int(round(seconds * NS_PER_S))
+
+
+def header(types: MessageTypes, ns: int, frame_id: str):  # noqa: ANN201
+    return types.Header(stamp=ns_to_stamp(types, ns), frame_id=frame_id)
+
+
+# -- rotor commands ----------------------------------------------------------------------
+def rotor_speeds(msg, joints: Sequence[str]) -> np.ndarray:  # noqa: ANN001
+    """rad/s of ``joints`` (in that order) from a JointState; all must be present, finite, >= 0."""
+    names = list(msg.name)
+    velocity = np.asarray(msg.velocity, dtype=float)
+    if len(velocity) != len(names):
+        raise MessageError(f"JointState has {len(names)} names but {len(velocity)} velocities")
+    speeds = np.empty(len(joints))
+    for i, joint in enumerate(joints):
+        if joint not in names:
+            raise MessageError(f"JointState lacks rotor joint {joint!r} (has {names})")
+        speeds[i] = velocity[names.index(joint)]
+    if not np.all(np.isfinite(speeds)):
+        raise MessageError(f"JointState rotor velocity is not finite: {speeds.tolist()}")
+    if np.any(speeds < 0):
+        raise MessageError(f"JointState rotor velocity is negative: {speeds.tolist()} rad/s")
+    return speeds
+
+
+def joint_state(types: MessageTypes, ns: int, joints: Sequence[str], speeds_rads: Sequence[float]):  # noqa: ANN201
+    empty = np.zeros(0)
+    return types.JointState(
+        header=header(types, ns, ""),
+        name=list(joints),
+        position=empty,
+        velocity=np.asarray(speeds_rads, dtype=float),
+        effort=empty,
+    )
+
+
+# -- IMU ---------------------------------------------------------------------------------
+def covariance(stddev: float | None) -> np.ndarray:
+    """Diagonal 3x3 covariance (row-major, 9) from a per-axis stddev; None -> not reported."""
+    if stddev is None:
+        return NOT_REPORTED.copy()
+    return np.diag(np.full(3, float(stddev) ** 2)).reshape(9)
+
+
+def imu(
+    types: MessageTypes,
+    ns: int,
+    frame_id: str,
+    accel_mps2: Sequence[float],
+    gyro_rads: Sequence[float] | None = None,
+    accel_stddev: float = 0.0,
+    gyro_stddev: float = 0.0,
+):  # noqa: ANN201
+    """sensor_msgs/Imu with specific force (m/s^2) and optional angular rate (rad/s); no orientation."""
+    ax, ay, az = (float(v) for v in accel_mps2)
+    gx, gy, gz = (float(v) for v in gyro_rads) if gyro_rads is not None else (0.0, 0.0, 0.0)
+    return types.Imu(
+        header=header(types, ns, frame_id),
+        orientation=types.Quaternion(x=0.0, y=0.0, z=0.0, w=1.0),
+        orientation_covariance=NOT_REPORTED.copy(),
+        angular_velocity=types.Vector3(x=gx, y=gy, z=gz),
+        angular_velocity_covariance=covariance(gyro_stddev if gyro_rads is not None else None),
+        linear_acceleration=types.Vector3(x=ax, y=ay, z=az),
+        linear_acceleration_covariance=covariance(accel_stddev),
+    )
+
+
+def imu_specific_force(msg) -> tuple[int, np.ndarray]:  # noqa: ANN001
+    """(stamp ns, specific force (3,) m/s^2) of an Imu message; non-finite values are refused."""
+    a = msg.linear_acceleration
+    accel = np.array([a.x, a.y, a.z], dtype=float)
+    if not np.all(np.isfinite(accel)):
+        raise MessageError(f"Imu linear_acceleration is not finite: {accel.tolist()}")
+    return stamp_to_ns(msg.header.stamp), accel
+
+
+# -- model outputs, health, metrics ---------------------------------------------------------
+def contact_wrench(types: MessageTypes, ns: int, frame_id: str, force_z_n: float):  # noqa: ANN201
+    zero = types.Vector3(x=0.0, y=0.0, z=0.0)
+    force = types.Vector3(x=0.0, y=0.0, z=float(force_z_n))
+    return types.WrenchStamped(header=header(types, ns, frame_id),
+                               wrench=types.Wrench(force=force, torque=zero))
+
+
+def temperature(types: MessageTypes, ns: int, frame_id: str, celsius: float, variance: float = 0.0):  # noqa: ANN201
+    return types.Temperature(header=header(types, ns, frame_id), temperature=float(celsius),
+                             variance=float(variance))
+
+
+def diagnostic_status(
+    types: MessageTypes, level: int, name: str, message: str, hardware_id: str,
+    values: Mapping[str, object],
+):  # noqa: ANN201
+    """DiagnosticStatus; ``level`` is 0 OK, 1 WARN, 2 ERROR, 3 STALE; values shown as text."""
+    return types.DiagnosticStatus(
+        level=types.diagnostic_level(level),
+        name=name,
+        message=message,
+        hardware_id=hardware_id,
+        values=[types.KeyValue(key=str(k), value=_text(v)) for k, v in values.items()],
+    )
+
+
+def diagnostic_array(types: MessageTypes, ns: int, statuses: Sequence[object]):  # noqa: ANN201
+    return types.DiagnosticArray(header=header(types, ns, ""), status=list(statuses))
+
+
+def labelled_array(types: MessageTypes, labels: Sequence[str], values: Sequence[float]):  # noqa: ANN201
+    """Float64MultiArray whose one dimension's label lists the value names, comma separated."""
+    dim = types.MultiArrayDimension(label=",".join(labels), size=len(labels), stride=len(labels))
+    return types.Float64MultiArray(
+        layout=types.MultiArrayLayout(dim=[dim], data_offset=0),
+        data=np.asarray(values, dtype=float),
+    )
+
+
+def _text(value: object) -> str:
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else f"{value:.6g}"
+    return str(value)

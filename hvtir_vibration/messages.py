@@ -1,0 +1,77 @@
+"""The ROS message classes the project uses, gathered in one value.
+
+Conversions (``hvtir_vibration.conversions``) take a ``MessageTypes`` so that the same
+pure functions build rclpy messages in the nodes and rosbags messages offline: both carry
+the same fields.  Offline classes come from the pinned ``Stores.ROS2_JAZZY`` typestore;
+the rclpy set is made in ``hvtir_vibration.nodes`` (the only place that imports rclpy).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+#: Message type names, as in a bag's topic table.
+IMU = "sensor_msgs/msg/Imu"
+JOINT_STATE = "sensor_msgs/msg/JointState"
+TEMPERATURE = "sensor_msgs/msg/Temperature"
+WRENCH_STAMPED = "geometry_msgs/msg/WrenchStamped"
+BOOL = "std_msgs/msg/Bool"
+FLOAT64_MULTI_ARRAY = "std_msgs/msg/Float64MultiArray"
+DIAGNOSTIC_ARRAY = "diagnostic_msgs/msg/DiagnosticArray"
+
+
+@dataclass(frozen=True)
+class MessageTypes:
+    Time: Any
+    Header: Any
+    Vector3: Any
+    Quaternion: Any
+    Wrench: Any
+    Imu: Any
+    JointState: Any
+    Temperature: Any
+    WrenchStamped: Any
+    Bool: Any
+    MultiArrayDimension: Any
+    MultiArrayLayout: Any
+    Float64MultiArray: Any
+    KeyValue: Any
+    DiagnosticStatus: Any
+    DiagnosticArray: Any
+    #: rclpy's DiagnosticStatus.level is bytes (b'\x00'), rosbags' is an int.
+    level_is_bytes: bool = False
+
+    def diagnostic_level(self, level: int) -> int | bytes:
+        return bytes([level]) if self.level_is_bytes else int(level)
+
+
+def typestore():  # noqa: ANN201 - rosbags' Typestore, imported lazily
+    """The pinned ROS 2 Jazzy typestore of rosbags."""
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+@lru_cache(maxsize=1)
+def rosbags_types() -> MessageTypes:
+    types = typestore().types
+    return MessageTypes(
+        Time=types["builtin_interfaces/msg/Time"],
+        Header=types["std_msgs/msg/Header"],
+        Vector3=types["geometry_msgs/msg/Vector3"],
+        Quaternion=types["geometry_msgs/msg/Quaternion"],
+        Wrench=types["geometry_msgs/msg/Wrench"],
+        Imu=types[IMU],
+        JointState=types[JOINT_STATE],
+        Temperature=types[TEMPERATURE],
+        WrenchStamped=types[WRENCH_STAMPED],
+        Bool=types[BOOL],
+        MultiArrayDimension=types["std_msgs/msg/MultiArrayDimension"],
+        MultiArrayLayout=types["std_msgs/msg/MultiArrayLayout"],
+        Float64MultiArray=types[FLOAT64_MULTI_ARRAY],
+        KeyValue=types["diagnostic_msgs/msg/KeyValue"],
+        DiagnosticStatus=types["diagnostic_msgs/msg/DiagnosticStatus"],
+        DiagnosticArray=types[DIAGNOSTIC_ARRAY],
+        level_is_bytes=False,
+    )

@@ -1,0 +1,51 @@
+"""Topic names shared by the live nodes and offline replay (documented in the README).
+
+Every name is relative to the node namespace's root, so ``--ros-args -r __ns:=/robot1``
+moves the whole suite, and each one can be remapped.
+"""
+from __future__ import annotations
+
+from hvtir_vibration.model.config import ROTORS
+
+#: sensor_msgs/JointState, one joint per rotor, velocity in rad/s.
+ROTOR_COMMAND = "hvtir/rotors/command"
+#: Joint names of the four rotors in the command, in the model's rotor order a..d.
+ROTOR_JOINTS: tuple[str, ...] = tuple(f"rotor_{r}" for r in ROTORS)
+#: Measured IMUs of the paper's rig: one at the gripper centre, two near the line coupling points.
+MEASURED_SENSORS: tuple[str, ...] = ("gripper", "line_e", "line_f")
+#: Default comparison pairs: measured sensor -> model prediction point.
+DEFAULT_PAIRS: dict[str, str] = {"gripper": "gripper_e", "line_e": "line_e", "line_f": "line_f"}
+DIAGNOSTICS = "/diagnostics"
+
+
+def gripper_contact(gripper: str) -> str:
+    """std_msgs/Bool: true while gripper ``gripper`` (e or f) holds the line."""
+    return f"hvtir/gripper_{gripper}/engaged"
+
+
+def predicted_imu(point: str) -> str:
+    """sensor_msgs/Imu: the model's virtual IMU at ``point`` (gripper_e, line_e, body...)."""
+    return f"hvtir/model/{point}/imu"
+
+
+def contact_wrench(gripper: str) -> str:
+    """geometry_msgs/WrenchStamped: the line's force on gripper ``gripper``."""
+    return f"hvtir/model/contact_{gripper}/wrench"
+
+
+def measured_imu(sensor: str) -> str:
+    """sensor_msgs/Imu from the MPU6050 named ``sensor`` (REP 145 data_raw)."""
+    return f"hvtir/imu/{sensor}/data_raw"
+
+
+def measured_temperature(sensor: str) -> str:
+    return f"hvtir/imu/{sensor}/temperature"
+
+
+def comparison_metrics(pair: str) -> str:
+    """std_msgs/Float64MultiArray: the comparator's metrics of ``pair``, labels in the layout."""
+    return f"hvtir/comparator/{pair}/metrics"
+
+
+def imu_frame(sensor: str) -> str:
+    return f"{sensor}_imu_link"
