@@ -1,0 +1,43 @@
+"""Prediction against measurement: vibration, alignment, error metrics (ROS-free).
+
+Data flow: accelerometer samples -> :class:`MeasuredVibration` (mounting, gravity, still
+bias) and a virtual IMU's specific force -> :func:`predicted_vibration`; then
+:class:`Comparator` (interpolate onto the measured times, :func:`best_lag`, common
+:func:`low_pass`) -> :func:`pair_metrics` -> :class:`PairMetrics`.  The live node feeds
+aligned samples to a :class:`StreamingComparator`, which gives the batch numbers.
+
+Lag sign everywhere: lag_s > 0 means the measurement lags the prediction.
+"""
+from hvtir_vibration.compare.align import LagEstimate, best_lag, interpolate
+from hvtir_vibration.compare.errors import CompareError
+from hvtir_vibration.compare.metrics import MIN_SAMPLES, PairMetrics, pair_metrics
+from hvtir_vibration.compare.pipeline import AlignedPair, Comparator
+from hvtir_vibration.compare.series import Series
+from hvtir_vibration.compare.streaming import DEFAULT_MAX_LANDING_SAMPLES, StreamingComparator
+from hvtir_vibration.compare.vibration import (
+    GRAVITY_MPS2,
+    MeasuredVibration,
+    StillBias,
+    low_pass,
+    predicted_vibration,
+)
+
+__all__ = [
+    "DEFAULT_MAX_LANDING_SAMPLES",
+    "GRAVITY_MPS2",
+    "MIN_SAMPLES",
+    "AlignedPair",
+    "CompareError",
+    "Comparator",
+    "LagEstimate",
+    "MeasuredVibration",
+    "PairMetrics",
+    "Series",
+    "StillBias",
+    "StreamingComparator",
+    "best_lag",
+    "interpolate",
+    "low_pass",
+    "pair_metrics",
+    "predicted_vibration",
+]

@@ -1,0 +1,86 @@
+"""Putting the prediction on the measurement's time base, and finding the lag between them.
+
+Sign convention, used everywhere in ``compare``: a lag L > 0 means the measurement lags
+the prediction, meas(t) ≈ pred(t − L).  Compensating it evaluates the prediction at
+t − L, i.e. ``interpolate(t_pred + L, pred, t_meas)``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hvtir_vibration.compare.errors import CompareError
+from hvtir_vibration.compare.metrics import pearson_r
+from hvtir_vibration.compare.series import checked_stamps, checked_values, sample_spacing_s
+from hvtir_vibration.errors import ConfigError
+
+
+def interpolate(t_pred_s: np.ndarray, pred: np.ndarray, t_meas_s: np.ndarray) -> np.ndarray:
+    """The prediction linearly interpolated at the measured times ``t_meas_s``.
+
+    Measured times outside the prediction's span get nan (no extrapolation), so the
+    metrics skip and count them instead of comparing against an invented value.
+    """
+    t_p = checked_stamps(t_pred_s, "t_pred_s")
+    p = checked_values(pred, t_p.size, "pred")
+    t_m = checked_stamps(t_meas_s, "t_meas_s")
+    return np.interp(t_m, t_p, p, left=math.nan, right=math.nan)
+
+
+@dataclass(frozen=True)
+class LagEstimate:
+    """Best lag ``lag_s`` (> 0: measurement lags prediction) and its normalised correlation."""
+
+    lag_s: float
+    correlation: float
+
+
+def _lags_nearest_first(max_lag: int) -> np.ndarray:
+    """0, 1, −1, 2, −2, …: the argmax then prefers the smallest lag on a tie."""
+    k = np.arange(1, max_lag + 1)
+    return np.concatenate(([0], np.column_stack((k, -k)).ravel()))
+
+
+def _overlap_r(pred: np.ndarray, meas: np.ndarray, lag: int) -> float:
+    """Pearson r of pred[i] against meas[i + lag] over their finite overlap."""
+    n = pred.size
+    a = pred[: n - lag] if lag >= 0 else pred[-lag:]
+    b = meas[lag:] if lag >= 0 else meas[: n + lag]
+    finite = np.isfinite(a) & np.isfinite(b)
+    if np.count_nonzero(finite) < 3:
+        return math.nan
+    return pearson_r(a[finite], b[finite])
+
+
+def best_lag(stamp_s: np.ndarray, pred: np.ndarray, meas: np.ndarray, max_lag_s: float) -> LagEstimate:
+    """The lag within ±``max_lag_s`` (s) that maximises the normalised cross-correlation.
+
+    ``pred`` and ``meas`` are aligned at ``stamp_s`` (see :func:`interpolate`).  Both are
+    first resampled on a uniform grid at the median sample spacing, so that a lag of k
+    samples is k spacings even with jittery stamps or a dropped message; the lag is found
+    to that spacing.  Each candidate lag is scored by the Pearson r of the overlapping
+    parts (exact normalisation per lag, so shorter overlaps are not favoured).
+    """
+    t = checked_stamps(stamp_s)
+    p = checked_values(pred, t.size, "pred")
+    m = checked_values(meas, t.size, "meas")
+    if not (math.isfinite(max_lag_s) and max_lag_s >= 0.0):
+        raise ConfigError(f"max_lag_s must be a finite time >= 0 s, got {max_lag_s!r}")
+    dt = sample_spacing_s(t)
+    grid = t[0] + dt * np.arange(int(round((t[-1] - t[0]) / dt)) + 1)
+    p = np.interp(grid, t, p)
+    m = np.interp(grid, t, m)
+    max_lag = int(math.floor(max_lag_s / dt + 1e-9))
+    if max_lag > grid.size // 2:
+        raise CompareError(
+            f"max_lag_s {max_lag_s} s is more than half the {grid[-1] - grid[0]:.6g} s being aligned; "
+            "the overlap at the largest lags would be too short to trust"
+        )
+    lags = _lags_nearest_first(max_lag)
+    r = np.array([_overlap_r(p, m, int(k)) for k in lags])
+    if np.all(np.isnan(r)):
+        raise CompareError("no lag gives a defined correlation (a constant or all-nan signal)")
+    best = int(np.nanargmax(r))
+    return LagEstimate(lag_s=float(lags[best]) * dt, correlation=float(r[best]))

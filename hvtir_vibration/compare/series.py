@@ -1,0 +1,82 @@
+"""Time series of one vibration signal, and the checks every comparator input goes through.
+
+Times must be finite and strictly increasing (a stamp is not a measurement: a bad one is
+bad input and raises).  Values may be non-finite: the metrics skip and count them.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hvtir_vibration.compare.errors import CompareError
+from hvtir_vibration.errors import ConfigError
+
+
+def checked_stamps(stamp_s: np.ndarray, name: str = "stamp_s") -> np.ndarray:
+    """``stamp_s`` as a 1-D float array, non-empty, finite and strictly increasing."""
+    t = np.asarray(stamp_s, dtype=float)
+    if t.ndim != 1 or t.size == 0:
+        raise CompareError(f"{name} must be a non-empty 1-D array of times, got shape {t.shape}")
+    if not np.all(np.isfinite(t)):
+        raise CompareError(f"{name} has {int(np.count_nonzero(~np.isfinite(t)))} non-finite times")
+    steps = np.diff(t)
+    if np.any(steps <= 0.0):
+        first = int(np.argmax(steps <= 0.0))
+        raise CompareError(
+            f"{name} must be strictly increasing, but sample {first + 1} at {t[first + 1]!r} s "
+            f"does not follow {t[first]!r} s"
+        )
+    return t
+
+
+def checked_values(values: np.ndarray, length: int, name: str) -> np.ndarray:
+    """``values`` as a 1-D float array of ``length`` samples (non-finite allowed)."""
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 1 or v.size != length:
+        raise CompareError(f"{name} must have one value per time stamp ({length}), got shape {v.shape}")
+    return v
+
+
+def sample_spacing_s(stamp_s: np.ndarray) -> float:
+    """Median spacing of checked stamps: robust to jitter and to the odd dropped sample."""
+    if stamp_s.size < 2:
+        raise CompareError("a sample spacing needs at least two time stamps")
+    return float(np.median(np.diff(stamp_s)))
+
+
+@dataclass(frozen=True)
+class Series:
+    """One signal: ``values`` (e.g. vibration, m/s²) at ``stamp_s`` (s, strictly increasing)."""
+
+    stamp_s: np.ndarray
+    values: np.ndarray
+
+    def __post_init__(self) -> None:
+        t = checked_stamps(self.stamp_s)
+        object.__setattr__(self, "stamp_s", t)
+        object.__setattr__(self, "values", checked_values(self.values, t.size, "values"))
+
+
+def checked_window(window_s: tuple[float, float], name: str = "window_s") -> tuple[float, float]:
+    t0, t1 = (float(x) for x in window_s)
+    if not (np.isfinite(t0) and np.isfinite(t1) and t0 < t1):
+        raise ConfigError(f"{name} must be finite times (t0, t1) with t0 < t1, got {window_s!r}")
+    return t0, t1
+
+
+def window_mask(stamp_s: np.ndarray, window_s: tuple[float, float]) -> np.ndarray:
+    """Which stamps lie in the closed interval ``window_s`` = (t0, t1)."""
+    t0, t1 = checked_window(window_s)
+    return (stamp_s >= t0) & (stamp_s <= t1)
+
+
+def occupied_window_mask(stamp_s: np.ndarray, window_s: tuple[float, float]) -> np.ndarray:
+    """:func:`window_mask`, raising :class:`CompareError` if no stamp lies in the window."""
+    keep = window_mask(stamp_s, window_s)
+    if not np.any(keep):
+        raise CompareError(
+            f"no samples in the window {window_s[0]!r}..{window_s[1]!r} s "
+            f"(the data spans {stamp_s[0]!r}..{stamp_s[-1]!r} s)"
+        )
+    return keep

@@ -1,0 +1,61 @@
+"""Interpolation onto the measured times and the cross-correlation lag search."""
+import math
+
+import numpy as np
+import pytest
+
+from hvtir_vibration.compare import CompareError, best_lag, interpolate
+
+RNG = np.random.default_rng(11)
+FREQUENCIES_HZ = RNG.uniform(1.0, 150.0, size=40)
+PHASES = RNG.uniform(0.0, 2.0 * np.pi, size=40)
+
+
+def broadband(t):
+    """Synthetic broadband vibration: 40 tones of random frequency and phase, 1..150 Hz."""
+    return np.sin(2.0 * np.pi * FREQUENCIES_HZ[None, :] * np.asarray(t)[:, None] + PHASES).sum(axis=1)
+
+
+def test_interpolate_is_linear_inside_and_nan_outside_the_prediction():
+    t_pred = np.array([0.0, 1.0, 2.0])
+    pred = np.array([0.0, 10.0, 30.0])
+    out = interpolate(t_pred, pred, np.array([-0.5, 0.25, 1.5, 2.0, 2.5]))
+    assert out[1:4] == pytest.approx([2.5, 20.0, 30.0])
+    assert math.isnan(out[0]) and math.isnan(out[4])
+
+
+@pytest.mark.parametrize("shift_samples", [7, -12, 0])
+def test_best_lag_finds_a_known_shift_with_sign(shift_samples):
+    dt = 1e-3
+    t = np.arange(2000) * dt
+    true_lag = shift_samples * dt
+    pred = broadband(t)
+    meas = broadband(t - true_lag)  # measurement lags the prediction by true_lag
+    estimate = best_lag(t, pred, meas, max_lag_s=0.05)
+    assert estimate.lag_s == pytest.approx(true_lag, abs=1e-12)
+    assert estimate.correlation == pytest.approx(1.0, abs=1e-9)
+
+
+def test_best_lag_with_jittered_stamps_noise_and_a_gap():
+    dt = 1e-3
+    rng = np.random.default_rng(5)
+    t = np.arange(3000) * dt + rng.uniform(-0.2, 0.2, 3000) * dt
+    t = np.delete(t, np.arange(1500, 1504))  # four dropped messages
+    pred = broadband(t)
+    meas = 0.8 * broadband(t - 0.021) + 0.3 * rng.normal(size=t.size)
+    estimate = best_lag(t, pred, meas, max_lag_s=0.04)
+    assert estimate.lag_s == pytest.approx(0.021, abs=dt)
+    assert 0.8 < estimate.correlation < 1.0
+
+
+def test_best_lag_ignores_nan_samples():
+    t = np.arange(1000) * 1e-3
+    meas = broadband(t - 0.005)
+    meas[100:110] = np.nan
+    assert best_lag(t, broadband(t), meas, max_lag_s=0.02).lag_s == pytest.approx(0.005, abs=1e-12)
+
+
+def test_best_lag_refuses_a_search_wider_than_half_the_record():
+    t = np.arange(100) * 1e-3
+    with pytest.raises(CompareError, match="more than half"):
+        best_lag(t, broadband(t), broadband(t), max_lag_s=0.06)
