@@ -138,8 +138,8 @@ class StreamingComparator:
             (t, checked_values(np.atleast_1d(pred), t.size, "pred"), checked_values(np.atleast_1d(meas), t.size, "meas"))
         )
         landing = samples if self.landing_window_s is None else samples[:, window_mask(t, self.landing_window_s)]
+        # refuse before changing anything, so a rejected chunk leaves both windows as they were
         self._landing.check_room(landing.shape[1])
-
         self._landing.extend(landing)
         t_min = t[-1] - self.sliding_window_s
         self._sliding.drop_before(t_min)
