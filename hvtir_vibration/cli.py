@@ -2,8 +2,8 @@
 
 Each command lives in its own module under ``hvtir_vibration.commands`` with two
 functions, ``add_arguments(parser)`` and ``run(args) -> int``; this module only
-dispatches, importing the chosen command lazily so that a quick command does not pay for
-the imports of a heavy one.
+dispatches.  Command modules keep their heavy imports inside ``run`` so that building
+the parser stays cheap.
 """
 from __future__ import annotations
 
@@ -42,6 +42,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except HvtirError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into `head` and cut short: not an error
+        sys.stderr.close()
+        return 0
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

@@ -1,0 +1,61 @@
+"""Natural modes and static equilibria of the assembled system (the ``modes`` command)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import linalg
+
+from hvtir_vibration.model.config import GRIPPERS, ModelConfig
+from hvtir_vibration.model.elements import dof_index
+from hvtir_vibration.model.equilibrium import static_displacement
+from hvtir_vibration.model.inputs import static_input_rows
+from hvtir_vibration.model.statespace import ContinuousSystem
+from hvtir_vibration.model.structure import contact_switch
+
+
+@dataclass(frozen=True)
+class Mode:
+    frequency_hz: float  # undamped natural frequency
+    damping_ratio: float  # of the damped mode nearest in frequency
+
+
+@dataclass(frozen=True)
+class StaticState:
+    """Equilibrium at constant rotor speeds: line deflection (m, up +) and contact forces (N)."""
+
+    speeds_rads: tuple[float, ...]
+    line_deflection_m: dict[str, float]  # at each gripper's contact point
+    contact_force_n: dict[str, float]  # line on gripper, up +
+    lowest_line_node_m: float
+
+
+def natural_modes(system: ContinuousSystem) -> list[Mode]:
+    """Undamped frequencies from K v = w^2 M v; damping ratios from the eigenvalues of A."""
+    asm = system.assembly
+    omega2 = linalg.eigh(asm.stiffness, asm.mass, eigvals_only=True)
+    undamped = np.sqrt(np.clip(omega2, 0.0, None))
+    poles = np.linalg.eigvals(system.a)
+    poles = poles[poles.imag >= 0]
+    modes = []
+    for w in undamped:
+        nearest = poles[np.argmin(np.abs(np.abs(poles) - w))]
+        zeta = -nearest.real / abs(nearest) if abs(nearest) > 0 else 0.0
+        modes.append(Mode(w / (2 * math.pi), float(zeta)))
+    return modes
+
+
+def static_state(config: ModelConfig, system: ContinuousSystem, speeds_rads: np.ndarray) -> StaticState:
+    u = static_input_rows(config.rotors, config.gravity, np.asarray(speeds_rads, float)[None, :])[0]
+    x = static_displacement(system, u)
+    structure = system.structure
+    index = dof_index(structure.dofs)
+    deflection, force = {}, {}
+    for gripper in GRIPPERS:
+        contact = structure.element(contact_switch(gripper))
+        deflection[gripper] = float(contact.p_prime.row(index) @ x)
+        engaged = contact.switch in system.engaged
+        force[gripper] = float(-contact.stiffness * (contact.difference_row(index) @ x)) if engaged else 0.0
+    line_nodes = [index[d.name] for d in structure.dofs if d.name.startswith("line_node_")]
+    return StaticState(tuple(float(s) for s in speeds_rads), deflection, force, float(x[line_nodes].min()))

@@ -1,0 +1,38 @@
+"""Where the shipped config files are, in a source checkout and once installed.
+
+``colcon build`` and ``pip install`` both put ``config/*.yaml`` under
+``<prefix>/share/hvtir_vibration/config``; a source checkout (or an editable install) has
+them beside the package.  Commands and nodes default to these files so that they work
+from any directory.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+PACKAGE = "hvtir_vibration"
+
+
+def config_dirs() -> list[Path]:
+    """Candidate config folders, most specific first."""
+    dirs = [Path(__file__).resolve().parent.parent / "config"]
+    dirs.append(Path(sys.prefix) / "share" / PACKAGE / "config")
+    try:  # a ROS install, when ament_index_python is there
+        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+
+        try:
+            dirs.append(Path(get_package_share_directory(PACKAGE)) / "config")
+        except PackageNotFoundError:
+            pass
+    except ImportError:
+        pass
+    return dirs
+
+
+def shipped_config(name: str) -> Path:
+    """The shipped ``config/<name>``; falls back to the name itself (an error then names it)."""
+    for folder in config_dirs():
+        candidate = folder / name
+        if candidate.is_file():
+            return candidate
+    return Path("config") / name
