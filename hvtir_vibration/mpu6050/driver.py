@@ -1,0 +1,317 @@
+"""The MPU6050 driver: init, configuration, burst and FIFO reads, fault recovery.
+
+It follows the register map (RM-MPU-6000A rev 4.2) and the Linux kernel's inv_mpu6050
+driver: every multi-byte value comes from one burst (the chip's shadow registers keep a
+burst within one sample, two single-byte reads may straddle two), the FIFO is drained in
+whole packets after reading its count, an overflowed FIFO is reset with the kernel's
+sequence and the samples lost are counted, and a chip found asleep after a fault (it reset
+itself) is initialised again.  The caller gets fresh samples or an exception, never a
+stale or torn one labelled as new.
+"""
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, replace
+from types import TracebackType
+
+import numpy as np
+
+from hvtir_vibration.mpu6050.config import Mpu6050Config
+from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError, Mpu6050Error, NoDataError, WrongDeviceError
+from hvtir_vibration.mpu6050.link import I2cLink, SmbusLike, TransferInterrupted
+from hvtir_vibration.mpu6050.ranges import accel_mps2_per_lsb, accel_range_bits, gyro_rads_per_lsb, gyro_range_bits
+from hvtir_vibration.mpu6050.registers import (
+    FIFO_SIZE_BYTES,
+    KNOWN_RELATIVES,
+    MPU6050_WHO_AM_I,
+    RESET_SETTLE_S,
+    SAMPLE_BURST_LENGTH,
+    TEMP_LSB_PER_DEGC,
+    TEMP_OFFSET_DEGC,
+    Interrupt,
+    PwrMgmt1,
+    Register,
+    UserCtrl,
+)
+from hvtir_vibration.mpu6050.samples import FifoBatch, ImuSample, Mpu6050Diagnostics
+from hvtir_vibration.mpu6050.timestamps import SampleClock
+
+ADDRESSES = (0x68, 0x69)  # AD0 low / high
+#: Reset the FIFO once fewer than this many packets are free: the count and the drain are
+#: two transfers, and a FIFO that overflows between them hands out misaligned bytes.
+_FIFO_MARGIN_PACKETS = 3
+#: Without new data for this many sample periods (and at least the floor), look for a reset.
+_STALL_PERIODS = 5
+_STALL_FLOOR_S = 0.05
+
+
+@dataclass(frozen=True)
+class _Events:
+    chip_resets: int = 0
+    fifo_overflows: int = 0
+    fifo_resyncs: int = 0
+    lost_samples: int = 0
+
+
+class Mpu6050:
+    """One MPU6050 on an I2C bus (``smbus2.SMBus`` or anything with its methods).
+
+    Creating the driver initialises the chip (reset, wake on the X-gyro PLL, WHO_AM_I
+    check) and applies the default :class:`Mpu6050Config`.  Give ``bus_factory`` (for
+    example ``lambda: SMBus(1)``) to let the driver reopen the bus after repeated faults;
+    with ``bus=None`` it opens the bus itself and closes it in :meth:`close`.  A bus passed
+    in stays the caller's.  One driver per sensor; two sensors share a bus at 0x68 and 0x69.
+    """
+
+    def __init__(
+        self,
+        bus: SmbusLike | None,
+        address: int = 0x68,
+        *,
+        bus_factory: Callable[[], SmbusLike] | None = None,
+        clock: Callable[[], float] = time.monotonic,
+        sleep: Callable[[float], None] = time.sleep,
+        allow_relatives: bool = False,
+        retries: int = 3,
+        backoff_s: float = 1e-3,
+    ):
+        if address not in ADDRESSES:
+            raise Mpu6050ConfigError(f"MPU6050 address must be 0x68 or 0x69 (pin AD0), got {address!r}")
+        self.address = address
+        self._clock = clock
+        self._sleep = sleep
+        self._allow_relatives = allow_relatives
+        self._link = I2cLink(bus, address, bus_factory=bus_factory, sleep=sleep, retries=retries, backoff_s=backoff_s)
+        self._events = _Events()
+        self._faults_checked = 0
+        self._pending_overflow = False
+        self._pending_lost = 0
+        self._closed = False
+        self._config = Mpu6050Config()
+        self._stamps = SampleClock(self._config.sample_period_s)
+        self.part = self._initialise()
+        self._apply()
+
+    # -- public API -----------------------------------------------------------------------
+
+    @property
+    def config(self) -> Mpu6050Config:
+        return self._config
+
+    @property
+    def diagnostics(self) -> Mpu6050Diagnostics:
+        return Mpu6050Diagnostics(**asdict(self._link.faults), **asdict(self._events))
+
+    @property
+    def sample_period_estimate_s(self) -> float:
+        """The chip's sample period as measured from FIFO reads (nominal until measured)."""
+        return self._stamps.period_s
+
+    def configure(
+        self,
+        accel_range_g: int = 2,
+        gyro_range_dps: int = 250,
+        dlpf_cfg: int = 3,
+        sample_rate_hz: float = 1000.0,
+        fifo: bool = True,
+        fifo_gyro: bool = False,
+    ) -> Mpu6050Config:
+        """Set ranges (g, °/s), DLPF_CFG and output rate (Hz); start the FIFO if asked."""
+        config = Mpu6050Config(accel_range_g, gyro_range_dps, dlpf_cfg, sample_rate_hz, fifo, fifo_gyro)
+        self._ensure_open()
+        self._config = config
+        self._apply()  # what the FIFO held under the old settings is dropped on purpose
+        return config
+
+    def read_sample(self, timeout_s: float | None = None) -> ImuSample:
+        """The next new sample of the data registers (waits for one, up to ``timeout_s``)."""
+        self._ensure_open()
+        self._check_after_faults()
+        timeout_s = self._stall_timeout_s() if timeout_s is None else timeout_s
+        deadline_s = self._clock() + timeout_s
+        reinitialised = False
+        while True:
+            stamp_s = self._clock()
+            # INT_STATUS sits right before the data: one burst says whether they are new.
+            raw = self._link.read(Register.INT_STATUS, SAMPLE_BURST_LENGTH)
+            if raw[0] & Interrupt.FIFO_OFLOW:
+                self._pending_overflow = True  # reading INT_STATUS cleared it for read_fifo
+            if raw[0] & Interrupt.DATA_RDY:
+                return self._parse_sample(stamp_s, raw[1:])
+            if self._clock() >= deadline_s:
+                if reinitialised or not self._recover_if_reset():
+                    raise NoDataError(
+                        f"MPU6050 0x{self.address:02x}: no new sample within {timeout_s * 1e3:.0f} ms "
+                        "although the chip is awake"
+                    )
+                reinitialised = True
+                deadline_s = self._clock() + timeout_s
+            self._sleep(self._config.sample_period_s / 4.0)
+
+    def read_fifo(self) -> FifoBatch:
+        """All complete FIFO packets since the last call, with sample-clock stamps (s)."""
+        self._ensure_open()
+        config = self._config
+        if not config.fifo:
+            raise Mpu6050ConfigError("read_fifo needs the FIFO: call configure(fifo=True)")
+        if self._check_after_faults():
+            return self._batch(np.empty(0), np.empty((0, 3)), None)
+        status = self._link.read(Register.INT_STATUS, 1)[0]
+        latch_start_s = self._clock()
+        count = int.from_bytes(self._link.read(Register.FIFO_COUNT_H, 2), "big")
+        latch_end_s = self._clock()
+        packet = config.fifo_packet_bytes
+        overflowed = bool(status & Interrupt.FIFO_OFLOW) or self._pending_overflow
+        if overflowed or count >= FIFO_SIZE_BYTES - _FIFO_MARGIN_PACKETS * packet:
+            self._resync_fifo(overflow=True)
+            return self._batch(np.empty(0), np.empty((0, 3)), None)
+        packets = count // packet
+        if packets == 0:
+            self._watch_for_stall(latch_end_s)
+            return self._batch(np.empty(0), np.empty((0, 3)), None)
+        try:
+            data = self._link.read_once(Register.FIFO_R_W, packets * packet)
+        except TransferInterrupted:
+            self._resync_fifo(overflow=False)
+            return self._batch(np.empty(0), np.empty((0, 3)), None)
+        words = np.frombuffer(data, dtype=">i2").reshape(packets, packet // 2)
+        stamps = self._stamps.stamp(packets, latch_start_s, latch_end_s)
+        gyro = words[:, 3:6] * self._gyro_scale if config.fifo_gyro else None
+        return self._batch(stamps, words[:, :3] * self._accel_scale, gyro)
+
+    def close(self) -> None:
+        """Release the bus if the driver opened it; later reads raise."""
+        if not self._closed:
+            self._closed = True
+            self._link.close()
+
+    def __enter__(self) -> Mpu6050:
+        return self
+
+    def __exit__(
+        self, kind: type[BaseException] | None, value: BaseException | None, traceback: TracebackType | None
+    ) -> None:
+        self.close()
+
+    # -- initialisation -------------------------------------------------------------------
+
+    def _initialise(self) -> str:
+        self._identify()  # before writing anything to what may be another device
+        self._link.write(Register.PWR_MGMT_1, PwrMgmt1.DEVICE_RESET)
+        self._sleep(RESET_SETTLE_S)
+        self._link.write(Register.PWR_MGMT_1, PwrMgmt1.CLKSEL_PLL_XGYRO)  # SLEEP cleared: awake
+        return self._identify()  # and it came back from the reset
+
+    def _identify(self) -> str:
+        who_am_i = self._link.read(Register.WHO_AM_I, 1)[0]
+        if who_am_i == MPU6050_WHO_AM_I:
+            return "MPU-6050"
+        where = f"the device at I2C address 0x{self.address:02x}"
+        relative = KNOWN_RELATIVES.get(who_am_i)
+        if relative is None:
+            raise WrongDeviceError(
+                f"{where} answers WHO_AM_I 0x{who_am_i:02x}, which is no MPU6050 (0x68) nor a known "
+                "relative; check the address (pin AD0) and the wiring"
+            )
+        if not self._allow_relatives:
+            raise WrongDeviceError(
+                f"{where} is an {relative} (WHO_AM_I 0x{who_am_i:02x}), not an MPU-6050; its registers "
+                "differ in places, pass allow_relatives=True to drive it as an MPU-6050 anyway"
+            )
+        return relative
+
+    def _apply(self) -> int:
+        """Write the configuration; returns the samples dropped with the FIFO's contents."""
+        config = self._config
+        write = self._link.write
+        write(Register.CONFIG, config.dlpf_cfg)
+        write(Register.GYRO_CONFIG, gyro_range_bits(config.gyro_range_dps))
+        write(Register.ACCEL_CONFIG, accel_range_bits(config.accel_range_g))
+        write(Register.SMPLRT_DIV, config.rate_divider)
+        self._accel_scale = accel_mps2_per_lsb(config.accel_range_g)
+        self._gyro_scale = gyro_rads_per_lsb(config.gyro_range_dps)
+        if self._stamps.nominal_period_s != config.sample_period_s:
+            self._stamps = SampleClock(config.sample_period_s)
+        if config.fifo:
+            return self._reset_fifo()
+        write(Register.FIFO_EN, 0)
+        write(Register.USER_CTRL, 0)
+        write(Register.INT_ENABLE, Interrupt.DATA_RDY)
+        return 0
+
+    def _reset_fifo(self) -> int:
+        """The kernel's FIFO reset sequence; returns how many samples it dropped."""
+        write = self._link.write
+        write(Register.INT_ENABLE, 0)
+        write(Register.FIFO_EN, 0)
+        write(Register.USER_CTRL, 0)  # FIFO_RESET acts only while FIFO_EN is 0
+        write(Register.USER_CTRL, UserCtrl.FIFO_RESET)
+        write(Register.INT_ENABLE, Interrupt.DATA_RDY | Interrupt.FIFO_OFLOW)
+        write(Register.USER_CTRL, UserCtrl.FIFO_EN)
+        write(Register.FIFO_EN, self._config.fifo_sources)
+        # Samples taken since the last one delivered and before the FIFO ran again are gone.
+        restarted_s = self._clock()
+        dropped = self._stamps.samples_produced_since_last(restarted_s)
+        self._pending_overflow = False
+        self._stamps.restart(restarted_s)
+        return dropped
+
+    # -- recovery -------------------------------------------------------------------------
+
+    def _resync_fifo(self, *, overflow: bool) -> None:
+        lost = self._reset_fifo()
+        self._count_events(fifo_overflows=int(overflow), fifo_resyncs=1, lost_samples=lost)
+
+    def _check_after_faults(self) -> bool:
+        """After any bus fault, check the chip did not reset with it; True if it had."""
+        total = self._link.faults.total
+        if total == self._faults_checked:
+            return False
+        self._faults_checked = total
+        return self._recover_if_reset()
+
+    def _recover_if_reset(self) -> bool:
+        power = self._link.read(Register.PWR_MGMT_1, 1)[0]
+        if not power & PwrMgmt1.SLEEP and power & PwrMgmt1.CLKSEL_MASK == PwrMgmt1.CLKSEL_PLL_XGYRO:
+            return False
+        self._initialise()
+        lost = self._apply()
+        self._count_events(chip_resets=1, lost_samples=lost)
+        self._faults_checked = self._link.faults.total
+        return True
+
+    def _watch_for_stall(self, now_s: float) -> None:
+        quiet_s = self._stamps.quiet_for_s(now_s)
+        if quiet_s > self._stall_timeout_s() and not self._recover_if_reset():
+            raise NoDataError(
+                f"MPU6050 0x{self.address:02x}: no FIFO data for {quiet_s * 1e3:.0f} ms although the chip is awake"
+            )
+
+    def _stall_timeout_s(self) -> float:
+        return max(_STALL_FLOOR_S, _STALL_PERIODS * self._config.sample_period_s)
+
+    # -- helpers --------------------------------------------------------------------------
+
+    def _count_events(self, **increments: int) -> None:
+        self._events = replace(self._events, **{k: getattr(self._events, k) + v for k, v in increments.items()})
+        self._pending_lost += increments.get("lost_samples", 0)
+
+    def _batch(self, stamps: np.ndarray, accel: np.ndarray, gyro: np.ndarray | None) -> FifoBatch:
+        if gyro is None and self._config.fifo_gyro:
+            gyro = np.empty((0, 3))
+        lost, self._pending_lost = self._pending_lost, 0
+        return FifoBatch(stamp_s=stamps, accel_mps2=accel, gyro_rads=gyro, lost_samples=lost)
+
+    def _parse_sample(self, stamp_s: float, data: bytes) -> ImuSample:
+        words = np.frombuffer(data, dtype=">i2")
+        return ImuSample(
+            stamp_s=stamp_s,
+            accel_mps2=words[0:3] * self._accel_scale,
+            gyro_rads=words[4:7] * self._gyro_scale,
+            temperature_c=float(words[3]) / TEMP_LSB_PER_DEGC + TEMP_OFFSET_DEGC,
+        )
+
+    def _ensure_open(self) -> None:
+        if self._closed:
+            raise Mpu6050Error(f"MPU6050 0x{self.address:02x}: the driver was closed")

@@ -1,0 +1,69 @@
+"""What the driver returns: one sample, a FIFO batch, and its fault counters."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def _frozen(array: np.ndarray | None) -> np.ndarray | None:
+    if array is not None:
+        array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class ImuSample:
+    """One sample from the data registers: m/s², rad/s and °C in the sensor frame.
+
+    ``stamp_s`` is the driver clock just before the burst read; the sample was taken at most
+    one sample period earlier (plus the DLPF's delay, see ``hvtir_vibration.dlpf``).
+    """
+
+    stamp_s: float
+    accel_mps2: np.ndarray
+    gyro_rads: np.ndarray
+    temperature_c: float
+
+    def __post_init__(self) -> None:
+        _frozen(self.accel_mps2)
+        _frozen(self.gyro_rads)
+
+
+@dataclass(frozen=True)
+class FifoBatch:
+    """The complete FIFO packets since the previous read, stamped on the sample clock.
+
+    ``lost_samples`` counts the samples the chip took since the previous batch that are not
+    in this one (FIFO overflow, a FIFO read cut by a bus fault, a chip reset).  ``gyro_rads``
+    is None when the FIFO holds the accelerometer only.
+    """
+
+    stamp_s: np.ndarray
+    accel_mps2: np.ndarray
+    gyro_rads: np.ndarray | None
+    lost_samples: int = 0
+
+    def __post_init__(self) -> None:
+        _frozen(self.stamp_s)
+        _frozen(self.accel_mps2)
+        _frozen(self.gyro_rads)
+
+    def __len__(self) -> int:
+        return len(self.stamp_s)
+
+
+@dataclass(frozen=True)
+class Mpu6050Diagnostics:
+    """Every fault the driver met and what it cost, counted since it was created."""
+
+    nacks: int = 0
+    io_errors: int = 0
+    timeouts: int = 0
+    other_errors: int = 0
+    retries: int = 0
+    bus_reopens: int = 0
+    chip_resets: int = 0
+    fifo_overflows: int = 0
+    fifo_resyncs: int = 0
+    lost_samples: int = 0
