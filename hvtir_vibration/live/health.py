@@ -1,0 +1,94 @@
+"""Health of a live node as diagnostic statuses: levels, input freshness, rates.
+
+Nodes describe their health with :class:`Status` values; the rclpy layer turns them into
+``diagnostic_msgs/DiagnosticArray`` through ``conversions.diagnostic_status`` (which maps
+the level to rclpy's bytes or rosbags' int).
+"""
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+NS_PER_S = 1_000_000_000
+
+
+class Level(IntEnum):
+    """diagnostic_msgs/DiagnosticStatus levels."""
+
+    OK = 0
+    WARN = 1
+    ERROR = 2
+    STALE = 3
+
+
+@dataclass(frozen=True)
+class Status:
+    """One DiagnosticStatus: ``values`` are shown as key/value text."""
+
+    level: Level
+    name: str
+    message: str
+    hardware_id: str = ""
+    values: Mapping[str, object] = field(default_factory=dict)
+
+
+def worst(levels: Iterable[Level]) -> Level:
+    """The most severe level; STALE counts as worse than ERROR, as in diagnostic_aggregator."""
+    return max(levels, default=Level.OK)
+
+
+class FreshnessMonitor:
+    """When an input last arrived (ns of the node clock) and whether it is too old.
+
+    An input that never arrived is stale too.  ``restart`` forgets the last arrival (after
+    the clock jumped back, an arrival "in the future" would otherwise look fresh).
+    """
+
+    def __init__(self, timeout_s: float):
+        self.timeout_s = float(timeout_s)
+        self._last_ns: int | None = None
+        self.received = 0
+
+    def mark(self, now_ns: int) -> None:
+        self._last_ns = int(now_ns)
+        self.received += 1
+
+    def restart(self) -> None:
+        self._last_ns = None
+
+    @property
+    def ever_received(self) -> bool:
+        return self._last_ns is not None
+
+    def age_s(self, now_ns: int) -> float | None:
+        """s since the last arrival, None if nothing arrived (since the restart)."""
+        return None if self._last_ns is None else (int(now_ns) - self._last_ns) / NS_PER_S
+
+    def is_stale(self, now_ns: int) -> bool:
+        age = self.age_s(now_ns)
+        return age is None or age > self.timeout_s
+
+
+class RateMeter:
+    """Events per second over the last ``window_s`` of the node clock."""
+
+    def __init__(self, window_s: float = 2.0):
+        self._window_ns = int(window_s * NS_PER_S)
+        self._events: deque[tuple[int, int]] = deque()
+        self._count = 0
+
+    def add(self, now_ns: int, count: int = 1) -> None:
+        if count:
+            self._events.append((int(now_ns), int(count)))
+            self._count += int(count)
+        self._expire(int(now_ns))
+
+    def rate_hz(self, now_ns: int) -> float:
+        self._expire(int(now_ns))
+        return self._count * NS_PER_S / self._window_ns
+
+    def _expire(self, now_ns: int) -> None:
+        while self._events and (self._events[0][0] <= now_ns - self._window_ns or self._events[0][0] > now_ns):
+            self._count -= self._events.popleft()[1]

@@ -1,0 +1,67 @@
+"""Parameter offsets for the simulated "real" robot: a second model that is not the prediction.
+
+In a dry run the emulated sensors measure a model whose parameters differ from the
+predicting model's, as a real robot's would.  An offset is ``path*=factor`` (scale) or
+``path+=delta`` (add, in the key's SI unit) on a numeric key of the model config, for
+example ``contact.stiffness*=0.8`` or ``robot.hang_depth+=0.05``; the changed config is
+validated like a loaded one.
+"""
+from __future__ import annotations
+
+import dataclasses
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from hvtir_vibration.errors import ConfigError
+from hvtir_vibration.model import ModelConfig, config_from_dict
+
+_OFFSET = re.compile(r"^\s*(?P<path>[a-z_]+(?:\.[a-z_]+)*)\s*(?P<op>\*=|\+=)\s*(?P<amount>[-+0-9.eE]+)\s*$")
+
+
+@dataclass(frozen=True)
+class ModelOffset:
+    path: tuple[str, ...]
+    scale: bool  # True: multiply by amount; False: add amount
+    amount: float
+
+    @classmethod
+    def parse(cls, text: str) -> ModelOffset:
+        match = _OFFSET.match(text)
+        if match is None:
+            raise ConfigError(f"model offset {text!r} must look like 'contact.stiffness*=0.8' or 'robot.hang_depth+=0.05'")
+        try:
+            amount = float(match["amount"])
+        except ValueError:
+            raise ConfigError(f"model offset {text!r}: {match['amount']!r} is not a number") from None
+        return cls(tuple(match["path"].split(".")), match["op"] == "*=", amount)
+
+    def __str__(self) -> str:
+        return f"{'.'.join(self.path)}{'*=' if self.scale else '+='}{self.amount:g}"
+
+
+def _replaced(node: object, path: tuple[str, ...], offset: ModelOffset) -> object:
+    key = path[0]
+    if not dataclasses.is_dataclass(node) or key not in {f.name for f in dataclasses.fields(node)}:
+        raise ConfigError(f"model offset {offset}: the model config has no key {'.'.join(offset.path)!r}")
+    value = getattr(node, key)
+    if len(path) > 1:
+        return dataclasses.replace(node, **{key: _replaced(value, path[1:], offset)})
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"model offset {offset}: {'.'.join(offset.path)} is not a single number")
+    changed = value * offset.amount if offset.scale else value + offset.amount
+    if isinstance(value, int) and float(changed).is_integer():
+        changed = int(changed)  # a count stays a count; a fractional one is left for the schema to refuse
+    return dataclasses.replace(node, **{key: changed})
+
+
+def apply_offsets(config: ModelConfig, offsets: Iterable[str | ModelOffset]) -> ModelConfig:
+    """``config`` with every offset applied in order, re-validated (ConfigError naming the key)."""
+    for item in offsets:
+        offset = item if isinstance(item, ModelOffset) else ModelOffset.parse(item)
+        config = _replaced(config, offset.path, offset)  # type: ignore[assignment]
+    # rebuild through the schema so the offsets meet the same checks as a config file
+    try:
+        return config_from_dict(dataclasses.asdict(config))
+    except ConfigError as exc:
+        raise ConfigError(f"the model offsets make the config invalid: {exc}") from None

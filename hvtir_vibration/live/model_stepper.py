@@ -1,0 +1,189 @@
+"""The model node's catch-up stepper: every grid sample up to "now", exactly once.
+
+Each timer tick calls :meth:`ModelStepper.tick` with the node clock's time; the stepper
+advances the model over every whole ``dt`` grid step up to that time and returns those
+samples with their grid stamps.  A late tick returns more samples, an early one fewer, so
+timer jitter neither loses nor duplicates any sample.  The grid is counted in integer
+nanoseconds from an origin on a whole multiple of ``dt`` (so ``dt`` must be a whole
+number of nanoseconds), never by adding floats.
+
+Inputs (rotor commands, gripper contact) are queued with their arrival time and applied
+in order between grid steps: a command takes effect from the first grid sample after
+its arrival; before the first command the rotors are held at hover speed.  A command
+older than the timeout is *stale*: the model keeps holding it (rotor speeds do not drop
+to zero because a message is late) and the health status says so.
+
+Clock jumps: time going back (``ros2 bag play --loop``, a restarted ``/clock``) restarts
+the model in steady hover at hover speed at the new time; time leaping forward by more
+than ``max_catch_up_s`` (sim time starting, a bag started with an offset) restarts it in
+steady state at the held command, instead of computing a leap's worth of samples.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+
+from hvtir_vibration.errors import ConfigError
+from hvtir_vibration.live.health import NS_PER_S, FreshnessMonitor, Level, Status
+from hvtir_vibration.model import HeldSpeeds, ModelSamples, VibrationModel
+
+
+class Restart(Enum):
+    START = "start"
+    CLOCK_BACK = "clock jumped back"
+    CLOCK_LEAP = "clock leapt forward"
+
+
+@dataclass(frozen=True)
+class StepBatch:
+    """The grid samples of one tick; ``stamps_ns`` (K,) int64 are their ROS times."""
+
+    stamps_ns: np.ndarray
+    samples: ModelSamples
+    restart: Restart | None = None
+
+    def __len__(self) -> int:
+        return len(self.stamps_ns)
+
+
+@dataclass(frozen=True)
+class _Command:
+    arrival_ns: int
+    speeds_rads: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Contact:
+    arrival_ns: int
+    gripper: str
+    engaged: bool
+
+
+def grid_step_ns(dt_s: float) -> int:
+    """``dt_s`` as whole nanoseconds; refuses a dt that is not one."""
+    step = round(dt_s * NS_PER_S)
+    if step <= 0 or abs(step - dt_s * NS_PER_S) > 1e-6:
+        raise ConfigError(f"dt must be a positive whole number of nanoseconds, got {dt_s!r} s")
+    return step
+
+
+class ModelStepper:
+    """Drives a :class:`VibrationModel` from a (possibly jittery, possibly jumping) clock."""
+
+    def __init__(self, model: VibrationModel, *, command_timeout_s: float, max_catch_up_s: float = 1.0):
+        self.model = model
+        self.dt_ns = grid_step_ns(model.dt)
+        self.max_catch_up_ns = int(max_catch_up_s * NS_PER_S)
+        self.commands = FreshnessMonitor(command_timeout_s)
+        self._held = model.hover_speeds
+        self._pending: list[_Command | _Contact] = []
+        self._origin_ns: int | None = None
+        self._steps = 0
+        self.restarts: dict[Restart, int] = {r: 0 for r in Restart}
+        self.published = 0
+
+    # -- inputs ------------------------------------------------------------------------
+    def on_command(self, now_ns: int, speeds_rads: np.ndarray) -> None:
+        """A validated rotor command (rad/s, ROTORS order) that arrived at ``now_ns``."""
+        self.commands.mark(now_ns)
+        self._pending.append(_Command(int(now_ns), np.asarray(speeds_rads, dtype=float)))
+
+    def on_contact(self, now_ns: int, gripper: str, engaged: bool) -> None:
+        self._pending.append(_Contact(int(now_ns), gripper, bool(engaged)))
+
+    @property
+    def held_speeds_rads(self) -> np.ndarray:
+        return self._held.copy()
+
+    @property
+    def grid_ns(self) -> int | None:
+        """ROS time (ns) of the model's latest grid sample; None before the first tick."""
+        return None if self._origin_ns is None else self._origin_ns + self._steps * self.dt_ns
+
+    # -- stepping ------------------------------------------------------------------------
+    def tick(self, now_ns: int) -> StepBatch | None:
+        """Every grid sample in (previous tick's grid time, ``now_ns``]; None if time has not started.
+
+        A ROS clock reads 0 until ``/clock`` arrives under ``use_sim_time``: no sample then.
+        """
+        now_ns = int(now_ns)
+        if now_ns <= 0:
+            return None
+        grid = self.grid_ns
+        if grid is None:
+            return self._restart(now_ns, Restart.START, self._apply_all_pending(now_ns))
+        if now_ns < grid:
+            self._pending.clear()
+            self.commands.restart()
+            return self._restart(now_ns, Restart.CLOCK_BACK, self.model.hover_speeds)
+        if now_ns - grid > self.max_catch_up_ns:
+            return self._restart(now_ns, Restart.CLOCK_LEAP, self._apply_all_pending(now_ns))
+        parts: list[ModelSamples] = []
+        due = [e for e in self._pending if e.arrival_ns <= now_ns]
+        self._pending = [e for e in self._pending if e.arrival_ns > now_ns]
+        for event in sorted(due, key=lambda e: e.arrival_ns):
+            parts.append(self._advance_to(event.arrival_ns))
+            self._apply(event)
+        parts.append(self._advance_to(now_ns))
+        samples = ModelSamples.concatenate([p for p in parts if len(p)] or [self._no_samples()])
+        first = self._steps - len(samples) + 1
+        stamps = self._origin_ns + (first + np.arange(len(samples), dtype=np.int64)) * self.dt_ns
+        self.published += len(samples)
+        return StepBatch(stamps, samples)
+
+    def _advance_to(self, t_ns: int) -> ModelSamples:
+        steps = max(0, (t_ns - self._origin_ns) // self.dt_ns - self._steps)
+        if steps == 0:
+            return self._no_samples()
+        samples = self.model.advance(steps, HeldSpeeds(self._held))
+        self._steps += steps
+        return samples
+
+    def _no_samples(self) -> ModelSamples:
+        # VibrationModel.advance(0, ...) cannot shape an empty schedule, so build the empty batch here
+        m = self.model
+        return ModelSamples(
+            np.empty(0), m.output_names, np.empty((0, len(m.output_names))),
+            m.imu_names, np.empty((0, len(m.imu_names))), np.empty((0, len(self._held))),
+        )
+
+    def _apply(self, event: _Command | _Contact) -> None:
+        if isinstance(event, _Command):
+            self._held = event.speeds_rads
+        else:
+            self.model.set_contact(event.gripper, event.engaged)
+
+    def _apply_all_pending(self, now_ns: int) -> np.ndarray:
+        """Apply every input that has arrived (there is no grid to place them on yet)."""
+        due = sorted((e for e in self._pending if e.arrival_ns <= now_ns), key=lambda e: e.arrival_ns)
+        self._pending = [e for e in self._pending if e.arrival_ns > now_ns]
+        for event in due:
+            self._apply(event)
+        return self._held
+
+    def _restart(self, now_ns: int, reason: Restart, speeds_rads: np.ndarray) -> StepBatch:
+        """Steady state at ``speeds_rads`` on a grid whose origin is the grid point at or before now."""
+        self._origin_ns = now_ns - now_ns % self.dt_ns
+        self._steps = 0
+        self._held = np.asarray(speeds_rads, dtype=float)
+        self.model.reset(0.0, self._held)
+        self.restarts[reason] += 1
+        return StepBatch(np.empty(0, dtype=np.int64), self._no_samples(), reason)
+
+    # -- health --------------------------------------------------------------------------
+    def command_status(self, now_ns: int, name: str) -> Status:
+        """OK while commands are fresh; WARN when stale or none has arrived yet (held speeds shown)."""
+        age = self.commands.age_s(now_ns)
+        values = {
+            "held speeds (rad/s)": " ".join(f"{w:.2f}" for w in self._held),
+            "command age (s)": "none" if age is None else age,
+            "timeout (s)": self.commands.timeout_s,
+            "commands received": self.commands.received,
+        }
+        if age is None:
+            return Status(Level.WARN, name, "no rotor command yet: holding hover speed", values=values)
+        if age > self.commands.timeout_s:
+            return Status(Level.WARN, name, f"rotor command stale ({age:.2f} s old): holding it", values=values)
+        return Status(Level.OK, name, "rotor commands fresh", values=values)

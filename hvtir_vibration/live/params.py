@@ -1,0 +1,190 @@
+"""Declarative node parameters: one spec declares the rclpy parameter and validates it.
+
+A node lists its parameters as :class:`ParamSpec` values.  The rclpy layer turns each into
+a ``ParameterDescriptor`` (with ``FloatingPointRange``/``IntegerRange`` when the spec has
+bounds), and its on-set callback asks :meth:`ParamSpecs.reason_to_reject` the same
+question the tests ask here, so a value refused on the command line, in a params file or
+by ``ros2 param set`` is refused for the same reason.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Union
+
+from hvtir_vibration.errors import ConfigError
+
+Scalar = Union[bool, int, float, str]
+Value = Union[Scalar, tuple[Scalar, ...]]
+
+
+class ParamKind(Enum):
+    """The rclpy parameter types the project uses (names as in ``Parameter.Type``)."""
+
+    BOOL = bool
+    INTEGER = int
+    DOUBLE = float
+    STRING = str
+    INTEGER_ARRAY = (int,)
+    DOUBLE_ARRAY = (float,)
+    STRING_ARRAY = (str,)
+
+    @property
+    def is_array(self) -> bool:
+        return isinstance(self.value, tuple)
+
+    @property
+    def element(self) -> type:
+        return self.value[0] if self.is_array else self.value
+
+
+def kind_of(value: Value) -> ParamKind:
+    """The kind of a default value; arrays must be non-empty (rclpy types ``[]`` as bytes)."""
+    if isinstance(value, (list, tuple)):
+        if not value:
+            raise ConfigError("an array parameter default must not be empty: its type could not be inferred")
+        element = kind_of(value[0])
+        if element.is_array or element is ParamKind.BOOL:
+            raise ConfigError(f"unsupported array parameter default {value!r}")
+        return ParamKind[f"{element.name}_ARRAY"]
+    for kind in (ParamKind.BOOL, ParamKind.INTEGER, ParamKind.DOUBLE, ParamKind.STRING):
+        if type(value) is kind.value:
+            return kind
+    raise ConfigError(f"unsupported parameter default {value!r} of type {type(value).__name__}")
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One parameter: name, default (which fixes its type), meaning, and what it accepts.
+
+    ``bounds`` (inclusive, in the parameter's unit) applies to a number or to every element
+    of a number array; ``choices`` to a string or every element of a string array.
+    ``check`` is a further test returning a reason, or None when the value is fine.
+    ``read_only`` parameters are fixed once the node has started.
+    """
+
+    name: str
+    default: Value
+    description: str
+    bounds: tuple[float, float] | None = None
+    choices: tuple[str, ...] = ()
+    read_only: bool = True
+    check: Callable[[Value], str | None] | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.default, list):
+            object.__setattr__(self, "default", tuple(self.default))
+        reason = self.reason_to_reject(self.default)
+        if reason is not None:
+            raise ConfigError(f"parameter spec {self.name}: its default is invalid: {reason}")
+
+    @property
+    def kind(self) -> ParamKind:
+        return kind_of(self.default)
+
+    def normalise(self, value: object) -> Value:
+        """``value`` as this spec's Python type (lists -> tuples, array.array -> tuple)."""
+        if self.kind.is_array and not isinstance(value, str):
+            try:
+                return tuple(value)  # type: ignore[arg-type]
+            except TypeError:
+                return value  # type: ignore[return-value]
+        return value  # type: ignore[return-value]
+
+    def reason_to_reject(self, value: object) -> str | None:
+        """Why ``value`` is not acceptable (one sentence naming the parameter), or None."""
+        value = self.normalise(value)
+        kind = self.kind
+        elements = value if kind.is_array and isinstance(value, tuple) else (value,)
+        if kind.is_array and not isinstance(value, tuple):
+            return f"{self.name} must be a list of {kind.element.__name__}, got {value!r}"
+        for element in elements:
+            # bool is an int in Python, never in a ROS parameter
+            if type(element) is not kind.element:
+                return f"{self.name} must be of type {kind.name.lower()}, got {value!r}"
+            if isinstance(element, float) and not math.isfinite(element):
+                return f"{self.name} must be finite, got {value!r}"
+            if self.bounds is not None and not self.bounds[0] <= element <= self.bounds[1]:
+                return f"{self.name} must lie in [{self.bounds[0]:g}, {self.bounds[1]:g}], got {value!r}"
+            if self.choices and element not in self.choices:
+                return f"{self.name} must be one of {list(self.choices)}, got {element!r}"
+        if self.check is not None:
+            reason = self.check(value)
+            if reason is not None:
+                return f"{self.name}: {reason}"
+        return None
+
+
+CrossCheck = Callable[[Mapping[str, Value]], Union[str, None]]
+
+
+class ParamSpecs:
+    """A node's parameters, with the checks that involve several of them at once."""
+
+    def __init__(self, specs: Iterable[ParamSpec], cross_checks: Sequence[CrossCheck] = ()):
+        self.specs: dict[str, ParamSpec] = {}
+        for spec in specs:
+            if spec.name in self.specs:
+                raise ConfigError(f"parameter {spec.name} is specified twice")
+            self.specs[spec.name] = spec
+        self.cross_checks = tuple(cross_checks)
+
+    def __iter__(self):  # noqa: ANN204 - iterator of ParamSpec
+        return iter(self.specs.values())
+
+    def defaults(self) -> dict[str, Value]:
+        return {name: spec.default for name, spec in self.specs.items()}
+
+    def reason_to_reject(self, current: Mapping[str, object], updates: Mapping[str, object]) -> str | None:
+        """Why setting ``updates`` on top of ``current`` must be refused, or None.
+
+        Names this node does not own (``use_sim_time``...) are let through.  Cross checks
+        run only when every owned parameter has a value (not while they are being declared
+        one by one).
+        """
+        for name, value in updates.items():
+            spec = self.specs.get(name)
+            if spec is not None:
+                reason = spec.reason_to_reject(value)
+                if reason is not None:
+                    return reason
+        merged = {name: self.specs[name].normalise(v) for name, v in {**current, **updates}.items() if name in self.specs}
+        if len(merged) < len(self.specs):
+            return None
+        for cross_check in self.cross_checks:
+            reason = cross_check(merged)
+            if reason is not None:
+                return reason
+        return None
+
+    def validated(self, values: Mapping[str, object]) -> dict[str, Value]:
+        """Every owned parameter, defaults filled in; raises ConfigError with the reason."""
+        unknown = sorted(set(values) - set(self.specs))
+        if unknown:
+            raise ConfigError(f"unknown parameters {unknown}; known: {sorted(self.specs)}")
+        merged = {**self.defaults(), **values}
+        reason = self.reason_to_reject({}, merged)
+        if reason is not None:
+            raise ConfigError(reason)
+        return {name: self.specs[name].normalise(v) for name, v in merged.items()}
+
+
+def same_length(*names: str) -> CrossCheck:
+    """A cross check: the array parameters ``names`` have one element each per item."""
+
+    def check(values: Mapping[str, Value]) -> str | None:
+        lengths = {name: len(values[name]) for name in names}  # type: ignore[arg-type]
+        if len(set(lengths.values())) > 1:
+            return f"parameters {list(names)} must have the same length, got {lengths}"
+        return None
+
+    return check
+
+
+def distinct(value: Value) -> str | None:
+    """A check: the elements of an array are all different."""
+    items = list(value) if isinstance(value, tuple) else [value]
+    duplicated = sorted({v for v in items if items.count(v) > 1}, key=str)
+    return f"duplicated entries {duplicated}" if duplicated else None
