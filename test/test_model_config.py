@@ -1,0 +1,116 @@
+"""Model config loading: every bad value is one ConfigError naming the key (MODEL.md 1-4)."""
+import copy
+import math
+import re
+from pathlib import Path
+
+import pytest
+import yaml
+
+from hvtir_vibration.errors import ConfigError
+from hvtir_vibration.model import config_from_dict, load_config
+
+CONFIG_DIR = Path(__file__).resolve().parents[1] / "config"
+
+
+@pytest.fixture(scope="module")
+def lab_data():
+    return yaml.safe_load((CONFIG_DIR / "hvtir_lab.yaml").read_text(encoding="utf-8"))
+
+
+DELETE = object()
+
+
+def with_value(data, dotted, value):
+    """A deep copy of ``data`` with the key at ``dotted`` set (or removed if value is DELETE)."""
+    data = copy.deepcopy(data)
+    *parents, leaf = dotted.split(".")
+    node = data
+    for key in parents:
+        node = node[key]
+    if value is DELETE:
+        del node[leaf]
+    else:
+        node[leaf] = value
+    return data
+
+
+def test_shipped_configs_hold_the_paper_values():
+    lab = load_config(CONFIG_DIR / "hvtir_lab.yaml")
+    field = load_config(CONFIG_DIR / "hvtir_field.yaml")
+    assert lab.robot.total_mass == pytest.approx(12.8)
+    assert lab.robot.body.tilt_inertia == pytest.approx(6.8 * (0.32**2 + 0.12**2) / 12)
+    assert lab.line.segment_length == 1.0 and field.line.segment_length == 1.0
+    assert lab.line.contact_positions == (1.0, 2.0)
+    assert field.line.contact_positions == (49.5, 50.5)
+    # Hover speed from F = C_F rho n^2 D^4 at 31.85 N, rho at 15 degC: MODEL.md says ~174.4 rad/s.
+    rho = 1.293 * 273.0 / 288.0
+    n = math.sqrt(31.85 / (0.1 * rho * 0.762**4))
+    assert lab.rotors.hover_speed == pytest.approx(2 * math.pi * n, rel=1e-12)
+    assert lab.rotors.hover_speed == pytest.approx(174.4, abs=0.05)
+
+
+@pytest.mark.parametrize(
+    ("dotted", "value", "message"),
+    [
+        ("colour", "red", "unknown key 'colour'"),
+        ("robot.body.colour", "red", "unknown key 'robot.body.colour'"),
+        ("robot.body.mass", DELETE, "missing key 'robot.body.mass'"),
+        ("line", DELETE, "missing key 'line'"),
+        ("robot.body.mass", 0.0, "robot.body.mass: must be positive"),
+        ("robot.gripper.mass", -1.2, "robot.gripper.mass: must be positive"),
+        ("contact.stiffness", 0, "contact.stiffness: must be positive"),
+        ("line.segment_stiffness", -416330.0, "line.segment_stiffness: must be positive"),
+        ("robot.rotor_arm.damping", -1.0, "robot.rotor_arm.damping: must not be negative"),
+        ("line.contact_positions", [0.0, 2.0], "gripper e at 0.0 m lies outside the span"),
+        ("line.contact_positions", [1.0, 3.5], "gripper f at 3.5 m lies outside the span"),
+        ("line.contact_positions", [2.0, 1.0], "gripper e must come before gripper f"),
+        ("line.contact_positions", [1.0], "line.contact_positions: expected 2 values"),
+        ("line.segments", 1, "line.segments: must be at least 2"),
+        ("line.segments", 2.5, "line.segments: expected an integer"),
+        ("rotors.hover_lift", math.nan, "rotors.hover_lift: must be finite"),
+        ("rotors.hover_lift", math.inf, "rotors.hover_lift: must be finite"),
+        ("rotors.unbalance_phases", [0.0, 0.0, math.nan, 0.0], "rotors.unbalance_phases[2]: must be finite"),
+        ("robot.rotor_component.stiffness", "8.6e6", "'8.6e6' is text, not a number"),
+        ("robot.rotor_component.stiffness", "stiff", "expected a number, got 'stiff'"),
+        ("robot.rotor_component.damping", True, "expected a number, got True"),
+        ("robot", None, "robot: expected a mapping"),
+    ],
+)
+def test_bad_values_name_the_key(lab_data, dotted, value, message):
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        config_from_dict(with_value(lab_data, dotted, value))
+
+
+def test_yaml_reads_exponent_without_sign_as_text(tmp_path):
+    text = (CONFIG_DIR / "hvtir_lab.yaml").read_text(encoding="utf-8")
+    path = tmp_path / "unsigned_exponent.yaml"
+    path.write_text(text.replace("8.6e+6", "8.6e6"), encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"robot\.rotor_component\.stiffness: '8\.6e6' is text"):
+        load_config(path)
+
+
+def test_yaml_nan_is_refused(tmp_path):
+    text = (CONFIG_DIR / "hvtir_lab.yaml").read_text(encoding="utf-8")
+    path = tmp_path / "nan.yaml"
+    path.write_text(text.replace("gravity: 9.81", "gravity: .nan"), encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"gravity: must be finite"):
+        load_config(path)
+
+
+def test_missing_file_is_named(tmp_path):
+    path = tmp_path / "absent.yaml"
+    with pytest.raises(ConfigError, match=rf"cannot read model config {re.escape(str(path))}"):
+        load_config(path)
+
+
+def test_directory_is_unreadable(tmp_path):
+    with pytest.raises(ConfigError, match="cannot read model config"):
+        load_config(tmp_path)
+
+
+def test_broken_yaml_is_named(tmp_path):
+    path = tmp_path / "broken.yaml"
+    path.write_text("gravity: [9.81\n", encoding="utf-8")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        load_config(path)
