@@ -1,0 +1,214 @@
+"""The IMU node's per-sensor logic: open (and reopen) the driver, poll the FIFO, calibrate, health.
+
+One :class:`SensorPoller` per MPU6050.  Any driver error is caught, counted and shown in
+the sensor's status; the poller then reopens the sensor every ``reopen_interval_s``, so a
+loose cable never stops the node or the other sensors.  Samples keep their sample-clock
+stamps from the driver (seconds of the driver's clock), mapped to ROS time by the caller's
+``to_ros_ns``.  The calibration service collects still samples from the same FIFO stream
+(a blocking read would overflow the FIFO) and estimates the biases when enough arrived.
+"""
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hvtir_vibration.live.health import Level, RateMeter, Status
+from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.mpu6050 import (
+    Calibration,
+    Mpu6050,
+    Mpu6050Config,
+    Mpu6050Error,
+    estimate_bias,
+    load_calibration,
+    save_calibration,
+)
+
+
+@dataclass(frozen=True)
+class SensorSettings:
+    """One sensor as configured by the node's parameters."""
+
+    name: str
+    bus: int
+    address: int
+    frame_id: str
+    chip: Mpu6050Config
+    mounting: Mounting
+    calibration_file: Path
+    accel_stddev_mps2: float
+    gyro_stddev_rads: float
+    simulated_point: str
+
+
+@dataclass(frozen=True)
+class SensorBatch:
+    """Calibrated samples of one poll: stamps (K,) ns, accel (K, 3) m/s², gyro (K, 3) rad/s or None."""
+
+    stamps_ns: np.ndarray
+    accel_mps2: np.ndarray
+    gyro_rads: np.ndarray | None
+
+    def __len__(self) -> int:
+        return len(self.stamps_ns)
+
+
+class CalibrationRun:
+    """Still samples gathered from the polls until ``sample_count`` arrived (thread-safe)."""
+
+    def __init__(self, sample_count: int):
+        self.sample_count = int(sample_count)
+        self._accel: list[np.ndarray] = []
+        self._gyro: list[np.ndarray] = []
+        self._lock = threading.Lock()
+        self.complete = threading.Event()
+
+    def add(self, accel_mps2: np.ndarray, gyro_rads: np.ndarray | None) -> None:
+        with self._lock:
+            if self.complete.is_set():
+                return
+            self._accel.append(np.asarray(accel_mps2, dtype=float))
+            # Without gyro in the FIFO its bias cannot be measured: it is saved as 0.
+            self._gyro.append(np.zeros_like(accel_mps2) if gyro_rads is None else np.asarray(gyro_rads, dtype=float))
+            if sum(len(a) for a in self._accel) >= self.sample_count:
+                self.complete.set()
+
+    def estimate(self, mounting: Mounting) -> Calibration:
+        with self._lock:
+            accel = np.vstack(self._accel)[: self.sample_count]
+            gyro = np.vstack(self._gyro)[: self.sample_count]
+        return estimate_bias(accel, gyro, mounting)
+
+
+class SensorPoller:
+    """Polls one MPU6050; ``open_driver`` builds a configured driver (hardware or emulated)."""
+
+    def __init__(self, settings: SensorSettings, open_driver: Callable[[], Mpu6050], *, reopen_interval_s: float = 1.0):
+        self.settings = settings
+        self._open_driver = open_driver
+        self._reopen_interval_s = float(reopen_interval_s)
+        self.driver: Mpu6050 | None = None
+        self.calibration: Calibration | None = None
+        self.calibration_note = "uncalibrated"
+        self.last_error = ""
+        self.errors = 0
+        self.published = 0
+        self.lost_samples = 0
+        self._lost_at_last_status = 0
+        self._next_open_ns = 0
+        self.rate = RateMeter()
+        self.last_stamp_ns: int | None = None
+        self.calibration_run: CalibrationRun | None = None
+        self._load_calibration()
+
+    def _load_calibration(self) -> None:
+        path = self.settings.calibration_file
+        if not path.is_file():
+            self.calibration_note = f"uncalibrated (no {path})"
+            return
+        try:
+            self.calibration = load_calibration(path)
+            self.calibration_note = f"calibrated from {path}"
+        except Mpu6050Error as exc:
+            self.calibration_note = f"uncalibrated: {exc}"
+
+    def _ensure_driver(self, now_ns: int) -> Mpu6050 | None:
+        if self.driver is None and now_ns >= self._next_open_ns:
+            try:
+                self.driver = self._open_driver()
+                self.last_error = ""
+            except (Mpu6050Error, OSError) as exc:
+                self._fail(now_ns, f"cannot open: {exc}")
+        return self.driver
+
+    def _fail(self, now_ns: int, message: str) -> None:
+        self.errors += 1
+        self.last_error = message
+        self._next_open_ns = now_ns + round(self._reopen_interval_s * 1e9)
+        if self.driver is not None:
+            try:
+                self.driver.close()
+            except (Mpu6050Error, OSError):
+                pass  # the bus is already gone; the reopen will tell
+        self.driver = None
+
+    def poll(self, now_ns: int, to_ros_ns: Callable[[np.ndarray], np.ndarray]) -> SensorBatch | None:
+        """Every new FIFO sample, calibrated and stamped in ROS time; None when none or on a fault."""
+        driver = self._ensure_driver(now_ns)
+        if driver is None:
+            return None
+        try:
+            batch = driver.read_fifo()
+        except (Mpu6050Error, OSError) as exc:
+            self._fail(now_ns, f"read failed: {exc}")
+            return None
+        self.lost_samples += batch.lost_samples
+        if len(batch) == 0:
+            return None
+        accel, gyro = np.asarray(batch.accel_mps2), batch.gyro_rads
+        if self.calibration_run is not None:
+            self.calibration_run.add(accel, gyro)
+        if self.calibration is not None:
+            accel = self.calibration.correct_accel(accel)
+            gyro = None if gyro is None else self.calibration.correct_gyro(gyro)
+        stamps = np.asarray(to_ros_ns(np.asarray(batch.stamp_s)), dtype=np.int64)
+        self.published += len(stamps)
+        self.rate.add(now_ns, len(stamps))
+        self.last_stamp_ns = int(stamps[-1])
+        return SensorBatch(stamps, accel, gyro)
+
+    def read_temperature_c(self) -> float | None:
+        """The die temperature (°C) from one data-register read; None if the sensor is down."""
+        if self.driver is None:
+            return None
+        try:
+            return self.driver.read_sample().temperature_c
+        except (Mpu6050Error, OSError) as exc:
+            self.last_error = f"temperature read failed: {exc}"
+            return None
+
+    # -- calibration ---------------------------------------------------------------------
+    def finish_calibration(self, run: CalibrationRun) -> Calibration:
+        """Estimate from a completed run, apply and save; raises Mpu6050Error (CalibrationError) if refused."""
+        calibration = run.estimate(self.settings.mounting)
+        path = self.settings.calibration_file
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            save_calibration(path, calibration)
+        except OSError as exc:
+            raise Mpu6050Error(f"calibration estimated but not saved to {path}: {exc.strerror or exc}") from None
+        self.calibration = calibration
+        self.calibration_note = f"calibrated now ({calibration.sample_count} samples), saved to {path}"
+        return calibration
+
+    # -- health --------------------------------------------------------------------------
+    def status(self, now_ns: int) -> Status:
+        s = self.settings
+        values: dict[str, object] = {
+            "bus": s.bus,
+            "address": f"0x{s.address:02x}",
+            "rate (Hz)": self.rate.rate_hz(now_ns),
+            "published": self.published,
+            "lost samples": self.lost_samples,
+            "errors": self.errors,
+            "calibration": self.calibration_note,
+        }
+        if self.driver is not None:
+            values.update(asdict(self.driver.diagnostics))
+        name = f"imu_node: {s.name}"
+        hardware_id = f"mpu6050 i2c-{s.bus} 0x{s.address:02x}"
+        lost_now = self.lost_samples - self._lost_at_last_status
+        self._lost_at_last_status = self.lost_samples
+        if self.driver is None:
+            return Status(Level.ERROR, name, f"sensor down: {self.last_error}", hardware_id, values)
+        if self.published == 0:
+            return Status(Level.STALE, name, "no samples yet", hardware_id, values)
+        if lost_now:
+            return Status(Level.WARN, name, f"{lost_now} samples lost since the last report", hardware_id, values)
+        if self.calibration is None:
+            return Status(Level.WARN, name, self.calibration_note, hardware_id, values)
+        return Status(Level.OK, name, "streaming", hardware_id, values)

@@ -1,0 +1,105 @@
+"""The imu node's ``simulated`` source: emulated MPU6050s measuring a second model.
+
+The "real" robot of a dry run is a :class:`~hvtir_vibration.model.VibrationModel` with
+parameter offsets (``live.model_offsets``), stepped by its own :class:`ModelStepper` from
+the same rotor commands as the predicting model.  Each emulated chip reads the specific
+force of its model point, turned into its sensor frame by its mounting, through the
+datasheet sensor model; the real driver code path reads the chips over their SMBus-like
+interface, so a dry run exercises the FIFO, stamps and calibration exactly as hardware.
+
+Times: the emulator and driver clock is seconds of ROS time since ``epoch_ns`` (floats
+keep sub-microsecond resolution there, not at 1.7e9 s).
+"""
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable
+
+import numpy as np
+
+from hvtir_vibration.live.health import NS_PER_S
+from hvtir_vibration.live.imu_poller import SensorSettings
+from hvtir_vibration.live.model_stepper import ModelStepper
+from hvtir_vibration.mpu6050 import EmulatedBus, Mpu6050, Mpu6050Emulator, SensorModel
+
+#: Truth samples kept for the emulators' lazy reads (s); they ask for at most a poll's worth.
+TRUTH_HISTORY_S = 1.0
+
+
+class TruthModel:
+    """Specific force of the offset model's points at emulator times, stepped on demand."""
+
+    def __init__(self, stepper: ModelStepper, epoch_ns: int):
+        self.stepper = stepper
+        self.epoch_ns = int(epoch_ns)
+        names = stepper.model.imu_names
+        self._columns = {name: i for i, name in enumerate(names)}
+        self._samples: deque[tuple[np.ndarray, np.ndarray]] = deque()
+
+    def clock_s(self, now_ns: int) -> float:
+        return (int(now_ns) - self.epoch_ns) / NS_PER_S
+
+    def _advance(self, t_s: float) -> None:
+        batch = self.stepper.tick(self.epoch_ns + int(np.ceil(t_s * NS_PER_S)))
+        if batch is None:
+            return
+        if batch.restart is not None:
+            self._samples.clear()
+        if len(batch):
+            times = (batch.stamps_ns - self.epoch_ns) / NS_PER_S
+            self._samples.append((times, batch.samples.specific_force_mps2))
+        while len(self._samples) > 1 and self._samples[1][0][0] < t_s - TRUTH_HISTORY_S:
+            self._samples.popleft()
+
+    def vertical_specific_force(self, point: str, t_s: np.ndarray) -> np.ndarray:
+        """m/s², +g at rest, at emulator times ``t_s``; held at the ends of the stepped span."""
+        t_s = np.asarray(t_s, dtype=float)
+        if t_s.size:
+            self._advance(float(t_s.max()))
+        if not self._samples:
+            return np.full(t_s.shape, self.stepper.model.config.gravity)
+        times = np.concatenate([s[0] for s in self._samples])
+        values = np.concatenate([s[1][:, self._columns[point]] for s in self._samples])
+        return np.interp(t_s, times, values)
+
+
+def emulated_drivers(
+    sensors: list[SensorSettings],
+    truth: TruthModel,
+    clock_s: Callable[[], float],
+    sleep: Callable[[float], None],
+    seed: int,
+) -> dict[str, Callable[[], Mpu6050]]:
+    """For each sensor, a factory of a configured driver reading its emulated chip.
+
+    ``clock_s`` and ``sleep`` are shared by the chips and the drivers (the emulated reset
+    settles on that clock): ROS time and ``time.sleep`` in the node, a manual clock in tests.
+    """
+    buses: dict[int, list[Mpu6050Emulator]] = {}
+    chips: dict[str, Mpu6050Emulator] = {}
+    rng = np.random.default_rng(seed)
+    for sensor in sensors:
+        up = sensor.mounting.up_in_sensor
+
+        def chip_truth(t: np.ndarray, point: str = sensor.simulated_point, up: np.ndarray = up):
+            force = truth.vertical_specific_force(point, t)
+            return force[:, None] * up[None, :], np.zeros((len(t), 3))
+
+        chip = Mpu6050Emulator(
+            chip_truth, address=sensor.address, clock=clock_s,
+            sensor_model=SensorModel.typical(rng), seed=rng,
+        )
+        chips[sensor.name] = chip
+        buses.setdefault(sensor.bus, []).append(chip)
+    shared = {bus: EmulatedBus(members) for bus, members in buses.items()}
+
+    def factory(sensor: SensorSettings) -> Callable[[], Mpu6050]:
+        def open_driver() -> Mpu6050:
+            driver = Mpu6050(shared[sensor.bus], sensor.address, clock=clock_s, sleep=sleep)
+            c = sensor.chip
+            driver.configure(c.accel_range_g, c.gyro_range_dps, c.dlpf_cfg, c.sample_rate_hz, c.fifo, c.fifo_gyro)
+            return driver
+
+        return open_driver
+
+    return {sensor.name: factory(sensor) for sensor in sensors}
