@@ -1,0 +1,254 @@
+"""Reading recorded topics from, and writing results to, rosbag2 bags (sqlite3 or mcap).
+
+Everything goes through ``rosbags`` with the pinned Jazzy typestore.  Whatever can go
+wrong with a bag (missing, corrupt, truncated, empty, a topic missing or of another type,
+stamps that go backwards) is a :class:`BagError` naming the bag and the topic.  Messages
+that cannot be used (NaN, a missing joint) are skipped and counted, never used.
+"""
+from __future__ import annotations
+
+import sqlite3
+import struct
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hvtir_vibration import conversions
+from hvtir_vibration.messages import IMU, JOINT_STATE, typestore
+from hvtir_vibration.replay.cdr import decode_imu
+from hvtir_vibration.replay.errors import BagError
+
+#: What rosbags raises on bytes that are not a bag, or a bag cut short.
+_CORRUPT = (struct.error, EOFError, ValueError, IndexError, KeyError, sqlite3.DatabaseError)
+#: Messages decoded per batch: bounds the memory of raw bytes held at once.
+_BATCH = 8192
+
+
+@dataclass(frozen=True)
+class ImuRecord:
+    """Accelerometer samples of one Imu topic, in bag order, non-finite ones removed."""
+
+    topic: str
+    stamp_ns: np.ndarray  # (K,) int64, header stamps
+    accel_mps2: np.ndarray  # (K, 3) linear_acceleration, sensor frame
+    skipped: int  # messages left out: linear_acceleration not finite
+
+    def __len__(self) -> int:
+        return int(self.stamp_ns.size)
+
+
+@dataclass(frozen=True)
+class CommandRecord:
+    """Rotor commands of one JointState topic, in bag order, unusable ones removed."""
+
+    topic: str
+    stamp_ns: np.ndarray  # (K,) int64, header stamps
+    speeds_rads: np.ndarray  # (K, 4) rad/s, rotor order of ``joints``
+    skipped: int  # messages left out: a joint missing, velocity not finite or negative
+    first_skip_reason: str | None  # why the first skipped message was left out
+
+    def __len__(self) -> int:
+        return int(self.stamp_ns.size)
+
+
+def _check_order(path: Path, topic: str, stamp_ns: np.ndarray, *, strict: bool) -> None:
+    steps = np.diff(stamp_ns)
+    bad = steps <= 0 if strict else steps < 0
+    if np.any(bad):
+        i = int(np.argmax(bad)) + 1
+        what = "goes backwards or repeats" if strict else "goes backwards"
+        raise BagError(
+            f"{path}: topic {topic!r}: header stamp of message {i} ({stamp_ns[i] / 1e9:.9f} s) {what} "
+            f"after {stamp_ns[i - 1] / 1e9:.9f} s"
+        )
+
+
+class BagReader:
+    """An open rosbag2 bag: a directory with metadata.yaml, or a bare .mcap or .db3 file."""
+
+    def __init__(self, path: str | Path):
+        from rosbags.rosbag2 import Reader, ReaderError
+
+        self.path = Path(path)
+        if not self.path.exists():
+            raise BagError(f"bag {self.path} does not exist")
+        try:
+            self._reader = Reader(self.path)
+            self._reader.open()
+        except (ReaderError, FileNotFoundError, *_CORRUPT) as exc:
+            raise BagError(f"cannot read bag {self.path}: it is corrupt, truncated or not a rosbag2 bag ({exc})") from None
+        self._reader_error = ReaderError
+        self.topics: dict[str, str] = {c.topic: c.msgtype for c in self._reader.connections}
+        if not self.topics or self._reader.message_count == 0:
+            self.close()
+            raise BagError(f"bag {self.path} holds no messages")
+
+    @property
+    def message_count(self) -> int:
+        return int(self._reader.message_count)
+
+    def close(self) -> None:
+        if self._reader.is_open:
+            self._reader.close()
+
+    def __enter__(self) -> BagReader:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def require(self, topic: str, msgtype: str) -> None:
+        """Raise :class:`BagError` unless ``topic`` is in the bag with type ``msgtype``."""
+        if topic not in self.topics:
+            listing = ", ".join(f"{t} [{m}]" for t, m in sorted(self.topics.items()))
+            raise BagError(f"{self.path}: topic {topic!r} ({msgtype}) is not in the bag; it has {listing}")
+        if self.topics[topic] != msgtype:
+            raise BagError(f"{self.path}: topic {topic!r} has type {self.topics[topic]}, expected {msgtype}")
+
+    def read(
+        self,
+        imu_topics: Sequence[str],
+        command_topic: str,
+        joints: Sequence[str],
+        on_message: Callable[[int], None] | None = None,
+    ) -> tuple[dict[str, ImuRecord], CommandRecord]:
+        """All samples of ``imu_topics`` (sensor_msgs/Imu) and ``command_topic`` (JointState), in one pass.
+
+        ``on_message(count)`` is told how many messages have been read so far (progress).
+        """
+        for topic in imu_topics:
+            self.require(topic, IMU)
+        self.require(command_topic, JOINT_STATE)
+        imus = {topic: _ImuCollector() for topic in imu_topics}
+        commands = _CommandCollector(joints)
+        for count, (topic, raw) in enumerate(self._raw_messages([*imu_topics, command_topic]), 1):
+            if topic == command_topic:
+                commands.add(raw)
+            else:
+                imus[topic].add(raw)
+            if on_message is not None and count % _BATCH == 0:
+                on_message(count)
+        records = {topic: collector.record(self.path, topic) for topic, collector in imus.items()}
+        return records, commands.record(self.path, command_topic)
+
+    def _raw_messages(self, topics: Sequence[str]) -> Iterator[tuple[str, bytes]]:
+        wanted = [c for c in self._reader.connections if c.topic in topics]
+        try:
+            for connection, _, raw in self._reader.messages(connections=wanted):
+                yield connection.topic, raw
+        except (self._reader_error, *_CORRUPT) as exc:
+            raise BagError(f"cannot read bag {self.path}: it is corrupt or truncated ({exc})") from None
+
+
+class _ImuCollector:
+    """Decodes Imu messages in batches into growing stamp/acceleration arrays."""
+
+    def __init__(self) -> None:
+        self._pending: list[bytes] = []
+        self._stamps: list[np.ndarray] = []
+        self._accel: list[np.ndarray] = []
+
+    def add(self, raw: bytes) -> None:
+        self._pending.append(raw)
+        if len(self._pending) >= _BATCH:
+            self._flush()
+
+    def _flush(self) -> None:
+        if self._pending:
+            stamps, accel = decode_imu(self._pending)
+            self._stamps.append(stamps)
+            self._accel.append(accel)
+            self._pending = []
+
+    def record(self, path: Path, topic: str) -> ImuRecord:
+        self._flush()
+        if not self._stamps:
+            raise BagError(f"{path}: topic {topic!r} has no messages")
+        stamps = np.concatenate(self._stamps)
+        accel = np.vstack(self._accel)
+        finite = np.all(np.isfinite(accel), axis=1)
+        _check_order(path, topic, stamps, strict=True)
+        if not np.any(finite):
+            raise BagError(f"{path}: topic {topic!r}: no message has a finite linear_acceleration")
+        return ImuRecord(topic, stamps[finite], accel[finite], int(np.count_nonzero(~finite)))
+
+
+class _CommandCollector:
+    """Rotor speeds of JointState messages (few: ~100 Hz), through rosbags' deserialiser."""
+
+    def __init__(self, joints: Sequence[str]):
+        self._joints = tuple(joints)
+        self._stamps: list[int] = []
+        self._speeds: list[np.ndarray] = []
+        self._skipped = 0
+        self._first_reason: str | None = None
+        self._store = typestore()
+
+    def add(self, raw: bytes) -> None:
+        msg = self._store.deserialize_cdr(raw, JOINT_STATE)
+        try:
+            speeds = conversions.rotor_speeds(msg, self._joints)
+        except conversions.MessageError as exc:
+            self._skipped += 1
+            self._first_reason = self._first_reason or str(exc)
+            return
+        self._stamps.append(conversions.stamp_to_ns(msg.header.stamp))
+        self._speeds.append(speeds)
+
+    def record(self, path: Path, topic: str) -> CommandRecord:
+        if not self._stamps:
+            why = f" usable ({self._skipped} skipped: {self._first_reason})" if self._skipped else ""
+            raise BagError(f"{path}: topic {topic!r} has no messages{why}")
+        stamps = np.array(self._stamps, dtype=np.int64)
+        _check_order(path, topic, stamps, strict=False)
+        return CommandRecord(topic, stamps, np.vstack(self._speeds), self._skipped, self._first_reason)
+
+
+class BagWriter:
+    """Writes a new mcap rosbag2 bag (version 9, the Jazzy default) directory at ``path``.
+
+    ``compress`` stores chunks zstd-compressed (MCAP's own chunk compression).  Messages
+    are written with their stamps as log times and nothing from the wall clock, so the
+    same messages give the same bytes.
+    """
+
+    def __init__(self, path: str | Path, *, compress: bool = False, custom_data: Mapping[str, str] | None = None):
+        from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
+        from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
+
+        self.path = Path(path)
+        self._store = typestore()
+        try:
+            self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+            if compress:
+                self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+            for key, value in (custom_data or {}).items():
+                self._writer.set_custom_data(key, value)
+            self._writer.open()
+        except (WriterError, OSError) as exc:
+            raise BagError(f"cannot write bag {self.path}: {exc}") from None
+        self._connections: dict[str, object] = {}
+
+    def add_topic(self, topic: str, msgtype: str) -> None:
+        self._connections[topic] = self._writer.add_connection(topic, msgtype, typestore=self._store)
+
+    def write(self, topic: str, stamp_ns: int, msg: object, msgtype: str) -> None:
+        self.write_raw(topic, stamp_ns, bytes(self._store.serialize_cdr(msg, msgtype)))
+
+    def write_raw(self, topic: str, stamp_ns: int, raw: bytes) -> None:
+        self._writer.write(self._connections[topic], int(stamp_ns), raw)
+
+    def close(self) -> None:
+        self._writer.close()
+
+    def __enter__(self) -> BagWriter:
+        return self
+
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self._writer.abort()
+

@@ -1,0 +1,130 @@
+"""The replay's numbers as text (like the paper's Table 3, plus the added metrics), JSON and CSV."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import fields
+from pathlib import Path
+from typing import Any
+
+from hvtir_vibration.compare import PairMetrics
+from hvtir_vibration.dlpf import dlpf_setting
+from hvtir_vibration.replay.errors import ReplayError
+from hvtir_vibration.replay.run import ReplayResult
+
+METRIC_NAMES: tuple[str, ...] = tuple(f.name for f in fields(PairMetrics))
+
+
+def _pct(x: float) -> str:
+    return "n/a" if not math.isfinite(x) else f"{100.0 * x:+.2f}%"
+
+
+def _num(x: float, digits: int = 4) -> str:
+    return "n/a" if not math.isfinite(x) else f"{x:.{digits}f}"
+
+
+def settings_summary(result: ReplayResult) -> dict[str, Any]:
+    comparator = result.comparator
+    settings = result.settings
+    return {
+        "dt_s": settings.dt_s,
+        "dlpf_cfg": settings.dlpf_cfg,
+        "still_interval_s": list(settings.still_interval_s) if settings.still_interval_s else None,
+        "window_s": list(result.window_s),
+        "max_lag_s": comparator.max_lag_s,
+        "lowpass_hz": comparator.lowpass_hz,
+        "command_topic": settings.command_topic,
+    }
+
+
+def text_report(result: ReplayResult, config_path: str | Path) -> str:
+    """Per pair: Table 3's max / (Q1, Q3) / IQR with their ratios, then RMSE, r, lag and Q-Q r."""
+    settings = result.settings
+    filtered = "unfiltered" if settings.dlpf_cfg is None else (
+        f"DLPF_CFG {settings.dlpf_cfg} ({dlpf_setting(settings.dlpf_cfg).accel_bandwidth_hz:g} Hz)")
+    t0, t1 = result.window_s
+    lag = "as stamped" if result.comparator.max_lag_s is None else f"best lag within ±{1e3 * result.comparator.max_lag_s:g} ms"
+    lines = [
+        f"bag {result.bag}: {len(result.commands)} rotor commands"
+        + (f" ({result.commands.skipped} skipped: {result.commands.first_skip_reason})" if result.commands.skipped else "")
+        + f", {result.duration_s:.3f} s of model time",
+        f"model {config_path}: dt {1e3 * settings.dt_s:g} ms, virtual IMUs {filtered}",
+        f"window {t0:.3f}-{t1:.3f} s after the first command, {lag}; vertical vibration in m/s^2 (sim = model, exp = measured)",
+        "",
+        f"{'pair':<20} {'max sim':>8} {'max exp':>8} {'max ratio':>10} {'(Q1, Q3) sim':>18} {'IQR sim':>8} "
+        f"{'(Q1, Q3) exp':>18} {'IQR exp':>8} {'IQR ratio':>10}",
+    ]
+    for pair in result.pairs:
+        m = pair.metrics
+        lines.append(
+            f"{pair.pair.sensor + ' ~ ' + pair.pair.point:<20} {_num(m.max_pred):>8} {_num(m.max_meas):>8} "
+            f"{_pct(m.max_ratio):>10} {'(' + _num(m.q1_pred) + ', ' + _num(m.q3_pred) + ')':>18} {_num(m.iqr_pred):>8} "
+            f"{'(' + _num(m.q1_meas) + ', ' + _num(m.q3_meas) + ')':>18} {_num(m.iqr_meas):>8} {_pct(m.iqr_ratio):>10}"
+        )
+    lines += [
+        "",
+        f"{'pair':<20} {'RMSE':>8} {'NRMSE':>8} {'r':>7} {'lag ms':>7} {'QQ r sim':>9} {'QQ r exp':>9} "
+        f"{'n':>7} {'skipped':>8} {'bias':>8}",
+    ]
+    for pair in result.pairs:
+        m = pair.metrics
+        skipped = f"{m.skipped}+{pair.skipped_messages}" if pair.skipped_messages else f"{m.skipped}"
+        lines.append(
+            f"{pair.pair.sensor + ' ~ ' + pair.pair.point:<20} {_num(m.rmse):>8} {_num(m.nrmse, 3):>8} "
+            f"{_num(m.pearson_r, 3):>7} {1e3 * m.lag_s:>7.1f} {_num(m.qq_r_pred, 3):>9} {_num(m.qq_r_meas, 3):>9} "
+            f"{m.n:>7} {skipped:>8} {_num(pair.bias_mps2, 3):>8}"
+        )
+    lines += [
+        "",
+        "ratios are (|exp| - |sim|) / |sim|; lag > 0: the measurement lags the model; skipped: sample pairs",
+        "outside the prediction (+ Imu messages dropped for non-finite values); bias: vertical offset removed",
+        "from each measurement over the still interval (m/s^2)",
+    ]
+    return "\n".join(lines)
+
+
+def json_report(result: ReplayResult) -> dict[str, Any]:
+    return {
+        "bag": str(result.bag),
+        "origin_ns": result.origin_ns,
+        "settings": settings_summary(result),
+        "commands": {"count": len(result.commands), "skipped": result.commands.skipped,
+                     "first_skip_reason": result.commands.first_skip_reason},
+        "pairs": {
+            p.pair.sensor: {
+                "point": p.pair.point,
+                "topic": p.pair.topic,
+                "bias_mps2": p.bias_mps2,
+                "skipped_messages": p.skipped_messages,
+                "metrics": p.metrics.to_dict(),
+            }
+            for p in result.pairs
+        },
+    }
+
+
+def csv_rows(result: ReplayResult) -> list[dict[str, Any]]:
+    rows = []
+    for p in result.pairs:
+        metrics = {k: ("" if v is None else v) for k, v in p.metrics.to_dict().items()}
+        rows.append({"sensor": p.pair.sensor, "point": p.pair.point, "topic": p.pair.topic, **metrics,
+                     "skipped_messages": p.skipped_messages, "bias_mps2": p.bias_mps2})
+    return rows
+
+
+def write_reports(result: ReplayResult, out_dir: Path, text: str) -> list[Path]:
+    """report.txt, metrics.json and metrics.csv in ``out_dir``; returns the paths written."""
+    paths = [out_dir / "report.txt", out_dir / "metrics.json", out_dir / "metrics.csv"]
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        paths[0].write_text(text + "\n", encoding="utf-8")
+        paths[1].write_text(json.dumps(json_report(result), indent=2, allow_nan=False) + "\n", encoding="utf-8")
+        rows = csv_rows(result)
+        with paths[2].open("w", newline="", encoding="utf-8") as handle:
+            writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+    except OSError as exc:
+        raise ReplayError(f"cannot write the report in {out_dir}: {exc.strerror or exc}") from None
+    return paths

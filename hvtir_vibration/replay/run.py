@@ -1,0 +1,147 @@
+"""Replay: the model on a bag's recorded rotor commands, compared with each recorded IMU.
+
+The model is the live node's streaming core: it starts in steady hover at the first
+command's speeds at the first command's stamp and is advanced in chunks over the
+commands, each held until the next stamp (as live).  Its virtual IMUs go through the
+same DLPF stand-in as the sensors, so like is compared with like.  Times are seconds
+since the first command's stamp (``origin_ns``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hvtir_vibration.compare import (
+    AlignedPair,
+    Comparator,
+    MeasuredVibration,
+    PairMetrics,
+    Series,
+    predicted_vibration,
+)
+from hvtir_vibration.conversions import NS_PER_S
+from hvtir_vibration.model import CommandTrack, ModelConfig, ModelSamples, VibrationModel
+from hvtir_vibration.replay.bagio import BagReader, CommandRecord, ImuRecord
+from hvtir_vibration.replay.errors import ReplayError
+from hvtir_vibration.replay.progress import Progress, SilentProgress
+from hvtir_vibration.replay.settings import ReplaySettings, SensorPair
+
+
+@dataclass(frozen=True)
+class PairResult:
+    """One measured sensor against its model point."""
+
+    pair: SensorPair
+    metrics: PairMetrics
+    predicted: Series  # vertical vibration m/s², model grid
+    measured: Series  # vertical vibration m/s², sensor stamps, bias removed
+    bias_mps2: float  # vertical bias removed from the measurement (still interval)
+    skipped_messages: int  # Imu messages left out: linear_acceleration not finite
+
+
+@dataclass(frozen=True)
+class ReplayResult:
+    bag: Path
+    origin_ns: int  # stamp of the first command: time 0
+    window_s: tuple[float, float]  # compared window
+    prediction: ModelSamples
+    commands: CommandRecord
+    pairs: tuple[PairResult, ...]
+    comparator: Comparator
+    settings: ReplaySettings
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.prediction.time_s[-1] - self.prediction.time_s[0]) if len(self.prediction) else 0.0
+
+    def aligned(self, pair: PairResult) -> AlignedPair:
+        """The pair on the measured times after lag and low-pass, over the whole record (for plots)."""
+        return self.comparator.align(pair.predicted, pair.measured)
+
+
+def relative_s(stamp_ns: np.ndarray, origin_ns: int) -> np.ndarray:
+    """Seconds since ``origin_ns``, from integer ns (exact before the conversion to float)."""
+    return (np.asarray(stamp_ns, dtype=np.int64) - origin_ns) / NS_PER_S
+
+
+def run_model(
+    config: ModelConfig, settings: ReplaySettings, track: CommandTrack, end_s: float, progress: Progress,
+) -> ModelSamples:
+    """The streaming model over ``track`` from its first stamp to ``end_s``, in chunks of ``chunk_s``."""
+    start_s = float(track.time_s[0])
+    model = VibrationModel(
+        config, dt=settings.dt_s, start_time_s=start_s,
+        initial_speeds_rads=track.speeds_rads[0], dlpf_cfg=settings.dlpf_cfg,
+    )
+    progress.stage("model", end_s - start_s)
+    parts = []
+    t = start_s
+    while t < end_s:
+        t = min(t + settings.chunk_s, end_s)
+        parts.append(model.advance_to(t, track))
+        progress.update(t - start_s)
+    samples = [p for p in parts if len(p)]
+    if not samples:
+        raise ReplayError(f"the IMU data ends before one model step of {settings.dt_s} s after the first command")
+    return ModelSamples.concatenate(samples)
+
+
+def _window(settings: ReplaySettings, end_s: float) -> tuple[float, float]:
+    if settings.window_s is not None:
+        return settings.window_s
+    start = settings.still_interval_s[1] if settings.still_interval_s is not None else 0.0
+    if not start < end_s:
+        raise ReplayError(
+            f"nothing to compare: the data ends at {end_s:.3f} s, before the still interval ends at {start:.3f} s"
+        )
+    return start, end_s
+
+
+def compare_pair(
+    pair: SensorPair, record: ImuRecord, prediction: ModelSamples, origin_ns: int,
+    comparator: Comparator, settings: ReplaySettings, gravity_mps2: float,
+) -> PairResult:
+    if pair.point not in prediction.imu_names:
+        raise ReplayError(f"sensor {pair.sensor!r}: model point {pair.point!r} is not one of {prediction.imu_names}")
+    stamp_s = relative_s(record.stamp_ns, origin_ns)
+    vibration = MeasuredVibration(pair.mounting, gravity_mps2, settings.still_interval_s)
+    measured = Series(stamp_s, vibration(stamp_s, record.accel_mps2))
+    predicted = Series(prediction.time_s, predicted_vibration(prediction.specific_force(pair.point), gravity_mps2))
+    return PairResult(
+        pair=pair,
+        metrics=comparator.compare_pair(predicted, measured),
+        predicted=predicted,
+        measured=measured,
+        bias_mps2=vibration.bias_mps2(stamp_s, record.accel_mps2),
+        skipped_messages=record.skipped,
+    )
+
+
+def replay(
+    bag_path: str | Path, config: ModelConfig, settings: ReplaySettings, progress: Progress | None = None,
+) -> ReplayResult:
+    """Read the bag, run the model on its commands, and compare every pair of ``settings``."""
+    progress = progress or SilentProgress()
+    with BagReader(bag_path) as bag:
+        progress.stage("reading bag", bag.message_count)
+        imus, commands = bag.read(
+            [p.topic for p in settings.pairs], settings.command_topic, settings.joints, progress.update,
+        )
+    origin_ns = int(commands.stamp_ns[0])
+    track = CommandTrack(relative_s(commands.stamp_ns, origin_ns), commands.speeds_rads, interpolation="hold")
+    end_s = max(float(relative_s(r.stamp_ns[-1:], origin_ns)[0]) for r in imus.values())
+    if not end_s > 0.0:
+        raise ReplayError(f"{bag_path}: the IMU data ends before the first rotor command")
+    prediction = run_model(config, settings, track, end_s, progress)
+    window = _window(settings, end_s)
+    comparator = Comparator(window_s=window, max_lag_s=settings.max_lag_s, lowpass_hz=settings.lowpass_hz)
+    progress.stage("comparing", len(settings.pairs))
+    pairs = []
+    for done, pair in enumerate(settings.pairs, 1):
+        pairs.append(compare_pair(pair, imus[pair.topic], prediction, origin_ns, comparator, settings, config.gravity))
+        progress.update(done)
+    progress.finish()
+    return ReplayResult(Path(bag_path), origin_ns, window, prediction, commands, tuple(pairs), comparator, settings)

@@ -1,0 +1,156 @@
+"""What a replay compares: topics, sensor -> model point pairs, mountings, model grid, windows.
+
+Read from a small YAML (``config/replay.yaml``) and overridden from the command line.
+Times are seconds since the stamp of the bag's first rotor command.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from hvtir_vibration import topics
+from hvtir_vibration.dlpf import dlpf_setting
+from hvtir_vibration.errors import ConfigError
+from hvtir_vibration.mounting import Mounting
+
+DEFAULT_SETTINGS = "replay.yaml"
+
+
+@dataclass(frozen=True)
+class SensorPair:
+    """A measured IMU and the model point it is compared with; the pair is named after the sensor."""
+
+    sensor: str  # e.g. "gripper"
+    topic: str  # its sensor_msgs/Imu topic
+    point: str  # model virtual IMU, e.g. "gripper_e"
+    mounting: Mounting
+
+
+@dataclass(frozen=True)
+class ReplaySettings:
+    pairs: tuple[SensorPair, ...]
+    command_topic: str = topics.ROTOR_COMMAND
+    joints: tuple[str, ...] = topics.ROTOR_JOINTS
+    dt_s: float = 1e-3
+    dlpf_cfg: int | None = 3
+    still_interval_s: tuple[float, float] | None = (0.1, 1.0)
+    window_s: tuple[float, float] | None = None
+    max_lag_s: float | None = 0.02
+    lowpass_hz: float | None = None
+    chunk_s: float = 1.0  # s of model time per streaming step (progress, bounded memory)
+
+    def __post_init__(self) -> None:
+        if not self.pairs:
+            raise ConfigError("replay settings: no sensor pairs to compare")
+        names = [p.sensor for p in self.pairs]
+        if len(set(names)) != len(names):
+            raise ConfigError(f"replay settings: a sensor appears twice in {names}")
+        if not (math.isfinite(self.dt_s) and 0.0 < self.dt_s <= 0.1):
+            raise ConfigError(f"model.dt must be a time step in (0, 0.1] s, got {self.dt_s!r}")
+        if self.dlpf_cfg is not None:
+            dlpf_setting(self.dlpf_cfg)
+        if not (math.isfinite(self.chunk_s) and self.chunk_s > 0.0):
+            raise ConfigError(f"chunk must be a positive time, got {self.chunk_s!r} s")
+
+    def with_pair(self, sensor: str, **changes: Any) -> ReplaySettings:
+        """A copy with ``sensor``'s pair changed (topic, point, mounting), added if new."""
+        pairs = {p.sensor: p for p in self.pairs}
+        base = pairs.get(sensor) or SensorPair(
+            sensor, topics.measured_imu(sensor), topics.DEFAULT_PAIRS.get(sensor, sensor), Mounting.up_axis("+z")
+        )
+        pairs[sensor] = dataclasses.replace(base, **changes)
+        return dataclasses.replace(self, pairs=tuple(pairs.values()))
+
+
+def _section(data: Mapping[str, Any], key: str, allowed: set[str]) -> Mapping[str, Any]:
+    value = data.get(key) or {}
+    if not isinstance(value, Mapping):
+        raise ConfigError(f"{key}: expected a mapping, got {value!r}")
+    unknown = sorted(set(value) - allowed)
+    if unknown:
+        raise ConfigError(f"unknown key {key}.{unknown[0]!r}")
+    return value
+
+
+def _optional_number(value: Any, key: str) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ConfigError(f"{key}: expected a number or null, got {value!r}")
+    return float(value)
+
+
+def _optional_interval(value: Any, key: str) -> tuple[float, float] | None:
+    if value is None:
+        return None
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise ConfigError(f"{key}: expected [t0, t1] in s or null, got {value!r}")
+    t0, t1 = (_optional_number(v, key) for v in value)
+    if t0 is None or t1 is None or not t0 < t1:
+        raise ConfigError(f"{key}: expected [t0, t1] with t0 < t1, got {value!r}")
+    return t0, t1
+
+
+def _pair(sensor: str, value: Any) -> SensorPair:
+    if not isinstance(value, Mapping):
+        raise ConfigError(f"sensors.{sensor}: expected a mapping with topic, point, mounting, got {value!r}")
+    unknown = sorted(set(value) - {"topic", "point", "mounting"})
+    if unknown:
+        raise ConfigError(f"unknown key sensors.{sensor}.{unknown[0]}")
+    try:
+        mounting = Mounting.parse(value.get("mounting", "+z"))
+    except ConfigError as exc:
+        raise ConfigError(f"sensors.{sensor}.mounting: {exc}") from None
+    return SensorPair(
+        sensor=str(sensor),
+        topic=str(value.get("topic", topics.measured_imu(sensor))),
+        point=str(value.get("point", topics.DEFAULT_PAIRS.get(sensor, sensor))),
+        mounting=mounting,
+    )
+
+
+def settings_from_dict(data: Any) -> ReplaySettings:
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"replay settings: expected a mapping of keys, got {data!r}")
+    unknown = sorted(set(data) - {"command_topic", "model", "comparison", "sensors"})
+    if unknown:
+        raise ConfigError(f"replay settings: unknown key {unknown[0]!r}")
+    model = _section(data, "model", {"dt", "dlpf_cfg"})
+    comparison = _section(data, "comparison", {"still_interval", "window", "max_lag", "lowpass"})
+    sensors = data.get("sensors")
+    if not isinstance(sensors, Mapping) or not sensors:
+        raise ConfigError("sensors: expected a mapping of measured sensor names to {topic, point, mounting}")
+    dlpf_cfg = model.get("dlpf_cfg", 3)
+    if dlpf_cfg is not None and (isinstance(dlpf_cfg, bool) or not isinstance(dlpf_cfg, int)):
+        raise ConfigError(f"model.dlpf_cfg: expected an integer 0..6 or null, got {dlpf_cfg!r}")
+    dt = _optional_number(model.get("dt", 1e-3), "model.dt")
+    return ReplaySettings(
+        pairs=tuple(_pair(name, value) for name, value in sensors.items()),
+        command_topic=str(data.get("command_topic", topics.ROTOR_COMMAND)),
+        dt_s=1e-3 if dt is None else dt,
+        dlpf_cfg=dlpf_cfg,
+        still_interval_s=_optional_interval(comparison.get("still_interval", (0.1, 1.0)), "comparison.still_interval"),
+        window_s=_optional_interval(comparison.get("window"), "comparison.window"),
+        max_lag_s=_optional_number(comparison.get("max_lag", 0.02), "comparison.max_lag"),
+        lowpass_hz=_optional_number(comparison.get("lowpass"), "comparison.lowpass"),
+    )
+
+
+def load_settings(path: str | Path) -> ReplaySettings:
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ConfigError(f"cannot read replay settings {path}: {exc.strerror or exc}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+    try:
+        return settings_from_dict(data)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
