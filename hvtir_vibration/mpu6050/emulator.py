@@ -168,15 +168,15 @@ class Mpu6050Emulator(_SmbusMethods):
         self._clock = clock
         self._rng = np.random.default_rng(seed)
         self._who_am_i = int(who_am_i)
-        self._faults: deque[int] = deque()
+        self._faults: deque[int | None] = deque()  # None: let that transaction through
         self.transactions = 0
         self._power_on(self._clock(), busy_s=0.0)
 
     # -- fault injection and ground truth ------------------------------------------------
 
-    def inject_fault(self, code: int = errno.EREMOTEIO, count: int = 1) -> None:
-        """Fail the next ``count`` transactions with ``OSError(code)``, touching nothing."""
-        self._faults.extend([int(code)] * int(count))
+    def inject_fault(self, code: int = errno.EREMOTEIO, count: int = 1, *, after: int = 0) -> None:
+        """Let ``after`` transactions pass, then fail ``count`` with ``OSError(code)``, touching nothing."""
+        self._faults.extend([None] * int(after) + [int(code)] * int(count))
 
     def reset_spontaneously(self) -> None:
         """A brown-out: every register back to its power-on value, chip asleep, FIFO empty."""
@@ -207,8 +207,9 @@ class Mpu6050Emulator(_SmbusMethods):
     def begin_transaction(self) -> None:
         now = self._clock()
         self.transactions += 1
-        if self._faults:
-            raise _bus_error(self._faults.popleft(), "injected")
+        code = self._faults.popleft() if self._faults else None
+        if code is not None:
+            raise _bus_error(code, "injected")
         if now < self._busy_until_s:
             raise _bus_error(errno.EREMOTEIO, "chip still resetting")
         self._advance(now)

@@ -1,0 +1,252 @@
+"""The driver against the emulator: init, configuration, scaling, bursts, FIFO, devices."""
+import math
+
+import numpy as np
+import pytest
+
+from hvtir_vibration.mpu6050 import (
+    EmulatedBus,
+    ManualClock,
+    Mpu6050,
+    Mpu6050ConfigError,
+    Mpu6050Emulator,
+    Mpu6050Error,
+    SensorModel,
+    WrongDeviceError,
+    at_rest,
+)
+from hvtir_vibration.mpu6050.registers import Register
+
+G = 9.80665
+
+
+class RecordingBus:
+    """Passes every call to ``inner`` and remembers it as (method, args)."""
+
+    def __init__(self, inner):
+        self.inner = inner
+        self.calls = []
+
+    def __getattr__(self, name):
+        method = getattr(self.inner, name)
+
+        def record(*args):
+            self.calls.append((name, args))
+            return method(*args)
+
+        return record
+
+    def writes(self):
+        return [(args[1], args[2]) for name, args in self.calls if name == "write_byte_data"]
+
+
+def constant(force_mps2, rate_rads=(0.0, 0.0, 0.0)):
+    def truth(t):
+        return np.tile(force_mps2, (len(t), 1)), np.tile(rate_rads, (len(t), 1))
+
+    return truth
+
+
+def rig(truth=None, model=None, **chip_options):
+    clock = ManualClock()
+    chip = Mpu6050Emulator(truth or at_rest(), clock=clock, sensor_model=model or SensorModel.ideal(), **chip_options)
+    return clock, chip, Mpu6050(chip, clock=clock, sleep=clock.sleep)
+
+
+def test_init_resets_waits_wakes_on_the_pll_checks_identity_then_configures():
+    clock = ManualClock()
+    bus = RecordingBus(Mpu6050Emulator(at_rest(), clock=clock))
+    slept = []
+
+    def sleep(seconds):
+        slept.append((len(bus.calls), seconds))
+        clock.sleep(seconds)
+
+    Mpu6050(bus, clock=clock, sleep=sleep)
+    R = Register
+    assert bus.writes() == [
+        (R.PWR_MGMT_1, 0x80),  # DEVICE_RESET
+        (R.PWR_MGMT_1, 0x01),  # awake, clocked from the X-gyro PLL
+        (R.CONFIG, 3),
+        (R.GYRO_CONFIG, 0x00),
+        (R.ACCEL_CONFIG, 0x00),
+        (R.SMPLRT_DIV, 0),
+        # the FIFO reset sequence
+        (R.INT_ENABLE, 0x00),
+        (R.FIFO_EN, 0x00),
+        (R.USER_CTRL, 0x00),
+        (R.USER_CTRL, 0x04),
+        (R.INT_ENABLE, 0x11),
+        (R.USER_CTRL, 0x40),
+        (R.FIFO_EN, 0x08),
+    ]
+    names = [(name, args[1]) for name, args in bus.calls]
+    reset_at = names.index(("write_byte_data", R.PWR_MGMT_1))
+    assert ("read_i2c_block_data", R.WHO_AM_I) == names[reset_at - 1]  # identified before any write
+    assert slept == [(reset_at + 1, 0.1)]  # 100 ms right after DEVICE_RESET
+    assert names[reset_at + 2] == ("read_i2c_block_data", R.WHO_AM_I)  # and again once awake
+
+
+@pytest.mark.parametrize(
+    ("options", "registers"),
+    [
+        (dict(accel_range_g=8, gyro_range_dps=1000, dlpf_cfg=0, sample_rate_hz=500.0), (0, 0x10, 0x10, 15)),
+        (dict(accel_range_g=16, gyro_range_dps=2000, dlpf_cfg=3, sample_rate_hz=200.0), (3, 0x18, 0x18, 4)),
+        (dict(accel_range_g=4, gyro_range_dps=500, dlpf_cfg=6, sample_rate_hz=1000.0), (6, 0x08, 0x08, 0)),
+    ],
+)
+def test_configure_writes_ranges_filter_and_divider(options, registers):
+    clock, chip, driver = rig()
+    driver.configure(**options)
+    written = tuple(chip.register(r) for r in (Register.CONFIG, Register.GYRO_CONFIG, Register.ACCEL_CONFIG, Register.SMPLRT_DIV))
+    assert written == registers
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        (dict(sample_rate_hz=300.0), "333.3"),
+        (dict(sample_rate_hz=2000.0, dlpf_cfg=0), r"\[31.25, 1000\]"),
+        (dict(accel_range_g=3), "accel_range_g"),
+        (dict(gyro_range_dps=300), "gyro_range_dps"),
+        (dict(dlpf_cfg=7), "dlpf_cfg"),
+        (dict(fifo=False, fifo_gyro=True), "fifo_gyro"),
+    ],
+)
+def test_configure_refuses_what_the_chip_cannot_do(options, message):
+    clock, chip, driver = rig()
+    with pytest.raises(Mpu6050ConfigError, match=message):
+        driver.configure(**options)
+
+
+@pytest.mark.parametrize("accel_range_g", [2, 4, 8, 16])
+@pytest.mark.parametrize("gyro_range_dps", [250, 500, 1000, 2000])
+def test_every_range_scales_to_si_units(accel_range_g, gyro_range_dps):
+    fraction = np.array([0.5, -0.25, 0.125])
+    force, rate = fraction * accel_range_g * G, np.radians(fraction * gyro_range_dps)
+    clock, chip, driver = rig(constant(force, rate))
+    driver.configure(accel_range_g=accel_range_g, gyro_range_dps=gyro_range_dps, fifo_gyro=True)
+    clock.advance(0.0105)
+    batch = driver.read_fifo()
+    sample = driver.read_sample()
+    for accel, gyro in ((batch.accel_mps2, batch.gyro_rads), (sample.accel_mps2, sample.gyro_rads)):
+        np.testing.assert_allclose(accel, np.broadcast_to(force, np.shape(accel)), atol=accel_range_g * G / 32768)
+        np.testing.assert_allclose(gyro, np.broadcast_to(rate, np.shape(gyro)), atol=math.radians(gyro_range_dps) / 32768)
+    assert sample.temperature_c == pytest.approx(25.0, abs=1 / 340)
+
+
+def test_readings_saturate_at_the_configured_range():
+    clock, chip, driver = rig(constant([3 * G, -3 * G, 0.0], [0.0, 0.0, math.radians(600)]))
+    driver.configure(accel_range_g=2, gyro_range_dps=500, fifo=False)
+    sample = driver.read_sample()
+    np.testing.assert_allclose(sample.accel_mps2[:2], [2 * G, -2 * G], rtol=1e-4)
+    assert sample.gyro_rads[2] == pytest.approx(math.radians(32767 / 65.5), rel=1e-6)  # datasheet LSB/(°/s)
+
+
+def test_read_sample_is_one_burst_and_never_torn_or_repeated():
+    counts = np.array([0x01FF, 0x0200, -0x0101])  # consecutive samples differ in both bytes
+
+    def truth(t):
+        x = counts[(np.round(t * 1000).astype(int)) % 3] * G / 16384
+        return np.column_stack([x, x, x]), np.zeros((len(t), 3))
+
+    clock = ManualClock()
+    bus = RecordingBus(Mpu6050Emulator(truth, clock=clock, sensor_model=SensorModel.ideal()))
+    driver = Mpu6050(bus, clock=clock, sleep=clock.sleep)
+    driver.configure(fifo=False)
+    del bus.calls[:]
+    seen = [driver.read_sample() for _ in range(30)]
+    bursts = [args for name, args in bus.calls if name == "read_i2c_block_data"]
+    assert all(args[1:] == (Register.INT_STATUS, 15) for args in bursts)
+    assert {name for name, _ in bus.calls} == {"read_i2c_block_data"}
+    raw = [round(s.accel_mps2[0] * 16384 / G) for s in seen]
+    assert set(raw) <= set(counts.tolist())
+    assert all(a != b for a, b in zip(raw, raw[1:]))  # each read waited for a new sample
+    assert all(b.stamp_s > a.stamp_s for a, b in zip(seen, seen[1:]))
+
+
+def test_fifo_reads_whole_packets_over_i2c_rdwr_beyond_32_bytes():
+    clock = ManualClock()
+    bus = RecordingBus(Mpu6050Emulator(at_rest(), clock=clock, sensor_model=SensorModel.ideal()))
+    driver = Mpu6050(bus, clock=clock, sleep=clock.sleep)
+    driver.configure(fifo_gyro=True)
+    clock.advance(0.0025)
+    del bus.calls[:]
+    small = driver.read_fifo()  # 2 packets of 12 bytes
+    clock.advance(0.010)
+    large = driver.read_fifo()  # 10 packets, 120 bytes
+    assert (len(small), len(large)) == (2, 10)
+    fifo_reads = [(name, args) for name, args in bus.calls if name == "i2c_rdwr" or args[1] == Register.FIFO_R_W]
+    assert [name for name, _ in fifo_reads] == ["read_i2c_block_data", "i2c_rdwr"]
+    np.testing.assert_allclose(large.accel_mps2, np.tile([0, 0, G], (10, 1)), atol=1e-3)
+    np.testing.assert_array_equal(large.gyro_rads, np.zeros((10, 3)))
+
+
+def test_accel_only_fifo_has_no_gyro_and_fifo_reads_need_the_fifo():
+    clock, chip, driver = rig()
+    clock.advance(0.0105)
+    assert driver.read_fifo().gyro_rads is None
+    driver.configure(fifo=False)
+    with pytest.raises(Mpu6050ConfigError, match="fifo=True"):
+        driver.read_fifo()
+
+
+def test_a_slow_reader_overflows_the_fifo_which_is_reset_and_its_losses_counted():
+    clock, chip, driver = rig()
+    clock.advance(0.0005)
+    delivered, lost = 0, 0
+    for late_s in [0.01] * 20 + [0.35] + [0.01] * 20 + [0.1685] + [0.01] * 20:
+        clock.advance(late_s)
+        batch = driver.read_fifo()
+        delivered += len(batch)
+        lost += batch.lost_samples
+        np.testing.assert_allclose(batch.accel_mps2, np.tile([0, 0, G], (len(batch), 1)), atol=1e-3)  # aligned
+    produced = round((clock() - 0.1) / 1e-3)  # the FIFO started 100 ms in, after the reset wait
+    assert delivered + lost == pytest.approx(produced, abs=2)
+    diagnostics = driver.diagnostics
+    # 350 ms overflowed the chip; 168 ms (1008 bytes) left under 3 packets free.
+    assert (diagnostics.fifo_overflows, diagnostics.lost_samples) == (2, lost)
+    assert lost == pytest.approx(350 + 168, abs=5)
+
+
+def test_wrong_who_am_i_is_refused_before_anything_is_written():
+    clock = ManualClock()
+    bus = RecordingBus(Mpu6050Emulator(at_rest(), clock=clock, who_am_i=0x70))
+    with pytest.raises(WrongDeviceError, match="MPU-6500.*allow_relatives"):
+        Mpu6050(bus, clock=clock, sleep=clock.sleep)
+    assert bus.writes() == []
+    with pytest.raises(WrongDeviceError, match="0x00.*no MPU6050"):
+        Mpu6050(Mpu6050Emulator(at_rest(), clock=clock, who_am_i=0x00), clock=clock, sleep=clock.sleep)
+
+
+def test_a_relative_is_driven_when_explicitly_allowed():
+    clock = ManualClock()
+    chip = Mpu6050Emulator(at_rest(), clock=clock, who_am_i=0x98)
+    driver = Mpu6050(chip, clock=clock, sleep=clock.sleep, allow_relatives=True)
+    assert driver.part == "ICM-20689"
+
+
+def test_three_sensors_on_two_buses_read_their_own_signals():
+    clock = ManualClock()
+    forces = {("a", 0x68): [0, 0, G], ("a", 0x69): [0, G, 0], ("b", 0x68): [G, 0, 0]}
+    chips = {key: Mpu6050Emulator(constant(f), address=key[1], clock=clock, sensor_model=SensorModel.ideal()) for key, f in forces.items()}
+    buses = {name: EmulatedBus([c for (n, _), c in chips.items() if n == name]) for name in "ab"}
+    drivers = {key: Mpu6050(buses[key[0]], key[1], clock=clock, sleep=clock.sleep) for key in forces}
+    for driver in drivers.values():  # each init waited 100 ms, overflowing the FIFOs started before
+        driver.read_fifo()
+    clock.advance(0.0105)
+    for key, driver in drivers.items():
+        np.testing.assert_allclose(driver.read_fifo().accel_mps2.mean(axis=0), forces[key], atol=1e-3)
+    with pytest.raises(Mpu6050ConfigError, match="0x68 or 0x69"):
+        Mpu6050(buses["a"], 0x6A, clock=clock, sleep=clock.sleep)
+
+
+def test_close_releases_an_owned_bus_and_ends_the_driver():
+    clock = ManualClock()
+    chip = Mpu6050Emulator(at_rest(), clock=clock)
+    with Mpu6050(None, bus_factory=chip.open, clock=clock, sleep=clock.sleep) as driver:
+        pass
+    with pytest.raises(OSError):
+        chip.read_byte_data(0x68, Register.WHO_AM_I)  # the driver's bus was closed
+    with pytest.raises(Mpu6050Error, match="closed"):
+        driver.read_fifo()

@@ -1,0 +1,121 @@
+"""I2C faults and chip resets are recovered, counted, and never hand out bad samples."""
+import errno
+
+import numpy as np
+import pytest
+
+from hvtir_vibration.mpu6050 import ManualClock, Mpu6050, Mpu6050BusError, Mpu6050Emulator, SensorModel, at_rest
+
+G = 9.80665
+UP = np.array([0.0, 0.0, G])
+
+
+class Rig:
+    """Driver and emulated chip on one hand-advanced clock; counts what reached the caller."""
+
+    def __init__(self, *, factory=True):
+        self.clock = ManualClock()
+        self.chip = Mpu6050Emulator(at_rest(), clock=self.clock, sensor_model=SensorModel.ideal())
+        self.opened = 0
+        self.driver = Mpu6050(
+            None if factory else self.chip,
+            bus_factory=self._open if factory else None,
+            clock=self.clock,
+            sleep=self.clock.sleep,
+        )
+        self.started_s = self.clock()
+        self.delivered = 0
+        self.lost = 0
+
+    def _open(self):
+        self.opened += 1
+        return self.chip.open()
+
+    def read(self, every_s=0.01, times=1):
+        for _ in range(times):
+            self.clock.advance(every_s)
+            batch = self.driver.read_fifo()
+            np.testing.assert_allclose(batch.accel_mps2, np.tile(UP, (len(batch), 1)), atol=1e-3)
+            assert np.all(np.diff(batch.stamp_s) > 0)
+            self.delivered += len(batch)
+            self.lost += batch.lost_samples
+
+    def accounted_for(self):
+        """Delivered plus reported lost equals what the nominal sample clock produced."""
+        return self.delivered + self.lost == pytest.approx((self.clock() - self.started_s) / 1e-3, abs=3)
+
+
+@pytest.mark.parametrize(("code", "counter"), [(errno.EREMOTEIO, "nacks"), (errno.EIO, "io_errors"), (errno.ETIMEDOUT, "timeouts")])
+def test_a_transient_fault_is_retried_counted_and_loses_nothing(code, counter):
+    rig = Rig()
+    rig.read(times=5)
+    rig.chip.inject_fault(code, count=2)  # the INT_STATUS read of the next read_fifo, twice
+    rig.read(times=5)
+    diagnostics = rig.driver.diagnostics
+    assert getattr(diagnostics, counter) == 2
+    assert diagnostics.retries == 2
+    assert (diagnostics.lost_samples, diagnostics.bus_reopens) == (0, 0)
+    assert rig.accounted_for()
+
+
+def test_a_persistent_fault_reopens_the_bus():
+    rig = Rig()
+    rig.read()
+    rig.chip.inject_fault(errno.EIO, count=5)  # more than the 1 + 3 tries of one round
+    rig.read(times=5)
+    diagnostics = rig.driver.diagnostics
+    assert (diagnostics.io_errors, diagnostics.bus_reopens, rig.opened) == (5, 1, 2)
+    assert rig.accounted_for()
+
+
+def test_a_bus_that_stays_down_raises_naming_device_and_errno():
+    rig = Rig(factory=False)
+    rig.chip.inject_fault(errno.ETIMEDOUT, count=4)  # all 1 + 3 tries
+    with pytest.raises(Mpu6050BusError, match=r"0x68.*errno 110.*no bus_factory"):
+        rig.read()
+    assert rig.driver.diagnostics.timeouts == 4
+    rig.read(times=3)  # the caller may go on once the bus is back; the gap is reported
+    assert rig.accounted_for()
+
+
+def test_a_fault_during_the_fifo_drain_resynchronises_instead_of_guessing():
+    rig = Rig()
+    rig.read(times=3)
+    rig.chip.inject_fault(errno.EREMOTEIO, after=2)  # INT_STATUS and FIFO_COUNT pass, the drain fails
+    rig.read(times=5)
+    diagnostics = rig.driver.diagnostics
+    assert (diagnostics.nacks, diagnostics.fifo_resyncs, diagnostics.fifo_overflows) == (1, 1, 0)
+    assert 9 <= diagnostics.lost_samples <= 11  # the 10 samples whose read failed
+    assert rig.accounted_for()
+
+
+def test_a_chip_that_reset_itself_is_found_and_initialised_again():
+    rig = Rig()
+    rig.read(times=3)
+    rig.chip.reset_spontaneously()
+    rig.read(times=20)
+    diagnostics = rig.driver.diagnostics
+    assert diagnostics.chip_resets == 1
+    assert rig.chip.register(0x6B) == 0x01  # awake on the PLL again
+    assert rig.accounted_for()
+
+
+def test_a_reset_that_came_with_bus_faults_is_found_at_the_next_read():
+    rig = Rig()
+    rig.read(times=3)
+    rig.chip.inject_fault(errno.EIO)
+    rig.chip.reset_spontaneously()
+    rig.read()
+    rig.read()
+    assert rig.driver.diagnostics.chip_resets == 1
+    rig.read(times=5)
+    assert rig.accounted_for()
+
+
+def test_read_sample_survives_a_chip_reset():
+    rig = Rig()
+    rig.driver.configure(fifo=False)
+    rig.chip.reset_spontaneously()
+    sample = rig.driver.read_sample()
+    np.testing.assert_allclose(sample.accel_mps2, UP, atol=1e-3)
+    assert rig.driver.diagnostics.chip_resets == 1

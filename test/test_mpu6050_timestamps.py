@@ -1,0 +1,88 @@
+"""FIFO stamps follow the chip's sample clock: no drift, no backward jumps, late reads or not."""
+import numpy as np
+import pytest
+
+from hvtir_vibration.mpu6050 import ManualClock, Mpu6050, Mpu6050Emulator, SampleClock, at_rest
+
+PERIOD_S = 1e-3
+
+
+def read_times(rng, duration_s=6.0):
+    """A poller every 10 ms with scheduling jitter and, now and then, a read 40 ms late."""
+    gaps = 0.010 + rng.uniform(-0.002, 0.002, int(duration_s / 0.010))
+    gaps[rng.choice(len(gaps), size=len(gaps) // 50, replace=False)] += 0.040
+    return np.cumsum(gaps)
+
+
+def check_stamps(stamps, truth, true_period_s):
+    spacing = np.diff(stamps)
+    assert np.all(spacing > 0.0)
+    assert np.all(np.abs(spacing / PERIOD_S - 1.0) < 0.021 + 0.011)  # within tolerance of the estimate
+    error = stamps - truth
+    settled = truth > truth[0] + 1.0
+    assert np.max(np.abs(error[settled])) < 0.6 * true_period_s
+    first, last = error[settled][:1000], error[settled][-1000:]
+    assert abs(np.mean(last) - np.mean(first)) < 0.2 * true_period_s  # no drift
+
+
+@pytest.mark.parametrize("rate_error", [-0.01, -0.003, 0.0, 0.005, 0.01])
+def test_sample_clock_alone_tracks_a_chip_off_by_up_to_one_percent(rate_error):
+    rng = np.random.default_rng(7)
+    true_period_s = PERIOD_S / (1 + rate_error)
+    estimator = SampleClock(PERIOD_S)
+    estimator.restart(0.0)
+    delivered, stamps = 0, []
+    for t in read_times(rng):
+        available = int(np.floor(t / true_period_s))  # samples taken at k * true period, k >= 1
+        stamps.append(estimator.stamp(available - delivered, t, t))
+        delivered = available
+    stamps = np.concatenate(stamps)
+    check_stamps(stamps, true_period_s * np.arange(1, len(stamps) + 1), true_period_s)
+    assert estimator.period_s == pytest.approx(true_period_s, rel=5e-4)
+
+
+@pytest.mark.parametrize("rate_error", [-0.01, 0.01])
+def test_driver_stamps_against_an_emulator_whose_clock_is_one_percent_off(rate_error):
+    clock = ManualClock()
+    chip = Mpu6050Emulator(at_rest(), clock=clock, rate_error=rate_error, seed=3)
+    driver = Mpu6050(chip, clock=clock, sleep=clock.sleep)
+    started_s = clock()
+    batches = []
+    for t in read_times(np.random.default_rng(11)):
+        clock.advance(started_s + t - clock())
+        batches.append(driver.read_fifo())
+    assert sum(b.lost_samples for b in batches) == 0
+    stamps = np.concatenate([b.stamp_s for b in batches])
+    check_stamps(stamps, chip.fifo_sample_times_s(len(stamps)), chip.sample_period_s)
+
+
+def test_a_count_read_stalled_on_the_bus_does_not_pull_the_stamps():
+    """A FIFO_COUNT read that takes 4 ms says little of when it latched: it is not trusted."""
+    clock = ManualClock()
+    chip = Mpu6050Emulator(at_rest(), clock=clock, seed=5)
+
+    class StallingBus:
+        def __getattr__(self, name):
+            return getattr(chip, name)
+
+        def read_i2c_block_data(self, address, register, length, force=None):
+            stall = register == 0x72 and int(clock() * 1000) % 7 == 0
+            if stall:
+                clock.advance(0.004)
+            return chip.read_i2c_block_data(address, register, length)
+
+    driver = Mpu6050(StallingBus(), clock=clock, sleep=clock.sleep)
+    stamps = []
+    for _ in range(400):
+        clock.advance(0.010)
+        stamps.append(driver.read_fifo().stamp_s)
+    stamps = np.concatenate(stamps)
+    check_stamps(stamps, chip.fifo_sample_times_s(len(stamps)), chip.sample_period_s)
+
+
+def test_losses_are_counted_from_the_last_stamp():
+    estimator = SampleClock(PERIOD_S)
+    estimator.restart(0.0)
+    assert estimator.samples_produced_since_last(0.0105) == 10
+    estimator.stamp(10, 0.0105, 0.0105)
+    assert estimator.samples_produced_since_last(0.0505) == pytest.approx(40, abs=1)
