@@ -82,19 +82,19 @@ def test_bad_values_name_the_key(lab_data, dotted, value, message):
         config_from_dict(with_value(lab_data, dotted, value))
 
 
-def test_yaml_reads_exponent_without_sign_as_text(tmp_path):
+@pytest.mark.parametrize(
+    ("written", "message"),
+    [
+        # PyYAML (YAML 1.1) needs a dot and a signed exponent to read a float.
+        (("8.6e+6", "8.6e6"), r"robot\.rotor_component\.stiffness: '8\.6e6' is text"),
+        (("gravity: 9.81", "gravity: .nan"), r"gravity: must be finite"),
+    ],
+)
+def test_yaml_text_is_checked_as_written(tmp_path, written, message):
     text = (CONFIG_DIR / "hvtir_lab.yaml").read_text(encoding="utf-8")
-    path = tmp_path / "unsigned_exponent.yaml"
-    path.write_text(text.replace("8.6e+6", "8.6e6"), encoding="utf-8")
-    with pytest.raises(ConfigError, match=r"robot\.rotor_component\.stiffness: '8\.6e6' is text"):
-        load_config(path)
-
-
-def test_yaml_nan_is_refused(tmp_path):
-    text = (CONFIG_DIR / "hvtir_lab.yaml").read_text(encoding="utf-8")
-    path = tmp_path / "nan.yaml"
-    path.write_text(text.replace("gravity: 9.81", "gravity: .nan"), encoding="utf-8")
-    with pytest.raises(ConfigError, match=r"gravity: must be finite"):
+    path = tmp_path / "edited.yaml"
+    path.write_text(text.replace(*written), encoding="utf-8")
+    with pytest.raises(ConfigError, match=message):
         load_config(path)
 
 
