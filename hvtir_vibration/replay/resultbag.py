@@ -1,0 +1,77 @@
+"""The replay's results as a bag: predicted virtual IMUs, contact forces and metrics.
+
+Topics are the live nodes' (``hvtir_vibration.topics``), so the same tools read a live
+recording and a replay: predicted IMUs on ``predicted_imu(point)`` (sensor_msgs/Imu,
+world-aligned: the specific force is on z), the line's force on each gripper on
+``contact_wrench(g)``, each pair's metrics on ``comparison_metrics(sensor)`` (labelled
+Float64MultiArray) and as a DiagnosticStatus on /diagnostics, stamped at the window's end.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from hvtir_vibration import conversions, topics
+from hvtir_vibration.messages import DIAGNOSTIC_ARRAY, FLOAT64_MULTI_ARRAY, IMU, WRENCH_STAMPED, rosbags_types
+from hvtir_vibration.model import GRIPPERS
+from hvtir_vibration.replay.bagio import BagWriter
+from hvtir_vibration.replay.cdr import imu_encoder, wrench_encoder
+from hvtir_vibration.replay.report import METRIC_NAMES
+from hvtir_vibration.replay.run import PairResult, ReplayResult
+
+#: Samples serialised per batch (bounds the memory of serialised bytes).
+_BATCH = 10_000
+
+
+def _metric_values(pair: PairResult) -> list[float]:
+    return [float(getattr(pair.metrics, name)) for name in METRIC_NAMES]
+
+
+def _status(types, pair: PairResult):  # noqa: ANN001, ANN202 - rosbags MessageTypes / DiagnosticStatus
+    m = pair.metrics
+    ratio = "n/a" if math.isnan(m.max_ratio) else f"{100 * m.max_ratio:+.1f}%"
+    return conversions.diagnostic_status(
+        types, 0, f"hvtir_vibration replay: {pair.pair.sensor}",
+        f"max ratio {ratio}, lag {1e3 * m.lag_s:.1f} ms", pair.pair.sensor,
+        {**m.to_dict(), "point": pair.pair.point, "skipped_messages": pair.skipped_messages},
+    )
+
+
+def write_result_bag(path: Path, result: ReplayResult) -> None:
+    """Write the result bag (mcap rosbag2 directory) at ``path``, which must not exist."""
+    types = rosbags_types()
+    prediction = result.prediction
+    stamp_ns = result.origin_ns + np.rint(prediction.time_s * conversions.NS_PER_S).astype(np.int64)
+    points = tuple(dict.fromkeys(p.pair.point for p in result.pairs))
+    imus = {point: imu_encoder(topics.imu_frame(point)) for point in points}
+    wrenches = {g: wrench_encoder(f"gripper_{g}") for g in GRIPPERS}
+    with BagWriter(path) as bag:
+        for point in points:
+            bag.add_topic(topics.predicted_imu(point), IMU)
+        for g in GRIPPERS:
+            bag.add_topic(topics.contact_wrench(g), WRENCH_STAMPED)
+        for pair in result.pairs:
+            bag.add_topic(topics.comparison_metrics(pair.pair.sensor), FLOAT64_MULTI_ARRAY)
+        bag.add_topic(topics.DIAGNOSTICS, DIAGNOSTIC_ARRAY)
+        for start in range(0, stamp_ns.size, _BATCH):
+            rows = slice(start, start + _BATCH)
+            ns = stamp_ns[rows]
+            streams = []
+            for point, encoder in imus.items():
+                force = np.zeros((ns.size, 3))
+                force[:, 2] = prediction.specific_force(point)[rows]
+                streams.append((topics.predicted_imu(point), encoder.encode(ns, force)))
+            for g, encoder in wrenches.items():
+                streams.append((topics.contact_wrench(g), encoder.encode(ns, prediction.output(f"contact_{g}")[rows])))
+            for k, t in enumerate(ns.tolist()):
+                for topic, raws in streams:
+                    bag.write_raw(topic, t, raws[k])
+        end_ns = result.origin_ns + conversions.seconds_to_ns(result.window_s[1])
+        for pair in result.pairs:
+            bag.write(topics.comparison_metrics(pair.pair.sensor), end_ns,
+                      conversions.labelled_array(types, METRIC_NAMES, _metric_values(pair)), FLOAT64_MULTI_ARRAY)
+        bag.write(topics.DIAGNOSTICS, end_ns,
+                  conversions.diagnostic_array(types, end_ns, [_status(types, p) for p in result.pairs]),
+                  DIAGNOSTIC_ARRAY)
