@@ -18,6 +18,7 @@ from hvtir_vibration.errors import HvtirError
 COMMANDS: dict[str, tuple[str, str]] = {
     "simulate": ("simulate", "run the reference landing scenario and summarise each output"),
     "modes": ("modes", "natural frequencies and static deflection/contact forces"),
+    "bringup": ("bringup", "start the ROS 2 nodes in one process (needs rclpy); --simulated for a desk dry run"),
     "replay": ("replay", "run the model on a landing bag's rotor commands and compare with its IMUs"),
     "make-sample-bag": ("make_sample_bag", "write the synthetic landing bag (bit for bit from a seed)"),
 }

@@ -1,0 +1,83 @@
+"""What ``bringup`` starts: which nodes, with which params file and overrides (ROS-free).
+
+Shared by ``ros2 run hvtir_vibration bringup`` and ``python -m hvtir_vibration bringup``:
+both parse the same options into a :class:`BringupPlan` that the rclpy layer executes.
+Arguments after ``--ros-args`` go to ROS unchanged (``use_sim_time``, remappings...).
+"""
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from hvtir_vibration.errors import ConfigError
+from hvtir_vibration.live.model_offsets import ModelOffset
+from hvtir_vibration.paths import shipped_config
+
+#: Node name -> its params file under config/params/.
+NODES = ("model_node", "imu_node", "comparator_node", "rotor_profile")
+
+
+@dataclass(frozen=True)
+class NodePlan:
+    name: str
+    params_file: Path
+    #: parameter name -> value set over the params file
+    overrides: tuple[tuple[str, object], ...] = ()
+
+
+@dataclass(frozen=True)
+class BringupPlan:
+    nodes: tuple[NodePlan, ...]
+    threads: int | None
+    ros_args: tuple[str, ...]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--simulated", action="store_true",
+                        help="emulated sensors measuring an offset model, and a rotor command source: no hardware")
+    parser.add_argument("--params-dir", type=Path, default=None,
+                        help="folder with <node>.yaml params files (default: the shipped config/params)")
+    parser.add_argument("--offset", action="append", default=[], metavar="KEY*=F|KEY+=D",
+                        help="with --simulated: offset of the measured model (repeatable), e.g. contact.stiffness*=0.8")
+    parser.add_argument("--profile", default=None,
+                        help="with --simulated: 'landing' (default) or a rotor profile CSV file")
+    parser.add_argument("--threads", type=int, default=None, help="executor threads (default: one per CPU)")
+
+
+def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
+    """(our arguments, ROS arguments from ``--ros-args`` on)."""
+    argv = list(argv)
+    if "--ros-args" in argv:
+        i = argv.index("--ros-args")
+        return argv[:i], argv[i:]
+    return argv, []
+
+
+def params_file(params_dir: Path | None, node: str) -> Path:
+    path = (params_dir / f"{node}.yaml") if params_dir is not None else shipped_config(f"params/{node}.yaml")
+    if not path.is_file():
+        raise ConfigError(f"params file for {node} not found: {path}")
+    return path
+
+
+def plan(args: argparse.Namespace, ros_args: Sequence[str] = ()) -> BringupPlan:
+    if not args.simulated and (args.offset or args.profile):
+        raise ConfigError("--offset and --profile only apply with --simulated")
+    if args.threads is not None and args.threads < 1:
+        raise ConfigError(f"--threads must be at least 1, got {args.threads}")
+    for offset in args.offset:
+        ModelOffset.parse(offset)  # refuse a typo before anything starts
+    nodes = [NodePlan("model_node", params_file(args.params_dir, "model_node"))]
+    imu_overrides: list[tuple[str, object]] = []
+    if args.simulated:
+        imu_overrides.append(("source", "simulated"))
+        if args.offset:
+            imu_overrides.append(("simulated_offsets", list(args.offset)))
+    nodes.append(NodePlan("imu_node", params_file(args.params_dir, "imu_node"), tuple(imu_overrides)))
+    nodes.append(NodePlan("comparator_node", params_file(args.params_dir, "comparator_node")))
+    if args.simulated:
+        profile = (("profile", args.profile),) if args.profile else ()
+        nodes.append(NodePlan("rotor_profile", params_file(args.params_dir, "rotor_profile"), profile))
+    return BringupPlan(tuple(nodes), args.threads, tuple(ros_args))

@@ -1,0 +1,45 @@
+"""bringup: model, IMU and comparator nodes (and with --simulated the rotor profile) in one process.
+
+No launch file: each node gets its params file through ``cli_args`` and the plan's
+overrides through ``parameter_overrides`` (which win over the file), and all spin on one
+multi-threaded executor; Ctrl-C stops them cleanly (``runtime.spin``).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from hvtir_vibration.live.bringup import BringupPlan, add_arguments, plan, split_ros_args
+from hvtir_vibration.nodes.comparator_node import ComparatorNode
+from hvtir_vibration.nodes.imu_node import ImuNode
+from hvtir_vibration.nodes.model_node import ModelNode
+from hvtir_vibration.nodes.rotor_profile_node import RotorProfileNode
+from hvtir_vibration.nodes.runtime import spin
+
+_CLASSES = {"model_node": ModelNode, "imu_node": ImuNode, "comparator_node": ComparatorNode,
+            "rotor_profile": RotorProfileNode}
+
+
+def make_nodes(bringup: BringupPlan) -> list[Node]:
+    nodes: list[Node] = []
+    for node in bringup.nodes:
+        nodes.append(_CLASSES[node.name](
+            cli_args=["--ros-args", "--params-file", str(node.params_file)],
+            parameter_overrides=[Parameter(name, value=value) for name, value in node.overrides],
+        ))
+    return nodes
+
+
+def run(bringup: BringupPlan) -> int:
+    return spin(lambda: make_nodes(bringup), [sys.argv[0], *bringup.ros_args], threads=bringup.threads)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ours, ros_args = split_ros_args(sys.argv[1:] if argv is None else argv)
+    parser = argparse.ArgumentParser(prog="bringup", description=__doc__.splitlines()[0])
+    add_arguments(parser)
+    return run(plan(parser.parse_args(ours), ros_args))

@@ -1,0 +1,192 @@
+"""imu_node: N MPU6050s (or emulated ones) published as REP 145 ``data_raw`` with FIFO stamps.
+
+Per sensor: ``hvtir/imu/<name>/data_raw`` (Imu) and ``hvtir/imu/<name>/temperature``
+(Temperature), both sensor-data QoS; service ``hvtir/imu/<name>/calibrate`` (Trigger);
+health on /diagnostics.  ``source: simulated`` replaces the I2C buses by emulated chips
+that measure a second, offset model driven by the rotor commands (a dry run).
+Polling, faults and calibration are :class:`~hvtir_vibration.live.imu_poller.SensorPoller`.
+"""
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool
+from std_srvs.srv import Trigger
+
+from hvtir_vibration import conversions, topics
+from hvtir_vibration.conversions import MessageError
+from hvtir_vibration.live.imu_poller import CalibrationRun, SensorBatch, SensorPoller, SensorSettings
+from hvtir_vibration.live.model_offsets import apply_offsets
+from hvtir_vibration.live.model_stepper import ModelStepper
+from hvtir_vibration.live.simulated_imu import TruthModel, emulated_drivers
+from hvtir_vibration.live.specs import IMU_NODE, ImuNodeSettings, imu_node_settings, sensor_specs
+from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
+from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Error
+from hvtir_vibration.nodes.ros_types import rclpy_types
+from hvtir_vibration.nodes.runtime import COMMAND_QOS, DiagnosticsPublisher, declare, now_ns, spin
+
+NODE_NAME = "imu_node"
+#: Wait for the calibration samples at most this many times their nominal duration (plus 1 s).
+CALIBRATION_PATIENCE = 3.0
+
+
+def calibration_service(sensor: str) -> str:
+    return f"hvtir/imu/{sensor}/calibrate"
+
+
+class _SensorIo:
+    def __init__(self, poller: SensorPoller, data, temperature, message):  # noqa: ANN001 - rclpy objects
+        self.poller = poller
+        self.data = data
+        self.temperature = temperature
+        self.message = message
+
+
+class ImuNode(Node):
+    def __init__(self, **node_options):  # noqa: ANN003 - rclpy Node keyword options
+        super().__init__(NODE_NAME, **node_options)
+        node_values = declare(self, IMU_NODE)
+        values = dict(node_values)
+        for index, name in enumerate(node_values["sensors"]):  # type: ignore[arg-type]
+            values.update(declare(self, sensor_specs(str(name), index)))
+        settings = imu_node_settings(values)
+        self.settings = settings
+        factories, self._to_ros_ns = self._sources(settings)
+        types = rclpy_types()
+        self._types = types
+        self.sensors: list[_SensorIo] = []
+        service_group = MutuallyExclusiveCallbackGroup()
+        for sensor in settings.sensors:
+            poller = SensorPoller(sensor, factories[sensor.name], reopen_interval_s=settings.reopen_interval_s)
+            gyro = np.zeros(3) if sensor.chip.fifo_gyro else None
+            io = _SensorIo(
+                poller,
+                self.create_publisher(types.Imu, topics.measured_imu(sensor.name), qos_profile_sensor_data),
+                self.create_publisher(types.Temperature, topics.measured_temperature(sensor.name),
+                                      qos_profile_sensor_data),
+                conversions.imu(types, 0, sensor.frame_id, (0.0, 0.0, 0.0), gyro,
+                                sensor.accel_stddev_mps2, sensor.gyro_stddev_rads),
+            )
+            self.sensors.append(io)
+            self.create_service(
+                Trigger, calibration_service(sensor.name),
+                lambda request, response, io=io: self._calibrate(io, response), callback_group=service_group,
+            )
+        self._diagnostics = DiagnosticsPublisher(self)
+        self.create_timer(settings.poll_period_s, self._poll)
+        self.create_timer(settings.temperature_period_s, self._publish_temperatures)
+        self.create_timer(settings.diagnostics_period_s, self._publish_diagnostics)
+        self.get_logger().info(
+            f"{'simulated' if settings.simulated else 'hardware'} source, sensors "
+            + ", ".join(f"{s.name} (i2c-{s.bus} 0x{s.address:02x})" for s in settings.sensors)
+        )
+
+    # -- sources -------------------------------------------------------------------------
+    def _sources(self, settings: ImuNodeSettings) -> tuple[dict[str, Callable[[], Mpu6050]], Callable]:
+        if not settings.simulated:
+            def to_ros_ns(stamp_s: np.ndarray) -> np.ndarray:
+                # driver stamps are time.monotonic(): shift them by the present ROS-minus-monotonic offset
+                offset_ns = now_ns(self) - time.monotonic_ns()
+                return np.round(stamp_s * 1e9).astype(np.int64) + offset_ns
+
+            return {s.name: _hardware_driver(s) for s in settings.sensors}, to_ros_ns
+        config = apply_offsets(load_config(settings.model_config_path), settings.simulated_offsets)
+        epoch_ns = now_ns(self)
+        truth = TruthModel(ModelStepper(VibrationModel(config, dt=1e-3), command_timeout_s=1.0), epoch_ns)
+        self.create_subscription(JointState, topics.ROTOR_COMMAND, lambda m: self._on_command(truth, m), COMMAND_QOS)
+        for gripper in GRIPPERS:
+            self.create_subscription(
+                Bool, topics.gripper_contact(gripper),
+                lambda m, g=gripper: truth.stepper.on_contact(now_ns(self), g, bool(m.data)), COMMAND_QOS,
+            )
+        self.get_logger().info("simulated truth model offsets: " + ", ".join(settings.simulated_offsets))
+        factories = emulated_drivers(
+            list(settings.sensors), truth, lambda: truth.clock_s(now_ns(self)), time.sleep, settings.simulated_seed
+        )
+        return factories, lambda stamp_s: epoch_ns + np.round(np.asarray(stamp_s) * 1e9).astype(np.int64)
+
+    def _on_command(self, truth: TruthModel, msg: JointState) -> None:
+        try:
+            truth.stepper.on_command(now_ns(self), conversions.rotor_speeds(msg, topics.ROTOR_JOINTS))
+        except MessageError as exc:
+            self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
+
+    # -- publishing ----------------------------------------------------------------------
+    def _poll(self) -> None:
+        now = now_ns(self)
+        for io in self.sensors:
+            batch = io.poller.poll(now, self._to_ros_ns)
+            if batch is not None:
+                self._publish(io, batch)
+
+    def _publish(self, io: _SensorIo, batch: SensorBatch) -> None:
+        msg, publish = io.message, io.data.publish
+        stamp, a, w = msg.header.stamp, msg.linear_acceleration, msg.angular_velocity
+        sec, nanosec = np.divmod(batch.stamps_ns, conversions.NS_PER_S)
+        gyro = batch.gyro_rads.tolist() if batch.gyro_rads is not None else None
+        for k, (s, ns, (x, y, z)) in enumerate(zip(sec.tolist(), nanosec.tolist(), batch.accel_mps2.tolist())):
+            stamp.sec, stamp.nanosec = s, ns
+            a.x, a.y, a.z = x, y, z
+            if gyro is not None:
+                w.x, w.y, w.z = gyro[k]
+            publish(msg)
+
+    def _publish_temperatures(self) -> None:
+        for io in self.sensors:
+            celsius = io.poller.read_temperature_c()
+            if celsius is not None:
+                stamp = io.poller.last_stamp_ns or now_ns(self)
+                io.temperature.publish(conversions.temperature(self._types, stamp, io.poller.settings.frame_id, celsius))
+
+    def _publish_diagnostics(self) -> None:
+        now = now_ns(self)
+        self._diagnostics.publish(now, [io.poller.status(now) for io in self.sensors])
+
+    # -- calibration service ---------------------------------------------------------------
+    def _calibrate(self, io: _SensorIo, response: Trigger.Response) -> Trigger.Response:
+        """Blocks this service's callback group while the poll timer gathers the still samples."""
+        poller = io.poller
+        run = CalibrationRun(self.settings.calibration_samples)
+        poller.calibration_run = run
+        expected_s = run.sample_count * poller.settings.chip.sample_period_s
+        try:
+            if not run.complete.wait(CALIBRATION_PATIENCE * expected_s + 1.0):
+                response.success = False
+                response.message = f"{poller.settings.name}: too few samples arrived ({poller.last_error or 'no data'})"
+                return response
+            calibration = poller.finish_calibration(run)
+        except Mpu6050Error as exc:
+            response.success, response.message = False, f"{poller.settings.name}: {exc}"
+            return response
+        finally:
+            poller.calibration_run = None
+        response.success = True
+        response.message = (
+            f"{poller.settings.name}: accel bias {np.round(calibration.accel_bias_mps2, 4).tolist()} m/s², "
+            f"gyro bias {np.round(calibration.gyro_bias_rads, 5).tolist()} rad/s, saved to "
+            f"{poller.settings.calibration_file}"
+        )
+        self.get_logger().info(response.message)
+        return response
+
+
+def _hardware_driver(sensor: SensorSettings) -> Callable[[], Mpu6050]:
+    def open_driver() -> Mpu6050:
+        from smbus2 import SMBus
+
+        driver = Mpu6050(None, sensor.address, bus_factory=lambda: SMBus(sensor.bus))
+        c = sensor.chip
+        driver.configure(c.accel_range_g, c.gyro_range_dps, c.dlpf_cfg, c.sample_rate_hz, c.fifo, c.fifo_gyro)
+        return driver
+
+    return open_driver
+
+
+def main(args: list[str] | None = None) -> int:
+    return spin(lambda: [ImuNode()], args)

@@ -1,0 +1,165 @@
+"""model_node: the HVTIR-line model stepped to ROS time, publishing virtual IMUs and contact forces.
+
+Subscribes: rotor commands (JointState, reliable depth 10), gripper contact (Bool, same QoS).
+Publishes per grid sample: ``hvtir/model/<point>/imu`` (Imu, sensor-data QoS) and
+``hvtir/model/contact_<e|f>/wrench`` (WrenchStamped, sensor-data QoS); health on /diagnostics.
+All timing, stale and clock-jump logic is :class:`~hvtir_vibration.live.model_stepper.ModelStepper`.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool
+
+from hvtir_vibration import conversions, topics
+from hvtir_vibration.conversions import MessageError
+from hvtir_vibration.live.health import Level, RateMeter, Status
+from hvtir_vibration.live.model_stepper import ModelStepper, Restart, StepBatch
+from hvtir_vibration.live.specs import MODEL_NODE, model_node_settings
+from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
+from hvtir_vibration.nodes.ros_types import rclpy_types
+from hvtir_vibration.nodes.runtime import COMMAND_QOS, DiagnosticsPublisher, declare, now_ns, on_dynamic_change, spin
+
+NODE_NAME = "model_node"
+
+
+def contact_frame(gripper: str) -> str:
+    return f"gripper_{gripper}_link"
+
+
+class _Channel:
+    """One published stream: a prebuilt message whose stamp and values are overwritten per sample."""
+
+    def __init__(self, publisher, message, column: int):  # noqa: ANN001 - rclpy publisher and message
+        self.publisher = publisher
+        self.message = message
+        self.column = column
+
+
+class ModelNode(Node):
+    def __init__(self, **node_options):  # noqa: ANN003 - rclpy Node keyword options
+        super().__init__(NODE_NAME, **node_options)
+        settings = model_node_settings(declare(self, MODEL_NODE))
+        self.settings = settings
+        model = VibrationModel(load_config(settings.config_path), dt=settings.dt_s, dlpf_cfg=settings.dlpf_cfg)
+        self.stepper = ModelStepper(
+            model, command_timeout_s=settings.command_timeout_s, max_catch_up_s=settings.max_catch_up_s
+        )
+        types = rclpy_types()
+        self._imus = [
+            (
+                _Channel(
+                    self.create_publisher(types.Imu, topics.predicted_imu(imu.point), qos_profile_sensor_data),
+                    conversions.imu(types, 0, imu.frame_id, (0.0, 0.0, 0.0)),
+                    model.imu_names.index(imu.point),
+                ),
+                imu.mounting.up_in_sensor,
+            )
+            for imu in settings.imus
+        ]
+        self._wrenches = [
+            _Channel(
+                self.create_publisher(types.WrenchStamped, topics.contact_wrench(g), qos_profile_sensor_data),
+                conversions.contact_wrench(types, 0, contact_frame(g), 0.0),
+                model.output_names.index(f"contact_{g}"),
+            )
+            for g in GRIPPERS
+        ] if settings.publish_wrench else []
+        self.rejected_commands = 0
+        self._last_rejection = ""
+        self._tick_cost_max_s = 0.0
+        self._overruns = 0
+        self._rate = RateMeter()
+        self.create_subscription(JointState, topics.ROTOR_COMMAND, self._on_command, COMMAND_QOS)
+        for gripper in GRIPPERS:
+            self.create_subscription(
+                Bool, topics.gripper_contact(gripper), lambda msg, g=gripper: self._on_contact(g, msg), COMMAND_QOS
+            )
+        self._diagnostics = DiagnosticsPublisher(self)
+        self.create_timer(settings.tick_period_s, self._tick)
+        self.create_timer(settings.diagnostics_period_s, self._publish_diagnostics)
+        on_dynamic_change(self, MODEL_NODE, self._on_parameter)
+        self.get_logger().info(
+            f"model {settings.config_path} at dt {settings.dt_s * 1e3:g} ms, "
+            f"{len(self._imus)} virtual IMUs, command timeout {settings.command_timeout_s:g} s"
+        )
+
+    def _on_parameter(self, name: str, value: object) -> None:
+        if name == "command_timeout_s":
+            self.stepper.commands.timeout_s = float(value)  # type: ignore[arg-type]
+
+    def _on_command(self, msg: JointState) -> None:
+        try:
+            speeds = conversions.rotor_speeds(msg, topics.ROTOR_JOINTS)
+        except MessageError as exc:
+            self.rejected_commands += 1
+            self._last_rejection = str(exc)
+            self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
+            return
+        self.stepper.on_command(now_ns(self), speeds)
+
+    def _on_contact(self, gripper: str, msg: Bool) -> None:
+        self.stepper.on_contact(now_ns(self), gripper, bool(msg.data))
+
+    def _tick(self) -> None:
+        started = time.perf_counter()
+        now = now_ns(self)
+        batch = self.stepper.tick(now)
+        if batch is None:
+            return
+        if batch.restart in (Restart.CLOCK_BACK, Restart.CLOCK_LEAP):
+            self.get_logger().warning(f"{batch.restart.value}: model restarted in steady state")
+        if len(batch):
+            self._publish(batch)
+            self._rate.add(now, len(batch))
+        cost = time.perf_counter() - started
+        self._tick_cost_max_s = max(self._tick_cost_max_s, cost)
+        self._overruns += cost > self.settings.tick_period_s
+
+    def _publish(self, batch: StepBatch) -> None:
+        sec, nanosec = np.divmod(batch.stamps_ns, conversions.NS_PER_S)
+        stamps = list(zip(sec.tolist(), nanosec.tolist()))
+        forces = batch.samples.specific_force_mps2
+        for channel, up in self._imus:
+            accel = (forces[:, channel.column, None] * up[None, :]).tolist()
+            msg, publish = channel.message, channel.publisher.publish
+            stamp, a = msg.header.stamp, msg.linear_acceleration
+            for (s, ns), (x, y, z) in zip(stamps, accel):
+                stamp.sec, stamp.nanosec = s, ns
+                a.x, a.y, a.z = x, y, z
+                publish(msg)
+        for channel in self._wrenches:
+            msg, publish = channel.message, channel.publisher.publish
+            stamp, force = msg.header.stamp, msg.wrench.force
+            for (s, ns), f in zip(stamps, batch.samples.outputs[:, channel.column].tolist()):
+                stamp.sec, stamp.nanosec = s, ns
+                force.z = f
+                publish(msg)
+
+    def _publish_diagnostics(self) -> None:
+        now = now_ns(self)
+        stepper = self.stepper
+        restarts = {f"restarts: {r.value}": n for r, n in stepper.restarts.items()}
+        timing = Status(
+            Level.WARN if self._overruns else Level.OK,
+            f"{NODE_NAME}: stepping",
+            f"{self._overruns} ticks over their period" if self._overruns else "every tick within its period",
+            values={
+                "grid rate (Hz)": self._rate.rate_hz(now),
+                "samples published": stepper.published,
+                "max tick cost (s)": self._tick_cost_max_s,
+                "tick period (s)": self.settings.tick_period_s,
+                **restarts,
+                "rejected commands": self.rejected_commands,
+                "last rejection": self._last_rejection or "none",
+            },
+        )
+        self._diagnostics.publish(now, [timing, stepper.command_status(now, f"{NODE_NAME}: rotor commands")])
+
+
+def main(args: list[str] | None = None) -> int:
+    return spin(lambda: [ModelNode()], args)

@@ -1,0 +1,25 @@
+"""The rclpy counterpart of ``messages.rosbags_types()``: the same fields, rclpy's classes."""
+from __future__ import annotations
+
+from functools import lru_cache
+
+from hvtir_vibration.messages import MessageTypes
+
+
+@lru_cache(maxsize=1)
+def rclpy_types() -> MessageTypes:
+    from builtin_interfaces.msg import Time
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from geometry_msgs.msg import Quaternion, Vector3, Wrench, WrenchStamped
+    from sensor_msgs.msg import Imu, JointState, Temperature
+    from std_msgs.msg import Bool, Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout
+
+    return MessageTypes(
+        Time=Time, Header=Header, Vector3=Vector3, Quaternion=Quaternion, Wrench=Wrench, Imu=Imu,
+        JointState=JointState, Temperature=Temperature, WrenchStamped=WrenchStamped, Bool=Bool,
+        MultiArrayDimension=MultiArrayDimension, MultiArrayLayout=MultiArrayLayout,
+        Float64MultiArray=Float64MultiArray, KeyValue=KeyValue, DiagnosticStatus=DiagnosticStatus,
+        DiagnosticArray=DiagnosticArray,
+        # rclpy's DiagnosticStatus.level is a byte (b'\x00'), rosbags' an int
+        level_is_bytes=True,
+    )

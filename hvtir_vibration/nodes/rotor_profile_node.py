@@ -1,0 +1,56 @@
+"""rotor_profile: plays the MODEL.md §6 landing profile (or a profile file) as rotor commands.
+
+Publishes ``hvtir/rotors/command`` (JointState, one joint per rotor, rad/s; reliable depth 10)
+at ``rate_hz``; playback is :class:`~hvtir_vibration.live.rotor_profile.ProfilePlayer`.
+"""
+from __future__ import annotations
+
+from rclpy.node import Node
+
+from hvtir_vibration import conversions, topics
+from hvtir_vibration.live.rotor_profile import ProfilePlayer, load_profile
+from hvtir_vibration.live.specs import ROTOR_PROFILE_NODE, rotor_profile_settings
+from hvtir_vibration.model import LandingProfile, load_config
+from hvtir_vibration.nodes.ros_types import rclpy_types
+from hvtir_vibration.nodes.runtime import COMMAND_QOS, declare, now_ns, spin
+
+NODE_NAME = "rotor_profile"
+
+
+class RotorProfileNode(Node):
+    def __init__(self, **node_options):  # noqa: ANN003 - rclpy Node keyword options
+        super().__init__(NODE_NAME, **node_options)
+        settings = rotor_profile_settings(declare(self, ROTOR_PROFILE_NODE))
+        if settings.profile == "landing":
+            hover = load_config(settings.config_path).rotors.hover_speed
+            landing = LandingProfile(hover, settings.hold_s, settings.ramp_s, settings.stopped_s)
+            schedule, duration = landing, landing.duration_s
+        else:
+            schedule, duration = load_profile(settings.profile)
+        self.player = ProfilePlayer(schedule, duration, settings.clock)
+        self._types = rclpy_types()
+        self._publisher = self.create_publisher(self._types.JointState, topics.ROTOR_COMMAND, COMMAND_QOS)
+        self._announced_end = False
+        self._last_ns = 0
+        self.create_timer(settings.period_s, self._publish)
+        self.get_logger().info(
+            f"playing {settings.profile!r} ({duration:g} s) after {settings.clock.start_delay_s:g} s"
+            + (", looped" if settings.clock.loop else "")
+        )
+
+    def _publish(self) -> None:
+        now = now_ns(self)
+        if now <= 0:
+            return  # sim time not started
+        if now < self._last_ns:
+            self.player.restart()  # the clock jumped back: play again from the start
+        self._last_ns = now
+        speeds = self.player.speeds_at(now)
+        self._publisher.publish(conversions.joint_state(self._types, now, topics.ROTOR_JOINTS, speeds))
+        if not self._announced_end and self.player.finished(now):
+            self._announced_end = True
+            self.get_logger().info("profile finished: holding its last command")
+
+
+def main(args: list[str] | None = None) -> int:
+    return spin(lambda: [RotorProfileNode()], args)

@@ -1,0 +1,150 @@
+"""The Jazzy boilerplate every node shares: parameters from specs, diagnostics, spin and shutdown."""
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable, Sequence
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
+
+from hvtir_vibration import conversions
+from hvtir_vibration.errors import ConfigError, HvtirError
+from hvtir_vibration.live.health import Status
+from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
+from hvtir_vibration.nodes.ros_types import rclpy_types
+from hvtir_vibration.topics import DIAGNOSTICS
+
+#: Commands and contact state: every message matters, so reliable; a late joiner needs no history.
+COMMAND_QOS = QoSProfile(
+    history=QoSHistoryPolicy.KEEP_LAST, depth=10,
+    reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.VOLATILE,
+)
+#: /diagnostics as diagnostic_aggregator subscribes to it (reliable, depth 10).
+DIAGNOSTICS_QOS = COMMAND_QOS
+
+_TYPES = {
+    ParamKind.BOOL: ParameterType.PARAMETER_BOOL,
+    ParamKind.INTEGER: ParameterType.PARAMETER_INTEGER,
+    ParamKind.DOUBLE: ParameterType.PARAMETER_DOUBLE,
+    ParamKind.STRING: ParameterType.PARAMETER_STRING,
+    ParamKind.INTEGER_ARRAY: ParameterType.PARAMETER_INTEGER_ARRAY,
+    ParamKind.DOUBLE_ARRAY: ParameterType.PARAMETER_DOUBLE_ARRAY,
+    ParamKind.STRING_ARRAY: ParameterType.PARAMETER_STRING_ARRAY,
+}
+
+
+def descriptor(spec: ParamSpec) -> ParameterDescriptor:
+    """A ParameterDescriptor with the spec's type, meaning and (scalar) range."""
+    constraints = []
+    if spec.choices:
+        constraints.append(f"one of {list(spec.choices)}")
+    if spec.bounds is not None and spec.kind.is_array:
+        constraints.append(f"each in [{spec.bounds[0]:g}, {spec.bounds[1]:g}]")
+    d = ParameterDescriptor(
+        name=spec.name, type=_TYPES[spec.kind], description=spec.description,
+        additional_constraints="; ".join(constraints), read_only=spec.read_only,
+    )
+    if spec.bounds is not None and spec.kind is ParamKind.DOUBLE:
+        d.floating_point_range = [FloatingPointRange(from_value=float(spec.bounds[0]), to_value=float(spec.bounds[1]), step=0.0)]
+    elif spec.bounds is not None and spec.kind is ParamKind.INTEGER:
+        d.integer_range = [IntegerRange(from_value=int(spec.bounds[0]), to_value=int(spec.bounds[1]), step=1)]
+    return d
+
+
+def _default(spec: ParamSpec) -> object:
+    return list(spec.default) if isinstance(spec.default, tuple) else spec.default
+
+
+def declare(node: Node, specs: ParamSpecs) -> dict[str, Value]:
+    """Declare every spec (overrides from params files apply) and validate on set from now on.
+
+    Returns the values; a bad override raises HvtirError with the spec's reason.
+    """
+    _add_validator(node, specs)
+    try:
+        node.declare_parameters("", [(s.name, _default(s), descriptor(s)) for s in specs])
+    except ParameterException as exc:  # a params file or --ros-args -p value was refused
+        raise ConfigError(f"{node.get_name()}: {exc}") from None
+    reason = specs.reason_to_reject({}, current_values(node, specs))  # the cross checks, now all are set
+    if reason is not None:
+        raise ConfigError(f"{node.get_name()}: {reason}")
+    return current_values(node, specs)
+
+
+def current_values(node: Node, specs: ParamSpecs) -> dict[str, Value]:
+    return {s.name: s.normalise(node.get_parameter(s.name).value) for s in specs}
+
+
+def _add_validator(node: Node, specs: ParamSpecs) -> None:
+    def on_set(parameters: list) -> SetParametersResult:
+        owned = {p.name: p.value for p in parameters if p.name in specs.specs}
+        if not owned:
+            return SetParametersResult(successful=True)
+        declared = {s.name: node.get_parameter(s.name).value for s in specs if node.has_parameter(s.name)}
+        reason = specs.reason_to_reject(declared, owned)
+        return SetParametersResult(successful=reason is None, reason=reason or "")
+
+    node.add_on_set_parameters_callback(on_set)
+
+
+def on_dynamic_change(node: Node, specs: ParamSpecs, apply: Callable[[str, Value], None]) -> None:
+    """Call ``apply(name, value)`` after a settable (non read-only) parameter of ``specs`` changed."""
+    dynamic = {s.name: s for s in specs if not s.read_only}
+
+    def post_set(parameters: list) -> None:
+        for p in parameters:
+            if p.name in dynamic:
+                apply(p.name, dynamic[p.name].normalise(p.value))
+
+    node.add_post_set_parameters_callback(post_set)
+
+
+class DiagnosticsPublisher:
+    """Publishes a node's :class:`Status` list on /diagnostics."""
+
+    def __init__(self, node: Node):
+        self._node = node
+        self._types = rclpy_types()
+        self._publisher = node.create_publisher(self._types.DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
+
+    def publish(self, now_ns: int, statuses: Sequence[Status]) -> None:
+        t = self._types
+        hardware = self._node.get_fully_qualified_name()
+        msgs = [
+            conversions.diagnostic_status(t, int(s.level), s.name, s.message, s.hardware_id or hardware, s.values)
+            for s in statuses
+        ]
+        self._publisher.publish(conversions.diagnostic_array(t, now_ns, msgs))
+
+
+def now_ns(node: Node) -> int:
+    return node.get_clock().now().nanoseconds
+
+
+def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = None, threads: int | None = None) -> int:
+    """The Jazzy pattern: init, spin on a multi-threaded executor, Ctrl-C, destroy, try_shutdown.
+
+    A configuration error while the nodes are built is printed on one line (exit 2).
+    """
+    rclpy.init(args=list(args) if args is not None else sys.argv)
+    nodes: list[Node] = []
+    try:
+        nodes = list(make_nodes())
+        executor = MultiThreadedExecutor(num_threads=threads)
+        for node in nodes:
+            executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except HvtirError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
