@@ -1,4 +1,5 @@
 """Bias from a still sensor, relative to its mounting; moving or mis-mounted ones refused."""
+
 import numpy as np
 import pytest
 

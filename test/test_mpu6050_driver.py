@@ -1,4 +1,5 @@
 """The driver against the emulator: init, configuration, scaling, bursts, FIFO, devices."""
+
 import math
 
 import numpy as np
@@ -49,7 +50,9 @@ def constant(force_mps2, rate_rads=(0.0, 0.0, 0.0)):
 
 def rig(truth=None, model=None, **chip_options):
     clock = ManualClock()
-    chip = Mpu6050Emulator(truth or at_rest(), clock=clock, sensor_model=model or SensorModel.ideal(), **chip_options)
+    chip = Mpu6050Emulator(
+        truth or at_rest(), clock=clock, sensor_model=model or SensorModel.ideal(), **chip_options
+    )
     return clock, chip, Mpu6050(chip, clock=clock, sleep=clock.sleep)
 
 
@@ -82,7 +85,7 @@ def test_init_resets_waits_wakes_on_the_pll_checks_identity_then_configures():
     ]
     names = [(name, args[1]) for name, args in bus.calls]
     reset_at = names.index(("write_byte_data", R.PWR_MGMT_1))
-    assert ("read_i2c_block_data", R.WHO_AM_I) == names[reset_at - 1]  # identified before any write
+    assert names[reset_at - 1] == ("read_i2c_block_data", R.WHO_AM_I)  # identified before any write
     assert slept == [(reset_at + 1, 0.1)]  # 100 ms right after DEVICE_RESET
     assert names[reset_at + 2] == ("read_i2c_block_data", R.WHO_AM_I)  # and again once awake
 
@@ -98,7 +101,10 @@ def test_init_resets_waits_wakes_on_the_pll_checks_identity_then_configures():
 def test_configure_writes_ranges_filter_and_divider(options, registers):
     clock, chip, driver = rig()
     driver.configure(**options)
-    written = tuple(chip.register(r) for r in (Register.CONFIG, Register.GYRO_CONFIG, Register.ACCEL_CONFIG, Register.SMPLRT_DIV))
+    written = tuple(
+        chip.register(r)
+        for r in (Register.CONFIG, Register.GYRO_CONFIG, Register.ACCEL_CONFIG, Register.SMPLRT_DIV)
+    )
     assert written == registers
 
 
@@ -130,8 +136,12 @@ def test_every_range_scales_to_si_units(accel_range_g, gyro_range_dps):
     batch = driver.read_fifo()
     sample = driver.read_sample()
     for accel, gyro in ((batch.accel_mps2, batch.gyro_rads), (sample.accel_mps2, sample.gyro_rads)):
-        np.testing.assert_allclose(accel, np.broadcast_to(force, np.shape(accel)), atol=accel_range_g * G / 32768)
-        np.testing.assert_allclose(gyro, np.broadcast_to(rate, np.shape(gyro)), atol=math.radians(gyro_range_dps) / 32768)
+        np.testing.assert_allclose(
+            accel, np.broadcast_to(force, np.shape(accel)), atol=accel_range_g * G / 32768
+        )
+        np.testing.assert_allclose(
+            gyro, np.broadcast_to(rate, np.shape(gyro)), atol=math.radians(gyro_range_dps) / 32768
+        )
     assert sample.temperature_c == pytest.approx(25.0, abs=1 / 340)
 
 
@@ -161,8 +171,8 @@ def test_read_sample_is_one_burst_and_never_torn_or_repeated():
     assert {name for name, _ in bus.calls} == {"read_i2c_block_data"}
     raw = [round(s.accel_mps2[0] * 16384 / G) for s in seen]
     assert set(raw) <= set(counts.tolist())
-    assert all(a != b for a, b in zip(raw, raw[1:]))  # each read waited for a new sample
-    assert all(b.stamp_s > a.stamp_s for a, b in zip(seen, seen[1:]))
+    assert all(a != b for a, b in zip(raw, raw[1:], strict=False))  # each read waited for a new sample
+    assert all(b.stamp_s > a.stamp_s for a, b in zip(seen, seen[1:], strict=False))
 
 
 def test_fifo_reads_whole_packets_over_i2c_rdwr_beyond_32_bytes():
@@ -176,7 +186,9 @@ def test_fifo_reads_whole_packets_over_i2c_rdwr_beyond_32_bytes():
     clock.advance(0.010)
     large = driver.read_fifo()  # 10 packets, 120 bytes
     assert (len(small), len(large)) == (2, 10)
-    fifo_reads = [(name, args) for name, args in bus.calls if name == "i2c_rdwr" or args[1] == Register.FIFO_R_W]
+    fifo_reads = [
+        (name, args) for name, args in bus.calls if name == "i2c_rdwr" or args[1] == Register.FIFO_R_W
+    ]
     assert [name for name, _ in fifo_reads] == ["read_i2c_block_data", "i2c_rdwr"]
     np.testing.assert_allclose(large.accel_mps2, np.tile([0, 0, G], (10, 1)), atol=1e-3)
     np.testing.assert_array_equal(large.gyro_rads, np.zeros((10, 3)))
@@ -200,13 +212,24 @@ def test_a_slow_reader_overflows_the_fifo_which_is_reset_and_its_losses_counted(
         batch = driver.read_fifo()
         delivered += len(batch)
         lost += batch.lost_samples
-        np.testing.assert_allclose(batch.accel_mps2, np.tile([0, 0, G], (len(batch), 1)), atol=1e-3)  # aligned
+        np.testing.assert_allclose(
+            batch.accel_mps2, np.tile([0, 0, G], (len(batch), 1)), atol=1e-3
+        )  # aligned
     produced = round((clock() - 0.1) / 1e-3)  # the FIFO started 100 ms in, after the reset wait
     assert delivered + lost == pytest.approx(produced, abs=2)
     diagnostics = driver.diagnostics
     # 350 ms overflowed the chip; 168 ms (1008 bytes) left under 3 packets free.
     assert (diagnostics.fifo_overflows, diagnostics.lost_samples) == (2, lost)
     assert lost == pytest.approx(350 + 168, abs=5)
+
+
+def test_an_overflow_from_before_a_reconfiguration_is_not_reported_after_it():
+    clock, chip, driver = rig()
+    clock.advance(0.3)  # the FIFO overflows, INT_STATUS latches FIFO_OFLOW
+    driver.configure()
+    clock.advance(0.0105)
+    batch = driver.read_fifo()
+    assert (len(batch), batch.lost_samples, driver.diagnostics.fifo_overflows) == (10, 0, 0)
 
 
 def test_wrong_who_am_i_is_refused_before_anything_is_written():
@@ -229,7 +252,10 @@ def test_a_relative_is_driven_when_explicitly_allowed():
 def test_three_sensors_on_two_buses_read_their_own_signals():
     clock = ManualClock()
     forces = {("a", 0x68): [0, 0, G], ("a", 0x69): [0, G, 0], ("b", 0x68): [G, 0, 0]}
-    chips = {key: Mpu6050Emulator(constant(f), address=key[1], clock=clock, sensor_model=SensorModel.ideal()) for key, f in forces.items()}
+    chips = {
+        key: Mpu6050Emulator(constant(f), address=key[1], clock=clock, sensor_model=SensorModel.ideal())
+        for key, f in forces.items()
+    }
     buses = {name: EmulatedBus([c for (n, _), c in chips.items() if n == name]) for name in "ab"}
     drivers = {key: Mpu6050(buses[key[0]], key[1], clock=clock, sleep=clock.sleep) for key in forces}
     for driver in drivers.values():  # each init waited 100 ms, overflowing the FIFOs started before

@@ -1,11 +1,19 @@
 """The emulator behaves like the register map says, seen through smbus2's methods only."""
+
 import errno
 
 import numpy as np
 import pytest
 from smbus2 import i2c_msg
 
-from hvtir_vibration.mpu6050 import EmulatedBus, ManualClock, Mpu6050ConfigError, Mpu6050Emulator, SensorModel, at_rest
+from hvtir_vibration.mpu6050 import (
+    EmulatedBus,
+    ManualClock,
+    Mpu6050ConfigError,
+    Mpu6050Emulator,
+    SensorModel,
+    at_rest,
+)
 from hvtir_vibration.mpu6050.registers import FifoEnable, Interrupt, PwrMgmt1, Register, UserCtrl
 
 ADDR = 0x68

@@ -1,10 +1,18 @@
 """I2C faults and chip resets are recovered, counted, and never hand out bad samples."""
+
 import errno
 
 import numpy as np
 import pytest
 
-from hvtir_vibration.mpu6050 import ManualClock, Mpu6050, Mpu6050BusError, Mpu6050Emulator, SensorModel, at_rest
+from hvtir_vibration.mpu6050 import (
+    ManualClock,
+    Mpu6050,
+    Mpu6050BusError,
+    Mpu6050Emulator,
+    SensorModel,
+    at_rest,
+)
 
 G = 9.80665
 UP = np.array([0.0, 0.0, G])
@@ -45,7 +53,9 @@ class Rig:
         return self.delivered + self.lost == pytest.approx((self.clock() - self.started_s) / 1e-3, abs=3)
 
 
-@pytest.mark.parametrize(("code", "counter"), [(errno.EREMOTEIO, "nacks"), (errno.EIO, "io_errors"), (errno.ETIMEDOUT, "timeouts")])
+@pytest.mark.parametrize(
+    ("code", "counter"), [(errno.EREMOTEIO, "nacks"), (errno.EIO, "io_errors"), (errno.ETIMEDOUT, "timeouts")]
+)
 def test_a_transient_fault_is_retried_counted_and_loses_nothing(code, counter):
     rig = Rig()
     rig.read(times=5)

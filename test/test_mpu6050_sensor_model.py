@@ -1,11 +1,18 @@
 """The datasheet model: noise density, bias, sensitivity, DLPF, quantisation, saturation."""
+
 import math
 
 import numpy as np
 import pytest
 from scipy import signal
 
-from hvtir_vibration.mpu6050 import ChipSettings, Mpu6050ConfigError, SensorModel, SignalChain, simulate_readings
+from hvtir_vibration.mpu6050 import (
+    ChipSettings,
+    Mpu6050ConfigError,
+    SensorModel,
+    SignalChain,
+    simulate_readings,
+)
 from hvtir_vibration.mpu6050.sensor_model import ACCEL_ZERO_G_TOLERANCE_MPS2, GYRO_ZERO_RATE_TOLERANCE_RADS
 
 G = 9.80665
@@ -48,7 +55,9 @@ def test_the_dlpf_attenuates_like_a_second_order_low_pass(dlpf_cfg, bandwidth_hz
     frequency_hz = bandwidth_hz
     force = np.column_stack([5.0 * np.sin(2 * np.pi * frequency_hz * t), 0 * t, 0 * t])
     model = SensorModel(accel_noise_density_g_rthz=0.0, gyro_noise_density_dps_rthz=0.0)
-    readings = simulate_readings(force, np.zeros_like(force), rng=0, model=model, settings=ChipSettings(dlpf_cfg=dlpf_cfg))
+    readings = simulate_readings(
+        force, np.zeros_like(force), rng=0, model=model, settings=ChipSettings(dlpf_cfg=dlpf_cfg)
+    )
     amplitude = np.std(readings.accel_mps2[2000:, 0]) * math.sqrt(2)
     assert amplitude / 5.0 == pytest.approx(1 / math.sqrt(2), rel=0.03)  # -3 dB at the bandwidth
     assert np.max(np.abs(readings.accel_mps2[2000:, 0])) < 5.0 / math.sqrt(2) * 1.05

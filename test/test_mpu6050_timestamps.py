@@ -1,4 +1,5 @@
 """FIFO stamps follow the chip's sample clock: no drift, no backward jumps, late reads or not."""
+
 import numpy as np
 import pytest
 

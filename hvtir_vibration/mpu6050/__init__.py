@@ -4,6 +4,7 @@ ROS-free: the IMU node wraps :class:`Mpu6050`; tests and dry runs put an
 :class:`Mpu6050Emulator` (or an :class:`EmulatedBus` of several) where the ``smbus2.SMBus``
 goes; the synthetic bag generator calls :func:`simulate_readings` directly.
 """
+
 from hvtir_vibration.mpu6050.calibration import (
     Calibration,
     StillnessLimits,
@@ -26,7 +27,13 @@ from hvtir_vibration.mpu6050.errors import (
 )
 from hvtir_vibration.mpu6050.link import LinkFaults, SmbusLike
 from hvtir_vibration.mpu6050.samples import FifoBatch, ImuSample, Mpu6050Diagnostics
-from hvtir_vibration.mpu6050.sensor_model import ChipSettings, Readings, SensorModel, SignalChain, simulate_readings
+from hvtir_vibration.mpu6050.sensor_model import (
+    ChipSettings,
+    Readings,
+    SensorModel,
+    SignalChain,
+    simulate_readings,
+)
 from hvtir_vibration.mpu6050.timestamps import SampleClock
 
 __all__ = [

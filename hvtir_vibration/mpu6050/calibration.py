@@ -8,6 +8,7 @@ cannot be told apart from one orientation).  Estimation is refused when the spre
 samples says the sensor moved, or when the mean is too far from 1 g up for the mounting to
 be right: a bias larger than the datasheet allows is a wrong orientation, not a bias.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -17,6 +18,7 @@ import numpy as np
 import yaml
 
 from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.mpu6050.arrays import vector3
 from hvtir_vibration.mpu6050.driver import Mpu6050
 from hvtir_vibration.mpu6050.errors import CalibrationError
 from hvtir_vibration.mpu6050.ranges import STANDARD_GRAVITY_MPS2
@@ -50,11 +52,9 @@ class Calibration:
 
     def __post_init__(self) -> None:
         for name in ("accel_bias_mps2", "gyro_bias_rads"):
-            value = np.array(getattr(self, name), dtype=float)
-            if value.shape != (3,) or not np.all(np.isfinite(value)):
-                raise CalibrationError(f"calibration {name} must be 3 finite numbers, got {getattr(self, name)!r}")
-            value.setflags(write=False)
-            object.__setattr__(self, name, value)
+            object.__setattr__(
+                self, name, vector3(getattr(self, name), f"calibration {name}", CalibrationError)
+            )
 
     def correct_accel(self, accel_mps2: np.ndarray) -> np.ndarray:
         return np.asarray(accel_mps2, dtype=float) - self.accel_bias_mps2
@@ -75,7 +75,8 @@ def estimate_bias(
     gyro = np.asarray(gyro_rads, dtype=float).reshape(-1, 3)
     if len(accel) < 2 or len(accel) != len(gyro):
         raise CalibrationError(
-            f"calibration needs the same number (>= 2) of accelerometer and gyro samples, got {len(accel)} and {len(gyro)}"
+            "calibration needs the same number (>= 2) of accelerometer and gyro samples, "
+            f"got {len(accel)} and {len(gyro)}"
         )
     accel_std, gyro_std = accel.std(axis=0), gyro.std(axis=0)
     if np.any(accel_std > limits.max_accel_std_mps2) or np.any(gyro_std > limits.max_gyro_std_rads):
@@ -89,8 +90,9 @@ def estimate_bias(
     if np.linalg.norm(accel_bias) > limits.max_accel_bias_mps2:
         angle = np.degrees(np.arccos(np.clip(mean @ mounting.up_in_sensor / np.linalg.norm(mean), -1.0, 1.0)))
         raise CalibrationError(
-            f"mean specific force {np.array2string(mean, precision=2)} m/s² is {angle:.0f}° from the configured "
-            f"up {np.array2string(mounting.up_in_sensor, precision=2)} (sensor frame): wrong mounting or tilted sensor"
+            f"mean specific force {np.array2string(mean, precision=2)} m/s² is {angle:.0f}° from the "
+            f"configured up {np.array2string(mounting.up_in_sensor, precision=2)} (sensor frame): "
+            "wrong mounting or tilted sensor"
         )
     return Calibration(accel_bias, gyro.mean(axis=0), mounting, len(accel))
 
@@ -126,7 +128,9 @@ def load_calibration(path: str | Path) -> Calibration:
     except (OSError, yaml.YAMLError) as error:
         raise CalibrationError(f"cannot read calibration {path}: {error}") from None
     if not isinstance(document, dict) or document.get(FORMAT_KEY) != FORMAT_VERSION:
-        raise CalibrationError(f"{path} is not an MPU6050 calibration (needs '{FORMAT_KEY}: {FORMAT_VERSION}')")
+        raise CalibrationError(
+            f"{path} is not an MPU6050 calibration (needs '{FORMAT_KEY}: {FORMAT_VERSION}')"
+        )
     try:
         return Calibration(
             accel_bias_mps2=document["accel_bias_mps2"],

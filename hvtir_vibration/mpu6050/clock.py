@@ -1,4 +1,5 @@
 """A hand-advanced clock for deterministic tests, dry runs and faster-than-real-time runs."""
+
 from __future__ import annotations
 
 

@@ -1,4 +1,5 @@
 """The settings one MPU6050 runs with, validated against what the chip can do."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass

@@ -8,11 +8,12 @@ sequence and the samples lost are counted, and a chip found asleep after a fault
 itself) is initialised again.  The caller gets fresh samples or an exception, never a
 stale or torn one labelled as new.
 """
+
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, replace
+from dataclasses import replace
 from types import TracebackType
 
 import numpy as np
@@ -20,7 +21,12 @@ import numpy as np
 from hvtir_vibration.mpu6050.config import Mpu6050Config
 from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError, Mpu6050Error, NoDataError, WrongDeviceError
 from hvtir_vibration.mpu6050.link import I2cLink, SmbusLike, TransferInterrupted
-from hvtir_vibration.mpu6050.ranges import accel_mps2_per_lsb, accel_range_bits, gyro_rads_per_lsb, gyro_range_bits
+from hvtir_vibration.mpu6050.ranges import (
+    accel_mps2_per_lsb,
+    accel_range_bits,
+    gyro_rads_per_lsb,
+    gyro_range_bits,
+)
 from hvtir_vibration.mpu6050.registers import (
     FIFO_SIZE_BYTES,
     KNOWN_RELATIVES,
@@ -34,7 +40,7 @@ from hvtir_vibration.mpu6050.registers import (
     Register,
     UserCtrl,
 )
-from hvtir_vibration.mpu6050.samples import FifoBatch, ImuSample, Mpu6050Diagnostics
+from hvtir_vibration.mpu6050.samples import DriverEvents, FifoBatch, ImuSample, Mpu6050Diagnostics
 from hvtir_vibration.mpu6050.timestamps import SampleClock
 
 ADDRESSES = (0x68, 0x69)  # AD0 low / high
@@ -46,19 +52,12 @@ _STALL_PERIODS = 5
 _STALL_FLOOR_S = 0.05
 
 
-@dataclass(frozen=True)
-class _Events:
-    chip_resets: int = 0
-    fifo_overflows: int = 0
-    fifo_resyncs: int = 0
-    lost_samples: int = 0
-
-
 class Mpu6050:
     """One MPU6050 on an I2C bus (``smbus2.SMBus`` or anything with its methods).
 
-    Creating the driver initialises the chip (reset, wake on the X-gyro PLL, WHO_AM_I
-    check) and applies the default :class:`Mpu6050Config`.  Give ``bus_factory`` (for
+    Creating the driver initialises the chip (WHO_AM_I read before anything is written,
+    DEVICE_RESET, 100 ms wait, wake on the X-gyro PLL, WHO_AM_I again) and applies the
+    default :class:`Mpu6050Config`.  Give ``bus_factory`` (for
     example ``lambda: SMBus(1)``) to let the driver reopen the bus after repeated faults;
     with ``bus=None`` it opens the bus itself and closes it in :meth:`close`.  A bus passed
     in stays the caller's.  One driver per sensor; two sensors share a bus at 0x68 and 0x69.
@@ -82,8 +81,10 @@ class Mpu6050:
         self._clock = clock
         self._sleep = sleep
         self._allow_relatives = allow_relatives
-        self._link = I2cLink(bus, address, bus_factory=bus_factory, sleep=sleep, retries=retries, backoff_s=backoff_s)
-        self._events = _Events()
+        self._link = I2cLink(
+            bus, address, bus_factory=bus_factory, sleep=sleep, retries=retries, backoff_s=backoff_s
+        )
+        self._events = DriverEvents()
         self._faults_checked = 0
         self._pending_overflow = False
         self._pending_lost = 0
@@ -101,7 +102,7 @@ class Mpu6050:
 
     @property
     def diagnostics(self) -> Mpu6050Diagnostics:
-        return Mpu6050Diagnostics(**asdict(self._link.faults), **asdict(self._events))
+        return Mpu6050Diagnostics.of(self._link.faults, self._events)
 
     @property
     def sample_period_estimate_s(self) -> float:
@@ -247,6 +248,7 @@ class Mpu6050:
         write(Register.FIFO_EN, 0)
         write(Register.USER_CTRL, 0)  # FIFO_RESET acts only while FIFO_EN is 0
         write(Register.USER_CTRL, UserCtrl.FIFO_RESET)
+        self._link.read(Register.INT_STATUS, 1)  # clear an overflow flagged before the reset
         write(Register.INT_ENABLE, Interrupt.DATA_RDY | Interrupt.FIFO_OFLOW)
         write(Register.USER_CTRL, UserCtrl.FIFO_EN)
         write(Register.FIFO_EN, self._config.fifo_sources)
@@ -285,7 +287,8 @@ class Mpu6050:
         quiet_s = self._stamps.quiet_for_s(now_s)
         if quiet_s > self._stall_timeout_s() and not self._recover_if_reset():
             raise NoDataError(
-                f"MPU6050 0x{self.address:02x}: no FIFO data for {quiet_s * 1e3:.0f} ms although the chip is awake"
+                f"MPU6050 0x{self.address:02x}: no FIFO data for {quiet_s * 1e3:.0f} ms "
+                "although the chip is awake"
             )
 
     def _stall_timeout_s(self) -> float:
@@ -294,7 +297,9 @@ class Mpu6050:
     # -- helpers --------------------------------------------------------------------------
 
     def _count_events(self, **increments: int) -> None:
-        self._events = replace(self._events, **{k: getattr(self._events, k) + v for k, v in increments.items()})
+        self._events = replace(
+            self._events, **{k: getattr(self._events, k) + v for k, v in increments.items()}
+        )
         self._pending_lost += increments.get("lost_samples", 0)
 
     def _batch(self, stamps: np.ndarray, accel: np.ndarray, gyro: np.ndarray | None) -> FifoBatch:

@@ -21,6 +21,7 @@ touch any register; :meth:`Mpu6050Emulator.reset_spontaneously` is a brown-out; 
 ``who_am_i`` impersonates a relative.  Several chips share one bus through
 :class:`EmulatedBus`.
 """
+
 from __future__ import annotations
 
 import abc
@@ -63,7 +64,9 @@ _READ_ONLY = frozenset(range(Register.INT_STATUS, Register.GYRO_ZOUT_L + 1)) | {
     Register.FIFO_COUNT_L,
     Register.WHO_AM_I,
 }
-_SAMPLING_REGISTERS = frozenset({Register.SMPLRT_DIV, Register.CONFIG, Register.GYRO_CONFIG, Register.ACCEL_CONFIG})
+_SAMPLING_REGISTERS = frozenset(
+    {Register.SMPLRT_DIV, Register.CONFIG, Register.GYRO_CONFIG, Register.ACCEL_CONFIG}
+)
 _FIFO_GYRO_AXES = ((FifoEnable.XG, 0), (FifoEnable.YG, 1), (FifoEnable.ZG, 2))
 
 
@@ -108,14 +111,18 @@ class _SmbusMethods(abc.ABC):
         chip.point_at(register)
         chip.write(bytes([value & 0xFF]))
 
-    def read_i2c_block_data(self, i2c_addr: int, register: int, length: int, force: bool | None = None) -> list[int]:
+    def read_i2c_block_data(
+        self, i2c_addr: int, register: int, length: int, force: bool | None = None
+    ) -> list[int]:
         if length > I2C_SMBUS_BLOCK_MAX:
             raise ValueError(f"Desired block length over {I2C_SMBUS_BLOCK_MAX} bytes")
         chip = self._begin(i2c_addr)
         chip.point_at(register)
         return list(chip.read(length))
 
-    def write_i2c_block_data(self, i2c_addr: int, register: int, data: Iterable[int], force: bool | None = None) -> None:
+    def write_i2c_block_data(
+        self, i2c_addr: int, register: int, data: Iterable[int], force: bool | None = None
+    ) -> None:
         payload = bytes(data)
         if len(payload) > I2C_SMBUS_BLOCK_MAX:
             raise ValueError(f"Data length cannot exceed {I2C_SMBUS_BLOCK_MAX} bytes")
@@ -160,7 +167,9 @@ class Mpu6050Emulator(_SmbusMethods):
         who_am_i: int = MPU6050_WHO_AM_I,
     ):
         if not -0.1 < rate_error < 0.1:
-            raise Mpu6050ConfigError(f"emulator rate_error must be a fraction within ±0.1, got {rate_error!r}")
+            raise Mpu6050ConfigError(
+                f"emulator rate_error must be a fraction within ±0.1, got {rate_error!r}"
+            )
         self.address = int(address)
         self.rate_error = float(rate_error)
         self.sensor_model = sensor_model or SensorModel()
@@ -336,7 +345,9 @@ class Mpu6050Emulator(_SmbusMethods):
 
     # -- the FIFO -------------------------------------------------------------------------
 
-    def _push_fifo(self, accel: np.ndarray, temperature: np.ndarray, gyro: np.ndarray, first_s: float) -> None:
+    def _push_fifo(
+        self, accel: np.ndarray, temperature: np.ndarray, gyro: np.ndarray, first_s: float
+    ) -> None:
         enabled = self._regs[Register.FIFO_EN]
         columns = []  # in register order, as the chip writes them
         if enabled & FifoEnable.ACCEL:

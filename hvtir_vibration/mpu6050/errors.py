@@ -3,6 +3,7 @@
 They derive from the project's :class:`~hvtir_vibration.errors.HvtirError`, so the CLI
 prints them on one line and the IMU node logs them and keeps running.
 """
+
 from __future__ import annotations
 
 from hvtir_vibration.errors import ConfigError, HvtirError

@@ -9,8 +9,10 @@ does the caller see :class:`~hvtir_vibration.mpu6050.errors.Mpu6050BusError`.
 Transfers that change state as they go (draining the FIFO) are never repeated: they raise
 :class:`TransferInterrupted` at the first failure, for the driver to resynchronise.
 """
+
 from __future__ import annotations
 
+import contextlib
 import errno
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
@@ -27,9 +29,13 @@ T = TypeVar("T")
 class SmbusLike(Protocol):
     """The subset of ``smbus2.SMBus`` the driver uses."""
 
-    def read_i2c_block_data(self, i2c_addr: int, register: int, length: int, force: bool | None = None) -> list[int]: ...
+    def read_i2c_block_data(
+        self, i2c_addr: int, register: int, length: int, force: bool | None = None
+    ) -> list[int]: ...
 
-    def write_byte_data(self, i2c_addr: int, register: int, value: int, force: bool | None = None) -> None: ...
+    def write_byte_data(
+        self, i2c_addr: int, register: int, value: int, force: bool | None = None
+    ) -> None: ...
 
     def i2c_rdwr(self, *i2c_msgs: i2c_msg) -> None: ...
 
@@ -102,7 +108,8 @@ class I2cLink:
 
     def write(self, register: int, value: int) -> None:
         self._with_retries(
-            lambda bus: bus.write_byte_data(self.address, register, value), f"write of 0x{value:02x} to 0x{register:02x}"
+            lambda bus: bus.write_byte_data(self.address, register, value),
+            f"write of 0x{value:02x} to 0x{register:02x}",
         )
 
     def close(self) -> None:
@@ -137,7 +144,11 @@ class I2cLink:
                 except OSError as error:
                     self._count(error)
                     last, failures = error, failures + 1
-        reopened = "even after reopening the bus" if self._bus_factory else "and no bus_factory was given to reopen the bus"
+        reopened = (
+            "even after reopening the bus"
+            if self._bus_factory
+            else "and no bus_factory was given to reopen the bus"
+        )
         raise Mpu6050BusError(
             f"I2C device 0x{self.address:02x}: {what} failed {failures} times, "
             f"last with errno {last.errno if last else '?'} ({last}), {reopened}"
@@ -151,13 +162,13 @@ class I2cLink:
         try:
             return factory()
         except OSError as error:
-            raise Mpu6050BusError(f"cannot open the I2C bus for device 0x{self.address:02x}: {error}") from error
+            raise Mpu6050BusError(
+                f"cannot open the I2C bus for device 0x{self.address:02x}: {error}"
+            ) from error
 
     def _reopen(self, factory: Callable[[], SmbusLike]) -> None:
-        try:
+        with contextlib.suppress(OSError):  # a failed bus may fail to close; the new one matters
             self._bus.close()
-        except OSError:
-            pass  # a bus that failed may fail to close too; the new one is what matters
         self._bus = self._open(factory)
         self.owns_bus = True
         self.faults = replace(self.faults, bus_reopens=self.faults.bus_reopens + 1)

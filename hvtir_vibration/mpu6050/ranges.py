@@ -3,6 +3,7 @@
 The driver, the emulator and the sensor model all convert with these functions, so the
 three agree on what one LSB is.
 """
+
 from __future__ import annotations
 
 import math

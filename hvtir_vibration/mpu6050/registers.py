@@ -4,6 +4,7 @@ Only the registers the driver and the emulator use are named.  Both sides import
 constants, so a wrong address would show up as a failing known-answer test rather than
 as two modules that agree with each other by accident.
 """
+
 from __future__ import annotations
 
 from enum import IntEnum, IntFlag

@@ -1,15 +1,13 @@
 """What the driver returns: one sample, a FIFO batch, and its fault counters."""
+
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
-
-def _frozen(array: np.ndarray | None) -> np.ndarray | None:
-    if array is not None:
-        array.setflags(write=False)
-    return array
+from hvtir_vibration.mpu6050.arrays import read_only
+from hvtir_vibration.mpu6050.link import LinkFaults
 
 
 @dataclass(frozen=True)
@@ -26,8 +24,8 @@ class ImuSample:
     temperature_c: float
 
     def __post_init__(self) -> None:
-        _frozen(self.accel_mps2)
-        _frozen(self.gyro_rads)
+        read_only(self.accel_mps2)
+        read_only(self.gyro_rads)
 
 
 @dataclass(frozen=True)
@@ -45,25 +43,28 @@ class FifoBatch:
     lost_samples: int = 0
 
     def __post_init__(self) -> None:
-        _frozen(self.stamp_s)
-        _frozen(self.accel_mps2)
-        _frozen(self.gyro_rads)
+        read_only(self.stamp_s)
+        read_only(self.accel_mps2)
+        read_only(self.gyro_rads)
 
     def __len__(self) -> int:
         return len(self.stamp_s)
 
 
 @dataclass(frozen=True)
-class Mpu6050Diagnostics:
-    """Every fault the driver met and what it cost, counted since it was created."""
+class DriverEvents:
+    """What faults cost the sample stream, counted by the driver."""
 
-    nacks: int = 0
-    io_errors: int = 0
-    timeouts: int = 0
-    other_errors: int = 0
-    retries: int = 0
-    bus_reopens: int = 0
     chip_resets: int = 0
     fifo_overflows: int = 0
     fifo_resyncs: int = 0
     lost_samples: int = 0
+
+
+@dataclass(frozen=True)
+class Mpu6050Diagnostics(DriverEvents, LinkFaults):
+    """Every fault the driver met (bus and chip) and what it cost, since it was created."""
+
+    @classmethod
+    def of(cls, link: LinkFaults, events: DriverEvents) -> Mpu6050Diagnostics:
+        return cls(**asdict(link), **asdict(events))

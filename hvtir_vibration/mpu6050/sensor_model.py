@@ -9,6 +9,7 @@ synthetic bag generator calls :func:`simulate_readings` on a whole signal.  Both
 from a caller-seeded ``numpy.random.Generator``, one (6,) draw per sample, so a signal fed
 in one call or in chunks gives the same output bit for bit.
 """
+
 from __future__ import annotations
 
 import math
@@ -17,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hvtir_vibration.dlpf import LowPass, dlpf_setting
+from hvtir_vibration.mpu6050.arrays import vector3
 from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError
 from hvtir_vibration.mpu6050.ranges import (
     STANDARD_GRAVITY_MPS2,
@@ -54,10 +56,7 @@ class SensorModel:
 
     def __post_init__(self) -> None:
         for name in _VECTOR_FIELDS:
-            value = np.array(getattr(self, name), dtype=float)
-            if value.shape != (3,) or not np.all(np.isfinite(value)):
-                raise Mpu6050ConfigError(f"sensor model {name} must be 3 finite numbers, got {getattr(self, name)!r}")
-            value.setflags(write=False)
+            value = vector3(getattr(self, name), f"sensor model {name}", Mpu6050ConfigError)
             object.__setattr__(self, name, value)
         for name in ("accel_noise_density_g_rthz", "gyro_noise_density_dps_rthz"):
             if not float(getattr(self, name)) >= 0.0:
@@ -118,17 +117,22 @@ class SignalChain:
             self._accel_filter = LowPass(setting.accel_bandwidth_hz, sample_rate_hz, 3)
             self._gyro_filter = LowPass(setting.gyro_bandwidth_hz, sample_rate_hz, 3)
 
-    def counts(self, specific_force_mps2: np.ndarray, angular_rate_rads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def counts(
+        self, specific_force_mps2: np.ndarray, angular_rate_rads: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Accelerometer and gyroscope output counts, both int16 of shape (K, 3)."""
         force = np.asarray(specific_force_mps2, dtype=float).reshape(-1, 3)
         rate = np.asarray(angular_rate_rads, dtype=float).reshape(-1, 3)
         if force.shape != rate.shape:
             raise Mpu6050ConfigError(
-                f"specific force {force.shape} and angular rate {rate.shape} must have the same number of samples"
+                f"specific force {force.shape} and angular rate {rate.shape} "
+                "must have the same number of samples"
             )
         m = self.model
         noise = self._rng.standard_normal((force.shape[0], 6))
-        accel = force * (1.0 + m.accel_scale_error) + m.accel_bias_mps2 + noise[:, :3] * self._accel_sigma_mps2
+        accel = (
+            force * (1.0 + m.accel_scale_error) + m.accel_bias_mps2 + noise[:, :3] * self._accel_sigma_mps2
+        )
         gyro = rate * (1.0 + m.gyro_scale_error) + m.gyro_bias_rads + noise[:, 3:] * self._gyro_sigma_rads
         if self._accel_filter is not None and self._gyro_filter is not None:
             accel = self._accel_filter.apply(accel)
@@ -136,7 +140,9 @@ class SignalChain:
         return to_counts(accel, self.accel_mps2_per_lsb), to_counts(gyro, self.gyro_rads_per_lsb)
 
     def temperature_count(self) -> int:
-        return int(np.clip(round((self.model.temperature_c - TEMP_OFFSET_DEGC) * TEMP_LSB_PER_DEGC), -32768, 32767))
+        return int(
+            np.clip(round((self.model.temperature_c - TEMP_OFFSET_DEGC) * TEMP_LSB_PER_DEGC), -32768, 32767)
+        )
 
 
 @dataclass(frozen=True)
@@ -162,7 +168,9 @@ def simulate_readings(
 
     ``rng`` is a Generator or a seed; the same seed gives the same readings bit for bit.
     """
-    chain = SignalChain(model or SensorModel(), settings or ChipSettings(), sample_rate_hz, np.random.default_rng(rng))
+    chain = SignalChain(
+        model or SensorModel(), settings or ChipSettings(), sample_rate_hz, np.random.default_rng(rng)
+    )
     accel_counts, gyro_counts = chain.counts(specific_force_mps2, angular_rate_rads)
     return Readings(
         accel_counts=accel_counts,

@@ -13,6 +13,7 @@ the estimator aims it at the middle of that interval, half a period before the r
 The spacing of stamps is held within ``period * (1 ± tolerance)``, so stamps never go
 backwards, never jump, and follow a clock that is off by less than ``tolerance``.
 """
+
 from __future__ import annotations
 
 import math
@@ -38,7 +39,9 @@ class SampleClock:
         if not nominal_period_s > 0.0:
             raise Mpu6050ConfigError(f"sample period must be > 0 s, got {nominal_period_s!r}")
         if not 0.0 < tolerance < 0.5 or not 0.0 < gain <= 1.0:
-            raise Mpu6050ConfigError(f"stamp tolerance must be in (0, 0.5) and gain in (0, 1], got {tolerance}, {gain}")
+            raise Mpu6050ConfigError(
+                f"stamp tolerance must be in (0, 0.5) and gain in (0, 1], got {tolerance}, {gain}"
+            )
         self.nominal_period_s = float(nominal_period_s)
         self.tolerance = float(tolerance)
         self.gain = float(gain)

@@ -1,0 +1,24 @@
+"""Read-only numpy arrays for the frozen value types of this package."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def read_only(array: np.ndarray | None) -> np.ndarray | None:
+    """Make ``array`` immutable in place, so a frozen dataclass holding it stays frozen."""
+    if array is not None:
+        array.setflags(write=False)
+    return array
+
+
+def vector3(value: object, what: str, error: type[Exception]) -> np.ndarray:
+    """A read-only copy of ``value`` as three finite floats, or ``error`` naming ``what``."""
+    try:
+        vector = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        vector = np.empty(0)
+    if vector.shape != (3,) or not np.all(np.isfinite(vector)):
+        raise error(f"{what} must be 3 finite numbers, got {value!r}")
+    vector.setflags(write=False)
+    return vector
