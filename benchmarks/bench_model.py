@@ -10,7 +10,7 @@ scenario on the 1 ms grid, times in one run:
 - a plain per-step ``x = Phi x + E v`` Python loop;
 
 then sweeps the propagator's block length and reports the largest deviation of the model
-from an independent Radau solution of the continuous system (``test/test_model_radau.py``).
+from an independent Radau solution of the continuous system (``hvtir_vibration.model.reference``).
 
 Single-threaded on purpose: OMP_NUM_THREADS and OPENBLAS_NUM_THREADS (and MKL's) are set
 to 1 inside this script before numpy is imported, so the figures are per core.
@@ -25,7 +25,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
 import argparse  # noqa: E402
-import importlib.util  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from collections.abc import Callable  # noqa: E402
@@ -41,6 +40,7 @@ from scipy import signal  # noqa: E402
 from hvtir_vibration.model import LandingProfile, VibrationModel, load_config  # noqa: E402
 from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem, discretise  # noqa: E402
 from hvtir_vibration.model.inputs import input_rows, integrate_phase  # noqa: E402
+from hvtir_vibration.model.reference import radau_outputs  # noqa: E402
 
 DT = 1e-3  # s: the 1 kHz output grid
 WATCHED = ("gripper_e", "line_e", "body", "contact_e")
@@ -113,14 +113,6 @@ def loop_outputs(discrete: DiscreteSystem, x0: np.ndarray, inputs: np.ndarray) -
     return y
 
 
-def load_radau_reference() -> Callable:
-    """The test suite's continuous-time reference solver, reused rather than copied."""
-    spec = importlib.util.spec_from_file_location("test_model_radau", ROOT / "test" / "test_model_radau.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.radau_landing
-
-
 def radau_deviation(config_path: Path, window_s: float) -> tuple[dict[str, float], float, float]:
     """Max |model - Radau| / max |Radau| per watched output over [0, window_s]; Radau wall time."""
     config = load_config(config_path)
@@ -129,7 +121,7 @@ def radau_deviation(config_path: Path, window_s: float) -> tuple[dict[str, float
     steps = round(window_s / DT)
     t_eval = DT * np.arange(1, steps + 1)
     start = time.perf_counter()
-    reference = load_radau_reference()(model, profile, t_eval)
+    reference = radau_outputs(model, profile, t_eval)
     radau_s = time.perf_counter() - start
     outputs = model.advance(steps, profile).outputs
     deviation = {}

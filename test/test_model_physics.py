@@ -244,22 +244,24 @@ def test_mass_hung_from_line_node_two_dof_closed_form():
     assert free[1] == pytest.approx(math.sqrt(2 * k / m), rel=1e-12)
 
 
-def test_robot_rigid_motions_strain_no_spring(lab):
+def test_robot_rigid_motions_are_held_by_gravity_alone(lab):
     robot = Robot(lab.robot)
     dofs = robot.dofs
-    elements = robot.elements + (robot.roll_restoring(G),)
+    elements = robot.elements + robot.gravity_restoring(G)
     stiffness = assemble(dofs, elements, frozenset()).stiffness
     r = lab.robot.body.attachment_radius
     levers = {"a": (-r, 0), "c": (r, 0), "b": (0, -r), "d": (0, r), "e": (-r / 2, -r / 2), "f": (r / 2, r / 2)}
     heave = np.array([0.0 if dof.name in (TILT_X, TILT_Y) else 1.0 for dof in dofs])
-    # Pitch about the axis across E-F (theta_x = theta_y = 1 rad): every part follows its point.
-    pitch = np.array([_pitch_displacement(dof.name, levers) for dof in dofs])
     assert np.abs(stiffness @ heave).max() < 1e-6
-    assert np.abs(stiffness @ pitch).max() < 1e-6
-    # Roll about the E-F axis is held by the pendulum term alone: k = m_total g d_hang.
+    # Rigid pitch across E-F and roll about E-F (1 rad each, every part following its
+    # point) strain no spring of the robot: only the pendulum term k = m_total g d_hang.
+    pitch = np.array([_pitch_displacement(dof.name, levers) for dof in dofs]) / math.sqrt(2)
     roll = np.array([{TILT_X: 1.0, TILT_Y: -1.0}.get(dof.name, 0.0) for dof in dofs]) / math.sqrt(2)
     roll += np.array([_roll_displacement(dof.name, levers) for dof in dofs])
-    assert roll @ stiffness @ roll == pytest.approx(12.8 * G * 0.4, rel=1e-9)
+    pendulum = 12.8 * G * 0.4
+    assert pitch @ stiffness @ pitch == pytest.approx(pendulum, rel=1e-9)
+    assert roll @ stiffness @ roll == pytest.approx(pendulum, rel=1e-9)
+    assert pitch @ stiffness @ roll == pytest.approx(0.0, abs=1e-9)
 
 
 def _pitch_displacement(name, levers):

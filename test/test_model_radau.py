@@ -12,6 +12,7 @@ from scipy.integrate import solve_ivp
 
 from hvtir_vibration.model import LandingProfile, VibrationModel, load_config
 from hvtir_vibration.model.inputs import input_rows, integrate_phase
+from hvtir_vibration.model.reference import absolute_tolerances, radau_outputs
 
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "config"
 DT = 1e-3
@@ -23,44 +24,6 @@ def lab():
     return load_config(CONFIG_DIR / "hvtir_lab.yaml")
 
 
-def absolute_tolerances(dofs):
-    """Per-state atol: m, m/s, rad; states are ~1e-5 m and ~1e-3 m/s, phases ~1e2 rad."""
-    return np.concatenate([np.full(dofs, 1e-13), np.full(dofs, 1e-11), np.full(4, 1e-9)])
-
-
-def radau_landing(model, profile, t_eval):
-    """Outputs (K, p) of the continuous system on ``t_eval`` from the model's present state."""
-    config = model.config
-    rotors = config.rotors
-    system = model.system
-    a, b, c, d = system.a, system.b, system.c, system.d
-    s = a.shape[0]
-
-    def inputs(t, phases):
-        speeds = profile.speeds_at(np.atleast_1d(t))
-        return input_rows(rotors, config.gravity, speeds, np.atleast_2d(phases)), speeds
-
-    def rhs(t, y):
-        u, speeds = inputs(t, y[s:])
-        return np.concatenate([a @ y[:s] + b @ u[0], speeds[0]])
-
-    def jacobian(t, y):
-        speed = profile.speeds_at(np.array([t]))[0]
-        jac = np.zeros((s + 4, s + 4))
-        jac[:s, :s] = a
-        # d(unbalance_i)/d(phi_i) = -A (omega_i / omega_hover)^2 sin(phi_i)
-        slope = -rotors.unbalance_amplitude * (speed / rotors.hover_speed) ** 2 * np.sin(y[s:])
-        jac[:s, s:] = b[:, :4] * slope[None, :]
-        return jac
-
-    y0 = np.concatenate([model.state, np.array(rotors.unbalance_phases)])
-    sol = solve_ivp(rhs, (model.time_s, t_eval[-1]), y0, method="Radau", t_eval=t_eval,
-                    jac=jacobian, rtol=1e-8, atol=absolute_tolerances(s // 2))
-    assert sol.success, sol.message
-    u, _ = inputs(t_eval, sol.y[s:].T)
-    return sol.y[:s].T @ c.T + u @ d.T
-
-
 def rms(x):
     return float(np.sqrt(np.mean(x**2)))
 
@@ -70,7 +33,7 @@ def test_landing_matches_radau_within_one_percent(lab):
     profile = LandingProfile(lab.rotors.hover_speed)
     steps = round(profile.duration_s / DT)
     t_eval = DT * np.arange(1, steps + 1)
-    reference = radau_landing(model, profile, t_eval)
+    reference = radau_outputs(model, profile, t_eval)
     samples = model.advance(steps, profile)
     np.testing.assert_allclose(samples.time_s, t_eval, rtol=0, atol=1e-12)
     start, end = profile.ramp_window_s

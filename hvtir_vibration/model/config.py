@@ -95,12 +95,16 @@ class LineConfig:
 class RotorConfig:
     diameter: float = field(metadata=positive())  # m, D_p
     lift_coefficient: float = field(metadata=positive())  # 1, C_F (assumed 0.1)
-    air_temperature: float = field(metadata={"minimum": -273.0})  # degC, T_t
+    air_temperature: float  # degC, T_t, above -273
     air_pressure: float = field(metadata=positive())  # Pa, P_a
     standard_density: float = field(metadata=positive())  # kg/m^3, rho_0
     hover_lift: float = field(metadata=positive())  # N per rotor at hover (sets hover speed)
     unbalance_amplitude: float = field(metadata=non_negative())  # N at hover speed, A
     unbalance_phases: tuple[float, ...] = field(metadata={"length": 4})  # rad, gamma_a..gamma_d
+
+    def __post_init__(self) -> None:
+        if not self.air_temperature > -273.0:  # eq. 4 divides by 273 + T_t
+            raise ConfigError(f"rotors.air_temperature: must be above -273 degC, got {self.air_temperature!r}")
 
     @property
     def air_density(self) -> float:
@@ -153,6 +157,8 @@ def load_config(path: str | Path) -> ModelConfig:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ConfigError(f"cannot read model config {path}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"cannot read model config {path}: not UTF-8 text") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:

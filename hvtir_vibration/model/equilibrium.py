@@ -9,15 +9,19 @@ from hvtir_vibration.model.inputs import ROTOR_COUNT, unbalance
 from hvtir_vibration.model.statespace import ContinuousSystem
 
 
+#: Beyond this condition number K has a free (unrestrained) motion in float64.
+_SINGULAR_CONDITION = 1e13
+
+
 def static_displacement(system: ContinuousSystem, u: np.ndarray) -> np.ndarray:
     """m (rad for tilts), solution of K x = B u."""
-    try:
-        return np.linalg.solve(system.assembly.stiffness, system.input_matrix @ u)
-    except np.linalg.LinAlgError:
+    stiffness = system.assembly.stiffness
+    if np.linalg.cond(stiffness) > _SINGULAR_CONDITION:
         raise HvtirError(
             f"no static equilibrium with contacts {sorted(system.engaged) or 'none'} engaged: "
             "the robot is not held by the line"
-        ) from None
+        )
+    return np.linalg.solve(stiffness, system.input_matrix @ u)
 
 
 def unbalance_steady_state(

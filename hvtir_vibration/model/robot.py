@@ -82,15 +82,24 @@ class Robot:
             )
         return tuple(elements)
 
-    def roll_restoring(self, gravity: float) -> Element:
-        """Pendulum stiffness about the E-F axis, phi = (theta_x - theta_y) / sqrt 2.
+    def gravity_restoring(self, gravity: float) -> tuple[Element, ...]:
+        """Pendulum stiffness m g d of the hanging robot about the two horizontal tilt axes.
 
-        Both grippers lie on the line, so no spring of the paper restrains this roll;
-        gravity does, like a pendulum of depth ``hang_depth`` (MODEL.md section 3).
+        Roll about the E-F axis, phi = (theta_x - theta_y) / sqrt 2: both grippers lie on
+        the line, so no spring of the paper restrains it; gravity does, like a pendulum of
+        depth ``hang_depth`` (MODEL.md section 3).  Pitch, (theta_x + theta_y) / sqrt 2,
+        gets the same gravity term: beside the contact springs it is negligible (about
+        1e-4 of their stiffness), but with one gripper open it is all that keeps the
+        hanging robot from pitching freely (a singular K otherwise).
         """
-        phi = Point.combine({TILT_X: 1.0 / math.sqrt(2.0), TILT_Y: -1.0 / math.sqrt(2.0)})
-        k_roll = self.config.total_mass * gravity * self.config.hang_depth
-        return Element("roll_restoring", phi, GROUND, k_roll, 0.0)
+        k = self.config.total_mass * gravity * self.config.hang_depth
+        half = 1.0 / math.sqrt(2.0)
+        roll = Point.combine({TILT_X: half, TILT_Y: -half})
+        pitch = Point.combine({TILT_X: half, TILT_Y: half})
+        return (
+            Element("roll_restoring", roll, GROUND, k, 0.0),
+            Element("pitch_restoring", pitch, GROUND, k, 0.0),
+        )
 
 
 def _chain(

@@ -23,8 +23,11 @@ from hvtir_vibration.model.schedules import SpeedSchedule, as_rotor_speeds
 from hvtir_vibration.model.statespace import ContinuousSystem, continuous_system
 from hvtir_vibration.model.structure import Structure, build_structure, contact_switch
 
-#: Time tolerance (in steps) below which t_end counts as lying on the grid.
+#: Time tolerance (in steps) below which t_end counts as lying on the grid, at least.
 _GRID_SLACK = 1e-9
+#: ... and in units of the float resolution of the times: at ROS epoch times (~1.7e9 s)
+#: a float second is only good to ~2.4e-7 s, so start + k dt may land a hair before k dt.
+_GRID_SLACK_ULPS = 8.0
 
 
 @dataclass(frozen=True)
@@ -88,7 +91,7 @@ class VibrationModel:
         initial_speeds_rads: np.ndarray | None = None,
         engaged: frozenset[str] | None = None,
         dlpf_cfg: int | None = None,
-        block: int = 64,
+        block: int = 32,
     ):
         if not (math.isfinite(dt) and dt > 0):
             raise HvtirError(f"dt must be a positive number of seconds, got {dt!r}")
@@ -142,6 +145,11 @@ class VibrationModel:
         self._x = x.copy()
 
     @property
+    def rotor_phases_rad(self) -> np.ndarray:
+        """rad, unbalance phase of each rotor at ``time_s``."""
+        return self._phases.copy()
+
+    @property
     def system(self) -> ContinuousSystem:
         """The continuous system of the present contact state."""
         return self._continuous[self._engaged]
@@ -178,7 +186,9 @@ class VibrationModel:
     # -- stepping ------------------------------------------------------------------------
     def steps_until(self, t_end_s: float) -> int:
         """Whole grid steps from the present sample up to ``t_end_s`` (0 if it is not later)."""
-        steps = math.floor((t_end_s - self._start_s) / self.dt + _GRID_SLACK) - self._steps
+        resolution = _GRID_SLACK_ULPS * float(np.spacing(max(abs(t_end_s), abs(self._start_s))))
+        slack = max(_GRID_SLACK, resolution / self.dt)
+        steps = math.floor((t_end_s - self._start_s) / self.dt + slack) - self._steps
         return max(steps, 0)
 
     def advance_to(self, t_end_s: float, schedule: SpeedSchedule) -> ModelSamples:
@@ -189,7 +199,7 @@ class VibrationModel:
         """The next ``steps`` grid samples, rotor speeds taken from ``schedule`` at each."""
         k = self._steps + np.arange(1, steps + 1)
         times = self._start_s + k * self.dt
-        speeds = np.asarray(schedule.speeds_at(times), dtype=float).reshape(steps, -1)
+        speeds = np.asarray(schedule.speeds_at(times), dtype=float).reshape(steps, len(self._speeds))
         if steps and (not np.all(np.isfinite(speeds)) or np.any(speeds < 0)):
             raise HvtirError("speed schedule gave non-finite or negative rotor speeds")
         phases = integrate_phase(self._phases, self._speeds, speeds, self.dt)

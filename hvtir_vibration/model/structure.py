@@ -69,7 +69,7 @@ def build_structure(config: ModelConfig) -> Structure:
     )
     return Structure(
         dofs=robot.dofs + line.dofs,
-        elements=robot.elements + (robot.roll_restoring(config.gravity),) + line.elements + contacts,
+        elements=robot.elements + robot.gravity_restoring(config.gravity) + line.elements + contacts,
         rotor_points=tuple(Point.of(rotor_dof(i)) for i in ROTORS),
         accelerations=(
             *(AccelerationProbe(f"gripper_{j}", Point.of(gripper_dof(j))) for j in GRIPPERS),
