@@ -7,8 +7,6 @@ that cannot be used (NaN, a missing joint) are skipped and counted, never used.
 """
 from __future__ import annotations
 
-import sqlite3
-import struct
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,8 +18,6 @@ from hvtir_vibration.messages import IMU, JOINT_STATE, typestore
 from hvtir_vibration.replay.cdr import decode_imu
 from hvtir_vibration.replay.errors import BagError
 
-#: What rosbags raises on bytes that are not a bag, or a bag cut short.
-_CORRUPT = (struct.error, EOFError, ValueError, IndexError, KeyError, sqlite3.DatabaseError)
 #: Messages decoded per batch: bounds the memory of raw bytes held at once.
 _BATCH = 8192
 
@@ -69,7 +65,7 @@ class BagReader:
     """An open rosbag2 bag: a directory with metadata.yaml, or a bare .mcap or .db3 file."""
 
     def __init__(self, path: str | Path):
-        from rosbags.rosbag2 import Reader, ReaderError
+        from rosbags.rosbag2 import Reader
 
         self.path = Path(path)
         if not self.path.exists():
@@ -77,9 +73,8 @@ class BagReader:
         try:
             self._reader = Reader(self.path)
             self._reader.open()
-        except (ReaderError, FileNotFoundError, *_CORRUPT) as exc:
+        except Exception as exc:  # noqa: BLE001 - rosbags raises many types on bytes that are not a bag
             raise BagError(f"cannot read bag {self.path}: it is corrupt, truncated or not a rosbag2 bag ({exc})") from None
-        self._reader_error = ReaderError
         self.topics: dict[str, str] = {c.topic: c.msgtype for c in self._reader.connections}
         if not self.topics or self._reader.message_count == 0:
             self.close()
@@ -121,8 +116,8 @@ class BagReader:
         for topic in imu_topics:
             self.require(topic, IMU)
         self.require(command_topic, JOINT_STATE)
-        imus = {topic: _ImuCollector() for topic in imu_topics}
-        commands = _CommandCollector(joints)
+        imus = {topic: _ImuCollector(self.path, topic) for topic in imu_topics}
+        commands = _CommandCollector(self.path, command_topic, joints)
         for count, (topic, raw) in enumerate(self._raw_messages([*imu_topics, command_topic]), 1):
             if topic == command_topic:
                 commands.add(raw)
@@ -130,22 +125,24 @@ class BagReader:
                 imus[topic].add(raw)
             if on_message is not None and count % _BATCH == 0:
                 on_message(count)
-        records = {topic: collector.record(self.path, topic) for topic, collector in imus.items()}
-        return records, commands.record(self.path, command_topic)
+        return {topic: collector.record() for topic, collector in imus.items()}, commands.record()
 
     def _raw_messages(self, topics: Sequence[str]) -> Iterator[tuple[str, bytes]]:
         wanted = [c for c in self._reader.connections if c.topic in topics]
+        # Only rosbags' own reading runs inside this try (the caller's loop body does not):
+        # whatever it raises (ReaderError, a zstd or struct error...) means bad bytes.
         try:
             for connection, _, raw in self._reader.messages(connections=wanted):
                 yield connection.topic, raw
-        except (self._reader_error, *_CORRUPT) as exc:
+        except Exception as exc:  # noqa: BLE001
             raise BagError(f"cannot read bag {self.path}: it is corrupt or truncated ({exc})") from None
 
 
 class _ImuCollector:
     """Decodes Imu messages in batches into growing stamp/acceleration arrays."""
 
-    def __init__(self) -> None:
+    def __init__(self, path: Path, topic: str):
+        self._path, self._topic = path, topic
         self._pending: list[bytes] = []
         self._stamps: list[np.ndarray] = []
         self._accel: list[np.ndarray] = []
@@ -157,12 +154,18 @@ class _ImuCollector:
 
     def _flush(self) -> None:
         if self._pending:
-            stamps, accel = decode_imu(self._pending)
+            try:
+                stamps, accel = decode_imu(self._pending)
+            except Exception as exc:  # noqa: BLE001 - rosbags' deserialiser on bytes that are not an Imu
+                raise BagError(
+                    f"{self._path}: topic {self._topic!r}: an Imu message cannot be deserialised, the bag is corrupt ({exc})"
+                ) from None
             self._stamps.append(stamps)
             self._accel.append(accel)
             self._pending = []
 
-    def record(self, path: Path, topic: str) -> ImuRecord:
+    def record(self) -> ImuRecord:
+        path, topic = self._path, self._topic
         self._flush()
         if not self._stamps:
             raise BagError(f"{path}: topic {topic!r} has no messages")
@@ -178,7 +181,8 @@ class _ImuCollector:
 class _CommandCollector:
     """Rotor speeds of JointState messages (few: ~100 Hz), through rosbags' deserialiser."""
 
-    def __init__(self, joints: Sequence[str]):
+    def __init__(self, path: Path, topic: str, joints: Sequence[str]):
+        self._path, self._topic = path, topic
         self._joints = tuple(joints)
         self._stamps: list[int] = []
         self._speeds: list[np.ndarray] = []
@@ -187,7 +191,13 @@ class _CommandCollector:
         self._store = typestore()
 
     def add(self, raw: bytes) -> None:
-        msg = self._store.deserialize_cdr(raw, JOINT_STATE)
+        try:
+            msg = self._store.deserialize_cdr(raw, JOINT_STATE)
+        except Exception as exc:  # noqa: BLE001 - rosbags' deserialiser on bytes that are not a JointState
+            raise BagError(
+                f"{self._path}: topic {self._topic!r}: a JointState message cannot be deserialised, "
+                f"the bag is corrupt ({exc})"
+            ) from None
         try:
             speeds = conversions.rotor_speeds(msg, self._joints)
         except conversions.MessageError as exc:
@@ -197,7 +207,8 @@ class _CommandCollector:
         self._stamps.append(conversions.stamp_to_ns(msg.header.stamp))
         self._speeds.append(speeds)
 
-    def record(self, path: Path, topic: str) -> CommandRecord:
+    def record(self) -> CommandRecord:
+        path, topic = self._path, self._topic
         if not self._stamps:
             why = f" usable ({self._skipped} skipped: {self._first_reason})" if self._skipped else ""
             raise BagError(f"{path}: topic {topic!r} has no messages{why}")

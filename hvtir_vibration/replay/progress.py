@@ -63,7 +63,8 @@ class ProgressBar:
         self._drawn = -1
 
 
-def progress_for(stream: TextIO = sys.stderr) -> Progress:
-    """A bar when ``stream`` is a terminal, silence otherwise."""
+def progress_for(stream: TextIO | None = None) -> Progress:
+    """A bar when ``stream`` (default: the present sys.stderr) is a terminal, silence otherwise."""
+    stream = stream or sys.stderr
     isatty = getattr(stream, "isatty", None)
     return ProgressBar(stream) if isatty is not None and isatty() else SilentProgress()

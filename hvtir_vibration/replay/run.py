@@ -16,6 +16,7 @@ import numpy as np
 
 from hvtir_vibration.compare import (
     AlignedPair,
+    CompareError,
     Comparator,
     MeasuredVibration,
     PairMetrics,
@@ -108,16 +109,19 @@ def compare_pair(
         raise ReplayError(f"sensor {pair.sensor!r}: model point {pair.point!r} is not one of {prediction.imu_names}")
     stamp_s = relative_s(record.stamp_ns, origin_ns)
     vibration = MeasuredVibration(pair.mounting, gravity_mps2, settings.still_interval_s)
-    measured = Series(stamp_s, vibration(stamp_s, record.accel_mps2))
-    predicted = Series(prediction.time_s, predicted_vibration(prediction.specific_force(pair.point), gravity_mps2))
-    return PairResult(
-        pair=pair,
-        metrics=comparator.compare_pair(predicted, measured),
-        predicted=predicted,
-        measured=measured,
-        bias_mps2=vibration.bias_mps2(stamp_s, record.accel_mps2),
-        skipped_messages=record.skipped,
-    )
+    try:
+        measured = Series(stamp_s, vibration(stamp_s, record.accel_mps2))
+        predicted = Series(prediction.time_s, predicted_vibration(prediction.specific_force(pair.point), gravity_mps2))
+        return PairResult(
+            pair=pair,
+            metrics=comparator.compare_pair(predicted, measured),
+            predicted=predicted,
+            measured=measured,
+            bias_mps2=vibration.bias_mps2(stamp_s, record.accel_mps2),
+            skipped_messages=record.skipped,
+        )
+    except CompareError as exc:
+        raise ReplayError(f"sensor {pair.sensor!r} on {pair.topic!r}: {exc}") from None
 
 
 def replay(

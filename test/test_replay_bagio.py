@@ -1,0 +1,77 @@
+"""Reading bags: both storage formats give the same samples; unusable messages are skipped and counted."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rosbags.rosbag2 import StoragePlugin, Writer
+
+from hvtir_vibration import conversions, topics
+from hvtir_vibration.messages import IMU, JOINT_STATE, rosbags_types, typestore
+from hvtir_vibration.replay.bagio import BagReader
+from hvtir_vibration.replay.errors import BagError
+
+TYPES = rosbags_types()
+STORE = typestore()
+IMU_TOPIC = topics.measured_imu("gripper")
+
+
+def write_bag(path: Path, plugin: StoragePlugin, accel: np.ndarray, speeds: np.ndarray) -> None:
+    """IMU at 1 kHz and commands at 100 Hz, stamped from 1000 s."""
+    with Writer(path, version=9, storage_plugin=plugin) as bag:
+        imu = bag.add_connection(IMU_TOPIC, IMU, typestore=STORE)
+        cmd = bag.add_connection(topics.ROTOR_COMMAND, JOINT_STATE, typestore=STORE)
+        for k, a in enumerate(accel):
+            ns = 1000 * 10**9 + k * 10**6
+            if k % 10 == 0:
+                msg = conversions.joint_state(TYPES, ns, topics.ROTOR_JOINTS, speeds[k // 10])
+                bag.write(cmd, ns, STORE.serialize_cdr(msg, JOINT_STATE))
+            bag.write(imu, ns, STORE.serialize_cdr(conversions.imu(TYPES, ns, "gripper_imu_link", a), IMU))
+
+
+def read(path: Path):  # noqa: ANN201
+    with BagReader(path) as bag:
+        return bag.read([IMU_TOPIC], topics.ROTOR_COMMAND, topics.ROTOR_JOINTS)
+
+
+def test_sqlite3_and_mcap_read_back_identically(tmp_path: Path) -> None:
+    rng = np.random.default_rng(3)
+    accel = rng.normal(size=(200, 3)) + [0.0, 0.0, 9.81]
+    speeds = rng.uniform(0.0, 200.0, size=(20, 4))
+    records = {}
+    for plugin in (StoragePlugin.SQLITE3, StoragePlugin.MCAP):
+        write_bag(tmp_path / plugin.name, plugin, accel, speeds)
+        records[plugin] = read(tmp_path / plugin.name)
+    (imus_sql, cmd_sql), (imus_mcap, cmd_mcap) = records.values()
+    for imus, cmd in records.values():
+        assert np.array_equal(imus[IMU_TOPIC].accel_mps2, accel)
+        assert np.array_equal(imus[IMU_TOPIC].stamp_ns, 1000 * 10**9 + np.arange(200) * 10**6)
+        assert np.array_equal(cmd.speeds_rads, speeds)
+    assert np.array_equal(cmd_sql.stamp_ns, cmd_mcap.stamp_ns)
+
+
+def test_bare_storage_file_reads_like_its_directory(tmp_path: Path) -> None:
+    accel = np.tile([0.0, 0.0, 9.81], (50, 1))
+    write_bag(tmp_path / "bag", StoragePlugin.MCAP, accel, np.full((5, 4), 100.0))
+    imus, _ = read(tmp_path / "bag" / "bag.mcap")
+    assert np.array_equal(imus[IMU_TOPIC].accel_mps2, accel)
+
+
+def test_nan_messages_are_skipped_and_counted(tmp_path: Path) -> None:
+    accel = np.tile([0.0, 0.0, 9.81], (100, 1))
+    accel[[3, 50, 51], 1] = np.nan
+    speeds = np.full((10, 4), 150.0)
+    speeds[4, 2] = np.nan
+    write_bag(tmp_path / "bag", StoragePlugin.MCAP, accel, speeds)
+    imus, commands = read(tmp_path / "bag")
+    assert (len(imus[IMU_TOPIC]), imus[IMU_TOPIC].skipped) == (97, 3)
+    assert np.all(np.isfinite(imus[IMU_TOPIC].accel_mps2))
+    assert (len(commands), commands.skipped) == (9, 1)
+    assert "not finite" in commands.first_skip_reason
+
+
+def test_wrong_type_names_both_types(tmp_path: Path) -> None:
+    write_bag(tmp_path / "bag", StoragePlugin.MCAP, np.zeros((10, 3)), np.zeros((1, 4)))
+    with BagReader(tmp_path / "bag") as bag, pytest.raises(BagError, match="has type sensor_msgs/msg/Imu, expected"):
+        bag.require(IMU_TOPIC, JOINT_STATE)

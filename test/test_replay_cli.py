@@ -1,0 +1,144 @@
+"""``python -m hvtir_vibration replay``: outputs, and one clear message (exit 2) per bad input."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rosbags.rosbag2 import StoragePlugin, Writer
+
+from hvtir_vibration import conversions, topics
+from hvtir_vibration.cli import main
+from hvtir_vibration.messages import IMU, JOINT_STATE, TEMPERATURE, rosbags_types, typestore
+from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.replay.bagio import BagReader
+from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
+
+TYPES = rosbags_types()
+STORE = typestore()
+#: The mountings of config/replay.yaml.
+MOUNTED_UP = {"gripper": "+z", "line_e": "-x", "line_f": "+y"}
+SENSORS = tuple(MOUNTED_UP)
+RECIPE = SampleBagRecipe(extra_hover_s=1.0, landing_hold_s=0.1, landing_ramp_s=0.2, landing_stopped_s=0.1)
+
+
+@pytest.fixture(scope="module")
+def sample_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("sample") / "bag"
+    write_sample_bag(path, RECIPE, Path(__file__).resolve().parent.parent / "config" / "hvtir_lab.yaml")
+    return path
+
+
+def hand_bag(path: Path, *, imu_stamps_s=None, nan_at=(), imu_type=IMU, command_stamps_s=None) -> Path:  # noqa: ANN001
+    """Commands at 100 Hz and three nearly still IMUs at 1 kHz over 1.5 s, with the defects asked for."""
+    imu_stamps_s = np.arange(1, 1500) * 1e-3 if imu_stamps_s is None else np.asarray(imu_stamps_s)
+    command_stamps_s = np.arange(151) * 1e-2 if command_stamps_s is None else np.asarray(command_stamps_s)
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as bag:
+        cmd = bag.add_connection(topics.ROTOR_COMMAND, JOINT_STATE, typestore=STORE)
+        # Log times increase as a recorder's receive times do; the header stamps are as asked.
+        for k, t in enumerate(command_stamps_s):
+            msg = conversions.joint_state(TYPES, 10**12 + conversions.seconds_to_ns(t), topics.ROTOR_JOINTS, [174.4] * 4)
+            bag.write(cmd, 10**12 + k * 10**7, STORE.serialize_cdr(msg, JOINT_STATE))
+        for sensor in SENSORS:
+            conn = bag.add_connection(topics.measured_imu(sensor), imu_type, typestore=STORE)
+            for k, t in enumerate(imu_stamps_s):
+                ns = 10**12 + conversions.seconds_to_ns(t)
+                world = [np.nan, 0.0, 9.81] if k in nan_at else [0.0, 0.0, 9.81 + 0.01 * np.sin(170 * t)]
+                accel = Mounting.up_axis(MOUNTED_UP[sensor]).to_sensor(np.array(world))
+                if imu_type == IMU:
+                    msg = conversions.imu(TYPES, ns, topics.imu_frame(sensor), accel)
+                else:
+                    msg = conversions.temperature(TYPES, ns, topics.imu_frame(sensor), 25.0)
+                bag.write(conn, 10**12 + k * 10**6, STORE.serialize_cdr(msg, imu_type))
+    return path
+
+
+def run_cli(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    code = main(["replay", *args, "--no-plots"])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_replay_writes_report_json_csv_and_result_bag(sample_bag: Path, tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, err = run_cli([str(sample_bag), "--out", str(tmp_path / "out")], capsys)
+    assert (code, err) == (0, "")
+    assert "max ratio" in out and "IQR ratio" in out and "gripper ~ gripper_e" in out
+    report = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert set(report["pairs"]) == set(SENSORS)
+    assert report["pairs"]["gripper"]["metrics"]["lag_s"] == pytest.approx(0.003, abs=5e-4)
+    assert (tmp_path / "out" / "metrics.csv").read_text().count("\n") == 1 + len(SENSORS)
+    with BagReader(tmp_path / "out" / "result_bag") as bag:
+        assert bag.topics[topics.predicted_imu("gripper_e")] == IMU
+        assert bag.topics[topics.comparison_metrics("line_f")] == "std_msgs/msg/Float64MultiArray"
+        assert topics.contact_wrench("e") in bag.topics and topics.DIAGNOSTICS in bag.topics
+    code, _, err = run_cli([str(sample_bag), "--out", str(tmp_path / "out")], capsys)
+    assert code == 2 and "--overwrite" in err
+    assert run_cli([str(sample_bag), "--out", str(tmp_path / "out"), "--overwrite"], capsys)[0] == 0
+
+
+def test_remapped_topic_and_pair(sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run_cli([str(sample_bag), "--out", str(tmp_path), "--no-bag",
+                            "--imu", "extra=" + topics.measured_imu("gripper"), "--pair", "extra=gripper_f"], capsys)
+    assert code == 0 and "extra ~ gripper_f" in out
+
+
+def test_nan_messages_are_skipped_and_reported(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bag = hand_bag(tmp_path / "bag", nan_at=(5, 600, 601))
+    code, out, _ = run_cli([str(bag), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
+    assert code == 0
+    report = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert all(p["skipped_messages"] == 3 for p in report["pairs"].values())
+    assert "+3" in out
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda p: p / "missing", "does not exist"),
+        (lambda p: hand_bag(p / "b", imu_type=TEMPERATURE), "has type sensor_msgs/msg/Temperature, expected sensor_msgs/msg/Imu"),
+        (lambda p: hand_bag(p / "b", imu_stamps_s=[0.1, 0.2, 0.15, 0.3]), "goes backwards"),
+        (lambda p: hand_bag(p / "b", command_stamps_s=[0.0, 0.5, 0.4]), "goes backwards"),
+        (lambda p: hand_bag(p / "b", nan_at=range(1499)), "no message has a finite linear_acceleration"),
+    ],
+    ids=["missing-path", "wrong-type", "imu-backwards", "command-backwards", "all-nan"],
+)
+def test_bad_bag_gives_one_message(make, message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:  # noqa: ANN001
+    code, _, err = run_cli([str(make(tmp_path)), "--out", str(tmp_path / "out")], capsys)
+    assert code == 2
+    assert err.startswith("error: ") and message in err and err.count("\n") == 1
+
+
+def test_missing_topic_lists_what_the_bag_has(sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = run_cli([str(sample_bag), "--out", str(tmp_path), "--imu", "gripper=/nowhere"], capsys)
+    assert code == 2 and "'/nowhere'" in err and "is not in the bag" in err and topics.ROTOR_COMMAND in err
+
+
+def test_empty_bag(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    with Writer(tmp_path / "empty", version=9, storage_plugin=StoragePlugin.MCAP) as bag:
+        bag.add_connection(topics.ROTOR_COMMAND, JOINT_STATE, typestore=STORE)
+    code, _, err = run_cli([str(tmp_path / "empty")], capsys)
+    assert code == 2 and "holds no messages" in err
+
+
+@pytest.mark.parametrize("keep", [0.5, 0.98, 0.0])
+def test_truncated_or_corrupt_mcap(sample_bag: Path, tmp_path: Path, keep: float,
+                                   capsys: pytest.CaptureFixture[str]) -> None:
+    data = (sample_bag / "bag.mcap").read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: int(len(data) * keep)] if keep else b"not a bag at all" * 10)
+    code, _, err = run_cli([str(cut), "--out", str(tmp_path / "out")], capsys)
+    assert code == 2 and "corrupt" in err and err.count("\n") == 1
+
+
+def test_corrupt_chunk_inside_a_complete_file(sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    data = bytearray((sample_bag / "bag.mcap").read_bytes())
+    # Zstd frames carry no checksum as rosbags writes them, so only a damaged frame header
+    # is sure to be noticed: damage the first chunk's.
+    frame = data.index(b"\x28\xb5\x2f\xfd")
+    data[frame:frame + 64] = bytes(64)
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(bytes(data))
+    code, _, err = run_cli([str(bad), "--out", str(tmp_path / "out")], capsys)
+    assert code == 2 and "corrupt" in err

@@ -1,0 +1,50 @@
+"""The synthetic bag: reproducible bit for bit, small, and made as its recipe says."""
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import numpy as np
+
+from hvtir_vibration import topics
+from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.paths import shipped_config
+from hvtir_vibration.replay.bagio import BagReader
+from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
+
+LAB = shipped_config("hvtir_lab.yaml")
+SHORT = SampleBagRecipe(extra_hover_s=0.2, landing_hold_s=0.1, landing_ramp_s=0.2, landing_stopped_s=0.1)
+
+
+def digests(folder: Path) -> dict[str, str]:
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.iterdir())}
+
+
+def test_same_seed_same_bytes_other_seed_other_bytes(tmp_path: Path) -> None:
+    for run in ("a", "b"):
+        write_sample_bag(tmp_path / run / "bag", SHORT, LAB)
+    write_sample_bag(tmp_path / "c" / "bag", SampleBagRecipe(**{**SHORT.__dict__, "seed": 1}), LAB)
+    assert digests(tmp_path / "a" / "bag") == digests(tmp_path / "b" / "bag")
+    assert digests(tmp_path / "a" / "bag")["bag.mcap"] != digests(tmp_path / "c" / "bag")["bag.mcap"]
+
+
+def test_shipped_sample_bag_is_small_and_marked_synthetic() -> None:
+    bag = Path(__file__).resolve().parent.parent / "bags" / "landing_synthetic"
+    assert sum(p.stat().st_size for p in bag.iterdir()) <= 5 * 2**20
+    assert "hvtir_vibration.synthetic: 'true'" in (bag / "metadata.yaml").read_text()
+
+
+def test_readings_carry_the_recipe_gain_mounting_and_offset(tmp_path: Path) -> None:
+    recording = write_sample_bag(tmp_path / "bag", SHORT, LAB)
+    with BagReader(tmp_path / "bag") as bag:
+        imus, commands = bag.read([topics.measured_imu(s.sensor) for s in SHORT.sensors],
+                                  topics.ROTOR_COMMAND, topics.ROTOR_JOINTS)
+    assert len(commands) == round(SHORT.duration_s * SHORT.command_rate_hz) + 1
+    for sensor in SHORT.sensors:
+        record = imus[topics.measured_imu(sensor.sensor)]
+        t = (record.stamp_ns - SHORT.start_ns) / 1e9
+        assert np.allclose(t, recording.truth_time_s + SHORT.time_offset_s, atol=1e-9)
+        up = Mounting.up_axis(sensor.up).vertical(record.accel_mps2)
+        # Mean vertical reading = (1 + gain) * truth mean + a bias within the datasheet's 0.08 g.
+        expected = (1 + sensor.vertical_gain_error) * recording.truth_specific_force[sensor.point].mean()
+        assert abs(up.mean() - expected) < 0.08 * 9.81
