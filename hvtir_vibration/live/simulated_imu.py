@@ -40,7 +40,11 @@ class TruthModel:
         return (int(now_ns) - self.epoch_ns) / NS_PER_S
 
     def _advance(self, t_s: float) -> None:
-        batch = self.stepper.tick(self.epoch_ns + int(np.ceil(t_s * NS_PER_S)))
+        target_ns = self.epoch_ns + int(np.ceil(t_s * NS_PER_S))
+        grid_ns = self.stepper.grid_ns
+        if grid_ns is not None and 0 <= grid_ns - target_ns < TRUTH_HISTORY_S * NS_PER_S:
+            return  # another chip already stepped past this time; only a real jump back restarts
+        batch = self.stepper.tick(target_ns)
         if batch is None:
             return
         if batch.restart is not None:

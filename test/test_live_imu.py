@@ -1,0 +1,137 @@
+"""The IMU node's logic on emulated chips: stamps, measured truth, faults and reopen, calibration."""
+import errno
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from hvtir_vibration.live.health import Level
+from hvtir_vibration.live.imu_poller import CalibrationRun, SensorPoller
+from hvtir_vibration.live.model_offsets import apply_offsets
+from hvtir_vibration.live.model_stepper import ModelStepper
+from hvtir_vibration.live.simulated_imu import TruthModel, emulated_drivers
+from hvtir_vibration.live.specs import imu_node_settings
+from hvtir_vibration.model import VibrationModel, load_config
+from hvtir_vibration.mpu6050 import CalibrationError, Mpu6050Error, load_calibration
+
+T0 = 1_700_000_000_000_000_000
+POLL_NS = 10_000_000
+
+
+class Rig:
+    """Simulated sensors on a hand-advanced ROS clock."""
+
+    def __init__(self, tmp_path, offsets=("rotors.unbalance_amplitude*=1.2",), **values):
+        settings = imu_node_settings({"source": "simulated", **values})
+        self.sensors = [replace(s, calibration_file=tmp_path / f"{s.name}.yaml") for s in settings.sensors]
+        config = apply_offsets(load_config(settings.model_config_path), offsets)
+        self.now = T0
+        self.truth = TruthModel(ModelStepper(VibrationModel(config, dt=1e-3), command_timeout_s=1.0), T0)
+        factories = emulated_drivers(self.sensors, self.truth, self.clock_s, self.sleep, seed=3)
+        self.pollers = [SensorPoller(s, factories[s.name], reopen_interval_s=0.5) for s in self.sensors]
+
+    def clock_s(self):
+        return self.truth.clock_s(self.now)
+
+    def sleep(self, seconds):
+        self.now += int(seconds * 1e9)
+
+    def to_ros_ns(self, stamp_s):
+        return T0 + np.round(np.asarray(stamp_s) * 1e9).astype(np.int64)
+
+    def run(self, polls, poller_index=0):
+        """Poll every sensor ``polls`` times; batches of one sensor, and the truth at their stamps."""
+        batches, truth = [], []
+        point = self.sensors[poller_index].simulated_point
+        for _ in range(polls):
+            self.now += POLL_NS
+            for i, poller in enumerate(self.pollers):
+                batch = poller.poll(self.now, self.to_ros_ns)
+                if batch is not None and i == poller_index:
+                    batches.append(batch)
+                    truth.append(self.truth.vertical_specific_force(point, (batch.stamps_ns - T0) / 1e9))
+        self.last_truth = np.concatenate(truth) if truth else np.empty(0)
+        return batches
+
+
+def test_simulated_sensors_stream_the_offset_model_at_1khz(tmp_path):
+    rig = Rig(tmp_path)
+    rig.run(50)  # settle: the drivers' resets and the first FIFO resync
+    batches = rig.run(200)
+    stamps = np.concatenate([b.stamps_ns for b in batches])
+    steps = np.diff(stamps)
+    assert np.all(steps > 0)
+    assert abs(np.median(steps) - 1_000_000) < 20_000  # the chip clock, not the poll clock
+    accel = np.vstack([b.accel_mps2 for b in batches])
+    truth = rig.last_truth
+    assert truth.std() > 0.01  # the model's unbalance shakes the gripper
+    # the typical chip's bias (<= 0.08 g) and scale error (<= 3 %) separate the two, noise and the
+    # DLPF blur them, but both swing with the model's unbalance
+    assert abs(np.mean(accel[:, 2]) - np.mean(truth)) < 0.08 * 9.81 + 0.03 * 9.81
+    assert np.corrcoef(accel[5:, 2], truth[:-5])[0, 1] > 0.5
+    assert rig.pollers[0].status(rig.now).level in (Level.OK, Level.WARN)
+
+
+class FlakyDriver:
+    """Fails to open twice, then reads empty FIFOs: for the reopen logic alone."""
+
+    def __init__(self):
+        self.opens = 0
+
+    def __call__(self):
+        self.opens += 1
+        if self.opens <= 2:
+            raise OSError(errno.EREMOTEIO, "Remote I/O error")
+        return self
+
+    def read_fifo(self):
+        raise Mpu6050Error("bus fault during the FIFO read")
+
+    def close(self):
+        pass
+
+
+def test_a_failing_sensor_is_reported_and_reopened_without_stopping(tmp_path):
+    rig = Rig(tmp_path)
+    flaky = FlakyDriver()
+    poller = SensorPoller(rig.sensors[0], flaky, reopen_interval_s=0.5)
+    assert poller.poll(T0, rig.to_ros_ns) is None
+    status = poller.status(T0)
+    assert status.level is Level.ERROR and "cannot open" in status.message
+    poller.poll(T0 + 100_000_000, rig.to_ros_ns)
+    assert flaky.opens == 1  # waits for the reopen interval
+    poller.poll(T0 + 600_000_000, rig.to_ros_ns)
+    poller.poll(T0 + 1_200_000_000, rig.to_ros_ns)
+    assert flaky.opens == 3 and poller.errors == 3  # opened, then the read failed
+    assert "read failed" in poller.status(T0 + 1_200_000_000).message
+
+
+def test_calibration_from_the_stream_is_applied_and_saved(tmp_path):
+    rig = Rig(tmp_path, offsets=("rotors.unbalance_amplitude*=0.0",))  # a robot without vibration
+    rig.run(50)
+    poller = rig.pollers[0]
+    run = CalibrationRun(300)
+    poller.calibration_run = run
+    rig.run(40)
+    assert run.complete.is_set()
+    calibration = poller.finish_calibration(run)
+    assert load_calibration(poller.settings.calibration_file).sample_count == 300
+    poller.calibration_run = None
+    accel = np.vstack([b.accel_mps2 for b in rig.run(50)])
+    # corrected: the still sensor now reads the model's static specific force on z and ~0 across
+    assert np.abs(accel[:, :2].mean(axis=0)).max() < 0.01
+    assert np.linalg.norm(calibration.accel_bias_mps2) > 0.05  # the typical chip had a real bias
+
+
+def test_calibration_is_refused_for_a_wrong_mounting(tmp_path):
+    rig = Rig(tmp_path, offsets=("rotors.unbalance_amplitude*=0.0",), **{"gripper.mounting": "+x"})
+    # the emulated chip sits with +x up, as configured; tell the estimator it is +z instead
+    poller = rig.pollers[0]
+    poller.settings = replace(poller.settings, mounting=rig.sensors[1].mounting)
+    rig.run(50)
+    run = CalibrationRun(100)
+    poller.calibration_run = run
+    rig.run(20)
+    with pytest.raises(CalibrationError, match="wrong mounting"):
+        poller.finish_calibration(run)
+    assert poller.calibration is None

@@ -1,0 +1,39 @@
+"""Offsets of the simulated robot's model: scale, add, and refuse what the schema refuses."""
+import pytest
+
+from hvtir_vibration.errors import ConfigError
+from hvtir_vibration.live.model_offsets import ModelOffset, apply_offsets
+from hvtir_vibration.model import load_config
+from hvtir_vibration.paths import shipped_config
+
+
+@pytest.fixture(scope="module")
+def config():
+    return load_config(shipped_config("hvtir_lab.yaml"))
+
+
+def test_scale_and_add(config):
+    changed = apply_offsets(config, ["contact.stiffness*=0.5", "robot.hang_depth+=0.1", "line.segments*=2"])
+    assert changed.contact.stiffness == pytest.approx(config.contact.stiffness * 0.5)
+    assert changed.robot.hang_depth == pytest.approx(config.robot.hang_depth + 0.1)
+    assert changed.line.segments == 6 and isinstance(changed.line.segments, int)
+    assert config.contact.stiffness == 35.3e6  # the original is untouched
+
+
+@pytest.mark.parametrize(
+    "offset, reason",
+    [
+        ("contact.stiffness*=-1", "must be positive"),
+        ("contact.nope*=1", "no key 'contact.nope'"),
+        ("line.segments*=1.5", "integer"),
+        ("rotors.unbalance_phases*=2", "not a single number"),
+        ("stiffness=2", "must look like"),
+    ],
+)
+def test_bad_offsets_name_the_problem(config, offset, reason):
+    with pytest.raises(ConfigError, match=reason):
+        apply_offsets(config, [offset])
+
+
+def test_offset_text_round_trips():
+    assert str(ModelOffset.parse(" contact.damping += 4 ")) == "contact.damping+=4"

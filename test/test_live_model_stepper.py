@@ -1,0 +1,129 @@
+"""The model node's catch-up stepper: every grid sample once, on its stamp, under jitter and jumps."""
+import numpy as np
+import pytest
+
+from hvtir_vibration.errors import ConfigError
+from hvtir_vibration.live.health import Level
+from hvtir_vibration.live.model_stepper import ModelStepper, Restart, grid_step_ns
+from hvtir_vibration.model import HeldSpeeds, VibrationModel, load_config
+from hvtir_vibration.paths import shipped_config
+
+DT_NS = 1_000_000
+T0 = 1_700_000_000_123_456_789  # a wall-clock ROS time, off the grid
+
+
+@pytest.fixture(scope="module")
+def config():
+    return load_config(shipped_config("hvtir_lab.yaml"))
+
+
+def stepper(config, **kwargs):
+    options = {"command_timeout_s": 0.5, **kwargs}
+    return ModelStepper(VibrationModel(config, dt=DT_NS / 1e9), **options)
+
+
+def collect(s, ticks):
+    stamps, forces = [], []
+    for t in ticks:
+        batch = s.tick(int(t))
+        if batch is not None and len(batch):
+            stamps.append(batch.stamps_ns)
+            forces.append(batch.samples.specific_force("gripper_e"))
+    return np.concatenate(stamps), np.concatenate(forces)
+
+
+def test_jittery_ticks_lose_and_duplicate_nothing(config):
+    rng = np.random.default_rng(7)
+    # 5 ms period with up to ±4.9 ms jitter, sometimes two ticks inside one grid step
+    ticks = T0 + np.cumsum(rng.uniform(0.1e6, 9.9e6, 300)).astype(np.int64)
+    s = stepper(config)
+    assert s.tick(T0).restart is Restart.START
+    stamps, forces = collect(s, ticks)
+    origin = T0 - T0 % DT_NS
+    expected = origin + DT_NS * np.arange(1, (ticks[-1] - origin) // DT_NS + 1)
+    np.testing.assert_array_equal(stamps, expected)
+    assert np.all(stamps % DT_NS == 0)
+    # the same samples as one uninterrupted run of the model
+    reference = VibrationModel(config, dt=DT_NS / 1e9)
+    one_shot = reference.advance(len(expected), HeldSpeeds(reference.hover_speeds)).specific_force("gripper_e")
+    np.testing.assert_allclose(forces, one_shot, rtol=0, atol=1e-9)
+    assert s.published == len(expected)
+
+
+def test_a_command_applies_from_the_first_grid_sample_after_its_arrival(config):
+    s = stepper(config)
+    s.tick(T0)
+    origin = s.grid_ns
+    arrival = origin + 3 * DT_NS + 400_000  # between grid samples 3 and 4
+    s.on_command(arrival, np.full(4, 100.0))
+    batch = s.tick(origin + 10 * DT_NS)
+    speeds = batch.samples.rotor_speed_rads[:, 0]
+    hover = s.model.hover_speeds[0]
+    np.testing.assert_array_equal(speeds[:3], hover)
+    np.testing.assert_array_equal(speeds[3:], 100.0)
+    # a command that arrives after the tick's time waits for a later tick
+    s.on_command(origin + 15 * DT_NS, np.zeros(4))
+    assert np.all(s.tick(origin + 12 * DT_NS).samples.rotor_speed_rads == 100.0)
+
+
+def test_stale_commands_are_held_and_reported(config):
+    s = stepper(config, command_timeout_s=0.5)
+    s.tick(T0)
+    status = s.command_status(T0, "cmd")
+    assert status.level is Level.WARN and "no rotor command yet" in status.message
+    s.on_command(T0 + 1_000_000, np.full(4, 150.0))
+    assert s.command_status(T0 + 400_000_000, "cmd").level is Level.OK
+    stale = s.command_status(T0 + 600_000_000, "cmd")
+    assert stale.level is Level.WARN and "stale" in stale.message
+    # stale means flagged, not dropped: the model keeps the last command
+    batch = s.tick(T0 + 600_000_000)
+    assert np.all(batch.samples.rotor_speed_rads[-1] == 150.0)
+
+
+def test_clock_jump_back_restarts_in_steady_hover(config):
+    s = stepper(config)
+    s.tick(T0)
+    s.on_command(T0 + 1, np.zeros(4))
+    s.tick(T0 + 200 * DT_NS)
+    back = T0 - 10_000 * DT_NS + 250_000
+    batch = s.tick(back)
+    assert batch.restart is Restart.CLOCK_BACK and len(batch) == 0
+    np.testing.assert_array_equal(s.held_speeds_rads, s.model.hover_speeds)
+    assert not s.commands.ever_received  # an arrival "in the future" no longer counts as fresh
+    after = s.tick(back + 5 * DT_NS)
+    assert after.stamps_ns[0] == back - back % DT_NS + DT_NS
+    fresh = VibrationModel(config, dt=DT_NS / 1e9)
+    expected = fresh.advance(len(after), HeldSpeeds(fresh.hover_speeds)).specific_force("gripper_e")
+    np.testing.assert_allclose(after.samples.specific_force("gripper_e"), expected, atol=1e-9)
+    assert s.restarts[Restart.CLOCK_BACK] == 1
+
+
+def test_a_clock_leap_restarts_instead_of_stepping_through_it(config):
+    s = stepper(config, max_catch_up_s=1.0)
+    s.tick(T0)
+    s.on_command(T0 + 1, np.full(4, 120.0))
+    batch = s.tick(T0 + 3_600 * 10**9)
+    assert batch.restart is Restart.CLOCK_LEAP and len(batch) == 0
+    np.testing.assert_array_equal(s.held_speeds_rads, 120.0)  # steady state at the held command
+
+
+def test_no_samples_before_time_starts(config):
+    s = stepper(config)
+    assert s.tick(0) is None  # a sim-time clock before /clock arrives
+    assert s.grid_ns is None
+
+
+def test_opening_a_gripper_removes_its_contact_force(config):
+    s = stepper(config)
+    s.tick(T0)
+    origin = s.grid_ns
+    s.on_contact(origin + DT_NS // 2, "e", False)
+    batch = s.tick(origin + 5 * DT_NS)
+    assert np.all(batch.samples.output("contact_e") == 0.0)
+    assert np.all(batch.samples.output("contact_f") != 0.0)  # the other gripper still holds
+
+
+def test_dt_must_be_whole_nanoseconds():
+    assert grid_step_ns(0.001) == 1_000_000
+    with pytest.raises(ConfigError, match="nanoseconds"):
+        grid_step_ns(1e-3 / 3)

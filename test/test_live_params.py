@@ -1,0 +1,149 @@
+"""Parameter specs: types, ranges, choices and cross checks refuse bad values with a reason."""
+from pathlib import Path
+
+import pytest
+import yaml
+
+from hvtir_vibration.errors import ConfigError
+from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, distinct, kind_of, same_length
+from hvtir_vibration.live.specs import (
+    COMPARATOR_NODE,
+    IMU_NODE,
+    MODEL_NODE,
+    ROTOR_PROFILE_NODE,
+    comparator_node_settings,
+    imu_node_settings,
+    model_node_settings,
+    rotor_profile_settings,
+    sensor_specs,
+)
+
+PARAMS_DIR = Path(__file__).resolve().parent.parent / "config" / "params"
+
+
+def test_kinds_follow_the_default():
+    assert kind_of(1.0) is ParamKind.DOUBLE
+    assert kind_of(1) is ParamKind.INTEGER
+    assert kind_of(True) is ParamKind.BOOL
+    assert kind_of(("a",)) is ParamKind.STRING_ARRAY
+    assert kind_of((1.0, 2.0)) is ParamKind.DOUBLE_ARRAY
+    with pytest.raises(ConfigError, match="empty"):
+        kind_of(())
+
+
+def test_type_mismatches_are_refused_as_rclpy_would():
+    spec = ParamSpec("rate_hz", 100.0, "rate", bounds=(1.0, 1000.0))
+    assert spec.reason_to_reject(50.0) is None
+    assert "type double" in spec.reason_to_reject(50)  # an int for a double, as in YAML "50"
+    count = ParamSpec("n", 3, "count", bounds=(0, 6))
+    assert "type integer" in count.reason_to_reject(True)  # bool is an int in Python only
+
+
+def test_bounds_are_inclusive_and_reasons_name_the_parameter():
+    spec = ParamSpec("dt_s", 0.001, "step", bounds=(1e-4, 0.01))
+    assert spec.reason_to_reject(1e-4) is None and spec.reason_to_reject(0.01) is None
+    reason = spec.reason_to_reject(0.02)
+    assert reason.startswith("dt_s") and "0.02" in reason
+    assert "finite" in spec.reason_to_reject(float("nan"))
+
+
+def test_array_elements_are_checked_one_by_one():
+    spec = ParamSpec("points", ("body",), "points", choices=("body", "line_e"), check=distinct)
+    assert spec.reason_to_reject(["line_e", "body"]) is None
+    assert "'nope'" in spec.reason_to_reject(["body", "nope"])
+    assert "duplicated" in spec.reason_to_reject(["body", "body"])
+    assert "list" in spec.reason_to_reject("body")
+
+
+def test_invalid_default_is_a_spec_error():
+    with pytest.raises(ConfigError, match="default"):
+        ParamSpec("x", 5.0, "x", bounds=(0.0, 1.0))
+
+
+def test_updates_let_foreign_names_through_and_cross_check_the_result():
+    specs = ParamSpecs(
+        [ParamSpec("a", ("x", "y"), "a"), ParamSpec("b", ("1", "2"), "b")], [same_length("a", "b")]
+    )
+    current = specs.defaults()
+    assert specs.reason_to_reject(current, {"use_sim_time": True}) is None
+    assert "same length" in specs.reason_to_reject(current, {"a": ["x"]})
+    assert specs.reason_to_reject(current, {"a": ["x"], "b": ["1"]}) is None
+    # while parameters are declared one by one, the cross checks wait for all of them
+    assert specs.reason_to_reject({}, {"a": ["x"]}) is None
+
+
+def test_validated_refuses_unknown_names():
+    with pytest.raises(ConfigError, match="unknown parameters"):
+        MODEL_NODE.validated({"dt": 0.001})
+
+
+@pytest.mark.parametrize(
+    "bad, reason",
+    [
+        ({"dt_s": 0.5}, "dt_s must lie in"),
+        ({"imu_points": ("body", "body"), "imu_frames": ("a", "b"), "imu_mountings": ("+z", "+z")}, "duplicated"),
+        ({"imu_mountings": ("+z", "+z", "+z", "+z", "up")}, "up axis"),
+        ({"imu_frames": ("only_one",)}, "same length"),
+        ({"dlpf_cfg": 7}, "dlpf_cfg"),
+    ],
+)
+def test_model_node_refuses_bad_values(bad, reason):
+    with pytest.raises(ConfigError, match=reason):
+        model_node_settings(bad)
+
+
+def test_comparator_pairs_and_windows_are_checked():
+    with pytest.raises(ConfigError, match="sensor:point"):
+        comparator_node_settings({"pairs": ("gripper",), "mountings": ("+z",)})
+    with pytest.raises(ConfigError, match="t0 < t1"):
+        comparator_node_settings({"landing_window_s": (5.0, 1.0)})
+    settings = comparator_node_settings({"remove_still_bias": True, "still_interval_s": (0.5, 1.0)})
+    assert settings.pair.still_interval_s == (0.5, 1.0)
+    assert comparator_node_settings({}).pair.still_interval_s is None
+
+
+def test_imu_sensors_get_distinct_default_addresses_and_collisions_are_refused():
+    settings = imu_node_settings({})
+    places = [(s.bus, s.address) for s in settings.sensors]
+    assert places == [(1, 0x68), (1, 0x69), (2, 0x68)]
+    with pytest.raises(ConfigError, match="already in use"):
+        imu_node_settings({"line_e.address": 0x68})
+    with pytest.raises(ConfigError, match="sample_rate_hz 333"):
+        imu_node_settings({"gripper.sample_rate_hz": 333.0})
+    assert "one of" in sensor_specs("x").specs["x.accel_range_g"].reason_to_reject(3)
+
+
+@pytest.mark.parametrize(
+    "node, specs, settings",
+    [
+        ("model_node", MODEL_NODE, model_node_settings),
+        ("comparator_node", COMPARATOR_NODE, comparator_node_settings),
+        ("rotor_profile", ROTOR_PROFILE_NODE, rotor_profile_settings),
+    ],
+)
+def test_example_params_files_are_valid(node, specs, settings):
+    document = yaml.safe_load((PARAMS_DIR / f"{node}.yaml").read_text())
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in document[node]["ros__parameters"].items()}
+    assert set(values) == set(specs.specs)  # the file shows every parameter
+    settings(values)
+
+
+def _flatten(prefix: str, tree: dict) -> dict:
+    flat = {}
+    for key, value in tree.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(_flatten(f"{name}.", value))
+        else:
+            flat[name] = tuple(value) if isinstance(value, list) else value
+    return flat
+
+
+def test_example_imu_params_file_is_valid():
+    document = yaml.safe_load((PARAMS_DIR / "imu_node.yaml").read_text())
+    values = _flatten("", document["imu_node"]["ros__parameters"])
+    expected = set(IMU_NODE.specs)
+    for index, name in enumerate(values["sensors"]):
+        expected |= set(sensor_specs(name, index).specs)
+    assert set(values) == expected
+    assert len(imu_node_settings(values).sensors) == 3
