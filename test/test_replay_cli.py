@@ -10,7 +10,13 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.cli import main
-from hvtir_vibration.messages import IMU, JOINT_STATE, TEMPERATURE, rosbags_types, typestore
+from hvtir_vibration.messages import (
+    IMU,
+    JOINT_STATE,
+    TEMPERATURE,
+    rosbags_types,
+    typestore,
+)
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.replay.bagio import BagReader
 from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
@@ -142,3 +148,11 @@ def test_corrupt_chunk_inside_a_complete_file(sample_bag: Path, tmp_path: Path, 
     bad.write_bytes(bytes(data))
     code, _, err = run_cli([str(bad), "--out", str(tmp_path / "out")], capsys)
     assert code == 2 and "corrupt" in err
+
+
+def test_figures_with_the_plot_extra(sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("matplotlib")
+    assert main(["replay", str(sample_bag), "--out", str(tmp_path), "--no-bag"]) == 0
+    capsys.readouterr()
+    names = {p.name for p in tmp_path.glob("*.png")}
+    assert names == {"boxplots.png", *(f"{kind}_{s}.png" for kind in ("timeseries", "qq") for s in SENSORS)}

@@ -45,15 +45,15 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
         f"DLPF_CFG {settings.dlpf_cfg} ({dlpf_setting(settings.dlpf_cfg).accel_bandwidth_hz:g} Hz)")
     t0, t1 = result.window_s
     lag = "as stamped" if result.comparator.max_lag_s is None else f"best lag within ±{1e3 * result.comparator.max_lag_s:g} ms"
+    skipped = (f" ({result.commands.skipped} skipped: {result.commands.first_skip_reason})"
+               if result.commands.skipped else "")
     lines = [
-        f"bag {result.bag}: {len(result.commands)} rotor commands"
-        + (f" ({result.commands.skipped} skipped: {result.commands.first_skip_reason})" if result.commands.skipped else "")
-        + f", {result.duration_s:.3f} s of model time",
+        f"bag {result.bag}: {len(result.commands)} rotor commands{skipped}, {result.duration_s:.3f} s of model time",
         f"model {config_path}: dt {1e3 * settings.dt_s:g} ms, virtual IMUs {filtered}",
         f"window {t0:.3f}-{t1:.3f} s after the first command, {lag}; vertical vibration in m/s^2 (sim = model, exp = measured)",
         "",
-        f"{'pair':<20} {'max sim':>8} {'max exp':>8} {'max ratio':>10} {'(Q1, Q3) sim':>18} {'IQR sim':>8} "
-        f"{'(Q1, Q3) exp':>18} {'IQR exp':>8} {'IQR ratio':>10}",
+        (f"{'pair':<20} {'max sim':>8} {'max exp':>8} {'max ratio':>10} {'(Q1, Q3) sim':>18} {'IQR sim':>8} "
+         f"{'(Q1, Q3) exp':>18} {'IQR exp':>8} {'IQR ratio':>10}"),
     ]
     for pair in result.pairs:
         m = pair.metrics
@@ -64,8 +64,8 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
         )
     lines += [
         "",
-        f"{'pair':<20} {'RMSE':>8} {'NRMSE':>8} {'r':>7} {'lag ms':>7} {'QQ r sim':>9} {'QQ r exp':>9} "
-        f"{'n':>7} {'skipped':>8} {'bias':>8}",
+        (f"{'pair':<20} {'RMSE':>8} {'NRMSE':>8} {'r':>7} {'lag ms':>7} {'QQ r sim':>9} {'QQ r exp':>9} "
+         f"{'n':>7} {'skipped':>8} {'bias':>8}"),
     ]
     for pair in result.pairs:
         m = pair.metrics

@@ -14,7 +14,13 @@ from pathlib import Path
 import numpy as np
 
 from hvtir_vibration import conversions, topics
-from hvtir_vibration.messages import DIAGNOSTIC_ARRAY, FLOAT64_MULTI_ARRAY, IMU, WRENCH_STAMPED, rosbags_types
+from hvtir_vibration.messages import (
+    DIAGNOSTIC_ARRAY,
+    FLOAT64_MULTI_ARRAY,
+    IMU,
+    WRENCH_STAMPED,
+    rosbags_types,
+)
 from hvtir_vibration.model import GRIPPERS
 from hvtir_vibration.replay.bagio import BagWriter
 from hvtir_vibration.replay.cdr import imu_encoder, wrench_encoder

@@ -8,7 +8,6 @@ since the first command's stamp (``origin_ns``).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -16,15 +15,20 @@ import numpy as np
 
 from hvtir_vibration.compare import (
     AlignedPair,
-    CompareError,
     Comparator,
+    CompareError,
     MeasuredVibration,
     PairMetrics,
     Series,
     predicted_vibration,
 )
 from hvtir_vibration.conversions import NS_PER_S
-from hvtir_vibration.model import CommandTrack, ModelConfig, ModelSamples, VibrationModel
+from hvtir_vibration.model import (
+    CommandTrack,
+    ModelConfig,
+    ModelSamples,
+    VibrationModel,
+)
 from hvtir_vibration.replay.bagio import BagReader, CommandRecord, ImuRecord
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.progress import Progress, SilentProgress

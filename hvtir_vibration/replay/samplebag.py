@@ -20,9 +20,19 @@ import yaml
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.messages import IMU, JOINT_STATE, rosbags_types, typestore
-from hvtir_vibration.model import CommandTrack, LandingProfile, ModelConfig, VibrationModel, config_from_dict
+from hvtir_vibration.model import (
+    CommandTrack,
+    LandingProfile,
+    ModelConfig,
+    VibrationModel,
+    config_from_dict,
+)
 from hvtir_vibration.mounting import Mounting
-from hvtir_vibration.mpu6050.sensor_model import ChipSettings, SensorModel, simulate_readings
+from hvtir_vibration.mpu6050.sensor_model import (
+    ChipSettings,
+    SensorModel,
+    simulate_readings,
+)
 from hvtir_vibration.replay.bagio import BagWriter
 from hvtir_vibration.replay.errors import ReplayError
 
@@ -107,7 +117,7 @@ class SyntheticRecording:
 def synthesise(recipe: SampleBagRecipe, config_path: Path) -> SyntheticRecording:
     truth_config = perturbed_config(config_path, recipe.perturbation)
     profile = recipe.profile(truth_config.rotors.hover_speed)
-    command_count = int(round(recipe.duration_s * recipe.command_rate_hz)) + 1
+    command_count = round(recipe.duration_s * recipe.command_rate_hz) + 1
     command_time = np.arange(command_count) / recipe.command_rate_hz
     command_speeds = profile.speeds_at(command_time)
     track = CommandTrack(command_time, command_speeds, interpolation="hold")

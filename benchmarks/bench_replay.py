@@ -1,0 +1,96 @@
+"""Replay speed on a 60 s synthetic landing bag: 3 IMUs at 1 kHz, commands at 100 Hz.
+
+Prints, from the same run: the baselines (reading the bag's raw messages with rosbags;
+deserialising every Imu with rosbags' ``deserialize_cdr``; the model alone; rosbags
+writing as many pre-serialised messages as the result bag holds) and the replay itself
+(read + decode + model + compare), then the result bag, the report files, and all of it.  Real-time factor = bag duration / wall time.  Target: replay >= 50x.
+
+    OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/bench_replay.py
+"""
+from __future__ import annotations
+
+import dataclasses
+import tempfile
+import time
+from pathlib import Path
+
+from rosbags.rosbag2 import Reader
+
+from hvtir_vibration.messages import IMU, typestore
+from hvtir_vibration.model import CommandTrack, load_config
+from hvtir_vibration.paths import shipped_config
+from hvtir_vibration.replay.bagio import BagReader, BagWriter
+from hvtir_vibration.replay.cdr import imu_encoder
+from hvtir_vibration.replay.progress import SilentProgress
+from hvtir_vibration.replay.report import text_report, write_reports
+from hvtir_vibration.replay.resultbag import write_result_bag
+from hvtir_vibration.replay.run import relative_s, replay, run_model
+from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
+from hvtir_vibration.replay.settings import load_settings
+
+RECIPE = SampleBagRecipe(extra_hover_s=10.0, landing_hold_s=5.0, landing_ramp_s=30.0, landing_stopped_s=15.0)
+
+
+def timed(label: str, duration_s: float, action):  # noqa: ANN001, ANN201
+    start = time.perf_counter()
+    value = action()
+    elapsed = time.perf_counter() - start
+    print(f"{label:<46} {elapsed:7.3f} s  {duration_s / elapsed:7.1f}x real time")
+    return value
+
+
+def main() -> None:
+    config = load_config(shipped_config("hvtir_lab.yaml"))
+    settings = load_settings(shipped_config("replay.yaml"))
+    with tempfile.TemporaryDirectory() as tmp:
+        bag = Path(tmp) / "bag"
+        write_sample_bag(bag, RECIPE, shipped_config("hvtir_lab.yaml"))
+        duration = RECIPE.duration_s
+        size = sum(p.stat().st_size for p in bag.iterdir()) / 2**20
+        print(f"bag: {duration:g} s, 3 IMUs at {RECIPE.imu_rate_hz:g} Hz + commands at {RECIPE.command_rate_hz:g} Hz, "
+              f"{size:.1f} MiB (zstd mcap)")
+        store = typestore()
+
+        def raw_read() -> int:
+            with Reader(bag) as reader:
+                return sum(1 for _ in reader.messages())
+
+        def deserialise_all() -> int:
+            with Reader(bag) as reader:
+                return sum(1 for c, _, raw in reader.messages() if c.msgtype == IMU and store.deserialize_cdr(raw, IMU))
+
+        def write_floor() -> None:
+            raw = imu_encoder("x").encode([0], [[0.0, 0.0, 9.81]])[0]
+            with BagWriter(Path(tmp) / "floor") as out:
+                out.add_topic("x", IMU)
+                for k in range(5 * int(duration * RECIPE.imu_rate_hz)):
+                    out.write_raw("x", k, raw)
+
+        print("baselines")
+        count = timed("  rosbags: read raw messages", duration, raw_read)
+        timed("  rosbags: read + deserialize_cdr every Imu", duration, deserialise_all)
+        with BagReader(bag) as reader:
+            _, commands = reader.read([], settings.command_topic, settings.joints)
+        track = CommandTrack(relative_s(commands.stamp_ns, commands.stamp_ns[0]), commands.speeds_rads)
+        timed("  model alone (streaming, 1 ms, DLPF)", duration,
+              lambda: run_model(config, settings, track, duration, SilentProgress()))
+        timed("  rosbags: write 300k pre-serialised messages", duration, write_floor)
+        print(f"replay ({count} messages)")
+        result = timed("  replay: read + decode + model + compare", duration, lambda: replay(bag, config, settings))
+        timed("  result bag (3 IMUs + 2 wrenches at 1 kHz)", duration,
+              lambda: write_result_bag(Path(tmp) / "result", result))
+        timed("  report text/JSON/CSV", duration,
+              lambda: write_reports(result, Path(tmp) / "out", text_report(result, "lab")))
+        no_lag = dataclasses.replace(settings, max_lag_s=None)
+        timed("  replay without the lag search", duration, lambda: replay(bag, config, no_lag))
+
+        def everything() -> None:
+            full = replay(bag, config, settings)
+            write_reports(full, Path(tmp) / "out2", text_report(full, "lab"))
+            write_result_bag(Path(tmp) / "result2", full)
+
+        timed("  replay + reports + result bag (no plots)", duration, everything)
+
+
+if __name__ == "__main__":
+    main()
