@@ -118,6 +118,7 @@ class BagReader:
         self.require(command_topic, JOINT_STATE)
         imus = {topic: _ImuCollector(self.path, topic) for topic in imu_topics}
         commands = _CommandCollector(self.path, command_topic, joints)
+        count = 0
         for count, (topic, raw) in enumerate(self._raw_messages([*imu_topics, command_topic]), 1):
             if topic == command_topic:
                 commands.add(raw)
@@ -125,6 +126,8 @@ class BagReader:
                 imus[topic].add(raw)
             if on_message is not None and count % _BATCH == 0:
                 on_message(count)
+        if on_message is not None:
+            on_message(count)
         return {topic: collector.record() for topic, collector in imus.items()}, commands.record()
 
     def _raw_messages(self, topics: Sequence[str]) -> Iterator[tuple[str, bytes]]:
