@@ -1,6 +1,6 @@
 """comparator_node: predicted against measured vibration per sensor pair, streamed as metrics.
 
-Subscribes (sensor-data QoS, so best-effort publishers are heard): ``hvtir/model/<point>/imu``
+Subscribes (best effort, as sensor data, so any publisher is heard): ``hvtir/model/<point>/imu``
 and ``hvtir/imu/<sensor>/data_raw``.  Publishes per pair ``hvtir/comparator/<sensor>/metrics``
 (Float64MultiArray, labels in the layout, reliable depth 10) and the metrics and pairing
 counters on /diagnostics.  Pairing is :class:`~hvtir_vibration.live.pairing.LivePair`.
@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Imu
 
 from hvtir_vibration import conversions, topics
@@ -20,7 +19,9 @@ from hvtir_vibration.live.health import FreshnessMonitor, Level, Status
 from hvtir_vibration.live.pairing import LivePair, metric_labels, metric_values
 from hvtir_vibration.live.specs import COMPARATOR_NODE, ComparedPair, comparator_node_settings
 from hvtir_vibration.nodes.ros_types import rclpy_types
-from hvtir_vibration.nodes.runtime import COMMAND_QOS, DiagnosticsPublisher, declare, now_ns, on_dynamic_change, spin
+from hvtir_vibration.nodes.runtime import (
+    COMMAND_QOS, SENSOR_QOS, DiagnosticsPublisher, declare, now_ns, on_dynamic_change, spin,
+)
 
 NODE_NAME = "comparator_node"
 #: Pairing runs in batches this often (s): per message it would rebuild the prediction arrays at 1 kHz.
@@ -57,11 +58,11 @@ class ComparatorNode(Node):
             self.pairs.append(io)
             self.create_subscription(
                 Imu, topics.predicted_imu(compared.point), lambda m, io=io: self._on_imu(io, m, True),
-                qos_profile_sensor_data,
+                SENSOR_QOS,
             )
             self.create_subscription(
                 Imu, topics.measured_imu(compared.sensor), lambda m, io=io: self._on_imu(io, m, False),
-                qos_profile_sensor_data,
+                SENSOR_QOS,
             )
         self._diagnostics = DiagnosticsPublisher(self)
         self.create_timer(DRAIN_PERIOD_S, self._drain)

@@ -1,7 +1,7 @@
 """imu_node: N MPU6050s (or emulated ones) published as REP 145 ``data_raw`` with FIFO stamps.
 
 Per sensor: ``hvtir/imu/<name>/data_raw`` (Imu) and ``hvtir/imu/<name>/temperature``
-(Temperature), both sensor-data QoS; service ``hvtir/imu/<name>/calibrate`` (Trigger);
+(Temperature), both best effort (``runtime.SENSOR_QOS``); service ``hvtir/imu/<name>/calibrate`` (Trigger);
 health on /diagnostics.  ``source: simulated`` replaces the I2C buses by emulated chips
 that measure a second, offset model driven by the rotor commands (a dry run).
 Polling, faults and calibration are :class:`~hvtir_vibration.live.imu_poller.SensorPoller`.
@@ -14,7 +14,6 @@ from collections.abc import Callable
 import numpy as np
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
@@ -29,7 +28,9 @@ from hvtir_vibration.live.specs import IMU_NODE, ImuNodeSettings, imu_node_setti
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Error
 from hvtir_vibration.nodes.ros_types import rclpy_types
-from hvtir_vibration.nodes.runtime import COMMAND_QOS, DiagnosticsPublisher, declare, now_ns, spin
+from hvtir_vibration.nodes.runtime import (
+    COMMAND_QOS, SENSOR_QOS, DiagnosticsPublisher, declare, now_ns, spin,
+)
 
 NODE_NAME = "imu_node"
 #: Wait for the calibration samples at most this many times their nominal duration (plus 1 s).
@@ -67,9 +68,9 @@ class ImuNode(Node):
             gyro = np.zeros(3) if sensor.chip.fifo_gyro else None
             io = _SensorIo(
                 poller,
-                self.create_publisher(types.Imu, topics.measured_imu(sensor.name), qos_profile_sensor_data),
+                self.create_publisher(types.Imu, topics.measured_imu(sensor.name), SENSOR_QOS),
                 self.create_publisher(types.Temperature, topics.measured_temperature(sensor.name),
-                                      qos_profile_sensor_data),
+                                      SENSOR_QOS),
                 conversions.imu(types, 0, sensor.frame_id, (0.0, 0.0, 0.0), gyro,
                                 sensor.accel_stddev_mps2, sensor.gyro_stddev_rads),
             )

@@ -1,8 +1,8 @@
 """model_node: the HVTIR-line model stepped to ROS time, publishing virtual IMUs and contact forces.
 
 Subscribes: rotor commands (JointState, reliable depth 10), gripper contact (Bool, same QoS).
-Publishes per grid sample: ``hvtir/model/<point>/imu`` (Imu, sensor-data QoS) and
-``hvtir/model/contact_<e|f>/wrench`` (WrenchStamped, sensor-data QoS); health on /diagnostics.
+Publishes per grid sample: ``hvtir/model/<point>/imu`` (Imu, best effort: ``runtime.SENSOR_QOS``) and
+``hvtir/model/contact_<e|f>/wrench`` (WrenchStamped, the same QoS); health on /diagnostics.
 All timing, stale and clock-jump logic is :class:`~hvtir_vibration.live.model_stepper.ModelStepper`.
 """
 from __future__ import annotations
@@ -11,7 +11,6 @@ import time
 
 import numpy as np
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 
@@ -22,7 +21,9 @@ from hvtir_vibration.live.model_stepper import ModelStepper, Restart, StepBatch
 from hvtir_vibration.live.specs import MODEL_NODE, model_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.ros_types import rclpy_types
-from hvtir_vibration.nodes.runtime import COMMAND_QOS, DiagnosticsPublisher, declare, now_ns, on_dynamic_change, spin
+from hvtir_vibration.nodes.runtime import (
+    COMMAND_QOS, SENSOR_QOS, DiagnosticsPublisher, declare, now_ns, on_dynamic_change, spin,
+)
 
 NODE_NAME = "model_node"
 
@@ -53,7 +54,7 @@ class ModelNode(Node):
         self._imus = [
             (
                 _Channel(
-                    self.create_publisher(types.Imu, topics.predicted_imu(imu.point), qos_profile_sensor_data),
+                    self.create_publisher(types.Imu, topics.predicted_imu(imu.point), SENSOR_QOS),
                     conversions.imu(types, 0, imu.frame_id, (0.0, 0.0, 0.0)),
                     model.imu_names.index(imu.point),
                 ),
@@ -63,7 +64,7 @@ class ModelNode(Node):
         ]
         self._wrenches = [
             _Channel(
-                self.create_publisher(types.WrenchStamped, topics.contact_wrench(g), qos_profile_sensor_data),
+                self.create_publisher(types.WrenchStamped, topics.contact_wrench(g), SENSOR_QOS),
                 conversions.contact_wrench(types, 0, contact_frame(g), 0.0),
                 model.output_names.index(f"contact_{g}"),
             )

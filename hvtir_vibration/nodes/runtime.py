@@ -23,6 +23,13 @@ COMMAND_QOS = QoSProfile(
     history=QoSHistoryPolicy.KEEP_LAST, depth=10,
     reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.VOLATILE,
 )
+#: Sensor streams: qos_profile_sensor_data's best effort and volatility (so either side talks to
+#: any publisher or subscriber of sensor data) with a deeper history than its 5: samples come in
+#: bursts (a model tick, a FIFO read) and a depth of 5 would drop the rest of a burst.
+SENSOR_QOS = QoSProfile(
+    history=QoSHistoryPolicy.KEEP_LAST, depth=200,
+    reliability=QoSReliabilityPolicy.BEST_EFFORT, durability=QoSDurabilityPolicy.VOLATILE,
+)
 #: /diagnostics as diagnostic_aggregator subscribes to it (reliable, depth 10).
 DIAGNOSTICS_QOS = COMMAND_QOS
 

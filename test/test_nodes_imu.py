@@ -1,0 +1,57 @@
+"""imu_node on rclpy with the simulated source: data_raw on the chip clock, and the calibrate service."""
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from rclpy.context import Context  # noqa: E402
+from rclpy.executors import MultiThreadedExecutor  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from sensor_msgs.msg import Imu  # noqa: E402
+from std_srvs.srv import Trigger  # noqa: E402
+
+from hvtir_vibration import conversions, topics  # noqa: E402
+from hvtir_vibration.nodes.imu_node import ImuNode, calibration_service  # noqa: E402
+from hvtir_vibration.nodes.runtime import SENSOR_QOS  # noqa: E402
+from rclpy_harness import spin_until  # noqa: E402
+
+
+@pytest.fixture
+def context():
+    ctx = Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def test_simulated_sensor_streams_and_calibrates(context, tmp_path):
+    node = ImuNode(context=context, parameter_overrides=[
+        Parameter("source", value="simulated"), Parameter("sensors", value=["gripper"]),
+        Parameter("simulated_offsets", value=["rotors.unbalance_amplitude*=0.0"]),  # still, for calibration
+        Parameter("gripper.calibration_file", value=str(tmp_path / "gripper.yaml")),
+        Parameter("calibration_samples", value=200),
+    ])
+    probe = Node("probe", context=context)
+    received = []
+    probe.create_subscription(Imu, topics.measured_imu("gripper"), received.append, SENSOR_QOS)
+    client = probe.create_client(Trigger, calibration_service("gripper"))
+    executor = MultiThreadedExecutor(context=context)
+    executor.add_node(node)
+    executor.add_node(probe)
+    try:
+        assert spin_until(executor, lambda: len(received) >= 500)
+        stamps = np.array([conversions.stamp_to_ns(m.header.stamp) for m in received[100:]])
+        assert np.all(np.diff(stamps) > 0)
+        assert abs(np.median(np.diff(stamps)) - 1_000_000) < 50_000
+        assert received[-1].header.frame_id == "gripper_imu_link"
+        assert client.wait_for_service(timeout_sec=5.0)
+        future = client.call_async(Trigger.Request())
+        executor.spin_until_future_complete(future, timeout_sec=15.0)
+        response = future.result()
+        assert response is not None and response.success, response
+        assert (tmp_path / "gripper.yaml").is_file()
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        probe.destroy_node()

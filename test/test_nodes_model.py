@@ -1,0 +1,88 @@
+"""model_node on rclpy: every grid sample published once on its stamp; parameters validated on set."""
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from rclpy.context import Context  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from sensor_msgs.msg import Imu, JointState  # noqa: E402
+
+from hvtir_vibration import conversions, topics  # noqa: E402
+from hvtir_vibration.errors import ConfigError  # noqa: E402
+from hvtir_vibration.nodes.model_node import ModelNode  # noqa: E402
+from hvtir_vibration.nodes.ros_types import rclpy_types  # noqa: E402
+from hvtir_vibration.nodes.runtime import COMMAND_QOS, SENSOR_QOS  # noqa: E402
+from rclpy_harness import spin_until  # noqa: E402
+
+
+@pytest.fixture
+def context():
+    ctx = Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def test_every_grid_sample_is_published_once_with_its_stamp(context):
+    node = ModelNode(context=context, parameter_overrides=[Parameter("tick_rate_hz", value=50.0)])
+    probe = Node("probe", context=context)
+    received = []
+    probe.create_subscription(Imu, topics.predicted_imu("gripper_e"), received.append, SENSOR_QOS)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    executor.add_node(probe)
+    try:
+        assert spin_until(executor, lambda: len(received) >= 300)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        probe.destroy_node()
+    stamps = np.array([conversions.stamp_to_ns(m.header.stamp) for m in received])
+    assert np.all(stamps % 1_000_000 == 0)
+    assert np.all(np.diff(stamps) == 1_000_000)  # 20 samples per 50 Hz tick, none lost or repeated
+    first = received[0]
+    assert first.header.frame_id == "gripper_imu_link"
+    assert first.orientation_covariance[0] == -1.0 and first.angular_velocity_covariance[0] == -1.0
+    assert abs(first.linear_acceleration.z - 9.81) < 2.0
+
+
+def test_commands_reach_the_model(context):
+    node = ModelNode(context=context)
+    probe = Node("probe", context=context)
+    publisher = probe.create_publisher(JointState, topics.ROTOR_COMMAND, COMMAND_QOS)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    executor.add_node(probe)
+    msg = conversions.joint_state(rclpy_types(), 0, topics.ROTOR_JOINTS, [150.0, 151.0, 152.0, 153.0])
+    try:
+        def delivered():
+            publisher.publish(msg)
+            return node.stepper.commands.received > 0
+
+        assert spin_until(executor, delivered)
+        assert spin_until(executor, lambda: node.stepper.held_speeds_rads[3] == 153.0)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        probe.destroy_node()
+
+
+def test_parameters_are_validated_on_set(context):
+    node = ModelNode(context=context)
+    try:
+        (refused,) = node.set_parameters([Parameter("command_timeout_s", value=100.0)])
+        assert not refused.successful and "command_timeout_s" in refused.reason
+        (read_only,) = node.set_parameters([Parameter("dt_s", value=0.002)])
+        assert not read_only.successful
+        (accepted,) = node.set_parameters([Parameter("command_timeout_s", value=2.0)])
+        assert accepted.successful and node.stepper.commands.timeout_s == 2.0
+    finally:
+        node.destroy_node()
+
+
+def test_a_bad_override_stops_the_node_with_the_reason(context):
+    with pytest.raises(ConfigError, match="imu_mountings"):
+        ModelNode(context=context, parameter_overrides=[Parameter("imu_mountings", value=["up"] * 5)])

@@ -1,0 +1,55 @@
+"""setup.py/setup.cfg install what ``ros2 run`` needs: five executables under lib/hvtir_vibration
+and the share/ files (manifest, ament index marker, configs, params files)."""
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+EXECUTABLES = ("model_node", "imu_node", "comparator_node", "rotor_profile", "bringup")
+
+
+@pytest.fixture(scope="module")
+def prefix(tmp_path_factory):
+    pytest.importorskip("setuptools")
+    source = tmp_path_factory.mktemp("src")
+    for name in ("setup.py", "setup.cfg", "package.xml"):
+        shutil.copy(ROOT / name, source / name)
+    for folder in ("resource", "config", "hvtir_vibration"):
+        shutil.copytree(ROOT / folder, source / folder, ignore=shutil.ignore_patterns("__pycache__"))
+    target = tmp_path_factory.mktemp("install")
+    result = subprocess.run(
+        [sys.executable, "setup.py", "install", "--prefix", str(target),
+         "--single-version-externally-managed", "--record", str(target / "record.txt")],
+        cwd=source, capture_output=True, text=True, timeout=300,
+    )
+    if result.returncode != 0 and "invalid command 'install'" in result.stderr:
+        pytest.skip("this setuptools has no 'install' command")
+    assert result.returncode == 0, result.stderr[-2000:]
+    return target
+
+
+@pytest.mark.parametrize("name", EXECUTABLES)
+def test_executables_are_where_ros2_run_looks(prefix, name):
+    script = prefix / "lib" / "hvtir_vibration" / name
+    assert script.is_file()
+    assert f"'console_scripts', '{name}'" in script.read_text()
+    (entry_points,) = prefix.glob("lib/python*/site-packages/hvtir_vibration*-info/entry_points.txt")
+    module = "rotor_profile_node" if name == "rotor_profile" else name
+    assert f"{name} = hvtir_vibration.nodes.{module}:main" in entry_points.read_text()
+
+
+def test_share_files_are_installed(prefix):
+    share = prefix / "share"
+    assert (share / "ament_index" / "resource_index" / "packages" / "hvtir_vibration").is_file()
+    assert (share / "hvtir_vibration" / "package.xml").is_file()
+    assert (share / "hvtir_vibration" / "config" / "hvtir_lab.yaml").is_file()
+    for node in ("model_node", "imu_node", "comparator_node", "rotor_profile"):
+        assert (share / "hvtir_vibration" / "config" / "params" / f"{node}.yaml").is_file()
+
+
+def test_nodes_package_is_installed(prefix):
+    installed = list(prefix.glob("lib/python*/site-packages/hvtir_vibration/nodes/model_node.py"))
+    assert installed, "hvtir_vibration.nodes was not installed"
