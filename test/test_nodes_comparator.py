@@ -5,7 +5,6 @@ import pytest
 rclpy = pytest.importorskip("rclpy")
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
@@ -16,17 +15,9 @@ from hvtir_vibration import conversions, topics  # noqa: E402
 from hvtir_vibration.nodes.comparator_node import ComparatorNode  # noqa: E402
 from hvtir_vibration.nodes.ros_types import rclpy_types  # noqa: E402
 from hvtir_vibration.nodes.runtime import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS  # noqa: E402
-from rclpy_harness import spin_until  # noqa: E402
+from rclpy_harness import context, spin_until  # noqa: E402, F401 - context is a fixture
 
 T0 = 1_700_000_000_000_000_000
-
-
-@pytest.fixture
-def context():
-    ctx = Context()
-    rclpy.init(context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def test_metrics_of_identical_streams(context):

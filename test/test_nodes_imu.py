@@ -4,7 +4,6 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-from rclpy.context import Context  # noqa: E402
 from rclpy.executors import MultiThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
@@ -14,15 +13,7 @@ from std_srvs.srv import Trigger  # noqa: E402
 from hvtir_vibration import conversions, topics  # noqa: E402
 from hvtir_vibration.nodes.imu_node import ImuNode, calibration_service  # noqa: E402
 from hvtir_vibration.nodes.runtime import SENSOR_QOS  # noqa: E402
-from rclpy_harness import spin_until  # noqa: E402
-
-
-@pytest.fixture
-def context():
-    ctx = Context()
-    rclpy.init(context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
+from rclpy_harness import context, spin_until  # noqa: E402, F401 - context is a fixture
 
 
 def test_simulated_sensor_streams_and_calibrates(context, tmp_path):

@@ -4,7 +4,6 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
@@ -15,15 +14,7 @@ from hvtir_vibration.errors import ConfigError  # noqa: E402
 from hvtir_vibration.nodes.model_node import ModelNode  # noqa: E402
 from hvtir_vibration.nodes.ros_types import rclpy_types  # noqa: E402
 from hvtir_vibration.nodes.runtime import COMMAND_QOS, SENSOR_QOS  # noqa: E402
-from rclpy_harness import spin_until  # noqa: E402
-
-
-@pytest.fixture
-def context():
-    ctx = Context()
-    rclpy.init(context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
+from rclpy_harness import context, spin_until  # noqa: E402, F401 - context is a fixture
 
 
 def test_every_grid_sample_is_published_once_with_its_stamp(context):

@@ -195,7 +195,8 @@ class LivePair:
     def metrics(self) -> dict[str, PairMetrics | None]:
         """Sliding and landing metrics; None for a window without enough samples yet."""
         result: dict[str, PairMetrics | None] = {}
-        for window, compute in (("sliding", self.comparator.sliding_metrics), ("landing", self.comparator.landing_metrics)):
+        windows = (("sliding", self.comparator.sliding_metrics), ("landing", self.comparator.landing_metrics))
+        for window, compute in windows:
             try:
                 result[window] = compute()
             except CompareError:

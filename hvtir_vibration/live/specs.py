@@ -293,7 +293,8 @@ def sensor_specs(name: str, index: int = 0) -> ParamSpecs:
     return ParamSpecs(
         [
             ParamSpec(f"{name}.bus", 1 + index // 2, "I2C bus number (/dev/i2c-N)", bounds=(0, 255)),
-            ParamSpec(f"{name}.address", 0x68 + index % 2, "I2C address: 104 (0x68, AD0 low) or 105 (0x69)", bounds=(0x68, 0x69)),
+            ParamSpec(f"{name}.address", 0x68 + index % 2, "I2C address: 104 (0x68, AD0 low) or 105 (0x69)",
+                      bounds=(0x68, 0x69)),
             ParamSpec(f"{name}.frame_id", imu_frame(name), "frame_id of its messages"),
             ParamSpec(f"{name}.accel_range_g", 2, "accelerometer full scale (g)", check=_range_reason((2, 4, 8, 16))),
             ParamSpec(f"{name}.gyro_range_dps", 250, "gyroscope full scale (°/s)",

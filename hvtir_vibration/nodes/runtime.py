@@ -56,7 +56,8 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
         additional_constraints="; ".join(constraints), read_only=spec.read_only,
     )
     if spec.bounds is not None and spec.kind is ParamKind.DOUBLE:
-        d.floating_point_range = [FloatingPointRange(from_value=float(spec.bounds[0]), to_value=float(spec.bounds[1]), step=0.0)]
+        low, high = (float(b) for b in spec.bounds)
+        d.floating_point_range = [FloatingPointRange(from_value=low, to_value=high, step=0.0)]
     elif spec.bounds is not None and spec.kind is ParamKind.INTEGER:
         d.integer_range = [IntegerRange(from_value=int(spec.bounds[0]), to_value=int(spec.bounds[1]), step=1)]
     return d
