@@ -10,10 +10,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model.schema import build, non_negative, positive
+from hvtir_vibration.yamlfile import read_yaml
 
 #: Rotor names, in the order of the paper's F1..F4 (rotors at body points A, B, C, D).
 ROTORS: tuple[str, ...] = ("a", "b", "c", "d")
@@ -152,17 +151,7 @@ def config_from_dict(data: Any) -> ModelConfig:
 
 def load_config(path: str | Path) -> ModelConfig:
     """Read and validate a model config YAML; every problem is a ConfigError naming the key."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"cannot read model config {path}: {exc.strerror or exc}") from None
-    except UnicodeDecodeError:
-        raise ConfigError(f"cannot read model config {path}: not UTF-8 text") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+    data = read_yaml(path, "model config")
     try:
         return config_from_dict(data)
     except ConfigError as exc:

@@ -22,6 +22,7 @@ from hvtir_vibration.mpu6050.arrays import vector3
 from hvtir_vibration.mpu6050.driver import Mpu6050
 from hvtir_vibration.mpu6050.errors import CalibrationError
 from hvtir_vibration.mpu6050.ranges import STANDARD_GRAVITY_MPS2
+from hvtir_vibration.yamlfile import read_yaml
 
 FORMAT_KEY = "mpu6050_calibration"
 FORMAT_VERSION = 1
@@ -123,10 +124,7 @@ def save_calibration(path: str | Path, calibration: Calibration) -> None:
 
 def load_calibration(path: str | Path) -> Calibration:
     path = Path(path)
-    try:
-        document = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as error:
-        raise CalibrationError(f"cannot read calibration {path}: {error}") from None
+    document = read_yaml(path, "calibration", CalibrationError)
     if not isinstance(document, dict) or document.get(FORMAT_KEY) != FORMAT_VERSION:
         raise CalibrationError(
             f"{path} is not an MPU6050 calibration (needs '{FORMAT_KEY}: {FORMAT_VERSION}')"

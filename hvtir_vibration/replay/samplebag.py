@@ -16,7 +16,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.messages import IMU, JOINT_STATE, rosbags_types, typestore
@@ -35,6 +34,7 @@ from hvtir_vibration.mpu6050.sensor_model import (
 )
 from hvtir_vibration.replay.bagio import BagWriter
 from hvtir_vibration.replay.errors import ReplayError
+from hvtir_vibration.yamlfile import read_yaml
 
 #: Key in the bag's metadata custom_data under which the recipe is stored (as JSON).
 RECIPE_KEY = "hvtir_vibration.synthetic_recipe"
@@ -91,7 +91,7 @@ class SampleBagRecipe:
 
 def perturbed_config(config_path: Path, perturbation: tuple[tuple[str, float], ...]) -> ModelConfig:
     """The config at ``config_path`` with each dotted key multiplied by its factor."""
-    data = yaml.safe_load(Path(config_path).read_text())
+    data = read_yaml(config_path, "model config")
     for key, factor in perturbation:
         *parents, leaf = key.split(".")
         node = data

@@ -12,12 +12,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
 
 from hvtir_vibration import topics
 from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.yamlfile import read_yaml
 
 DEFAULT_SETTINGS = "replay.yaml"
 
@@ -143,13 +143,7 @@ def settings_from_dict(data: Any) -> ReplaySettings:
 
 
 def load_settings(path: str | Path) -> ReplaySettings:
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ConfigError(f"cannot read replay settings {path}: {exc.strerror or exc}") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+    data = read_yaml(path, "replay settings")
     try:
         return settings_from_dict(data)
     except ConfigError as exc:
