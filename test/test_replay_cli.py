@@ -90,6 +90,17 @@ def test_remapped_topic_and_pair(sample_bag: Path, tmp_path: Path, capsys: pytes
     assert code == 0 and "extra ~ gripper_f" in out
 
 
+def test_one_sensor_that_cannot_be_compared_does_not_hide_the_others(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, err = run_cli([str(sample_bag), "--out", str(tmp_path), "--no-bag",
+                              "--imu", "extra=" + topics.measured_imu("gripper"), "--pair", "extra=elbow"], capsys)
+    assert code == 2
+    assert err.startswith("error: sensor 'extra'") and "'elbow'" in err and err.count("\n") == 1
+    assert "extra" in out and "not compared" in out and "gripper ~ gripper_e" in out
+    report = json.loads((tmp_path / "metrics.json").read_text())
+    assert set(report["pairs"]) == set(SENSORS) and set(report["not_compared"]) == {"extra"}
+
+
 def test_nan_messages_are_skipped_and_reported(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     bag = hand_bag(tmp_path / "bag", nan_at=(5, 600, 601))
     code, out, _ = run_cli([str(bag), "--out", str(tmp_path / "out"), "--no-bag"], capsys)

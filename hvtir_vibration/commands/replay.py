@@ -6,6 +6,7 @@ extra, PNG figures into ``--out``.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from hvtir_vibration.paths import shipped_config
@@ -119,4 +120,6 @@ def run(args: argparse.Namespace) -> int:
         else:
             print('plots skipped: matplotlib is not installed (pip install "hvtir_vibration[plot]")')
     print("wrote " + ", ".join(str(p) for p in written))
-    return 0
+    for failure in result.failures:
+        print(f"error: {failure.reason}", file=sys.stderr)
+    return 2 if result.failures else 0

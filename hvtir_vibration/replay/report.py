@@ -75,6 +75,7 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
             f"{_num(m.pearson_r, 3):>7} {1e3 * m.lag_s:>7.1f} {_num(m.qq_r_pred, 3):>9} {_num(m.qq_r_meas, 3):>9} "
             f"{m.n:>7} {skipped:>8} {_num(pair.bias_mps2, 3):>8}"
         )
+    lines += [f"{f.pair.sensor:<20} not compared: {f.reason}" for f in result.failures]
     lines += [
         "",
         "ratios are (|exp| - |sim|) / |sim|; lag > 0: the measurement lags the model; skipped: sample pairs",
@@ -101,6 +102,7 @@ def json_report(result: ReplayResult) -> dict[str, Any]:
             }
             for p in result.pairs
         },
+        "not_compared": {f.pair.sensor: f.reason for f in result.failures},
     }
 
 

@@ -48,6 +48,14 @@ class PairResult:
 
 
 @dataclass(frozen=True)
+class PairFailure:
+    """A sensor that could not be compared; the other pairs are still reported."""
+
+    pair: SensorPair
+    reason: str
+
+
+@dataclass(frozen=True)
 class ReplayResult:
     bag: Path
     origin_ns: int  # stamp of the first command: time 0
@@ -57,6 +65,7 @@ class ReplayResult:
     pairs: tuple[PairResult, ...]
     comparator: Comparator
     settings: ReplaySettings
+    failures: tuple[PairFailure, ...] = ()
 
     @property
     def duration_s(self) -> float:
@@ -147,9 +156,16 @@ def replay(
     window = _window(settings, end_s)
     comparator = Comparator(window_s=window, max_lag_s=settings.max_lag_s, lowpass_hz=settings.lowpass_hz)
     progress.stage("comparing", len(settings.pairs))
-    pairs = []
+    pairs, failures = [], []
     for done, pair in enumerate(settings.pairs, 1):
-        pairs.append(compare_pair(pair, imus[pair.topic], prediction, origin_ns, comparator, settings, config.gravity))
+        try:
+            pairs.append(compare_pair(pair, imus[pair.topic], prediction, origin_ns, comparator, settings,
+                                      config.gravity))
+        except ReplayError as exc:  # one bad sensor must not hide the others' results
+            failures.append(PairFailure(pair, str(exc)))
         progress.update(done)
     progress.finish()
-    return ReplayResult(Path(bag_path), origin_ns, window, prediction, commands, tuple(pairs), comparator, settings)
+    if not pairs:
+        raise ReplayError("no sensor could be compared: " + "; ".join(f.reason for f in failures))
+    return ReplayResult(Path(bag_path), origin_ns, window, prediction, commands, tuple(pairs), comparator,
+                        settings, tuple(failures))
