@@ -42,6 +42,11 @@ def measured_temperature(sensor: str) -> str:
     return f"hvtir/imu/{sensor}/temperature"
 
 
+def calibration_service(sensor: str) -> str:
+    """std_srvs/Trigger: estimate the bias of sensor ``sensor`` at rest and save it."""
+    return f"hvtir/imu/{sensor}/calibrate"
+
+
 def comparison_metrics(pair: str) -> str:
     """std_msgs/Float64MultiArray: the comparator's metrics of ``pair``, labels in the layout."""
     return f"hvtir/comparator/{pair}/metrics"

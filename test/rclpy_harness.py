@@ -1,23 +1,10 @@
 """Helpers of the rclpy node tests (run under colcon test on a ROS 2 Jazzy machine).
 
-Import it after ``pytest.importorskip("rclpy")``.
+The ``context`` fixture they use is in conftest.py.
 """
 from __future__ import annotations
 
 import time
-
-import pytest
-import rclpy
-from rclpy.context import Context
-
-
-@pytest.fixture
-def context():
-    """A context of the test's own, shut down after it."""
-    ctx = Context()
-    rclpy.init(context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def spin_until(executor, condition, timeout_s: float = 10.0) -> bool:

@@ -15,7 +15,7 @@ from hvtir_vibration import conversions, topics  # noqa: E402
 from hvtir_vibration.nodes.comparator_node import ComparatorNode  # noqa: E402
 from hvtir_vibration.nodes.ros_types import rclpy_types  # noqa: E402
 from hvtir_vibration.nodes.runtime import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS  # noqa: E402
-from rclpy_harness import context, spin_until  # noqa: E402, F401 - context is a fixture
+from rclpy_harness import spin_until  # noqa: E402
 
 T0 = 1_700_000_000_000_000_000
 

@@ -11,9 +11,10 @@ from sensor_msgs.msg import Imu  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 
 from hvtir_vibration import conversions, topics  # noqa: E402
-from hvtir_vibration.nodes.imu_node import ImuNode, calibration_service  # noqa: E402
+from hvtir_vibration.nodes.imu_node import ImuNode  # noqa: E402
+from hvtir_vibration.topics import calibration_service  # noqa: E402
 from hvtir_vibration.nodes.runtime import SENSOR_QOS  # noqa: E402
-from rclpy_harness import context, spin_until  # noqa: E402, F401 - context is a fixture
+from rclpy_harness import spin_until  # noqa: E402
 
 
 def test_simulated_sensor_streams_and_calibrates(context, tmp_path):

@@ -14,7 +14,7 @@ from hvtir_vibration.errors import ConfigError  # noqa: E402
 from hvtir_vibration.nodes.model_node import ModelNode  # noqa: E402
 from hvtir_vibration.nodes.ros_types import rclpy_types  # noqa: E402
 from hvtir_vibration.nodes.runtime import COMMAND_QOS, SENSOR_QOS  # noqa: E402
-from rclpy_harness import context, spin_until  # noqa: E402, F401 - context is a fixture
+from rclpy_harness import spin_until  # noqa: E402
 
 
 def test_every_grid_sample_is_published_once_with_its_stamp(context):

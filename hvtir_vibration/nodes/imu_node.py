@@ -37,10 +37,6 @@ NODE_NAME = "imu_node"
 CALIBRATION_PATIENCE = 3.0
 
 
-def calibration_service(sensor: str) -> str:
-    return f"hvtir/imu/{sensor}/calibrate"
-
-
 class _SensorIo:
     def __init__(self, poller: SensorPoller, data, temperature, message):  # noqa: ANN001 - rclpy objects
         self.poller = poller
@@ -76,7 +72,7 @@ class ImuNode(Node):
             )
             self.sensors.append(io)
             self.create_service(
-                Trigger, calibration_service(sensor.name),
+                Trigger, topics.calibration_service(sensor.name),
                 lambda request, response, io=io: self._calibrate(io, response), callback_group=service_group,
             )
         self._diagnostics = DiagnosticsPublisher(self)
