@@ -11,7 +11,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from enum import IntEnum
 
-NS_PER_S = 1_000_000_000
+from hvtir_vibration.conversions import NS_PER_S
 
 
 class Level(IntEnum):

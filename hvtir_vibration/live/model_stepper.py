@@ -25,8 +25,9 @@ from enum import Enum
 
 import numpy as np
 
+from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.errors import ConfigError
-from hvtir_vibration.live.health import NS_PER_S, FreshnessMonitor, Level, Status
+from hvtir_vibration.live.health import FreshnessMonitor, Level, Status
 from hvtir_vibration.model import HeldSpeeds, ModelSamples, VibrationModel
 
 

@@ -21,9 +21,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hvtir_vibration.compare import CompareError, MeasuredVibration, PairMetrics, StillBias, StreamingComparator
-from hvtir_vibration.compare import interpolate
-from hvtir_vibration.live.health import NS_PER_S
+from hvtir_vibration.compare import (
+    CompareError,
+    MeasuredVibration,
+    PairMetrics,
+    StillBias,
+    StreamingComparator,
+    interpolate,
+)
+from hvtir_vibration.conversions import NS_PER_S
 
 #: A measured stamp this far behind the previous one is a clock jump back (bag loop),
 #: which restarts the pair; smaller steps back are out-of-order samples.

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.errors import ConfigError, HvtirError
-from hvtir_vibration.live.health import NS_PER_S
 from hvtir_vibration.model import CommandTrack, SpeedSchedule
 from hvtir_vibration.topics import ROTOR_JOINTS
 

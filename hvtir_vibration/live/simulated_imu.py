@@ -17,7 +17,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from hvtir_vibration.live.health import NS_PER_S
+from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.imu_poller import SensorSettings
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.mpu6050 import EmulatedBus, Mpu6050, Mpu6050Emulator, SensorModel
