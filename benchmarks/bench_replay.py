@@ -5,10 +5,11 @@ deserialising every Imu with rosbags' ``deserialize_cdr``; the model alone; rosb
 writing as many pre-serialised messages as the result bag holds) and the replay itself
 (read + decode + model + compare), then the result bag, the report files, and all of it.  Real-time factor = bag duration / wall time.  Target: replay >= 50x.
 
-    OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/bench_replay.py
+    OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/bench_replay.py [--repeat 3]
 """
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import tempfile
 import time
@@ -31,15 +32,21 @@ from hvtir_vibration.replay.settings import load_settings
 RECIPE = SampleBagRecipe(extra_hover_s=10.0, landing_hold_s=5.0, landing_ramp_s=30.0, landing_stopped_s=15.0)
 
 
-def timed(label: str, duration_s: float, action):  # noqa: ANN001, ANN201
-    start = time.perf_counter()
-    value = action()
-    elapsed = time.perf_counter() - start
-    print(f"{label:<46} {elapsed:7.3f} s  {duration_s / elapsed:7.1f}x real time")
+def timed(label: str, duration_s: float, action, repeat: int):  # noqa: ANN001, ANN201
+    """Best wall time of ``repeat`` runs of ``action(attempt)``, printed; returns the last value."""
+    best = float("inf")
+    for attempt in range(repeat):
+        start = time.perf_counter()
+        value = action(attempt)
+        best = min(best, time.perf_counter() - start)
+    print(f"{label:<46} {best:7.3f} s  {duration_s / best:7.1f}x real time")
     return value
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3, help="best of this many runs (default: %(default)s)")
+    repeat = parser.parse_args().repeat
     config = load_config(shipped_config("hvtir_lab.yaml"))
     settings = load_settings(shipped_config("replay.yaml"))
     with tempfile.TemporaryDirectory() as tmp:
@@ -51,45 +58,46 @@ def main() -> None:
               f"{size:.1f} MiB (zstd mcap)")
         store = typestore()
 
-        def raw_read() -> int:
+        def raw_read(_: int) -> int:
             with Reader(bag) as reader:
                 return sum(1 for _ in reader.messages())
 
-        def deserialise_all() -> int:
+        def deserialise_all(_: int) -> int:
             with Reader(bag) as reader:
                 return sum(1 for c, _, raw in reader.messages() if c.msgtype == IMU and store.deserialize_cdr(raw, IMU))
 
-        def write_floor() -> None:
+        def write_floor(attempt: int) -> None:
             raw = imu_encoder("x").encode([0], [[0.0, 0.0, 9.81]])[0]
-            with BagWriter(Path(tmp) / "floor") as out:
+            with BagWriter(Path(tmp) / f"floor{attempt}") as out:
                 out.add_topic("x", IMU)
                 for k in range(5 * int(duration * RECIPE.imu_rate_hz)):
                     out.write_raw("x", k, raw)
 
         print("baselines")
-        count = timed("  rosbags: read raw messages", duration, raw_read)
-        timed("  rosbags: read + deserialize_cdr every Imu", duration, deserialise_all)
+        count = timed("  rosbags: read raw messages", duration, raw_read, repeat)
+        timed("  rosbags: read + deserialize_cdr every Imu", duration, deserialise_all, repeat)
         with BagReader(bag) as reader:
             _, commands = reader.read([], settings.command_topic, settings.joints)
         track = CommandTrack(relative_s(commands.stamp_ns, commands.stamp_ns[0]), commands.speeds_rads)
         timed("  model alone (streaming, 1 ms, DLPF)", duration,
-              lambda: run_model(config, settings, track, duration, SilentProgress()))
-        timed("  rosbags: write 300k pre-serialised messages", duration, write_floor)
+              lambda _: run_model(config, settings, track, duration, SilentProgress()), repeat)
+        timed("  rosbags: write 300k pre-serialised messages", duration, write_floor, repeat)
         print(f"replay ({count} messages)")
-        result = timed("  replay: read + decode + model + compare", duration, lambda: replay(bag, config, settings))
+        result = timed("  replay: read + decode + model + compare", duration,
+                       lambda _: replay(bag, config, settings), repeat)
         timed("  result bag (3 IMUs + 2 wrenches at 1 kHz)", duration,
-              lambda: write_result_bag(Path(tmp) / "result", result))
+              lambda attempt: write_result_bag(Path(tmp) / f"result{attempt}", result), repeat)
         timed("  report text/JSON/CSV", duration,
-              lambda: write_reports(result, Path(tmp) / "out", text_report(result, "lab")))
+              lambda attempt: write_reports(result, Path(tmp) / f"out{attempt}", text_report(result, "lab")), repeat)
         no_lag = dataclasses.replace(settings, max_lag_s=None)
-        timed("  replay without the lag search", duration, lambda: replay(bag, config, no_lag))
+        timed("  replay without the lag search", duration, lambda _: replay(bag, config, no_lag), repeat)
 
-        def everything() -> None:
+        def everything(attempt: int) -> None:
             full = replay(bag, config, settings)
-            write_reports(full, Path(tmp) / "out2", text_report(full, "lab"))
-            write_result_bag(Path(tmp) / "result2", full)
+            write_reports(full, Path(tmp) / f"all{attempt}", text_report(full, "lab"))
+            write_result_bag(Path(tmp) / f"all{attempt}" / "result", full)
 
-        timed("  replay + reports + result bag (no plots)", duration, everything)
+        timed("  replay + reports + result bag (no plots)", duration, everything, repeat)
 
 
 if __name__ == "__main__":
