@@ -128,7 +128,7 @@ class ModelStepper:
             parts.append(self._advance_to(event.arrival_ns))
             self._apply(event)
         parts.append(self._advance_to(now_ns))
-        samples = ModelSamples.concatenate([p for p in parts if len(p)] or [self._no_samples()])
+        samples = ModelSamples.concatenate(parts)
         first = self._steps - len(samples) + 1
         stamps = self._origin_ns + (first + np.arange(len(samples), dtype=np.int64)) * self.dt_ns
         self.published += len(samples)
@@ -136,19 +136,9 @@ class ModelStepper:
 
     def _advance_to(self, t_ns: int) -> ModelSamples:
         steps = max(0, (t_ns - self._origin_ns) // self.dt_ns - self._steps)
-        if steps == 0:
-            return self._no_samples()
         samples = self.model.advance(steps, HeldSpeeds(self._held))
         self._steps += steps
         return samples
-
-    def _no_samples(self) -> ModelSamples:
-        # VibrationModel.advance(0, ...) cannot shape an empty schedule, so build the empty batch here
-        m = self.model
-        return ModelSamples(
-            np.empty(0), m.output_names, np.empty((0, len(m.output_names))),
-            m.imu_names, np.empty((0, len(m.imu_names))), np.empty((0, len(self._held))),
-        )
 
     def _apply(self, event: _Command | _Contact) -> None:
         if isinstance(event, _Command):
@@ -171,7 +161,7 @@ class ModelStepper:
         self._held = np.asarray(speeds_rads, dtype=float)
         self.model.reset(0.0, self._held)
         self.restarts[reason] += 1
-        return StepBatch(np.empty(0, dtype=np.int64), self._no_samples(), reason)
+        return StepBatch(np.empty(0, dtype=np.int64), self.model.advance(0, HeldSpeeds(self._held)), reason)
 
     # -- health --------------------------------------------------------------------------
     def command_status(self, now_ns: int, name: str) -> Status:
