@@ -12,7 +12,7 @@ from typing import Any
 
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model.schema import build, non_negative, positive
-from hvtir_vibration.yamlfile import read_yaml
+from hvtir_vibration.yamlfile import load_yaml
 
 #: Rotor names, in the order of the paper's F1..F4 (rotors at body points A, B, C, D).
 ROTORS: tuple[str, ...] = ("a", "b", "c", "d")
@@ -151,8 +151,4 @@ def config_from_dict(data: Any) -> ModelConfig:
 
 def load_config(path: str | Path) -> ModelConfig:
     """Read and validate a model config YAML; every problem is a ConfigError naming the key."""
-    data = read_yaml(path, "model config")
-    try:
-        return config_from_dict(data)
-    except ConfigError as exc:
-        raise ConfigError(f"{path}: {exc}") from None
+    return load_yaml(path, "model config", config_from_dict)

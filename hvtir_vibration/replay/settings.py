@@ -17,7 +17,7 @@ from hvtir_vibration import topics
 from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.mounting import Mounting
-from hvtir_vibration.yamlfile import read_yaml
+from hvtir_vibration.yamlfile import load_yaml
 
 DEFAULT_SETTINGS = "replay.yaml"
 
@@ -143,8 +143,4 @@ def settings_from_dict(data: Any) -> ReplaySettings:
 
 
 def load_settings(path: str | Path) -> ReplaySettings:
-    data = read_yaml(path, "replay settings")
-    try:
-        return settings_from_dict(data)
-    except ConfigError as exc:
-        raise ConfigError(f"{path}: {exc}") from None
+    return load_yaml(path, "replay settings", settings_from_dict)
