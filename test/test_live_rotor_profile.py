@@ -71,3 +71,10 @@ def test_bad_profile_files_are_refused_with_the_reason(tmp_path, text, reason):
 def test_missing_profile_file():
     with pytest.raises(ConfigError, match="cannot read rotor profile"):
         load_profile("/nonexistent/profile.csv")
+
+
+def test_binary_profile_file_is_refused(tmp_path):
+    path = tmp_path / "profile.csv"
+    path.write_bytes(b"\xff\xfe\x00time_s")
+    with pytest.raises(ConfigError, match="not UTF-8 text"):
+        load_profile(path)

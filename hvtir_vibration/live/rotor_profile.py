@@ -31,6 +31,8 @@ def load_profile(path: str | Path) -> tuple[CommandTrack, float]:
             rows = list(csv.reader(handle))
     except OSError as exc:
         raise ConfigError(f"cannot read rotor profile {path}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"cannot read rotor profile {path}: not UTF-8 text") from None
     if not rows or tuple(c.strip() for c in rows[0]) != PROFILE_COLUMNS:
         raise ConfigError(f"{path}: the first row must be the header {','.join(PROFILE_COLUMNS)}")
     try:
