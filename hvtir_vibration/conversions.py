@@ -61,13 +61,12 @@ def rotor_speeds(msg, joints: Sequence[str]) -> np.ndarray:  # noqa: ANN001
 
 
 def joint_state(types: MessageTypes, ns: int, joints: Sequence[str], speeds_rads: Sequence[float]):  # noqa: ANN201
-    empty = np.zeros(0)
     return types.JointState(
         header=header(types, ns, ""),
         name=list(joints),
-        position=empty,
-        velocity=np.asarray(speeds_rads, dtype=float),
-        effort=empty,
+        position=types.float_sequence(()),
+        velocity=types.float_sequence(speeds_rads),
+        effort=types.float_sequence(()),
     )
 
 
@@ -147,7 +146,7 @@ def labelled_array(types: MessageTypes, labels: Sequence[str], values: Sequence[
     dim = types.MultiArrayDimension(label=",".join(labels), size=len(labels), stride=len(labels))
     return types.Float64MultiArray(
         layout=types.MultiArrayLayout(dim=[dim], data_offset=0),
-        data=np.asarray(values, dtype=float),
+        data=types.float_sequence(values),
     )
 
 

@@ -7,9 +7,13 @@ the rclpy set is made in ``hvtir_vibration.nodes`` (the only place that imports 
 """
 from __future__ import annotations
 
+import array
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
+
+import numpy as np
 
 #: Message type names, as in a bag's topic table.
 IMU = "sensor_msgs/msg/Imu"
@@ -41,9 +45,17 @@ class MessageTypes:
     DiagnosticArray: Any
     #: rclpy's DiagnosticStatus.level is bytes (b'\x00'), rosbags' is an int.
     level_is_bytes: bool = False
+    #: rclpy's float64[] fields (JointState.velocity, Float64MultiArray.data) take an
+    #: array.array('d') or a list (a numpy array fails their type check); rosbags' take numpy.
+    float_sequence_is_array: bool = False
 
     def diagnostic_level(self, level: int) -> int | bytes:
         return bytes([level]) if self.level_is_bytes else int(level)
+
+    def float_sequence(self, values: Sequence[float] | np.ndarray) -> Any:
+        """``values`` as this library's float64[] field value."""
+        values = np.asarray(values, dtype=float)
+        return array.array("d", values.tobytes()) if self.float_sequence_is_array else values
 
 
 def typestore():  # noqa: ANN201 - rosbags' Typestore, imported lazily

@@ -77,3 +77,22 @@ def test_rotor_command_round_trip():
     msg = conversions.joint_state(TYPES, STAMP, ROTOR_JOINTS, [1.0, 2.0, 3.0, 4.0])
     back = round_trip(msg, messages.JOINT_STATE)
     np.testing.assert_array_equal(conversions.rotor_speeds(back, ROTOR_JOINTS), [1.0, 2.0, 3.0, 4.0])
+
+
+def test_float_sequences_take_each_librarys_container():
+    # rclpy's generated float64[] setters accept array.array('d') or a Sequence; a numpy
+    # array is neither and fails their check, while rosbags serialises numpy arrays.
+    import array
+    import dataclasses
+    from collections.abc import Sequence
+
+    rclpy_like = dataclasses.replace(TYPES, float_sequence_is_array=True)
+    for types, container in ((TYPES, np.ndarray), (rclpy_like, array.array)):
+        command = conversions.joint_state(types, STAMP, ("rotor_a", "rotor_b"), np.array([170.0, 171.5]))
+        metrics = conversions.labelled_array(types, ("a", "b"), [1.0, float("nan")])
+        for value in (command.velocity, command.position, command.effort, metrics.data):
+            assert isinstance(value, container)
+        assert isinstance(command.velocity, (array.array, Sequence)) == (container is array.array)
+        np.testing.assert_array_equal(conversions.rotor_speeds(command, ("rotor_b", "rotor_a")), [171.5, 170.0])
+    back = round_trip(conversions.joint_state(TYPES, STAMP, ("rotor_a",), [3.0]), messages.JOINT_STATE)
+    assert list(back.velocity) == [3.0]

@@ -20,6 +20,6 @@ def rclpy_types() -> MessageTypes:
         MultiArrayDimension=MultiArrayDimension, MultiArrayLayout=MultiArrayLayout,
         Float64MultiArray=Float64MultiArray, KeyValue=KeyValue, DiagnosticStatus=DiagnosticStatus,
         DiagnosticArray=DiagnosticArray,
-        # rclpy's DiagnosticStatus.level is a byte (b'\x00'), rosbags' an int
         level_is_bytes=True,
+        float_sequence_is_array=True,
     )
