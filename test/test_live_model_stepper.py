@@ -127,3 +127,17 @@ def test_dt_must_be_whole_nanoseconds():
     assert grid_step_ns(0.001) == 1_000_000
     with pytest.raises(ConfigError, match="nanoseconds"):
         grid_step_ns(1e-3 / 3)
+
+
+def test_both_grippers_open_before_start_and_across_a_jump_back(config):
+    # In flight neither gripper holds the line: K is singular, yet starting and restarting
+    # must not raise (a raise in a timer callback would end the node).
+    s = stepper(config)
+    s.on_contact(T0 - 2, "e", False)
+    s.on_contact(T0 - 1, "f", False)
+    assert s.tick(T0).restart is Restart.START
+    assert s.model.engaged == frozenset()
+    assert len(s.tick(T0 + 20 * DT_NS)) >= 19
+    assert s.tick(T0 - 10**9).restart is Restart.CLOCK_BACK
+    batch = s.tick(T0 - 10**9 + 5 * DT_NS)
+    assert len(batch) == 5 and np.all(batch.samples.output("contact_e") == 0.0)

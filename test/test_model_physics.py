@@ -448,6 +448,12 @@ def test_unknown_gripper_is_refused(lab):
         VibrationModel(lab).set_contact("g", False)
 
 
-def test_robot_not_held_has_no_equilibrium(lab):
+def test_robot_not_held_starts_from_the_hover_on_the_line(lab):
+    # Both grippers open: K is singular, so there is no equilibrium of its own to start in
+    # (and static_displacement says so); the model starts from the hover state on the line.
+    free = VibrationModel(lab, engaged=frozenset())
+    np.testing.assert_array_equal(free.state, VibrationModel(lab).state)
+    assert free.engaged == frozenset()
+    u = static_input_rows(lab.rotors, lab.gravity, free.hover_speeds[None, :])[0]
     with pytest.raises(HvtirError, match="no static equilibrium"):
-        VibrationModel(lab, engaged=frozenset())
+        static_displacement(free.system, u)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import yaml
 
-from hvtir_vibration.errors import ConfigError, HvtirError
+from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model import HeldSpeeds, VibrationModel, config_from_dict, load_config
 from hvtir_vibration.model.structure import contact_switch
 
@@ -52,13 +52,9 @@ def test_air_temperature_at_the_formula_pole_is_refused():
 
 
 def test_robot_hanging_from_one_gripper_has_a_bounded_equilibrium(lab):
-    # Gripper f open: the robot hangs from e and gravity restores its pitch like a pendulum.
-    # Either the model restrains it or it refuses to start; it must not return a state of
-    # ~1e9 m / rad from a numerically singular K.
-    try:
-        model = VibrationModel(lab, engaged=frozenset({contact_switch("e")}))
-    except HvtirError:
-        return
+    # Gripper f open: the robot hangs from e and gravity restores its pitch like a pendulum;
+    # it must not return a state of ~1e9 m / rad from a numerically singular K.
+    model = VibrationModel(lab, engaged=frozenset({contact_switch("e")}))
     assert np.abs(model.state).max() < 1.0
 
 

@@ -8,15 +8,19 @@ from hvtir_vibration.model.config import RotorConfig
 from hvtir_vibration.model.inputs import ROTOR_COUNT, unbalance
 from hvtir_vibration.model.statespace import ContinuousSystem
 
-
 #: Beyond this condition number K has a free (unrestrained) motion in float64.
 _SINGULAR_CONDITION = 1e13
+
+
+def is_restrained(system: ContinuousSystem) -> bool:
+    """Whether every motion strains some spring (K is regular), so a static equilibrium exists."""
+    return bool(np.linalg.cond(system.assembly.stiffness) <= _SINGULAR_CONDITION)
 
 
 def static_displacement(system: ContinuousSystem, u: np.ndarray) -> np.ndarray:
     """m (rad for tilts), solution of K x = B u."""
     stiffness = system.assembly.stiffness
-    if np.linalg.cond(stiffness) > _SINGULAR_CONDITION:
+    if not is_restrained(system):
         raise HvtirError(
             f"no static equilibrium with contacts {sorted(system.engaged) or 'none'} engaged: "
             "the robot is not held by the line"

@@ -17,7 +17,7 @@ from hvtir_vibration.dlpf import LowPass
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model.config import GRIPPERS, ModelConfig
 from hvtir_vibration.model.discrete import BlockPropagator, discretise
-from hvtir_vibration.model.equilibrium import static_displacement, unbalance_steady_state
+from hvtir_vibration.model.equilibrium import is_restrained, static_displacement, unbalance_steady_state
 from hvtir_vibration.model.inputs import input_rows, integrate_phase, static_input_rows
 from hvtir_vibration.model.schedules import SpeedSchedule, as_rotor_speeds
 from hvtir_vibration.model.statespace import ContinuousSystem, continuous_system
@@ -157,12 +157,16 @@ class VibrationModel:
     def reset(self, time_s: float, speeds_rads: np.ndarray, engaged: frozenset[str] | None = None) -> None:
         """Restart in steady hover at ``speeds_rads``, on a grid starting at ``time_s``.
 
-        Used at start-up and when the clock jumps back (a bag played in a loop).
+        Used at start-up and when the clock jumps back (a bag played in a loop).  With both
+        grippers open the robot is not held and has no steady state of its own: it starts
+        from the hover state on the line (both grippers engaged) and flies free from there.
         """
         speeds = as_rotor_speeds(speeds_rads)
         if engaged is not None:
             self._engaged = frozenset(engaged)
         system = self._continuous[self._engaged]
+        if not is_restrained(system):
+            system = self._continuous[frozenset(self.structure.switches)]
         self._start_s = float(time_s)
         self._steps = 0
         self._speeds = speeds

@@ -16,6 +16,7 @@ from std_msgs.msg import Bool
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.conversions import MessageError
+from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.live.health import Level, RateMeter, Status
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart, StepBatch
 from hvtir_vibration.live.specs import MODEL_NODE, model_node_settings
@@ -74,6 +75,8 @@ class ModelNode(Node):
         self._last_rejection = ""
         self._tick_cost_max_s = 0.0
         self._overruns = 0
+        self._step_errors = 0
+        self._last_step_error = ""
         self._rate = RateMeter()
         self.create_subscription(JointState, topics.ROTOR_COMMAND, self._on_command, COMMAND_QOS)
         for gripper in GRIPPERS:
@@ -109,7 +112,13 @@ class ModelNode(Node):
     def _tick(self) -> None:
         started = time.perf_counter()
         now = now_ns(self)
-        batch = self.stepper.tick(now)
+        try:
+            batch = self.stepper.tick(now)
+        except HvtirError as exc:  # bad input must not end the node: report it and go on
+            self._step_errors += 1
+            self._last_step_error = str(exc)
+            self.get_logger().error(f"model step failed: {exc}", throttle_duration_sec=5.0)
+            return
         if batch is None:
             return
         if batch.restart in (Restart.CLOCK_BACK, Restart.CLOCK_LEAP):
@@ -145,16 +154,23 @@ class ModelNode(Node):
         now = now_ns(self)
         stepper = self.stepper
         restarts = {f"restarts: {r.value}": n for r, n in stepper.restarts.items()}
+        if self._step_errors:
+            level, message = Level.ERROR, f"{self._step_errors} ticks failed: {self._last_step_error}"
+        elif self._overruns:
+            level, message = Level.WARN, f"{self._overruns} ticks over their period"
+        else:
+            level, message = Level.OK, "every tick within its period"
         timing = Status(
-            Level.WARN if self._overruns else Level.OK,
+            level,
             f"{NODE_NAME}: stepping",
-            f"{self._overruns} ticks over their period" if self._overruns else "every tick within its period",
+            message,
             values={
                 "grid rate (Hz)": self._rate.rate_hz(now),
                 "samples published": stepper.published,
                 "max tick cost (s)": self._tick_cost_max_s,
                 "tick period (s)": self.settings.tick_period_s,
                 **restarts,
+                "failed ticks": self._step_errors,
                 "rejected commands": self.rejected_commands,
                 "last rejection": self._last_rejection or "none",
             },
