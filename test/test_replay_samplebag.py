@@ -5,8 +5,10 @@ import hashlib
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from hvtir_vibration import topics
+from hvtir_vibration.cli import main
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.paths import shipped_config
 from hvtir_vibration.replay.bagio import BagReader
@@ -28,8 +30,23 @@ def test_same_seed_same_bytes_other_seed_other_bytes(tmp_path: Path) -> None:
     assert digests(tmp_path / "a" / "bag")["bag.mcap"] != digests(tmp_path / "c" / "bag")["bag.mcap"]
 
 
+SHIPPED = Path(__file__).resolve().parent.parent / "bags" / "landing_synthetic"
+
+
+def test_the_command_regenerates_the_shipped_bag_bit_for_bit(tmp_path: Path, capsys) -> None:  # noqa: ANN001
+    from importlib.metadata import version
+
+    # rosbags writes its name and version into the mcap header: another version writes other bytes
+    writer = f"rosbags-{version('rosbags')}".encode()
+    if writer not in (SHIPPED / "landing_synthetic.mcap").read_bytes()[:256]:
+        pytest.skip(f"the shipped bag was written by another rosbags than {writer.decode()}")
+    assert main(["make-sample-bag", str(tmp_path / "landing_synthetic")]) == 0
+    assert digests(tmp_path / "landing_synthetic") == digests(SHIPPED)
+    assert digests(SHIPPED)["landing_synthetic.mcap"] in capsys.readouterr().out
+
+
 def test_shipped_sample_bag_is_small_and_marked_synthetic() -> None:
-    bag = Path(__file__).resolve().parent.parent / "bags" / "landing_synthetic"
+    bag = SHIPPED
     assert sum(p.stat().st_size for p in bag.iterdir()) <= 5 * 2**20
     assert "hvtir_vibration.synthetic: 'true'" in (bag / "metadata.yaml").read_text()
 
