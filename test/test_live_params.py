@@ -5,11 +5,19 @@ import pytest
 import yaml
 
 from hvtir_vibration.errors import ConfigError
-from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, distinct, kind_of, same_length
+from hvtir_vibration.live.params import (
+    ParamKind,
+    ParamSpec,
+    ParamSpecs,
+    distinct,
+    kind_of,
+    same_length,
+)
 from hvtir_vibration.live.specs import (
     COMPARATOR_NODE,
     IMU_NODE,
     MODEL_NODE,
+    MODEL_POINTS,
     ROTOR_PROFILE_NODE,
     comparator_node_settings,
     imu_node_settings,
@@ -17,6 +25,9 @@ from hvtir_vibration.live.specs import (
     rotor_profile_settings,
     sensor_specs,
 )
+from hvtir_vibration.model import load_config
+from hvtir_vibration.model.structure import build_structure
+from hvtir_vibration.paths import shipped_config
 
 PARAMS_DIR = Path(__file__).resolve().parent.parent / "config" / "params"
 
@@ -147,3 +158,8 @@ def test_example_imu_params_file_is_valid():
         expected |= set(sensor_specs(name, index).specs)
     assert set(values) == expected
     assert len(imu_node_settings(values).sensors) == 3
+
+
+def test_the_virtual_imu_choices_are_the_models_acceleration_sites():
+    structure = build_structure(load_config(shipped_config("hvtir_lab.yaml")))
+    assert MODEL_POINTS == tuple(probe.name for probe in structure.accelerations)
