@@ -1,6 +1,7 @@
 """The Jazzy boilerplate every node shares: parameters from specs, diagnostics, spin and shutdown."""
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Callable, Sequence
 
@@ -133,6 +134,17 @@ def now_ns(node: Node) -> int:
     return node.get_clock().now().nanoseconds
 
 
+def default_threads() -> int:
+    """rclpy's default executor size (one thread per CPU this process may use), but at least 2.
+
+    imu_node's calibrate service blocks its thread while the poll timer gathers the samples on
+    another; rclpy 7.1 sizes the pool by ``os.sched_getaffinity``, which is 1 on a one-CPU
+    machine or cpuset, and a one-thread pool would let the service time out every time.
+    """
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 2)
+    return max(2, cpus)
+
+
 def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = None, threads: int | None = None) -> int:
     """The Jazzy pattern: init, spin on a multi-threaded executor, Ctrl-C, destroy, try_shutdown.
 
@@ -142,7 +154,7 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     nodes: list[Node] = []
     try:
         nodes = list(make_nodes())
-        executor = MultiThreadedExecutor(num_threads=threads)
+        executor = MultiThreadedExecutor(num_threads=threads if threads is not None else default_threads())
         for node in nodes:
             executor.add_node(node)
         executor.spin()
