@@ -28,7 +28,9 @@ def test_simulated_sensor_streams_and_calibrates(context, tmp_path):
     received = []
     probe.create_subscription(Imu, topics.measured_imu("gripper"), received.append, SENSOR_QOS)
     client = probe.create_client(Trigger, calibration_service("gripper"))
-    executor = MultiThreadedExecutor(context=context)
+    # the calibrate service blocks one thread while the poll timer (another) gathers its samples:
+    # rclpy's default size is the CPU count, which may be 1
+    executor = MultiThreadedExecutor(num_threads=4, context=context)
     executor.add_node(node)
     executor.add_node(probe)
     try:
