@@ -175,7 +175,10 @@ class ImuNode(Node):
 
 def _hardware_driver(sensor: SensorSettings) -> Callable[[], Mpu6050]:
     def open_driver() -> Mpu6050:
-        from smbus2 import SMBus
+        try:
+            from smbus2 import SMBus
+        except ImportError as exc:  # raised in the poll timer, it would end the node: report it instead
+            raise Mpu6050Error(f"the hardware source needs smbus2: {exc}") from None
 
         driver = Mpu6050(None, sensor.address, bus_factory=lambda: SMBus(sensor.bus))
         c = sensor.chip
