@@ -36,18 +36,26 @@ def test_metrics_of_identical_streams(context):
     executor.add_node(probe)
     types = rclpy_types()
     sent = [0]
+    pair = node.pairs[0].pair
 
     def publish_some():
-        for _ in range(20):
-            k = sent[0]
-            z = 9.81 + 0.3 * np.sin(2 * np.pi * 10 * k / 1000)
-            pred.publish(conversions.imu(types, T0 + k * 1_000_000, "gripper_imu_link", (0.0, 0.0, z)))
-            meas.publish(conversions.imu(types, T0 + k * 1_000_000 + 200_000, "gripper_imu_link", (0.0, 0.0, z)))
-            sent[0] += 1
+        # rclpy takes one message per subscription per wait and spin_until runs one callback per
+        # call: publish more only while the node keeps up (under 40 predictions not yet taken), or
+        # the 200-deep best-effort queues overflow and the comparator sees a decimated stream
+        if sent[0] - pair.counters.predicted < 40:
+            for _ in range(20):
+                k = sent[0]
+                z = 9.81 + 0.3 * np.sin(2 * np.pi * 10 * k / 1000)
+                pred.publish(conversions.imu(types, T0 + k * 1_000_000, "gripper_imu_link", (0.0, 0.0, z)))
+                meas.publish(conversions.imu(types, T0 + k * 1_000_000 + 200_000, "gripper_imu_link",
+                                             (0.0, 0.0, z)))
+                sent[0] += 1
         labels = metrics[-1].layout.dim[0].label.split(",") if metrics else []
         return bool(labels) and dict(zip(labels, metrics[-1].data))["sliding.n"] >= 100
 
     try:
+        # samples sent before discovery matched them would be lost and never counted as taken
+        assert spin_until(executor, lambda: pred.get_subscription_count() > 0 and meas.get_subscription_count() > 0)
         assert spin_until(executor, publish_some, timeout_s=20.0)
     finally:
         executor.shutdown()
