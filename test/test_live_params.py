@@ -113,6 +113,15 @@ def test_comparator_pairs_and_windows_are_checked():
     assert comparator_node_settings({}).pair.still_interval_s is None
 
 
+def test_sensor_names_must_be_able_to_stand_in_topic_names():
+    # a name becomes part of hvtir/imu/<name>/data_raw; rclpy would refuse 'line-e' with a traceback
+    with pytest.raises(ConfigError, match="cannot stand in a ROS topic name"):
+        imu_node_settings({"sensors": ("gripper", "line-e")})
+    with pytest.raises(ConfigError, match="cannot stand in a ROS topic name"):
+        comparator_node_settings({"pairs": ("9th:gripper_e",), "mountings": ("+z",)})
+    assert imu_node_settings({"sensors": ("gripper_1",)}).sensors[0].name == "gripper_1"
+
+
 def test_imu_sensors_get_distinct_default_addresses_and_collisions_are_refused():
     settings = imu_node_settings({})
     places = [(s.bus, s.address) for s in settings.sensors]

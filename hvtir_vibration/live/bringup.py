@@ -65,8 +65,9 @@ def params_file(params_dir: Path | None, node: str) -> Path:
 def plan(args: argparse.Namespace, ros_args: Sequence[str] = ()) -> BringupPlan:
     if not args.simulated and (args.offset or args.profile):
         raise ConfigError("--offset and --profile only apply with --simulated")
-    if args.threads is not None and args.threads < 1:
-        raise ConfigError(f"--threads must be at least 1, got {args.threads}")
+    if args.threads is not None and args.threads < 2:
+        # imu_node's calibrate service blocks one thread while the poll timer fills it
+        raise ConfigError(f"--threads must be at least 2, got {args.threads}")
     for offset in args.offset:
         ModelOffset.parse(offset)  # refuse a typo before anything starts
     nodes = [NodePlan("model_node", params_file(args.params_dir, "model_node"))]

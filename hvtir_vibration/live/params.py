@@ -9,6 +9,7 @@ by ``ros2 param set`` is refused for the same reason.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
@@ -181,6 +182,22 @@ def same_length(*names: str) -> CrossCheck:
         return None
 
     return check
+
+
+#: A token of a ROS name (a sensor name becomes part of its topics: hvtir/imu/<name>/data_raw).
+_NAME_TOKEN = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+
+
+def name_tokens(value: Value) -> str | None:
+    """A check: every element can stand in a ROS topic name (letters, digits, '_'; a letter first)."""
+    items = list(value) if isinstance(value, tuple) else [value]
+    bad = [v for v in items if not _NAME_TOKEN.fullmatch(str(v))]
+    return f"{bad} cannot stand in a ROS topic name (letters, digits and '_', starting with a letter)" if bad else None
+
+
+def distinct_name_tokens(value: Value) -> str | None:
+    """A check: distinct names that can each stand in a ROS topic name."""
+    return name_tokens(value) or distinct(value)
 
 
 def distinct(value: Value) -> str | None:

@@ -14,7 +14,7 @@ from hvtir_vibration.compare import GRAVITY_MPS2
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.imu_poller import SensorSettings
 from hvtir_vibration.live.pairing import PairSettings
-from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, distinct, same_length
+from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, distinct, distinct_name_tokens, same_length
 from hvtir_vibration.live.rotor_profile import ProfileClock
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050 import Mpu6050Config
@@ -133,7 +133,7 @@ def _pairs_reason(value: Value) -> str | None:
         sensors = [parse_pair(str(p))[0] for p in value]  # type: ignore[union-attr]
     except ConfigError as exc:
         return str(exc)
-    return distinct(tuple(sensors))
+    return distinct_name_tokens(tuple(sensors))
 
 
 COMPARATOR_NODE = ParamSpecs(
@@ -259,7 +259,7 @@ IMU_NODE = ParamSpecs(
         ParamSpec("source", "hardware", "'hardware' (I2C) or 'simulated' (emulated chips measuring an offset model)",
                   choices=("hardware", "simulated")),
         ParamSpec("sensors", tuple(DEFAULT_PAIRS), "names of the sensors; each has the '<name>.*' parameters",
-                  check=distinct),
+                  check=distinct_name_tokens),
         ParamSpec("poll_rate_hz", 100.0, "FIFO poll rate (Hz); the 1 kB FIFO holds 170 accel samples",
                   bounds=(10.0, 1000.0)),
         ParamSpec("publish_gyro", False, "put the gyro in the FIFO and publish angular velocity"),

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.live.bringup import BringupPlan, add_arguments, plan, split_ros_args
 from hvtir_vibration.nodes.comparator_node import ComparatorNode
 from hvtir_vibration.nodes.imu_node import ImuNode
@@ -42,4 +43,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ours, ros_args = split_ros_args(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(prog="bringup", description=__doc__.splitlines()[0])
     add_arguments(parser)
-    return run(plan(parser.parse_args(ours), ros_args))
+    try:
+        bringup = plan(parser.parse_args(ours), ros_args)
+    except HvtirError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return run(bringup)
