@@ -8,7 +8,8 @@ model:
 
 comparison:
   still_interval: [0.1, 1.0]  # s, steady hover (mean vibration 0, filters settled): sensor bias; null: none
-  window: null       # s, [t0, t1] compared; null: from the end of still_interval to the end of the data
+  window: null       # s, [t0, t1] compared; null: the deceleration found in the commands (the paper's
+                     # Table 3 window), or from the end of still_interval on if the rotors never stop
   max_lag: 0.02      # s, search the best lag within +-max_lag; null: compare as stamped
   lowpass: null      # Hz, extra low-pass applied to both signals; null: none
 

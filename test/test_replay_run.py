@@ -80,3 +80,27 @@ def test_shipped_sample_bag_shows_its_gain_and_offset() -> None:
     assert pairs["gripper"].metrics.iqr_ratio == pytest.approx(0.10, abs=0.03)
     assert pairs["line_e"].metrics.iqr_ratio == pytest.approx(0.0, abs=0.03)
     assert all(p.metrics.lag_s == pytest.approx(0.003, abs=0.5e-3) for p in pairs.values())
+
+
+def test_the_default_window_is_the_deceleration_found_in_the_commands() -> None:
+    from hvtir_vibration.model import CommandTrack, LandingProfile
+    from hvtir_vibration.replay.run import deceleration_window
+
+    stamps = np.arange(0, 601) * 0.01  # commands at 100 Hz
+    landing = LandingProfile(174.4, hold_s=1.5, ramp_s=2.0, stopped_s=2.5)
+    track = CommandTrack(stamps, landing.speeds_at(stamps))
+    start, end = deceleration_window(track)
+    assert start == pytest.approx(1.5) and end == pytest.approx(3.5)
+    hovering = CommandTrack(stamps, np.full((stamps.size, 4), 174.4))
+    assert deceleration_window(hovering) is None
+    slowing = CommandTrack(stamps, np.linspace(174.4, 100.0, stamps.size)[:, None].repeat(4, axis=1))
+    assert deceleration_window(slowing) is None  # the rotors never stop: no landing in these commands
+
+
+def test_replay_compares_the_deceleration_unless_a_window_is_set(tmp_path: Path) -> None:
+    bag = tmp_path / "bag"
+    write_sample_bag(bag, RECIPE, LAB)
+    result = replay(bag, load_config(LAB), load_settings(shipped_config("replay.yaml")))
+    hold_end = RECIPE.extra_hover_s + RECIPE.landing_hold_s
+    assert result.window_s == pytest.approx((hold_end, hold_end + RECIPE.landing_ramp_s), abs=0.011)
+    assert result.window_kind.startswith("the deceleration")

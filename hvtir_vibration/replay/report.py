@@ -32,6 +32,7 @@ def settings_summary(result: ReplayResult) -> dict[str, Any]:
         "dlpf_cfg": settings.dlpf_cfg,
         "still_interval_s": list(settings.still_interval_s) if settings.still_interval_s else None,
         "window_s": list(result.window_s),
+        "window_kind": result.window_kind,
         "max_lag_s": comparator.max_lag_s,
         "lowpass_hz": comparator.lowpass_hz,
         "command_topic": settings.command_topic,
@@ -50,7 +51,8 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
     lines = [
         f"bag {result.bag}: {len(result.commands)} rotor commands{skipped}, {result.duration_s:.3f} s of model time",
         f"model {config_path}: dt {1e3 * settings.dt_s:g} ms, virtual IMUs {filtered}",
-        f"window {t0:.3f}-{t1:.3f} s after the first command, {lag}; vertical vibration in m/s^2 (sim = model, exp = measured)",
+        f"window {t0:.3f}-{t1:.3f} s after the first command ({result.window_kind}), {lag}",
+        "vertical vibration in m/s^2 (sim = model, exp = measured)",
         "",
         (f"{'pair':<20} {'max sim':>8} {'max exp':>8} {'max ratio':>10} {'(Q1, Q3) sim':>18} {'IQR sim':>8} "
          f"{'(Q1, Q3) exp':>18} {'IQR exp':>8} {'IQR ratio':>10}"),

@@ -66,6 +66,7 @@ class ReplayResult:
     comparator: Comparator
     settings: ReplaySettings
     failures: tuple[PairFailure, ...] = ()
+    window_kind: str = "as set"  # how window_s was chosen
 
     @property
     def duration_s(self) -> float:
@@ -103,15 +104,40 @@ def run_model(
     return ModelSamples.concatenate(samples)
 
 
-def _window(settings: ReplaySettings, end_s: float) -> tuple[float, float]:
+#: The landing leaves hover at the first command slower than this share of the first
+#: command's mean rotor speed, and ends at the first below ``_STOPPED`` of it.
+_LEAVING_HOVER = 0.999
+_STOPPED = 0.001
+
+
+def deceleration_window(track: CommandTrack) -> tuple[float, float] | None:
+    """The landing's deceleration (s): from the last command at hover speed to the first with
+    the rotors stopped, the window of the paper's Table 3; None if the rotors never stop."""
+    mean = track.speeds_rads.mean(axis=1)
+    hover = float(mean[0])
+    slowed = np.flatnonzero(mean < _LEAVING_HOVER * hover)
+    if hover <= 0.0 or slowed.size == 0:
+        return None
+    start = max(int(slowed[0]) - 1, 0)
+    stopped = slowed[mean[slowed] <= _STOPPED * hover]
+    if stopped.size == 0:
+        return None
+    return float(track.time_s[start]), float(track.time_s[stopped[0]])
+
+
+def _window(settings: ReplaySettings, track: CommandTrack, end_s: float) -> tuple[tuple[float, float], str]:
+    """The compared window and how it was chosen."""
     if settings.window_s is not None:
-        return settings.window_s
+        return settings.window_s, "as set"
+    deceleration = deceleration_window(track)
+    if deceleration is not None and deceleration[0] < end_s:
+        return (deceleration[0], min(deceleration[1], end_s)), "the deceleration, from the commands"
     start = settings.still_interval_s[1] if settings.still_interval_s is not None else 0.0
     if not start < end_s:
         raise ReplayError(
             f"nothing to compare: the data ends at {end_s:.3f} s, before the still interval ends at {start:.3f} s"
         )
-    return start, end_s
+    return (start, end_s), "after the still interval (the rotors never stop)"
 
 
 def compare_pair(
@@ -153,7 +179,7 @@ def replay(
     if not end_s > 0.0:
         raise ReplayError(f"{bag_path}: the IMU data ends before the first rotor command")
     prediction = run_model(config, settings, track, end_s, progress)
-    window = _window(settings, end_s)
+    window, window_kind = _window(settings, track, end_s)
     comparator = Comparator(window_s=window, max_lag_s=settings.max_lag_s, lowpass_hz=settings.lowpass_hz)
     progress.stage("comparing", len(settings.pairs))
     pairs, failures = [], []
@@ -168,4 +194,4 @@ def replay(
     if not pairs:
         raise ReplayError("no sensor could be compared: " + "; ".join(f.reason for f in failures))
     return ReplayResult(Path(bag_path), origin_ns, window, prediction, commands, tuple(pairs), comparator,
-                        settings, tuple(failures))
+                        settings, tuple(failures), window_kind)
