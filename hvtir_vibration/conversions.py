@@ -37,6 +37,11 @@ def seconds_to_ns(seconds: float) -> int:
     return int(round(seconds * NS_PER_S))
 
 
+def seconds_to_ns_array(seconds: np.ndarray) -> np.ndarray:
+    """int64 ns of float seconds, rounded like :func:`seconds_to_ns`."""
+    return np.round(np.asarray(seconds, dtype=float) * NS_PER_S).astype(np.int64)
+
+
 def header(types: MessageTypes, ns: int, frame_id: str):  # noqa: ANN201
     return types.Header(stamp=ns_to_stamp(types, ns), frame_id=frame_id)
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hvtir_vibration.conversions import seconds_to_ns
 from hvtir_vibration.live.health import Level, RateMeter, Status
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050 import (
@@ -128,7 +129,7 @@ class SensorPoller:
     def _fail(self, now_ns: int, message: str) -> None:
         self.errors += 1
         self.last_error = message
-        self._next_open_ns = now_ns + round(self._reopen_interval_s * 1e9)
+        self._next_open_ns = now_ns + seconds_to_ns(self._reopen_interval_s)
         if self.driver is not None:
             try:
                 self.driver.close()

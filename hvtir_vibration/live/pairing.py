@@ -29,7 +29,7 @@ from hvtir_vibration.compare import (
     StreamingComparator,
     interpolate,
 )
-from hvtir_vibration.conversions import NS_PER_S
+from hvtir_vibration.conversions import NS_PER_S, seconds_to_ns
 
 #: A measured stamp this far behind the previous one is a clock jump back (bag loop),
 #: which restarts the pair; smaller steps back are out-of-order samples.
@@ -85,7 +85,7 @@ class LivePair:
         self.vibration = vibration
         self.settings = settings
         self.counters = PairCounters()
-        self._lag_ns = round(settings.lag_s * NS_PER_S)
+        self._lag_ns = seconds_to_ns(settings.lag_s)
         self._restart()
 
     def _restart(self) -> None:
@@ -114,7 +114,7 @@ class LivePair:
                 self._predicted.samples.clear()
             self._predicted.samples.append((stamp, float(value)))
             self.counters.predicted += 1
-        history_ns = round(self.settings.prediction_history_s * NS_PER_S)
+        history_ns = seconds_to_ns(self.settings.prediction_history_s)
         newest = self._predicted.latest_ns
         while newest is not None and self._predicted.samples[0][0] < newest - history_ns:
             self._predicted.samples.popleft()
@@ -170,7 +170,7 @@ class LivePair:
         """Drop waiting samples the prediction (covering up to ``covered_ns``) has left
         uncovered for longer than max_wait_s (of measured time)."""
         pending = self._measured.samples
-        limit = pending[-1][0] - round(self.settings.max_wait_s * NS_PER_S)
+        limit = pending[-1][0] - seconds_to_ns(self.settings.max_wait_s)
         while pending and pending[0][0] < limit and (covered_ns is None or pending[0][0] - self._lag_ns > covered_ns):
             pending.popleft()
             self.counters.timed_out += 1

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hvtir_vibration.conversions import NS_PER_S
+from hvtir_vibration.conversions import NS_PER_S, seconds_to_ns
 from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.model import CommandTrack, SpeedSchedule
 from hvtir_vibration.topics import ROTOR_JOINTS
@@ -78,7 +78,7 @@ class ProfilePlayer:
     def profile_time_s(self, now_ns: int) -> float:
         """s into the profile: < 0 before playback, held at the end unless looping."""
         if self._start_ns is None:
-            self._start_ns = int(now_ns) + round(self.clock.start_delay_s * NS_PER_S)
+            self._start_ns = int(now_ns) + seconds_to_ns(self.clock.start_delay_s)
         t = (int(now_ns) - self._start_ns) / NS_PER_S
         if t < 0.0:
             return t

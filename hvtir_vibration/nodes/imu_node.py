@@ -90,7 +90,7 @@ class ImuNode(Node):
             def to_ros_ns(stamp_s: np.ndarray) -> np.ndarray:
                 # driver stamps are time.monotonic(): shift them by the present ROS-minus-monotonic offset
                 offset_ns = now_ns(self) - time.monotonic_ns()
-                return np.round(stamp_s * 1e9).astype(np.int64) + offset_ns
+                return conversions.seconds_to_ns_array(stamp_s) + offset_ns
 
             return {s.name: _hardware_driver(s) for s in settings.sensors}, to_ros_ns
         config = apply_offsets(load_config(settings.model_config_path), settings.simulated_offsets)
@@ -106,7 +106,7 @@ class ImuNode(Node):
         factories = emulated_drivers(
             list(settings.sensors), truth, lambda: truth.clock_s(now_ns(self)), time.sleep, settings.simulated_seed
         )
-        return factories, lambda stamp_s: epoch_ns + np.round(np.asarray(stamp_s) * 1e9).astype(np.int64)
+        return factories, lambda stamp_s: epoch_ns + conversions.seconds_to_ns_array(stamp_s)
 
     def _on_command(self, truth: TruthModel, msg: JointState) -> None:
         try:
