@@ -7,7 +7,7 @@ import pytest
 
 from hvtir_vibration.live.health import Level
 from hvtir_vibration.live.imu_poller import CalibrationRun, SensorPoller
-from hvtir_vibration.live.model_offsets import apply_offsets
+from hvtir_vibration.model.offsets import apply_offsets
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.live.simulated_imu import TruthModel, emulated_drivers
 from hvtir_vibration.live.specs import imu_node_settings

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from hvtir_vibration.errors import ConfigError
-from hvtir_vibration.live.model_offsets import ModelOffset
+from hvtir_vibration.model.offsets import ModelOffset
 from hvtir_vibration.paths import shipped_config
 
 #: Node name -> its params file under config/params/.

@@ -1,7 +1,7 @@
 """The imu node's ``simulated`` source: emulated MPU6050s measuring a second model.
 
 The "real" robot of a dry run is a :class:`~hvtir_vibration.model.VibrationModel` with
-parameter offsets (``live.model_offsets``), stepped by its own :class:`ModelStepper` from
+parameter offsets (``model.offsets``), stepped by its own :class:`ModelStepper` from
 the same rotor commands as the predicting model.  Each emulated chip reads the specific
 force of its model point, turned into its sensor frame by its mounting, through the
 datasheet sensor model; the real driver code path reads the chips over their SMBus-like

@@ -21,7 +21,7 @@ from std_srvs.srv import Trigger
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.live.imu_poller import CalibrationRun, SensorBatch, SensorPoller, SensorSettings
-from hvtir_vibration.live.model_offsets import apply_offsets
+from hvtir_vibration.model.offsets import apply_offsets
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.live.simulated_imu import TruthModel, emulated_drivers
 from hvtir_vibration.live.specs import IMU_NODE, ImuNodeSettings, imu_node_settings, sensor_specs

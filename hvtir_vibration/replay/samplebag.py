@@ -19,13 +19,8 @@ import numpy as np
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.messages import IMU, JOINT_STATE, rosbags_types, typestore
-from hvtir_vibration.model import (
-    CommandTrack,
-    LandingProfile,
-    ModelConfig,
-    VibrationModel,
-    config_from_dict,
-)
+from hvtir_vibration.model import CommandTrack, LandingProfile, VibrationModel, load_config
+from hvtir_vibration.model.offsets import ModelOffset, apply_offsets
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050.sensor_model import (
     ChipSettings,
@@ -33,8 +28,6 @@ from hvtir_vibration.mpu6050.sensor_model import (
     simulate_readings,
 )
 from hvtir_vibration.replay.bagio import BagWriter
-from hvtir_vibration.replay.errors import ReplayError
-from hvtir_vibration.yamlfile import read_yaml
 
 #: Key in the bag's metadata custom_data under which the recipe is stored (as JSON).
 RECIPE_KEY = "hvtir_vibration.synthetic_recipe"
@@ -89,20 +82,6 @@ class SampleBagRecipe:
         return json.dumps(dataclasses.asdict(self), sort_keys=True)
 
 
-def perturbed_config(config_path: Path, perturbation: tuple[tuple[str, float], ...]) -> ModelConfig:
-    """The config at ``config_path`` with each dotted key multiplied by its factor."""
-    data = read_yaml(config_path, "model config")
-    for key, factor in perturbation:
-        *parents, leaf = key.split(".")
-        node = data
-        for name in parents:
-            node = node.get(name) if isinstance(node, dict) else None
-        if not isinstance(node, dict) or not isinstance(node.get(leaf), (int, float)):
-            raise ReplayError(f"perturbation key {key!r} is not a number in {config_path}")
-        node[leaf] = node[leaf] * factor
-    return config_from_dict(data)
-
-
 @dataclass(frozen=True)
 class SyntheticRecording:
     """What went into the bag, for tests: the truth and each sensor's SI readings."""
@@ -115,7 +94,8 @@ class SyntheticRecording:
 
 
 def synthesise(recipe: SampleBagRecipe, config_path: Path) -> SyntheticRecording:
-    truth_config = perturbed_config(config_path, recipe.perturbation)
+    offsets = [ModelOffset(tuple(key.split(".")), scale=True, amount=factor) for key, factor in recipe.perturbation]
+    truth_config = apply_offsets(load_config(config_path), offsets)
     profile = recipe.profile(truth_config.rotors.hover_speed)
     command_count = round(recipe.duration_s * recipe.command_rate_hz) + 1
     command_time = np.arange(command_count) / recipe.command_rate_hz

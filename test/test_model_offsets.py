@@ -2,7 +2,7 @@
 import pytest
 
 from hvtir_vibration.errors import ConfigError
-from hvtir_vibration.live.model_offsets import ModelOffset, apply_offsets
+from hvtir_vibration.model.offsets import ModelOffset, apply_offsets
 from hvtir_vibration.model import load_config
 from hvtir_vibration.paths import shipped_config
 

@@ -1,7 +1,7 @@
-"""Parameter offsets for the simulated "real" robot: a second model that is not the prediction.
+"""Parameter offsets: a second model that is not the prediction, for a "real" robot.
 
 In a dry run the emulated sensors measure a model whose parameters differ from the
-predicting model's, as a real robot's would.  An offset is ``path*=factor`` (scale) or
+predicting model's, as a real robot's would; the synthetic sample bag is made the same way.  An offset is ``path*=factor`` (scale) or
 ``path+=delta`` (add, in the key's SI unit) on a numeric key of the model config, for
 example ``contact.stiffness*=0.8`` or ``robot.hang_depth+=0.05``; the changed config is
 validated like a loaded one.
@@ -14,7 +14,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from hvtir_vibration.errors import ConfigError
-from hvtir_vibration.model import ModelConfig, config_from_dict
+from hvtir_vibration.model.config import ModelConfig, config_from_dict
 
 _OFFSET = re.compile(r"^\s*(?P<path>[a-z_]+(?:\.[a-z_]+)*)\s*(?P<op>\*=|\+=)\s*(?P<amount>[-+0-9.eE]+)\s*$")
 
