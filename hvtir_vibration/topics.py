@@ -54,3 +54,8 @@ def comparison_metrics(pair: str) -> str:
 
 def imu_frame(sensor: str) -> str:
     return f"{sensor}_imu_link"
+
+
+def contact_frame(gripper: str) -> str:
+    """frame_id of the contact wrench on gripper ``gripper``."""
+    return f"gripper_{gripper}_link"

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.cli import main
@@ -79,6 +79,16 @@ def test_replay_writes_report_json_csv_and_result_bag(sample_bag: Path, tmp_path
         assert bag.topics[topics.predicted_imu("gripper_e")] == IMU
         assert bag.topics[topics.comparison_metrics("line_f")] == "std_msgs/msg/Float64MultiArray"
         assert topics.contact_wrench("e") in bag.topics and topics.DIAGNOSTICS in bag.topics
+    # frames and axes as model_node publishes them: line_e's sensor is mounted with -x up
+    first = {}
+    with Reader(tmp_path / "out" / "result_bag") as reader:
+        for connection, _, raw in reader.messages():
+            first.setdefault(connection.topic, STORE.deserialize_cdr(raw, connection.msgtype))
+    line_e = first[topics.predicted_imu("line_e")]
+    assert line_e.header.frame_id == topics.imu_frame("line_e")
+    assert line_e.linear_acceleration.x == pytest.approx(-9.81, abs=0.5) and line_e.linear_acceleration.z == 0.0
+    assert first[topics.predicted_imu("gripper_e")].header.frame_id == topics.imu_frame("gripper")
+    assert first[topics.contact_wrench("f")].header.frame_id == topics.contact_frame("f")
     code, _, err = run_cli([str(sample_bag), "--out", str(tmp_path / "out")], capsys)
     assert code == 2 and "--overwrite" in err
     assert run_cli([str(sample_bag), "--out", str(tmp_path / "out"), "--overwrite"], capsys)[0] == 0

@@ -29,10 +29,6 @@ from hvtir_vibration.nodes.runtime import (
 NODE_NAME = "model_node"
 
 
-def contact_frame(gripper: str) -> str:
-    return f"gripper_{gripper}_link"
-
-
 class _Channel:
     """One published stream: a prebuilt message whose stamp and values are overwritten per sample."""
 
@@ -66,7 +62,7 @@ class ModelNode(Node):
         self._wrenches = [
             _Channel(
                 self.create_publisher(types.WrenchStamped, topics.contact_wrench(g), SENSOR_QOS),
-                conversions.contact_wrench(types, 0, contact_frame(g), 0.0),
+                conversions.contact_wrench(types, 0, topics.contact_frame(g), 0.0),
                 model.output_names.index(f"contact_{g}"),
             )
             for g in GRIPPERS

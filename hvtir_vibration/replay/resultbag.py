@@ -1,8 +1,9 @@
 """The replay's results as a bag: predicted virtual IMUs, contact forces and metrics.
 
-Topics are the live nodes' (``hvtir_vibration.topics``), so the same tools read a live
-recording and a replay: predicted IMUs on ``predicted_imu(point)`` (sensor_msgs/Imu,
-world-aligned: the specific force is on z), the line's force on each gripper on
+Topics and frames are the live nodes' (``hvtir_vibration.topics``), so the same tools read a
+live recording and a replay: predicted IMUs on ``predicted_imu(point)`` (sensor_msgs/Imu in
+the frame of the sensor compared with that point, the specific force along its up axis,
+as model_node publishes them), the line's force on each gripper on
 ``contact_wrench(g)``, each pair's metrics on ``comparison_metrics(sensor)`` (labelled
 Float64MultiArray) and as a DiagnosticStatus on /diagnostics, stamped at the window's end.
 """
@@ -26,6 +27,7 @@ from hvtir_vibration.replay.bagio import BagWriter
 from hvtir_vibration.replay.cdr import imu_encoder, wrench_encoder
 from hvtir_vibration.replay.report import METRIC_NAMES
 from hvtir_vibration.replay.run import PairResult, ReplayResult
+from hvtir_vibration.replay.settings import SensorPair
 
 #: Samples serialised per batch (bounds the memory of serialised bytes).
 _BATCH = 10_000
@@ -50,11 +52,13 @@ def write_result_bag(path: Path, result: ReplayResult) -> None:
     types = rosbags_types()
     prediction = result.prediction
     stamp_ns = result.origin_ns + np.rint(prediction.time_s * conversions.NS_PER_S).astype(np.int64)
-    points = tuple(dict.fromkeys(p.pair.point for p in result.pairs))
-    imus = {point: imu_encoder(topics.imu_frame(point)) for point in points}
-    wrenches = {g: wrench_encoder(f"gripper_{g}") for g in GRIPPERS}
+    sites: dict[str, SensorPair] = {}  # point -> the (first) sensor compared with it
+    for pair in result.pairs:
+        sites.setdefault(pair.pair.point, pair.pair)
+    imus = {point: imu_encoder(topics.imu_frame(sensor.sensor)) for point, sensor in sites.items()}
+    wrenches = {g: wrench_encoder(topics.contact_frame(g)) for g in GRIPPERS}
     with BagWriter(path) as bag:
-        for point in points:
+        for point in sites:
             bag.add_topic(topics.predicted_imu(point), IMU)
         for g in GRIPPERS:
             bag.add_topic(topics.contact_wrench(g), WRENCH_STAMPED)
@@ -66,8 +70,8 @@ def write_result_bag(path: Path, result: ReplayResult) -> None:
             ns = stamp_ns[rows]
             streams = []
             for point, encoder in imus.items():
-                force = np.zeros((ns.size, 3))
-                force[:, 2] = prediction.specific_force(point)[rows]
+                up = sites[point].mounting.up_in_sensor
+                force = prediction.specific_force(point)[rows, None] * up[None, :]
                 streams.append((topics.predicted_imu(point), encoder.encode(ns, force)))
             for g, encoder in wrenches.items():
                 streams.append((topics.contact_wrench(g), encoder.encode(ns, prediction.output(f"contact_{g}")[rows])))
