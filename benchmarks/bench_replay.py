@@ -21,7 +21,7 @@ from hvtir_vibration.messages import IMU, typestore
 from hvtir_vibration.model import CommandTrack, load_config
 from hvtir_vibration.paths import shipped_config
 from hvtir_vibration.replay.bagio import BagReader, BagWriter
-from hvtir_vibration.replay.cdr import imu_encoder
+from hvtir_vibration.cdr import imu_encoder
 from hvtir_vibration.replay.progress import SilentProgress
 from hvtir_vibration.replay.report import text_report, write_reports
 from hvtir_vibration.replay.resultbag import write_result_bag

@@ -58,8 +58,9 @@ class MessageTypes:
         return array.array("d", values.tobytes()) if self.float_sequence_is_array else values
 
 
+@lru_cache(maxsize=1)
 def typestore():  # noqa: ANN201 - rosbags' Typestore, imported lazily
-    """The pinned ROS 2 Jazzy typestore of rosbags."""
+    """The pinned ROS 2 Jazzy typestore of rosbags (one shared store: building it takes ~10 ms)."""
     from rosbags.typesys import Stores, get_typestore
 
     return get_typestore(Stores.ROS2_JAZZY)

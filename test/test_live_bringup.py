@@ -37,8 +37,6 @@ def test_bad_options_are_refused_before_anything_starts(tmp_path):
         plan(parse(["--simulated", "--offset", "stiffness"]))
     with pytest.raises(ConfigError, match="params file for model_node not found"):
         plan(parse(["--params-dir", str(tmp_path)]))
-    with pytest.raises(ConfigError, match="--threads must be at least 2"):
-        plan(parse(["--threads", "1"]))
 
 
 def test_ros_args_are_split_off():

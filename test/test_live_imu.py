@@ -113,7 +113,7 @@ def test_calibration_from_the_stream_is_applied_and_saved(tmp_path):
     run = CalibrationRun(300)
     poller.calibration_run = run
     rig.run(40)
-    assert run.complete.is_set()
+    assert run.complete
     calibration = poller.finish_calibration(run)
     assert load_calibration(poller.settings.calibration_file).sample_count == 300
     poller.calibration_run = None

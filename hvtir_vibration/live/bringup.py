@@ -30,7 +30,6 @@ class NodePlan:
 @dataclass(frozen=True)
 class BringupPlan:
     nodes: tuple[NodePlan, ...]
-    threads: int | None
     ros_args: tuple[str, ...]
 
 
@@ -43,7 +42,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --simulated: offset of the measured model (repeatable), e.g. contact.stiffness*=0.8")
     parser.add_argument("--profile", default=None,
                         help="with --simulated: 'landing' (default) or a rotor profile CSV file")
-    parser.add_argument("--threads", type=int, default=None, help="executor threads (default: one per CPU)")
 
 
 def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
@@ -65,9 +63,6 @@ def params_file(params_dir: Path | None, node: str) -> Path:
 def plan(args: argparse.Namespace, ros_args: Sequence[str] = ()) -> BringupPlan:
     if not args.simulated and (args.offset or args.profile):
         raise ConfigError("--offset and --profile only apply with --simulated")
-    if args.threads is not None and args.threads < 2:
-        # imu_node's calibrate service blocks one thread while the poll timer fills it
-        raise ConfigError(f"--threads must be at least 2, got {args.threads}")
     for offset in args.offset:
         ModelOffset.parse(offset)  # refuse a typo before anything starts
     nodes = [NodePlan("model_node", params_file(args.params_dir, "model_node"))]
@@ -81,4 +76,4 @@ def plan(args: argparse.Namespace, ros_args: Sequence[str] = ()) -> BringupPlan:
     if args.simulated:
         profile = (("profile", args.profile),) if args.profile else ()
         nodes.append(NodePlan("rotor_profile", params_file(args.params_dir, "rotor_profile"), profile))
-    return BringupPlan(tuple(nodes), args.threads, tuple(ros_args))
+    return BringupPlan(tuple(nodes), tuple(ros_args))

@@ -11,6 +11,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from enum import IntEnum
 
+import numpy as np
+
 from hvtir_vibration.conversions import NS_PER_S
 
 
@@ -92,3 +94,34 @@ class RateMeter:
     def _expire(self, now_ns: int) -> None:
         while self._events and (self._events[0][0] <= now_ns - self._window_ns or self._events[0][0] > now_ns):
             self._count -= self._events.popleft()[1]
+
+
+class DelayMeter:
+    """Delays (s) seen since the last report: p50, p99 and max, for /diagnostics.
+
+    A node adds, per batch it publishes or takes, the age of its samples at that moment; the
+    report shows what the node itself saw over the last diagnostics period (and the worst
+    delay since start), so a stall shows up in the next report.
+    """
+
+    def __init__(self) -> None:
+        self._delays: list[np.ndarray] = []
+        self.max_ever_s = 0.0
+
+    def add(self, delays_s: np.ndarray | float) -> None:
+        delays = np.atleast_1d(np.asarray(delays_s, dtype=float))
+        if delays.size:
+            self._delays.append(delays)
+            self.max_ever_s = max(self.max_ever_s, float(delays.max()))
+
+    def report(self, label: str) -> dict[str, object]:
+        """``label`` p50/p99/max (ms) since the previous report ("none" if nothing came), then reset."""
+        if not self._delays:
+            return {f"{label} (ms)": "none", f"{label} max since start (ms)": self.max_ever_s * 1e3}
+        delays = np.concatenate(self._delays) * 1e3
+        self._delays = []
+        p50, p99 = np.percentile(delays, [50, 99])
+        return {
+            f"{label} p50 (ms)": float(p50), f"{label} p99 (ms)": float(p99), f"{label} max (ms)": float(delays.max()),
+            f"{label} max since start (ms)": self.max_ever_s * 1e3,
+        }

@@ -9,15 +9,14 @@ stamps from the driver (seconds of the driver's clock), mapped to ROS time by th
 """
 from __future__ import annotations
 
-import threading
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
-from hvtir_vibration.conversions import seconds_to_ns
-from hvtir_vibration.live.health import Level, RateMeter, Status
+from hvtir_vibration.conversions import NS_PER_S, seconds_to_ns
+from hvtir_vibration.live.health import DelayMeter, Level, RateMeter, Status
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050 import (
     Calibration,
@@ -59,29 +58,29 @@ class SensorBatch:
 
 
 class CalibrationRun:
-    """Still samples gathered from the polls until ``sample_count`` arrived (thread-safe)."""
+    """Still samples gathered from the polls until ``sample_count`` arrived."""
 
     def __init__(self, sample_count: int):
         self.sample_count = int(sample_count)
         self._accel: list[np.ndarray] = []
         self._gyro: list[np.ndarray] = []
-        self._lock = threading.Lock()
-        self.complete = threading.Event()
+        self._gathered = 0
+
+    @property
+    def complete(self) -> bool:
+        return self._gathered >= self.sample_count
 
     def add(self, accel_mps2: np.ndarray, gyro_rads: np.ndarray | None) -> None:
-        with self._lock:
-            if self.complete.is_set():
-                return
-            self._accel.append(np.asarray(accel_mps2, dtype=float))
-            # Without gyro in the FIFO its bias cannot be measured: it is saved as 0.
-            self._gyro.append(np.zeros_like(accel_mps2) if gyro_rads is None else np.asarray(gyro_rads, dtype=float))
-            if sum(len(a) for a in self._accel) >= self.sample_count:
-                self.complete.set()
+        if self.complete:
+            return
+        self._accel.append(np.asarray(accel_mps2, dtype=float))
+        # Without gyro in the FIFO its bias cannot be measured: it is saved as 0.
+        self._gyro.append(np.zeros_like(accel_mps2) if gyro_rads is None else np.asarray(gyro_rads, dtype=float))
+        self._gathered += len(accel_mps2)
 
     def estimate(self, mounting: Mounting) -> Calibration:
-        with self._lock:
-            accel = np.vstack(self._accel)[: self.sample_count]
-            gyro = np.vstack(self._gyro)[: self.sample_count]
+        accel = np.vstack(self._accel)[: self.sample_count]
+        gyro = np.vstack(self._gyro)[: self.sample_count]
         return estimate_bias(accel, gyro, mounting)
 
 
@@ -102,6 +101,8 @@ class SensorPoller:
         self._lost_at_last_status = 0
         self._next_open_ns = 0
         self.rate = RateMeter()
+        #: age of each sample (s of ROS time) when its poll hands it on: what the FIFO adds
+        self.delay = DelayMeter()
         self.last_stamp_ns: int | None = None
         self.calibration_run: CalibrationRun | None = None
         self._load_calibration()
@@ -159,6 +160,7 @@ class SensorPoller:
         stamps = np.asarray(to_ros_ns(np.asarray(batch.stamp_s)), dtype=np.int64)
         self.published += len(stamps)
         self.rate.add(now_ns, len(stamps))
+        self.delay.add((now_ns - stamps) / NS_PER_S)
         self.last_stamp_ns = int(stamps[-1])
         return SensorBatch(stamps, accel, gyro)
 
@@ -197,6 +199,7 @@ class SensorPoller:
             "lost samples": self.lost_samples,
             "errors": self.errors,
             "calibration": self.calibration_note,
+            **self.delay.report("sample age at publish"),
         }
         if self.driver is not None:
             values.update(asdict(self.driver.diagnostics))

@@ -2,7 +2,7 @@
 
 No launch file: each node gets its params file through ``cli_args`` and the plan's
 overrides through ``parameter_overrides`` (which win over the file), and all spin on one
-multi-threaded executor; Ctrl-C stops them cleanly (``runtime.spin``).
+single-threaded executor; Ctrl-C stops them cleanly (``runtime.spin``).
 """
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ def make_nodes(bringup: BringupPlan) -> list[Node]:
 
 
 def run(bringup: BringupPlan) -> int:
-    return spin(lambda: make_nodes(bringup), [sys.argv[0], *bringup.ros_args], threads=bringup.threads)
+    return spin(lambda: make_nodes(bringup), [sys.argv[0], *bringup.ros_args])
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -8,17 +8,18 @@ Polling, faults and calibration are :class:`~hvtir_vibration.live.imu_poller.Sen
 """
 from __future__ import annotations
 
+import functools
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 
 import numpy as np
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from hvtir_vibration import conversions, topics
+from hvtir_vibration.cdr import StampedEncoder, imu_encoder
 from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.live.imu_poller import CalibrationRun, SensorBatch, SensorPoller, SensorSettings
 from hvtir_vibration.model.offsets import apply_offsets
@@ -29,7 +30,7 @@ from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Error
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    COMMAND_QOS, SENSOR_QOS, DiagnosticsPublisher, declare, now_ns, spin,
+    COMMAND_QOS, CONTACT_QOS, SENSOR_QOS, DiagnosticsPublisher, declare, now_ns, spin,
 )
 
 NODE_NAME = "imu_node"
@@ -38,11 +39,23 @@ CALIBRATION_PATIENCE = 3.0
 
 
 class _SensorIo:
-    def __init__(self, poller: SensorPoller, data, temperature, message):  # noqa: ANN001 - rclpy objects
+    def __init__(self, poller: SensorPoller, data, temperature, encoder: StampedEncoder):  # noqa: ANN001 - rclpy
         self.poller = poller
         self.data = data
         self.temperature = temperature
-        self.message = message
+        self.encoder = encoder
+
+
+class _Until:
+    """Awaitable that is done once ``condition()`` holds: rclpy's executor resumes a waiting
+    coroutine on every wake-up (here at least every poll), so nothing blocks meanwhile."""
+
+    def __init__(self, condition: Callable[[], bool]):
+        self._condition = condition
+
+    def __await__(self) -> Generator[None, None, None]:
+        while not self._condition():
+            yield
 
 
 class ImuNode(Node):
@@ -58,22 +71,20 @@ class ImuNode(Node):
         types = rclpy_types()
         self._types = types
         self.sensors: list[_SensorIo] = []
-        service_group = MutuallyExclusiveCallbackGroup()
         for sensor in settings.sensors:
             poller = SensorPoller(sensor, factories[sensor.name], reopen_interval_s=settings.reopen_interval_s)
-            gyro = np.zeros(3) if sensor.chip.fifo_gyro else None
             io = _SensorIo(
                 poller,
                 self.create_publisher(types.Imu, topics.measured_imu(sensor.name), SENSOR_QOS),
                 self.create_publisher(types.Temperature, topics.measured_temperature(sensor.name),
                                       SENSOR_QOS),
-                conversions.imu(types, 0, sensor.frame_id, (0.0, 0.0, 0.0), gyro,
-                                sensor.accel_stddev_mps2, sensor.gyro_stddev_rads),
+                imu_encoder(sensor.frame_id, gyro=sensor.chip.fifo_gyro,
+                            accel_stddev_mps2=sensor.accel_stddev_mps2, gyro_stddev_rads=sensor.gyro_stddev_rads),
             )
             self.sensors.append(io)
             self.create_service(
                 Trigger, topics.calibration_service(sensor.name),
-                lambda request, response, io=io: self._calibrate(io, response), callback_group=service_group,
+                functools.partial(self._calibrate, io),  # a partial of a coroutine stays one for rclpy
             )
         self._diagnostics = DiagnosticsPublisher(self)
         self.create_timer(settings.poll_period_s, self._poll)
@@ -100,7 +111,7 @@ class ImuNode(Node):
         for gripper in GRIPPERS:
             self.create_subscription(
                 Bool, topics.gripper_contact(gripper),
-                lambda m, g=gripper: truth.stepper.on_contact(now_ns(self), g, bool(m.data)), COMMAND_QOS,
+                lambda m, g=gripper: truth.stepper.on_contact(now_ns(self), g, bool(m.data)), CONTACT_QOS,
             )
         self.get_logger().info("simulated truth model offsets: " + ", ".join(settings.simulated_offsets))
         factories = emulated_drivers(
@@ -123,16 +134,11 @@ class ImuNode(Node):
                 self._publish(io, batch)
 
     def _publish(self, io: _SensorIo, batch: SensorBatch) -> None:
-        msg, publish = io.message, io.data.publish
-        stamp, a, w = msg.header.stamp, msg.linear_acceleration, msg.angular_velocity
-        sec, nanosec = np.divmod(batch.stamps_ns, conversions.NS_PER_S)
-        gyro = batch.gyro_rads.tolist() if batch.gyro_rads is not None else None
-        for k, (s, ns, (x, y, z)) in enumerate(zip(sec.tolist(), nanosec.tolist(), batch.accel_mps2.tolist())):
-            stamp.sec, stamp.nanosec = s, ns
-            a.x, a.y, a.z = x, y, z
-            if gyro is not None:
-                w.x, w.y, w.z = gyro[k]
-            publish(msg)
+        values = batch.accel_mps2 if batch.gyro_rads is None else np.hstack([batch.accel_mps2, batch.gyro_rads])
+        publish = io.data.publish
+        # pre-serialised CDR: rclpy publishes bytes for about a tenth of a message object's cost
+        for raw in io.encoder.encode(batch.stamps_ns, values):
+            publish(raw)
 
     def _publish_temperatures(self) -> None:
         for io in self.sensors:
@@ -146,14 +152,19 @@ class ImuNode(Node):
         self._diagnostics.publish(now, [io.poller.status(now) for io in self.sensors])
 
     # -- calibration service ---------------------------------------------------------------
-    def _calibrate(self, io: _SensorIo, response: Trigger.Response) -> Trigger.Response:
-        """Blocks this service's callback group while the poll timer gathers the still samples."""
+    async def _calibrate(self, io: _SensorIo, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        """Waits (without blocking the executor) while the poll timer gathers the still samples."""
         poller = io.poller
+        if poller.calibration_run is not None:
+            response.success, response.message = False, f"{poller.settings.name}: a calibration is already running"
+            return response
         run = CalibrationRun(self.settings.calibration_samples)
         poller.calibration_run = run
-        expected_s = run.sample_count * poller.settings.chip.sample_period_s
+        patience_s = CALIBRATION_PATIENCE * run.sample_count * poller.settings.chip.sample_period_s + 1.0
+        deadline = time.monotonic() + patience_s
         try:
-            if not run.complete.wait(CALIBRATION_PATIENCE * expected_s + 1.0):
+            await _Until(lambda: run.complete or time.monotonic() > deadline)
+            if not run.complete:
                 response.success = False
                 response.message = f"{poller.settings.name}: too few samples arrived ({poller.last_error or 'no data'})"
                 return response

@@ -15,27 +15,34 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 
 from hvtir_vibration import conversions, topics
+from hvtir_vibration.cdr import StampedEncoder, imu_encoder, wrench_encoder
 from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.errors import HvtirError
-from hvtir_vibration.live.health import Level, RateMeter, Status
+from hvtir_vibration.live.health import DelayMeter, Level, RateMeter, Status
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart, StepBatch
 from hvtir_vibration.live.specs import MODEL_NODE, model_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    COMMAND_QOS, SENSOR_QOS, DiagnosticsPublisher, declare, now_ns, on_dynamic_change, spin,
+    COMMAND_QOS, CONTACT_QOS, SENSOR_QOS, DiagnosticsPublisher, declare, now_ns, on_dynamic_change, spin,
 )
 
 NODE_NAME = "model_node"
 
 
 class _Channel:
-    """One published stream: a prebuilt message whose stamp and values are overwritten per sample."""
+    """One published stream: its publisher, its serialiser, and the model column it carries."""
 
-    def __init__(self, publisher, message, column: int):  # noqa: ANN001 - rclpy publisher and message
+    def __init__(self, publisher, encoder: StampedEncoder, column: int):  # noqa: ANN001 - rclpy publisher
         self.publisher = publisher
-        self.message = message
+        self.encoder = encoder
         self.column = column
+
+    def publish(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+        # pre-serialised CDR: rclpy publishes bytes for about a tenth of a message object's cost
+        publish = self.publisher.publish
+        for raw in self.encoder.encode(stamps_ns, values):
+            publish(raw)
 
 
 class ModelNode(Node):
@@ -52,7 +59,7 @@ class ModelNode(Node):
             (
                 _Channel(
                     self.create_publisher(types.Imu, topics.predicted_imu(imu.point), SENSOR_QOS),
-                    conversions.imu(types, 0, imu.frame_id, (0.0, 0.0, 0.0)),
+                    imu_encoder(imu.frame_id),
                     model.imu_names.index(imu.point),
                 ),
                 imu.mounting.up_in_sensor,
@@ -62,7 +69,7 @@ class ModelNode(Node):
         self._wrenches = [
             _Channel(
                 self.create_publisher(types.WrenchStamped, topics.contact_wrench(g), SENSOR_QOS),
-                conversions.contact_wrench(types, 0, topics.contact_frame(g), 0.0),
+                wrench_encoder(topics.contact_frame(g)),
                 model.output_names.index(f"contact_{g}"),
             )
             for g in GRIPPERS
@@ -74,10 +81,11 @@ class ModelNode(Node):
         self._step_errors = 0
         self._last_step_error = ""
         self._rate = RateMeter()
+        self._delay = DelayMeter()
         self.create_subscription(JointState, topics.ROTOR_COMMAND, self._on_command, COMMAND_QOS)
         for gripper in GRIPPERS:
             self.create_subscription(
-                Bool, topics.gripper_contact(gripper), lambda msg, g=gripper: self._on_contact(g, msg), COMMAND_QOS
+                Bool, topics.gripper_contact(gripper), lambda msg, g=gripper: self._on_contact(g, msg), CONTACT_QOS
             )
         self._diagnostics = DiagnosticsPublisher(self)
         self.create_timer(settings.tick_period_s, self._tick)
@@ -122,29 +130,17 @@ class ModelNode(Node):
         if len(batch):
             self._publish(batch)
             self._rate.add(now, len(batch))
+            self._delay.add((now - batch.stamps_ns) / conversions.NS_PER_S)
         cost = time.perf_counter() - started
         self._tick_cost_max_s = max(self._tick_cost_max_s, cost)
         self._overruns += cost > self.settings.tick_period_s
 
     def _publish(self, batch: StepBatch) -> None:
-        sec, nanosec = np.divmod(batch.stamps_ns, conversions.NS_PER_S)
-        stamps = list(zip(sec.tolist(), nanosec.tolist()))
         forces = batch.samples.specific_force_mps2
         for channel, up in self._imus:
-            accel = (forces[:, channel.column, None] * up[None, :]).tolist()
-            msg, publish = channel.message, channel.publisher.publish
-            stamp, a = msg.header.stamp, msg.linear_acceleration
-            for (s, ns), (x, y, z) in zip(stamps, accel):
-                stamp.sec, stamp.nanosec = s, ns
-                a.x, a.y, a.z = x, y, z
-                publish(msg)
+            channel.publish(batch.stamps_ns, forces[:, channel.column, None] * up[None, :])
         for channel in self._wrenches:
-            msg, publish = channel.message, channel.publisher.publish
-            stamp, force = msg.header.stamp, msg.wrench.force
-            for (s, ns), f in zip(stamps, batch.samples.outputs[:, channel.column].tolist()):
-                stamp.sec, stamp.nanosec = s, ns
-                force.z = f
-                publish(msg)
+            channel.publish(batch.stamps_ns, batch.samples.outputs[:, channel.column])
 
     def _publish_diagnostics(self) -> None:
         now = now_ns(self)
@@ -165,6 +161,7 @@ class ModelNode(Node):
                 "samples published": stepper.published,
                 "max tick cost (s)": self._tick_cost_max_s,
                 "tick period (s)": self.settings.tick_period_s,
+                **self._delay.report("sample age at publish"),
                 **restarts,
                 "failed ticks": self._step_errors,
                 "rejected commands": self.rejected_commands,

@@ -1,15 +1,16 @@
 """The Jazzy boilerplate every node shares: parameters from specs, diagnostics, spin and shutdown."""
 from __future__ import annotations
 
-import os
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
 import rclpy
+from rclpy.callback_groups import CallbackGroup
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.subscription import Subscription
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
 from hvtir_vibration import conversions
@@ -19,11 +20,19 @@ from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.topics import DIAGNOSTICS
 
-#: Commands and contact state: every message matters, so reliable; a late joiner needs no history.
+#: Commands: every message matters, so reliable; a late joiner needs no history.
 COMMAND_QOS = QoSProfile(
     history=QoSHistoryPolicy.KEEP_LAST, depth=10,
     reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.VOLATILE,
 )
+#: Gripper contact is a state, not an event: the latest value is kept for a node that starts
+#: late (publishers and subscribers must both be transient local for that).
+CONTACT_QOS = QoSProfile(
+    history=QoSHistoryPolicy.KEEP_LAST, depth=1,
+    reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+)
+#: A landing summary is the last word on the last landing: kept for late joiners, like contact.
+SUMMARY_QOS = CONTACT_QOS
 #: Sensor streams: qos_profile_sensor_data's best effort and volatility (so either side talks to
 #: any publisher or subscriber of sensor data) with a deeper history than its 5: samples come in
 #: bursts (a model tick, a FIFO read) and a depth of 5 would drop the rest of a burst.
@@ -134,27 +143,62 @@ def now_ns(node: Node) -> int:
     return node.get_clock().now().nanoseconds
 
 
-def default_threads() -> int:
-    """rclpy's default executor size (one thread per CPU this process may use), but at least 2.
+class PolledGroup(CallbackGroup):
+    """Subscriptions the executor never waits on: their node takes their messages from a timer.
 
-    imu_node's calibrate service blocks its thread while the poll timer gathers the samples on
-    another; rclpy 7.1 sizes the pool by ``os.sched_getaffinity``, which is 1 on a one-CPU
-    machine or cpuset, and a one-thread pool would let the service time out every time.
+    rclpy's executor runs at least one wait and one callback per message (tens of µs each);
+    a stream of 1 kHz samples wants them taken in bulk, so the node drains these
+    subscriptions with :func:`take_all` at its own pace.  The executor leaves an entity out
+    of its wait set when its group says it cannot execute, so its callback never runs.
     """
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 2)
-    return max(2, cpus)
+
+    def can_execute(self, entity: object) -> bool:
+        return False
+
+    def beginning_execution(self, entity: object) -> bool:
+        return False
+
+    def ending_execution(self, entity: object) -> None:
+        pass
 
 
-def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = None, threads: int | None = None) -> int:
-    """The Jazzy pattern: init, spin on a multi-threaded executor, Ctrl-C, destroy, try_shutdown.
+def _never_called(message: object) -> None:
+    raise AssertionError("a polled subscription's callback ran: the executor took its message")
 
-    A configuration error while the nodes are built is printed on one line (exit 2).
+
+def polled_subscription(node: Node, msg_type: type, topic: str, qos: QoSProfile, group: PolledGroup) -> Subscription:
+    """A raw subscription that :func:`take_all` drains; its queue (``qos.depth``) must hold a drain period."""
+    return node.create_subscription(msg_type, topic, _never_called, qos, callback_group=group, raw=True)
+
+
+def take_all(subscription: Subscription) -> Iterator[tuple[bytes, int]]:
+    """(serialised message, ns it reached this process's middleware) of every queued message.
+
+    The reception time is the middleware's own (``received_timestamp``, system clock), so a
+    late take does not count as delay.
+    """
+    handle = subscription.handle
+    while True:
+        with handle:
+            taken = handle.take_message(subscription.msg_type, True)
+        if taken is None:
+            return
+        raw, info = taken
+        yield raw, int(info["received_timestamp"])
+
+
+def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = None) -> int:
+    """The Jazzy pattern: init, spin one single-threaded executor, Ctrl-C, shut down, destroy, try_shutdown.
+
+    No callback of the suite blocks (imu_node's calibrate service awaits its samples), so one
+    thread serves every node: a multi-threaded executor costs more per callback and buys
+    nothing here.  A configuration error while the nodes are built is printed on one line (exit 2).
     """
     rclpy.init(args=list(args) if args is not None else sys.argv)
     nodes: list[Node] = []
+    executor = SingleThreadedExecutor()
     try:
         nodes = list(make_nodes())
-        executor = MultiThreadedExecutor(num_threads=threads if threads is not None else default_threads())
         for node in nodes:
             executor.add_node(node)
         executor.spin()
@@ -164,6 +208,9 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
         print(f"error: {exc}", file=sys.stderr)
         return 2
     finally:
+        # ros2/examples composed.py's order: stop the executor before its nodes go away, or
+        # a task still holding a destroyed entity fails with "destruction was requested"
+        executor.shutdown()
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()

@@ -15,7 +15,7 @@ import numpy as np
 
 from hvtir_vibration import conversions
 from hvtir_vibration.messages import IMU, JOINT_STATE, typestore
-from hvtir_vibration.replay.cdr import decode_imu
+from hvtir_vibration.cdr import decode_imu
 from hvtir_vibration.replay.errors import BagError
 
 #: Messages decoded per batch: bounds the memory of raw bytes held at once.

@@ -24,7 +24,7 @@ from hvtir_vibration.messages import (
 )
 from hvtir_vibration.model import GRIPPERS
 from hvtir_vibration.replay.bagio import BagWriter
-from hvtir_vibration.replay.cdr import imu_encoder, wrench_encoder
+from hvtir_vibration.cdr import imu_encoder, wrench_encoder
 from hvtir_vibration.replay.report import METRIC_NAMES
 from hvtir_vibration.replay.run import PairResult, ReplayResult
 from hvtir_vibration.replay.settings import SensorPair

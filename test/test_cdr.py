@@ -6,7 +6,7 @@ import pytest
 
 from hvtir_vibration import conversions
 from hvtir_vibration.messages import IMU, WRENCH_STAMPED, rosbags_types, typestore
-from hvtir_vibration.replay.cdr import decode_imu, imu_encoder, wrench_encoder
+from hvtir_vibration.cdr import decode_imu, imu_encoder, wrench_encoder
 
 STORE = typestore()
 TYPES = rosbags_types()
