@@ -52,6 +52,11 @@ def comparison_metrics(pair: str) -> str:
     return f"hvtir/comparator/{pair}/metrics"
 
 
+def landing_metrics(pair: str) -> str:
+    """std_msgs/Float64MultiArray: the comparator's summary of the last landing of ``pair`` (transient local)."""
+    return f"hvtir/comparator/{pair}/landing"
+
+
 def imu_frame(sensor: str) -> str:
     return f"{sensor}_imu_link"
 

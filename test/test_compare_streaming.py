@@ -33,15 +33,14 @@ def assert_same(a, b):
 
 
 @pytest.mark.parametrize("seed", range(5))
-def test_landing_window_equals_batch_over_random_chunkings(seed):
+def test_sliding_window_equals_batch_over_random_chunkings(seed):
     t, pred, meas = synthetic_pair(3000, seed)
-    landing = (1.0, 2.75)
-    streaming = StreamingComparator(0.25, RATE_HZ, landing_window_s=landing, lag_s=0.003)
+    streaming = StreamingComparator(1.75, RATE_HZ, lag_s=0.003)
     for chunk in random_chunks(t.size, np.random.default_rng(100 + seed)):
         streaming.push(t[chunk], pred[chunk], meas[chunk])
-    inside = (t >= landing[0]) & (t <= landing[1])
+    inside = t >= t[-1] - 1.75
     batch = pair_metrics(pred[inside], meas[inside], t[inside], lag_s=0.003)
-    assert_same(streaming.landing_metrics(), batch)
+    assert_same(streaming.sliding_metrics(), batch)
     assert streaming.skipped == int(np.count_nonzero(~(np.isfinite(pred) & np.isfinite(meas))))
 
 
@@ -83,15 +82,6 @@ def test_samples_faster_than_the_configured_rate_are_counted_as_overrun(chunk, l
     assert metrics.t0_s > t[-1] - 0.1  # the window honestly starts later than asked
 
 
-def test_landing_limit_raises_and_keeps_the_state():
-    streaming = StreamingComparator(1.0, RATE_HZ, max_landing_samples=10)
-    t = np.arange(8) * 1e-3
-    streaming.push(t, t, t)
-    with pytest.raises(CompareError, match="max_landing_samples = 10"):
-        streaming.push(t[-1] + np.arange(1, 4) * 1e-3, np.ones(3), np.ones(3))
-    assert streaming.landing_metrics().n == 8 and streaming.sliding_metrics().t1_s == t[-1]
-
-
 def test_stamps_must_keep_increasing_across_pushes():
     streaming = StreamingComparator(1.0, RATE_HZ)
     streaming.push(np.array([0.0, 0.001]), np.zeros(2), np.zeros(2))
@@ -100,8 +90,8 @@ def test_stamps_must_keep_increasing_across_pushes():
 
 
 def test_an_empty_window_raises():
-    streaming = StreamingComparator(1.0, RATE_HZ, landing_window_s=(5.0, 6.0))
+    streaming = StreamingComparator(1.0, RATE_HZ)
+    with pytest.raises(CompareError, match="sliding window has no samples"):
+        streaming.sliding_metrics()
     streaming.push(np.array([0.0, 0.001, 0.002]), np.zeros(3), np.ones(3))
-    with pytest.raises(CompareError, match="landing window has no samples"):
-        streaming.landing_metrics()
     assert streaming.sliding_metrics().n == 3

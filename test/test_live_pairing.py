@@ -1,10 +1,11 @@
 """Pairing predicted (grid) and measured (sensor stamps) samples: interpolation, waiting, counting."""
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from hvtir_vibration.compare import MeasuredVibration
+from hvtir_vibration.compare import Comparator, MeasuredVibration, Series
 from hvtir_vibration.live.pairing import LivePair, PairSettings, metric_labels, metric_values
 from hvtir_vibration.mounting import Mounting
 
@@ -38,7 +39,7 @@ def test_measured_waits_for_the_prediction_and_is_interpolated_at_its_stamps():
     pred_ns = grid(402)
     pair.add_predicted(pred_ns, as_accel(vibration((pred_ns - T0) / 1e9)))
     assert pair.drain() == 400
-    m = pair.comparator.landing_metrics()
+    m = pair.comparator.sliding_metrics()
     assert m.n == 400
     assert m.rmse < 2e-3  # linear interpolation error of a 31 Hz tone on a 1 ms grid
     assert m.pearson_r > 0.9999
@@ -57,7 +58,7 @@ def test_partial_coverage_pairs_what_is_covered_and_keeps_the_rest():
 
 
 def test_samples_older_than_the_prediction_are_counted_not_paired():
-    pair = make_pair(prediction_history_s=0.05)
+    pair = make_pair(history_s=0.05, max_wait_s=0.05)
     pair.add_predicted(grid(200), as_accel(np.zeros(200)))  # keeps only the last 50 ms
     pair.add_measured(grid(10, start=5) + 1, as_accel(np.zeros(10)))
     assert pair.drain() == 0
@@ -96,7 +97,7 @@ def test_lag_compensation_pairs_the_delayed_measurement_with_the_earlier_predict
         pair.add_predicted(pred_ns, predicted)
         pair.add_measured(meas_ns, measured)
         pair.drain()
-        results[lag_s] = pair.comparator.landing_metrics()
+        results[lag_s] = pair.comparator.sliding_metrics()
     assert results[0.007].rmse < 1e-9
     assert results[0.0].rmse > 0.1
     assert results[0.007].lag_s == 0.007
@@ -111,18 +112,76 @@ def test_still_bias_is_measured_then_removed():
     pair.drain()
     assert pair.bias_mps2 == pytest.approx(0.35)
     assert pair.counters.calibrating == 201  # 0..200 ms inclusive
-    m = pair.comparator.landing_metrics()
+    m = pair.comparator.sliding_metrics()
     assert m.n == 799 and m.rmse < 1e-9
+
+
+def reports(pair, window_ns=(T0, T0 + 99 * MS)):
+    return {"sliding": pair.sliding(), "landing": pair.summarise(window_ns)}
 
 
 def test_metric_values_follow_the_labels():
     pair = make_pair()
     labels = metric_labels()
-    empty = metric_values(pair.metrics())
+    empty = metric_values(reports(pair))
     assert len(empty) == len(labels) and np.all(np.isnan(empty))
     pair.add_predicted(grid(101), as_accel(vibration(np.arange(101) / 1e3)))
     pair.add_measured(grid(100), as_accel(vibration(np.arange(100) / 1e3)))
     pair.drain()
-    values = dict(zip(labels, metric_values(pair.metrics())))
+    values = dict(zip(labels, metric_values(reports(pair))))
     assert values["sliding.n"] == 100 and values["landing.n"] == 100
+    assert values["sliding.below_noise"] == 0.0 and values["landing.below_noise"] == 0.0
     assert math.isclose(values["sliding.rmse"], 0.0, abs_tol=1e-12)
+
+
+def test_a_prediction_within_the_sensor_noise_gets_no_ratios():
+    rng = np.random.default_rng(3)
+    pair = make_pair(noise_stddev_mps2=0.033)
+    t = np.arange(2000) / 1e3
+    quiet = 1e-4 * np.sin(2 * np.pi * 27.8 * t)  # rotors stopped: the model barely moves
+    pair.add_predicted(grid(2001), as_accel(np.append(quiet, 0.0)))
+    pair.add_measured(grid(2000), as_accel(quiet + 0.033 * rng.normal(size=t.size)))
+    pair.drain()
+    report = pair.sliding()
+    assert report.below_noise and report.metrics.n == 2000
+    assert all(math.isnan(getattr(report.metrics, k)) for k in ("max_ratio", "iqr_ratio", "nrmse", "pearson_r"))
+    assert report.metrics.rmse == pytest.approx(0.033, rel=0.1)  # how much the sensor moved is still told
+    loud = make_pair(noise_stddev_mps2=0.033)
+    loud.add_predicted(grid(2001), as_accel(np.append(3000 * quiet, 0.0)))
+    loud.add_measured(grid(2000), as_accel(3000 * quiet + 0.033 * rng.normal(size=t.size)))
+    loud.drain()
+    assert not loud.sliding().below_noise and loud.sliding().metrics.pearson_r > 0.9
+
+
+def test_the_landing_summary_is_replays_comparison_of_the_kept_streams():
+    lag_ns = 4 * MS
+    pred_ns = grid(3000)
+    meas_ns = grid(2990) + 250_000
+    t_pred, t_meas = (pred_ns - T0) / 1e9, (meas_ns - T0) / 1e9
+    pair = make_pair(still_interval_s=(0.0, 0.5), max_lag_s=0.02, history_s=10.0)
+    pair.add_predicted(pred_ns, as_accel(vibration(t_pred)))
+    for chunk in np.array_split(np.arange(meas_ns.size), 37):  # bursts, as a FIFO delivers them
+        pair.add_measured(meas_ns[chunk], as_accel(vibration(t_meas[chunk] - lag_ns / 1e9) + 0.2))
+        pair.drain()
+    window_ns = (T0 + 1000 * MS, T0 + 2500 * MS)
+    assert pair.covers(window_ns[1]) and not pair.covers(T0 + 2990 * MS)
+    summary = pair.summarise(window_ns).metrics
+    # replay's computation on the same samples, in the pair's time base (s since its first measured stamp)
+    epoch_ns = meas_ns[0]
+    t_p, t_m = (pred_ns - epoch_ns) / 1e9, (meas_ns - epoch_ns) / 1e9
+    measured = vibration(t_meas - lag_ns / 1e9) + 0.2
+    bias = measured[(t_m >= 0.0) & (t_m <= 0.5)].mean()
+    window_s = tuple((np.array(window_ns) - epoch_ns) / 1e9)
+    expected = Comparator(window_s=window_s, max_lag_s=0.02).compare_pair(
+        Series(t_p, vibration(t_pred)), Series(t_m, measured - bias))
+    for field in dataclasses.fields(expected):  # the same up to the still bias's summation order
+        assert getattr(summary, field.name) == pytest.approx(getattr(expected, field.name), rel=1e-9), field.name
+    assert summary.lag_s == pytest.approx(0.004, abs=1e-3) and summary.rmse < 0.01
+
+
+def test_a_landing_older_than_the_history_is_not_summarised():
+    pair = make_pair(history_s=1.0)
+    pair.add_predicted(grid(3000), as_accel(np.zeros(3000)))
+    pair.add_measured(grid(3000), as_accel(np.zeros(3000)))
+    report = pair.summarise((T0, T0 + 500 * MS))
+    assert report.metrics is None and "history_s = 1 s" in report.reason

@@ -107,7 +107,7 @@ def test_comparator_pairs_and_windows_are_checked():
     with pytest.raises(ConfigError, match="sensor:point"):
         comparator_node_settings({"pairs": ("gripper",), "mountings": ("+z",)})
     with pytest.raises(ConfigError, match="t0 < t1"):
-        comparator_node_settings({"landing_window_s": (5.0, 1.0)})
+        comparator_node_settings({"still_interval_s": (5.0, 1.0)})
     settings = comparator_node_settings({"remove_still_bias": True, "still_interval_s": (0.5, 1.0)})
     assert settings.pair.still_interval_s == (0.5, 1.0)
     assert comparator_node_settings({}).pair.still_interval_s is None

@@ -84,17 +84,17 @@ def test_shipped_sample_bag_shows_its_gain_and_offset() -> None:
 
 def test_the_default_window_is_the_deceleration_found_in_the_commands() -> None:
     from hvtir_vibration.model import CommandTrack, LandingProfile
-    from hvtir_vibration.replay.run import deceleration_window
+    from hvtir_vibration.compare import deceleration_window
 
     stamps = np.arange(0, 601) * 0.01  # commands at 100 Hz
     landing = LandingProfile(174.4, hold_s=1.5, ramp_s=2.0, stopped_s=2.5)
     track = CommandTrack(stamps, landing.speeds_at(stamps))
-    start, end = deceleration_window(track)
+    start, end = deceleration_window(track.time_s, track.speeds_rads)
     assert start == pytest.approx(1.5) and end == pytest.approx(3.5)
     hovering = CommandTrack(stamps, np.full((stamps.size, 4), 174.4))
-    assert deceleration_window(hovering) is None
+    assert deceleration_window(hovering.time_s, hovering.speeds_rads) is None
     slowing = CommandTrack(stamps, np.linspace(174.4, 100.0, stamps.size)[:, None].repeat(4, axis=1))
-    assert deceleration_window(slowing) is None  # the rotors never stop: no landing in these commands
+    assert deceleration_window(slowing.time_s, slowing.speeds_rads) is None  # the rotors never stop: no landing in these commands
 
 
 def test_replay_compares_the_deceleration_unless_a_window_is_set(tmp_path: Path) -> None:

@@ -1,11 +1,15 @@
 # comparator_node parameters (ros2 run hvtir_vibration comparator_node --ros-args --params-file THIS).
-# Windows are in s after each pair's first measured sample.
+# The still interval is in s after each pair's first measured sample; each landing (the
+# deceleration in hvtir/rotors/command) is summarised once, as replay summarises it.
 comparator_node:
   ros__parameters:
     pairs: ["gripper:gripper_e", "line_e:line_e", "line_f:line_f"]   # measured sensor : model point
     mountings: ["+z", "+z", "+z"]
     sliding_window_s: 10.0
-    landing_window_s: [0.0, 30.0]
+    noise_stddev_mps2: 0.033    # m/s^2, sensor noise: windows whose prediction is below it get no ratios
+    history_s: 60.0             # s of both streams kept: the longest landing summarised
+    max_lag_s: 0.02             # s, landing summary: lag search as replay (0: compare as stamped)
+    lowpass_hz: 0.0             # Hz, landing summary: common low-pass as replay (0: none)
     remove_still_bias: true     # the robot hovers still before the landing
     still_interval_s: [0.0, 1.5]
     lag_s: 0.0                  # s, > 0: the measurement lags the prediction

@@ -4,16 +4,18 @@ Data flow: accelerometer samples -> :class:`MeasuredVibration` (mounting, gravit
 bias) and a virtual IMU's specific force -> :func:`predicted_vibration`; then
 :class:`Comparator` (interpolate onto the measured times, :func:`best_lag`, common
 :func:`low_pass`) -> :func:`pair_metrics` -> :class:`PairMetrics`.  The live node feeds
-aligned samples to a :class:`StreamingComparator`, which gives the batch numbers.
+aligned samples to a :class:`StreamingComparator` (a sliding window, the batch numbers on
+it) and summarises each landing that :class:`LandingDetector` finds with a :class:`Comparator`.
 
 Lag sign everywhere: lag_s > 0 means the measurement lags the prediction.
 """
 from hvtir_vibration.compare.align import LagEstimate, best_lag, interpolate
 from hvtir_vibration.compare.errors import CompareError
-from hvtir_vibration.compare.metrics import MIN_SAMPLES, PairMetrics, pair_metrics
+from hvtir_vibration.compare.landing import LandingDetector, deceleration_window
+from hvtir_vibration.compare.metrics import MIN_SAMPLES, PairMetrics, pair_metrics, without_ratios
 from hvtir_vibration.compare.pipeline import AlignedPair, Comparator
 from hvtir_vibration.compare.series import Series
-from hvtir_vibration.compare.streaming import DEFAULT_MAX_LANDING_SAMPLES, StreamingComparator
+from hvtir_vibration.compare.streaming import StreamingComparator
 from hvtir_vibration.compare.vibration import (
     GRAVITY_MPS2,
     MeasuredVibration,
@@ -23,12 +25,12 @@ from hvtir_vibration.compare.vibration import (
 )
 
 __all__ = [
-    "DEFAULT_MAX_LANDING_SAMPLES",
     "GRAVITY_MPS2",
     "MIN_SAMPLES",
     "AlignedPair",
     "CompareError",
     "Comparator",
+    "LandingDetector",
     "LagEstimate",
     "MeasuredVibration",
     "PairMetrics",
@@ -36,8 +38,10 @@ __all__ = [
     "StillBias",
     "StreamingComparator",
     "best_lag",
+    "deceleration_window",
     "interpolate",
     "low_pass",
     "pair_metrics",
     "predicted_vibration",
+    "without_ratios",
 ]

@@ -9,7 +9,7 @@ result is strict JSON.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 from scipy import stats
@@ -143,3 +143,13 @@ def pair_metrics(pred: np.ndarray, meas: np.ndarray, stamp_s: np.ndarray, *, lag
         t0_s=float(t[0]),
         t1_s=float(t[-1]),
     )
+
+
+def without_ratios(metrics: PairMetrics) -> PairMetrics:
+    """``metrics`` with the numbers relative to the prediction (ratios, nrmse, r) undefined (nan).
+
+    For a window where the prediction is buried in the sensor noise: there a ratio compares
+    noise with a near-zero denominator (it read 71 340 % live) and r correlates noise with
+    noise, while peaks, quartiles and RMSE still say how much the sensor moved.
+    """
+    return replace(metrics, max_ratio=math.nan, iqr_ratio=math.nan, nrmse=math.nan, pearson_r=math.nan)

@@ -1,17 +1,12 @@
-"""Metrics fed sample by sample or in chunks, for the live comparator node.
+"""Sliding-window metrics fed sample by sample or in chunks, for the live comparator node.
 
-Exact quartiles and the normal-plot correlation need every sample of a window, so both
-windows keep their samples and report by calling :func:`pair_metrics` on them: the
-numbers are the batch numbers on the same data, whatever the chunking.
-
-- Sliding window: the samples with t >= t_latest − W, in a fixed ring of
-  ceil(W · max_rate_hz) + 1 samples (24 bytes each).  Give the highest rate to expect,
-  jitter included; samples that would overflow the ring are lost from the window and
-  counted in ``overrun`` (and the window's ``t0_s`` shows where it really starts).
-- Landing window: every sample with t0 <= t <= t1 of the configured interval (or every
-  sample, without one), up to ``max_landing_samples`` (default 1,000,000: 24 MB, over
-  16 min at 1 kHz; a landing lasts seconds).  A push that would exceed it raises
-  :class:`CompareError` and changes nothing.
+Exact quartiles and the normal-plot correlation need every sample of a window, so the
+window keeps its samples and reports by calling :func:`pair_metrics` on them: the
+numbers are the batch numbers on the same data, whatever the chunking.  The window is
+the samples with t >= t_latest − W, in a fixed ring of ceil(W · max_rate_hz) + 1 samples
+(24 bytes each).  Give the highest rate to expect, jitter included; samples that would
+overflow the ring are lost from the window and counted in ``overrun`` (and the window's
+``t0_s`` shows where it really starts).
 """
 from __future__ import annotations
 
@@ -21,10 +16,8 @@ import numpy as np
 
 from hvtir_vibration.compare.errors import CompareError
 from hvtir_vibration.compare.metrics import PairMetrics, pair_metrics
-from hvtir_vibration.compare.series import checked_stamps, checked_values, checked_window, window_mask
+from hvtir_vibration.compare.series import checked_stamps, checked_values
 from hvtir_vibration.errors import ConfigError
-
-DEFAULT_MAX_LANDING_SAMPLES = 1_000_000
 
 _Samples = tuple[np.ndarray, np.ndarray, np.ndarray]  # stamp_s, pred, meas
 
@@ -62,38 +55,8 @@ class _Ring:
         return t, p, m
 
 
-class _Log:
-    """Every sample appended, in an array that doubles as needed, up to ``limit``."""
-
-    def __init__(self, limit: int):
-        self._limit = limit
-        self._data = np.empty((3, min(limit, 4096)))
-        self._size = 0
-
-    def check_room(self, k: int) -> None:
-        if self._size + k > self._limit:
-            raise CompareError(
-                f"the landing window would hold more than max_landing_samples = {self._limit} samples; "
-                "configure a shorter landing window or a larger limit"
-            )
-
-    def extend(self, samples: np.ndarray) -> None:
-        """Append samples (3, k); the caller has made sure of the room (:meth:`check_room`)."""
-        k = samples.shape[1]
-        if self._size + k > self._data.shape[1]:
-            grown = np.empty((3, min(self._limit, max(2 * self._data.shape[1], self._size + k))))
-            grown[:, : self._size] = self._data[:, : self._size]
-            self._data = grown
-        self._data[:, self._size : self._size + k] = samples
-        self._size += k
-
-    def samples(self) -> _Samples:
-        t, p, m = self._data[:, : self._size]
-        return t, p, m
-
-
 class StreamingComparator:
-    """Landing-window and sliding-window :class:`PairMetrics` of one pred/meas pair.
+    """Sliding-window :class:`PairMetrics` of one pred/meas pair.
 
     Feed aligned samples (prediction already on the measured times and lag-compensated)
     with :meth:`push`.  ``lag_s`` is only reported in the metrics.  Counters:
@@ -107,21 +70,15 @@ class StreamingComparator:
         sliding_window_s: float,
         max_rate_hz: float,
         *,
-        landing_window_s: tuple[float, float] | None = None,
-        max_landing_samples: int = DEFAULT_MAX_LANDING_SAMPLES,
         lag_s: float = 0.0,
     ):
         if not (math.isfinite(sliding_window_s) and sliding_window_s > 0.0):
             raise ConfigError(f"sliding_window_s must be a positive time, got {sliding_window_s!r}")
         if not (math.isfinite(max_rate_hz) and max_rate_hz > 0.0):
             raise ConfigError(f"max_rate_hz must be a positive rate, got {max_rate_hz!r}")
-        if int(max_landing_samples) < 1:
-            raise ConfigError(f"max_landing_samples must be at least 1, got {max_landing_samples!r}")
         self.sliding_window_s = float(sliding_window_s)
-        self.landing_window_s = None if landing_window_s is None else checked_window(landing_window_s, "landing_window_s")
         self.lag_s = float(lag_s)
         self._sliding = _Ring(math.ceil(self.sliding_window_s * max_rate_hz) + 1)
-        self._landing = _Log(int(max_landing_samples))
         self._last_stamp_s = -math.inf
         self.skipped = 0
         self.overrun = 0
@@ -137,26 +94,15 @@ class StreamingComparator:
         samples = np.vstack(
             (t, checked_values(np.atleast_1d(pred), t.size, "pred"), checked_values(np.atleast_1d(meas), t.size, "meas"))
         )
-        landing = samples if self.landing_window_s is None else samples[:, window_mask(t, self.landing_window_s)]
-        # refuse before changing anything, so a rejected chunk leaves both windows as they were
-        self._landing.check_room(landing.shape[1])
-        self._landing.extend(landing)
         t_min = t[-1] - self.sliding_window_s
         self._sliding.drop_before(t_min)
         self.overrun += self._sliding.extend(samples[:, t >= t_min])
         self.skipped += int(np.count_nonzero(~np.all(np.isfinite(samples[1:]), axis=0)))
         self._last_stamp_s = float(t[-1])
 
-    def landing_metrics(self) -> PairMetrics:
-        """Metrics over every sample of the landing window so far."""
-        return self._metrics(self._landing.samples(), "landing")
-
     def sliding_metrics(self) -> PairMetrics:
         """Metrics over the samples with t >= latest stamp − sliding_window_s."""
-        return self._metrics(self._sliding.samples(), "sliding")
-
-    def _metrics(self, samples: _Samples, window: str) -> PairMetrics:
-        t, p, m = samples
+        t, p, m = self._sliding.samples()
         if t.size == 0:
-            raise CompareError(f"the {window} window has no samples yet")
+            raise CompareError("the sliding window has no samples yet")
         return pair_metrics(p, m, t, lag_s=self.lag_s)

@@ -3,31 +3,35 @@
 The prediction arrives on the model's dt grid, the measurement on the sensor's FIFO
 stamps, each on its own topic and in its own bursts.  Measured samples wait until the
 prediction covers their stamp (shifted by the configured lag), then the prediction is
-interpolated there and the pair goes to the :class:`~hvtir_vibration.compare.StreamingComparator`.
-Nothing is dropped silently: every measured sample that cannot be paired is counted
-under the reason why.
+interpolated there and the pair goes to the sliding-window
+:class:`~hvtir_vibration.compare.StreamingComparator`.  Nothing is dropped silently:
+every measured sample that cannot be paired is counted under the reason why.
 
 Both signals are reduced to vertical vibration the same way (``MeasuredVibration``: the
 measured sensor's mounting, minus g), since the model publishes its virtual IMU in the
-real sensor's frame.  Times inside the comparator are seconds since the pair's *epoch*,
-the stamp of its first measured sample; the landing and still windows are given in that
-time base.
+real sensor's frame.  Both are also kept, as received, for ``history_s``: a landing's
+summary is computed from them by replay's own :class:`~hvtir_vibration.compare.Comparator`
+(lag search, low-pass, window), so the live summary and replay of a recording agree.
+Times inside the comparator are seconds since the pair's *epoch*, the stamp of its first
+measured sample; the still interval is given in that time base.
 """
 from __future__ import annotations
 
 import math
-from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from hvtir_vibration.compare import (
+    Comparator,
     CompareError,
     MeasuredVibration,
     PairMetrics,
+    Series,
     StillBias,
     StreamingComparator,
     interpolate,
+    without_ratios,
 )
 from hvtir_vibration.conversions import NS_PER_S, seconds_to_ns
 
@@ -38,15 +42,22 @@ RESTART_BACKWARDS_S = 1.0
 
 @dataclass(frozen=True)
 class PairSettings:
-    """How one pair is compared (seconds; windows relative to the pair's epoch)."""
+    """How one pair is compared (seconds; the still interval relative to the pair's epoch).
+
+    ``noise_stddev_mps2`` is the sensor's noise (1σ): a window whose predicted vibration
+    has an IQR below that of the noise (1.349σ) is *below noise*, and gets no ratios.
+    ``max_lag_s`` and ``lowpass_hz`` apply to the landing summary, as in replay.
+    """
 
     sliding_window_s: float = 10.0
-    landing_window_s: tuple[float, float] = (0.0, 30.0)
     max_rate_hz: float = 1200.0
     lag_s: float = 0.0
     max_wait_s: float = 0.5
-    prediction_history_s: float = 2.0
+    history_s: float = 60.0
     still_interval_s: tuple[float, float] | None = None
+    noise_stddev_mps2: float = 0.0
+    max_lag_s: float | None = None
+    lowpass_hz: float | None = None
 
 
 @dataclass
@@ -60,21 +71,49 @@ class PairCounters:
     calibrating: int = 0  # inside the still interval: used for the bias only
     restarts: int = 0
     predicted: int = 0
+    measured: int = 0
 
 
-@dataclass
-class _Stream:
-    """(stamp ns, vertical vibration m/s^2) samples in stamp order."""
+@dataclass(frozen=True)
+class WindowReport:
+    """Metrics of one window, or why there are none; ``below_noise``: ratios left out."""
 
-    samples: deque = field(default_factory=deque)
+    metrics: PairMetrics | None
+    below_noise: bool = False
+    reason: str = ""
+
+
+class _History:
+    """(stamp ns, value) samples in stamp order, in numpy arrays; ``first_index`` counts dropped ones."""
+
+    def __init__(self) -> None:
+        self.stamps_ns = np.empty(0, dtype=np.int64)
+        self.values = np.empty(0)
+        self.first_index = 0
+
+    def __len__(self) -> int:
+        return self.stamps_ns.size
 
     @property
-    def latest_ns(self) -> int | None:
-        return self.samples[-1][0] if self.samples else None
+    def end_index(self) -> int:
+        return self.first_index + self.stamps_ns.size
 
-    @property
-    def earliest_ns(self) -> int | None:
-        return self.samples[0][0] if self.samples else None
+    def extend(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+        self.stamps_ns = np.concatenate([self.stamps_ns, stamps_ns])
+        self.values = np.concatenate([self.values, values])
+
+    def drop_before(self, t_min_ns: int) -> None:
+        dropped = int(np.searchsorted(self.stamps_ns, t_min_ns, side="left"))
+        if dropped:
+            self.stamps_ns, self.values = self.stamps_ns[dropped:], self.values[dropped:]
+            self.first_index += dropped
+
+    def clear(self) -> None:
+        self.drop_before(np.iinfo(np.int64).max)
+
+    def since(self, index: int) -> tuple[np.ndarray, np.ndarray]:
+        start = max(index - self.first_index, 0)
+        return self.stamps_ns[start:], self.values[start:]
 
 
 class LivePair:
@@ -90,13 +129,11 @@ class LivePair:
 
     def _restart(self) -> None:
         s = self.settings
-        self.comparator = StreamingComparator(
-            s.sliding_window_s, s.max_rate_hz, landing_window_s=s.landing_window_s, lag_s=s.lag_s,
-        )
+        self.comparator = StreamingComparator(s.sliding_window_s, s.max_rate_hz, lag_s=s.lag_s)
         self._still = StillBias(s.still_interval_s) if s.still_interval_s is not None else None
-        self._predicted = _Stream()
-        self._measured = _Stream()
-        self._last_measured_ns: int | None = None
+        self._predicted = _History()
+        self._measured = _History()
+        self._next_unpaired = 0  # index into _measured of the first sample still waiting
         self.epoch_ns: int | None = None
 
     # -- input ---------------------------------------------------------------------------
@@ -105,26 +142,38 @@ class LivePair:
 
     def add_predicted(self, stamps_ns: np.ndarray, accel_mps2: np.ndarray) -> None:
         """Predicted specific force (K, 3) m/s^2 in the sensor's frame at grid stamps (K,) ns."""
+        stamps = np.atleast_1d(np.asarray(stamps_ns, dtype=np.int64))
+        if stamps.size == 0:
+            return
         vertical = self._vertical(accel_mps2)
-        for stamp, value in zip(np.atleast_1d(stamps_ns), vertical):
-            stamp = int(stamp)
-            latest = self._predicted.latest_ns
-            if latest is not None and stamp <= latest:
-                # the model restarted (its clock jumped back): older predictions no longer apply
-                self._predicted.samples.clear()
-            self._predicted.samples.append((stamp, float(value)))
-            self.counters.predicted += 1
-        history_ns = seconds_to_ns(self.settings.prediction_history_s)
-        newest = self._predicted.latest_ns
-        while newest is not None and self._predicted.samples[0][0] < newest - history_ns:
-            self._predicted.samples.popleft()
+        held = self._predicted.stamps_ns[-1:]
+        steps_back = np.flatnonzero(np.diff(np.concatenate([held, stamps])) <= 0)
+        if steps_back.size:
+            # the model restarted (its clock jumped back): older predictions no longer apply
+            self._predicted.clear()
+            start = int(steps_back[-1]) + (1 - held.size)  # diff index -> index into stamps
+            stamps, vertical = stamps[start:], vertical[start:]
+        self._predicted.extend(stamps, vertical)
+        self.counters.predicted += int(stamps.size)
+        self._predicted.drop_before(int(stamps[-1]) - seconds_to_ns(self._kept_s))
+
+    @property
+    def _kept_s(self) -> float:
+        return max(self.settings.history_s, self.settings.max_wait_s)
 
     def add_measured(self, stamps_ns: np.ndarray, accel_mps2: np.ndarray) -> None:
         """Measured specific force (K, 3) m/s^2 at sensor stamps (K,) ns."""
+        stamps = np.atleast_1d(np.asarray(stamps_ns, dtype=np.int64))
+        if stamps.size == 0:
+            return
         vertical = self._vertical(accel_mps2)
-        for stamp, value in zip(np.atleast_1d(stamps_ns), vertical):
-            stamp = int(stamp)
-            last = self._last_measured_ns
+        self.counters.measured += int(stamps.size)
+        last = self._measured.stamps_ns[-1] if len(self._measured) else None
+        if (last is None or stamps[0] > last) and np.all(np.diff(stamps) > 0):
+            self._append_measured(stamps, vertical)  # the usual case: one sensor, in order
+            return
+        for stamp, value in zip(stamps, vertical):  # out of order or a clock jump: sample by sample
+            last = self._measured.stamps_ns[-1] if len(self._measured) else None
             if last is not None and stamp <= last:
                 if last - stamp > RESTART_BACKWARDS_S * NS_PER_S:
                     self.counters.restarts += 1
@@ -132,48 +181,47 @@ class LivePair:
                 else:
                     self.counters.out_of_order += 1
                     continue
-            if self.epoch_ns is None:
-                self.epoch_ns = stamp
-            self._measured.samples.append((stamp, float(value)))
-            self._last_measured_ns = stamp
+            self._append_measured(np.array([stamp]), np.array([value]))
+
+    def _append_measured(self, stamps: np.ndarray, vertical: np.ndarray) -> None:
+        if self.epoch_ns is None:
+            self.epoch_ns = int(stamps[0])
+        self._measured.extend(stamps, vertical)
+        self._measured.drop_before(int(stamps[-1]) - seconds_to_ns(self._kept_s))
+        self._next_unpaired = max(self._next_unpaired, self._measured.first_index)
 
     # -- pairing -------------------------------------------------------------------------
     def drain(self) -> int:
         """Pair every measured sample the prediction now covers; returns how many went to the comparator."""
-        pending = self._measured.samples
-        if not pending:
+        stamps, values = self._measured.since(self._next_unpaired)
+        if stamps.size == 0:
             return 0
-        pred = self._predicted.samples
-        if not pred:
-            self._expire(None)
+        pred = self._predicted
+        if len(pred) == 0:
+            self._expire(stamps)
             return 0
-        first_ns, last_ns = pred[0][0], pred[-1][0]
-        ready_t, ready_v = [], []
-        while pending and pending[0][0] - self._lag_ns <= last_ns:
-            stamp, value = pending.popleft()
-            if stamp - self._lag_ns < first_ns:
-                self.counters.before_prediction += 1
-                continue
-            ready_t.append(stamp)
-            ready_v.append(value)
-        if pending:
-            self._expire(last_ns + self._lag_ns)
-        if not ready_t:
+        first_ns, last_ns = int(pred.stamps_ns[0]), int(pred.stamps_ns[-1])
+        shifted = stamps - self._lag_ns
+        covered = int(np.searchsorted(shifted, last_ns, side="right"))
+        before = int(np.count_nonzero(shifted[:covered] < first_ns))
+        self.counters.before_prediction += before
+        self._next_unpaired += covered
+        if covered < stamps.size:
+            self._expire(stamps[covered:])
+        ready_t, ready_v = stamps[before:covered], values[before:covered]
+        if ready_t.size == 0:
             return 0
-        pred_t = np.array([p[0] for p in pred], dtype=np.int64)
-        pred_v = np.array([p[1] for p in pred])
-        meas_t = np.array(ready_t, dtype=np.int64)
-        predicted = interpolate(self._seconds(pred_t), pred_v, self._seconds(meas_t - self._lag_ns))
-        return self._push(self._seconds(meas_t), predicted, np.array(ready_v))
+        predicted = interpolate(
+            self._seconds(pred.stamps_ns), pred.values, self._seconds(ready_t - self._lag_ns)
+        )
+        return self._push(self._seconds(ready_t), predicted, ready_v)
 
-    def _expire(self, covered_ns: int | None) -> None:
-        """Drop waiting samples the prediction (covering up to ``covered_ns``) has left
-        uncovered for longer than max_wait_s (of measured time)."""
-        pending = self._measured.samples
-        limit = pending[-1][0] - seconds_to_ns(self.settings.max_wait_s)
-        while pending and pending[0][0] < limit and (covered_ns is None or pending[0][0] - self._lag_ns > covered_ns):
-            pending.popleft()
-            self.counters.timed_out += 1
+    def _expire(self, waiting_ns: np.ndarray) -> None:
+        """Give up on waiting (uncovered) samples older than max_wait_s of measured time."""
+        limit = int(waiting_ns[-1]) - seconds_to_ns(self.settings.max_wait_s)
+        expired = int(np.searchsorted(waiting_ns, limit, side="left"))
+        self.counters.timed_out += expired
+        self._next_unpaired += expired
 
     def _seconds(self, stamps_ns: np.ndarray) -> np.ndarray:
         return (stamps_ns - self.epoch_ns) / NS_PER_S
@@ -181,13 +229,11 @@ class LivePair:
     def _push(self, t_s: np.ndarray, pred: np.ndarray, meas: np.ndarray) -> int:
         if self._still is not None:
             self._still.push(t_s, meas)
-            still_end = self._still.still_interval_s[1]
-            after = t_s > still_end
+            after = t_s > self._still.still_interval_s[1]
             self.counters.calibrating += int(np.count_nonzero(~after))
             if not self._still.ready:
                 return 0
-            bias = self._still.bias_mps2
-            t_s, pred, meas = t_s[after], pred[after], meas[after] - bias
+            t_s, pred, meas = t_s[after], pred[after], meas[after] - self._still.bias_mps2
         if t_s.size:
             self.comparator.push(t_s, pred, meas)
         self.counters.paired += int(t_s.size)
@@ -198,29 +244,66 @@ class LivePair:
     def bias_mps2(self) -> float:
         return self._still.bias_mps2 if self._still is not None and self._still.ready else 0.0
 
-    def metrics(self) -> dict[str, PairMetrics | None]:
-        """Sliding and landing metrics; None for a window without enough samples yet."""
-        result: dict[str, PairMetrics | None] = {}
-        windows = (("sliding", self.comparator.sliding_metrics), ("landing", self.comparator.landing_metrics))
-        for window, compute in windows:
-            try:
-                result[window] = compute()
-            except CompareError:
-                result[window] = None
-        return result
+    def _gated(self, metrics: PairMetrics) -> WindowReport:
+        noise_iqr = NORMAL_IQR_PER_SIGMA * self.settings.noise_stddev_mps2
+        if not metrics.iqr_pred > noise_iqr:
+            return WindowReport(without_ratios(metrics), below_noise=True, reason="below noise")
+        return WindowReport(metrics)
+
+    def sliding(self) -> WindowReport:
+        """The sliding window's metrics (ratios left out below noise)."""
+        try:
+            return self._gated(self.comparator.sliding_metrics())
+        except CompareError as exc:
+            return WindowReport(None, reason=str(exc))
+
+    def covers(self, t_end_ns: int) -> bool:
+        """Whether both streams have passed ``t_end_ns`` (plus the lag search), so a window ending there is complete."""
+        margin = seconds_to_ns(self.settings.max_lag_s or 0.0) + abs(self._lag_ns)
+        return all(len(h) and int(h.stamps_ns[-1]) >= t_end_ns + margin for h in (self._predicted, self._measured))
+
+    def summarise(self, window_ns: tuple[int, int]) -> WindowReport:
+        """Metrics over ``window_ns`` (ROS time) from the kept history, computed as replay computes them."""
+        if self.epoch_ns is None or len(self._predicted) == 0:
+            return WindowReport(None, reason="no samples")
+        if self._measured.stamps_ns[0] > window_ns[0] or self._predicted.stamps_ns[0] > window_ns[0]:
+            return WindowReport(None, reason=f"the window starts before the kept history (history_s = "
+                                             f"{self.settings.history_s:g} s)")
+        try:
+            bias = self._still.bias_mps2 if self._still is not None else 0.0
+        except CompareError as exc:
+            return WindowReport(None, reason=str(exc))
+        t0, t1 = self._seconds(np.array(window_ns, dtype=np.int64))
+        comparator = Comparator(
+            window_s=(float(t0), float(t1)), max_lag_s=self.settings.max_lag_s, lowpass_hz=self.settings.lowpass_hz,
+        )
+        try:
+            predicted = Series(self._seconds(self._predicted.stamps_ns), self._predicted.values)
+            measured = Series(self._seconds(self._measured.stamps_ns), self._measured.values - bias)
+            return self._gated(comparator.compare_pair(predicted, measured))
+        except CompareError as exc:
+            return WindowReport(None, reason=str(exc))
+
+
+#: The interquartile range of a normal distribution, in standard deviations.
+NORMAL_IQR_PER_SIGMA = 1.349
+
+_WINDOWS = ("sliding", "landing")
 
 
 def metric_labels() -> tuple[str, ...]:
     """Labels of :func:`metric_values`, as carried in the Float64MultiArray layout."""
-    fields = tuple(PairMetrics.__dataclass_fields__)
-    return tuple(f"{window}.{name}" for window in ("sliding", "landing") for name in fields)
+    fields = (*PairMetrics.__dataclass_fields__, "below_noise")
+    return tuple(f"{window}.{name}" for window in _WINDOWS for name in fields)
 
 
-def metric_values(metrics: dict[str, PairMetrics | None]) -> np.ndarray:
+def metric_values(reports: dict[str, WindowReport | None]) -> np.ndarray:
     """The numbers of :func:`metric_labels` (nan for undefined metrics and empty windows)."""
     fields = tuple(PairMetrics.__dataclass_fields__)
-    values = []
-    for window in ("sliding", "landing"):
-        m = metrics.get(window)
+    values: list[float] = []
+    for window in _WINDOWS:
+        report = reports.get(window)
+        m = report.metrics if report is not None else None
         values.extend(float(getattr(m, name)) if m is not None else math.nan for name in fields)
+        values.append(float(report.below_noise) if m is not None else math.nan)
     return np.array(values)

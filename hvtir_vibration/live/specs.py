@@ -144,8 +144,15 @@ COMPARATOR_NODE = ParamSpecs(
                   "sensor axis pointing up, per pair (applies to measured and predicted alike)",
                   check=_mounting_reason),
         ParamSpec("sliding_window_s", 10.0, "length of the sliding metrics window (s)", bounds=(0.1, 600.0)),
-        ParamSpec("landing_window_s", (0.0, 30.0),
-                  "landing window [t0, t1] in s after the pair's first measured sample", check=_window_reason),
+        ParamSpec("noise_stddev_mps2", 0.033,
+                  "sensor noise (1 sigma, m/s²; the MPU6050's 400 µg/√Hz over DLPF 3): a window whose predicted "
+                  "vibration has an IQR below the noise's is 'below noise' and gets no ratios", bounds=(0.0, 10.0)),
+        ParamSpec("history_s", 60.0, "s of both streams kept for a landing's summary (the longest landing)",
+                  bounds=(1.0, 3600.0)),
+        ParamSpec("max_lag_s", 0.02, "landing summary: search the best lag within ± this (s; 0: as stamped), "
+                  "as replay's max_lag", bounds=(0.0, 1.0)),
+        ParamSpec("lowpass_hz", 0.0, "landing summary: low-pass both signals (Hz; 0: none), as replay's lowpass",
+                  bounds=(0.0, 1000.0)),
         ParamSpec("remove_still_bias", False, "subtract the mean measured vibration over still_interval_s"),
         ParamSpec("still_interval_s", (0.0, 0.5),
                   "interval [t0, t1] (s after the first measured sample) in which the robot is still",
@@ -192,17 +199,19 @@ def comparator_node_settings(values: Mapping[str, Value]) -> ComparatorNodeSetti
         ComparedPair(*parse_pair(p), Mounting.parse(m))
         for p, m in zip(v["pairs"], v["mountings"])  # type: ignore[arg-type]
     )
-    window = tuple(float(x) for x in v["landing_window_s"])  # type: ignore[union-attr]
     still = tuple(float(x) for x in v["still_interval_s"])  # type: ignore[union-attr]
     return ComparatorNodeSettings(
         pairs=pairs,
         pair=PairSettings(
             sliding_window_s=float(v["sliding_window_s"]),
-            landing_window_s=(window[0], window[1]),
             max_rate_hz=float(v["max_rate_hz"]),
             lag_s=float(v["lag_s"]),
             max_wait_s=float(v["max_wait_s"]),
+            history_s=float(v["history_s"]),
             still_interval_s=(still[0], still[1]) if v["remove_still_bias"] else None,
+            noise_stddev_mps2=float(v["noise_stddev_mps2"]),
+            max_lag_s=float(v["max_lag_s"]) or None,  # type: ignore[arg-type]
+            lowpass_hz=float(v["lowpass_hz"]) or None,  # type: ignore[arg-type]
         ),
         gravity_mps2=float(v["gravity_mps2"]),
         input_timeout_s=float(v["input_timeout_s"]),

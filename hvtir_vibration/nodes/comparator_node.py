@@ -1,43 +1,78 @@
 """comparator_node: predicted against measured vibration per sensor pair, streamed as metrics.
 
 Subscribes (best effort, as sensor data, so any publisher is heard): ``hvtir/model/<point>/imu``
-and ``hvtir/imu/<sensor>/data_raw``.  Publishes per pair ``hvtir/comparator/<sensor>/metrics``
-(Float64MultiArray, labels in the layout, reliable depth 10) and the metrics and pairing
-counters on /diagnostics.  Pairing is :class:`~hvtir_vibration.live.pairing.LivePair`.
+and ``hvtir/imu/<sensor>/data_raw``, taken in bulk every ``DRAIN_PERIOD_S`` (not one
+executor callback per message); ``hvtir/rotors/command`` (reliable), where it finds each
+landing.  Publishes per pair ``hvtir/comparator/<sensor>/metrics`` (Float64MultiArray,
+labels in the layout, reliable depth 10): the sliding window and the last landing;
+``hvtir/comparator/<sensor>/landing`` (the same layout, transient local) once per landing;
+and the metrics, pairing counters and delays on /diagnostics.  Pairing is
+:class:`~hvtir_vibration.live.pairing.LivePair`.
 """
 from __future__ import annotations
 
 import math
+import time
 
+import numpy as np
 from rclpy.node import Node
-from sensor_msgs.msg import Imu
+from sensor_msgs.msg import Imu, JointState
 
 from hvtir_vibration import conversions, topics
-from hvtir_vibration.compare import MeasuredVibration, PairMetrics
-from hvtir_vibration.conversions import MessageError
-from hvtir_vibration.live.health import FreshnessMonitor, Level, Status
-from hvtir_vibration.live.pairing import LivePair, metric_labels, metric_values
+from hvtir_vibration.cdr import ImuDecoder
+from hvtir_vibration.compare import LandingDetector, MeasuredVibration
+from hvtir_vibration.conversions import NS_PER_S, MessageError
+from hvtir_vibration.live.health import DelayMeter, FreshnessMonitor, Level, Status
+from hvtir_vibration.live.pairing import LivePair, WindowReport, metric_labels, metric_values
 from hvtir_vibration.live.specs import COMPARATOR_NODE, ComparedPair, comparator_node_settings
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    COMMAND_QOS, SENSOR_QOS, DiagnosticsPublisher, declare, now_ns, on_dynamic_change, spin,
+    COMMAND_QOS, SENSOR_QOS, SUMMARY_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns, on_dynamic_change,
+    polled_subscription, spin, take_all,
 )
 
 NODE_NAME = "comparator_node"
-#: Pairing runs in batches this often (s): per message it would rebuild the prediction arrays at 1 kHz.
-DRAIN_PERIOD_S = 0.05
+#: The IMU streams are taken and paired this often (s): 20 samples per 1 kHz stream, a tenth
+#: of SENSOR_QOS's depth, so a stall of up to 0.2 s loses nothing.
+DRAIN_PERIOD_S = 0.02
 #: Metrics shown on /diagnostics (all of them go to the numeric topic).
 _SHOWN = ("max_pred", "max_meas", "max_ratio", "iqr_pred", "iqr_meas", "iqr_ratio", "rmse", "pearson_r", "n")
 
 
+class _Input:
+    """One polled IMU stream of a pair: its subscription, decoder, freshness and delays."""
+
+    def __init__(self, subscription, timeout_s: float):  # noqa: ANN001 - rclpy Subscription
+        self.subscription = subscription
+        self.decoder = ImuDecoder()
+        self.freshness = FreshnessMonitor(timeout_s)
+        self.delay = DelayMeter()
+        self.rejected = 0
+
+    def take(self, now: int) -> tuple[np.ndarray, np.ndarray] | None:
+        """(stamps ns, specific force (K, 3)) of every queued message; non-finite ones are counted, left out."""
+        taken = list(take_all(self.subscription))
+        if not taken:
+            return None
+        self.freshness.mark(now)
+        stamps, accel = self.decoder.decode([raw for raw, _ in taken])
+        received = np.array([ns for _, ns in taken], dtype=np.int64)
+        self.delay.add((received - stamps) / NS_PER_S)
+        finite = np.all(np.isfinite(accel), axis=1)
+        self.rejected += int(np.count_nonzero(~finite))
+        return stamps[finite], accel[finite]
+
+
 class _PairIo:
-    def __init__(self, pair: LivePair, compared: ComparedPair, timeout_s: float, publisher):  # noqa: ANN001
+    def __init__(self, pair: LivePair, compared: ComparedPair, predicted: _Input, measured: _Input,
+                 metrics, landing):  # noqa: ANN001 - rclpy publishers
         self.pair = pair
         self.compared = compared
-        self.predicted = FreshnessMonitor(timeout_s)
-        self.measured = FreshnessMonitor(timeout_s)
-        self.publisher = publisher
-        self.rejected = 0
+        self.predicted = predicted
+        self.measured = measured
+        self.metrics = metrics
+        self.landing_publisher = landing
+        self.landing = WindowReport(None, reason="no landing yet")
 
 
 class ComparatorNode(Node):
@@ -48,23 +83,27 @@ class ComparatorNode(Node):
         types = rclpy_types()
         self._types = types
         self._labels = metric_labels()
+        polled = PolledGroup()
         self.pairs: list[_PairIo] = []
         for compared in settings.pairs:
             vibration = MeasuredVibration(compared.mounting, gravity_mps2=settings.gravity_mps2)
-            io = _PairIo(
-                LivePair(compared.name, vibration, settings.pair), compared, settings.input_timeout_s,
+            timeout = settings.input_timeout_s
+            self.pairs.append(_PairIo(
+                LivePair(compared.name, vibration, settings.pair), compared,
+                _Input(polled_subscription(self, Imu, topics.predicted_imu(compared.point), SENSOR_QOS, polled),
+                       timeout),
+                _Input(polled_subscription(self, Imu, topics.measured_imu(compared.sensor), SENSOR_QOS, polled),
+                       timeout),
                 self.create_publisher(types.Float64MultiArray, topics.comparison_metrics(compared.name), COMMAND_QOS),
-            )
-            self.pairs.append(io)
-            self.create_subscription(
-                Imu, topics.predicted_imu(compared.point), lambda m, io=io: self._on_imu(io, m, True),
-                SENSOR_QOS,
-            )
-            self.create_subscription(
-                Imu, topics.measured_imu(compared.sensor), lambda m, io=io: self._on_imu(io, m, False),
-                SENSOR_QOS,
-            )
+                self.create_publisher(types.Float64MultiArray, topics.landing_metrics(compared.name), SUMMARY_QOS),
+            ))
+        self._landings = LandingDetector()
+        self._pending_landing: tuple[int, int] | None = None
+        self.landings = 0
+        self.rejected_commands = 0
+        self.create_subscription(JointState, topics.ROTOR_COMMAND, self._on_command, COMMAND_QOS)
         self._diagnostics = DiagnosticsPublisher(self)
+        self._drain_cost_max_s = 0.0
         self.create_timer(DRAIN_PERIOD_S, self._drain)
         self.create_timer(settings.report_period_s, self._report)
         on_dynamic_change(self, COMPARATOR_NODE, self._on_parameter)
@@ -72,56 +111,98 @@ class ComparatorNode(Node):
     def _on_parameter(self, name: str, value: object) -> None:
         if name == "input_timeout_s":
             for io in self.pairs:
-                io.predicted.timeout_s = io.measured.timeout_s = float(value)  # type: ignore[arg-type]
+                io.predicted.freshness.timeout_s = io.measured.freshness.timeout_s = float(value)  # type: ignore[arg-type]
 
-    def _on_imu(self, io: _PairIo, msg: Imu, predicted: bool) -> None:
+    def _on_command(self, msg: JointState) -> None:
         try:
-            stamp_ns, accel = conversions.imu_specific_force(msg)
+            speeds = conversions.rotor_speeds(msg, topics.ROTOR_JOINTS)
         except MessageError as exc:
-            io.rejected += 1
-            self.get_logger().warning(f"{io.pair.name}: Imu ignored: {exc}", throttle_duration_sec=5.0)
+            self.rejected_commands += 1
+            self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
             return
-        now = now_ns(self)
-        if predicted:
-            io.predicted.mark(now)
-            io.pair.add_predicted([stamp_ns], accel[None, :])
-        else:
-            io.measured.mark(now)
-            io.pair.add_measured([stamp_ns], accel[None, :])
+        window = self._landings.on_command(conversions.stamp_to_ns(msg.header.stamp), speeds)
+        if window is not None:
+            self._pending_landing = (int(window[0]), int(window[1]))
 
     def _drain(self) -> None:
+        started = time.perf_counter()
+        now = now_ns(self)
         for io in self.pairs:
+            for stream, add in ((io.predicted, io.pair.add_predicted), (io.measured, io.pair.add_measured)):
+                taken = stream.take(now)
+                if taken is not None:
+                    add(*taken)
             io.pair.drain()
+        pending = self._pending_landing
+        if pending is not None:
+            # every stream past the landing's end, or one of them silent: summarise what there is
+            overdue = now - pending[1] > self.settings.input_timeout_s * NS_PER_S
+            if overdue or all(io.pair.covers(pending[1]) for io in self.pairs):
+                self._summarise_landing(pending)
+                self._pending_landing = None
+        self._drain_cost_max_s = max(self._drain_cost_max_s, time.perf_counter() - started)
+
+    def _summarise_landing(self, window_ns: tuple[int, int]) -> None:
+        self.landings += 1
+        duration_s = (window_ns[1] - window_ns[0]) / NS_PER_S
+        for io in self.pairs:
+            io.landing = io.pair.summarise(window_ns)
+            io.landing_publisher.publish(self._array({"sliding": None, "landing": io.landing}))
+            m = io.landing.metrics
+            if m is None:
+                self.get_logger().warning(f"landing {self.landings} ({duration_s:.2f} s), {io.pair.name}: "
+                                          f"no summary: {io.landing.reason}")
+                continue
+            ratios = ("below noise: no ratios" if io.landing.below_noise else
+                      f"max ratio {m.max_ratio:+.1%}, IQR ratio {m.iqr_ratio:+.1%}, r {m.pearson_r:.3f}")
+            self.get_logger().info(
+                f"landing {self.landings} ({duration_s:.2f} s), {io.pair.name}: max pred {m.max_pred:.4f} "
+                f"meas {m.max_meas:.4f} m/s², IQR pred {m.iqr_pred:.4f} meas {m.iqr_meas:.4f} m/s², "
+                f"RMSE {m.rmse:.4f} m/s², lag {m.lag_s * 1e3:.1f} ms, {ratios}"
+            )
+
+    def _array(self, reports: dict[str, WindowReport | None]):  # noqa: ANN202 - rclpy Float64MultiArray
+        return conversions.labelled_array(self._types, self._labels, metric_values(reports))
 
     def _report(self) -> None:
         now = now_ns(self)
         statuses = []
         for io in self.pairs:
-            io.pair.drain()
-            metrics = io.pair.metrics()
-            io.publisher.publish(conversions.labelled_array(self._types, self._labels, metric_values(metrics)))
-            statuses.append(self._status(io, now, metrics))
+            reports = {"sliding": io.pair.sliding(), "landing": io.landing}
+            io.metrics.publish(self._array(reports))
+            statuses.append(self._status(io, now, reports))
         self._diagnostics.publish(now, statuses)
 
-    def _status(self, io: _PairIo, now: int, metrics: dict[str, PairMetrics | None]) -> Status:
+    def _status(self, io: _PairIo, now: int, reports: dict[str, WindowReport]) -> Status:
         c = io.pair.counters
         values: dict[str, object] = {
             "predicted topic": topics.predicted_imu(io.compared.point),
             "measured topic": topics.measured_imu(io.compared.sensor),
-            "paired": c.paired, "before prediction": c.before_prediction, "timed out": c.timed_out,
-            "out of order": c.out_of_order, "calibrating": c.calibrating, "restarts": c.restarts,
-            "rejected messages": io.rejected, "still bias (m/s^2)": io.pair.bias_mps2,
+            "measured": c.measured, "paired": c.paired,
+            "paired share": (c.paired + c.calibrating) / c.measured if c.measured else math.nan,
+            "before prediction": c.before_prediction,
+            "timed out": c.timed_out, "out of order": c.out_of_order, "calibrating": c.calibrating,
+            "restarts": c.restarts, "rejected messages": io.predicted.rejected + io.measured.rejected,
+            "still bias (m/s^2)": io.pair.bias_mps2, "landings": self.landings,
+            "max drain cost (s)": self._drain_cost_max_s,
+            **io.predicted.delay.report("prediction delay"),
+            **io.measured.delay.report("measurement delay"),
         }
-        for window, m in metrics.items():
+        for window, report in reports.items():
+            values[f"{window} below noise"] = report.below_noise
             for key in _SHOWN:
-                values[f"{window} {key}"] = math.nan if m is None else getattr(m, key)
+                values[f"{window} {key}"] = math.nan if report.metrics is None else getattr(report.metrics, key)
         name = f"{NODE_NAME}: {io.pair.name}"
-        stale = [kind for kind, monitor in (("prediction", io.predicted), ("measurement", io.measured))
-                 if monitor.is_stale(now)]
+        stale = [kind for kind, stream in (("prediction", io.predicted), ("measurement", io.measured))
+                 if stream.freshness.is_stale(now)]
+        sliding = reports["sliding"]
         if stale:
             return Status(Level.STALE, name, f"no recent {' and '.join(stale)}", values=values)
-        if metrics["sliding"] is None:
-            return Status(Level.WARN, name, "pairing: not enough samples yet", values=values)
+        if sliding.metrics is None:
+            return Status(Level.WARN, name, f"pairing: {sliding.reason}", values=values)
+        if sliding.below_noise:
+            return Status(Level.OK, name, "below noise: the prediction is within the sensor noise, no ratios",
+                          values=values)
         return Status(Level.OK, name, "comparing", values=values)
 
 

@@ -20,6 +20,7 @@ from hvtir_vibration.compare import (
     MeasuredVibration,
     PairMetrics,
     Series,
+    deceleration_window,
     predicted_vibration,
 )
 from hvtir_vibration.conversions import NS_PER_S
@@ -104,32 +105,11 @@ def run_model(
     return ModelSamples.concatenate(samples)
 
 
-#: The landing leaves hover at the first command slower than this share of the first
-#: command's mean rotor speed, and ends at the first below ``_STOPPED`` of it.
-_LEAVING_HOVER = 0.999
-_STOPPED = 0.001
-
-
-def deceleration_window(track: CommandTrack) -> tuple[float, float] | None:
-    """The landing's deceleration (s): from the last command at hover speed to the first with
-    the rotors stopped, the window of the paper's Table 3; None if the rotors never stop."""
-    mean = track.speeds_rads.mean(axis=1)
-    hover = float(mean[0])
-    slowed = np.flatnonzero(mean < _LEAVING_HOVER * hover)
-    if hover <= 0.0 or slowed.size == 0:
-        return None
-    start = max(int(slowed[0]) - 1, 0)
-    stopped = slowed[mean[slowed] <= _STOPPED * hover]
-    if stopped.size == 0:
-        return None
-    return float(track.time_s[start]), float(track.time_s[stopped[0]])
-
-
 def _window(settings: ReplaySettings, track: CommandTrack, end_s: float) -> tuple[tuple[float, float], str]:
     """The compared window and how it was chosen."""
     if settings.window_s is not None:
         return settings.window_s, "as set"
-    deceleration = deceleration_window(track)
+    deceleration = deceleration_window(track.time_s, track.speeds_rads)
     if deceleration is not None and deceleration[0] < end_s:
         return (deceleration[0], min(deceleration[1], end_s)), "the deceleration, from the commands"
     start = settings.still_interval_s[1] if settings.still_interval_s is not None else 0.0
