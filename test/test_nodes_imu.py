@@ -4,7 +4,7 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-from rclpy.executors import MultiThreadedExecutor  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
@@ -28,9 +28,8 @@ def test_simulated_sensor_streams_and_calibrates(context, tmp_path):
     received = []
     probe.create_subscription(Imu, topics.measured_imu("gripper"), received.append, SENSOR_QOS)
     client = probe.create_client(Trigger, calibration_service("gripper"))
-    # the calibrate service blocks one thread while the poll timer (another) gathers its samples:
-    # rclpy's default size is the CPU count, which may be 1
-    executor = MultiThreadedExecutor(num_threads=4, context=context)
+    # one thread, as the nodes spin: the calibrate service awaits its samples while the poll timer gathers them
+    executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     executor.add_node(probe)
     try:

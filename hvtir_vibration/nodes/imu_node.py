@@ -13,6 +13,7 @@ import time
 from collections.abc import Callable, Generator
 
 import numpy as np
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
@@ -48,7 +49,7 @@ class _SensorIo:
 
 class _Until:
     """Awaitable that is done once ``condition()`` holds: rclpy's executor resumes a waiting
-    coroutine on every wake-up (here at least every poll), so nothing blocks meanwhile."""
+    coroutine on every wake-up (here at least every poll), so no thread blocks meanwhile."""
 
     def __init__(self, condition: Callable[[], bool]):
         self._condition = condition
@@ -85,6 +86,8 @@ class ImuNode(Node):
             self.create_service(
                 Trigger, topics.calibration_service(sensor.name),
                 functools.partial(self._calibrate, io),  # a partial of a coroutine stays one for rclpy
+                # a pending coroutine holds its mutually exclusive group: not the poll timer's
+                callback_group=MutuallyExclusiveCallbackGroup(),
             )
         self._diagnostics = DiagnosticsPublisher(self)
         self.create_timer(settings.poll_period_s, self._poll)
