@@ -63,8 +63,10 @@ class LowPass:
         self.bandwidth_hz = float(bandwidth_hz)
         self.sample_rate_hz = float(sample_rate_hz)
         self.channels = int(channels)
-        self._sos = signal.butter(2, bandwidth_hz, fs=sample_rate_hz, output="sos")
-        self._zi_unit = signal.sosfilt_zi(self._sos)  # (sections, 2) for a unit step
+        # One biquad: lfilter's direct form is as exact as second-order sections at order 2,
+        # and its per-call cost (~5 µs) is a fifth of sosfilt's, which a live node pays per tick.
+        self._b, self._a = signal.butter(2, bandwidth_hz, fs=sample_rate_hz)
+        self._zi_unit = signal.lfilter_zi(self._b, self._a)  # (2,) for a unit step
         self._zi: np.ndarray | None = None
 
     @classmethod
@@ -74,7 +76,7 @@ class LowPass:
     def reset(self, initial: np.ndarray | float) -> None:
         """Start in steady state at ``initial`` (per channel), so a constant passes unchanged."""
         initial = np.broadcast_to(np.asarray(initial, dtype=float), (self.channels,))
-        self._zi = self._zi_unit[:, :, None] * initial[None, None, :]
+        self._zi = self._zi_unit[:, None] * initial[None, :]
 
     def apply(self, samples: np.ndarray) -> np.ndarray:
         """Filter ``samples`` of shape (K, channels); the first call starts at samples[0]."""
@@ -83,5 +85,5 @@ class LowPass:
             return samples.copy()
         if self._zi is None:
             self.reset(samples[0])
-        out, self._zi = signal.sosfilt(self._sos, samples, axis=0, zi=self._zi)
+        out, self._zi = signal.lfilter(self._b, self._a, samples, axis=0, zi=self._zi)
         return out

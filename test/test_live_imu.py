@@ -84,6 +84,9 @@ class FlakyDriver:
             raise OSError(errno.EREMOTEIO, "Remote I/O error")
         return self
 
+    def restart_fifo(self):
+        pass
+
     def read_fifo(self):
         raise Mpu6050Error("bus fault during the FIFO read")
 
@@ -135,3 +138,13 @@ def test_calibration_is_refused_for_a_wrong_mounting(tmp_path):
     with pytest.raises(CalibrationError, match="wrong mounting"):
         poller.finish_calibration(run)
     assert poller.calibration is None
+
+
+def test_sensors_opened_one_after_another_lose_nothing_when_streaming_starts(tmp_path):
+    rig = Rig(tmp_path)
+    for poller in rig.pollers:  # each open resets its chip, 100 ms on the rig's clock
+        poller.open(rig.now)
+    assert rig.now - T0 >= 250_000_000  # the first chip's FIFO (170 samples) would have overflowed
+    rig.run(300)
+    assert [p.lost_samples for p in rig.pollers] == [0, 0, 0]
+    assert all(p.published >= 2900 for p in rig.pollers)

@@ -83,4 +83,4 @@ def test_streams_are_paired_and_each_landing_is_summarised(context):
     statuses = [s for d in diagnostics for s in d.status if s.name == "comparator_node: gripper"]
     assert isinstance(statuses[-1].level, bytes)
     values = {kv.key: kv.value for kv in statuses[-1].values}
-    assert "measurement delay p99 (ms)" in values or "measurement delay (ms)" in values
+    assert math.isfinite(float(values["measurement stamp-to-take p99 (ms)"]))  # stamps here run ahead of the clock

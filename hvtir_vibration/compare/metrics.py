@@ -82,14 +82,20 @@ def quartiles(x: np.ndarray) -> tuple[float, float]:
     return float(q1), float(q3)
 
 
+def _dot(a: np.ndarray, b: np.ndarray) -> float:
+    # einsum, not BLAS: OpenBLAS splits a dot product of 10 000 samples over its threads,
+    # which on a busy two-core robot computer stalled the live comparator for milliseconds
+    return float(np.einsum("i,i->", a, b))
+
+
 def pearson_r(a: np.ndarray, b: np.ndarray) -> float:
     """Pearson correlation; nan if either signal is constant."""
     da = a - a.mean()
     db = b - b.mean()
-    scale = math.sqrt(float(da @ da) * float(db @ db))
+    scale = math.sqrt(_dot(da, da) * _dot(db, db))
     if scale == 0.0:
         return math.nan
-    return float(np.clip((da @ db) / scale, -1.0, 1.0))
+    return min(1.0, max(-1.0, _dot(da, db) / scale))
 
 
 def normal_plot_r(x: np.ndarray) -> float:

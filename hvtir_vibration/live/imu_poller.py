@@ -100,6 +100,7 @@ class SensorPoller:
         self.lost_samples = 0
         self._lost_at_last_status = 0
         self._next_open_ns = 0
+        self._opened_unread = False  # a driver opened since the last poll: its FIFO holds a backlog
         self.rate = RateMeter()
         #: age of each sample (s of ROS time) when its poll hands it on: what the FIFO adds
         self.delay = DelayMeter()
@@ -118,11 +119,17 @@ class SensorPoller:
         except Mpu6050Error as exc:
             self.calibration_note = f"uncalibrated: {exc}"
 
-    def _ensure_driver(self, now_ns: int) -> Mpu6050 | None:
+    def open(self, now_ns: int) -> Mpu6050 | None:
+        """Open and configure the sensor unless it is open (or its reopen is not due); None if it is down.
+
+        A node opens all its sensors before the first poll: each open resets a chip (100 ms),
+        and the first poll then starts every FIFO afresh, so none overflows meanwhile.
+        """
         if self.driver is None and now_ns >= self._next_open_ns:
             try:
                 self.driver = self._open_driver()
                 self.last_error = ""
+                self._opened_unread = True
             except (Mpu6050Error, OSError) as exc:
                 self._fail(now_ns, f"cannot open: {exc}")
         return self.driver
@@ -140,10 +147,13 @@ class SensorPoller:
 
     def poll(self, now_ns: int, to_ros_ns: Callable[[np.ndarray], np.ndarray]) -> SensorBatch | None:
         """Every new FIFO sample, calibrated and stamped in ROS time; None when none or on a fault."""
-        driver = self._ensure_driver(now_ns)
+        driver = self.open(now_ns)
         if driver is None:
             return None
         try:
+            if self._opened_unread:
+                self._opened_unread = False
+                driver.restart_fifo()
             batch = driver.read_fifo()
         except (Mpu6050Error, OSError) as exc:
             self._fail(now_ns, f"read failed: {exc}")

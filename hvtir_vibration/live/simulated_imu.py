@@ -12,7 +12,6 @@ keep sub-microsecond resolution there, not at 1.7e9 s).
 """
 from __future__ import annotations
 
-from collections import deque
 from collections.abc import Callable
 
 import numpy as np
@@ -24,17 +23,28 @@ from hvtir_vibration.mpu6050 import EmulatedBus, Mpu6050, Mpu6050Emulator, Senso
 
 #: Truth samples kept for the emulators' lazy reads (s); they ask for at most a poll's worth.
 TRUTH_HISTORY_S = 1.0
+#: The truth is stepped this far past the latest time a chip asks for (s).  Each chip asks
+#: for new times at every transaction; stepping the model a sample at a time for each cost
+#: more than the chips themselves.  The price: the simulated robot answers a rotor command
+#: up to this late (a command is applied at the first grid sample not yet stepped).
+TRUTH_LOOKAHEAD_S = 0.005
 
 
 class TruthModel:
-    """Specific force of the offset model's points at emulator times, stepped on demand."""
+    """Specific force of the offset model's points at emulator times, stepped on demand.
+
+    The stepped samples are kept in one array (times (K,) s, forces (K, q)), the last
+    ``TRUTH_HISTORY_S`` of them: every emulated transaction asks for a few new times, and
+    re-joining a history of chunks per question cost more than the model itself.
+    """
 
     def __init__(self, stepper: ModelStepper, epoch_ns: int):
         self.stepper = stepper
         self.epoch_ns = int(epoch_ns)
         names = stepper.model.imu_names
         self._columns = {name: i for i, name in enumerate(names)}
-        self._samples: deque[tuple[np.ndarray, np.ndarray]] = deque()
+        self._times = np.empty(0)
+        self._forces = np.empty((0, len(names)))
 
     def clock_s(self, now_ns: int) -> float:
         return (int(now_ns) - self.epoch_ns) / NS_PER_S
@@ -43,28 +53,26 @@ class TruthModel:
         target_ns = self.epoch_ns + int(np.ceil(t_s * NS_PER_S))
         grid_ns = self.stepper.grid_ns
         if grid_ns is not None and 0 <= grid_ns - target_ns < TRUTH_HISTORY_S * NS_PER_S:
-            return  # another chip already stepped past this time; only a real jump back restarts
-        batch = self.stepper.tick(target_ns)
+            return  # stepped past this time already; only a real jump back restarts
+        batch = self.stepper.tick(target_ns + int(TRUTH_LOOKAHEAD_S * NS_PER_S))
         if batch is None:
             return
         if batch.restart is not None:
-            self._samples.clear()
+            self._times, self._forces = self._times[:0], self._forces[:0]
         if len(batch):
-            times = (batch.stamps_ns - self.epoch_ns) / NS_PER_S
-            self._samples.append((times, batch.samples.specific_force_mps2))
-        while len(self._samples) > 1 and self._samples[1][0][0] < t_s - TRUTH_HISTORY_S:
-            self._samples.popleft()
+            keep = self._times >= t_s - TRUTH_HISTORY_S
+            keep[-1:] = True  # the latest sample holds the value until new ones come
+            self._times = np.concatenate([self._times[keep], (batch.stamps_ns - self.epoch_ns) / NS_PER_S])
+            self._forces = np.vstack([self._forces[keep], batch.samples.specific_force_mps2])
 
     def vertical_specific_force(self, point: str, t_s: np.ndarray) -> np.ndarray:
         """m/s², +g at rest, at emulator times ``t_s``; held at the ends of the stepped span."""
         t_s = np.asarray(t_s, dtype=float)
         if t_s.size:
             self._advance(float(t_s.max()))
-        if not self._samples:
+        if self._times.size == 0:
             return np.full(t_s.shape, self.stepper.model.config.gravity)
-        times = np.concatenate([s[0] for s in self._samples])
-        values = np.concatenate([s[1][:, self._columns[point]] for s in self._samples])
-        return np.interp(t_s, times, values)
+        return np.interp(t_s, self._times, self._forces[:, self._columns[point]])
 
 
 def emulated_drivers(

@@ -125,6 +125,18 @@ class Mpu6050:
         self._apply()  # what the FIFO held under the old settings is dropped on purpose
         return config
 
+    def restart_fifo(self) -> None:
+        """Empty the FIFO and stream from now on, without counting what it held as lost.
+
+        For a reader that starts later than :meth:`configure` (a node opening several chips
+        one after the other, each reset taking 100 ms): what the FIFO gathered before anyone
+        read it was never due to anyone, while an overflow during streaming is a loss.
+        """
+        self._ensure_open()
+        if not self._config.fifo:
+            raise Mpu6050ConfigError("restart_fifo needs the FIFO: call configure(fifo=True)")
+        self._reset_fifo()
+
     def read_sample(self, timeout_s: float | None = None) -> ImuSample:
         """The next new sample of the data registers (waits for one, up to ``timeout_s``)."""
         self._ensure_open()

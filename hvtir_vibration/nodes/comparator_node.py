@@ -27,7 +27,7 @@ from hvtir_vibration.live.pairing import LivePair, WindowReport, metric_labels, 
 from hvtir_vibration.live.specs import COMPARATOR_NODE, ComparedPair, comparator_node_settings
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    COMMAND_QOS, SENSOR_QOS, SUMMARY_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns, on_dynamic_change,
+    COMMAND_QOS, SUMMARY_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns, on_dynamic_change,
     polled_subscription, spin, take_all,
 )
 
@@ -90,10 +90,8 @@ class ComparatorNode(Node):
             timeout = settings.input_timeout_s
             self.pairs.append(_PairIo(
                 LivePair(compared.name, vibration, settings.pair), compared,
-                _Input(polled_subscription(self, Imu, topics.predicted_imu(compared.point), SENSOR_QOS, polled),
-                       timeout),
-                _Input(polled_subscription(self, Imu, topics.measured_imu(compared.sensor), SENSOR_QOS, polled),
-                       timeout),
+                _Input(polled_subscription(self, Imu, topics.predicted_imu(compared.point), polled), timeout),
+                _Input(polled_subscription(self, Imu, topics.measured_imu(compared.sensor), polled), timeout),
                 self.create_publisher(types.Float64MultiArray, topics.comparison_metrics(compared.name), COMMAND_QOS),
                 self.create_publisher(types.Float64MultiArray, topics.landing_metrics(compared.name), SUMMARY_QOS),
             ))
@@ -185,8 +183,8 @@ class ComparatorNode(Node):
             "restarts": c.restarts, "rejected messages": io.predicted.rejected + io.measured.rejected,
             "still bias (m/s^2)": io.pair.bias_mps2, "landings": self.landings,
             "max drain cost (s)": self._drain_cost_max_s,
-            **io.predicted.delay.report("prediction delay"),
-            **io.measured.delay.report("measurement delay"),
+            **io.predicted.delay.report("prediction stamp-to-take"),
+            **io.measured.delay.report("measurement stamp-to-take"),
         }
         for window, report in reports.items():
             values[f"{window} below noise"] = report.below_noise

@@ -31,7 +31,7 @@ from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Error
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    COMMAND_QOS, CONTACT_QOS, SENSOR_QOS, DiagnosticsPublisher, declare, now_ns, spin,
+    COMMAND_QOS, CONTACT_QOS, DiagnosticsPublisher, declare, now_ns, sensor_publisher, spin,
 )
 
 NODE_NAME = "imu_node"
@@ -76,9 +76,8 @@ class ImuNode(Node):
             poller = SensorPoller(sensor, factories[sensor.name], reopen_interval_s=settings.reopen_interval_s)
             io = _SensorIo(
                 poller,
-                self.create_publisher(types.Imu, topics.measured_imu(sensor.name), SENSOR_QOS),
-                self.create_publisher(types.Temperature, topics.measured_temperature(sensor.name),
-                                      SENSOR_QOS),
+                sensor_publisher(self, types.Imu, topics.measured_imu(sensor.name)),
+                sensor_publisher(self, types.Temperature, topics.measured_temperature(sensor.name)),
                 imu_encoder(sensor.frame_id, gyro=sensor.chip.fifo_gyro,
                             accel_stddev_mps2=sensor.accel_stddev_mps2, gyro_stddev_rads=sensor.gyro_stddev_rads),
             )
@@ -89,6 +88,9 @@ class ImuNode(Node):
                 # a pending coroutine holds its mutually exclusive group: not the poll timer's
                 callback_group=MutuallyExclusiveCallbackGroup(),
             )
+        opened = now_ns(self)
+        for io in self.sensors:  # all before the first poll, which restarts their FIFOs together
+            io.poller.open(opened)
         self._diagnostics = DiagnosticsPublisher(self)
         self.create_timer(settings.poll_period_s, self._poll)
         self.create_timer(settings.temperature_period_s, self._publish_temperatures)

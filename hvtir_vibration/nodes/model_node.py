@@ -24,7 +24,7 @@ from hvtir_vibration.live.specs import MODEL_NODE, model_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    COMMAND_QOS, CONTACT_QOS, SENSOR_QOS, DiagnosticsPublisher, declare, now_ns, on_dynamic_change, spin,
+    COMMAND_QOS, CONTACT_QOS, DiagnosticsPublisher, declare, now_ns, on_dynamic_change, sensor_publisher, spin,
 )
 
 NODE_NAME = "model_node"
@@ -58,7 +58,7 @@ class ModelNode(Node):
         self._imus = [
             (
                 _Channel(
-                    self.create_publisher(types.Imu, topics.predicted_imu(imu.point), SENSOR_QOS),
+                    sensor_publisher(self, types.Imu, topics.predicted_imu(imu.point)),
                     imu_encoder(imu.frame_id),
                     model.imu_names.index(imu.point),
                 ),
@@ -68,7 +68,7 @@ class ModelNode(Node):
         ]
         self._wrenches = [
             _Channel(
-                self.create_publisher(types.WrenchStamped, topics.contact_wrench(g), SENSOR_QOS),
+                sensor_publisher(self, types.WrenchStamped, topics.contact_wrench(g)),
                 wrench_encoder(topics.contact_frame(g)),
                 model.output_names.index(f"contact_{g}"),
             )

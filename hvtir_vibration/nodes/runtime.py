@@ -9,7 +9,9 @@ from rclpy.callback_groups import CallbackGroup
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
+from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
@@ -166,16 +168,30 @@ def _never_called(message: object) -> None:
     raise AssertionError("a polled subscription's callback ran: the executor took its message")
 
 
-def polled_subscription(node: Node, msg_type: type, topic: str, qos: QoSProfile, group: PolledGroup) -> Subscription:
-    """A raw subscription that :func:`take_all` drains; its queue (``qos.depth``) must hold a drain period."""
-    return node.create_subscription(msg_type, topic, _never_called, qos, callback_group=group, raw=True)
+#: No QoS-event handlers on the sensor streams: rclpy gives every publisher and subscription
+#: two by default (incompatible QoS, incompatible type), each a waitable that every executor
+#: round walks; best effort and volatile are compatible with every peer anyway, and the peer's
+#: own handlers still report a mismatch of type.
+_NO_PUBLISHER_EVENTS = PublisherEventCallbacks(use_default_callbacks=False)
+_NO_SUBSCRIPTION_EVENTS = SubscriptionEventCallbacks(use_default_callbacks=False)
+
+
+def sensor_publisher(node: Node, msg_type: type, topic: str) -> Publisher:
+    """A SENSOR_QOS publisher of a sensor stream (the 1 kHz ones publish pre-serialised bytes)."""
+    return node.create_publisher(msg_type, topic, SENSOR_QOS, event_callbacks=_NO_PUBLISHER_EVENTS)
+
+
+def polled_subscription(node: Node, msg_type: type, topic: str, group: PolledGroup) -> Subscription:
+    """A raw SENSOR_QOS subscription that :func:`take_all` drains; its depth must hold a drain period."""
+    return node.create_subscription(msg_type, topic, _never_called, SENSOR_QOS, callback_group=group, raw=True,
+                                    event_callbacks=_NO_SUBSCRIPTION_EVENTS)
 
 
 def take_all(subscription: Subscription) -> Iterator[tuple[bytes, int]]:
-    """(serialised message, ns it reached this process's middleware) of every queued message.
+    """(serialised message, ns it was taken, system clock) of every queued message.
 
-    The reception time is the middleware's own (``received_timestamp``, system clock), so a
-    late take does not count as delay.
+    The time is the message info's ``received_timestamp``, which rmw_cyclonedds 2.x fills at
+    the take, not at the arrival: a delay computed from it is what the node itself sees.
     """
     handle = subscription.handle
     while True:
@@ -187,6 +203,19 @@ def take_all(subscription: Subscription) -> Iterator[tuple[bytes, int]]:
         yield raw, int(info["received_timestamp"])
 
 
+def one_blas_thread() -> None:
+    """Limit numpy's and scipy's BLAS to one thread for the rest of the process.
+
+    The nodes multiply small matrices every few milliseconds, where BLAS worker threads gain
+    nothing; waking and spinning beside the executor on a two-core machine they stalled a
+    10 000-sample correlation for ~20 ms instead of 3 ms.  threadpoolctl does this at run
+    time, whatever imported numpy first (an environment variable must be set before that).
+    """
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=1, user_api="blas")
+
+
 def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = None) -> int:
     """The Jazzy pattern: init, spin one single-threaded executor, Ctrl-C, shut down, destroy, try_shutdown.
 
@@ -194,6 +223,7 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     thread serves every node: a multi-threaded executor costs more per callback and buys
     nothing here.  A configuration error while the nodes are built is printed on one line (exit 2).
     """
+    one_blas_thread()
     rclpy.init(args=list(args) if args is not None else sys.argv)
     nodes: list[Node] = []
     executor = SingleThreadedExecutor()

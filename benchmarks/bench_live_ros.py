@@ -1,0 +1,279 @@
+"""The live suite on real rclpy: CPU, lost samples, delays and the comparator, beside rclpy's own floor.
+
+Runs ``bringup --simulated`` (one process, or ``--separate``: the four nodes as four
+processes) for ``--duration`` s including the landing the rotor profile plays, and
+watches it from this process: a probe takes the predicted and measured streams (one
+callback per message on a few topics, stamped on arrival), the last /diagnostics of every
+node, and the comparator's landing summary.  With ``--record`` it also runs ``ros2 bag
+record`` on every predicted and measured topic, counts the missing stamps in the
+recording and replays it with ``python -m hvtir_vibration replay`` to compare replay's
+numbers with the live landing summary.  The baseline, measured in the same run: rclpy's
+cost of publishing an Imu object against the same message as bytes, and of one executor
+round.  Synthetic: the sensors are emulated chips measuring an offset model.
+
+    python benchmarks/bench_live_ros.py [--duration 60] [--separate] [--record]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+try:
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from sensor_msgs.msg import Imu
+    from geometry_msgs.msg import WrenchStamped
+    from std_msgs.msg import Float64MultiArray
+except ImportError as exc:  # the ROS-free install: nothing to measure here
+    print(f"bench_live_ros: needs rclpy (a sourced ROS 2 Jazzy): {exc}")
+    sys.exit(0)
+
+from hvtir_vibration import topics
+from hvtir_vibration.nodes.runtime import DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS
+
+TICKS = os.sysconf("SC_CLK_TCK")
+PREDICTED = [topics.predicted_imu(p) for p in ("gripper_e", "gripper_f", "line_e", "line_f", "body")] + [
+    topics.contact_wrench(g) for g in ("e", "f")]
+MEASURED = [topics.measured_imu(s) for s in topics.MEASURED_SENSORS]
+PROBED = [topics.predicted_imu("gripper_e"), topics.contact_wrench("e"), topics.measured_imu("gripper")]
+NODES = ("model_node", "imu_node", "comparator_node", "rotor_profile")
+
+
+def cpu_s(pids: list[int]) -> float:
+    total = 0.0
+    for pid in pids:
+        try:
+            fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+            total += (int(fields[11]) + int(fields[12])) / TICKS
+        except (OSError, IndexError):
+            pass
+    return total
+
+
+def rclpy_floor(node: Node, count: int = 20000) -> dict[str, float]:
+    """µs per publish of an Imu object and of the same message as bytes (the baseline)."""
+    from rclpy.serialization import serialize_message
+
+    pub = node.create_publisher(Imu, "bench_floor/imu", SENSOR_QOS)
+    msg = Imu()
+    msg.header.frame_id = "gripper_imu_link"
+    start = time.perf_counter()
+    for i in range(count):
+        msg.header.stamp.nanosec = i
+        pub.publish(msg)
+    object_us = (time.perf_counter() - start) / count * 1e6
+    raw = serialize_message(msg)
+    start = time.perf_counter()
+    for _ in range(count):
+        pub.publish(raw)
+    bytes_us = (time.perf_counter() - start) / count * 1e6
+    node.destroy_publisher(pub)
+    return {"publish Imu object (us)": object_us, "publish bytes (us)": bytes_us}
+
+
+def executor_round_us(node: Node, seconds: float = 2.0) -> float:
+    """µs per spin_once of a single-threaded executor running one 1 kHz timer's callbacks."""
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    timer = node.create_timer(0.0, lambda: None)
+    rounds, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        executor.spin_once(timeout_sec=0.0)
+        rounds += 1
+    node.destroy_timer(timer)
+    executor.remove_node(node)
+    executor.shutdown()
+    return (time.perf_counter() - start) / rounds * 1e6
+
+
+def start(command: list[str], log: Path) -> subprocess.Popen:
+    return subprocess.Popen(command, stdout=log.open("w"), stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def stop(process: subprocess.Popen) -> None:
+    if process.poll() is None:
+        os.killpg(process.pid, signal.SIGINT)
+        try:
+            process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, signal.SIGKILL)
+
+
+def stamp_ns(raw: bytes) -> int:
+    """Header stamp of a little-endian CDR message whose first field is a std_msgs/Header."""
+    sec = int.from_bytes(raw[4:8], "little", signed=True)
+    return sec * 1_000_000_000 + int.from_bytes(raw[8:12], "little")
+
+
+def stream_figures(arrivals: list[tuple[int, int]]) -> dict[str, float]:
+    arr = np.array(arrivals, dtype=np.int64).reshape(-1, 2)
+    if len(arr) < 2:
+        return {"messages": float(len(arr))}
+    stamps = np.sort(arr[:, 1])
+    unique = np.unique(stamps)
+    expected = int(round((unique[-1] - unique[0]) / 1e6)) + 1
+    delay_ms = (arr[:, 0] - arr[:, 1]) / 1e6
+    return {
+        "messages": float(len(arr)), "missing": float(max(0, expected - len(unique))),
+        "duplicate": float(len(stamps) - len(unique)),
+        "delay p50 (ms)": float(np.percentile(delay_ms, 50)), "delay p99 (ms)": float(np.percentile(delay_ms, 99)),
+        "delay max (ms)": float(delay_ms.max()),
+    }
+
+
+def recorded_stamps(bag: Path) -> dict[str, np.ndarray]:
+    from rosbags.highlevel import AnyReader
+
+    stamps: dict[str, list[int]] = {}
+    with AnyReader([bag]) as reader:
+        for connection, _, raw in reader.messages():
+            stamps.setdefault(connection.topic, []).append(stamp_ns(bytes(raw)))
+    return {t: np.unique(np.array(s, dtype=np.int64)) for t, s in stamps.items()}
+
+
+def run(args: argparse.Namespace, work: Path) -> dict:
+    py = sys.executable
+    if args.separate:
+        params = Path(__file__).resolve().parents[1] / "config" / "params"
+        overrides = {"imu_node": ["-p", "source:=simulated"]}
+        processes = [start([py, "-c", f"from hvtir_vibration.nodes.{n}{'_node' if n == 'rotor_profile' else ''} "
+                                       "import main; main()", "--ros-args", "--params-file", str(params / f"{n}.yaml"),
+                            *overrides.get(n, [])], work / f"{n}.log") for n in NODES]
+    else:
+        extra = ["--params-dir", str(args.params_dir)] if args.params_dir else []
+        processes = [start([py, "-m", "hvtir_vibration", "bringup", "--simulated", *extra], work / "bringup.log")]
+    recorder = None
+    if args.record:
+        recorder = start(["ros2", "bag", "record", "-s", "mcap", "-o", str(work / "rec"), *(
+            f"/{t}" for t in PREDICTED + MEASURED + [topics.ROTOR_COMMAND])], work / "record.log")
+    node = Node("bench_live_probe")
+    arrivals: dict[str, list[tuple[int, int]]] = {t: [] for t in PROBED}
+    for topic in PROBED:
+        kind = WrenchStamped if topic.endswith("wrench") else Imu
+        node.create_subscription(kind, topic, lambda raw, t=topic: arrivals[t].append((time.time_ns(), stamp_ns(raw))),
+                                 SENSOR_QOS, raw=True)
+    diagnostics: dict[str, dict[str, str]] = {}
+    node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, lambda d: diagnostics.update(
+        {s.name: {"message": s.message, **{kv.key: kv.value for kv in s.values}} for s in d.status}), DIAGNOSTICS_QOS)
+    landings: dict[str, dict[str, float]] = {}
+    for sensor in topics.MEASURED_SENSORS:
+        node.create_subscription(Float64MultiArray, topics.landing_metrics(sensor), lambda m, s=sensor: landings.update(
+            {s: dict(zip(m.layout.dim[0].label.split(","), m.data))}), SUMMARY_QOS)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    warm_up_end = time.monotonic() + 1.5  # discovery; the landing starts 2 s after the suite
+    while time.monotonic() < warm_up_end:
+        executor.spin_once(timeout_sec=0.05)
+    for a in arrivals.values():
+        a.clear()
+    pids = [p.pid for p in processes]
+    cpu0, wall0 = [cpu_s([pid]) for pid in pids], time.monotonic()
+    while time.monotonic() < wall0 + args.duration:
+        executor.spin_once(timeout_sec=0.05)
+    wall = time.monotonic() - wall0
+    per_process = [(cpu_s([pid]) - c) / wall for pid, c in zip(pids, cpu0)]
+    cpu = sum(per_process)
+    if recorder is not None:
+        stop(recorder)
+    for p in processes:
+        stop(p)
+    executor.shutdown()
+    node.destroy_node()
+    names = NODES if args.separate else ("bringup",)
+    report = {"cpu_cores": cpu, "cpu_per_process": dict(zip(names, per_process)), "streams": {t: stream_figures(a) for t, a in arrivals.items()},
+              "diagnostics": diagnostics, "landings": landings}
+    if recorder is not None:
+        report["recording"] = record_check(work / "rec", landings, work)
+    return report
+
+
+def record_check(bag: Path, landings: dict[str, dict[str, float]], work: Path) -> dict:
+    """Missing stamps per recorded stream, and replay of the recording against the live landing summary."""
+    stamps = recorded_stamps(bag)
+    missing = {t: int(round((s[-1] - s[0]) / 1e6)) + 1 - s.size for t, s in stamps.items() if "imu" in t or "wrench" in t}
+    out = work / "replay"
+    subprocess.run([sys.executable, "-m", "hvtir_vibration", "replay", str(bag), "--out", str(out), "--overwrite",
+                    "--no-plots", "--no-bag", *sum((["--imu", f"{s}=/{topics.measured_imu(s)}", "--mount", f"{s}=+z"]
+                                                     for s in topics.MEASURED_SENSORS), []),
+                    "--command-topic", f"/{topics.ROTOR_COMMAND}"], check=True, capture_output=True)
+    replayed = json.loads(next(out.glob("*.json")).read_text())
+    return {"missing stamps": missing, "replay": replayed, "live": landings}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=60.0, help="s measured (the landing is in the first 6 s)")
+    parser.add_argument("--separate", action="store_true", help="the four nodes as four processes")
+    parser.add_argument("--record", action="store_true", help="also ros2 bag record, then replay the recording")
+    parser.add_argument("--params-dir", type=Path, help="bringup's --params-dir (default: the shipped params)")
+    parser.add_argument("--json", type=Path, help="write the figures here too")
+    args = parser.parse_args()
+    if args.record and shutil.which("ros2") is None:
+        parser.error("--record needs the ros2 command (ros2 bag)")
+    rclpy.init()
+    floor_node = Node("bench_live_floor")
+    floor = rclpy_floor(floor_node)
+    floor["executor round (us)"] = executor_round_us(floor_node)
+    floor_node.destroy_node()
+    with tempfile.TemporaryDirectory() as tmp:
+        report = run(args, Path(tmp))
+    rclpy.try_shutdown()
+    report["rclpy floor"] = floor
+    print_report(report, args)
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=1, default=str))
+
+
+def _value(diag: dict[str, dict[str, str]], name: str, key: str) -> str:
+    return diag.get(name, {}).get(key, "?")
+
+
+def print_report(report: dict, args: argparse.Namespace) -> None:
+    mode = "4 processes" if args.separate else "one process (bringup)"
+    print(f"bringup --simulated, {mode}, {args.duration:g} s incl. the landing, synthetic (emulated chips)")
+    floor = report["rclpy floor"]
+    print("rclpy floor (baseline, this run): " + ", ".join(f"{k} {v:.1f}" for k, v in floor.items()))
+    print(f"CPU of the suite: {report['cpu_cores']:.3f} cores ("
+          + ", ".join(f"{n} {c:.3f}" for n, c in report["cpu_per_process"].items()) + ")")
+    print(f"{'stream':34} {'msgs':>7} {'missing':>7} {'dup':>4} {'p50 ms':>7} {'p99 ms':>7} {'max ms':>7}")
+    for topic, f in report["streams"].items():
+        print(f"{topic:34} {f.get('messages', 0):7.0f} {f.get('missing', 0):7.0f} {f.get('duplicate', 0):4.0f} "
+              f"{f.get('delay p50 (ms)', np.nan):7.2f} {f.get('delay p99 (ms)', np.nan):7.2f} "
+              f"{f.get('delay max (ms)', np.nan):7.2f}")
+    d = report["diagnostics"]
+    for sensor in topics.MEASURED_SENSORS:
+        print(f"imu_node {sensor}: lost samples {_value(d, f'imu_node: {sensor}', 'lost samples')}; "
+              f"comparator: paired share {_value(d, f'comparator_node: {sensor}', 'paired share')}, "
+              f"timed out {_value(d, f'comparator_node: {sensor}', 'timed out')}")
+    print(f"model_node: {_value(d, 'model_node: stepping', 'message')}, "
+          f"max tick cost {_value(d, 'model_node: stepping', 'max tick cost (s)')} s")
+    for sensor, m in report["landings"].items():
+        print(f"landing summary {sensor}: " + ", ".join(
+            f"{k.split('.')[1]} {m[k]:.4g}" for k in ("landing.max_ratio", "landing.iqr_ratio", "landing.rmse",
+                                                       "landing.pearson_r", "landing.lag_s")))
+    if "recording" in report:
+        rec = report["recording"]
+        print("ros2 bag record, missing stamps: " + ", ".join(f"{t} {n}" for t, n in sorted(rec["missing stamps"].items())))
+        replayed = {p["sensor"]: p["metrics"] for p in rec["replay"].get("pairs", [])}
+        for sensor, live in rec["live"].items():
+            r = replayed.get(sensor)
+            if r is None:
+                continue
+            print(f"replay vs live {sensor}: " + ", ".join(
+                f"{k} {r[k]:.4g} / {live[f'landing.{k}']:.4g}" for k in ("max_meas", "iqr_meas", "rmse", "pearson_r")))
+
+
+if __name__ == "__main__":
+    main()
