@@ -84,36 +84,59 @@ class WindowReport:
 
 
 class _History:
-    """(stamp ns, value) samples in stamp order, in numpy arrays; ``first_index`` counts dropped ones."""
+    """(stamp ns, value) samples in stamp order; ``first_index`` counts the dropped ones.
+
+    One buffer that grows by doubling and drops from the front by moving an offset, so
+    appending a drain's worth of samples to a minute of history copies only those samples.
+    """
 
     def __init__(self) -> None:
-        self.stamps_ns = np.empty(0, dtype=np.int64)
-        self.values = np.empty(0)
+        self._stamps = np.empty(1024, dtype=np.int64)
+        self._values = np.empty(1024)
+        self._start = self._end = 0
         self.first_index = 0
 
     def __len__(self) -> int:
-        return self.stamps_ns.size
+        return self._end - self._start
 
     @property
-    def end_index(self) -> int:
-        return self.first_index + self.stamps_ns.size
+    def stamps_ns(self) -> np.ndarray:
+        return self._stamps[self._start:self._end]
+
+    @property
+    def values(self) -> np.ndarray:
+        return self._values[self._start:self._end]
 
     def extend(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
-        self.stamps_ns = np.concatenate([self.stamps_ns, stamps_ns])
-        self.values = np.concatenate([self.values, values])
+        k, size = len(stamps_ns), len(self)
+        if self._end + k > self._stamps.size:
+            capacity = max(self._stamps.size, 2 * (size + k))
+            stamps, kept = np.empty(capacity, dtype=np.int64), np.empty(capacity)
+            stamps[:size], kept[:size] = self.stamps_ns, self.values
+            self._stamps, self._values, self._start, self._end = stamps, kept, 0, size
+        self._stamps[self._end:self._end + k] = stamps_ns
+        self._values[self._end:self._end + k] = values
+        self._end += k
 
     def drop_before(self, t_min_ns: int) -> None:
         dropped = int(np.searchsorted(self.stamps_ns, t_min_ns, side="left"))
-        if dropped:
-            self.stamps_ns, self.values = self.stamps_ns[dropped:], self.values[dropped:]
-            self.first_index += dropped
+        self._start += dropped
+        self.first_index += dropped
 
     def clear(self) -> None:
-        self.drop_before(np.iinfo(np.int64).max)
+        self.first_index += len(self)
+        self._start = self._end = 0
 
     def since(self, index: int) -> tuple[np.ndarray, np.ndarray]:
         start = max(index - self.first_index, 0)
         return self.stamps_ns[start:], self.values[start:]
+
+    def around(self, first_ns: int, last_ns: int) -> tuple[np.ndarray, np.ndarray]:
+        """The samples in [first_ns, last_ns] and one more on each side: what interpolation there needs."""
+        stamps = self.stamps_ns
+        lo = max(int(np.searchsorted(stamps, first_ns, side="right")) - 1, 0)
+        hi = int(np.searchsorted(stamps, last_ns, side="left")) + 1
+        return stamps[lo:hi], self.values[lo:hi]
 
 
 class LivePair:
@@ -211,9 +234,9 @@ class LivePair:
         ready_t, ready_v = stamps[before:covered], values[before:covered]
         if ready_t.size == 0:
             return 0
-        predicted = interpolate(
-            self._seconds(pred.stamps_ns), pred.values, self._seconds(ready_t - self._lag_ns)
-        )
+        shifted_ready = ready_t - self._lag_ns
+        pred_t, pred_v = pred.around(int(shifted_ready[0]), int(shifted_ready[-1]))
+        predicted = interpolate(self._seconds(pred_t), pred_v, self._seconds(shifted_ready))
         return self._push(self._seconds(ready_t), predicted, ready_v)
 
     def _expire(self, waiting_ns: np.ndarray) -> None:

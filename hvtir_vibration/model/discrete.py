@@ -111,7 +111,12 @@ class BlockPropagator:
                 x = self.phi_block @ x + driven[b]
             y = x_starts @ self.observe.T + stacked @ self.toeplitz.T
             outputs[: blocks * n] = y.reshape(blocks * n, -1)
-        for k in range(blocks * self.block, total):
-            x = sys.step(x, inputs[k], inputs[k + 1])
-            outputs[k] = sys.output(x, inputs[k + 1])
+        done = blocks * self.block
+        if done < total:  # the rest, step by step; their outputs in one product
+            driven = inputs[done:total] @ sys.e0.T + inputs[done + 1:total + 1] @ sys.e1.T
+            states = np.empty((total - done, x0.shape[0]))
+            for k, drive in enumerate(driven):
+                x = sys.phi @ x + drive
+                states[k] = x
+            outputs[done:] = states @ sys.c.T + inputs[done + 1:total + 1] @ sys.d.T
         return outputs, x

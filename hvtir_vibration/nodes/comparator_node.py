@@ -28,7 +28,7 @@ from hvtir_vibration.live.specs import COMPARATOR_NODE, ComparedPair, comparator
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
     COMMAND_QOS, SUMMARY_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns, on_dynamic_change,
-    polled_subscription, spin, take_all,
+    polled_subscription, publisher, spin, take_all,
 )
 
 NODE_NAME = "comparator_node"
@@ -92,8 +92,8 @@ class ComparatorNode(Node):
                 LivePair(compared.name, vibration, settings.pair), compared,
                 _Input(polled_subscription(self, Imu, topics.predicted_imu(compared.point), polled), timeout),
                 _Input(polled_subscription(self, Imu, topics.measured_imu(compared.sensor), polled), timeout),
-                self.create_publisher(types.Float64MultiArray, topics.comparison_metrics(compared.name), COMMAND_QOS),
-                self.create_publisher(types.Float64MultiArray, topics.landing_metrics(compared.name), SUMMARY_QOS),
+                publisher(self, types.Float64MultiArray, topics.comparison_metrics(compared.name), COMMAND_QOS),
+                publisher(self, types.Float64MultiArray, topics.landing_metrics(compared.name), SUMMARY_QOS),
             ))
         self._landings = LandingDetector()
         self._pending_landing: tuple[int, int] | None = None

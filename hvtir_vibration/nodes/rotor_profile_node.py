@@ -12,7 +12,7 @@ from hvtir_vibration.live.rotor_profile import ProfilePlayer, load_profile
 from hvtir_vibration.live.specs import ROTOR_PROFILE_NODE, rotor_profile_settings
 from hvtir_vibration.model import LandingProfile, load_config
 from hvtir_vibration.nodes.ros_types import rclpy_types
-from hvtir_vibration.nodes.runtime import COMMAND_QOS, declare, now_ns, spin
+from hvtir_vibration.nodes.runtime import COMMAND_QOS, declare, now_ns, publisher, spin
 
 NODE_NAME = "rotor_profile"
 
@@ -29,7 +29,7 @@ class RotorProfileNode(Node):
             schedule, duration = load_profile(settings.profile)
         self.player = ProfilePlayer(schedule, duration, settings.clock)
         self._types = rclpy_types()
-        self._publisher = self.create_publisher(self._types.JointState, topics.ROTOR_COMMAND, COMMAND_QOS)
+        self._publisher = publisher(self, self._types.JointState, topics.ROTOR_COMMAND, COMMAND_QOS)
         self._announced_end = False
         self._last_ns = 0
         self.create_timer(settings.period_s, self._publish)

@@ -129,7 +129,7 @@ class DiagnosticsPublisher:
     def __init__(self, node: Node):
         self._node = node
         self._types = rclpy_types()
-        self._publisher = node.create_publisher(self._types.DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
+        self._publisher = publisher(node, self._types.DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
 
     def publish(self, now_ns: int, statuses: Sequence[Status]) -> None:
         t = self._types
@@ -168,17 +168,24 @@ def _never_called(message: object) -> None:
     raise AssertionError("a polled subscription's callback ran: the executor took its message")
 
 
-#: No QoS-event handlers on the sensor streams: rclpy gives every publisher and subscription
-#: two by default (incompatible QoS, incompatible type), each a waitable that every executor
-#: round walks; best effort and volatile are compatible with every peer anyway, and the peer's
-#: own handlers still report a mismatch of type.
+#: Our publishers and polled subscriptions get no QoS-event handlers: rclpy gives each two
+#: by default (incompatible QoS, incompatible type), each a waitable that every executor
+#: round walks, and in bringup a round cost 240 µs with them.  A mismatch is still logged:
+#: by the peer's subscription, and by our reliable subscriptions, which keep their handlers
+#: (a best-effort command publisher would otherwise go unheard in silence).  The polled
+#: subscriptions are best effort and volatile, which every publisher is compatible with.
 _NO_PUBLISHER_EVENTS = PublisherEventCallbacks(use_default_callbacks=False)
 _NO_SUBSCRIPTION_EVENTS = SubscriptionEventCallbacks(use_default_callbacks=False)
 
 
+def publisher(node: Node, msg_type: type, topic: str, qos: QoSProfile) -> Publisher:
+    """``node.create_publisher`` without QoS-event handlers (see above)."""
+    return node.create_publisher(msg_type, topic, qos, event_callbacks=_NO_PUBLISHER_EVENTS)
+
+
 def sensor_publisher(node: Node, msg_type: type, topic: str) -> Publisher:
     """A SENSOR_QOS publisher of a sensor stream (the 1 kHz ones publish pre-serialised bytes)."""
-    return node.create_publisher(msg_type, topic, SENSOR_QOS, event_callbacks=_NO_PUBLISHER_EVENTS)
+    return publisher(node, msg_type, topic, SENSOR_QOS)
 
 
 def polled_subscription(node: Node, msg_type: type, topic: str, group: PolledGroup) -> Subscription:
