@@ -44,6 +44,7 @@ from hvtir_vibration import topics
 from hvtir_vibration.nodes.runtime import DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS
 
 TICKS = os.sysconf("SC_CLK_TCK")
+CONFIG = Path(__file__).resolve().parents[1] / "config"
 PREDICTED = [topics.predicted_imu(p) for p in ("gripper_e", "gripper_f", "line_e", "line_f", "body")] + [
     topics.contact_wrench(g) for g in ("e", "f")]
 MEASURED = [topics.measured_imu(s) for s in topics.MEASURED_SENSORS]
@@ -145,8 +146,14 @@ def recorded_stamps(bag: Path) -> dict[str, np.ndarray]:
 
 def run(args: argparse.Namespace, work: Path) -> dict:
     py = sys.executable
+    recorder = None
+    if args.record:  # first, so that it has every stamp from the suite's first on
+        recorder = start(["ros2", "bag", "record", "-s", "mcap", "-o", str(work / "rec"),
+                          "--qos-profile-overrides-path", str(CONFIG / "record_qos.yaml"),
+                          *(f"/{t}" for t in PREDICTED + MEASURED + [topics.ROTOR_COMMAND])], work / "record.log")
+        time.sleep(3.0)
     if args.separate:
-        params = Path(__file__).resolve().parents[1] / "config" / "params"
+        params = CONFIG / "params"
         overrides = {"imu_node": ["-p", "source:=simulated"]}
         processes = [start([py, "-c", f"from hvtir_vibration.nodes.{n}{'_node' if n == 'rotor_profile' else ''} "
                                        "import main; main()", "--ros-args", "--params-file", str(params / f"{n}.yaml"),
@@ -154,10 +161,6 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     else:
         extra = ["--params-dir", str(args.params_dir)] if args.params_dir else []
         processes = [start([py, "-m", "hvtir_vibration", "bringup", "--simulated", *extra], work / "bringup.log")]
-    recorder = None
-    if args.record:
-        recorder = start(["ros2", "bag", "record", "-s", "mcap", "-o", str(work / "rec"), *(
-            f"/{t}" for t in PREDICTED + MEASURED + [topics.ROTOR_COMMAND])], work / "record.log")
     node = Node("bench_live_probe")
     arrivals: dict[str, list[tuple[int, int]]] = {t: [] for t in PROBED}
     for topic in PROBED:
@@ -200,15 +203,21 @@ def run(args: argparse.Namespace, work: Path) -> dict:
 
 
 def record_check(bag: Path, landings: dict[str, dict[str, float]], work: Path) -> dict:
-    """Missing stamps per recorded stream, and replay of the recording against the live landing summary."""
+    """Missing stamps per recorded stream, and replay of the recording against the live landing summary.
+
+    Replay gets the live comparator's settings: every sensor mounted +z, and the still
+    interval 0–1.5 s after the first measured sample (replay counts from the first command).
+    """
     stamps = recorded_stamps(bag)
     missing = {t: int(round((s[-1] - s[0]) / 1e6)) + 1 - s.size for t, s in stamps.items() if "imu" in t or "wrench" in t}
+    first_measured = min(int(stamps[f"/{topics.measured_imu(s)}"][0]) for s in topics.MEASURED_SENSORS)
+    still_from = (first_measured - int(stamps[f"/{topics.ROTOR_COMMAND}"][0])) / 1e9
     out = work / "replay"
+    pairs = sum((["--imu", f"{s}=/{topics.measured_imu(s)}", "--mount", f"{s}=+z"] for s in topics.MEASURED_SENSORS), [])
     subprocess.run([sys.executable, "-m", "hvtir_vibration", "replay", str(bag), "--out", str(out), "--overwrite",
-                    "--no-plots", "--no-bag", *sum((["--imu", f"{s}=/{topics.measured_imu(s)}", "--mount", f"{s}=+z"]
-                                                     for s in topics.MEASURED_SENSORS), []),
-                    "--command-topic", f"/{topics.ROTOR_COMMAND}"], check=True, capture_output=True)
-    replayed = json.loads(next(out.glob("*.json")).read_text())
+                    "--no-plots", "--no-bag", *pairs, "--command-topic", f"/{topics.ROTOR_COMMAND}",
+                    "--still", f"{still_from:.9f}", f"{still_from + 1.5:.9f}"], check=True, capture_output=True)
+    replayed = json.loads((out / "metrics.json").read_text())
     return {"missing stamps": missing, "replay": replayed, "live": landings}
 
 
@@ -266,13 +275,14 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
     if "recording" in report:
         rec = report["recording"]
         print("ros2 bag record, missing stamps: " + ", ".join(f"{t} {n}" for t, n in sorted(rec["missing stamps"].items())))
-        replayed = {p["sensor"]: p["metrics"] for p in rec["replay"].get("pairs", [])}
+        replayed = {sensor: p["metrics"] for sensor, p in rec["replay"]["pairs"].items()}
         for sensor, live in rec["live"].items():
             r = replayed.get(sensor)
             if r is None:
                 continue
-            print(f"replay vs live {sensor}: " + ", ".join(
-                f"{k} {r[k]:.4g} / {live[f'landing.{k}']:.4g}" for k in ("max_meas", "iqr_meas", "rmse", "pearson_r")))
+            print(f"replay / live landing {sensor}: " + ", ".join(
+                f"{k} {r[k]:.4g} / {live[f'landing.{k}']:.4g} ({r[k] / live[f'landing.{k}'] - 1:+.2%})"
+                for k in ("max_ratio", "iqr_ratio", "rmse", "pearson_r")))
 
 
 if __name__ == "__main__":

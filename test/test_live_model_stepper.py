@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.health import Level
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart, grid_step_ns
@@ -43,8 +44,8 @@ def test_jittery_ticks_lose_and_duplicate_nothing(config):
     expected = origin + DT_NS * np.arange(1, (ticks[-1] - origin) // DT_NS + 1)
     np.testing.assert_array_equal(stamps, expected)
     assert np.all(stamps % DT_NS == 0)
-    # the same samples as one uninterrupted run of the model
-    reference = VibrationModel(config, dt=DT_NS / 1e9)
+    # the same samples as one uninterrupted run of the model, its rotor phases on ROS time
+    reference = VibrationModel(config, dt=DT_NS / 1e9, phase_clock_s=origin / NS_PER_S)
     one_shot = reference.advance(len(expected), HeldSpeeds(reference.hover_speeds)).specific_force("gripper_e")
     np.testing.assert_allclose(forces, one_shot, rtol=0, atol=1e-9)
     assert s.published == len(expected)
@@ -92,7 +93,7 @@ def test_clock_jump_back_restarts_in_steady_hover(config):
     assert not s.commands.ever_received  # an arrival "in the future" no longer counts as fresh
     after = s.tick(back + 5 * DT_NS)
     assert after.stamps_ns[0] == back - back % DT_NS + DT_NS
-    fresh = VibrationModel(config, dt=DT_NS / 1e9)
+    fresh = VibrationModel(config, dt=DT_NS / 1e9, phase_clock_s=(back - back % DT_NS) / NS_PER_S)
     expected = fresh.advance(len(after), HeldSpeeds(fresh.hover_speeds)).specific_force("gripper_e")
     np.testing.assert_allclose(after.samples.specific_force("gripper_e"), expected, atol=1e-9)
     assert s.restarts[Restart.CLOCK_BACK] == 1

@@ -124,3 +124,18 @@ def test_t_end_in_the_past_gives_no_steps(lab):
     assert model.steps_until(START_S - 1.0) == 0
     assert model.steps_until(START_S + 0.99 * DT) == 0
     assert model.steps_until(START_S + 3 * DT) == 3
+
+
+def test_models_started_apart_on_one_phase_clock_agree_in_hover():
+    """The live prediction and the simulated robot start at different moments on ROS time."""
+    config = load_config(CONFIG_DIR / "hvtir_lab.yaml")
+    early = VibrationModel(config, dt=1e-3, phase_clock_s=1_700_000_000.0)
+    late = VibrationModel(config, dt=1e-3, phase_clock_s=1_700_000_000.25)
+    held = HeldSpeeds(early.hover_speeds)
+    early.advance(250, held)
+    a = early.advance(100, held).specific_force("gripper_e")
+    b = late.advance(100, held).specific_force("gripper_e")
+    assert np.ptp(a) > 0.1  # the unbalance shakes the gripper...
+    # ...in the same phase in both (up to the start-up transient of the first-order hold, ~0.5 %
+    # of the swing; started on their own clocks the two would be 5.9 rad apart)
+    np.testing.assert_allclose(a, b, atol=0.005 * np.ptp(a))

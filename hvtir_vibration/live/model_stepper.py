@@ -159,7 +159,8 @@ class ModelStepper:
         self._origin_ns = now_ns - now_ns % self.dt_ns
         self._steps = 0
         self._held = np.asarray(speeds_rads, dtype=float)
-        self.model.reset(0.0, self._held)
+        # phases on ROS time: a second model on the same clock (the simulated robot) agrees
+        self.model.reset(0.0, self._held, phase_clock_s=self._origin_ns / NS_PER_S)
         self.restarts[reason] += 1
         return StepBatch(np.empty(0, dtype=np.int64), self.model.advance(0, HeldSpeeds(self._held)), reason)
 

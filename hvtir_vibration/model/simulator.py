@@ -78,7 +78,11 @@ class VibrationModel:
     """The HVTIR-line model stepping on a grid of ``dt`` seconds from ``start_time_s``.
 
     It starts in steady hover at ``initial_speeds_rads`` (default: all rotors at hover
-    speed) with every contact engaged unless ``engaged`` says otherwise.  ``dlpf_cfg``
+    speed) with every contact engaged unless ``engaged`` says otherwise.  In steady hover
+    the rotors have turned at that speed since time 0 of the *phase clock*: their unbalance
+    phase is the configured phase plus speed × ``phase_clock_s`` (default: the model's own
+    start time), so two models started at different moments on one clock (the live
+    prediction, the simulated robot, replay of their recording) agree on the phase.  ``dlpf_cfg``
     passes the virtual IMU outputs through the MPU6050 low-pass of that setting.
     """
 
@@ -91,6 +95,7 @@ class VibrationModel:
         initial_speeds_rads: np.ndarray | None = None,
         engaged: frozenset[str] | None = None,
         dlpf_cfg: int | None = None,
+        phase_clock_s: float | None = None,
         block: int = 32,
     ):
         if not (math.isfinite(dt) and dt > 0):
@@ -116,6 +121,7 @@ class VibrationModel:
             start_time_s,
             initial_speeds_rads if initial_speeds_rads is not None else self.hover_speeds,
             all_engaged if engaged is None else frozenset(engaged),
+            phase_clock_s=phase_clock_s,
         )
 
     # -- state -------------------------------------------------------------------------
@@ -154,7 +160,10 @@ class VibrationModel:
         """The continuous system of the present contact state."""
         return self._continuous[self._engaged]
 
-    def reset(self, time_s: float, speeds_rads: np.ndarray, engaged: frozenset[str] | None = None) -> None:
+    def reset(
+        self, time_s: float, speeds_rads: np.ndarray, engaged: frozenset[str] | None = None,
+        *, phase_clock_s: float | None = None,
+    ) -> None:
         """Restart in steady hover at ``speeds_rads``, on a grid starting at ``time_s``.
 
         Used at start-up and when the clock jumps back (a bag played in a loop).  With both
@@ -170,7 +179,9 @@ class VibrationModel:
         self._start_s = float(time_s)
         self._steps = 0
         self._speeds = speeds
-        self._phases = np.array(self.config.rotors.unbalance_phases, dtype=float)
+        clock_s = time_s if phase_clock_s is None else phase_clock_s
+        initial = np.array(self.config.rotors.unbalance_phases, dtype=float)
+        self._phases = np.mod(initial + speeds * clock_s, 2.0 * np.pi) if clock_s else initial
         self._u = input_rows(self.config.rotors, self.config.gravity, speeds[None, :], self._phases[None, :])[0]
         u_static = static_input_rows(self.config.rotors, self.config.gravity, speeds[None, :])[0]
         x_static = static_displacement(system, u_static)

@@ -85,12 +85,17 @@ def relative_s(stamp_ns: np.ndarray, origin_ns: int) -> np.ndarray:
 
 def run_model(
     config: ModelConfig, settings: ReplaySettings, track: CommandTrack, end_s: float, progress: Progress,
+    origin_ns: int = 0,
 ) -> ModelSamples:
-    """The streaming model over ``track`` from its first stamp to ``end_s``, in chunks of ``chunk_s``."""
+    """The streaming model over ``track`` from its first stamp to ``end_s``, in chunks of ``chunk_s``.
+
+    Its rotor phases are on the bag's clock (``origin_ns`` is time 0 of ``track``), as live.
+    """
     start_s = float(track.time_s[0])
     model = VibrationModel(
         config, dt=settings.dt_s, start_time_s=start_s,
         initial_speeds_rads=track.speeds_rads[0], dlpf_cfg=settings.dlpf_cfg,
+        phase_clock_s=origin_ns / NS_PER_S + start_s,
     )
     progress.stage("model", end_s - start_s)
     parts = []
@@ -158,7 +163,7 @@ def replay(
     end_s = max(float(relative_s(r.stamp_ns[-1:], origin_ns)[0]) for r in imus.values())
     if not end_s > 0.0:
         raise ReplayError(f"{bag_path}: the IMU data ends before the first rotor command")
-    prediction = run_model(config, settings, track, end_s, progress)
+    prediction = run_model(config, settings, track, end_s, progress, origin_ns)
     window, window_kind = _window(settings, track, end_s)
     comparator = Comparator(window_s=window, max_lag_s=settings.max_lag_s, lowpass_hz=settings.lowpass_hz)
     progress.stage("comparing", len(settings.pairs))

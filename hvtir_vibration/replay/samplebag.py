@@ -102,7 +102,8 @@ def synthesise(recipe: SampleBagRecipe, config_path: Path) -> SyntheticRecording
     command_speeds = profile.speeds_at(command_time)
     track = CommandTrack(command_time, command_speeds, interpolation="hold")
     dt = 1.0 / recipe.imu_rate_hz
-    model = VibrationModel(truth_config, dt=dt, initial_speeds_rads=command_speeds[0])
+    model = VibrationModel(truth_config, dt=dt, initial_speeds_rads=command_speeds[0],
+                           phase_clock_s=recipe.start_ns / conversions.NS_PER_S)  # the rotor phases' clock, as live
     samples = model.advance_to(recipe.duration_s, track)
     truth = {s.point: samples.specific_force(s.point) for s in recipe.sensors}
     readings = {}
