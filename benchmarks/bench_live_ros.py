@@ -228,6 +228,7 @@ def main() -> None:
     parser.add_argument("--record", action="store_true", help="also ros2 bag record, then replay the recording")
     parser.add_argument("--params-dir", type=Path, help="bringup's --params-dir (default: the shipped params)")
     parser.add_argument("--json", type=Path, help="write the figures here too")
+    parser.add_argument("--keep", type=Path, help="keep the logs (and the recording) in this new folder")
     args = parser.parse_args()
     if args.record and shutil.which("ros2") is None:
         parser.error("--record needs the ros2 command (ros2 bag)")
@@ -236,8 +237,12 @@ def main() -> None:
     floor = rclpy_floor(floor_node)
     floor["executor round (us)"] = executor_round_us(floor_node)
     floor_node.destroy_node()
-    with tempfile.TemporaryDirectory() as tmp:
-        report = run(args, Path(tmp))
+    if args.keep is not None:
+        args.keep.mkdir(parents=True, exist_ok=True)
+        report = run(args, args.keep)
+    else:
+        with tempfile.TemporaryDirectory() as tmp:
+            report = run(args, Path(tmp))
     rclpy.try_shutdown()
     report["rclpy floor"] = floor
     print_report(report, args)

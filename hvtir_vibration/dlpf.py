@@ -78,6 +78,15 @@ class LowPass:
         initial = np.broadcast_to(np.asarray(initial, dtype=float), (self.channels,))
         self._zi = self._zi_unit[:, None] * initial[None, :]
 
+    @property
+    def state(self) -> np.ndarray | None:
+        """The filter's memory (a copy), None before the first sample; assign it back to resume there."""
+        return None if self._zi is None else self._zi.copy()
+
+    @state.setter
+    def state(self, zi: np.ndarray | None) -> None:
+        self._zi = None if zi is None else np.array(zi, dtype=float)
+
     def apply(self, samples: np.ndarray) -> np.ndarray:
         """Filter ``samples`` of shape (K, channels); the first call starts at samples[0]."""
         samples = np.asarray(samples, dtype=float).reshape(-1, self.channels)

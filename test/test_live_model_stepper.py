@@ -142,3 +142,46 @@ def test_both_grippers_open_before_start_and_across_a_jump_back(config):
     assert s.tick(T0 - 10**9).restart is Restart.CLOCK_BACK
     batch = s.tick(T0 - 10**9 + 5 * DT_NS)
     assert len(batch) == 5 and np.all(batch.samples.output("contact_e") == 0.0)
+
+
+def test_stamped_commands_give_the_same_samples_however_late_they_are_taken(config):
+    rng = np.random.default_rng(5)
+    stamps = T0 + 1_000_000 + np.arange(60) * 10 * DT_NS  # 100 Hz, a speed ramp
+    speeds = np.linspace(174.4, 60.0, stamps.size)
+
+    def run(jitter_ns, stamped):
+        s = stepper(config)
+        s.tick(T0)
+        for stamp, w in zip(stamps, speeds):
+            arrival = int(stamp + rng.uniform(0, jitter_ns))  # a busy executor takes it late
+            s.on_command(arrival, np.full(4, w), int(stamp) if stamped else 0)
+            s.tick(int(stamp) + 4_500_000)  # the next tick comes after the command was taken
+        return s.tick(int(stamps[-1]) + 50 * DT_NS), s.model.state
+
+    _, on_time = run(0, stamped=True)
+    _, late = run(4_000_000, stamped=True)
+    _, late_by_arrival = run(4_000_000, stamped=False)
+    np.testing.assert_allclose(late, on_time, rtol=0, atol=1e-12)
+    assert np.abs(late_by_arrival - on_time).max() > 1e-6  # placed at their arrival, they shift the lift steps
+
+
+def test_a_command_taken_after_the_grid_passed_its_stamp_rewinds_the_model(config):
+    rng = np.random.default_rng(8)
+    stamps = T0 + 1_000_000 + np.arange(60) * 10 * DT_NS
+    speeds = np.linspace(174.4, 60.0, stamps.size)
+
+    def run(delays_ns):
+        s = stepper(config)
+        s.tick(T0)
+        published = []
+        for stamp, w, delay in zip(stamps, speeds, delays_ns):
+            published.append(s.tick(int(stamp) + 3_000_000).stamps_ns)  # a tick 3 ms after each stamp...
+            s.on_command(int(stamp + delay), np.full(4, w), int(stamp))  # ...and the command comes 0-8 ms late
+            published.append(s.tick(int(stamp) + 9_000_000).stamps_ns)
+        return s, np.concatenate(published)
+
+    on_time, _ = run(np.zeros(stamps.size))
+    late, published = run(rng.uniform(0, 8e6, stamps.size))
+    assert late.rewinds > 10 and late.late_inputs == 0
+    np.testing.assert_allclose(late.model.state, on_time.model.state, rtol=0, atol=1e-12)
+    assert np.all(np.diff(published) == DT_NS)  # rewinding publishes nothing twice and skips nothing

@@ -7,9 +7,18 @@ timer jitter neither loses nor duplicates any sample.  The grid is counted in in
 nanoseconds from an origin on a whole multiple of ``dt`` (so ``dt`` must be a whole
 number of nanoseconds), never by adding floats.
 
-Inputs (rotor commands, gripper contact) are queued with their arrival time and applied
-in order between grid steps: a command takes effect from the first grid sample after
-its arrival; before the first command the rotors are held at hover speed.  A command
+Inputs (rotor commands, gripper contact) are queued and applied in order between grid
+steps.  A command takes effect from the first grid sample after its header stamp, so
+the prediction does not depend on when the executor got round to the message (lift
+steps placed with a few ms of jitter shook the lab model's modes three times harder
+than the same commands on time) and equals replay's of the same commands; an unstamped
+command, or one stamped after its arrival (another machine's clock), counts from its
+arrival.  One that arrives after the grid passed its stamp (up to ``max_rewind_s``
+late) *rewinds* the model: it steps again from a checkpoint before the stamp with the
+command in its place, so what follows is what an on-time command would give; the few
+samples already published in between stay as they were (counted in ``rewinds``).
+Later still, it counts from the next grid sample.  Before the first command the rotors
+are held at hover speed.  A command
 older than the timeout is *stale*: the model keeps holding it (rotor speeds do not drop
 to zero because a message is late) and the health status says so.
 
@@ -20,6 +29,7 @@ steady state at the held command, instead of computing a leap's worth of samples
 """
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 from enum import Enum
 
@@ -29,6 +39,7 @@ from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.health import FreshnessMonitor, Level, Status
 from hvtir_vibration.model import HeldSpeeds, ModelSamples, VibrationModel
+from hvtir_vibration.model.simulator import ModelCheckpoint
 
 
 class Restart(Enum):
@@ -73,8 +84,18 @@ def grid_step_ns(dt_s: float) -> int:
 class ModelStepper:
     """Drives a :class:`VibrationModel` from a (possibly jittery, possibly jumping) clock."""
 
-    def __init__(self, model: VibrationModel, *, command_timeout_s: float, max_catch_up_s: float = 1.0):
+    def __init__(
+        self, model: VibrationModel, *, command_timeout_s: float, max_catch_up_s: float = 1.0,
+        max_rewind_s: float = 0.2,
+    ):
         self.model = model
+        self.max_rewind_ns = int(max_rewind_s * NS_PER_S)
+        #: (grid ns, model checkpoint, held speeds) at the end of recent ticks, oldest first
+        self._checkpoints: deque[tuple[int, ModelCheckpoint, np.ndarray]] = deque()
+        #: inputs applied since the oldest checkpoint, in the order applied
+        self._applied: list[_Command | _Contact] = []
+        self.rewinds = 0
+        self.late_inputs = 0
         self.dt_ns = grid_step_ns(model.dt)
         self.max_catch_up_ns = int(max_catch_up_s * NS_PER_S)
         self.commands = FreshnessMonitor(command_timeout_s)
@@ -86,10 +107,11 @@ class ModelStepper:
         self.published = 0
 
     # -- inputs ------------------------------------------------------------------------
-    def on_command(self, now_ns: int, speeds_rads: np.ndarray) -> None:
-        """A validated rotor command (rad/s, ROTORS order) that arrived at ``now_ns``."""
+    def on_command(self, now_ns: int, speeds_rads: np.ndarray, stamp_ns: int = 0) -> None:
+        """A validated rotor command (rad/s, ROTORS order) stamped ``stamp_ns`` (0: none) that arrived at ``now_ns``."""
         self.commands.mark(now_ns)
-        self._pending.append(_Command(int(now_ns), np.asarray(speeds_rads, dtype=float)))
+        effective = int(stamp_ns) if 0 < stamp_ns <= now_ns else int(now_ns)
+        self._pending.append(_Command(effective, np.asarray(speeds_rads, dtype=float)))
 
     def on_contact(self, now_ns: int, gripper: str, engaged: bool) -> None:
         self._pending.append(_Contact(int(now_ns), gripper, bool(engaged)))
@@ -124,10 +146,14 @@ class ModelStepper:
         parts: list[ModelSamples] = []
         due = [e for e in self._pending if e.arrival_ns <= now_ns]
         self._pending = [e for e in self._pending if e.arrival_ns > now_ns]
-        for event in sorted(due, key=lambda e: e.arrival_ns):
+        late = [e for e in due if e.arrival_ns < grid]
+        if late:
+            self._rewind(late, grid)
+        for event in sorted((e for e in due if e.arrival_ns >= grid), key=lambda e: e.arrival_ns):
             parts.append(self._advance_to(event.arrival_ns))
             self._apply(event)
         parts.append(self._advance_to(now_ns))
+        self._keep_checkpoint()
         samples = ModelSamples.concatenate(parts)
         first = self._steps - len(samples) + 1
         stamps = self._origin_ns + (first + np.arange(len(samples), dtype=np.int64)) * self.dt_ns
@@ -140,7 +166,39 @@ class ModelStepper:
         self._steps += steps
         return samples
 
+    def _keep_checkpoint(self) -> None:
+        grid = self.grid_ns
+        assert grid is not None
+        self._checkpoints.append((grid, self.model.checkpoint(), self._held))
+        while len(self._checkpoints) > 1 and self._checkpoints[1][0] <= grid - self.max_rewind_ns:
+            self._checkpoints.popleft()
+        oldest = self._checkpoints[0][0]
+        self._applied = [e for e in self._applied if e.arrival_ns > oldest]
+
+    def _rewind(self, late: list[_Command | _Contact], grid_ns: int) -> None:
+        """Step again from the latest checkpoint before the earliest late input, inputs in stamp order."""
+        first = min(e.arrival_ns for e in late)
+        kept = [c for c in self._checkpoints if c[0] <= first]
+        if not kept:  # later than the checkpoints reach: from the next grid sample, as it comes
+            self.late_inputs += len(late)
+            for event in sorted(late, key=lambda e: e.arrival_ns):
+                self._apply(event)
+            return
+        cp_grid, checkpoint, held = kept[-1]
+        self.model.restore(checkpoint)
+        self._steps, self._held = checkpoint.steps, held
+        replayed = [e for e in self._applied if e.arrival_ns > cp_grid] + late
+        self._applied = [e for e in self._applied if e.arrival_ns <= cp_grid]
+        for event in sorted(replayed, key=lambda e: e.arrival_ns):
+            self._advance_to(event.arrival_ns)
+            self._apply(event)
+        self._advance_to(grid_ns)
+        while self._checkpoints and self._checkpoints[-1][0] > cp_grid:
+            self._checkpoints.pop()  # they hold the old, wrong history
+        self.rewinds += 1
+
     def _apply(self, event: _Command | _Contact) -> None:
+        self._applied.append(event)
         if isinstance(event, _Command):
             self._held = event.speeds_rads
         else:
@@ -158,9 +216,12 @@ class ModelStepper:
         """Steady state at ``speeds_rads`` on a grid whose origin is the grid point at or before now."""
         self._origin_ns = now_ns - now_ns % self.dt_ns
         self._steps = 0
+        self._checkpoints.clear()
+        self._applied = []
         self._held = np.asarray(speeds_rads, dtype=float)
         # phases on ROS time: a second model on the same clock (the simulated robot) agrees
         self.model.reset(0.0, self._held, phase_clock_s=self._origin_ns / NS_PER_S)
+        self._keep_checkpoint()
         self.restarts[reason] += 1
         return StepBatch(np.empty(0, dtype=np.int64), self.model.advance(0, HeldSpeeds(self._held)), reason)
 

@@ -65,6 +65,19 @@ class ModelSamples:
         )
 
 
+@dataclass(frozen=True)
+class ModelCheckpoint:
+    """Everything :meth:`VibrationModel.restore` needs to step again from one grid sample."""
+
+    steps: int
+    x: np.ndarray
+    u: np.ndarray
+    speeds: np.ndarray
+    phases: np.ndarray
+    engaged: frozenset[str]
+    lowpass_state: np.ndarray | None
+
+
 def _contact_states(structure: Structure) -> list[frozenset[str]]:
     switches = structure.switches
     return [
@@ -190,6 +203,21 @@ class VibrationModel:
         if self._lowpass is not None:
             y0 = self._propagators[self._engaged].system.output(self._x, self._u)
             self._lowpass.reset(y0[self._imu_columns] + self.config.gravity)
+
+    def checkpoint(self) -> ModelCheckpoint:
+        """The model at its latest grid sample (arrays are not shared with the model)."""
+        lowpass = None if self._lowpass is None else self._lowpass.state
+        return ModelCheckpoint(self._steps, self._x.copy(), self._u.copy(), self._speeds.copy(),
+                               self._phases.copy(), self._engaged, lowpass)
+
+    def restore(self, checkpoint: ModelCheckpoint) -> None:
+        """Go back to ``checkpoint`` (of this model, on its present grid)."""
+        self._steps = checkpoint.steps
+        self._x, self._u = checkpoint.x.copy(), checkpoint.u.copy()
+        self._speeds, self._phases = checkpoint.speeds.copy(), checkpoint.phases.copy()
+        self._engaged = checkpoint.engaged
+        if self._lowpass is not None:
+            self._lowpass.state = checkpoint.lowpass_state
 
     def set_contact(self, gripper: str, engaged: bool) -> None:
         """Engage or open a gripper from the present grid time on; the state carries over."""

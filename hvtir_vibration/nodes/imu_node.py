@@ -126,7 +126,8 @@ class ImuNode(Node):
 
     def _on_command(self, truth: TruthModel, msg: JointState) -> None:
         try:
-            truth.stepper.on_command(now_ns(self), conversions.rotor_speeds(msg, topics.ROTOR_JOINTS))
+            speeds = conversions.rotor_speeds(msg, topics.ROTOR_JOINTS)
+            truth.stepper.on_command(now_ns(self), speeds, conversions.stamp_to_ns(msg.header.stamp))
         except MessageError as exc:
             self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
 

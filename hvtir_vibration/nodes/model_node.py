@@ -108,7 +108,7 @@ class ModelNode(Node):
             self._last_rejection = str(exc)
             self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
             return
-        self.stepper.on_command(now_ns(self), speeds)
+        self.stepper.on_command(now_ns(self), speeds, conversions.stamp_to_ns(msg.header.stamp))
 
     def _on_contact(self, gripper: str, msg: Bool) -> None:
         self.stepper.on_contact(now_ns(self), gripper, bool(msg.data))
@@ -164,6 +164,8 @@ class ModelNode(Node):
                 **self._delay.report("sample age at publish"),
                 **restarts,
                 "failed ticks": self._step_errors,
+                "late commands rewound": stepper.rewinds,
+                "commands too late to rewind": stepper.late_inputs,
                 "rejected commands": self.rejected_commands,
                 "last rejection": self._last_rejection or "none",
             },

@@ -89,9 +89,13 @@ def run_model(
 ) -> ModelSamples:
     """The streaming model over ``track`` from its first stamp to ``end_s``, in chunks of ``chunk_s``.
 
-    Its rotor phases are on the bag's clock (``origin_ns`` is time 0 of ``track``), as live.
+    Its grid and rotor phases are on the bag's clock (``origin_ns`` is time 0 of ``track``),
+    as live: the grid on whole multiples of dt from the first one at or after the first
+    command (a lift step placed a fraction of a millisecond apart changes what the
+    lightly damped modes do), the phases as if the rotors had turned since time 0.
     """
-    start_s = float(track.time_s[0])
+    dt_ns = round(settings.dt_s * NS_PER_S)
+    start_s = float(track.time_s[0]) + (-(origin_ns + round(float(track.time_s[0]) * NS_PER_S)) % dt_ns) / NS_PER_S
     model = VibrationModel(
         config, dt=settings.dt_s, start_time_s=start_s,
         initial_speeds_rads=track.speeds_rads[0], dlpf_cfg=settings.dlpf_cfg,
