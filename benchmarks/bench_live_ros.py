@@ -281,13 +281,16 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
         rec = report["recording"]
         print("ros2 bag record, missing stamps: " + ", ".join(f"{t} {n}" for t, n in sorted(rec["missing stamps"].items())))
         replayed = {sensor: p["metrics"] for sensor, p in rec["replay"]["pairs"].items()}
+        print("replay of the recording vs the live landing summary (relative difference):")
         for sensor, live in rec["live"].items():
             r = replayed.get(sensor)
             if r is None:
                 continue
-            print(f"replay / live landing {sensor}: " + ", ".join(
-                f"{k} {r[k]:.4g} / {live[f'landing.{k}']:.4g} ({r[k] / live[f'landing.{k}'] - 1:+.2%})"
-                for k in ("max_ratio", "iqr_ratio", "rmse", "pearson_r")))
+            print(f"  {sensor:8} " + ", ".join(
+                f"{k} {r[k]:.4g}/{live[f'landing.{k}']:.4g} ({r[k] / live[f'landing.{k}'] - 1:+.2%})"
+                for k in ("max_pred", "max_meas", "iqr_pred", "iqr_meas", "rmse", "pearson_r")))
+            print(f"  {'':8} max_ratio {r['max_ratio']:+.2%}/{live['landing.max_ratio']:+.2%}, "
+                  f"iqr_ratio {r['iqr_ratio']:+.2%}/{live['landing.iqr_ratio']:+.2%}")
 
 
 if __name__ == "__main__":

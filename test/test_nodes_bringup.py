@@ -5,7 +5,7 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-from rclpy.executors import MultiThreadedExecutor  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 
@@ -28,7 +28,7 @@ def test_the_simulated_chain_produces_metrics():
         nodes.append(probe)
         metrics = []
         probe.create_subscription(Float64MultiArray, topics.comparison_metrics("gripper"), metrics.append, COMMAND_QOS)
-        executor = MultiThreadedExecutor()
+        executor = SingleThreadedExecutor()  # as runtime.spin runs them
         for node in nodes:
             executor.add_node(node)
 

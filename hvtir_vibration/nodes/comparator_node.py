@@ -28,7 +28,7 @@ from hvtir_vibration.live.specs import COMPARATOR_NODE, ComparedPair, comparator
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
     COMMAND_QOS, SUMMARY_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns, on_dynamic_change,
-    polled_subscription, publisher, spin, take_all,
+    polled_commands, polled_subscription, publisher, spin, take_all, take_commands,
 )
 
 NODE_NAME = "comparator_node"
@@ -99,7 +99,7 @@ class ComparatorNode(Node):
         self._pending_landing: tuple[int, int] | None = None
         self.landings = 0
         self.rejected_commands = 0
-        self.create_subscription(JointState, topics.ROTOR_COMMAND, self._on_command, COMMAND_QOS)
+        self._commands = polled_commands(self, polled)
         self._diagnostics = DiagnosticsPublisher(self)
         self._drain_cost_max_s = 0.0
         self.create_timer(DRAIN_PERIOD_S, self._drain)
@@ -124,6 +124,8 @@ class ComparatorNode(Node):
 
     def _drain(self) -> None:
         started = time.perf_counter()
+        for command in take_commands(self._commands):
+            self._on_command(command)
         now = now_ns(self)
         for io in self.pairs:
             for stream, add in ((io.predicted, io.pair.add_predicted), (io.measured, io.pair.add_measured)):

@@ -15,6 +15,7 @@ from collections.abc import Callable, Generator
 import numpy as np
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
+from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
@@ -31,7 +32,8 @@ from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Error
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    COMMAND_QOS, CONTACT_QOS, DiagnosticsPublisher, declare, now_ns, sensor_publisher, spin,
+    CONTACT_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns, polled_commands, sensor_publisher, spin,
+    take_commands,
 )
 
 NODE_NAME = "imu_node"
@@ -68,6 +70,7 @@ class ImuNode(Node):
             values.update(declare(self, sensor_specs(str(name), index)))
         settings = imu_node_settings(values)
         self.settings = settings
+        self._truth_commands: tuple[TruthModel, Subscription] | None = None  # the simulated source's
         factories, self._to_ros_ns = self._sources(settings)
         types = rclpy_types()
         self._types = types
@@ -112,7 +115,7 @@ class ImuNode(Node):
         config = apply_offsets(load_config(settings.model_config_path), settings.simulated_offsets)
         epoch_ns = now_ns(self)
         truth = TruthModel(ModelStepper(VibrationModel(config, dt=1e-3), command_timeout_s=1.0), epoch_ns)
-        self.create_subscription(JointState, topics.ROTOR_COMMAND, lambda m: self._on_command(truth, m), COMMAND_QOS)
+        self._truth_commands = (truth, polled_commands(self, PolledGroup()))
         for gripper in GRIPPERS:
             self.create_subscription(
                 Bool, topics.gripper_contact(gripper),
@@ -133,6 +136,10 @@ class ImuNode(Node):
 
     # -- publishing ----------------------------------------------------------------------
     def _poll(self) -> None:
+        if self._truth_commands is not None:
+            truth, subscription = self._truth_commands
+            for command in take_commands(subscription):
+                self._on_command(truth, command)
         now = now_ns(self)
         for io in self.sensors:
             batch = io.poller.poll(now, self._to_ros_ns)

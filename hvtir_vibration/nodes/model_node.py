@@ -24,7 +24,8 @@ from hvtir_vibration.live.specs import MODEL_NODE, model_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    COMMAND_QOS, CONTACT_QOS, DiagnosticsPublisher, declare, now_ns, on_dynamic_change, sensor_publisher, spin,
+    CONTACT_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns, on_dynamic_change, polled_commands,
+    sensor_publisher, spin, take_commands,
 )
 
 NODE_NAME = "model_node"
@@ -82,7 +83,7 @@ class ModelNode(Node):
         self._last_step_error = ""
         self._rate = RateMeter()
         self._delay = DelayMeter()
-        self.create_subscription(JointState, topics.ROTOR_COMMAND, self._on_command, COMMAND_QOS)
+        self._commands = polled_commands(self, PolledGroup())
         for gripper in GRIPPERS:
             self.create_subscription(
                 Bool, topics.gripper_contact(gripper), lambda msg, g=gripper: self._on_contact(g, msg), CONTACT_QOS
@@ -115,6 +116,8 @@ class ModelNode(Node):
 
     def _tick(self) -> None:
         started = time.perf_counter()
+        for command in take_commands(self._commands):
+            self._on_command(command)
         now = now_ns(self)
         try:
             batch = self.stepper.tick(now)

@@ -13,6 +13,7 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
+from sensor_msgs.msg import JointState
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
 from hvtir_vibration import conversions
@@ -20,11 +21,16 @@ from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.live.health import Status
 from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
 from hvtir_vibration.nodes.ros_types import rclpy_types
-from hvtir_vibration.topics import DIAGNOSTICS
+from hvtir_vibration.topics import DIAGNOSTICS, ROTOR_COMMAND
 
 #: Commands: every message matters, so reliable; a late joiner needs no history.
 COMMAND_QOS = QoSProfile(
     history=QoSHistoryPolicy.KEEP_LAST, depth=10,
+    reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.VOLATILE,
+)
+#: Rotor commands taken by a node's timer rather than by callbacks: a second of them.
+POLLED_COMMAND_QOS = QoSProfile(
+    history=QoSHistoryPolicy.KEEP_LAST, depth=100,
     reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.VOLATILE,
 )
 #: Gripper contact is a state, not an event: the latest value is kept for a node that starts
@@ -192,6 +198,30 @@ def polled_subscription(node: Node, msg_type: type, topic: str, group: PolledGro
     """A raw SENSOR_QOS subscription that :func:`take_all` drains; its depth must hold a drain period."""
     return node.create_subscription(msg_type, topic, _never_called, SENSOR_QOS, callback_group=group, raw=True,
                                     event_callbacks=_NO_SUBSCRIPTION_EVENTS)
+
+
+def polled_commands(node: Node, group: PolledGroup) -> Subscription:
+    """The rotor commands, taken by the node's own timer with :func:`take_commands`.
+
+    Three nodes hear every 100 Hz command; as callbacks that was 300 executor rounds a
+    second.  A command counts from its stamp, so taking it a tick later changes nothing
+    (``ModelStepper`` rewinds for it).  Reliable, with the default QoS-event handlers (a
+    best-effort publisher would not connect, and should be told), and deep enough for a
+    second of commands.
+    """
+    return node.create_subscription(JointState, ROTOR_COMMAND, _never_called, POLLED_COMMAND_QOS,
+                                    callback_group=group)
+
+
+def take_commands(subscription: Subscription) -> Iterator[JointState]:
+    """Every queued rotor command, oldest first."""
+    handle = subscription.handle
+    while True:
+        with handle:
+            taken = handle.take_message(subscription.msg_type, False)
+        if taken is None:
+            return
+        yield taken[0]
 
 
 def take_all(subscription: Subscription) -> Iterator[tuple[bytes, int]]:
