@@ -240,6 +240,20 @@ def take_all(subscription: Subscription) -> Iterator[tuple[bytes, int]]:
         yield raw, int(info["received_timestamp"])
 
 
+def align_timers(nodes: Sequence[Node]) -> None:
+    """Start every timer of ``nodes`` now, so that timers whose periods divide each other fire together.
+
+    Each executor wake-up costs rclpy 0.3-0.6 ms of CPU on a two-core x86 machine, whatever
+    it then runs (``benchmarks/bench_live_ros.py`` measures it): the model tick (5 ms), the
+    IMU poll (10 ms), the comparator's drain (20 ms) and the rotor profile (10 ms), started
+    at different moments while the nodes were built, woke the executor separately.  In
+    phase, one wake-up runs every timer then due, the nodes in the order they were added.
+    """
+    for node in nodes:
+        for timer in node.timers:
+            timer.reset()
+
+
 def one_blas_thread() -> None:
     """Limit numpy's and scipy's BLAS to one thread for the rest of the process.
 
@@ -268,6 +282,7 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
         nodes = list(make_nodes())
         for node in nodes:
             executor.add_node(node)
+        align_timers(nodes)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
