@@ -261,6 +261,10 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
     print("rclpy floor (baseline, this run): " + ", ".join(f"{k} {v:.1f}" for k, v in floor.items()))
     print(f"CPU of the suite: {report['cpu_cores']:.3f} cores ("
           + ", ".join(f"{n} {c:.3f}" for n, c in report["cpu_per_process"].items()) + ")")
+    emulation = report["diagnostics"].get("imu_node: simulated source", {}).get("emulated sampling CPU (cores)")
+    if emulation is not None:
+        print(f"  of which the emulated chips make their samples (silicon on a robot): {float(emulation):.3f} cores;"
+              f" the suite without them: {report['cpu_cores'] - float(emulation):.3f} cores")
     print(f"{'stream':34} {'msgs':>7} {'missing':>7} {'dup':>4} {'p50 ms':>7} {'p99 ms':>7} {'max ms':>7}")
     for topic, f in report["streams"].items():
         print(f"{topic:34} {f.get('messages', 0):7.0f} {f.get('missing', 0):7.0f} {f.get('duplicate', 0):4.0f} "

@@ -27,7 +27,7 @@ class Rig:
         config = apply_offsets(load_config(settings.model_config_path), offsets)
         self.now = T0
         self.truth = TruthModel(ModelStepper(VibrationModel(config, dt=1e-3), command_timeout_s=1.0), T0)
-        factories = emulated_drivers(self.sensors, self.truth, self.clock_s, self.sleep, seed=3)
+        factories, self.chips = emulated_drivers(self.sensors, self.truth, self.clock_s, self.sleep, seed=3)
         self.pollers = [SensorPoller(s, factories[s.name], reopen_interval_s=0.5) for s in self.sensors]
 
     def clock_s(self):

@@ -81,8 +81,8 @@ def emulated_drivers(
     clock_s: Callable[[], float],
     sleep: Callable[[float], None],
     seed: int,
-) -> dict[str, Callable[[], Mpu6050]]:
-    """For each sensor, a factory of a configured driver reading its emulated chip.
+) -> tuple[dict[str, Callable[[], Mpu6050]], dict[str, Mpu6050Emulator]]:
+    """For each sensor, a factory of a configured driver reading its emulated chip, and the chips.
 
     ``clock_s`` and ``sleep`` are shared by the chips and the drivers (the emulated reset
     settles on that clock): ROS time and ``time.sleep`` in the node, a manual clock in tests.
@@ -114,4 +114,4 @@ def emulated_drivers(
 
         return open_driver
 
-    return {sensor.name: factory(sensor) for sensor in sensors}
+    return {sensor.name: factory(sensor) for sensor in sensors}, chips

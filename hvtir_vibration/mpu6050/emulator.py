@@ -179,6 +179,9 @@ class Mpu6050Emulator(_SmbusMethods):
         self._who_am_i = int(who_am_i)
         self._faults: deque[int | None] = deque()  # None: let that transaction through
         self.transactions = 0
+        #: CPU (s, this thread) spent making samples: what the silicon does, not the driver or
+        #: the bus, so a dry run can tell the suite's own CPU from the emulation's
+        self.sampling_cpu_s = 0.0
         self._power_on(self._clock(), busy_s=0.0)
 
     # -- fault injection and ground truth ------------------------------------------------
@@ -221,7 +224,9 @@ class Mpu6050Emulator(_SmbusMethods):
             raise _bus_error(code, "injected")
         if now < self._busy_until_s:
             raise _bus_error(errno.EREMOTEIO, "chip still resetting")
+        started = time.thread_time()
         self._advance(now)
+        self.sampling_cpu_s += time.thread_time() - started
 
     def point_at(self, register: int) -> None:
         self._pointer = register % REGISTER_COUNT

@@ -32,9 +32,9 @@ from hvtir_vibration.nodes.runtime import (
 )
 
 NODE_NAME = "comparator_node"
-#: The IMU streams are taken and paired this often (s): 20 samples per 1 kHz stream, a tenth
-#: of SENSOR_QOS's depth, so a stall of up to 0.2 s loses nothing.
-DRAIN_PERIOD_S = 0.02
+#: The IMU streams are taken and paired this often (s): 50 samples per 1 kHz stream, a quarter
+#: of SENSOR_QOS's depth, so a stall of up to 0.15 s more loses nothing.
+DRAIN_PERIOD_S = 0.05
 #: Metrics shown on /diagnostics (all of them go to the numeric topic).
 _SHOWN = ("max_pred", "max_meas", "max_ratio", "iqr_pred", "iqr_meas", "iqr_ratio", "rmse", "pearson_r", "n")
 

@@ -29,7 +29,8 @@ from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.live.simulated_imu import TruthModel, emulated_drivers
 from hvtir_vibration.live.specs import IMU_NODE, ImuNodeSettings, imu_node_settings, sensor_specs
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
-from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Error
+from hvtir_vibration.live.health import Level, Status
+from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Emulator, Mpu6050Error
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
     CONTACT_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns, polled_commands, sensor_publisher, spin,
@@ -71,6 +72,8 @@ class ImuNode(Node):
         settings = imu_node_settings(values)
         self.settings = settings
         self._truth_commands: tuple[TruthModel, Subscription] | None = None  # the simulated source's
+        self._chips: dict[str, Mpu6050Emulator] = {}
+        self._sampling = (time.monotonic(), 0.0)  # (when, chips' CPU then) at the last report
         factories, self._to_ros_ns = self._sources(settings)
         types = rclpy_types()
         self._types = types
@@ -122,7 +125,7 @@ class ImuNode(Node):
                 lambda m, g=gripper: truth.stepper.on_contact(now_ns(self), g, bool(m.data)), CONTACT_QOS,
             )
         self.get_logger().info("simulated truth model offsets: " + ", ".join(settings.simulated_offsets))
-        factories = emulated_drivers(
+        factories, self._chips = emulated_drivers(
             list(settings.sensors), truth, lambda: truth.clock_s(now_ns(self)), time.sleep, settings.simulated_seed
         )
         return factories, lambda stamp_s: epoch_ns + conversions.seconds_to_ns_array(stamp_s)
@@ -162,7 +165,18 @@ class ImuNode(Node):
 
     def _publish_diagnostics(self) -> None:
         now = now_ns(self)
-        self._diagnostics.publish(now, [io.poller.status(now) for io in self.sensors])
+        statuses = [io.poller.status(now) for io in self.sensors]
+        if self._chips:
+            statuses.append(self._simulation_status())
+        self._diagnostics.publish(now, statuses)
+
+    def _simulation_status(self) -> Status:
+        """What the emulated chips cost (the part of this node's CPU a robot does not pay)."""
+        wall, cpu = time.monotonic(), sum(chip.sampling_cpu_s for chip in self._chips.values())
+        share = (cpu - self._sampling[1]) / max(wall - self._sampling[0], 1e-9)
+        self._sampling = (wall, cpu)
+        return Status(Level.OK, f"{NODE_NAME}: simulated source", "emulated chips measuring the offset model",
+                      values={"emulated sampling CPU (cores)": share, "emulated sampling CPU total (s)": cpu})
 
     # -- calibration service ---------------------------------------------------------------
     async def _calibrate(self, io: _SensorIo, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
