@@ -7,9 +7,9 @@ prints, side by side in one run:
 
 - ``ModelStepper.tick``: the node's stepping (block stepping of the whole tick at once);
 - the per-sample baseline: the same samples advanced one grid step per call;
-- rosbags serialising the tick's 7 messages per sample, as a stand-in for what rclpy's
-  ``publish`` does in C (rclpy itself cannot be installed here: its real cost shows on
-  the node's /diagnostics as "max tick cost");
+- the node's serialisation: the bulk CDR encoders (``cdr.py``) making the tick's 7 x K
+  messages as bytes, beside rosbags serialising them one message at a time (the baseline);
+  the rclpy side of publishing is measured on real rclpy by ``bench_live_ros.py``;
 
 each as mean, 99th-percentile and largest tick cost, and the first two as a share of the
 tick period (the largest is the machine's scheduling more than the code's).
@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from hvtir_vibration import conversions
+from hvtir_vibration.cdr import imu_encoder, wrench_encoder
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.messages import rosbags_types, typestore
 from hvtir_vibration.model import HeldSpeeds, LandingProfile, VibrationModel, load_config
@@ -67,6 +68,22 @@ def per_sample_ticks(config, ticks_ns: np.ndarray, profile: LandingProfile, dt_n
     return costs
 
 
+def encode_ticks(samples_per_tick: int, ticks: int) -> list[float]:
+    imus = [imu_encoder(f"imu_{i}_link") for i in range(5)]
+    wrenches = [wrench_encoder(f"gripper_{g}_link") for g in "ef"]
+    stamps = NS_PER_S + np.arange(samples_per_tick) * 1_000_000
+    force, contact = np.full((samples_per_tick, 3), 9.81), np.full(samples_per_tick, 62.8)
+    costs = []
+    for _ in range(ticks):
+        start = time.perf_counter()
+        for encoder in imus:
+            encoder.encode(stamps, force)
+        for encoder in wrenches:
+            encoder.encode(stamps, contact)
+        costs.append(time.perf_counter() - start)
+    return costs
+
+
 def serialise_ticks(samples_per_tick: int, ticks: int) -> list[float]:
     types, store = rosbags_types(), typestore()
     imu = conversions.imu(types, NS_PER_S, "gripper_imu_link", (0.0, 0.0, 9.81))
@@ -106,7 +123,8 @@ def main() -> None:
     print(row("ModelStepper.tick (the node's stepping)", stepper_ticks(config, ticks, profile), period_s))
     print(row("baseline: one advance(1) per grid sample", per_sample_ticks(config, ticks, profile, dt_ns), period_s))
     samples_per_tick = int(round(period_ns / dt_ns))
-    print(row(f"stand-in: rosbags serialise 7 x {samples_per_tick} messages", serialise_ticks(samples_per_tick, 200),
+    print(row(f"bulk CDR encoders, 7 x {samples_per_tick} messages", encode_ticks(samples_per_tick, 200), period_s))
+    print(row(f"baseline: rosbags serialise 7 x {samples_per_tick} messages", serialise_ticks(samples_per_tick, 200),
               period_s))
 
 

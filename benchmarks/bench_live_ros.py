@@ -99,6 +99,22 @@ def executor_round_us(node: Node, seconds: float = 2.0) -> float:
     return (time.perf_counter() - start) / rounds * 1e6
 
 
+def idle_wakeup_us(node: Node, seconds: float = 3.0) -> float:
+    """CPU (µs, this process) per executor wake-up of a 100 Hz timer doing nothing."""
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    calls = [0]
+    timer = node.create_timer(0.01, lambda: calls.__setitem__(0, calls[0] + 1))
+    cpu, start = time.process_time(), time.monotonic()
+    while time.monotonic() - start < seconds:
+        executor.spin_once()
+    per_call = (time.process_time() - cpu) / max(calls[0], 1) * 1e6
+    node.destroy_timer(timer)
+    executor.remove_node(node)
+    executor.shutdown()
+    return per_call
+
+
 def start(command: list[str], log: Path) -> subprocess.Popen:
     return subprocess.Popen(command, stdout=log.open("w"), stderr=subprocess.STDOUT, start_new_session=True)
 
@@ -235,7 +251,8 @@ def main() -> None:
     rclpy.init()
     floor_node = Node("bench_live_floor")
     floor = rclpy_floor(floor_node)
-    floor["executor round (us)"] = executor_round_us(floor_node)
+    floor["executor round, busy (us)"] = executor_round_us(floor_node)
+    floor["executor wake-up CPU, 100 Hz idle timer (us)"] = idle_wakeup_us(floor_node)
     floor_node.destroy_node()
     if args.keep is not None:
         args.keep.mkdir(parents=True, exist_ok=True)
@@ -265,6 +282,7 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
     if emulation is not None:
         print(f"  of which the emulated chips make their samples (silicon on a robot): {float(emulation):.3f} cores;"
               f" the suite without them: {report['cpu_cores'] - float(emulation):.3f} cores")
+    print("as a Python subscriber in another process sees the streams (arrival - stamp):")
     print(f"{'stream':34} {'msgs':>7} {'missing':>7} {'dup':>4} {'p50 ms':>7} {'p99 ms':>7} {'max ms':>7}")
     for topic, f in report["streams"].items():
         print(f"{topic:34} {f.get('messages', 0):7.0f} {f.get('missing', 0):7.0f} {f.get('duplicate', 0):4.0f} "
@@ -276,7 +294,14 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
               f"comparator: paired share {_value(d, f'comparator_node: {sensor}', 'paired share')}, "
               f"timed out {_value(d, f'comparator_node: {sensor}', 'timed out')}")
     print(f"model_node: {_value(d, 'model_node: stepping', 'message')}, "
-          f"max tick cost {_value(d, 'model_node: stepping', 'max tick cost (s)')} s")
+          f"max tick cost {_value(d, 'model_node: stepping', 'max tick cost (s)')} s, "
+          f"commands rewound {_value(d, 'model_node: stepping', 'late commands rewound')}")
+    ages = [("model_node", d.get("model_node: stepping", {}))] + [
+        (f"imu_node {s}", d.get(f"imu_node: {s}", {})) for s in topics.MEASURED_SENSORS]
+    print("sample age at publish, as the nodes see it (last diagnostics period, ms): " + "; ".join(
+        f"{name} p50 {float(v.get('sample age at publish p50 (ms)', 'nan')):.2f} "
+        f"p99 {float(v.get('sample age at publish p99 (ms)', 'nan')):.2f} "
+        f"max {float(v.get('sample age at publish max (ms)', 'nan')):.2f}" for name, v in ages))
     for sensor, m in report["landings"].items():
         print(f"landing summary {sensor}: " + ", ".join(
             f"{k.split('.')[1]} {m[k]:.4g}" for k in ("landing.max_ratio", "landing.iqr_ratio", "landing.rmse",
