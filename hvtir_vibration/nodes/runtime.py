@@ -213,30 +213,30 @@ def polled_commands(node: Node, group: PolledGroup) -> Subscription:
                                     callback_group=group)
 
 
-def take_commands(subscription: Subscription) -> Iterator[JointState]:
-    """Every queued rotor command, oldest first."""
+def _taken(subscription: Subscription) -> Iterator[tuple[object, dict]]:
+    """(message, message info) of every queued message, oldest first, as the executor takes them."""
     handle = subscription.handle
     while True:
         with handle:
-            taken = handle.take_message(subscription.msg_type, False)
+            taken = handle.take_message(subscription.msg_type, subscription.raw)
         if taken is None:
             return
-        yield taken[0]
+        yield taken
+
+
+def take_commands(subscription: Subscription) -> Iterator[JointState]:
+    """Every queued rotor command, oldest first."""
+    for message, _ in _taken(subscription):
+        yield message
 
 
 def take_all(subscription: Subscription) -> Iterator[tuple[bytes, int]]:
     """(serialised message, ns it was taken, system clock) of every queued message.
 
-    The time is the message info's ``received_timestamp``, which rmw_cyclonedds 2.x fills at
+    The time is the message info's ``received_timestamp``, which rmw_cyclonedds fills at
     the take, not at the arrival: a delay computed from it is what the node itself sees.
     """
-    handle = subscription.handle
-    while True:
-        with handle:
-            taken = handle.take_message(subscription.msg_type, True)
-        if taken is None:
-            return
-        raw, info = taken
+    for raw, info in _taken(subscription):
         yield raw, int(info["received_timestamp"])
 
 
