@@ -211,7 +211,8 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     executor.shutdown()
     node.destroy_node()
     names = NODES if args.separate else ("bringup",)
-    report = {"cpu_cores": cpu, "cpu_per_process": dict(zip(names, per_process)), "streams": {t: stream_figures(a) for t, a in arrivals.items()},
+    report = {"cpu_cores": cpu, "cpu_per_process": dict(zip(names, per_process)),
+              "streams": {t: stream_figures(a) for t, a in arrivals.items()},
               "diagnostics": diagnostics, "landings": landings}
     if recorder is not None:
         report["recording"] = record_check(work / "rec", landings, work)
@@ -225,11 +226,13 @@ def record_check(bag: Path, landings: dict[str, dict[str, float]], work: Path) -
     interval 0–1.5 s after the first measured sample (replay counts from the first command).
     """
     stamps = recorded_stamps(bag)
-    missing = {t: int(round((s[-1] - s[0]) / 1e6)) + 1 - s.size for t, s in stamps.items() if "imu" in t or "wrench" in t}
+    missing = {t: int(round((s[-1] - s[0]) / 1e6)) + 1 - s.size
+               for t, s in stamps.items() if "imu" in t or "wrench" in t}
     first_measured = min(int(stamps[f"/{topics.measured_imu(s)}"][0]) for s in topics.MEASURED_SENSORS)
     still_from = (first_measured - int(stamps[f"/{topics.ROTOR_COMMAND}"][0])) / 1e9
     out = work / "replay"
-    pairs = sum((["--imu", f"{s}=/{topics.measured_imu(s)}", "--mount", f"{s}=+z"] for s in topics.MEASURED_SENSORS), [])
+    pairs = [option for s in topics.MEASURED_SENSORS
+             for option in ("--imu", f"{s}=/{topics.measured_imu(s)}", "--mount", f"{s}=+z")]
     subprocess.run([sys.executable, "-m", "hvtir_vibration", "replay", str(bag), "--out", str(out), "--overwrite",
                     "--no-plots", "--no-bag", *pairs, "--command-topic", f"/{topics.ROTOR_COMMAND}",
                     "--still", f"{still_from:.9f}", f"{still_from + 1.5:.9f}"], check=True, capture_output=True)
@@ -308,7 +311,8 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
                                                        "landing.pearson_r", "landing.lag_s")))
     if "recording" in report:
         rec = report["recording"]
-        print("ros2 bag record, missing stamps: " + ", ".join(f"{t} {n}" for t, n in sorted(rec["missing stamps"].items())))
+        missing = sorted(rec["missing stamps"].items())
+        print("ros2 bag record, missing stamps: " + ", ".join(f"{t} {n}" for t, n in missing))
         replayed = {sensor: p["metrics"] for sensor, p in rec["replay"]["pairs"].items()}
         print("replay of the recording vs the live landing summary (relative difference):")
         for sensor, live in rec["live"].items():

@@ -94,7 +94,8 @@ def test_the_default_window_is_the_deceleration_found_in_the_commands() -> None:
     hovering = CommandTrack(stamps, np.full((stamps.size, 4), 174.4))
     assert deceleration_window(hovering.time_s, hovering.speeds_rads) is None
     slowing = CommandTrack(stamps, np.linspace(174.4, 100.0, stamps.size)[:, None].repeat(4, axis=1))
-    assert deceleration_window(slowing.time_s, slowing.speeds_rads) is None  # the rotors never stop: no landing in these commands
+    # the rotors never stop: no landing in these commands
+    assert deceleration_window(slowing.time_s, slowing.speeds_rads) is None
 
 
 def test_replay_compares_the_deceleration_unless_a_window_is_set(tmp_path: Path) -> None:

@@ -109,7 +109,8 @@ class ComparatorNode(Node):
     def _on_parameter(self, name: str, value: object) -> None:
         if name == "input_timeout_s":
             for io in self.pairs:
-                io.predicted.freshness.timeout_s = io.measured.freshness.timeout_s = float(value)  # type: ignore[arg-type]
+                for stream in (io.predicted, io.measured):
+                    stream.freshness.timeout_s = float(value)  # type: ignore[arg-type]
 
     def _on_command(self, msg: JointState) -> None:
         try:

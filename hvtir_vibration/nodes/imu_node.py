@@ -1,8 +1,9 @@
 """imu_node: N MPU6050s (or emulated ones) published as REP 145 ``data_raw`` with FIFO stamps.
 
 Per sensor: ``hvtir/imu/<name>/data_raw`` (Imu) and ``hvtir/imu/<name>/temperature``
-(Temperature), both best effort (``runtime.SENSOR_QOS``); service ``hvtir/imu/<name>/calibrate`` (Trigger);
-health on /diagnostics.  ``source: simulated`` replaces the I2C buses by emulated chips
+(Temperature), both best effort (``runtime.SENSOR_QOS``), the samples as pre-serialised
+CDR; service ``hvtir/imu/<name>/calibrate`` (Trigger, a coroutine: it awaits the samples
+the poll gathers); health on /diagnostics.  ``source: simulated`` replaces the I2C buses by emulated chips
 that measure a second, offset model driven by the rotor commands (a dry run).
 Polling, faults and calibration are :class:`~hvtir_vibration.live.imu_poller.SensorPoller`.
 """
@@ -161,7 +162,8 @@ class ImuNode(Node):
             celsius = io.poller.read_temperature_c()
             if celsius is not None:
                 stamp = io.poller.last_stamp_ns or now_ns(self)
-                io.temperature.publish(conversions.temperature(self._types, stamp, io.poller.settings.frame_id, celsius))
+                frame = io.poller.settings.frame_id
+                io.temperature.publish(conversions.temperature(self._types, stamp, frame, celsius))
 
     def _publish_diagnostics(self) -> None:
         now = now_ns(self)

@@ -1,8 +1,9 @@
 """model_node: the HVTIR-line model stepped to ROS time, publishing virtual IMUs and contact forces.
 
-Subscribes: rotor commands (JointState, reliable depth 10), gripper contact (Bool, same QoS).
-Publishes per grid sample: ``hvtir/model/<point>/imu`` (Imu, best effort: ``runtime.SENSOR_QOS``) and
-``hvtir/model/contact_<e|f>/wrench`` (WrenchStamped, the same QoS); health on /diagnostics.
+Subscribes: rotor commands (JointState, reliable, taken at each tick: each counts from its
+stamp), gripper contact (Bool, reliable, transient local).  Publishes per grid sample, as
+pre-serialised CDR: ``hvtir/model/<point>/imu`` (Imu, best effort: ``runtime.SENSOR_QOS``)
+and ``hvtir/model/contact_<e|f>/wrench`` (WrenchStamped, the same QoS); health on /diagnostics.
 All timing, stale and clock-jump logic is :class:`~hvtir_vibration.live.model_stepper.ModelStepper`.
 """
 from __future__ import annotations
