@@ -14,6 +14,7 @@ import struct
 from collections.abc import Callable, Sequence
 
 import numpy as np
+from rosbags.serde import SerdeError
 
 from hvtir_vibration import conversions
 from hvtir_vibration.messages import IMU, WRENCH_STAMPED, rosbags_types, typestore
@@ -102,6 +103,26 @@ class ImuDecoder:
             for i in index[~fast]:
                 stamps[i], accel[i] = _decode_generic(self._store, raws[i])
         return stamps, accel
+
+    def decode_valid(self, raws: Sequence[bytes | memoryview]) -> tuple[np.ndarray, np.ndarray, int]:
+        """As :meth:`decode`, leaving out (and counting, third) the messages that are not an Imu's CDR.
+
+        For a live subscriber: one bad message must not cost the batch, nor raise in a node.
+        """
+        try:
+            stamps, accel = self.decode(raws)
+            return stamps, accel, 0
+        except SerdeError:
+            decoded = []
+            for raw in raws:
+                try:
+                    decoded.append(self.decode([raw]))
+                except SerdeError:
+                    pass
+            if not decoded:
+                return np.empty(0, dtype=np.int64), np.empty((0, 3)), len(raws)
+            return (np.concatenate([s for s, _ in decoded]), np.vstack([a for _, a in decoded]),
+                    len(raws) - len(decoded))
 
     def _layout_checked(self, size: int, raw: bytes | memoryview, stamps: np.ndarray, accel: np.ndarray) -> bool:
         if size not in self._fast_sizes:

@@ -6,7 +6,7 @@ import pytest
 
 from hvtir_vibration import conversions
 from hvtir_vibration.messages import IMU, WRENCH_STAMPED, rosbags_types, typestore
-from hvtir_vibration.cdr import decode_imu, imu_encoder, wrench_encoder
+from hvtir_vibration.cdr import ImuDecoder, decode_imu, imu_encoder, wrench_encoder
 
 STORE = typestore()
 TYPES = rosbags_types()
@@ -61,3 +61,10 @@ def test_encoders_write_exactly_what_rosbags_writes() -> None:
     for raw, ns, f in zip(wrench_encoder("gripper_e").encode(stamps, forces), stamps, forces):
         expected = STORE.serialize_cdr(conversions.contact_wrench(TYPES, int(ns), "gripper_e", f[0]), WRENCH_STAMPED)
         assert raw == bytes(expected)
+
+
+def test_decode_valid_leaves_out_and_counts_what_is_not_an_imu() -> None:
+    good = imu_encoder("gripper_imu_link").encode(np.array([5, 6]), np.array([[0.0, 0.0, 9.81], [0.0, 0.0, 9.8]]))
+    stamps, accel, bad = ImuDecoder().decode_valid([good[0], b"\x00\x01\x00\x00garbage", good[1], b""])
+    assert bad == 2 and stamps.tolist() == [5, 6] and accel[:, 2].tolist() == [9.81, 9.8]
+    assert ImuDecoder().decode_valid([b"x"])[2] == 1

@@ -56,6 +56,8 @@ def test_streams_are_paired_and_each_landing_is_summarised(context):
             z = 9.81 + 0.3 * np.sin(2 * np.pi * 10 * k / 1000) * profile.speeds_at(np.array([k / 1000]))[0, 0] / 174.4
             pred.publish(conversions.imu(types, stamp, "gripper_imu_link", (0.0, 0.0, z)))
             meas.publish(conversions.imu(types, stamp + 200_000, "gripper_imu_link", (0.0, 0.0, z)))
+            if k == 100:
+                pred.publish(b"\x00\x01\x00\x00not an Imu")  # bad input: counted, and the node goes on
             if k % 10 == 0:
                 speeds = profile.speeds_at(np.array([k / 1000]))[0]
                 command.publish(conversions.joint_state(types, stamp, topics.ROTOR_JOINTS, speeds))
@@ -83,4 +85,5 @@ def test_streams_are_paired_and_each_landing_is_summarised(context):
     statuses = [s for d in diagnostics for s in d.status if s.name == "comparator_node: gripper"]
     assert isinstance(statuses[-1].level, bytes)
     values = {kv.key: kv.value for kv in statuses[-1].values}
-    assert math.isfinite(float(values["measurement stamp-to-take p99 (ms)"]))  # stamps here run ahead of the clock
+    assert math.isfinite(float(values["measurement stamp-to-take p99 (ms)"]))
+    assert values["rejected messages"] == "1"  # stamps here run ahead of the clock

@@ -50,16 +50,16 @@ class _Input:
         self.rejected = 0
 
     def take(self, now: int) -> tuple[np.ndarray, np.ndarray] | None:
-        """(stamps ns, specific force (K, 3)) of every queued message; non-finite ones are counted, left out."""
+        """(stamps ns, specific force (K, 3)) of every queued message; bad and non-finite ones are counted, left out."""
         taken = list(take_all(self.subscription))
         if not taken:
             return None
         self.freshness.mark(now)
-        stamps, accel = self.decoder.decode([raw for raw, _ in taken])
-        received = np.array([ns for _, ns in taken], dtype=np.int64)
-        self.delay.add((received - stamps) / NS_PER_S)
+        stamps, accel, undecodable = self.decoder.decode_valid([raw for raw, _ in taken])
+        if not undecodable:  # else the take times no longer line up with the stamps: this batch goes unmeasured
+            self.delay.add((np.array([ns for _, ns in taken], dtype=np.int64) - stamps) / NS_PER_S)
         finite = np.all(np.isfinite(accel), axis=1)
-        self.rejected += int(np.count_nonzero(~finite))
+        self.rejected += undecodable + int(np.count_nonzero(~finite))
         return stamps[finite], accel[finite]
 
 
