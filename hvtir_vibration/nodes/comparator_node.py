@@ -73,6 +73,7 @@ class _PairIo:
         self.metrics = metrics
         self.landing_publisher = landing
         self.landing = WindowReport(None, reason="no landing yet")
+        self.sliding = WindowReport(None, reason="not computed yet")
 
 
 class ComparatorNode(Node):
@@ -95,8 +96,10 @@ class ComparatorNode(Node):
                 publisher(self, types.Float64MultiArray, topics.comparison_metrics(compared.name), COMMAND_QOS),
                 publisher(self, types.Float64MultiArray, topics.landing_metrics(compared.name), SUMMARY_QOS),
             ))
+        self._next_sliding = 0  # the pair whose sliding metrics the next drain computes
         self._landings = LandingDetector()
         self._pending_landing: tuple[int, int] | None = None
+        self._summaries_due: list[tuple[_PairIo, tuple[int, int]]] = []
         self.landings = 0
         self.rejected_commands = 0
         self._commands = polled_commands(self, polled)
@@ -134,33 +137,40 @@ class ComparatorNode(Node):
                 if taken is not None:
                     add(*taken)
             io.pair.drain()
+        # one pair's sliding metrics per drain (about 3 ms for 10 s at 1 kHz): all of them in the
+        # report's callback held the executor for 10 ms, and the model tick behind it
+        io = self.pairs[self._next_sliding % len(self.pairs)]
+        io.sliding = io.pair.sliding()
+        self._next_sliding += 1
         pending = self._pending_landing
         if pending is not None:
             # every stream past the landing's end, or one of them silent: summarise what there is
             overdue = now - pending[1] > self.settings.input_timeout_s * NS_PER_S
             if overdue or all(io.pair.covers(pending[1]) for io in self.pairs):
-                self._summarise_landing(pending)
+                self.landings += 1
+                self._summaries_due = [(io, pending) for io in self.pairs]
                 self._pending_landing = None
+        if self._summaries_due:  # one pair per drain too: a lag search over a landing takes milliseconds
+            self._summarise(*self._summaries_due.pop(0))
         self._drain_cost_max_s = max(self._drain_cost_max_s, time.perf_counter() - started)
 
-    def _summarise_landing(self, window_ns: tuple[int, int]) -> None:
-        self.landings += 1
+    def _summarise(self, io: _PairIo, window_ns: tuple[int, int]) -> None:
+        """One pair's summary of the landing in ``window_ns``: published, and logged on one line."""
         duration_s = (window_ns[1] - window_ns[0]) / NS_PER_S
-        for io in self.pairs:
-            io.landing = io.pair.summarise(window_ns)
-            io.landing_publisher.publish(self._array({"sliding": None, "landing": io.landing}))
-            m = io.landing.metrics
-            if m is None:
-                self.get_logger().warning(f"landing {self.landings} ({duration_s:.2f} s), {io.pair.name}: "
-                                          f"no summary: {io.landing.reason}")
-                continue
-            ratios = ("below noise: no ratios" if io.landing.below_noise else
-                      f"max ratio {m.max_ratio:+.1%}, IQR ratio {m.iqr_ratio:+.1%}, r {m.pearson_r:.3f}")
-            self.get_logger().info(
-                f"landing {self.landings} ({duration_s:.2f} s), {io.pair.name}: max pred {m.max_pred:.4f} "
-                f"meas {m.max_meas:.4f} m/s², IQR pred {m.iqr_pred:.4f} meas {m.iqr_meas:.4f} m/s², "
-                f"RMSE {m.rmse:.4f} m/s², lag {m.lag_s * 1e3:.1f} ms, {ratios}"
-            )
+        io.landing = io.pair.summarise(window_ns)
+        io.landing_publisher.publish(self._array({"sliding": None, "landing": io.landing}))
+        m = io.landing.metrics
+        if m is None:
+            self.get_logger().warning(f"landing {self.landings} ({duration_s:.2f} s), {io.pair.name}: "
+                                      f"no summary: {io.landing.reason}")
+            return
+        ratios = ("below noise: no ratios" if io.landing.below_noise else
+                  f"max ratio {m.max_ratio:+.1%}, IQR ratio {m.iqr_ratio:+.1%}, r {m.pearson_r:.3f}")
+        self.get_logger().info(
+            f"landing {self.landings} ({duration_s:.2f} s), {io.pair.name}: max pred {m.max_pred:.4f} "
+            f"meas {m.max_meas:.4f} m/s², IQR pred {m.iqr_pred:.4f} meas {m.iqr_meas:.4f} m/s², "
+            f"RMSE {m.rmse:.4f} m/s², lag {m.lag_s * 1e3:.1f} ms, {ratios}"
+        )
 
     def _array(self, reports: dict[str, WindowReport | None]):  # noqa: ANN202 - rclpy Float64MultiArray
         return conversions.labelled_array(self._types, self._labels, metric_values(reports))
@@ -169,7 +179,7 @@ class ComparatorNode(Node):
         now = now_ns(self)
         statuses = []
         for io in self.pairs:
-            reports = {"sliding": io.pair.sliding(), "landing": io.landing}
+            reports = {"sliding": io.sliding, "landing": io.landing}
             io.metrics.publish(self._array(reports))
             statuses.append(self._status(io, now, reports))
         self._diagnostics.publish(now, statuses)
