@@ -7,6 +7,7 @@ import pytest
 from scipy.special import ndtri
 
 from hvtir_vibration.compare import CompareError, pair_metrics
+from hvtir_vibration.compare.metrics import normal_plot_r
 
 
 def stamps(n, dt=1e-3):
@@ -121,3 +122,11 @@ def test_lag_is_reported():
 def test_bad_windows_raise_with_a_clear_message(pred, meas, t, message):
     with pytest.raises(CompareError, match=message):
         pair_metrics(np.asarray(pred), np.asarray(meas), np.asarray(t))
+
+
+@pytest.mark.parametrize("n", [3, 10, 1001])
+def test_normal_plot_r_is_scipys_probplot_r(n):
+    from scipy import stats
+
+    x = np.random.default_rng(n).gamma(2.0, size=n)
+    assert normal_plot_r(x) == pytest.approx(stats.probplot(x, dist="norm")[1][2], abs=1e-12)

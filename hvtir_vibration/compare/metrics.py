@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 from scipy import stats
@@ -98,11 +99,29 @@ def pearson_r(a: np.ndarray, b: np.ndarray) -> float:
     return min(1.0, max(-1.0, _dot(da, db) / scale))
 
 
+@lru_cache(maxsize=8)
+def _normal_order_medians(n: int) -> np.ndarray:
+    """The normal quantiles of Filliben's order statistic medians, as ``scipy.stats.probplot`` uses.
+
+    Kept for a few sample counts: a live sliding window asks for nearly the same n every
+    second, and the ``ppf`` of 10 000 points was most of probplot's millisecond.
+    """
+    medians = (np.arange(1, n + 1) - 0.3175) / (n + 0.365)
+    medians[-1] = 0.5 ** (1.0 / n)
+    medians[0] = 1.0 - medians[-1]
+    quantiles = stats.norm.ppf(medians)
+    quantiles.flags.writeable = False
+    return quantiles
+
+
 def normal_plot_r(x: np.ndarray) -> float:
-    """Correlation of the normal probability (Q-Q) plot of ``x``; nan if ``x`` is constant."""
+    """Correlation of the normal probability (Q-Q) plot of ``x``: ``scipy.stats.probplot(x, "norm")``'s r.
+
+    nan if ``x`` is constant.
+    """
     if np.ptp(x) == 0.0:
         return math.nan
-    return float(stats.probplot(x, dist="norm")[1][2])
+    return pearson_r(_normal_order_medians(len(x)), np.sort(x))
 
 
 def pair_metrics(pred: np.ndarray, meas: np.ndarray, stamp_s: np.ndarray, *, lag_s: float = 0.0) -> PairMetrics:

@@ -1,7 +1,7 @@
 """comparator_node: predicted against measured vibration per sensor pair, streamed as metrics.
 
 Subscribes (best effort, as sensor data, so any publisher is heard): ``hvtir/model/<point>/imu``
-and ``hvtir/imu/<sensor>/data_raw``, taken in bulk every ``DRAIN_PERIOD_S`` (not one
+and ``hvtir/imu/<sensor>/data_raw``, taken in bulk, one pair every ``DRAIN_PERIOD_S`` (not one
 executor callback per message); ``hvtir/rotors/command`` (reliable), where it finds each
 landing.  Publishes per pair ``hvtir/comparator/<sensor>/metrics`` (Float64MultiArray,
 labels in the layout, reliable depth 10): the sliding window and the last landing;
@@ -32,9 +32,13 @@ from hvtir_vibration.nodes.runtime import (
 )
 
 NODE_NAME = "comparator_node"
-#: The IMU streams are taken and paired this often (s): 50 samples per 1 kHz stream, a quarter
-#: of SENSOR_QOS's depth, so a stall of up to 0.15 s more loses nothing.
-DRAIN_PERIOD_S = 0.05
+#: One pair's streams are taken and paired this often (s), the pairs in turn: short callbacks,
+#: since the single executor thread also runs the model tick (5 ms; this is a multiple, so
+#: the wake-ups are shared).  With 3 pairs each stream waits 45 ms: 45 samples, under a
+#: quarter of SENSOR_QOS's depth.
+DRAIN_PERIOD_S = 0.015
+#: A pair's sliding metrics (~1 ms for 10 s at 1 kHz) are refreshed every this many of its turns.
+SLIDING_EVERY = 4
 #: Metrics shown on /diagnostics (all of them go to the numeric topic).
 _SHOWN = ("max_pred", "max_meas", "max_ratio", "iqr_pred", "iqr_meas", "iqr_ratio", "rmse", "pearson_r", "n")
 
@@ -96,7 +100,7 @@ class ComparatorNode(Node):
                 publisher(self, types.Float64MultiArray, topics.comparison_metrics(compared.name), COMMAND_QOS),
                 publisher(self, types.Float64MultiArray, topics.landing_metrics(compared.name), SUMMARY_QOS),
             ))
-        self._next_sliding = 0  # the pair whose sliding metrics the next drain computes
+        self._turn = 0  # drains so far: whose turn it is
         self._landings = LandingDetector()
         self._pending_landing: tuple[int, int] | None = None
         self._summaries_due: list[tuple[_PairIo, tuple[int, int]]] = []
@@ -131,17 +135,15 @@ class ComparatorNode(Node):
         for command in take_commands(self._commands):
             self._on_command(command)
         now = now_ns(self)
-        for io in self.pairs:
-            for stream, add in ((io.predicted, io.pair.add_predicted), (io.measured, io.pair.add_measured)):
-                taken = stream.take(now)
-                if taken is not None:
-                    add(*taken)
-            io.pair.drain()
-        # one pair's sliding metrics per drain (about 3 ms for 10 s at 1 kHz): all of them in the
-        # report's callback held the executor for 10 ms, and the model tick behind it
-        io = self.pairs[self._next_sliding % len(self.pairs)]
-        io.sliding = io.pair.sliding()
-        self._next_sliding += 1
+        turn, self._turn = self._turn, self._turn + 1
+        io = self.pairs[turn % len(self.pairs)]
+        for stream, add in ((io.predicted, io.pair.add_predicted), (io.measured, io.pair.add_measured)):
+            taken = stream.take(now)
+            if taken is not None:
+                add(*taken)
+        io.pair.drain()
+        if turn // len(self.pairs) % SLIDING_EVERY == 0:
+            io.sliding = io.pair.sliding()
         pending = self._pending_landing
         if pending is not None:
             # every stream past the landing's end, or one of them silent: summarise what there is

@@ -240,18 +240,25 @@ def take_all(subscription: Subscription) -> Iterator[tuple[bytes, int]]:
         yield raw, int(info["received_timestamp"])
 
 
-def align_timers(nodes: Sequence[Node]) -> None:
-    """Start every timer of ``nodes`` now, so that timers whose periods divide each other fire together.
+#: Timers faster than this are the sample-rate work that :func:`align_timers` puts in phase.
+ALIGNED_MAX_PERIOD_S = 0.1
 
-    Each executor wake-up costs rclpy 0.3-0.6 ms of CPU on a two-core x86 machine, whatever
-    it then runs (``benchmarks/bench_live_ros.py`` measures it): the model tick (5 ms), the
-    IMU poll (10 ms), the comparator's drain (20 ms) and the rotor profile (10 ms), started
-    at different moments while the nodes were built, woke the executor separately.  In
-    phase, one wake-up runs every timer then due, the nodes in the order they were added.
+
+def align_timers(nodes: Sequence[Node]) -> None:
+    """Start the sample-rate timers of ``nodes`` now, so that those whose periods divide each other fire together.
+
+    Each executor wake-up costs rclpy 0.3-1 ms of CPU on this two-core VM, whatever it then
+    runs (``benchmarks/bench_live_ros.py`` measures it): the model tick (5 ms), the IMU poll
+    (10 ms), the rotor profile (10 ms) and the comparator's drain (50 ms), started at
+    different moments while the nodes were built, woke the executor separately.  In phase,
+    one wake-up runs every timer then due.  The once-a-second housekeeping (diagnostics,
+    temperatures, reports) keeps the phases it was created with: all of it in the same
+    wake-up as the sample-rate work held the next model tick back by ~10 ms.
     """
     for node in nodes:
         for timer in node.timers:
-            timer.reset()
+            if timer.timer_period_ns < ALIGNED_MAX_PERIOD_S * 1e9:
+                timer.reset()
 
 
 def one_blas_thread() -> None:
