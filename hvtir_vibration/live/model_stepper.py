@@ -18,9 +18,9 @@ late) *rewinds* the model: it steps again from a checkpoint before the stamp wit
 command in its place, so what follows is what an on-time command would give; the few
 samples already published in between stay as they were (counted in ``rewinds``).
 Later still, it counts from the next grid sample.  Before the first command the rotors
-are held at hover speed.  A command
-older than the timeout is *stale*: the model keeps holding it (rotor speeds do not drop
-to zero because a message is late) and the health status says so.
+are held at hover speed.  A command older than the timeout is *stale*: the model keeps
+holding it (rotor speeds do not drop to zero because a message is late) and the health
+status says so.
 
 Clock jumps: time going back (``ros2 bag play --loop``, a restarted ``/clock``) restarts
 the model in steady hover at hover speed at the new time; time leaping forward by more
@@ -62,13 +62,13 @@ class StepBatch:
 
 @dataclass(frozen=True)
 class _Command:
-    arrival_ns: int
+    at_ns: int  # ROS time it takes effect from: its stamp, or its arrival
     speeds_rads: np.ndarray
 
 
 @dataclass(frozen=True)
 class _Contact:
-    arrival_ns: int
+    at_ns: int  # its arrival
     gripper: str
     engaged: bool
 
@@ -144,13 +144,13 @@ class ModelStepper:
         if now_ns - grid > self.max_catch_up_ns:
             return self._restart(now_ns, Restart.CLOCK_LEAP, self._apply_all_pending(now_ns))
         parts: list[ModelSamples] = []
-        due = [e for e in self._pending if e.arrival_ns <= now_ns]
-        self._pending = [e for e in self._pending if e.arrival_ns > now_ns]
-        late = [e for e in due if e.arrival_ns < grid]
+        due = [e for e in self._pending if e.at_ns <= now_ns]
+        self._pending = [e for e in self._pending if e.at_ns > now_ns]
+        late = [e for e in due if e.at_ns < grid]
         if late:
             self._rewind(late, grid)
-        for event in sorted((e for e in due if e.arrival_ns >= grid), key=lambda e: e.arrival_ns):
-            parts.append(self._advance_to(event.arrival_ns))
+        for event in sorted((e for e in due if e.at_ns >= grid), key=lambda e: e.at_ns):
+            parts.append(self._advance_to(event.at_ns))
             self._apply(event)
         parts.append(self._advance_to(now_ns))
         self._keep_checkpoint()
@@ -173,24 +173,24 @@ class ModelStepper:
         while len(self._checkpoints) > 1 and self._checkpoints[1][0] <= grid - self.max_rewind_ns:
             self._checkpoints.popleft()
         oldest = self._checkpoints[0][0]
-        self._applied = [e for e in self._applied if e.arrival_ns > oldest]
+        self._applied = [e for e in self._applied if e.at_ns > oldest]
 
     def _rewind(self, late: list[_Command | _Contact], grid_ns: int) -> None:
         """Step again from the latest checkpoint before the earliest late input, inputs in stamp order."""
-        first = min(e.arrival_ns for e in late)
+        first = min(e.at_ns for e in late)
         kept = [c for c in self._checkpoints if c[0] <= first]
         if not kept:  # later than the checkpoints reach: from the next grid sample, as it comes
             self.late_inputs += len(late)
-            for event in sorted(late, key=lambda e: e.arrival_ns):
+            for event in sorted(late, key=lambda e: e.at_ns):
                 self._apply(event)
             return
         cp_grid, checkpoint, held = kept[-1]
         self.model.restore(checkpoint)
         self._steps, self._held = checkpoint.steps, held
-        replayed = [e for e in self._applied if e.arrival_ns > cp_grid] + late
-        self._applied = [e for e in self._applied if e.arrival_ns <= cp_grid]
-        for event in sorted(replayed, key=lambda e: e.arrival_ns):
-            self._advance_to(event.arrival_ns)
+        replayed = [e for e in self._applied if e.at_ns > cp_grid] + late
+        self._applied = [e for e in self._applied if e.at_ns <= cp_grid]
+        for event in sorted(replayed, key=lambda e: e.at_ns):
+            self._advance_to(event.at_ns)
             self._apply(event)
         self._advance_to(grid_ns)
         while self._checkpoints and self._checkpoints[-1][0] > cp_grid:
@@ -206,8 +206,8 @@ class ModelStepper:
 
     def _apply_all_pending(self, now_ns: int) -> np.ndarray:
         """Apply every input that has arrived (there is no grid to place them on yet)."""
-        due = sorted((e for e in self._pending if e.arrival_ns <= now_ns), key=lambda e: e.arrival_ns)
-        self._pending = [e for e in self._pending if e.arrival_ns > now_ns]
+        due = sorted((e for e in self._pending if e.at_ns <= now_ns), key=lambda e: e.at_ns)
+        self._pending = [e for e in self._pending if e.at_ns > now_ns]
         for event in due:
             self._apply(event)
         return self._held
