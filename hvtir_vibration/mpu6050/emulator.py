@@ -33,12 +33,13 @@ import time
 from collections import deque
 from collections.abc import Callable, Iterable
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from smbus2 import i2c_msg
-from smbus2.smbus2 import I2C_M_RD, I2C_SMBUS_BLOCK_MAX
 
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError
+from hvtir_vibration.mpu6050.link import I2C_M_RD, I2C_SMBUS_BLOCK_MAX
 from hvtir_vibration.mpu6050.ranges import STANDARD_GRAVITY_MPS2, accel_range_from_bits, gyro_range_from_bits
 from hvtir_vibration.mpu6050.registers import (
     ACCEL_OUTPUT_RATE_HZ,
@@ -55,6 +56,9 @@ from hvtir_vibration.mpu6050.registers import (
     UserCtrl,
 )
 from hvtir_vibration.mpu6050.sensor_model import ChipSettings, SensorModel, SignalChain
+
+if TYPE_CHECKING:
+    from smbus2 import i2c_msg
 
 #: t (K,) in s -> (specific force (K, 3) in m/s², angular rate (K, 3) in rad/s), sensor frame.
 Truth = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]

@@ -16,14 +16,18 @@ import contextlib
 import errno
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Protocol, TypeVar
-
-from smbus2 import i2c_msg
-from smbus2.smbus2 import I2C_SMBUS_BLOCK_MAX
+from typing import TYPE_CHECKING, Protocol, TypeVar
 
 from hvtir_vibration.mpu6050.errors import Mpu6050BusError
 
+if TYPE_CHECKING:
+    from smbus2 import i2c_msg
+
 T = TypeVar("T")
+#: The longest SMBus block transfer (linux/i2c.h, smbus2's ``I2C_SMBUS_BLOCK_MAX``).
+I2C_SMBUS_BLOCK_MAX = 32
+#: The read flag of an ``i2c_msg`` (linux/i2c.h ``I2C_M_RD``).
+I2C_M_RD = 0x0001
 
 
 class SmbusLike(Protocol):
@@ -120,6 +124,10 @@ class I2cLink:
         if length <= I2C_SMBUS_BLOCK_MAX:
             return bytes(bus.read_i2c_block_data(self.address, register, length))
         # SMBus block reads stop at 32 bytes; a combined write-then-read has no such limit.
+        # smbus2 is imported here, where a bus is used: nodes that never touch I2C import
+        # this package (for the chip's settings) on machines without it.
+        from smbus2 import i2c_msg
+
         pointer, data = i2c_msg.write(self.address, [register]), i2c_msg.read(self.address, length)
         bus.i2c_rdwr(pointer, data)
         return bytes(data)
