@@ -75,3 +75,16 @@ def test_wrong_type_names_both_types(tmp_path: Path) -> None:
     write_bag(tmp_path / "bag", StoragePlugin.MCAP, np.zeros((10, 3)), np.zeros((1, 4)))
     with BagReader(tmp_path / "bag") as bag, pytest.raises(BagError, match="has type sensor_msgs/msg/Imu, expected"):
         bag.require(IMU_TOPIC, JOINT_STATE)
+
+
+def test_a_bug_in_the_imu_decoder_keeps_its_traceback(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Only rosbags' deserialiser errors mean a corrupt bag; our own code's errors are not hidden."""
+    import hvtir_vibration.replay.bagio as bagio
+
+    def broken(raws):  # noqa: ANN001, ANN202
+        raise ZeroDivisionError("a bug")
+
+    write_bag(tmp_path / "bag", StoragePlugin.MCAP, np.zeros((10, 3)), np.zeros((1, 4)))
+    monkeypatch.setattr(bagio, "decode_imu", broken)
+    with pytest.raises(ZeroDivisionError):
+        read(tmp_path / "bag")

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from rosbags.serde import SerdeError
 
 from hvtir_vibration import conversions
 from hvtir_vibration.messages import IMU, JOINT_STATE, typestore
@@ -73,7 +74,8 @@ class BagReader:
         try:
             self._reader = Reader(self.path)
             self._reader.open()
-        except Exception as exc:  # noqa: BLE001 - rosbags raises many types on bytes that are not a bag
+        except Exception as exc:  # noqa: BLE001 - rosbags' reader and its storage libraries (zstd, lz4, sqlite,
+            # YAML: which ones depends on the rosbags version) raise many types on bytes that are not a bag
             raise BagError(f"cannot read bag {self.path}: it is corrupt, truncated or not a rosbag2 bag ({exc})") from None
         self.topics: dict[str, str] = {c.topic: c.msgtype for c in self._reader.connections}
         if not self.topics or self._reader.message_count == 0:
@@ -132,12 +134,11 @@ class BagReader:
 
     def _raw_messages(self, topics: Sequence[str]) -> Iterator[tuple[str, bytes]]:
         wanted = [c for c in self._reader.connections if c.topic in topics]
-        # Only rosbags' own reading runs inside this try (the caller's loop body does not):
-        # whatever it raises (ReaderError, a zstd or struct error...) means bad bytes.
+        # Only rosbags' own reading runs inside this try (the caller's loop body does not).
         try:
             for connection, _, raw in self._reader.messages(connections=wanted):
                 yield connection.topic, raw
-        except Exception as exc:  # noqa: BLE001
+        except Exception as exc:  # noqa: BLE001 - as in __init__: only rosbags' reading runs in this try
             raise BagError(f"cannot read bag {self.path}: it is corrupt or truncated ({exc})") from None
 
 
@@ -159,7 +160,7 @@ class _ImuCollector:
         if self._pending:
             try:
                 stamps, accel = decode_imu(self._pending)
-            except Exception as exc:  # noqa: BLE001 - rosbags' deserialiser on bytes that are not an Imu
+            except SerdeError as exc:  # rosbags' deserialiser on bytes that are not an Imu
                 raise BagError(
                     f"{self._path}: topic {self._topic!r}: an Imu message cannot be deserialised, the bag is corrupt ({exc})"
                 ) from None
@@ -196,7 +197,7 @@ class _CommandCollector:
     def add(self, raw: bytes) -> None:
         try:
             msg = self._store.deserialize_cdr(raw, JOINT_STATE)
-        except Exception as exc:  # noqa: BLE001 - rosbags' deserialiser on bytes that are not a JointState
+        except SerdeError as exc:  # rosbags' deserialiser on bytes that are not a JointState
             raise BagError(
                 f"{self._path}: topic {self._topic!r}: a JointState message cannot be deserialised, "
                 f"the bag is corrupt ({exc})"
