@@ -25,7 +25,6 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-smbus2-pip</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
-  <exec_depend>python3-threadpoolctl</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

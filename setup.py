@@ -29,7 +29,6 @@ setup(
         "PyYAML>=6.0",
         "smbus2>=0.4",
         "rosbags>=0.10",
-        "threadpoolctl>=3.1",
     ],
     extras_require={
         "test": ["pytest>=7"],

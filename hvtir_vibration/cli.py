@@ -39,6 +39,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    if list(sys.argv[1:] if argv is None else argv)[:1] == ["bringup"]:
+        import hvtir_vibration.nodes  # noqa: F401 - its BLAS limit must come before the commands load numpy
     args = build_parser().parse_args(argv)
     try:
         return int(args._module.run(args) or 0)

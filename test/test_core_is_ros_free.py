@@ -37,3 +37,24 @@ def test_the_i2c_constants_are_smbus2s():
     from hvtir_vibration.mpu6050.link import I2C_M_RD, I2C_SMBUS_BLOCK_MAX
 
     assert (I2C_M_RD, I2C_SMBUS_BLOCK_MAX) == (smbus2.I2C_M_RD, smbus2.I2C_SMBUS_BLOCK_MAX)
+
+
+@pytest.mark.parametrize("entry", [
+    "import hvtir_vibration.nodes.model_node",  # as ros2 run's console script does (rclpy or not)
+    "from hvtir_vibration import cli\ntry:\n    cli.main(['bringup', '--help'])\nexcept SystemExit:\n    pass",
+])
+def test_the_node_entry_points_limit_blas_to_one_thread_before_numpy_loads(entry):
+    code = ("import os, sys\n"
+            "for v in ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS'): os.environ.pop(v, None)\n"
+            "import hvtir_vibration.nodes as nodes\n"
+            "sys.modules.pop('hvtir_vibration.nodes')\n"
+            "os.environ.pop('OPENBLAS_NUM_THREADS')\n"
+            "seen = []\n"
+            "class Watch:\n"
+            "    def find_spec(self, name, path=None, target=None):\n"
+            "        if name == 'numpy': seen.append(os.environ.get('OPENBLAS_NUM_THREADS'))\n"
+            "sys.meta_path.insert(0, Watch())\n"
+            f"try:\n    exec({entry!r})\nexcept ImportError:\n    pass\n"
+            "assert seen[:1] == ['1'], seen\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr

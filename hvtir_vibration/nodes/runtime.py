@@ -261,19 +261,6 @@ def align_timers(nodes: Sequence[Node]) -> None:
                 timer.reset()
 
 
-def one_blas_thread() -> None:
-    """Limit numpy's and scipy's BLAS to one thread for the rest of the process.
-
-    The nodes multiply small matrices every few milliseconds, where BLAS worker threads gain
-    nothing; waking and spinning beside the executor on a two-core machine they stalled a
-    10 000-sample correlation for ~20 ms instead of 3 ms.  threadpoolctl does this at run
-    time, whatever imported numpy first (an environment variable must be set before that).
-    """
-    from threadpoolctl import threadpool_limits
-
-    threadpool_limits(limits=1, user_api="blas")
-
-
 def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = None) -> int:
     """The Jazzy pattern: init, spin one single-threaded executor, Ctrl-C, shut down, destroy, try_shutdown.
 
@@ -281,7 +268,6 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     thread serves every node: a multi-threaded executor costs more per callback and buys
     nothing here.  A configuration error while the nodes are built is printed on one line (exit 2).
     """
-    one_blas_thread()
     rclpy.init(args=list(args) if args is not None else sys.argv)
     nodes: list[Node] = []
     executor = SingleThreadedExecutor()
