@@ -169,8 +169,8 @@ class StampedEncoder:
         if self.encode(np.array([probe_ns]), probe[None, :])[0] != expected:
             raise AssertionError(f"{msgtype}: the patched template differs from rosbags' serialisation")
 
-    def encode_block(self, stamp_ns: np.ndarray, values: np.ndarray) -> np.ndarray:
-        """The messages as rows (K, size) of one uint8 array, stamps (K,) ns, ``values`` (K, count)."""
+    def encode(self, stamp_ns: np.ndarray, values: np.ndarray) -> list[bytes]:
+        """One serialised message per stamp (K,) ns, with ``values`` (K, count)."""
         stamp_ns = np.asarray(stamp_ns, dtype=np.int64)
         values = np.asarray(values, dtype="<f8").reshape(stamp_ns.size, self.count)
         block = np.empty((stamp_ns.size, self.size), dtype=np.uint8)
@@ -180,12 +180,7 @@ class StampedEncoder:
         block[:, _HEADER + 4:_HEADER + 8] = nanosec.astype("<u4").view(np.uint8).reshape(-1, 4)
         for (start, end), first, last in zip(self._spans, self._splits[:-1], self._splits[1:]):
             block[:, start:end] = np.ascontiguousarray(values[:, first:last]).view(np.uint8)
-        return block
-
-    def encode(self, stamp_ns: np.ndarray, values: np.ndarray) -> list[bytes]:
-        """One serialised message per stamp (K,) ns, with ``values`` (K, count)."""
-        flat = self.encode_block(stamp_ns, values).tobytes()
-        size = self.size
+        flat, size = block.tobytes(), self.size
         return [flat[i:i + size] for i in range(0, len(flat), size)]
 
 

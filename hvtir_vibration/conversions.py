@@ -106,15 +106,6 @@ def imu(
     )
 
 
-def imu_specific_force(msg) -> tuple[int, np.ndarray]:  # noqa: ANN001
-    """(stamp ns, specific force (3,) m/s^2) of an Imu message; non-finite values are refused."""
-    a = msg.linear_acceleration
-    accel = np.array([a.x, a.y, a.z], dtype=float)
-    if not np.all(np.isfinite(accel)):
-        raise MessageError(f"Imu linear_acceleration is not finite: {accel.tolist()}")
-    return stamp_to_ns(msg.header.stamp), accel
-
-
 # -- model outputs, health, metrics ---------------------------------------------------------
 def contact_wrench(types: MessageTypes, ns: int, frame_id: str, force_z_n: float):  # noqa: ANN201
     zero = types.Vector3(x=0.0, y=0.0, z=0.0)

@@ -20,7 +20,8 @@ def test_the_streaming_detector_finds_each_landing_once():
     windows = feed(detector, stamps, speeds)
     assert len(windows) == 2
     assert windows[0] == pytest.approx((1.5, 3.5)) and windows[1] == pytest.approx((7.51, 9.51))
-    assert not detector.landing
+    # each landing closed: the rotors staying stopped open no third one
+    assert feed(detector, stamps[-1] + 0.01 * np.arange(1, 50), np.zeros((49, 4))) == []
 
 
 def test_a_dip_back_to_hover_is_no_landing():

@@ -30,11 +30,6 @@ class LandingDetector:
         self._previous: float | None = None
         self._start: float | None = None
 
-    @property
-    def landing(self) -> bool:
-        """Whether a deceleration has begun and not yet ended."""
-        return self._start is not None
-
     def on_command(self, t: float, speeds_rads: np.ndarray) -> tuple[float, float] | None:
         """The landing's window if this command ends one, else None."""
         mean = float(np.mean(speeds_rads))
