@@ -54,7 +54,8 @@ def test_the_node_entry_points_limit_blas_to_one_thread_before_numpy_loads(entry
             "    def find_spec(self, name, path=None, target=None):\n"
             "        if name == 'numpy': seen.append(os.environ.get('OPENBLAS_NUM_THREADS'))\n"
             "sys.meta_path.insert(0, Watch())\n"
-            f"try:\n    exec({entry!r})\nexcept ImportError:\n    pass\n"
+            f"try:\n    exec({entry!r})\nexcept ImportError:\n    pass\n"  # no rclpy here: the node stops at it
+            "import numpy\n"  # loaded by the entry already, or first now
             "assert seen[:1] == ['1'], seen\n")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr

@@ -22,7 +22,7 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from hvtir_vibration import conversions, topics
-from hvtir_vibration.cdr import StampedEncoder, imu_encoder
+from hvtir_vibration.cdr import imu_encoder
 from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.live.imu_poller import CalibrationRun, SensorBatch, SensorPoller, SensorSettings
 from hvtir_vibration.model.offsets import apply_offsets
@@ -34,7 +34,8 @@ from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Emulator, Mpu6050Error
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    CONTACT_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns, polled_commands, sensor_publisher, spin,
+    CONTACT_QOS, DiagnosticsPublisher, EncodedStream, PolledGroup, declare, now_ns, polled_commands,
+    sensor_publisher, spin,
     take_commands,
 )
 
@@ -44,11 +45,10 @@ CALIBRATION_PATIENCE = 3.0
 
 
 class _SensorIo:
-    def __init__(self, poller: SensorPoller, data, temperature, encoder: StampedEncoder):  # noqa: ANN001 - rclpy
+    def __init__(self, poller: SensorPoller, data: EncodedStream, temperature):  # noqa: ANN001 - rclpy publisher
         self.poller = poller
         self.data = data
         self.temperature = temperature
-        self.encoder = encoder
 
 
 class _Until:
@@ -83,10 +83,11 @@ class ImuNode(Node):
             poller = SensorPoller(sensor, factories[sensor.name], reopen_interval_s=settings.reopen_interval_s)
             io = _SensorIo(
                 poller,
-                sensor_publisher(self, types.Imu, topics.measured_imu(sensor.name)),
+                EncodedStream(self, types.Imu, topics.measured_imu(sensor.name), imu_encoder(
+                    sensor.frame_id, gyro=sensor.chip.fifo_gyro,
+                    accel_stddev_mps2=sensor.accel_stddev_mps2, gyro_stddev_rads=sensor.gyro_stddev_rads,
+                )),
                 sensor_publisher(self, types.Temperature, topics.measured_temperature(sensor.name)),
-                imu_encoder(sensor.frame_id, gyro=sensor.chip.fifo_gyro,
-                            accel_stddev_mps2=sensor.accel_stddev_mps2, gyro_stddev_rads=sensor.gyro_stddev_rads),
             )
             self.sensors.append(io)
             self.create_service(
@@ -152,10 +153,7 @@ class ImuNode(Node):
 
     def _publish(self, io: _SensorIo, batch: SensorBatch) -> None:
         values = batch.accel_mps2 if batch.gyro_rads is None else np.hstack([batch.accel_mps2, batch.gyro_rads])
-        publish = io.data.publish
-        # pre-serialised CDR: rclpy publishes bytes for about a tenth of a message object's cost
-        for raw in io.encoder.encode(batch.stamps_ns, values):
-            publish(raw)
+        io.data.publish(batch.stamps_ns, values)
 
     def _publish_temperatures(self) -> None:
         for io in self.sensors:

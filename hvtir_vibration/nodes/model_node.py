@@ -10,13 +10,12 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 
 from hvtir_vibration import conversions, topics
-from hvtir_vibration.cdr import StampedEncoder, imu_encoder, wrench_encoder
+from hvtir_vibration.cdr import imu_encoder, wrench_encoder
 from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.live.health import DelayMeter, Level, RateMeter, Status
@@ -25,26 +24,19 @@ from hvtir_vibration.live.specs import MODEL_NODE, model_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    CONTACT_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns, on_dynamic_change, polled_commands,
-    sensor_publisher, spin, take_commands,
+    CONTACT_QOS, DiagnosticsPublisher, EncodedStream, PolledGroup, declare, now_ns, on_dynamic_change,
+    polled_commands, spin, take_commands,
 )
 
 NODE_NAME = "model_node"
 
 
 class _Channel:
-    """One published stream: its publisher, its serialiser, and the model column it carries."""
+    """One published stream and the model column it carries."""
 
-    def __init__(self, publisher, encoder: StampedEncoder, column: int):  # noqa: ANN001 - rclpy publisher
-        self.publisher = publisher
-        self.encoder = encoder
+    def __init__(self, stream: EncodedStream, column: int):
+        self.stream = stream
         self.column = column
-
-    def publish(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
-        # pre-serialised CDR: rclpy publishes bytes for about a tenth of a message object's cost
-        publish = self.publisher.publish
-        for raw in self.encoder.encode(stamps_ns, values):
-            publish(raw)
 
 
 class ModelNode(Node):
@@ -60,8 +52,7 @@ class ModelNode(Node):
         self._imus = [
             (
                 _Channel(
-                    sensor_publisher(self, types.Imu, topics.predicted_imu(imu.point)),
-                    imu_encoder(imu.frame_id),
+                    EncodedStream(self, types.Imu, topics.predicted_imu(imu.point), imu_encoder(imu.frame_id)),
                     model.imu_names.index(imu.point),
                 ),
                 imu.mounting.up_in_sensor,
@@ -70,8 +61,8 @@ class ModelNode(Node):
         ]
         self._wrenches = [
             _Channel(
-                sensor_publisher(self, types.WrenchStamped, topics.contact_wrench(g)),
-                wrench_encoder(topics.contact_frame(g)),
+                EncodedStream(self, types.WrenchStamped, topics.contact_wrench(g),
+                              wrench_encoder(topics.contact_frame(g))),
                 model.output_names.index(f"contact_{g}"),
             )
             for g in GRIPPERS
@@ -142,9 +133,9 @@ class ModelNode(Node):
     def _publish(self, batch: StepBatch) -> None:
         forces = batch.samples.specific_force_mps2
         for channel, up in self._imus:
-            channel.publish(batch.stamps_ns, forces[:, channel.column, None] * up[None, :])
+            channel.stream.publish(batch.stamps_ns, forces[:, channel.column, None] * up[None, :])
         for channel in self._wrenches:
-            channel.publish(batch.stamps_ns, batch.samples.outputs[:, channel.column])
+            channel.stream.publish(batch.stamps_ns, batch.samples.outputs[:, channel.column])
 
     def _publish_diagnostics(self) -> None:
         now = now_ns(self)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Iterator, Sequence
 
+import numpy as np
 import rclpy
 from rclpy.callback_groups import CallbackGroup
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
@@ -17,6 +18,7 @@ from sensor_msgs.msg import JointState
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
 from hvtir_vibration import conversions
+from hvtir_vibration.cdr import StampedEncoder
 from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.live.health import Status
 from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
@@ -192,6 +194,24 @@ def publisher(node: Node, msg_type: type, topic: str, qos: QoSProfile) -> Publis
 def sensor_publisher(node: Node, msg_type: type, topic: str) -> Publisher:
     """A SENSOR_QOS publisher of a sensor stream (the 1 kHz ones publish pre-serialised bytes)."""
     return publisher(node, msg_type, topic, SENSOR_QOS)
+
+
+class EncodedStream:
+    """A SENSOR_QOS stream published as pre-serialised CDR, made in bulk by ``encoder``.
+
+    rclpy publishes bytes for about a tenth of a message object's cost, and the messages
+    stay ordinary ones for any subscriber.
+    """
+
+    def __init__(self, node: Node, msg_type: type, topic: str, encoder: StampedEncoder):
+        self._publisher = sensor_publisher(node, msg_type, topic)
+        self._encoder = encoder
+
+    def publish(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+        """One message per stamp (K,) ns with ``values`` (K, the encoder's count)."""
+        publish = self._publisher.publish
+        for raw in self._encoder.encode(stamps_ns, values):
+            publish(raw)
 
 
 def polled_subscription(node: Node, msg_type: type, topic: str, group: PolledGroup) -> Subscription:
