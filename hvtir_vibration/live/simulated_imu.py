@@ -25,8 +25,8 @@ from hvtir_vibration.mpu6050 import EmulatedBus, Mpu6050, Mpu6050Emulator, Senso
 TRUTH_HISTORY_S = 1.0
 #: The truth is stepped this far past the latest time a chip asks for (s).  Each chip asks
 #: for new times at every transaction; stepping the model a sample at a time for each cost
-#: more than the chips themselves.  The price: the simulated robot answers a rotor command
-#: up to this late (a command is applied at the first grid sample not yet stepped).
+#: more than the chips themselves.  A rotor command stamped inside the stepped span rewinds
+#: the truth (``ModelStepper``); only samples a chip has already taken keep the old command.
 TRUTH_LOOKAHEAD_S = 0.005
 
 
