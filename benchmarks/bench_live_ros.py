@@ -41,6 +41,7 @@ except ImportError as exc:  # the ROS-free install: nothing to measure here
     sys.exit(0)
 
 from hvtir_vibration import topics
+from hvtir_vibration.live.bringup import NODES
 from hvtir_vibration.nodes.runtime import DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS
 
 TICKS = os.sysconf("SC_CLK_TCK")
@@ -49,7 +50,6 @@ PREDICTED = [topics.predicted_imu(p) for p in ("gripper_e", "gripper_f", "line_e
     topics.contact_wrench(g) for g in ("e", "f")]
 MEASURED = [topics.measured_imu(s) for s in topics.MEASURED_SENSORS]
 PROBED = [topics.predicted_imu("gripper_e"), topics.contact_wrench("e"), topics.measured_imu("gripper")]
-NODES = ("model_node", "imu_node", "comparator_node", "rotor_profile")
 
 
 def cpu_s(pids: list[int]) -> float:
