@@ -134,16 +134,27 @@ def stamp_ns(raw: bytes) -> int:
     return sec * 1_000_000_000 + int.from_bytes(raw[8:12], "little")
 
 
+def missing_stamps(unique_ns: np.ndarray) -> int:
+    """Samples missing from a stream of sorted distinct stamps: the gaps over 1.5 of its median period.
+
+    Counted from the gaps, not from the span over a nominal 1 ms: a chip's clock runs up to
+    ±1 % off, and its stamps with it (the model's grid is exact either way).
+    """
+    gaps = np.diff(unique_ns)
+    period = float(np.median(gaps))
+    long = gaps[gaps > 1.5 * period]
+    return int(np.sum(np.round(long / period) - 1))
+
+
 def stream_figures(arrivals: list[tuple[int, int]]) -> dict[str, float]:
     arr = np.array(arrivals, dtype=np.int64).reshape(-1, 2)
     if len(arr) < 2:
         return {"messages": float(len(arr))}
     stamps = np.sort(arr[:, 1])
     unique = np.unique(stamps)
-    expected = int(round((unique[-1] - unique[0]) / 1e6)) + 1
     delay_ms = (arr[:, 0] - arr[:, 1]) / 1e6
     return {
-        "messages": float(len(arr)), "missing": float(max(0, expected - len(unique))),
+        "messages": float(len(arr)), "missing": float(missing_stamps(unique)),
         "duplicate": float(len(stamps) - len(unique)),
         "delay p50 (ms)": float(np.percentile(delay_ms, 50)), "delay p99 (ms)": float(np.percentile(delay_ms, 99)),
         "delay max (ms)": float(delay_ms.max()),
@@ -226,8 +237,7 @@ def record_check(bag: Path, landings: dict[str, dict[str, float]], work: Path) -
     interval 0–1.5 s after the first measured sample (replay counts from the first command).
     """
     stamps = recorded_stamps(bag)
-    missing = {t: int(round((s[-1] - s[0]) / 1e6)) + 1 - s.size
-               for t, s in stamps.items() if "imu" in t or "wrench" in t}
+    missing = {t: missing_stamps(s) for t, s in stamps.items() if "imu" in t or "wrench" in t}
     first_measured = min(int(stamps[f"/{topics.measured_imu(s)}"][0]) for s in topics.MEASURED_SENSORS)
     still_from = (first_measured - int(stamps[f"/{topics.ROTOR_COMMAND}"][0])) / 1e9
     out = work / "replay"
