@@ -187,6 +187,7 @@ def run(args: argparse.Namespace, work: Path) -> dict:
                             *overrides.get(n, [])], work / f"{n}.log") for n in NODES]
     else:
         extra = ["--params-dir", str(args.params_dir)] if args.params_dir else []
+        extra += ["--over-dds"] if args.over_dds else []
         processes = [start([py, "-m", "hvtir_vibration", "bringup", "--simulated", *extra], work / "bringup.log")]
     node = Node("bench_live_probe")
     arrivals: dict[str, list[tuple[int, int]]] = {t: [] for t in PROBED}
@@ -254,6 +255,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=60.0, help="s measured (the landing is in the first 6 s)")
     parser.add_argument("--separate", action="store_true", help="the four nodes as four processes")
+    parser.add_argument("--over-dds", action="store_true",
+                        help="bringup's --over-dds: the comparator takes its streams over DDS, not in process")
     parser.add_argument("--record", action="store_true", help="also ros2 bag record, then replay the recording")
     parser.add_argument("--params-dir", type=Path, help="bringup's --params-dir (default: the shipped params)")
     parser.add_argument("--json", type=Path, help="write the figures here too")
@@ -285,7 +288,7 @@ def _value(diag: dict[str, dict[str, str]], name: str, key: str) -> str:
 
 
 def print_report(report: dict, args: argparse.Namespace) -> None:
-    mode = "4 processes" if args.separate else "one process (bringup)"
+    mode = "4 processes" if args.separate else "one process (bringup" + (" --over-dds)" if args.over_dds else ")")
     print(f"bringup --simulated, {mode}, {args.duration:g} s incl. the landing, synthetic (emulated chips)")
     floor = report["rclpy floor"]
     print("rclpy floor (baseline, this run): " + ", ".join(f"{k} {v:.1f}" for k, v in floor.items()))

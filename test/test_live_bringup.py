@@ -25,7 +25,7 @@ def test_real_robot_plan_has_three_nodes_with_their_params_files():
 def test_simulated_plan_adds_the_command_source_and_switches_the_sensors():
     p = plan(parse(["--simulated", "--offset", "contact.stiffness*=0.8", "--profile", "p.csv"]))
     nodes = {n.name: n for n in p.nodes}
-    assert list(nodes) == ["model_node", "imu_node", "comparator_node", "rotor_profile"]
+    assert list(nodes) == ["rotor_profile", "model_node", "imu_node", "comparator_node"]
     assert dict(nodes["imu_node"].overrides) == {"source": "simulated", "simulated_offsets": ["contact.stiffness*=0.8"]}
     assert dict(nodes["rotor_profile"].overrides) == {"profile": "p.csv"}
 

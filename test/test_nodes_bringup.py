@@ -7,27 +7,35 @@ rclpy = pytest.importorskip("rclpy")
 
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
+from sensor_msgs.msg import Imu  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 
 from hvtir_vibration import topics  # noqa: E402
 from hvtir_vibration.live.bringup import add_arguments, plan  # noqa: E402
 from hvtir_vibration.nodes.bringup import make_nodes  # noqa: E402
-from hvtir_vibration.nodes.runtime import COMMAND_QOS  # noqa: E402
+from hvtir_vibration.nodes.runtime import COMMAND_QOS, SENSOR_QOS  # noqa: E402
 from rclpy_harness import spin_until  # noqa: E402
 
 
-def test_the_simulated_chain_produces_metrics():
+@pytest.mark.parametrize("over_dds", [False, True], ids=["in process", "over DDS"])
+def test_the_simulated_chain_produces_metrics(over_dds):
     parser = argparse.ArgumentParser()
     add_arguments(parser)
     rclpy.init(args=[])
     nodes = []
     try:
-        nodes = make_nodes(plan(parser.parse_args(["--simulated"])))
-        assert [n.get_name() for n in nodes] == ["model_node", "imu_node", "comparator_node", "rotor_profile"]
+        nodes = make_nodes(plan(parser.parse_args(["--simulated", *(["--over-dds"] if over_dds else [])])))
+        assert [n.get_name() for n in nodes] == ["rotor_profile", "model_node", "imu_node", "comparator_node"]
+        comparator = nodes[3]
+        assert {i.source for i in comparator.in_process_inputs} == {"over DDS" if over_dds else "in process"}
+        imu_subscriptions = [s for s in comparator.subscriptions if s.msg_type is Imu]
+        assert len(imu_subscriptions) == (6 if over_dds else 0)  # nothing heard twice
         probe = Node("probe")
         nodes.append(probe)
-        metrics = []
+        metrics, measured = [], []
         probe.create_subscription(Float64MultiArray, topics.comparison_metrics("gripper"), metrics.append, COMMAND_QOS)
+        # the streams handed over in process are still published for everyone else
+        probe.create_subscription(Imu, topics.measured_imu("gripper"), measured.append, SENSOR_QOS)
         executor = SingleThreadedExecutor()  # as runtime.spin runs them
         for node in nodes:
             executor.add_node(node)
@@ -39,6 +47,7 @@ def test_the_simulated_chain_produces_metrics():
             return values["sliding.n"] > 500
 
         assert spin_until(executor, compared, timeout_s=30.0)
+        assert spin_until(executor, lambda: len(measured) > 10, timeout_s=5.0)
         executor.shutdown()
     finally:
         for node in nodes:

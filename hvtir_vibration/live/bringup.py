@@ -15,8 +15,8 @@ from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model.offsets import ModelOffset
 from hvtir_vibration.paths import shipped_config
 
-#: Node name -> its params file under config/params/.
-NODES = ("model_node", "imu_node", "comparator_node", "rotor_profile")
+#: Every node bringup can start, in the order it starts them (each has config/params/<node>.yaml).
+NODES = ("rotor_profile", "model_node", "imu_node", "comparator_node")
 
 
 @dataclass(frozen=True)
@@ -31,6 +31,8 @@ class NodePlan:
 class BringupPlan:
     nodes: tuple[NodePlan, ...]
     ros_args: tuple[str, ...]
+    #: hand the 1 kHz streams to the comparator in process rather than over DDS
+    in_process: bool = True
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -42,6 +44,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --simulated: offset of the measured model (repeatable), e.g. contact.stiffness*=0.8")
     parser.add_argument("--profile", default=None,
                         help="with --simulated: 'landing' (default) or a rotor profile CSV file")
+    parser.add_argument("--over-dds", action="store_true",
+                        help="the comparator takes the IMU streams over DDS, as a separate process would, "
+                             "rather than being handed them in process (they are published either way)")
 
 
 def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
@@ -65,7 +70,14 @@ def plan(args: argparse.Namespace, ros_args: Sequence[str] = ()) -> BringupPlan:
         raise ConfigError("--offset and --profile only apply with --simulated")
     for offset in args.offset:
         ModelOffset.parse(offset)  # refuse a typo before anything starts
-    nodes = [NodePlan("model_node", params_file(args.params_dir, "model_node"))]
+    nodes: list[NodePlan] = []
+    if args.simulated:
+        # the command source first: in a shared wake-up its timer runs before the others', so
+        # the model and the simulated robot take a command the moment it is stamped instead of
+        # a wake-up later (the simulated robot, already stepped past the stamp, would rewind)
+        profile = (("profile", args.profile),) if args.profile else ()
+        nodes.append(NodePlan("rotor_profile", params_file(args.params_dir, "rotor_profile"), profile))
+    nodes.append(NodePlan("model_node", params_file(args.params_dir, "model_node")))
     imu_overrides: list[tuple[str, object]] = []
     if args.simulated:
         imu_overrides.append(("source", "simulated"))
@@ -73,7 +85,4 @@ def plan(args: argparse.Namespace, ros_args: Sequence[str] = ()) -> BringupPlan:
             imu_overrides.append(("simulated_offsets", list(args.offset)))
     nodes.append(NodePlan("imu_node", params_file(args.params_dir, "imu_node"), tuple(imu_overrides)))
     nodes.append(NodePlan("comparator_node", params_file(args.params_dir, "comparator_node")))
-    if args.simulated:
-        profile = (("profile", args.profile),) if args.profile else ()
-        nodes.append(NodePlan("rotor_profile", params_file(args.params_dir, "rotor_profile"), profile))
-    return BringupPlan(tuple(nodes), tuple(ros_args))
+    return BringupPlan(tuple(nodes), tuple(ros_args), in_process=not args.over_dds)

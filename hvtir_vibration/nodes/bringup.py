@@ -2,7 +2,9 @@
 
 No launch file: each node gets its params file through ``cli_args`` and the plan's
 overrides through ``parameter_overrides`` (which win over the file), and all spin on one
-single-threaded executor; Ctrl-C stops them cleanly (``runtime.spin``).
+single-threaded executor; Ctrl-C stops them cleanly (``runtime.spin``).  The comparator is
+handed the 1 kHz streams it compares in process (``runtime.connect_in_process``) unless
+``--over-dds``; they are published on their topics either way.
 """
 from __future__ import annotations
 
@@ -19,7 +21,7 @@ from hvtir_vibration.nodes.comparator_node import ComparatorNode
 from hvtir_vibration.nodes.imu_node import ImuNode
 from hvtir_vibration.nodes.model_node import ModelNode
 from hvtir_vibration.nodes.rotor_profile_node import RotorProfileNode
-from hvtir_vibration.nodes.runtime import spin
+from hvtir_vibration.nodes.runtime import connect_in_process, spin
 
 _CLASSES = {"model_node": ModelNode, "imu_node": ImuNode, "comparator_node": ComparatorNode,
             "rotor_profile": RotorProfileNode}
@@ -32,6 +34,11 @@ def make_nodes(bringup: BringupPlan) -> list[Node]:
             cli_args=["--ros-args", "--params-file", str(node.params_file)],
             parameter_overrides=[Parameter(name, value=value) for name, value in node.overrides],
         ))
+    if bringup.in_process:
+        handed = connect_in_process(nodes)
+        if handed:
+            nodes[0].get_logger().info(f"{len(handed)} streams handed to their consumers in process: "
+                                       + ", ".join(handed))
     return nodes
 
 

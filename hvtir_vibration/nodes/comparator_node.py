@@ -22,13 +22,14 @@ from hvtir_vibration import conversions, topics
 from hvtir_vibration.cdr import ImuDecoder
 from hvtir_vibration.compare import LandingDetector, MeasuredVibration
 from hvtir_vibration.conversions import NS_PER_S, MessageError
+from hvtir_vibration.live.handed import HandedSamples
 from hvtir_vibration.live.health import DelayMeter, FreshnessMonitor, Level, Status
 from hvtir_vibration.live.pairing import LivePair, WindowReport, metric_labels, metric_values
 from hvtir_vibration.live.specs import COMPARATOR_NODE, ComparedPair, comparator_node_settings
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    COMMAND_QOS, SUMMARY_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns, on_dynamic_change,
-    polled_commands, polled_subscription, publisher, spin, take_all, take_commands,
+    COMMAND_QOS, SUMMARY_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns,
+    on_dynamic_change, polled_commands, polled_subscription, publisher, spin, take_all, take_commands,
 )
 
 NODE_NAME = "comparator_node"
@@ -44,27 +45,59 @@ _SHOWN = ("max_pred", "max_meas", "max_ratio", "iqr_pred", "iqr_meas", "iqr_rati
 
 
 class _Input:
-    """One polled IMU stream of a pair: its subscription, decoder, freshness and delays."""
+    """One IMU stream of a pair, taken in bulk: its source, decoder, freshness and delays.
+
+    The source is a polled subscription, or in ``bringup`` the arrays the publishing node
+    of the same process hands over (``runtime.connect_in_process``).
+    """
 
     def __init__(self, subscription, timeout_s: float):  # noqa: ANN001 - rclpy Subscription
         self.subscription = subscription
+        self.handed: HandedSamples | None = None
         self.decoder = ImuDecoder()
         self.freshness = FreshnessMonitor(timeout_s)
         self.delay = DelayMeter()
         self.rejected = 0
 
+    def take_in_process(self, queue: HandedSamples) -> None:
+        self.subscription, self.handed = None, queue
+
+    @property
+    def source(self) -> str:
+        return "over DDS" if self.handed is None else "in process"
+
+    @property
+    def dropped(self) -> int:
+        return 0 if self.handed is None else self.handed.dropped
+
     def take(self, now: int) -> tuple[np.ndarray, np.ndarray] | None:
         """(stamps ns, specific force (K, 3)) of every queued message; bad and non-finite ones are counted, left out."""
+        taken = self._take_handed() if self.handed is not None else self._take_polled()
+        if taken is None:
+            return None
+        self.freshness.mark(now)
+        stamps, accel = taken
+        finite = np.all(np.isfinite(accel), axis=1)
+        self.rejected += int(np.count_nonzero(~finite))
+        return stamps[finite], accel[finite]
+
+    def _take_handed(self) -> tuple[np.ndarray, np.ndarray] | None:
+        taken = self.handed.take_all()  # type: ignore[union-attr]
+        if taken is None:
+            return None
+        stamps, values = taken
+        self.delay.add((time.time_ns() - stamps) / NS_PER_S)  # system clock, as the DDS take's
+        return stamps, values[:, :3]
+
+    def _take_polled(self) -> tuple[np.ndarray, np.ndarray] | None:
         taken = list(take_all(self.subscription))
         if not taken:
             return None
-        self.freshness.mark(now)
         stamps, accel, undecodable = self.decoder.decode_valid([raw for raw, _ in taken])
         if not undecodable:  # else the take times no longer line up with the stamps: this batch goes unmeasured
             self.delay.add((np.array([ns for _, ns in taken], dtype=np.int64) - stamps) / NS_PER_S)
-        finite = np.all(np.isfinite(accel), axis=1)
-        self.rejected += undecodable + int(np.count_nonzero(~finite))
-        return stamps[finite], accel[finite]
+        self.rejected += undecodable
+        return stamps, accel
 
 
 class _PairIo:
@@ -112,6 +145,10 @@ class ComparatorNode(Node):
         self.create_timer(DRAIN_PERIOD_S, self._drain)
         self.create_timer(settings.report_period_s, self._report)
         on_dynamic_change(self, COMPARATOR_NODE, self._on_parameter)
+
+    @property
+    def in_process_inputs(self) -> list[_Input]:
+        return [stream for io in self.pairs for stream in (io.predicted, io.measured)]
 
     def _on_parameter(self, name: str, value: object) -> None:
         if name == "input_timeout_s":
@@ -196,6 +233,9 @@ class ComparatorNode(Node):
             "before prediction": c.before_prediction,
             "timed out": c.timed_out, "out of order": c.out_of_order, "calibrating": c.calibrating,
             "restarts": c.restarts, "rejected messages": io.predicted.rejected + io.measured.rejected,
+            "taken": " and ".join(f"{kind} {stream.source}" for kind, stream in
+                                  (("prediction", io.predicted), ("measurement", io.measured))),
+            "dropped in process (queue full)": io.predicted.dropped + io.measured.dropped,
             "still bias (m/s^2)": io.pair.bias_mps2, "landings": self.landings,
             "max drain cost (s)": self._drain_cost_max_s,
             **io.predicted.delay.report("prediction stamp-to-take"),

@@ -108,6 +108,10 @@ class ImuNode(Node):
             + ", ".join(f"{s.name} (i2c-{s.bus} 0x{s.address:02x})" for s in settings.sensors)
         )
 
+    @property
+    def encoded_streams(self) -> list[EncodedStream]:
+        return [io.data for io in self.sensors]
+
     # -- sources -------------------------------------------------------------------------
     def _sources(self, settings: ImuNodeSettings) -> tuple[dict[str, Callable[[], Mpu6050]], Callable]:
         if not settings.simulated:

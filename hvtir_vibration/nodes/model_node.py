@@ -89,6 +89,10 @@ class ModelNode(Node):
             f"{len(self._imus)} virtual IMUs, command timeout {settings.command_timeout_s:g} s"
         )
 
+    @property
+    def encoded_streams(self) -> list[EncodedStream]:
+        return [channel.stream for channel, _ in self._imus] + [channel.stream for channel in self._wrenches]
+
     def _on_parameter(self, name: str, value: object) -> None:
         if name == "command_timeout_s":
             self.stepper.commands.timeout_s = float(value)  # type: ignore[arg-type]

@@ -3,12 +3,14 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Iterator, Sequence
+from typing import Protocol
 
 import numpy as np
 import rclpy
 from rclpy.callback_groups import CallbackGroup
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.exceptions import ParameterException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
@@ -20,6 +22,7 @@ from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReli
 from hvtir_vibration import conversions
 from hvtir_vibration.cdr import StampedEncoder
 from hvtir_vibration.errors import ConfigError, HvtirError
+from hvtir_vibration.live.handed import HandedSamples
 from hvtir_vibration.live.health import Status
 from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
 from hvtir_vibration.nodes.ros_types import rclpy_types
@@ -200,18 +203,67 @@ class EncodedStream:
     """A SENSOR_QOS stream published as pre-serialised CDR, made in bulk by ``encoder``.
 
     rclpy publishes bytes for about a tenth of a message object's cost, and the messages
-    stay ordinary ones for any subscriber.
+    stay ordinary ones for any subscriber.  A consumer in the same process can be handed
+    the arrays as well (:func:`connect_in_process`).
     """
 
     def __init__(self, node: Node, msg_type: type, topic: str, encoder: StampedEncoder):
         self._publisher = sensor_publisher(node, msg_type, topic)
         self._encoder = encoder
+        self._handed_to: list[HandedSamples] = []
+
+    @property
+    def topic(self) -> str:
+        """The fully qualified name, after namespace and remapping."""
+        return self._publisher.topic_name
+
+    def hand_to(self, queue: HandedSamples) -> None:
+        self._handed_to.append(queue)
 
     def publish(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
         """One message per stamp (K,) ns with ``values`` (K, the encoder's count)."""
+        for queue in self._handed_to:
+            queue.put(stamps_ns, values)
         publish = self._publisher.publish
         for raw in self._encoder.encode(stamps_ns, values):
             publish(raw)
+
+
+class InProcessInput(Protocol):
+    """A node's polled subscription that may take its samples in process instead."""
+
+    subscription: Subscription | None
+
+    def take_in_process(self, queue: HandedSamples) -> None: ...
+
+
+def connect_in_process(nodes: Sequence[Node]) -> list[str]:
+    """Hand each same-process stream straight to the polled inputs that subscribe to it; the topics handed.
+
+    In one process (``bringup``) a consumer of the 1 kHz streams need not take them back
+    through DDS: that costs rclpy a take and the consumer a decode per message, about a
+    fifth of a core for the comparator's six streams on this VM.  Each matched input drops
+    its DDS subscription (so nothing is received twice) and is handed the publisher's
+    arrays; the messages are still published for everyone else.  Names are compared fully
+    qualified, so namespaces and remappings count.
+    """
+    streams: dict[str, EncodedStream] = {}
+    for node in nodes:
+        for stream in getattr(node, "encoded_streams", ()):
+            streams[stream.topic] = stream
+    handed = []
+    for node in nodes:
+        for polled in getattr(node, "in_process_inputs", ()):
+            subscription = polled.subscription
+            stream = None if subscription is None else streams.get(subscription.topic_name)
+            if stream is None:
+                continue
+            node.destroy_subscription(subscription)
+            queue = HandedSamples(SENSOR_QOS.depth)
+            stream.hand_to(queue)
+            polled.take_in_process(queue)
+            handed.append(stream.topic)
+    return handed
 
 
 def polled_subscription(node: Node, msg_type: type, topic: str, group: PolledGroup) -> Subscription:
@@ -299,6 +351,12 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except _rclpy.RCLError:
+        # Ctrl-C shuts the context down from rclpy's signal handler; landing between the
+        # executor's check of the context and its making a wait set, that surfaces as
+        # "failed to initialize wait set: the given context is not valid" (seen on Jazzy)
+        if rclpy.ok():
+            raise
     except HvtirError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

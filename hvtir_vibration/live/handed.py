@@ -1,0 +1,49 @@
+"""Samples handed from a publishing node to a consumer in the same process, without DDS."""
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+
+class HandedSamples:
+    """Samples an :class:`EncodedStream` of the same process handed over, kept as a keep-last reader keeps them.
+
+    Like the DDS reader it replaces, it keeps the last ``depth`` samples; unlike it, it
+    counts what it dropped.  ROS-free, so that CI tests it.
+    """
+
+    def __init__(self, depth: int):
+        self.depth = depth
+        self.dropped = 0
+        self._stamps: deque[np.ndarray] = deque()
+        self._values: deque[np.ndarray] = deque()
+        self._count = 0
+
+    def put(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+        self._stamps.append(np.array(stamps_ns, dtype=np.int64))
+        self._values.append(np.array(values, dtype=float))
+        self._count += len(stamps_ns)
+        while self._count > self.depth:
+            excess = self._count - self.depth
+            oldest = len(self._stamps[0])
+            if oldest <= excess:
+                self._stamps.popleft()
+                self._values.popleft()
+                self._count -= oldest
+                self.dropped += oldest
+            else:
+                self._stamps[0] = self._stamps[0][excess:]
+                self._values[0] = self._values[0][excess:]
+                self._count -= excess
+                self.dropped += excess
+
+    def take_all(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(stamps (K,) ns, values (K, n)) of every sample held, oldest first; None when empty."""
+        if not self._stamps:
+            return None
+        stamps, values = np.concatenate(self._stamps), np.concatenate(self._values)
+        self._stamps.clear()
+        self._values.clear()
+        self._count = 0
+        return stamps, values
