@@ -46,6 +46,20 @@ def dlpf_setting(dlpf_cfg: int) -> DlpfSetting:
         raise ConfigError(f"dlpf_cfg must be an integer 0..6, got {dlpf_cfg!r}") from None
 
 
+@dataclass(frozen=True)
+class BiquadStateSpace:
+    """One channel of a :class:`LowPass` as z[k+1] = f z[k] + g e[k], y[k] = h z[k] + j e[k].
+
+    z is lfilter's transposed direct form II state, so an observer carrying it filters
+    exactly as the model's virtual IMU does.
+    """
+
+    f: np.ndarray  # (2, 2)
+    g: np.ndarray  # (2,)
+    h: np.ndarray  # (2,)
+    j: float
+
+
 class LowPass:
     """Streaming 2nd-order Butterworth low-pass over ``channels`` parallel signals.
 
@@ -72,6 +86,18 @@ class LowPass:
     @classmethod
     def for_dlpf(cls, dlpf_cfg: int, sample_rate_hz: float, channels: int = 1) -> LowPass:
         return cls(dlpf_setting(dlpf_cfg).accel_bandwidth_hz, sample_rate_hz, channels)
+
+    def state_space(self) -> BiquadStateSpace:
+        b0, b1, b2 = self._b
+        _, a1, a2 = self._a  # lfilter's a[0] is 1
+        return BiquadStateSpace(
+            f=np.array([[-a1, 1.0], [-a2, 0.0]]), g=np.array([b1 - a1 * b0, b2 - a2 * b0]),
+            h=np.array([1.0, 0.0]), j=float(b0),
+        )
+
+    def steady_state(self, value: float) -> np.ndarray:
+        """(2,) the state in which a constant ``value`` passes unchanged."""
+        return self._zi_unit * float(value)
 
     def reset(self, initial: np.ndarray | float) -> None:
         """Start in steady state at ``initial`` (per channel), so a constant passes unchanged."""

@@ -16,7 +16,7 @@ import numpy as np
 from hvtir_vibration.dlpf import LowPass
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model.config import GRIPPERS, ModelConfig
-from hvtir_vibration.model.discrete import BlockPropagator, discretise
+from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem, discretise
 from hvtir_vibration.model.equilibrium import is_restrained, static_displacement, unbalance_steady_state
 from hvtir_vibration.model.inputs import input_rows, integrate_phase, static_input_rows
 from hvtir_vibration.model.schedules import SpeedSchedule, as_rotor_speeds
@@ -40,6 +40,8 @@ class ModelSamples:
     imu_names: tuple[str, ...]
     specific_force_mps2: np.ndarray = field(repr=False)  # (K, q) virtual IMUs: a + g, DLPF'd
     rotor_speed_rads: np.ndarray = field(repr=False)  # (K, 4)
+    #: (K, m) the model's input rows at the samples (statespace.INPUT_NAMES: rotor forces N, g)
+    inputs: np.ndarray = field(repr=False)
 
     def __len__(self) -> int:
         return len(self.time_s)
@@ -62,6 +64,7 @@ class ModelSamples:
             first.imu_names,
             np.vstack([p.specific_force_mps2 for p in parts]),
             np.vstack([p.rotor_speed_rads for p in parts]),
+            np.vstack([p.inputs for p in parts]),
         )
 
 
@@ -173,6 +176,23 @@ class VibrationModel:
         """The continuous system of the present contact state."""
         return self._continuous[self._engaged]
 
+    @property
+    def contact_states(self) -> tuple[frozenset[str], ...]:
+        """Every set of engaged contact switches the model steps in."""
+        return tuple(self._continuous)
+
+    def continuous_system(self, engaged: frozenset[str]) -> ContinuousSystem:
+        return self._continuous[frozenset(engaged)]
+
+    def discrete_system(self, engaged: frozenset[str]) -> DiscreteSystem:
+        """The exact first-order-hold discretisation at ``dt`` the model steps with in that contact state."""
+        return self._propagators[frozenset(engaged)].system
+
+    @property
+    def input_row(self) -> np.ndarray:
+        """(m,) the input at the latest grid sample (first-order hold: the next step starts from it)."""
+        return self._u.copy()
+
     def reset(
         self, time_s: float, speeds_rads: np.ndarray, engaged: frozenset[str] | None = None,
         *, phase_clock_s: float | None = None,
@@ -255,4 +275,4 @@ class VibrationModel:
         specific = outputs[:, self._imu_columns] + self.config.gravity
         if self._lowpass is not None:
             specific = self._lowpass.apply(specific)
-        return ModelSamples(times, self.output_names, outputs, self.imu_names, specific, speeds)
+        return ModelSamples(times, self.output_names, outputs, self.imu_names, specific, speeds, u)

@@ -6,12 +6,13 @@ never a finite difference; an element force is -(k d x + c d x').
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from hvtir_vibration.model.config import ROTORS
-from hvtir_vibration.model.elements import Assembly, assemble, dof_index
+from hvtir_vibration.model.elements import Assembly, Point, assemble, dof_index
 from hvtir_vibration.model.structure import Structure
 
 INPUT_NAMES: tuple[str, ...] = tuple(f"force_rotor_{i}" for i in ROTORS) + ("gravity",)
@@ -67,3 +68,21 @@ def continuous_system(structure: Structure, engaged: frozenset[str]) -> Continuo
         d_rows.append(np.zeros(b.shape[1]))
     return ContinuousSystem(structure, frozenset(engaged), asm, b_dof, a, b,
                             np.array(c_rows), np.array(d_rows))
+
+
+def point_force_inputs(system: ContinuousSystem, points: Sequence[Point]) -> tuple[np.ndarray, np.ndarray]:
+    """(B columns (2n, r), D columns (p, r)) of vertical forces (N, up) applied at ``points``.
+
+    Extra inputs of ``system`` for forces the model does not know (an observer's
+    disturbances, a synthetic pulse): a force f at a point does the virtual work f δp, so
+    its generalised force is the point's row over the DOFs.
+    """
+    structure = system.structure
+    index = dof_index(structure.dofs)
+    n = len(structure.dofs)
+    inv_mass = np.diag(1.0 / np.diag(system.assembly.mass))
+    b_dof = np.column_stack([point.row(index) for point in points]) if points else np.zeros((n, 0))
+    b = np.vstack([np.zeros_like(b_dof), inv_mass @ b_dof])
+    d_rows = [probe.point.row(index) @ b[n:, :] for probe in structure.accelerations]
+    d_rows += [np.zeros(b.shape[1]) for _ in structure.forces]
+    return b, np.array(d_rows).reshape(len(d_rows), b.shape[1])

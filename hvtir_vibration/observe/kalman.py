@@ -1,0 +1,229 @@
+"""A Kalman filter on the augmented system: contact force, vibration and sensor bias from the IMUs.
+
+One filter per contact state (``system.augmented_system``), sharing one state and
+covariance: when a gripper engages or opens, X and P carry over and the new state's
+matrices take over.  Two ways of stepping, which give the same estimates:
+- **steady state**: with every sensor present and P at its steady-state value (a
+  discrete Riccati solution), the gain is constant and the filter is a linear
+  time-invariant system of the inputs and measurements; it is run in blocks, as the model
+  is (``BlockPropagator``), at a few µs per sample;
+- **time-varying**: where a sample is missing (an outage: time updates only, P grows), at
+  a contact switch, or until P has come back to within ``CONVERGED`` of its steady state,
+  the textbook predict/update per sample.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg import solve_discrete_are
+
+from hvtir_vibration.errors import HvtirError
+from hvtir_vibration.model import VibrationModel
+from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem
+from hvtir_vibration.observe.system import AugmentedSystem, ObservedSensor, ObserverNoise, augmented_system
+
+#: P is back at its steady state when ‖P - P_ss‖ ≤ CONVERGED ‖P_ss‖ (Frobenius).
+CONVERGED = 1e-3
+
+
+@dataclass(frozen=True)
+class ObserverSamples:
+    """Estimates at grid samples (K,); innovation and NIS are NaN where a sensor had no sample."""
+
+    time_s: np.ndarray  # (K,)
+    output_names: tuple[str, ...]  # contact_e, contact_f, then the model points
+    outputs: np.ndarray = field(repr=False)  # (K, o): contact forces N, vertical vibration m/s² (no gravity)
+    output_sigma: np.ndarray = field(repr=False)  # (K, o) 1σ of each
+    sensor_names: tuple[str, ...]
+    innovation_mps2: np.ndarray = field(repr=False)  # (K, q)
+    nis: np.ndarray = field(repr=False)  # (K, q): innovation² / its predicted variance
+    bias_mps2: np.ndarray = field(repr=False)  # (K, q)
+
+    def __len__(self) -> int:
+        return len(self.time_s)
+
+    def output(self, name: str) -> np.ndarray:
+        return self.outputs[:, self.output_names.index(name)]
+
+    def sigma(self, name: str) -> np.ndarray:
+        return self.output_sigma[:, self.output_names.index(name)]
+
+    @staticmethod
+    def concatenate(parts: Sequence[ObserverSamples]) -> ObserverSamples:
+        first = parts[0]
+        return ObserverSamples(
+            np.concatenate([p.time_s for p in parts]), first.output_names,
+            np.vstack([p.outputs for p in parts]), np.vstack([p.output_sigma for p in parts]),
+            first.sensor_names, np.vstack([p.innovation_mps2 for p in parts]),
+            np.vstack([p.nis for p in parts]), np.vstack([p.bias_mps2 for p in parts]),
+        )
+
+
+class _ContactFilter:
+    """One contact state's filter: its system and, where the Riccati equation has a solution,
+    its steady-state covariances and gain and the filter as an LTI system.
+
+    A state with no steady state (both grippers open: the robot flies free, and its height
+    is not observable from accelerometers) is stepped time-varying throughout.
+    """
+
+    def __init__(self, system: AugmentedSystem, block: int):
+        self.system = system
+        self.steady: _SteadyState | None
+        try:
+            self.steady = _SteadyState(system, block)
+        except (np.linalg.LinAlgError, ValueError):
+            self.steady = None
+
+
+class _SteadyState:
+    def __init__(self, a: AugmentedSystem, block: int):
+        prior = solve_discrete_are(a.f.T, a.h.T, a.q, a.r)
+        s = a.h @ prior @ a.h.T + a.r
+        gain = np.linalg.solve(s, a.h @ prior).T  # P H^T S^-1
+        self.posterior = prior - gain @ s @ gain.T
+        self.innovation_variance = s
+        # X+[k] = (I - L H)(F X+[k-1] + G0 u[k-1] + G1 u[k]) + L (m[k] - J u[k]), inputs w = [u, m]
+        size, m = a.g0.shape
+        q = a.h.shape[0]
+        closed = np.eye(size) - gain @ a.h
+        e0 = np.hstack([closed @ a.g0, np.zeros((size, q))])
+        e1 = np.hstack([closed @ a.g1 - gain @ a.j, gain])
+        # outputs: the estimates, then the posterior residual m - H X+ - J u (= R S^-1 times the innovation)
+        c = np.vstack([a.outputs, -a.h, np.eye(size)[a.layout.biases]])
+        d = np.vstack([np.hstack([a.output_inputs, np.zeros((a.outputs.shape[0], q))]),
+                       np.hstack([-a.j, np.eye(q)]),
+                       np.zeros((q, m + q))])
+        self.propagator = BlockPropagator(DiscreteSystem(a.dt, closed @ a.f, e0, e1, c, d), block)
+        self.residual_to_innovation = s @ np.linalg.inv(a.r)
+        self.output_sigma = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", a.outputs, self.posterior, a.outputs), 0.0))
+
+
+class ContactForceObserver:
+    """Estimates the contact forces from the model's inputs and the sensors' vertical specific force.
+
+    Feed it, per batch of grid samples, the model's input rows (``ModelSamples.inputs``,
+    from a :class:`VibrationModel` stepped open loop on the same commands) and each
+    sensor's vertical specific force (m/s², +g at rest; NaN where it has no sample).
+    """
+
+    def __init__(
+        self,
+        model: VibrationModel,
+        sensors: Sequence[ObservedSensor],
+        noise: ObserverNoise = ObserverNoise(),
+        dlpf_cfg: int | None = None,
+        block: int = 32,
+    ):
+        self.sensors = tuple(sensors)
+        self.noise = noise
+        self.dt = model.dt
+        self._filters = {
+            state: _ContactFilter(augmented_system(model, state, self.sensors, noise, dlpf_cfg), block)
+            for state in model.contact_states
+        }
+        #: P to start from where a state has no steady state of its own: the all-engaged one's
+        self._fallback_posterior = next(
+            (f.steady.posterior for _, f in sorted(self._filters.items(), key=lambda kv: -len(kv[0]))
+             if f.steady is not None), None)
+        if self._fallback_posterior is None:
+            raise HvtirError("observer: no contact state has a steady-state filter: are the sensors on the robot?")
+        first = self._filters[model.engaged].system
+        self.output_names = first.output_names
+        self.layout = first.layout
+        self.engaged = model.engaged
+        self.time_s = model.time_s
+        self.reset_from(model)
+        #: samples stepped as a time update only, per sensor (it had no measurement)
+        self.missing = np.zeros(len(self.sensors), dtype=np.int64)
+
+    # -- state ---------------------------------------------------------------------------
+    def reset_from(self, model: VibrationModel) -> None:
+        """Start at the model's present state and time: no unmodelled force, biases unknown within the datasheet's tolerance."""
+        filt = self._filters[model.engaged]
+        self._u = model.input_row
+        self._x = filt.system.initial_state(model.state, self._u)
+        self._p = (filt.steady.posterior if filt.steady is not None else self._fallback_posterior).copy()
+        biases = filt.system.layout.biases
+        self._p[biases, biases] += self.noise.initial_bias_mps2 ** 2 * np.eye(len(self.sensors))
+        self._steady = False  # until the biases are learned and P has settled
+        self.engaged = model.engaged
+        self.time_s = model.time_s
+
+    def set_contacts(self, engaged: frozenset[str]) -> None:
+        """The contact state from the present sample on: X and P carry over; P converges to the new steady state."""
+        engaged = frozenset(engaged)
+        if engaged != self.engaged:
+            self.engaged = engaged
+            self._steady = False
+
+    # -- stepping ------------------------------------------------------------------------
+    def update(self, inputs: np.ndarray, measured_mps2: np.ndarray) -> ObserverSamples:
+        """Estimates at the next K grid samples from input rows (K, m) and measurements (K, q)."""
+        inputs = np.asarray(inputs, dtype=float)
+        measured = np.asarray(measured_mps2, dtype=float).reshape(len(inputs), len(self.sensors))
+        present = np.isfinite(measured)
+        self.missing += np.count_nonzero(~present, axis=0)
+        times = self.time_s + self.dt * np.arange(1, len(inputs) + 1)
+        parts, k = [], 0
+        while k < len(inputs):
+            if self._steady and present[k].all():
+                end = k + int(np.argmin(present[k:].all(axis=1))) if not present[k:].all() else len(inputs)
+                parts.append(self._run_steady(inputs[k:end], measured[k:end]))
+            else:
+                end = k + 1
+                parts.append(self._step(inputs[k], measured[k]))
+            k = end
+        self.time_s = float(times[-1]) if len(times) else self.time_s
+        if not parts:
+            q = len(self.sensors)
+            empty = np.zeros((0, len(self.output_names)))
+            return ObserverSamples(times, self.output_names, empty, empty, self._sensor_names, np.zeros((0, q)),
+                                   np.zeros((0, q)), np.zeros((0, q)))
+        outputs, sigma, innovation, nis, bias = (np.vstack(x) for x in zip(*parts))
+        return ObserverSamples(times, self.output_names, outputs, sigma, self._sensor_names, innovation, nis, bias)
+
+    @property
+    def _sensor_names(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self.sensors)
+
+    def _run_steady(self, inputs: np.ndarray, measured: np.ndarray):  # noqa: ANN202 - a tuple of arrays
+        filt = self._filters[self.engaged].steady
+        assert filt is not None  # only stepped in steady state where there is one
+        w = np.hstack([np.vstack([self._u, inputs]), np.vstack([np.zeros(measured.shape[1]), measured])])
+        y, self._x = filt.propagator.run(self._x, w)
+        self._u = inputs[-1]
+        o, q = len(self.output_names), len(self.sensors)
+        innovation = y[:, o:o + q] @ filt.residual_to_innovation.T
+        nis = innovation ** 2 / np.diag(filt.innovation_variance)[None, :]
+        sigma = np.broadcast_to(filt.output_sigma, (len(inputs), o))
+        return y[:, :o], sigma, innovation, nis, y[:, o + q:]
+
+    def _step(self, u_next: np.ndarray, measured: np.ndarray):  # noqa: ANN202 - a tuple of arrays
+        steady = self._filters[self.engaged].steady
+        a = self._filters[self.engaged].system
+        x = a.f @ self._x + a.g0 @ self._u + a.g1 @ u_next
+        p = a.f @ self._p @ a.f.T + a.q
+        present = np.isfinite(measured)
+        innovation = np.full(len(self.sensors), np.nan)
+        nis = np.full(len(self.sensors), np.nan)
+        if present.any():
+            h, r = a.h[present], a.r[np.ix_(present, present)]
+            nu = measured[present] - h @ x - a.j[present] @ u_next
+            s = h @ p @ h.T + r
+            gain = np.linalg.solve(s, h @ p).T
+            x = x + gain @ nu
+            p = p - gain @ s @ gain.T
+            p = 0.5 * (p + p.T)
+            innovation[present] = nu
+            nis[present] = nu ** 2 / np.diag(s)
+        self._x, self._p, self._u = x, p, u_next
+        self._steady = bool(present.all() and steady is not None
+                            and np.linalg.norm(p - steady.posterior) <= CONVERGED * np.linalg.norm(steady.posterior))
+        if self._steady:
+            self._p = steady.posterior.copy()
+        outputs = a.outputs @ x + a.output_inputs @ u_next
+        sigma = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", a.outputs, p, a.outputs), 0.0))
+        return outputs[None], sigma[None], innovation[None], nis[None], x[a.layout.biases][None]

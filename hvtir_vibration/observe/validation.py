@@ -1,0 +1,121 @@
+"""Synthetic landings with a known contact force, to check the observer against the truth.
+
+**Synthetic**: the "true" robot is the lab model with parameter offsets (``model.offsets``),
+landing on the reference profile (MODEL.md §6); each sensor reads its point's vertical
+specific force through the MPU6050 signal chain the sample bag uses (datasheet noise, a
+chip drawn within the datasheet's bias and sensitivity tolerances, DLPF, quantisation).
+The observer runs on the nominal model with the same commands.  Errors are taken over the
+deceleration (the paper's window), for the whole contact force and for its dynamic part
+(the force less its 50 ms moving mean: the static part is not observable from
+accelerometers, a robot at rest reads g whatever it weighs).
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from hvtir_vibration.model import GRIPPERS, LandingProfile, ModelConfig, VibrationModel
+from hvtir_vibration.model.offsets import apply_offsets
+from hvtir_vibration.mpu6050.sensor_model import ChipSettings, SensorModel, simulate_readings
+from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
+from hvtir_vibration.observe.system import ObservedSensor, ObserverNoise
+
+#: The rig's three sensors (config/replay.yaml), read here on their vertical axis.
+LAB_SENSORS = (ObservedSensor("gripper", "gripper_e"), ObservedSensor("line_e", "line_e"),
+               ObservedSensor("line_f", "line_f"))
+#: The parameter mismatch of issue #10.
+MISMATCH = ("rotors.unbalance_amplitude*=1.3", "contact.stiffness*=0.8", "robot.gripper_arm.damping*=1.5")
+#: Width of the moving mean taken off for the dynamic part (s).
+DYNAMIC_WINDOW_S = 0.05
+
+
+#: Hover before the landing (s), in which the observer learns the sensors' biases (as the sample bag's extra hover).
+HOVER_S = 1.5
+
+
+def landing_profile(config: ModelConfig) -> LandingProfile:
+    return LandingProfile(config.rotors.hover_speed, hold_s=HOVER_S)
+
+
+@dataclass(frozen=True)
+class SyntheticLanding:
+    """A landing of the offset robot: measurements (K, q) on the grid, the true contact forces (K, 2)."""
+
+    time_s: np.ndarray
+    measured_mps2: np.ndarray
+    true_contact_n: np.ndarray
+    window_s: tuple[float, float]
+
+
+def synthetic_landing(
+    config: ModelConfig, offsets: Sequence[str], seed: int, *, dlpf_cfg: int = 3,
+    sensors: Sequence[ObservedSensor] = LAB_SENSORS, outage_s: tuple[float, float] | None = None,
+) -> SyntheticLanding:
+    """The offset robot's landing as its sensors read it; every sensor silent (NaN) over ``outage_s``."""
+    profile = landing_profile(config)
+    truth = VibrationModel(apply_offsets(config, list(offsets)) if offsets else config)
+    samples = truth.advance_to(profile.duration_s, profile)
+    rng = np.random.default_rng(seed)
+    columns = []
+    for sensor in sensors:
+        vertical = np.zeros((len(samples), 3))
+        vertical[:, 2] = samples.specific_force(sensor.point)
+        readings = simulate_readings(vertical, np.zeros_like(vertical), rng, model=SensorModel.typical(rng),
+                                     settings=ChipSettings(dlpf_cfg=dlpf_cfg))
+        columns.append(readings.accel_mps2[:, 2])
+    measured = np.column_stack(columns)
+    if outage_s is not None:
+        measured[(samples.time_s >= outage_s[0]) & (samples.time_s < outage_s[1])] = np.nan
+    forces = np.column_stack([samples.output(f"contact_{g}") for g in GRIPPERS])
+    return SyntheticLanding(samples.time_s, measured, forces, profile.ramp_window_s)
+
+
+@dataclass(frozen=True)
+class ForceErrors:
+    """RMS errors (N) over the window, per gripper (GRIPPERS order)."""
+
+    estimate_whole: np.ndarray
+    open_loop_whole: np.ndarray
+    estimate_dynamic: np.ndarray
+    open_loop_dynamic: np.ndarray
+    estimate_sigma: np.ndarray  # mean 1σ the observer gave for the whole force
+
+
+def dynamic_part(force: np.ndarray, dt: float) -> np.ndarray:
+    """``force`` (K, n) less its centred moving mean over DYNAMIC_WINDOW_S."""
+    width = max(int(round(DYNAMIC_WINDOW_S / dt)), 1)
+    kernel = np.ones(width) / width
+    return force - np.column_stack([np.convolve(f, kernel, mode="same") for f in force.T])
+
+
+def observe_landing(
+    config: ModelConfig, landing: SyntheticLanding, noise: ObserverNoise = ObserverNoise(), *,
+    dlpf_cfg: int = 3, sensors: Sequence[ObservedSensor] = LAB_SENSORS,
+) -> tuple[ObserverSamples, np.ndarray]:
+    """(the observer's estimates, the open-loop contact forces (K, 2)) of the nominal model on ``landing``."""
+    profile = landing_profile(config)
+    model = VibrationModel(config, dlpf_cfg=dlpf_cfg)
+    observer = ContactForceObserver(model, sensors, noise, dlpf_cfg=dlpf_cfg)
+    samples = model.advance_to(profile.duration_s, profile)
+    estimate = observer.update(samples.inputs, landing.measured_mps2)
+    open_loop = np.column_stack([samples.output(f"contact_{g}") for g in GRIPPERS])
+    return estimate, open_loop
+
+
+def force_errors(landing: SyntheticLanding, estimate: ObserverSamples, open_loop: np.ndarray) -> ForceErrors:
+    dt = float(landing.time_s[1] - landing.time_s[0])
+    inside = (landing.time_s >= landing.window_s[0]) & (landing.time_s <= landing.window_s[1])
+    estimated = np.column_stack([estimate.output(f"contact_{g}") for g in GRIPPERS])
+    sigma = np.column_stack([estimate.sigma(f"contact_{g}") for g in GRIPPERS])
+
+    def rms(error: np.ndarray) -> np.ndarray:
+        return np.sqrt(np.mean(error[inside] ** 2, axis=0))
+
+    truth_dynamic = dynamic_part(landing.true_contact_n, dt)
+    return ForceErrors(
+        rms(estimated - landing.true_contact_n), rms(open_loop - landing.true_contact_n),
+        rms(dynamic_part(estimated, dt) - truth_dynamic), rms(dynamic_part(open_loop, dt) - truth_dynamic),
+        sigma[inside].mean(axis=0),
+    )
