@@ -50,16 +50,6 @@ class ObserverSamples:
     def sigma(self, name: str) -> np.ndarray:
         return self.output_sigma[:, self.output_names.index(name)]
 
-    @staticmethod
-    def concatenate(parts: Sequence[ObserverSamples]) -> ObserverSamples:
-        first = parts[0]
-        return ObserverSamples(
-            np.concatenate([p.time_s for p in parts]), first.output_names,
-            np.vstack([p.outputs for p in parts]), np.vstack([p.output_sigma for p in parts]),
-            first.sensor_names, np.vstack([p.innovation_mps2 for p in parts]),
-            np.vstack([p.nis for p in parts]), np.vstack([p.bias_mps2 for p in parts]),
-        )
-
 
 class _ContactFilter:
     """One contact state's filter: its system and, where the Riccati equation has a solution,
