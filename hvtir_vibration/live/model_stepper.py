@@ -91,7 +91,7 @@ class ModelStepper:
         self.model = model
         self.max_rewind_ns = int(max_rewind_s * NS_PER_S)
         #: (grid ns, model checkpoint, held speeds) at the end of recent ticks, oldest first
-        self._checkpoints: deque[tuple[int, ModelCheckpoint, np.ndarray]] = deque()
+        self._checkpoints: deque[tuple[int, ModelCheckpoint, HeldSpeeds]] = deque()
         #: inputs applied since the oldest checkpoint, in the order applied
         self._applied: list[_Command | _Contact] = []
         self.rewinds = 0
@@ -99,7 +99,8 @@ class ModelStepper:
         self.dt_ns = grid_step_ns(model.dt)
         self.max_catch_up_ns = int(max_catch_up_s * NS_PER_S)
         self.commands = FreshnessMonitor(command_timeout_s)
-        self._held = model.hover_speeds
+        # the held command as the schedule the model steps with: made once per command, not per step
+        self._held = HeldSpeeds(model.hover_speeds)
         self._pending: list[_Command | _Contact] = []
         self._origin_ns: int | None = None
         self._steps = 0
@@ -118,7 +119,7 @@ class ModelStepper:
 
     @property
     def held_speeds_rads(self) -> np.ndarray:
-        return self._held.copy()
+        return self._held.speeds_rads.copy()
 
     @property
     def grid_ns(self) -> int | None:
@@ -162,7 +163,7 @@ class ModelStepper:
 
     def _advance_to(self, t_ns: int) -> ModelSamples:
         steps = max(0, (t_ns - self._origin_ns) // self.dt_ns - self._steps)
-        samples = self.model.advance(steps, HeldSpeeds(self._held))
+        samples = self.model.advance(steps, self._held)
         self._steps += steps
         return samples
 
@@ -200,7 +201,7 @@ class ModelStepper:
     def _apply(self, event: _Command | _Contact) -> None:
         self._applied.append(event)
         if isinstance(event, _Command):
-            self._held = event.speeds_rads
+            self._held = HeldSpeeds(event.speeds_rads)
         else:
             self.model.set_contact(event.gripper, event.engaged)
 
@@ -210,7 +211,7 @@ class ModelStepper:
         self._pending = [e for e in self._pending if e.at_ns > now_ns]
         for event in due:
             self._apply(event)
-        return self._held
+        return self._held.speeds_rads
 
     def _restart(self, now_ns: int, reason: Restart, speeds_rads: np.ndarray) -> StepBatch:
         """Steady state at ``speeds_rads`` on a grid whose origin is the grid point at or before now."""
@@ -218,19 +219,19 @@ class ModelStepper:
         self._steps = 0
         self._checkpoints.clear()
         self._applied = []
-        self._held = np.asarray(speeds_rads, dtype=float)
+        self._held = HeldSpeeds(speeds_rads)
         # phases on ROS time: a second model on the same clock (the simulated robot) agrees
-        self.model.reset(0.0, self._held, phase_clock_s=self._origin_ns / NS_PER_S)
+        self.model.reset(0.0, self._held.speeds_rads, phase_clock_s=self._origin_ns / NS_PER_S)
         self._keep_checkpoint()
         self.restarts[reason] += 1
-        return StepBatch(np.empty(0, dtype=np.int64), self.model.advance(0, HeldSpeeds(self._held)), reason)
+        return StepBatch(np.empty(0, dtype=np.int64), self.model.advance(0, self._held), reason)
 
     # -- health --------------------------------------------------------------------------
     def command_status(self, now_ns: int, name: str) -> Status:
         """OK while commands are fresh; WARN when stale or none has arrived yet (held speeds shown)."""
         age = self.commands.age_s(now_ns)
         values = {
-            "held speeds (rad/s)": " ".join(f"{w:.2f}" for w in self._held),
+            "held speeds (rad/s)": " ".join(f"{w:.2f}" for w in self._held.speeds_rads),
             "command age (s)": "none" if age is None else age,
             "timeout (s)": self.commands.timeout_s,
             "commands received": self.commands.received,

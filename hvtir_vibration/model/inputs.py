@@ -32,9 +32,8 @@ def integrate_phase(phase0: np.ndarray, speed0: np.ndarray, speeds: np.ndarray, 
 
     Exact when the speed is linear between grid samples, which is how the grid carries it.
     """
-    both = np.vstack([speed0[None, :], speeds])
-    increments = 0.5 * dt * (both[1:] + both[:-1])
-    return phase0[None, :] + np.cumsum(increments, axis=0)
+    before = np.concatenate([speed0[None, :], speeds[:-1]])
+    return phase0 + (0.5 * dt) * (before + speeds).cumsum(axis=0)
 
 
 def input_rows(config: RotorConfig, gravity: float, speeds: np.ndarray, phases: np.ndarray) -> np.ndarray:

@@ -57,6 +57,8 @@ class ModelSamples:
         if not parts:
             raise ValueError("nothing to concatenate")
         first = parts[0]
+        if len(parts) == 1:  # a live tick's usual case: six vstacks saved
+            return first
         return ModelSamples(
             np.concatenate([p.time_s for p in parts]),
             first.output_names,
@@ -263,7 +265,7 @@ class VibrationModel:
         k = self._steps + np.arange(1, steps + 1)
         times = self._start_s + k * self.dt
         speeds = np.asarray(schedule.speeds_at(times), dtype=float).reshape(steps, len(self._speeds))
-        if steps and (not np.all(np.isfinite(speeds)) or np.any(speeds < 0)):
+        if steps and not (speeds.min() >= 0.0 and speeds.max() < math.inf):  # NaN fails both
             raise HvtirError("speed schedule gave non-finite or negative rotor speeds")
         phases = integrate_phase(self._phases, self._speeds, speeds, self.dt)
         u = input_rows(self.config.rotors, self.config.gravity, speeds, phases)
