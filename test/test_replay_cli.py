@@ -18,7 +18,7 @@ from hvtir_vibration.messages import (
     typestore,
 )
 from hvtir_vibration.mounting import Mounting
-from hvtir_vibration.replay.bagio import BagReader
+from hvtir_vibration.replay.bagio import BagReader, BagWriter
 from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
 
 TYPES = rosbags_types()
@@ -177,3 +177,48 @@ def test_figures_with_the_plot_extra(sample_bag: Path, tmp_path: Path, capsys: p
     capsys.readouterr()
     names = {p.name for p in tmp_path.glob("*.png")}
     assert names == {"boxplots.png", *(f"{kind}_{s}.png" for kind in ("timeseries", "qq") for s in SENSORS)}
+
+
+def _renamed_bag(source: Path, target: Path, rename) -> Path:  # noqa: ANN001 - str -> str
+    """A copy of ``source`` with every topic renamed, as a recorder in another setup would name it."""
+    with Reader(source) as reader:
+        writer = BagWriter(target)
+        for connection in reader.connections:
+            writer.add_topic(rename(connection.topic), connection.msgtype)
+        for connection, stamp, raw in reader.messages():
+            writer.write_raw(rename(connection.topic), stamp, raw)
+        writer.close()
+    return target
+
+
+def _figures(out: Path) -> dict:
+    return {s: p["metrics"] for s, p in json.loads((out / "metrics.json").read_text())["pairs"].items()}
+
+
+def test_fully_qualified_names_as_ros2_bag_records_them_replay_with_no_options(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    recorded = _renamed_bag(sample_bag, tmp_path / "recorded", lambda t: "/" + t.lstrip("/"))
+    assert run_cli([str(sample_bag), "--out", str(tmp_path / "a"), "--no-bag"], capsys)[0] == 0
+    code, _, err = run_cli([str(recorded), "--out", str(tmp_path / "b"), "--no-bag"], capsys)
+    assert (code, err) == (0, "")
+    assert _figures(tmp_path / "b") == _figures(tmp_path / "a")
+
+
+def test_a_namespaced_robot_is_named_as_a_candidate_and_replays_with_namespace(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bag = _renamed_bag(sample_bag, tmp_path / "robot1", lambda t: "/robot1/" + t.lstrip("/"))
+    code, _, err = run_cli([str(bag), "--out", str(tmp_path / "a"), "--no-bag"], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert "another namespace: /robot1/hvtir/" in err and "--namespace" in err
+    code, _, err = run_cli([str(bag), "--out", str(tmp_path / "b"), "--no-bag", "--namespace", "/robot1"], capsys)
+    assert (code, err) == (0, "")
+    # an absolute topic is taken as given, whatever the namespace
+    code, _, err = run_cli([str(bag), "--out", str(tmp_path / "c"), "--no-bag", "--namespace", "robot1",
+                            "--imu", "gripper=/robot1/hvtir/imu/gripper/data_raw"], capsys)
+    assert (code, err) == (0, "")
+
+
+def test_a_topic_name_ros_would_refuse_is_refused_in_one_line(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = run_cli([str(sample_bag), "--out", str(tmp_path), "--imu", "gripper=hvtir//imu"], capsys)
+    assert code == 2 and "not a valid ROS 2 name" in err and len(err.strip().splitlines()) == 1

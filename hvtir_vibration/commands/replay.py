@@ -41,6 +41,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="output directory (default: ./replay_<bag name>)")
     parser.add_argument("--overwrite", action="store_true", help="replace the result bag of an earlier run in --out")
     parser.add_argument("--command-topic", metavar="TOPIC", help="rotor command topic (sensor_msgs/JointState)")
+    parser.add_argument("--namespace", metavar="NS",
+                        help="the robot's ROS namespace (--ros-args -r __ns:=NS): relative topics resolve in it")
     parser.add_argument("--imu", type=_assignment, action="append", default=[], metavar="SENSOR=TOPIC",
                         help="Imu topic of a measured sensor (repeatable)")
     parser.add_argument("--pair", type=_assignment, action="append", default=[], metavar="SENSOR=POINT",
@@ -68,6 +70,7 @@ def _settings(args: argparse.Namespace):  # noqa: ANN202 - ReplaySettings
     settings = load_settings(args.settings)
     changes = {
         "command_topic": args.command_topic,
+        "namespace": args.namespace,
         "dt_s": args.dt,
         "still_interval_s": tuple(args.still) if args.still else None,
         "window_s": tuple(args.window) if args.window else None,

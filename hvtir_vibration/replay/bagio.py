@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from rosbags.serde import SerdeError
 
-from hvtir_vibration import conversions
+from hvtir_vibration import conversions, names
 from hvtir_vibration.messages import IMU, JOINT_STATE, typestore
 from hvtir_vibration.cdr import decode_imu
 from hvtir_vibration.replay.errors import BagError
@@ -96,13 +96,20 @@ class BagReader:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def require(self, topic: str, msgtype: str) -> None:
-        """Raise :class:`BagError` unless ``topic`` is in the bag with type ``msgtype``."""
-        if topic not in self.topics:
+    def require(self, topic: str, msgtype: str) -> str:
+        """The bag's own name of ``topic`` (fully qualified, as ``names.resolve`` gives it), which must
+        hold ``msgtype``; else :class:`BagError`, naming any candidates in another namespace."""
+        qualified = {names.as_recorded(t): t for t in self.topics}
+        recorded = qualified.get(names.as_recorded(topic))
+        if recorded is None:
+            candidates = names.namespace_candidates(names.as_recorded(topic), sorted(qualified))
+            hint = (f"; it is in the bag under another namespace: {', '.join(candidates)} "
+                    "(give --namespace, or the topic in full)") if candidates else ""
             listing = ", ".join(f"{t} [{m}]" for t, m in sorted(self.topics.items()))
-            raise BagError(f"{self.path}: topic {topic!r} ({msgtype}) is not in the bag; it has {listing}")
-        if self.topics[topic] != msgtype:
-            raise BagError(f"{self.path}: topic {topic!r} has type {self.topics[topic]}, expected {msgtype}")
+            raise BagError(f"{self.path}: topic {topic!r} ({msgtype}) is not in the bag{hint}; it has {listing}")
+        if self.topics[recorded] != msgtype:
+            raise BagError(f"{self.path}: topic {topic!r} has type {self.topics[recorded]}, expected {msgtype}")
+        return recorded
 
     def read(
         self,
@@ -113,19 +120,21 @@ class BagReader:
     ) -> tuple[dict[str, ImuRecord], CommandRecord]:
         """All samples of ``imu_topics`` (sensor_msgs/Imu) and ``command_topic`` (JointState), in one pass.
 
+        Topics are named fully qualified or relative to the root (``require``); the records are
+        keyed by the names asked for.
+
         ``on_message(count)`` is told how many messages have been read so far (progress).
         """
-        for topic in imu_topics:
-            self.require(topic, IMU)
-        self.require(command_topic, JOINT_STATE)
+        recorded = {self.require(topic, IMU): topic for topic in imu_topics}
+        recorded_command = self.require(command_topic, JOINT_STATE)
         imus = {topic: _ImuCollector(self.path, topic) for topic in imu_topics}
         commands = _CommandCollector(self.path, command_topic, joints)
         count = 0
-        for count, (topic, raw) in enumerate(self._raw_messages([*imu_topics, command_topic]), 1):
-            if topic == command_topic:
+        for count, (topic, raw) in enumerate(self._raw_messages([*recorded, recorded_command]), 1):
+            if topic == recorded_command:
                 commands.add(raw)
             else:
-                imus[topic].add(raw)
+                imus[recorded[topic]].add(raw)
             if on_message is not None and count % _BATCH == 0:
                 on_message(count)
         if on_message is not None:

@@ -159,8 +159,9 @@ def replay(
     progress = progress or SilentProgress()
     with BagReader(bag_path) as bag:
         progress.stage("reading bag", bag.message_count)
+        topic_of = {pair.sensor: settings.resolved(pair.topic) for pair in settings.pairs}
         imus, commands = bag.read(
-            [p.topic for p in settings.pairs], settings.command_topic, settings.joints, progress.update,
+            list(topic_of.values()), settings.resolved(settings.command_topic), settings.joints, progress.update,
         )
     origin_ns = int(commands.stamp_ns[0])
     track = CommandTrack(relative_s(commands.stamp_ns, origin_ns), commands.speeds_rads, interpolation="hold")
@@ -174,7 +175,7 @@ def replay(
     pairs, failures = [], []
     for done, pair in enumerate(settings.pairs, 1):
         try:
-            pairs.append(compare_pair(pair, imus[pair.topic], prediction, origin_ns, comparator, settings,
+            pairs.append(compare_pair(pair, imus[topic_of[pair.sensor]], prediction, origin_ns, comparator, settings,
                                       config.gravity))
         except ReplayError as exc:  # one bad sensor must not hide the others' results
             failures.append(PairFailure(pair, str(exc)))

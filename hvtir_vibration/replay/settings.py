@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 
-from hvtir_vibration import topics
+from hvtir_vibration import names, topics
 from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.mounting import Mounting
@@ -44,19 +44,28 @@ class ReplaySettings:
     max_lag_s: float | None = 0.02
     lowpass_hz: float | None = None
     chunk_s: float = 1.0  # s of model time per streaming step (progress, bounded memory)
+    #: the robot's ROS namespace: relative topic names resolve in it (``names.resolve``)
+    namespace: str = "/"
 
     def __post_init__(self) -> None:
         if not self.pairs:
             raise ConfigError("replay settings: no sensor pairs to compare")
-        names = [p.sensor for p in self.pairs]
-        if len(set(names)) != len(names):
-            raise ConfigError(f"replay settings: a sensor appears twice in {names}")
+        object.__setattr__(self, "namespace", names.namespace(self.namespace))
+        for topic in (self.command_topic, *(p.topic for p in self.pairs)):
+            self.resolved(topic)  # a name ROS would refuse is refused here, before the bag is read
+        sensors = [p.sensor for p in self.pairs]
+        if len(set(sensors)) != len(sensors):
+            raise ConfigError(f"replay settings: a sensor appears twice in {sensors}")
         if not (math.isfinite(self.dt_s) and 0.0 < self.dt_s <= 0.1):
             raise ConfigError(f"model.dt must be a time step in (0, 0.1] s, got {self.dt_s!r}")
         if self.dlpf_cfg is not None:
             dlpf_setting(self.dlpf_cfg)
         if not (math.isfinite(self.chunk_s) and self.chunk_s > 0.0):
             raise ConfigError(f"chunk must be a positive time, got {self.chunk_s!r} s")
+
+    def resolved(self, topic: str) -> str:
+        """``topic`` fully qualified in the settings' namespace."""
+        return names.resolve(topic, self.namespace)
 
     def with_pair(self, sensor: str, **changes: Any) -> ReplaySettings:
         """A copy with ``sensor``'s pair changed (topic, point, mounting), added if new."""
@@ -118,7 +127,7 @@ def _pair(sensor: str, value: Any) -> SensorPair:
 def settings_from_dict(data: Any) -> ReplaySettings:
     if not isinstance(data, Mapping):
         raise ConfigError(f"replay settings: expected a mapping of keys, got {data!r}")
-    unknown = sorted(set(data) - {"command_topic", "model", "comparison", "sensors"})
+    unknown = sorted(set(data) - {"namespace", "command_topic", "model", "comparison", "sensors"})
     if unknown:
         raise ConfigError(f"replay settings: unknown key {unknown[0]!r}")
     model = _section(data, "model", {"dt", "dlpf_cfg"})
@@ -133,6 +142,7 @@ def settings_from_dict(data: Any) -> ReplaySettings:
     return ReplaySettings(
         pairs=tuple(_pair(name, value) for name, value in sensors.items()),
         command_topic=str(data.get("command_topic", topics.ROTOR_COMMAND)),
+        namespace=str(data.get("namespace") or "/"),
         dt_s=1e-3 if dt is None else dt,
         dlpf_cfg=dlpf_cfg,
         still_interval_s=_optional_interval(comparison.get("still_interval", (0.1, 1.0)), "comparison.still_interval"),
