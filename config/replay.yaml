@@ -7,9 +7,10 @@ model:
   dlpf_cfg: 3        # MPU6050 DLPF_CFG of the sensors (44 Hz): the prediction gets the same filter
 
 comparison:
-  still_interval: [0.1, 1.0]  # s, steady hover (mean vibration 0, filters settled): sensor bias; null: none
+  still_interval: auto  # where the sensors' bias is taken (mean vibration 0 there): auto, the steady
+                        # hover before the landing, found in the commands; [t0, t1] s; null: no bias removed
   window: null       # s, [t0, t1] compared; null: the deceleration found in the commands (the paper's
-                     # Table 3 window), or from the end of still_interval on if the rotors never stop
+                     # Table 3 window), or from the end of the still interval on if the rotors never stop
   max_lag: 0.02      # s, search the best lag within +-max_lag; null: compare as stamped
   lowpass: null      # Hz, extra low-pass applied to both signals; null: none
 

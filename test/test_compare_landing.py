@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from hvtir_vibration.compare import LandingDetector, deceleration_window
+from hvtir_vibration.compare import LandingDetector, deceleration_window, first_steady_stretch_end, steady_hover
 from hvtir_vibration.model import LandingProfile
 
 HOVER = 174.4
@@ -37,3 +37,30 @@ def test_a_track_that_starts_spinning_up_uses_the_fastest_command_as_hover():
     stamps = np.arange(0, 500) * 0.01
     mean = np.concatenate([np.linspace(100.0, HOVER, 100), np.full(200, HOVER), np.linspace(HOVER, 0.0, 200)])
     assert deceleration_window(stamps, mean[:, None].repeat(4, axis=1)) == pytest.approx((3.00, 4.99))
+
+
+def _profile_commands(start_s: float = 0.0):
+    """Hover 0..1.5 s, a ramp down to 0 by 3.5 s, then stopped (100 Hz), from ``start_s`` on."""
+    t = np.arange(0.0, 5.0, 0.01)
+    mean = np.interp(t, [0.0, 1.5, 3.5, 5.0], [174.4, 174.4, 0.0, 0.0])
+    keep = t >= start_s
+    return t[keep], np.repeat(mean[keep, None], 4, axis=1)
+
+
+def test_the_steady_hover_before_the_landing_is_found_in_the_commands():
+    t, speeds = _profile_commands()
+    window = deceleration_window(t, speeds)
+    assert steady_hover(t, speeds, window[0]) == pytest.approx((0.1, 1.5))
+
+
+def test_a_recording_that_begins_inside_the_landing_has_no_steady_hover():
+    t, speeds = _profile_commands(start_s=2.0)
+    window = deceleration_window(t, speeds)
+    assert window is not None and steady_hover(t, speeds, window[0]) is None
+
+
+def test_a_speed_change_before_the_landing_starts_the_stretch_after_it():
+    t, speeds = _profile_commands()
+    speeds[t < 0.6] *= 0.95  # a climb to hover speed at 0.6 s
+    assert steady_hover(t, speeds, 1.5) == pytest.approx((0.7, 1.5))
+    assert first_steady_stretch_end(t, speeds) == pytest.approx(0.6)

@@ -222,3 +222,31 @@ def test_a_topic_name_ros_would_refuse_is_refused_in_one_line(
         sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     code, _, err = run_cli([str(sample_bag), "--out", str(tmp_path), "--imu", "gripper=hvtir//imu"], capsys)
     assert code == 2 and "not a valid ROS 2 name" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_bag_recorded_from_inside_the_landing_removes_no_bias_and_says_so(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    with Reader(sample_bag) as reader:  # the recording starts 1.15 s into the sample: mid-deceleration
+        first = min(stamp for _, stamp, _ in reader.messages())
+        late = tmp_path / "late"
+        writer = BagWriter(late)
+        for connection in reader.connections:
+            writer.add_topic(connection.topic, connection.msgtype)
+        for connection, stamp, raw in reader.messages():
+            if stamp >= first + 1_150_000_000:
+                writer.write_raw(connection.topic, stamp, raw)
+        writer.close()
+    code, out, err = run_cli([str(late), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
+    assert (code, err) == (0, "")
+    assert "no steady hover before the landing, so no bias is removed" in out
+    report = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert report["settings"]["still_interval_s"] is None
+    assert all(p["bias_mps2"] == 0.0 for p in report["pairs"].values())
+
+
+def test_a_bias_beyond_the_datasheet_tolerance_is_a_warning(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # line_e is mounted -x up in the sample: taking +z as up reads ~0 for g, a "bias" of -g
+    code, out, _ = run_cli([str(sample_bag), "--out", str(tmp_path), "--no-bag", "--mount", "line_e=+z"], capsys)
+    assert code == 0 and "warning: line_e: bias -1" in out and "datasheet tolerance" in out
+    assert json.loads((tmp_path / "metrics.json").read_text())["warnings"][0].startswith("line_e: bias")

@@ -11,7 +11,9 @@ Lag sign everywhere: lag_s > 0 means the measurement lags the prediction.
 """
 from hvtir_vibration.compare.align import LagEstimate, best_lag, interpolate
 from hvtir_vibration.compare.errors import CompareError
-from hvtir_vibration.compare.landing import LandingDetector, deceleration_window
+from hvtir_vibration.compare.landing import (
+    LandingDetector, deceleration_window, first_steady_stretch_end, steady_hover,
+)
 from hvtir_vibration.compare.metrics import MIN_SAMPLES, PairMetrics, pair_metrics, without_ratios
 from hvtir_vibration.compare.pipeline import AlignedPair, Comparator
 from hvtir_vibration.compare.series import Series
@@ -39,6 +41,8 @@ __all__ = [
     "StreamingComparator",
     "best_lag",
     "deceleration_window",
+    "first_steady_stretch_end",
+    "steady_hover",
     "interpolate",
     "low_pass",
     "pair_metrics",

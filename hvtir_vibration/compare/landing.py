@@ -55,3 +55,43 @@ def deceleration_window(time_s: np.ndarray, speeds_rads: np.ndarray) -> tuple[fl
         if window is not None:
             return window
     return None
+
+
+#: Commands within this share of each other count as one steady speed...
+STEADY = 1e-3
+#: ... the structure rings this long after a speed change before it is still (s) ...
+SETTLE_S = 0.1
+#: ... and a steady hover shorter than this (after settling) gives no bias worth removing (s).
+MIN_STILL_S = 0.3
+
+
+def _steady(speeds: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Which rows of ``speeds`` (K, 4) are the speed ``reference`` (4,)."""
+    scale = max(float(np.max(np.abs(reference))), 1e-9)
+    return np.max(np.abs(speeds - reference[None, :]), axis=1) <= STEADY * scale
+
+
+def steady_hover(time_s: np.ndarray, speeds_rads: np.ndarray, before_s: float) -> tuple[float, float] | None:
+    """The steady-speed stretch (s) of recorded commands that ends at ``before_s`` (the
+    deceleration's start), less SETTLE_S at its start; None if it is shorter than MIN_STILL_S.
+
+    In steady hover the vibration's mean is 0 (the unbalance is a sinusoid), so the mean of a
+    measurement there is its bias.  A recording that began inside the landing has none, and
+    then no bias is better than one estimated from the landing's own vibration.
+    """
+    t = np.asarray(time_s, dtype=float)
+    speeds = np.asarray(speeds_rads, dtype=float)
+    last = int(np.searchsorted(t, before_s, side="right")) - 1
+    if last < 0:
+        return None
+    changed = np.flatnonzero(~_steady(speeds[:last + 1], speeds[last]))
+    first = int(changed[-1]) + 1 if changed.size else 0
+    start, end = float(t[first]) + SETTLE_S, float(before_s)
+    return (start, end) if end - start >= MIN_STILL_S else None
+
+
+def first_steady_stretch_end(time_s: np.ndarray, speeds_rads: np.ndarray) -> float | None:
+    """When the commands first leave the first command's speed (s); None if they never do."""
+    speeds = np.asarray(speeds_rads, dtype=float)
+    changed = np.flatnonzero(~_steady(speeds, speeds[0]))
+    return float(np.asarray(time_s, dtype=float)[changed[0]]) if changed.size else None

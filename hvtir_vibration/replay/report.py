@@ -10,6 +10,7 @@ from typing import Any
 
 from hvtir_vibration.compare import PairMetrics
 from hvtir_vibration.dlpf import dlpf_setting
+from hvtir_vibration.mpu6050.sensor_model import VERTICAL_OFFSET_TOLERANCE_MPS2
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.run import ReplayResult
 
@@ -30,7 +31,8 @@ def settings_summary(result: ReplayResult) -> dict[str, Any]:
     return {
         "dt_s": settings.dt_s,
         "dlpf_cfg": settings.dlpf_cfg,
-        "still_interval_s": list(settings.still_interval_s) if settings.still_interval_s else None,
+        "still_interval_s": list(result.still_s) if result.still_s else None,
+        "still_kind": result.still_kind,
         "window_s": list(result.window_s),
         "window_kind": result.window_kind,
         "max_lag_s": comparator.max_lag_s,
@@ -52,6 +54,8 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
         f"bag {result.bag}: {len(result.commands)} rotor commands{skipped}, {result.duration_s:.3f} s of model time",
         f"model {config_path}: dt {1e3 * settings.dt_s:g} ms, virtual IMUs {filtered}",
         f"window {t0:.3f}-{t1:.3f} s after the first command ({result.window_kind}), {lag}",
+        ("bias: " + (f"mean over {result.still_s[0]:.3f}-{result.still_s[1]:.3f} s ({result.still_kind})"
+                     if result.still_s else result.still_kind)),
         "vertical vibration in m/s^2 (sim = model, exp = measured)",
         "",
         (f"{'pair':<20} {'max sim':>8} {'max exp':>8} {'max ratio':>10} {'(Q1, Q3) sim':>18} {'IQR sim':>8} "
@@ -78,6 +82,7 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
             f"{m.n:>7} {skipped:>8} {_num(pair.bias_mps2, 3):>8}"
         )
     lines += [f"{f.pair.sensor:<20} not compared: {f.reason}" for f in result.failures]
+    lines += [f"warning: {w}" for w in bias_warnings(result)]
     lines += [
         "",
         "ratios are (|exp| - |sim|) / |sim|; lag > 0: the measurement lags the model; skipped: sample pairs",
@@ -87,8 +92,18 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
     return "\n".join(lines)
 
 
+def bias_warnings(result: ReplayResult) -> list[str]:
+    """A bias beyond the datasheet's tolerance, per pair."""
+    return [
+        f"{pair.pair.sensor}: bias {pair.bias_mps2:+.3f} m/s^2 is beyond the MPU6050's datasheet tolerance "
+        f"(+-{VERTICAL_OFFSET_TOLERANCE_MPS2:.2f} m/s^2): is the mounting right, and was it still then?"
+        for pair in result.pairs if abs(pair.bias_mps2) > VERTICAL_OFFSET_TOLERANCE_MPS2
+    ]
+
+
 def json_report(result: ReplayResult) -> dict[str, Any]:
     return {
+        "warnings": bias_warnings(result),
         "bag": str(result.bag),
         "origin_ns": result.origin_ns,
         "settings": settings_summary(result),

@@ -21,7 +21,9 @@ from hvtir_vibration.compare import (
     PairMetrics,
     Series,
     deceleration_window,
+    first_steady_stretch_end,
     predicted_vibration,
+    steady_hover,
 )
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.model import (
@@ -33,7 +35,7 @@ from hvtir_vibration.model import (
 from hvtir_vibration.replay.bagio import BagReader, CommandRecord, ImuRecord
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.progress import Progress, SilentProgress
-from hvtir_vibration.replay.settings import ReplaySettings, SensorPair
+from hvtir_vibration.replay.settings import AUTO, ReplaySettings, SensorPair
 
 
 @dataclass(frozen=True)
@@ -68,6 +70,8 @@ class ReplayResult:
     settings: ReplaySettings
     failures: tuple[PairFailure, ...] = ()
     window_kind: str = "as set"  # how window_s was chosen
+    still_s: tuple[float, float] | None = None  # where the bias was taken; None: no bias removed
+    still_kind: str = "as set"  # how still_s was chosen
 
     @property
     def duration_s(self) -> float:
@@ -114,14 +118,32 @@ def run_model(
     return ModelSamples.concatenate(samples)
 
 
-def _window(settings: ReplaySettings, track: CommandTrack, end_s: float) -> tuple[tuple[float, float], str]:
+def _still(settings: ReplaySettings, track: CommandTrack, end_s: float) -> tuple[tuple[float, float] | None, str]:
+    """Where the sensors' bias is taken, and how that was chosen."""
+    if settings.still_interval_s != AUTO:
+        return settings.still_interval_s, "as set" if settings.still_interval_s is not None else "none: as set"
+    deceleration = deceleration_window(track.time_s, track.speeds_rads)
+    if deceleration is not None:
+        before, where = deceleration[0], "before the landing"
+    else:  # no landing: the first steady stretch, and at most the first half of the data, so some is left to compare
+        change = first_steady_stretch_end(track.time_s, track.speeds_rads)
+        half = 0.5 * (float(track.time_s[0]) + end_s)
+        before, where = (half if change is None else min(change, half)), "at the start (the rotors never stop)"
+    hover = steady_hover(track.time_s, track.speeds_rads, min(before, end_s))
+    if hover is None:
+        return None, f"none: the commands hold no steady hover {where}, so no bias is removed"
+    return hover, f"the steady hover {where}, from the commands"
+
+
+def _window(settings: ReplaySettings, track: CommandTrack, end_s: float,
+            still: tuple[float, float] | None) -> tuple[tuple[float, float], str]:
     """The compared window and how it was chosen."""
     if settings.window_s is not None:
         return settings.window_s, "as set"
     deceleration = deceleration_window(track.time_s, track.speeds_rads)
     if deceleration is not None and deceleration[0] < end_s:
         return (deceleration[0], min(deceleration[1], end_s)), "the deceleration, from the commands"
-    start = settings.still_interval_s[1] if settings.still_interval_s is not None else 0.0
+    start = still[1] if still is not None else 0.0
     if not start < end_s:
         raise ReplayError(
             f"nothing to compare: the data ends at {end_s:.3f} s, before the still interval ends at {start:.3f} s"
@@ -131,12 +153,12 @@ def _window(settings: ReplaySettings, track: CommandTrack, end_s: float) -> tupl
 
 def compare_pair(
     pair: SensorPair, record: ImuRecord, prediction: ModelSamples, origin_ns: int,
-    comparator: Comparator, settings: ReplaySettings, gravity_mps2: float,
+    comparator: Comparator, still_s: tuple[float, float] | None, gravity_mps2: float,
 ) -> PairResult:
     if pair.point not in prediction.imu_names:
         raise ReplayError(f"sensor {pair.sensor!r}: model point {pair.point!r} is not one of {prediction.imu_names}")
     stamp_s = relative_s(record.stamp_ns, origin_ns)
-    vibration = MeasuredVibration(pair.mounting, gravity_mps2, settings.still_interval_s)
+    vibration = MeasuredVibration(pair.mounting, gravity_mps2, still_s)
     try:
         measured = Series(stamp_s, vibration(stamp_s, record.accel_mps2))
         predicted = Series(prediction.time_s, predicted_vibration(prediction.specific_force(pair.point), gravity_mps2))
@@ -169,13 +191,14 @@ def replay(
     if not end_s > 0.0:
         raise ReplayError(f"{bag_path}: the IMU data ends before the first rotor command")
     prediction = run_model(config, settings, track, end_s, progress, origin_ns)
-    window, window_kind = _window(settings, track, end_s)
+    still, still_kind = _still(settings, track, end_s)
+    window, window_kind = _window(settings, track, end_s, still)
     comparator = Comparator(window_s=window, max_lag_s=settings.max_lag_s, lowpass_hz=settings.lowpass_hz)
     progress.stage("comparing", len(settings.pairs))
     pairs, failures = [], []
     for done, pair in enumerate(settings.pairs, 1):
         try:
-            pairs.append(compare_pair(pair, imus[topic_of[pair.sensor]], prediction, origin_ns, comparator, settings,
+            pairs.append(compare_pair(pair, imus[topic_of[pair.sensor]], prediction, origin_ns, comparator, still,
                                       config.gravity))
         except ReplayError as exc:  # one bad sensor must not hide the others' results
             failures.append(PairFailure(pair, str(exc)))
@@ -184,4 +207,4 @@ def replay(
     if not pairs:
         raise ReplayError("no sensor could be compared: " + "; ".join(f.reason for f in failures))
     return ReplayResult(Path(bag_path), origin_ns, window, prediction, commands, tuple(pairs), comparator,
-                        settings, tuple(failures), window_kind)
+                        settings, tuple(failures), window_kind, still, still_kind)

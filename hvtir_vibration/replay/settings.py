@@ -10,7 +10,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 
 from hvtir_vibration import names, topics
@@ -20,6 +20,10 @@ from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.yamlfile import load_yaml
 
 DEFAULT_SETTINGS = "replay.yaml"
+
+
+#: ``still_interval_s``: the steady hover found in the commands (``compare.steady_hover``).
+AUTO: Literal["auto"] = "auto"
 
 
 @dataclass(frozen=True)
@@ -39,7 +43,9 @@ class ReplaySettings:
     joints: tuple[str, ...] = topics.ROTOR_JOINTS
     dt_s: float = 1e-3
     dlpf_cfg: int | None = 3
-    still_interval_s: tuple[float, float] | None = (0.1, 1.0)
+    #: where the sensors are still, for their bias: AUTO finds the steady hover before the
+    #: landing in the commands; None removes no bias
+    still_interval_s: tuple[float, float] | None | Literal["auto"] = AUTO
     window_s: tuple[float, float] | None = None
     max_lag_s: float | None = 0.02
     lowpass_hz: float | None = None
@@ -95,11 +101,17 @@ def _optional_number(value: Any, key: str) -> float | None:
     return float(value)
 
 
-def _optional_interval(value: Any, key: str) -> tuple[float, float] | None:
+def _still_interval(value: Any) -> tuple[float, float] | None | Literal["auto"]:
+    if value == AUTO:
+        return AUTO
+    return _optional_interval(value, "comparison.still_interval", also="'auto', ")
+
+
+def _optional_interval(value: Any, key: str, also: str = "") -> tuple[float, float] | None:
     if value is None:
         return None
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise ConfigError(f"{key}: expected [t0, t1] in s or null, got {value!r}")
+        raise ConfigError(f"{key}: expected {also}[t0, t1] in s or null, got {value!r}")
     t0, t1 = (_optional_number(v, key) for v in value)
     if t0 is None or t1 is None or not t0 < t1:
         raise ConfigError(f"{key}: expected [t0, t1] with t0 < t1, got {value!r}")
@@ -145,7 +157,7 @@ def settings_from_dict(data: Any) -> ReplaySettings:
         namespace=str(data.get("namespace") or "/"),
         dt_s=1e-3 if dt is None else dt,
         dlpf_cfg=dlpf_cfg,
-        still_interval_s=_optional_interval(comparison.get("still_interval", (0.1, 1.0)), "comparison.still_interval"),
+        still_interval_s=_still_interval(comparison.get("still_interval", AUTO)),
         window_s=_optional_interval(comparison.get("window"), "comparison.window"),
         max_lag_s=_optional_number(comparison.get("max_lag", 0.02), "comparison.max_lag"),
         lowpass_hz=_optional_number(comparison.get("lowpass"), "comparison.lowpass"),
