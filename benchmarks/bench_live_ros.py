@@ -167,7 +167,8 @@ def recorded_stamps(bag: Path) -> dict[str, np.ndarray]:
     stamps: dict[str, list[int]] = {}
     with AnyReader([bag]) as reader:
         for connection, _, raw in reader.messages():
-            stamps.setdefault(connection.topic, []).append(stamp_ns(bytes(raw)))
+            if connection.topic != topics.TF_STATIC:  # a TFMessage has no header of its own
+                stamps.setdefault(connection.topic, []).append(stamp_ns(bytes(raw)))
     return {t: np.unique(np.array(s, dtype=np.int64)) for t, s in stamps.items()}
 
 
@@ -177,7 +178,8 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     if args.record:  # first, so that it has every stamp from the suite's first on
         recorder = start(["ros2", "bag", "record", "-s", "mcap", "-o", str(work / "rec"),
                           "--qos-profile-overrides-path", str(CONFIG / "record_qos.yaml"),
-                          *(f"/{t}" for t in PREDICTED + MEASURED + [topics.ROTOR_COMMAND])], work / "record.log")
+                          topics.TF_STATIC, *(f"/{t}" for t in PREDICTED + MEASURED + [topics.ROTOR_COMMAND])],
+                         work / "record.log")
         time.sleep(3.0)
     if args.separate:
         params = CONFIG / "params"
@@ -234,19 +236,18 @@ def run(args: argparse.Namespace, work: Path) -> dict:
 def record_check(bag: Path, landings: dict[str, dict[str, float]], work: Path) -> dict:
     """Missing stamps per recorded stream, and replay of the recording against the live landing summary.
 
-    Replay gets the live comparator's settings: every sensor mounted +z, and the still
-    interval 0–1.5 s after the first measured sample (replay counts from the first command).
+    Replay finds the topics (fully qualified in the recording) and the mountings (its /tf_static)
+    itself; it is given only the live comparator's still interval, 0–1.5 s after the first
+    measured sample (replay counts from the first command), so that both remove the same bias.
     """
     stamps = recorded_stamps(bag)
     missing = {t: missing_stamps(s) for t, s in stamps.items() if "imu" in t or "wrench" in t}
     first_measured = min(int(stamps[f"/{topics.measured_imu(s)}"][0]) for s in topics.MEASURED_SENSORS)
     still_from = (first_measured - int(stamps[f"/{topics.ROTOR_COMMAND}"][0])) / 1e9
     out = work / "replay"
-    pairs = [option for s in topics.MEASURED_SENSORS
-             for option in ("--imu", f"{s}=/{topics.measured_imu(s)}", "--mount", f"{s}=+z")]
     subprocess.run([sys.executable, "-m", "hvtir_vibration", "replay", str(bag), "--out", str(out), "--overwrite",
-                    "--no-plots", "--no-bag", *pairs, "--command-topic", f"/{topics.ROTOR_COMMAND}",
-                    "--still", f"{still_from:.9f}", f"{still_from + 1.5:.9f}"], check=True, capture_output=True)
+                    "--no-plots", "--no-bag", "--still", f"{still_from:.9f}", f"{still_from + 1.5:.9f}"],
+                   check=True, capture_output=True)
     replayed = json.loads((out / "metrics.json").read_text())
     return {"missing stamps": missing, "replay": replayed, "live": landings}
 

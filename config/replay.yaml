@@ -14,9 +14,12 @@ comparison:
   max_lag: 0.02      # s, search the best lag within +-max_lag; null: compare as stamped
   lowpass: null      # Hz, extra low-pass applied to both signals; null: none
 
-# Measured IMU (sensor_msgs/Imu) -> model point, and which sensor axis points up.
-# These are the mountings of the rig (and of the synthetic sample bag in bags/).
+# Measured IMUs (sensor_msgs/Imu) compared. Each one's topic, model point and mounting (which
+# sensor axis points up) default to the live suite's, config/params/imu_node.yaml, so the two
+# cannot disagree; a bag's /tf_static (imu_node publishes it, ros2 bag record keeps it) says
+# how the recorded robot was built, and its mountings win over these (the report notes it).
+# Give topic:, point: or mounting: here to change them.
 sensors:
-  gripper: {topic: hvtir/imu/gripper/data_raw, point: gripper_e, mounting: "+z"}
-  line_e:  {topic: hvtir/imu/line_e/data_raw,  point: line_e,    mounting: "-x"}
-  line_f:  {topic: hvtir/imu/line_f/data_raw,  point: line_f,    mounting: "+y"}
+  gripper: {}
+  line_e: {}
+  line_f: {}

@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
-from hvtir_vibration.errors import HvtirError
+from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.messages import MessageTypes
+from hvtir_vibration.mounting import Mounting
 
 NS_PER_S = 1_000_000_000
 #: REP 145 / sensor_msgs/Imu: covariance[0] = -1 marks a field the source does not report.
@@ -104,6 +106,42 @@ def imu(
         linear_acceleration=types.Vector3(x=ax, y=ay, z=az),
         linear_acceleration_covariance=covariance(accel_stddev),
     )
+
+
+# -- sensor mountings on /tf_static ---------------------------------------------------------
+@dataclass(frozen=True)
+class SensorMount:
+    """A sensor frame (``child``) on the z-up link it is mounted on (``parent``), rotated by ``mounting``."""
+
+    parent: str
+    child: str
+    mounting: Mounting
+
+
+def static_transforms(types: MessageTypes, ns: int, mounts: Sequence[SensorMount]):  # noqa: ANN201
+    """tf2_msgs/TFMessage of every mount, as tf2's static broadcaster sends them (rotation only)."""
+    transforms = []
+    for mount in mounts:
+        x, y, z, w = mount.mounting.quaternion()
+        transforms.append(types.TransformStamped(
+            header=header(types, ns, mount.parent), child_frame_id=mount.child,
+            transform=types.Transform(translation=types.Vector3(x=0.0, y=0.0, z=0.0),
+                                      rotation=types.Quaternion(x=x, y=y, z=z, w=w)),
+        ))
+    return types.TFMessage(transforms=transforms)
+
+
+def sensor_mounts(msg) -> dict[str, SensorMount]:  # noqa: ANN001 - a TFMessage of either library
+    """child frame -> its mount, from a TFMessage; a rotation that is not one raises MessageError."""
+    mounts = {}
+    for t in msg.transforms:
+        q = t.transform.rotation
+        try:
+            mounting = Mounting.from_quaternion(q.x, q.y, q.z, q.w)
+        except ConfigError as exc:
+            raise MessageError(f"transform {t.header.frame_id} -> {t.child_frame_id}: {exc}") from None
+        mounts[t.child_frame_id] = SensorMount(t.header.frame_id, t.child_frame_id, mounting)
+    return mounts
 
 
 # -- model outputs, health, metrics ---------------------------------------------------------

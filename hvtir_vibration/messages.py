@@ -23,6 +23,7 @@ WRENCH_STAMPED = "geometry_msgs/msg/WrenchStamped"
 BOOL = "std_msgs/msg/Bool"
 FLOAT64_MULTI_ARRAY = "std_msgs/msg/Float64MultiArray"
 DIAGNOSTIC_ARRAY = "diagnostic_msgs/msg/DiagnosticArray"
+TF_MESSAGE = "tf2_msgs/msg/TFMessage"
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,9 @@ class MessageTypes:
     KeyValue: Any
     DiagnosticStatus: Any
     DiagnosticArray: Any
+    Transform: Any
+    TransformStamped: Any
+    TFMessage: Any
     #: rclpy's DiagnosticStatus.level is bytes (b'\x00'), rosbags' is an int.
     level_is_bytes: bool = False
     #: rclpy's float64[] fields (JointState.velocity, Float64MultiArray.data) take an
@@ -86,5 +90,8 @@ def rosbags_types() -> MessageTypes:
         KeyValue=types["diagnostic_msgs/msg/KeyValue"],
         DiagnosticStatus=types["diagnostic_msgs/msg/DiagnosticStatus"],
         DiagnosticArray=types[DIAGNOSTIC_ARRAY],
+        Transform=types["geometry_msgs/msg/Transform"],
+        TransformStamped=types["geometry_msgs/msg/TransformStamped"],
+        TFMessage=types[TF_MESSAGE],
         level_is_bytes=False,
     )

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from hvtir_vibration.errors import ConfigError
 
@@ -64,6 +65,33 @@ class Mounting:
             return cls(np.asarray(value, dtype=float))
         except (TypeError, ValueError):
             raise ConfigError(f"mounting must be an up axis like '+z' or a 3x3 matrix, got {value!r}") from None
+
+    @classmethod
+    def from_quaternion(cls, x: float, y: float, z: float, w: float) -> Mounting:
+        """From a geometry_msgs/Quaternion of the sensor frame in its z-up parent (a /tf_static transform)."""
+        q = np.array([x, y, z, w], dtype=float)
+        norm = float(np.linalg.norm(q))
+        if not (np.isfinite(norm) and abs(norm - 1.0) < 1e-3):
+            raise ConfigError(f"mounting quaternion must be a finite unit quaternion, got {[x, y, z, w]}")
+        return cls(Rotation.from_quat(q / norm).as_matrix())
+
+    def quaternion(self) -> tuple[float, float, float, float]:
+        """(x, y, z, w) of the rotation, w >= 0: the sensor frame's orientation in its z-up parent."""
+        q = Rotation.from_matrix(self.rotation).as_quat()
+        q = -q if q[3] < 0 else q  # as_quat(canonical=True) wants scipy 1.11; setup.py allows 1.10
+        return float(q[0]), float(q[1]), float(q[2]), float(q[3])
+
+    def describe(self) -> str:
+        """"-x up" for a sensor axis pointing up, else the up direction in the sensor frame."""
+        up = self.up_in_sensor
+        axis = int(np.argmax(np.abs(up)))
+        if abs(abs(up[axis]) - 1.0) < 1e-6:
+            return f"{'+' if up[axis] > 0 else '-'}{'xyz'[axis]} up"
+        return "up along ({:.3f}, {:.3f}, {:.3f})".format(*up)
+
+    def up_angle_to(self, other: Mounting) -> float:
+        """rad between the two mountings' up directions in the sensor frame."""
+        return float(np.arccos(np.clip(self.up_in_sensor @ other.up_in_sensor, -1.0, 1.0)))
 
     @property
     def up_in_sensor(self) -> np.ndarray:

@@ -16,6 +16,8 @@ MEASURED_SENSORS: tuple[str, ...] = ("gripper", "line_e", "line_f")
 #: Default comparison pairs: measured sensor -> model prediction point.
 DEFAULT_PAIRS: dict[str, str] = {"gripper": "gripper_e", "line_e": "line_e", "line_f": "line_f"}
 DIAGNOSTICS = "/diagnostics"
+#: tf2_msgs/TFMessage: each sensor frame on the link it is mounted on (latched, as tf2's static broadcaster).
+TF_STATIC = "/tf_static"
 
 
 def gripper_contact(gripper: str) -> str:
@@ -61,6 +63,11 @@ def imu_frame(sensor: str) -> str:
     return f"{sensor}_imu_link"
 
 
+def mount_link(point: str) -> str:
+    """The link a sensor at model point ``point`` is mounted on: z up (REP 103), at the point."""
+    return f"{point}_link"
+
+
 def contact_frame(gripper: str) -> str:
     """frame_id of the contact wrench on gripper ``gripper``."""
-    return f"gripper_{gripper}_link"
+    return mount_link(f"gripper_{gripper}")

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from hvtir_vibration import conversions, messages
+from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.pairing import metric_labels
 from hvtir_vibration.live.specs import DEFAULT_ACCEL_STDDEV_MPS2, model_node_settings
@@ -96,3 +97,17 @@ def test_float_sequences_take_each_librarys_container():
         np.testing.assert_array_equal(conversions.rotor_speeds(command, ("rotor_b", "rotor_a")), [171.5, 170.0])
     back = round_trip(conversions.joint_state(TYPES, STAMP, ("rotor_a",), [3.0]), messages.JOINT_STATE)
     assert list(back.velocity) == [3.0]
+
+
+@pytest.mark.parametrize("axis", ["+x", "-x", "+y", "-y", "+z", "-z"])
+def test_a_mounting_survives_its_tf_quaternion(axis):
+    mounting = Mounting.up_axis(axis)
+    q = mounting.quaternion()
+    assert q[3] >= 0.0 and abs(np.linalg.norm(q) - 1.0) < 1e-12
+    np.testing.assert_allclose(Mounting.from_quaternion(*q).rotation, mounting.rotation, atol=1e-12)
+    assert Mounting.from_quaternion(*q).up_angle_to(mounting) < 1e-6
+
+
+def test_a_quaternion_that_is_not_a_rotation_is_refused():
+    with pytest.raises(ConfigError):
+        Mounting.from_quaternion(0.0, 0.0, 0.0, 0.0)

@@ -48,3 +48,32 @@ def test_simulated_sensor_streams_and_calibrates(context, tmp_path):
         executor.shutdown()
         node.destroy_node()
         probe.destroy_node()
+
+
+def test_each_sensor_frame_is_latched_on_tf_static_on_its_link(context, tmp_path):
+    from tf2_msgs.msg import TFMessage
+
+    from hvtir_vibration.nodes.runtime import STATIC_TRANSFORM_QOS
+
+    node = ImuNode(context=context, parameter_overrides=[
+        Parameter("source", value="simulated"), Parameter("sensors", value=["gripper", "line_e"]),
+        Parameter("line_e.mounting", value="-x"),
+        *(Parameter(f"{s}.calibration_file", value=str(tmp_path / f"{s}.yaml")) for s in ("gripper", "line_e")),
+    ])
+    probe = Node("probe", context=context)  # made after the node published: transient local still delivers
+    received = []
+    probe.create_subscription(TFMessage, topics.TF_STATIC, received.append, STATIC_TRANSFORM_QOS)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    executor.add_node(probe)
+    try:
+        assert spin_until(executor, lambda: bool(received))
+        mounts = conversions.sensor_mounts(received[0])
+        assert set(mounts) == {"gripper_imu_link", "line_e_imu_link"}
+        assert mounts["line_e_imu_link"].parent == "line_e_link"
+        np.testing.assert_allclose(mounts["line_e_imu_link"].mounting.up_in_sensor, [-1.0, 0.0, 0.0], atol=1e-12)
+        np.testing.assert_allclose(mounts["gripper_imu_link"].mounting.up_in_sensor, [0.0, 0.0, 1.0], atol=1e-12)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        probe.destroy_node()

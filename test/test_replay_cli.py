@@ -14,6 +14,7 @@ from hvtir_vibration.messages import (
     IMU,
     JOINT_STATE,
     TEMPERATURE,
+    TF_MESSAGE,
     rosbags_types,
     typestore,
 )
@@ -41,6 +42,10 @@ def hand_bag(path: Path, *, imu_stamps_s=None, nan_at=(), imu_type=IMU, command_
     imu_stamps_s = np.arange(1, 1500) * 1e-3 if imu_stamps_s is None else np.asarray(imu_stamps_s)
     command_stamps_s = np.arange(151) * 1e-2 if command_stamps_s is None else np.asarray(command_stamps_s)
     with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as bag:
+        tf = bag.add_connection(topics.TF_STATIC, TF_MESSAGE, typestore=STORE)  # the mountings, as imu_node latches them
+        mounts = [conversions.SensorMount(topics.mount_link(topics.DEFAULT_PAIRS[s]), topics.imu_frame(s),
+                                          Mounting.up_axis(up)) for s, up in MOUNTED_UP.items()]
+        bag.write(tf, 10**12 - 1, STORE.serialize_cdr(conversions.static_transforms(TYPES, 10**12, mounts), TF_MESSAGE))
         cmd = bag.add_connection(topics.ROTOR_COMMAND, JOINT_STATE, typestore=STORE)
         # Log times increase as a recorder's receive times do; the header stamps are as asked.
         for k, t in enumerate(command_stamps_s):
@@ -179,14 +184,16 @@ def test_figures_with_the_plot_extra(sample_bag: Path, tmp_path: Path, capsys: p
     assert names == {"boxplots.png", *(f"{kind}_{s}.png" for kind in ("timeseries", "qq") for s in SENSORS)}
 
 
-def _renamed_bag(source: Path, target: Path, rename) -> Path:  # noqa: ANN001 - str -> str
-    """A copy of ``source`` with every topic renamed, as a recorder in another setup would name it."""
+def _copied_bag(source: Path, target: Path, rename=lambda t: t, keep=lambda topic, stamp: True) -> Path:  # noqa: ANN001
+    """A copy of ``source`` with topics renamed and only the messages ``keep`` keeps (a recorder set up otherwise)."""
     with Reader(source) as reader:
         writer = BagWriter(target)
         for connection in reader.connections:
-            writer.add_topic(rename(connection.topic), connection.msgtype)
+            if keep(connection.topic, None):
+                writer.add_topic(rename(connection.topic), connection.msgtype)
         for connection, stamp, raw in reader.messages():
-            writer.write_raw(rename(connection.topic), stamp, raw)
+            if keep(connection.topic, stamp):
+                writer.write_raw(rename(connection.topic), stamp, raw)
         writer.close()
     return target
 
@@ -197,7 +204,7 @@ def _figures(out: Path) -> dict:
 
 def test_fully_qualified_names_as_ros2_bag_records_them_replay_with_no_options(
         sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    recorded = _renamed_bag(sample_bag, tmp_path / "recorded", lambda t: "/" + t.lstrip("/"))
+    recorded = _copied_bag(sample_bag, tmp_path / "recorded", lambda t: "/" + t.lstrip("/"))
     assert run_cli([str(sample_bag), "--out", str(tmp_path / "a"), "--no-bag"], capsys)[0] == 0
     code, _, err = run_cli([str(recorded), "--out", str(tmp_path / "b"), "--no-bag"], capsys)
     assert (code, err) == (0, "")
@@ -206,7 +213,7 @@ def test_fully_qualified_names_as_ros2_bag_records_them_replay_with_no_options(
 
 def test_a_namespaced_robot_is_named_as_a_candidate_and_replays_with_namespace(
         sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    bag = _renamed_bag(sample_bag, tmp_path / "robot1", lambda t: "/robot1/" + t.lstrip("/"))
+    bag = _copied_bag(sample_bag, tmp_path / "robot1", lambda t: "/robot1/" + t.lstrip("/"))
     code, _, err = run_cli([str(bag), "--out", str(tmp_path / "a"), "--no-bag"], capsys)
     assert code == 2 and len(err.strip().splitlines()) == 1
     assert "another namespace: /robot1/hvtir/" in err and "--namespace" in err
@@ -226,16 +233,11 @@ def test_a_topic_name_ros_would_refuse_is_refused_in_one_line(
 
 def test_a_bag_recorded_from_inside_the_landing_removes_no_bias_and_says_so(
         sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    with Reader(sample_bag) as reader:  # the recording starts 1.15 s into the sample: mid-deceleration
+    with Reader(sample_bag) as reader:
         first = min(stamp for _, stamp, _ in reader.messages())
-        late = tmp_path / "late"
-        writer = BagWriter(late)
-        for connection in reader.connections:
-            writer.add_topic(connection.topic, connection.msgtype)
-        for connection, stamp, raw in reader.messages():
-            if stamp >= first + 1_150_000_000:
-                writer.write_raw(connection.topic, stamp, raw)
-        writer.close()
+    # the recording starts 1.15 s into the sample, mid-deceleration (and after /tf_static was latched)
+    late = _copied_bag(sample_bag, tmp_path / "late",
+                       keep=lambda topic, stamp: stamp is None or topic == topics.TF_STATIC or stamp >= first + 1_150_000_000)
     code, out, err = run_cli([str(late), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
     assert (code, err) == (0, "")
     assert "no steady hover before the landing, so no bias is removed" in out
@@ -244,9 +246,21 @@ def test_a_bag_recorded_from_inside_the_landing_removes_no_bias_and_says_so(
     assert all(p["bias_mps2"] == 0.0 for p in report["pairs"].values())
 
 
+def test_the_bags_tf_static_mountings_win_over_the_settings_and_say_so(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run_cli([str(sample_bag), "--out", str(tmp_path), "--no-bag", "--mount", "line_e=+z"], capsys)
+    assert code == 0
+    assert "note: line_e: the bag's /tf_static mounts line_e_imu_link on line_e_link -x up, the settings say +z up" in out
+    pairs = json.loads((tmp_path / "metrics.json").read_text())["pairs"]
+    assert pairs["line_e"]["mounting"]["source"] == "/tf_static (line_e_link)"
+    np.testing.assert_allclose(pairs["line_e"]["mounting"]["up_in_sensor"], [-1.0, 0.0, 0.0], atol=1e-12)
+    assert abs(pairs["line_e"]["bias_mps2"]) < 1.0
+
+
 def test_a_bias_beyond_the_datasheet_tolerance_is_a_warning(
         sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    # line_e is mounted -x up in the sample: taking +z as up reads ~0 for g, a "bias" of -g
-    code, out, _ = run_cli([str(sample_bag), "--out", str(tmp_path), "--no-bag", "--mount", "line_e=+z"], capsys)
+    # without its /tf_static, line_e (-x up) is taken as mounted +z up, the live default: a "bias" of -g
+    bare = _copied_bag(sample_bag, tmp_path / "bare", keep=lambda topic, stamp: topic != topics.TF_STATIC)
+    code, out, _ = run_cli([str(bare), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
     assert code == 0 and "warning: line_e: bias -1" in out and "datasheet tolerance" in out
-    assert json.loads((tmp_path / "metrics.json").read_text())["warnings"][0].startswith("line_e: bias")
+    assert json.loads((tmp_path / "out" / "metrics.json").read_text())["warnings"][0].startswith("line_e: bias")

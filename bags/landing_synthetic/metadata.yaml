@@ -17,11 +17,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 5003000000
-    message_count: 15501
+    message_count: 15502
     path: landing_synthetic.mcap
     starting_time:
       nanoseconds_since_epoch: 1700000000000000000
-  message_count: 15501
+  message_count: 15502
   relative_file_paths:
   - landing_synthetic.mcap
   ros_distro: rosbags
@@ -29,6 +29,14 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 1700000000000000000
   storage_identifier: mcap
   topics_with_message_count:
+  - message_count: 1
+    topic_metadata:
+      name: /tf_static
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: tf2_msgs/msg/TFMessage
+      type_description_hash: 
+        RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087
   - message_count: 501
     topic_metadata:
       name: hvtir/rotors/command

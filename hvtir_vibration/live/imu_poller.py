@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from hvtir_vibration.conversions import NS_PER_S, seconds_to_ns
+from hvtir_vibration import topics
+from hvtir_vibration.conversions import NS_PER_S, SensorMount, seconds_to_ns
 from hvtir_vibration.live.health import DelayMeter, Level, RateMeter, Status
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050 import (
@@ -42,7 +43,12 @@ class SensorSettings:
     calibration_file: Path
     accel_stddev_mps2: float
     gyro_stddev_rads: float
-    simulated_point: str
+    simulated_point: str  # the model point the sensor sits at (what the simulated source measures there)
+
+    @property
+    def mount(self) -> SensorMount:
+        """Its frame on the link of its model point, for /tf_static."""
+        return SensorMount(topics.mount_link(self.simulated_point), self.frame_id, self.mounting)
 
 
 @dataclass(frozen=True)

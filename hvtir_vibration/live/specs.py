@@ -20,6 +20,7 @@ from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050 import Mpu6050Config
 from hvtir_vibration.paths import shipped_config
 from hvtir_vibration.topics import DEFAULT_PAIRS, imu_frame
+from hvtir_vibration.yamlfile import load_yaml
 
 #: The model's virtual IMU sites (``Structure.accelerations``).
 MODEL_POINTS: tuple[str, ...] = ("gripper_e", "gripper_f", "line_e", "line_f", "body")
@@ -317,8 +318,9 @@ def sensor_specs(name: str, index: int = 0) -> ParamSpecs:
                       bounds=(0.0, 10.0)),
             ParamSpec(f"{name}.gyro_stddev_rads", DEFAULT_GYRO_STDDEV_RADS, "gyro noise stddev for the covariance",
                       bounds=(0.0, 1.0)),
-            ParamSpec(f"{name}.simulated_point", default_point, "simulated source: model point the chip measures",
-                      choices=MODEL_POINTS),
+            ParamSpec(f"{name}.simulated_point", default_point,
+                      "model point the sensor sits at: its frame's parent link on /tf_static (<point>_link), "
+                      "and what the simulated source measures", choices=MODEL_POINTS),
         ]
     )
 
@@ -382,3 +384,31 @@ def _sensor_settings(name: str, s: Mapping[str, Value], gyro: bool) -> SensorSet
         accel_stddev_mps2=float(get("accel_stddev_mps2")), gyro_stddev_rads=float(get("gyro_stddev_rads")),
         simulated_point=str(get("simulated_point")),
     )
+
+
+def _flattened(parameters: Mapping[str, object], prefix: str = "") -> dict[str, object]:
+    """A params file's nested mapping as ROS names it: ``gripper: {bus: 1}`` is ``gripper.bus``."""
+    flat: dict[str, object] = {}
+    for key, value in parameters.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(_flattened(value, name + "."))
+        else:
+            flat[name] = tuple(value) if isinstance(value, list) else value
+    return flat
+
+
+#: The node name a params file keys imu_node's parameters by.
+IMU_NODE_NAME = "imu_node"
+
+
+def imu_node_settings_from_file(path: str | Path) -> ImuNodeSettings:
+    """imu_node's settings from a ROS 2 params file, as the node would declare them (its defaults filled in)."""
+    def build(data: object) -> ImuNodeSettings:
+        try:
+            parameters = data[IMU_NODE_NAME]["ros__parameters"]  # type: ignore[index]
+        except (KeyError, TypeError):
+            raise ConfigError(f"expected {IMU_NODE_NAME}: ros__parameters: ...") from None
+        return imu_node_settings(_flattened(parameters))
+
+    return load_yaml(path, "imu_node params file", build)

@@ -34,9 +34,8 @@ from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Emulator, Mpu6050Error
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    CONTACT_QOS, DiagnosticsPublisher, EncodedStream, PolledGroup, declare, now_ns, polled_commands,
-    sensor_publisher, spin,
-    take_commands,
+    CONTACT_QOS, STATIC_TRANSFORM_QOS, DiagnosticsPublisher, EncodedStream, PolledGroup, declare, now_ns,
+    polled_commands, publisher, sensor_publisher, spin, take_commands,
 )
 
 NODE_NAME = "imu_node"
@@ -97,6 +96,11 @@ class ImuNode(Node):
                 callback_group=MutuallyExclusiveCallbackGroup(),
             )
         opened = now_ns(self)
+        # each sensor frame on the link it is mounted on, latched as tf2's static broadcaster does:
+        # a recording keeps the mountings, so replay reads the data as the robot was built
+        self._static_transforms = publisher(self, types.TFMessage, topics.TF_STATIC, STATIC_TRANSFORM_QOS)
+        self._static_transforms.publish(conversions.static_transforms(
+            types, opened, [sensor.mount for sensor in settings.sensors]))
         for io in self.sensors:  # all before the first poll, which restarts their FIFOs together
             io.poller.open(opened)
         self._diagnostics = DiagnosticsPublisher(self)

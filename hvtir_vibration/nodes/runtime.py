@@ -46,6 +46,8 @@ CONTACT_QOS = QoSProfile(
 )
 #: A landing summary is the last word on the last landing: kept for late joiners, like contact.
 SUMMARY_QOS = CONTACT_QOS
+#: /tf_static as tf2_ros's StaticTransformBroadcaster publishes it (reliable, transient local, depth 1).
+STATIC_TRANSFORM_QOS = CONTACT_QOS
 #: Sensor streams: qos_profile_sensor_data's best effort and volatility (so either side talks to
 #: any publisher or subscriber of sensor data) with a deeper history than its 5: samples come in
 #: bursts (a model tick, a FIFO read) and a depth of 5 would drop the rest of a burst.

@@ -15,7 +15,8 @@ import numpy as np
 from rosbags.serde import SerdeError
 
 from hvtir_vibration import conversions, names
-from hvtir_vibration.messages import IMU, JOINT_STATE, typestore
+from hvtir_vibration.topics import TF_STATIC
+from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, typestore
 from hvtir_vibration.cdr import decode_imu
 from hvtir_vibration.replay.errors import BagError
 
@@ -31,6 +32,7 @@ class ImuRecord:
     stamp_ns: np.ndarray  # (K,) int64, header stamps
     accel_mps2: np.ndarray  # (K, 3) linear_acceleration, sensor frame
     skipped: int  # messages left out: linear_acceleration not finite
+    frame_id: str = ""  # the sensor frame, as the first message names it
 
     def __len__(self) -> int:
         return int(self.stamp_ns.size)
@@ -141,6 +143,21 @@ class BagReader:
             on_message(count)
         return {topic: collector.record() for topic, collector in imus.items()}, commands.record()
 
+    def sensor_mounts(self) -> dict[str, conversions.SensorMount]:
+        """Sensor frame -> its mount, from the bag's /tf_static (empty if it has none); the latest wins."""
+        recorded = next((t for t in self.topics if names.as_recorded(t) == TF_STATIC), None)
+        if recorded is None or self.topics[recorded] != TF_MESSAGE:
+            return {}
+        store, mounts = typestore(), {}
+        for _, raw in self._raw_messages([recorded]):
+            try:
+                mounts.update(conversions.sensor_mounts(store.deserialize_cdr(raw, TF_MESSAGE)))
+            except SerdeError as exc:
+                raise BagError(f"{self.path}: a /tf_static message cannot be deserialised, the bag is corrupt ({exc})") from None
+            except conversions.MessageError as exc:
+                raise BagError(f"{self.path}: /tf_static: {exc}") from None
+        return mounts
+
     def _raw_messages(self, topics: Sequence[str]) -> Iterator[tuple[str, bytes]]:
         wanted = [c for c in self._reader.connections if c.topic in topics]
         # Only rosbags' own reading runs inside this try (the caller's loop body does not).
@@ -159,8 +176,16 @@ class _ImuCollector:
         self._pending: list[bytes] = []
         self._stamps: list[np.ndarray] = []
         self._accel: list[np.ndarray] = []
+        self._frame_id: str | None = None
 
     def add(self, raw: bytes) -> None:
+        if self._frame_id is None:
+            try:
+                self._frame_id = str(typestore().deserialize_cdr(raw, IMU).header.frame_id)
+            except SerdeError as exc:
+                raise BagError(
+                    f"{self._path}: topic {self._topic!r}: an Imu message cannot be deserialised, the bag is corrupt ({exc})"
+                ) from None
         self._pending.append(raw)
         if len(self._pending) >= _BATCH:
             self._flush()
@@ -188,7 +213,7 @@ class _ImuCollector:
         _check_order(path, topic, stamps, strict=True)
         if not np.any(finite):
             raise BagError(f"{path}: topic {topic!r}: no message has a finite linear_acceleration")
-        return ImuRecord(topic, stamps[finite], accel[finite], int(np.count_nonzero(~finite)))
+        return ImuRecord(topic, stamps[finite], accel[finite], int(np.count_nonzero(~finite)), self._frame_id or "")
 
 
 class _CommandCollector:

@@ -82,6 +82,7 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
             f"{m.n:>7} {skipped:>8} {_num(pair.bias_mps2, 3):>8}"
         )
     lines += [f"{f.pair.sensor:<20} not compared: {f.reason}" for f in result.failures]
+    lines += [f"note: {n}" for n in result.notes]
     lines += [f"warning: {w}" for w in bias_warnings(result)]
     lines += [
         "",
@@ -104,6 +105,7 @@ def bias_warnings(result: ReplayResult) -> list[str]:
 def json_report(result: ReplayResult) -> dict[str, Any]:
     return {
         "warnings": bias_warnings(result),
+        "notes": list(result.notes),
         "bag": str(result.bag),
         "origin_ns": result.origin_ns,
         "settings": settings_summary(result),
@@ -113,6 +115,7 @@ def json_report(result: ReplayResult) -> dict[str, Any]:
             p.pair.sensor: {
                 "point": p.pair.point,
                 "topic": p.pair.topic,
+                "mounting": {"up_in_sensor": p.pair.mounting.up_in_sensor.tolist(), "source": p.mounting_source},
                 "bias_mps2": p.bias_mps2,
                 "skipped_messages": p.skipped_messages,
                 "metrics": p.metrics.to_dict(),

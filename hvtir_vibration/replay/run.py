@@ -8,6 +8,8 @@ since the first command's stamp (``origin_ns``).
 """
 from __future__ import annotations
 
+import dataclasses
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,7 +27,7 @@ from hvtir_vibration.compare import (
     predicted_vibration,
     steady_hover,
 )
-from hvtir_vibration.conversions import NS_PER_S
+from hvtir_vibration.conversions import NS_PER_S, SensorMount
 from hvtir_vibration.model import (
     CommandTrack,
     ModelConfig,
@@ -48,6 +50,7 @@ class PairResult:
     measured: Series  # vertical vibration m/s², sensor stamps, bias removed
     bias_mps2: float  # vertical bias removed from the measurement (still interval)
     skipped_messages: int  # Imu messages left out: linear_acceleration not finite
+    mounting_source: str = "settings"  # where pair.mounting came from: the settings or the bag's /tf_static
 
 
 @dataclass(frozen=True)
@@ -72,6 +75,7 @@ class ReplayResult:
     window_kind: str = "as set"  # how window_s was chosen
     still_s: tuple[float, float] | None = None  # where the bias was taken; None: no bias removed
     still_kind: str = "as set"  # how still_s was chosen
+    notes: tuple[str, ...] = ()  # what the bag said that the settings did not (mountings)
 
     @property
     def duration_s(self) -> float:
@@ -151,9 +155,28 @@ def _window(settings: ReplaySettings, track: CommandTrack, end_s: float,
     return (start, end_s), "after the still interval (the rotors never stop)"
 
 
+#: Mountings whose up directions differ by more than this disagree (rad).
+MOUNTING_TOLERANCE_RAD = math.radians(1.0)
+
+
+def bag_mounting(pair: SensorPair, record: ImuRecord,
+                 mounts: dict[str, SensorMount]) -> tuple[SensorPair, str, str | None]:
+    """``pair`` with the mounting of its frame on the bag's /tf_static, if the bag has one; its source; a note
+    when it disagrees with the settings' (the recording says how the robot was built: it wins)."""
+    mount = mounts.get(record.frame_id)
+    if mount is None:
+        return pair, "settings", None
+    note = None
+    if mount.mounting.up_angle_to(pair.mounting) > MOUNTING_TOLERANCE_RAD:
+        note = (f"{pair.sensor}: the bag's /tf_static mounts {record.frame_id} on {mount.parent} "
+                f"{mount.mounting.describe()}, the settings say {pair.mounting.describe()}: the bag's is used")
+    return dataclasses.replace(pair, mounting=mount.mounting), f"/tf_static ({mount.parent})", note
+
+
 def compare_pair(
     pair: SensorPair, record: ImuRecord, prediction: ModelSamples, origin_ns: int,
     comparator: Comparator, still_s: tuple[float, float] | None, gravity_mps2: float,
+    mounting_source: str = "settings",
 ) -> PairResult:
     if pair.point not in prediction.imu_names:
         raise ReplayError(f"sensor {pair.sensor!r}: model point {pair.point!r} is not one of {prediction.imu_names}")
@@ -169,6 +192,7 @@ def compare_pair(
             measured=measured,
             bias_mps2=vibration.bias_mps2(stamp_s, record.accel_mps2),
             skipped_messages=record.skipped,
+            mounting_source=mounting_source,
         )
     except CompareError as exc:
         raise ReplayError(f"sensor {pair.sensor!r} on {pair.topic!r}: {exc}") from None
@@ -185,6 +209,7 @@ def replay(
         imus, commands = bag.read(
             list(topic_of.values()), settings.resolved(settings.command_topic), settings.joints, progress.update,
         )
+        mounts = bag.sensor_mounts()
     origin_ns = int(commands.stamp_ns[0])
     track = CommandTrack(relative_s(commands.stamp_ns, origin_ns), commands.speeds_rads, interpolation="hold")
     end_s = max(float(relative_s(r.stamp_ns[-1:], origin_ns)[0]) for r in imus.values())
@@ -195,11 +220,13 @@ def replay(
     window, window_kind = _window(settings, track, end_s, still)
     comparator = Comparator(window_s=window, max_lag_s=settings.max_lag_s, lowpass_hz=settings.lowpass_hz)
     progress.stage("comparing", len(settings.pairs))
-    pairs, failures = [], []
+    pairs, failures, notes = [], [], []
     for done, pair in enumerate(settings.pairs, 1):
+        record = imus[topic_of[pair.sensor]]
+        pair, source, note = bag_mounting(pair, record, mounts)
+        notes += [note] if note else []
         try:
-            pairs.append(compare_pair(pair, imus[topic_of[pair.sensor]], prediction, origin_ns, comparator, still,
-                                      config.gravity))
+            pairs.append(compare_pair(pair, record, prediction, origin_ns, comparator, still, config.gravity, source))
         except ReplayError as exc:  # one bad sensor must not hide the others' results
             failures.append(PairFailure(pair, str(exc)))
         progress.update(done)
@@ -207,4 +234,4 @@ def replay(
     if not pairs:
         raise ReplayError("no sensor could be compared: " + "; ".join(f.reason for f in failures))
     return ReplayResult(Path(bag_path), origin_ns, window, prediction, commands, tuple(pairs), comparator,
-                        settings, tuple(failures), window_kind, still, still_kind)
+                        settings, tuple(failures), window_kind, still, still_kind, tuple(notes))

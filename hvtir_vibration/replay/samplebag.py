@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from hvtir_vibration import conversions, topics
-from hvtir_vibration.messages import IMU, JOINT_STATE, rosbags_types, typestore
+from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, rosbags_types, typestore
 from hvtir_vibration.model import CommandTrack, LandingProfile, VibrationModel, load_config
 from hvtir_vibration.model.offsets import ModelOffset, apply_offsets
 from hvtir_vibration.mounting import Mounting
@@ -138,9 +138,15 @@ def write_sample_bag(path: Path, recipe: SampleBagRecipe, config_path: Path) -> 
         for ns, accel in zip(truth_ns.tolist(), recording.readings_mps2[sensor.sensor]):
             msg = conversions.imu(types, ns, frame, accel)
             stamped.append((ns, order, topic, bytes(store.serialize_cdr(msg, IMU))))
+    # the mountings, latched before the data as imu_node publishes them: replay reads them from here
+    mounts = [conversions.SensorMount(topics.mount_link(s.point), topics.imu_frame(s.sensor), Mounting.up_axis(s.up))
+              for s in recipe.sensors]
+    tf_static = store.serialize_cdr(conversions.static_transforms(types, recipe.start_ns, mounts), TF_MESSAGE)
+    stamped.append((recipe.start_ns, -1, topics.TF_STATIC, bytes(tf_static)))
     stamped.sort(key=lambda item: item[:2])
     custom = {RECIPE_KEY: recipe.to_json(), "hvtir_vibration.synthetic": "true"}
     with BagWriter(path, compress=True, custom_data=custom) as bag:
+        bag.add_topic(topics.TF_STATIC, TF_MESSAGE)
         bag.add_topic(topics.ROTOR_COMMAND, JOINT_STATE)
         for sensor in recipe.sensors:
             bag.add_topic(topics.measured_imu(sensor.sensor), IMU)

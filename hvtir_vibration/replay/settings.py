@@ -9,6 +9,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Any, Literal
 
@@ -16,7 +17,9 @@ from typing import Any, Literal
 from hvtir_vibration import names, topics
 from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.errors import ConfigError
+from hvtir_vibration.live.specs import imu_node_settings_from_file
 from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.paths import shipped_config
 from hvtir_vibration.yamlfile import load_yaml
 
 DEFAULT_SETTINGS = "replay.yaml"
@@ -76,9 +79,7 @@ class ReplaySettings:
     def with_pair(self, sensor: str, **changes: Any) -> ReplaySettings:
         """A copy with ``sensor``'s pair changed (topic, point, mounting), added if new."""
         pairs = {p.sensor: p for p in self.pairs}
-        base = pairs.get(sensor) or SensorPair(
-            sensor, topics.measured_imu(sensor), topics.DEFAULT_PAIRS.get(sensor, sensor), Mounting.up_axis("+z")
-        )
+        base = pairs.get(sensor) or default_pair(sensor)
         pairs[sensor] = dataclasses.replace(base, **changes)
         return dataclasses.replace(self, pairs=tuple(pairs.values()))
 
@@ -118,20 +119,37 @@ def _optional_interval(value: Any, key: str, also: str = "") -> tuple[float, flo
     return t0, t1
 
 
+@lru_cache(maxsize=1)
+def live_sensors() -> dict[str, SensorPair]:
+    """Each sensor of the shipped ``config/params/imu_node.yaml`` as replay pairs it: its data_raw
+    topic, its model point and its mounting.  The one place both the live suite and replay take
+    their defaults from, so that they cannot disagree (a bag's /tf_static overrides both)."""
+    settings = imu_node_settings_from_file(shipped_config("params/imu_node.yaml"))
+    return {s.name: SensorPair(s.name, topics.measured_imu(s.name), s.simulated_point, s.mounting)
+            for s in settings.sensors}
+
+
+def default_pair(sensor: str) -> SensorPair:
+    """The live suite's pair for ``sensor``, or one on its default topic, point and +z up."""
+    return live_sensors().get(sensor) or SensorPair(
+        sensor, topics.measured_imu(sensor), topics.DEFAULT_PAIRS.get(sensor, sensor), Mounting.up_axis("+z"))
+
+
 def _pair(sensor: str, value: Any) -> SensorPair:
     if not isinstance(value, Mapping):
         raise ConfigError(f"sensors.{sensor}: expected a mapping with topic, point, mounting, got {value!r}")
     unknown = sorted(set(value) - {"topic", "point", "mounting"})
     if unknown:
         raise ConfigError(f"unknown key sensors.{sensor}.{unknown[0]}")
+    default = default_pair(str(sensor))
     try:
-        mounting = Mounting.parse(value.get("mounting", "+z"))
+        mounting = Mounting.parse(value["mounting"]) if "mounting" in value else default.mounting
     except ConfigError as exc:
         raise ConfigError(f"sensors.{sensor}.mounting: {exc}") from None
     return SensorPair(
         sensor=str(sensor),
-        topic=str(value.get("topic", topics.measured_imu(sensor))),
-        point=str(value.get("point", topics.DEFAULT_PAIRS.get(sensor, sensor))),
+        topic=str(value.get("topic", default.topic)),
+        point=str(value.get("point", default.point)),
         mounting=mounting,
     )
 
