@@ -19,12 +19,15 @@ from hvtir_vibration.model.config import GRIPPERS, ModelConfig
 from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem, discretise
 from hvtir_vibration.model.equilibrium import is_restrained, static_displacement, unbalance_steady_state
 from hvtir_vibration.model.inputs import input_rows, integrate_phase, static_input_rows
-from hvtir_vibration.model.schedules import SpeedSchedule, as_rotor_speeds
+from hvtir_vibration.model.schedules import HeldSpeeds, SpeedSchedule, as_rotor_speeds
 from hvtir_vibration.model.statespace import ContinuousSystem, continuous_system
 from hvtir_vibration.model.structure import Structure, build_structure, contact_switch
 
 #: Time tolerance (in steps) below which t_end counts as lying on the grid, at least.
 _GRID_SLACK = 1e-9
+#: s a model hovers unseen when it starts in steady hover (``VibrationModel.reset``): the lab
+#: rig's slowest modes have rung down to ~1e-5 m/s² by then.
+WARMUP_S = 3.0
 #: ... and in units of the float resolution of the times: at ROS epoch times (~1.7e9 s)
 #: a float second is only good to ~2.4e-7 s, so start + k dt may land a hair before k dt.
 _GRID_SLACK_ULPS = 8.0
@@ -191,6 +194,11 @@ class VibrationModel:
         return self._propagators[frozenset(engaged)].system
 
     @property
+    def imu_filter_state(self) -> np.ndarray | None:
+        """(2, q) the virtual IMUs' DLPF state (lfilter's, per imu_names column); None without a DLPF."""
+        return None if self._lowpass is None else self._lowpass.state
+
+    @property
     def input_row(self) -> np.ndarray:
         """(m,) the input at the latest grid sample (first-order hold: the next step starts from it)."""
         return self._u.copy()
@@ -201,22 +209,26 @@ class VibrationModel:
     ) -> None:
         """Restart in steady hover at ``speeds_rads``, on a grid starting at ``time_s``.
 
-        Used at start-up and when the clock jumps back (a bag played in a loop).  With both
+        Used at start-up and when the clock jumps back (a bag played in a loop).  The steady
+        state is the discrete model's: it hovers ``WARMUP_S`` unseen first.  With both
         grippers open the robot is not held and has no steady state of its own: it starts
         from the hover state on the line (both grippers engaged) and flies free from there.
         """
         speeds = as_rotor_speeds(speeds_rads)
         if engaged is not None:
             self._engaged = frozenset(engaged)
+        actual = self._engaged
+        if not is_restrained(self._continuous[actual]):  # start as if held, then let go
+            self._engaged = frozenset(self.structure.switches)
         system = self._continuous[self._engaged]
-        if not is_restrained(system):
-            system = self._continuous[frozenset(self.structure.switches)]
-        self._start_s = float(time_s)
+        warmup = round(WARMUP_S / self.dt)
+        self._start_s = float(time_s) - warmup * self.dt
         self._steps = 0
         self._speeds = speeds
         clock_s = time_s if phase_clock_s is None else phase_clock_s
         initial = np.array(self.config.rotors.unbalance_phases, dtype=float)
-        self._phases = np.mod(initial + speeds * clock_s, 2.0 * np.pi) if clock_s else initial
+        phases = np.mod(initial + speeds * clock_s, 2.0 * np.pi) if clock_s else initial
+        self._phases = phases - speeds * (warmup * self.dt)
         self._u = input_rows(self.config.rotors, self.config.gravity, speeds[None, :], self._phases[None, :])[0]
         u_static = static_input_rows(self.config.rotors, self.config.gravity, speeds[None, :])[0]
         x_static = static_displacement(system, u_static)
@@ -225,6 +237,14 @@ class VibrationModel:
         if self._lowpass is not None:
             y0 = self._propagators[self._engaged].system.output(self._x, self._u)
             self._lowpass.reset(y0[self._imu_columns] + self.config.gravity)
+        # The continuous steady state is not quite the discrete one (the grid holds the unbalance
+        # as a first-order hold) and the DLPF starts as if its input were constant: both ring in
+        # the lightly damped modes for seconds.  A model that has hovered for a while (the live
+        # node, a model restarted beside it) has no such ring, so hover unseen first.
+        self.advance(warmup, HeldSpeeds(speeds))
+        self._start_s, self._steps = float(time_s), 0
+        self._phases = np.mod(self._phases, 2.0 * np.pi)
+        self._engaged = actual
 
     def checkpoint(self) -> ModelCheckpoint:
         """The model at its latest grid sample (arrays are not shared with the model)."""

@@ -134,7 +134,10 @@ class ContactForceObserver:
         """Start at the model's present state and time: no unmodelled force, biases unknown within the datasheet's tolerance."""
         filt = self._filters[model.engaged]
         self._u = model.input_row
-        self._x = filt.system.initial_state(model.state, self._u)
+        model_filters = model.imu_filter_state
+        filters = None if model_filters is None or filt.system.lowpass is None else model_filters[
+            :, [model.imu_names.index(s.point) for s in self.sensors]]
+        self._x = filt.system.initial_state(model.state, self._u, filters)
         self._p = (filt.steady.posterior if filt.steady is not None else self._fallback_posterior).copy()
         biases = filt.system.layout.biases
         self._p[biases, biases] += self.noise.initial_bias_mps2 ** 2 * np.eye(len(self.sensors))

@@ -130,14 +130,23 @@ class AugmentedSystem:
     filter_input_u: np.ndarray = field(repr=False)  # (q, m)
     lowpass: LowPass | None = field(repr=False)
 
-    def initial_state(self, plant_state: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """X for a model at ``plant_state`` with input ``u``: no unmodelled force, noise or bias, filters settled."""
+    def initial_state(self, plant_state: np.ndarray, u: np.ndarray,
+                      filter_state: np.ndarray | None = None) -> np.ndarray:
+        """X for a model at ``plant_state`` with input ``u``: no unmodelled force, noise or bias.
+
+        ``filter_state`` (2, q) is each sensor's DLPF state as the model has it (lfilter's,
+        after the present sample); without it the filters start settled on their present input.
+        """
         x = np.zeros(self.layout.size)
         x[self.layout.plant] = plant_state
         if self.lowpass is not None:
+            bq = self.lowpass.state_space()
             for i, e in enumerate(self.filter_input_x @ x + self.filter_input_u @ u):
                 start = self.layout.filters.start + 2 * i
-                x[start:start + 2] = self.lowpass.steady_state(e)
+                if filter_state is None:
+                    x[start:start + 2] = self.lowpass.steady_state(e)
+                else:  # X holds the state before the present sample's input went in: one step back
+                    x[start:start + 2] = np.linalg.solve(bq.f, filter_state[:, i] - bq.g * e)
         return x
 
 

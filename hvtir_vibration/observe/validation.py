@@ -27,6 +27,9 @@ LAB_SENSORS = (ObservedSensor("gripper", "gripper_e"), ObservedSensor("line_e", 
                ObservedSensor("line_f", "line_f"))
 #: The parameter mismatch of issue #10.
 MISMATCH = ("rotors.unbalance_amplitude*=1.3", "contact.stiffness*=0.8", "robot.gripper_arm.damping*=1.5")
+#: s the sensors run before the landing's record starts: a chip's DLPF starts as if its input
+#: were constant (``dlpf.LowPass``), which a sensor powered long before never sees.
+PRE_ROLL_S = 0.5
 #: Width of the moving mean taken off for the dynamic part (s).
 DYNAMIC_WINDOW_S = 0.05
 
@@ -55,21 +58,23 @@ def synthetic_landing(
 ) -> SyntheticLanding:
     """The offset robot's landing as its sensors read it; every sensor silent (NaN) over ``outage_s``."""
     profile = landing_profile(config)
-    truth = VibrationModel(apply_offsets(config, list(offsets)) if offsets else config)
-    samples = truth.advance_to(profile.duration_s, profile)
+    truth = VibrationModel(apply_offsets(config, list(offsets)) if offsets else config, start_time_s=-PRE_ROLL_S)
+    everything = truth.advance_to(profile.duration_s, profile)
+    recorded = everything.time_s > 1e-9
     rng = np.random.default_rng(seed)
     columns = []
     for sensor in sensors:
-        vertical = np.zeros((len(samples), 3))
-        vertical[:, 2] = samples.specific_force(sensor.point)
+        vertical = np.zeros((len(everything), 3))
+        vertical[:, 2] = everything.specific_force(sensor.point)
         readings = simulate_readings(vertical, np.zeros_like(vertical), rng, model=SensorModel.typical(rng),
                                      settings=ChipSettings(dlpf_cfg=dlpf_cfg))
-        columns.append(readings.accel_mps2[:, 2])
+        columns.append(readings.accel_mps2[recorded, 2])
     measured = np.column_stack(columns)
+    time_s = everything.time_s[recorded]
     if outage_s is not None:
-        measured[(samples.time_s >= outage_s[0]) & (samples.time_s < outage_s[1])] = np.nan
-    forces = np.column_stack([samples.output(f"contact_{g}") for g in GRIPPERS])
-    return SyntheticLanding(samples.time_s, measured, forces, profile.ramp_window_s)
+        measured[(time_s >= outage_s[0]) & (time_s < outage_s[1])] = np.nan
+    forces = np.column_stack([everything.output(f"contact_{g}")[recorded] for g in GRIPPERS])
+    return SyntheticLanding(time_s, measured, forces, profile.ramp_window_s)
 
 
 @dataclass(frozen=True)

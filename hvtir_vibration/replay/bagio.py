@@ -98,6 +98,11 @@ class BagReader:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
+    def has(self, topic: str, msgtype: str) -> bool:
+        """Whether ``topic`` (fully qualified, or relative to the root) is in the bag with type ``msgtype``."""
+        wanted = names.as_recorded(topic)
+        return any(names.as_recorded(t) == wanted and m == msgtype for t, m in self.topics.items())
+
     def require(self, topic: str, msgtype: str) -> str:
         """The bag's own name of ``topic`` (fully qualified, as ``names.resolve`` gives it), which must
         hold ``msgtype``; else :class:`BagError`, naming any candidates in another namespace."""

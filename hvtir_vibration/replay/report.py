@@ -82,6 +82,12 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
             f"{m.n:>7} {skipped:>8} {_num(pair.bias_mps2, 3):>8}"
         )
     lines += [f"{f.pair.sensor:<20} not compared: {f.reason}" for f in result.failures]
+    for pair in result.pairs:
+        if pair.live is not None:
+            c = pair.live
+            lines.append(f"{pair.pair.sensor}: the bag's live prediction {c.topic} against replay's: "
+                         f"max |difference| {c.max_abs_mps2:.2e} m/s^2 (at {c.at_s:.3f} s), RMS {c.rms_mps2:.2e} "
+                         f"over {c.samples} samples")
     lines += [f"note: {n}" for n in result.notes]
     lines += [f"warning: {w}" for w in bias_warnings(result)]
     lines += [
@@ -118,6 +124,7 @@ def json_report(result: ReplayResult) -> dict[str, Any]:
                 "mounting": {"up_in_sensor": p.pair.mounting.up_in_sensor.tolist(), "source": p.mounting_source},
                 "bias_mps2": p.bias_mps2,
                 "skipped_messages": p.skipped_messages,
+                "live_prediction": None if p.live is None else p.live.to_dict(),
                 "metrics": p.metrics.to_dict(),
             }
             for p in result.pairs
@@ -131,7 +138,8 @@ def csv_rows(result: ReplayResult) -> list[dict[str, Any]]:
     for p in result.pairs:
         metrics = {k: ("" if v is None else v) for k, v in p.metrics.to_dict().items()}
         rows.append({"sensor": p.pair.sensor, "point": p.pair.point, "topic": p.pair.topic, **metrics,
-                     "skipped_messages": p.skipped_messages, "bias_mps2": p.bias_mps2})
+                     "skipped_messages": p.skipped_messages,
+                "live_prediction": None if p.live is None else p.live.to_dict(), "bias_mps2": p.bias_mps2})
     return rows
 
 

@@ -27,7 +27,9 @@ from hvtir_vibration.compare import (
     predicted_vibration,
     steady_hover,
 )
+from hvtir_vibration import topics
 from hvtir_vibration.conversions import NS_PER_S, SensorMount
+from hvtir_vibration.messages import IMU
 from hvtir_vibration.model import (
     CommandTrack,
     ModelConfig,
@@ -41,6 +43,40 @@ from hvtir_vibration.replay.settings import AUTO, ReplaySettings, SensorPair
 
 
 @dataclass(frozen=True)
+class LiveCheck:
+    """The bag's live prediction of a pair's point (model_node's ``hvtir/model/<point>/imu``) against replay's own."""
+
+    topic: str
+    samples: int  # recorded samples on replay's grid
+    max_abs_mps2: float  # largest |live - offline| vertical specific force
+    at_s: float  # where it is (s after the first command)
+    rms_mps2: float
+
+    def to_dict(self) -> dict[str, float | int | str]:
+        return dataclasses.asdict(self)
+
+
+def live_check(topic: str, record: ImuRecord, pair: SensorPair, prediction: ModelSamples,
+               origin_ns: int) -> LiveCheck | None:
+    """Replay's prediction at the recorded live prediction's stamps (both on the same grid); None if none lands on it."""
+    t = relative_s(record.stamp_ns, origin_ns)
+    grid = prediction.time_s
+    dt = float(grid[1] - grid[0]) if len(grid) > 1 else 0.0
+    if not dt:
+        return None
+    index = np.rint((t - grid[0]) / dt).astype(np.int64)
+    on_grid = (index >= 0) & (index < len(grid))
+    on_grid[on_grid] &= np.abs(grid[index[on_grid]] - t[on_grid]) < 0.1 * dt
+    if not np.any(on_grid):
+        return None
+    live = pair.mounting.vertical(record.accel_mps2[on_grid])
+    difference = live - prediction.specific_force(pair.point)[index[on_grid]]
+    worst = int(np.argmax(np.abs(difference)))
+    return LiveCheck(topic, int(difference.size), float(abs(difference[worst])), float(t[on_grid][worst]),
+                     float(np.sqrt(np.mean(difference ** 2))))
+
+
+@dataclass(frozen=True)
 class PairResult:
     """One measured sensor against its model point."""
 
@@ -51,6 +87,7 @@ class PairResult:
     bias_mps2: float  # vertical bias removed from the measurement (still interval)
     skipped_messages: int  # Imu messages left out: linear_acceleration not finite
     mounting_source: str = "settings"  # where pair.mounting came from: the settings or the bag's /tf_static
+    live: LiveCheck | None = None  # the bag's own live prediction of the point, if it holds one
 
 
 @dataclass(frozen=True)
@@ -206,10 +243,15 @@ def replay(
     with BagReader(bag_path) as bag:
         progress.stage("reading bag", bag.message_count)
         topic_of = {pair.sensor: settings.resolved(pair.topic) for pair in settings.pairs}
-        imus, commands = bag.read(
-            list(topic_of.values()), settings.resolved(settings.command_topic), settings.joints, progress.update,
+        # a recording of the live suite also holds model_node's predictions: replay checks its own against them
+        live_of = {pair.sensor: settings.resolved(topics.predicted_imu(pair.point)) for pair in settings.pairs}
+        live_of = {sensor: topic for sensor, topic in live_of.items() if bag.has(topic, IMU)}
+        records, commands = bag.read(
+            sorted({*topic_of.values(), *live_of.values()}), settings.resolved(settings.command_topic),
+            settings.joints, progress.update,
         )
         mounts = bag.sensor_mounts()
+    imus = {topic: records[topic] for topic in topic_of.values()}
     origin_ns = int(commands.stamp_ns[0])
     track = CommandTrack(relative_s(commands.stamp_ns, origin_ns), commands.speeds_rads, interpolation="hold")
     end_s = max(float(relative_s(r.stamp_ns[-1:], origin_ns)[0]) for r in imus.values())
@@ -226,7 +268,11 @@ def replay(
         pair, source, note = bag_mounting(pair, record, mounts)
         notes += [note] if note else []
         try:
-            pairs.append(compare_pair(pair, record, prediction, origin_ns, comparator, still, config.gravity, source))
+            result = compare_pair(pair, record, prediction, origin_ns, comparator, still, config.gravity, source)
+            if pair.sensor in live_of:
+                live = live_check(live_of[pair.sensor], records[live_of[pair.sensor]], pair, prediction, origin_ns)
+                result = dataclasses.replace(result, live=live)
+            pairs.append(result)
         except ReplayError as exc:  # one bad sensor must not hide the others' results
             failures.append(PairFailure(pair, str(exc)))
         progress.update(done)
