@@ -44,6 +44,7 @@ setup(
             f"model_node = {PACKAGE}.nodes.model_node:main",
             f"imu_node = {PACKAGE}.nodes.imu_node:main",
             f"comparator_node = {PACKAGE}.nodes.comparator_node:main",
+            f"observer_node = {PACKAGE}.nodes.observer_node:main",
             f"rotor_profile = {PACKAGE}.nodes.rotor_profile_node:main",
             f"bringup = {PACKAGE}.nodes.bringup:main",
         ],

@@ -1,7 +1,7 @@
 """The live suite on real rclpy: CPU, lost samples, delays and the comparator, beside rclpy's own floor.
 
-Runs ``bringup --simulated`` (one process, or ``--separate``: the four nodes as four
-processes) for ``--duration`` s including the landing the rotor profile plays, and
+Runs ``bringup --simulated`` (one process, or ``--separate``: each node as its own
+process) for ``--duration`` s including the landing the rotor profile plays, and
 watches it from this process: a probe takes the predicted and measured streams (one
 callback per message on a few topics, stamped on arrival), the last /diagnostics of every
 node, and the comparator's landing summary.  With ``--record`` it also runs ``ros2 bag
@@ -172,6 +172,10 @@ def recorded_stamps(bag: Path) -> dict[str, np.ndarray]:
     return {t: np.unique(np.array(s, dtype=np.int64)) for t, s in stamps.items()}
 
 
+def separate_nodes(args: argparse.Namespace) -> list[str]:
+    return [n for n in NODES if not (args.no_observer and n == "observer_node")]
+
+
 def run(args: argparse.Namespace, work: Path) -> dict:
     py = sys.executable
     recorder = None
@@ -186,10 +190,11 @@ def run(args: argparse.Namespace, work: Path) -> dict:
         overrides = {"imu_node": ["-p", "source:=simulated"]}
         processes = [start([py, "-c", f"from hvtir_vibration.nodes.{n}{'_node' if n == 'rotor_profile' else ''} "
                                        "import main; main()", "--ros-args", "--params-file", str(params / f"{n}.yaml"),
-                            *overrides.get(n, [])], work / f"{n}.log") for n in NODES]
+                            *overrides.get(n, [])], work / f"{n}.log") for n in separate_nodes(args)]
     else:
         extra = ["--params-dir", str(args.params_dir)] if args.params_dir else []
         extra += ["--over-dds"] if args.over_dds else []
+        extra += ["--no-observer"] if args.no_observer else []
         processes = [start([py, "-m", "hvtir_vibration", "bringup", "--simulated", *extra], work / "bringup.log")]
     node = Node("bench_live_probe")
     arrivals: dict[str, list[tuple[int, int]]] = {t: [] for t in PROBED}
@@ -224,7 +229,7 @@ def run(args: argparse.Namespace, work: Path) -> dict:
         stop(p)
     executor.shutdown()
     node.destroy_node()
-    names = NODES if args.separate else ("bringup",)
+    names = separate_nodes(args) if args.separate else ("bringup",)
     report = {"cpu_cores": cpu, "cpu_per_process": dict(zip(names, per_process)),
               "streams": {t: stream_figures(a) for t, a in arrivals.items()},
               "diagnostics": diagnostics, "landings": landings}
@@ -255,7 +260,8 @@ def record_check(bag: Path, landings: dict[str, dict[str, float]], work: Path) -
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=60.0, help="s measured (the landing is in the first 6 s)")
-    parser.add_argument("--separate", action="store_true", help="the four nodes as four processes")
+    parser.add_argument("--separate", action="store_true", help="each node as its own process")
+    parser.add_argument("--no-observer", action="store_true", help="bringup's --no-observer")
     parser.add_argument("--over-dds", action="store_true",
                         help="bringup's --over-dds: the comparator takes its streams over DDS, not in process")
     parser.add_argument("--record", action="store_true", help="also ros2 bag record, then replay the recording")
@@ -289,7 +295,8 @@ def _value(diag: dict[str, dict[str, str]], name: str, key: str) -> str:
 
 
 def print_report(report: dict, args: argparse.Namespace) -> None:
-    mode = "4 processes" if args.separate else "one process (bringup" + (" --over-dds)" if args.over_dds else ")")
+    flags = "".join(f" {f}" for f, on in (("--over-dds", args.over_dds), ("--no-observer", args.no_observer)) if on)
+    mode = "separate processes" if args.separate else f"one process (bringup{flags})"
     print(f"bringup --simulated, {mode}, {args.duration:g} s incl. the landing, synthetic (emulated chips)")
     floor = report["rclpy floor"]
     print("rclpy floor (baseline, this run): " + ", ".join(f"{k} {v:.1f}" for k, v in floor.items()))

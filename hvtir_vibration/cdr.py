@@ -17,7 +17,7 @@ import numpy as np
 from rosbags.serde import SerdeError
 
 from hvtir_vibration import conversions
-from hvtir_vibration.messages import IMU, WRENCH_STAMPED, rosbags_types, typestore
+from hvtir_vibration.messages import IMU, VECTOR3_STAMPED, WRENCH_STAMPED, rosbags_types, typestore
 
 #: Encapsulation header of little-endian plain CDR (rosbags' and rclpy's default).
 CDR_LE_HEADER = b"\x00\x01\x00\x00"
@@ -215,4 +215,12 @@ def wrench_encoder(frame_id: str) -> StampedEncoder:
     # force.x and force.y come first; the patched value is force.z.
     return StampedEncoder(
         WRENCH_STAMPED, lambda ns, v: conversions.contact_wrench(types, ns, frame_id, v[0]), [(2 * 8, 1)]
+    )
+
+
+def vector3_encoder(frame_id: str) -> StampedEncoder:
+    """Vector3Stamped messages of ``frame_id``: three values per message (K, 3)."""
+    types = rosbags_types()
+    return StampedEncoder(
+        VECTOR3_STAMPED, lambda ns, v: conversions.vector3_stamped(types, ns, frame_id, v), [(0, 3)]
     )

@@ -145,6 +145,11 @@ def sensor_mounts(msg) -> dict[str, SensorMount]:  # noqa: ANN001 - a TFMessage 
 
 
 # -- model outputs, health, metrics ---------------------------------------------------------
+def vector3_stamped(types: MessageTypes, ns: int, frame_id: str, values: Sequence[float]):  # noqa: ANN201
+    x, y, z = (float(v) for v in values)
+    return types.Vector3Stamped(header=header(types, ns, frame_id), vector=types.Vector3(x=x, y=y, z=z))
+
+
 def contact_wrench(types: MessageTypes, ns: int, frame_id: str, force_z_n: float):  # noqa: ANN201
     zero = types.Vector3(x=0.0, y=0.0, z=0.0)
     force = types.Vector3(x=0.0, y=0.0, z=float(force_z_n))

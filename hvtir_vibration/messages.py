@@ -24,6 +24,7 @@ BOOL = "std_msgs/msg/Bool"
 FLOAT64_MULTI_ARRAY = "std_msgs/msg/Float64MultiArray"
 DIAGNOSTIC_ARRAY = "diagnostic_msgs/msg/DiagnosticArray"
 TF_MESSAGE = "tf2_msgs/msg/TFMessage"
+VECTOR3_STAMPED = "geometry_msgs/msg/Vector3Stamped"
 
 
 @dataclass(frozen=True)
@@ -47,6 +48,7 @@ class MessageTypes:
     Transform: Any
     TransformStamped: Any
     TFMessage: Any
+    Vector3Stamped: Any
     #: rclpy's DiagnosticStatus.level is bytes (b'\x00'), rosbags' is an int.
     level_is_bytes: bool = False
     #: rclpy's float64[] fields (JointState.velocity, Float64MultiArray.data) take an
@@ -93,5 +95,6 @@ def rosbags_types() -> MessageTypes:
         Transform=types["geometry_msgs/msg/Transform"],
         TransformStamped=types["geometry_msgs/msg/TransformStamped"],
         TFMessage=types[TF_MESSAGE],
+        Vector3Stamped=types[VECTOR3_STAMPED],
         level_is_bytes=False,
     )

@@ -35,6 +35,17 @@ def contact_wrench(gripper: str) -> str:
     return f"hvtir/model/contact_{gripper}/wrench"
 
 
+def observer_wrench(gripper: str) -> str:
+    """geometry_msgs/WrenchStamped: the observer's estimate of the line's force on gripper ``gripper``."""
+    return f"hvtir/observer/contact_{gripper}/wrench"
+
+
+def observer_innovation(sensor: str) -> str:
+    """geometry_msgs/Vector3Stamped: x the innovation of sensor ``sensor`` (m/s²), y its normalised
+    square (NIS), z its predicted 1 sigma (m/s²)."""
+    return f"hvtir/observer/{sensor}/innovation"
+
+
 def measured_imu(sensor: str) -> str:
     """sensor_msgs/Imu from the MPU6050 named ``sensor`` (REP 145 data_raw)."""
     return f"hvtir/imu/{sensor}/data_raw"

@@ -15,9 +15,10 @@ def parse(argv):
     return parser.parse_args(argv)
 
 
-def test_real_robot_plan_has_three_nodes_with_their_params_files():
+def test_real_robot_plan_has_four_nodes_with_their_params_files():
     p = plan(parse([]))
-    assert [n.name for n in p.nodes] == ["model_node", "imu_node", "comparator_node"]
+    assert [n.name for n in p.nodes] == ["model_node", "imu_node", "comparator_node", "observer_node"]
+    assert "observer_node" not in [n.name for n in plan(parse(["--no-observer"])).nodes]
     assert all(n.params_file.name == f"{n.name}.yaml" and n.params_file.is_file() for n in p.nodes)
     assert all(not n.overrides for n in p.nodes)
 
@@ -25,7 +26,7 @@ def test_real_robot_plan_has_three_nodes_with_their_params_files():
 def test_simulated_plan_adds_the_command_source_and_switches_the_sensors():
     p = plan(parse(["--simulated", "--offset", "contact.stiffness*=0.8", "--profile", "p.csv"]))
     nodes = {n.name: n for n in p.nodes}
-    assert list(nodes) == ["rotor_profile", "model_node", "imu_node", "comparator_node"]
+    assert list(nodes) == ["rotor_profile", "model_node", "imu_node", "comparator_node", "observer_node"]
     assert dict(nodes["imu_node"].overrides) == {"source": "simulated", "simulated_offsets": ["contact.stiffness*=0.8"]}
     assert dict(nodes["rotor_profile"].overrides) == {"profile": "p.csv"}
 

@@ -1,4 +1,4 @@
-"""setup.py/setup.cfg install what ``ros2 run`` needs: five executables under lib/hvtir_vibration
+"""setup.py/setup.cfg install what ``ros2 run`` needs: six executables under lib/hvtir_vibration
 and the share/ files (manifest, ament index marker, configs, params files)."""
 import shutil
 import subprocess
@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-EXECUTABLES = ("model_node", "imu_node", "comparator_node", "rotor_profile", "bringup")
+EXECUTABLES = ("model_node", "imu_node", "comparator_node", "observer_node", "rotor_profile", "bringup")
 
 
 @pytest.fixture(scope="module")
@@ -46,7 +46,7 @@ def test_share_files_are_installed(prefix):
     assert (share / "ament_index" / "resource_index" / "packages" / "hvtir_vibration").is_file()
     assert (share / "hvtir_vibration" / "package.xml").is_file()
     assert (share / "hvtir_vibration" / "config" / "hvtir_lab.yaml").is_file()
-    for node in ("model_node", "imu_node", "comparator_node", "rotor_profile"):
+    for node in ("model_node", "imu_node", "comparator_node", "observer_node", "rotor_profile"):
         assert (share / "hvtir_vibration" / "config" / "params" / f"{node}.yaml").is_file()
 
 

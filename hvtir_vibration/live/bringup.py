@@ -16,7 +16,7 @@ from hvtir_vibration.model.offsets import ModelOffset
 from hvtir_vibration.paths import shipped_config
 
 #: Every node bringup can start, in the order it starts them (each has config/params/<node>.yaml).
-NODES = ("rotor_profile", "model_node", "imu_node", "comparator_node")
+NODES = ("rotor_profile", "model_node", "imu_node", "comparator_node", "observer_node")
 
 
 @dataclass(frozen=True)
@@ -44,6 +44,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --simulated: offset of the measured model (repeatable), e.g. contact.stiffness*=0.8")
     parser.add_argument("--profile", default=None,
                         help="with --simulated: 'landing' (default) or a rotor profile CSV file")
+    parser.add_argument("--no-observer", action="store_true",
+                        help="leave out the contact force observer (observer_node)")
     parser.add_argument("--over-dds", action="store_true",
                         help="the comparator takes the IMU streams over DDS, as a separate process would, "
                              "rather than being handed them in process (they are published either way)")
@@ -85,4 +87,6 @@ def plan(args: argparse.Namespace, ros_args: Sequence[str] = ()) -> BringupPlan:
             imu_overrides.append(("simulated_offsets", list(args.offset)))
     nodes.append(NodePlan("imu_node", params_file(args.params_dir, "imu_node"), tuple(imu_overrides)))
     nodes.append(NodePlan("comparator_node", params_file(args.params_dir, "comparator_node")))
+    if not args.no_observer:
+        nodes.append(NodePlan("observer_node", params_file(args.params_dir, "observer_node")))
     return BringupPlan(tuple(nodes), tuple(ros_args), in_process=not args.over_dds)

@@ -1,9 +1,9 @@
-"""bringup: model, IMU and comparator nodes (and with --simulated the rotor profile) in one process.
+"""bringup: model, IMU, comparator and observer nodes (and with --simulated the rotor profile) in one process.
 
 No launch file: each node gets its params file through ``cli_args`` and the plan's
 overrides through ``parameter_overrides`` (which win over the file), and all spin on one
 single-threaded executor; Ctrl-C stops them cleanly (``runtime.spin``).  The comparator is
-handed the 1 kHz streams it compares in process (``runtime.connect_in_process``) unless
+handed the 1 kHz streams it compares (and the observer those it fuses) in process (``runtime.connect_in_process``) unless
 ``--over-dds``; they are published on their topics either way.
 """
 from __future__ import annotations
@@ -20,11 +20,12 @@ from hvtir_vibration.live.bringup import BringupPlan, add_arguments, plan, split
 from hvtir_vibration.nodes.comparator_node import ComparatorNode
 from hvtir_vibration.nodes.imu_node import ImuNode
 from hvtir_vibration.nodes.model_node import ModelNode
+from hvtir_vibration.nodes.observer_node import ObserverNode
 from hvtir_vibration.nodes.rotor_profile_node import RotorProfileNode
 from hvtir_vibration.nodes.runtime import connect_in_process, spin
 
 _CLASSES = {"model_node": ModelNode, "imu_node": ImuNode, "comparator_node": ComparatorNode,
-            "rotor_profile": RotorProfileNode}
+            "observer_node": ObserverNode, "rotor_profile": RotorProfileNode}
 
 
 def make_nodes(bringup: BringupPlan) -> list[Node]:

@@ -14,22 +14,20 @@ from __future__ import annotations
 import math
 import time
 
-import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 
 from hvtir_vibration import conversions, topics
-from hvtir_vibration.cdr import ImuDecoder
 from hvtir_vibration.compare import LandingDetector, MeasuredVibration
 from hvtir_vibration.conversions import NS_PER_S, MessageError
-from hvtir_vibration.live.handed import HandedSamples
-from hvtir_vibration.live.health import DelayMeter, FreshnessMonitor, Level, Status
+from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.pairing import LivePair, WindowReport, metric_labels, metric_values
 from hvtir_vibration.live.specs import COMPARATOR_NODE, ComparedPair, comparator_node_settings
+from hvtir_vibration.nodes.inputs import ImuInput
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
     COMMAND_QOS, SUMMARY_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns,
-    on_dynamic_change, polled_commands, polled_subscription, publisher, spin, take_all, take_commands,
+    on_dynamic_change, polled_commands, polled_subscription, publisher, spin, take_commands,
 )
 
 NODE_NAME = "comparator_node"
@@ -44,64 +42,8 @@ SLIDING_EVERY = 4
 _SHOWN = ("max_pred", "max_meas", "max_ratio", "iqr_pred", "iqr_meas", "iqr_ratio", "rmse", "pearson_r", "n")
 
 
-class _Input:
-    """One IMU stream of a pair, taken in bulk: its source, decoder, freshness and delays.
-
-    The source is a polled subscription, or in ``bringup`` the arrays the publishing node
-    of the same process hands over (``runtime.connect_in_process``).
-    """
-
-    def __init__(self, subscription, timeout_s: float):  # noqa: ANN001 - rclpy Subscription
-        self.subscription = subscription
-        self.handed: HandedSamples | None = None
-        self.decoder = ImuDecoder()
-        self.freshness = FreshnessMonitor(timeout_s)
-        self.delay = DelayMeter()
-        self.rejected = 0
-
-    def take_in_process(self, queue: HandedSamples) -> None:
-        self.subscription, self.handed = None, queue
-
-    @property
-    def source(self) -> str:
-        return "over DDS" if self.handed is None else "in process"
-
-    @property
-    def dropped(self) -> int:
-        return 0 if self.handed is None else self.handed.dropped
-
-    def take(self, now: int) -> tuple[np.ndarray, np.ndarray] | None:
-        """(stamps ns, specific force (K, 3)) of every queued message; bad and non-finite ones are counted, left out."""
-        taken = self._take_handed() if self.handed is not None else self._take_polled()
-        if taken is None:
-            return None
-        self.freshness.mark(now)
-        stamps, accel = taken
-        finite = np.all(np.isfinite(accel), axis=1)
-        self.rejected += int(np.count_nonzero(~finite))
-        return stamps[finite], accel[finite]
-
-    def _take_handed(self) -> tuple[np.ndarray, np.ndarray] | None:
-        taken = self.handed.take_all()  # type: ignore[union-attr]
-        if taken is None:
-            return None
-        stamps, values = taken
-        self.delay.add((time.time_ns() - stamps) / NS_PER_S)  # system clock, as the DDS take's
-        return stamps, values[:, :3]
-
-    def _take_polled(self) -> tuple[np.ndarray, np.ndarray] | None:
-        taken = list(take_all(self.subscription))
-        if not taken:
-            return None
-        stamps, accel, undecodable = self.decoder.decode_valid([raw for raw, _ in taken])
-        if not undecodable:  # else the take times no longer line up with the stamps: this batch goes unmeasured
-            self.delay.add((np.array([ns for _, ns in taken], dtype=np.int64) - stamps) / NS_PER_S)
-        self.rejected += undecodable
-        return stamps, accel
-
-
 class _PairIo:
-    def __init__(self, pair: LivePair, compared: ComparedPair, predicted: _Input, measured: _Input,
+    def __init__(self, pair: LivePair, compared: ComparedPair, predicted: ImuInput, measured: ImuInput,
                  metrics, landing):  # noqa: ANN001 - rclpy publishers
         self.pair = pair
         self.compared = compared
@@ -128,8 +70,8 @@ class ComparatorNode(Node):
             timeout = settings.input_timeout_s
             self.pairs.append(_PairIo(
                 LivePair(compared.name, vibration, settings.pair), compared,
-                _Input(polled_subscription(self, Imu, topics.predicted_imu(compared.point), polled), timeout),
-                _Input(polled_subscription(self, Imu, topics.measured_imu(compared.sensor), polled), timeout),
+                ImuInput(polled_subscription(self, Imu, topics.predicted_imu(compared.point), polled), timeout),
+                ImuInput(polled_subscription(self, Imu, topics.measured_imu(compared.sensor), polled), timeout),
                 publisher(self, types.Float64MultiArray, topics.comparison_metrics(compared.name), COMMAND_QOS),
                 publisher(self, types.Float64MultiArray, topics.landing_metrics(compared.name), SUMMARY_QOS),
             ))
@@ -147,7 +89,7 @@ class ComparatorNode(Node):
         on_dynamic_change(self, COMPARATOR_NODE, self._on_parameter)
 
     @property
-    def in_process_inputs(self) -> list[_Input]:
+    def in_process_inputs(self) -> list[ImuInput]:
         return [stream for io in self.pairs for stream in (io.predicted, io.measured)]
 
     def _on_parameter(self, name: str, value: object) -> None:

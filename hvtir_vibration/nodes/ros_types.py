@@ -10,7 +10,9 @@ from hvtir_vibration.messages import MessageTypes
 def rclpy_types() -> MessageTypes:
     from builtin_interfaces.msg import Time
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-    from geometry_msgs.msg import Quaternion, Transform, TransformStamped, Vector3, Wrench, WrenchStamped
+    from geometry_msgs.msg import (
+        Quaternion, Transform, TransformStamped, Vector3, Vector3Stamped, Wrench, WrenchStamped,
+    )
     from sensor_msgs.msg import Imu, JointState, Temperature
     from std_msgs.msg import Bool, Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout
     from tf2_msgs.msg import TFMessage
@@ -21,7 +23,7 @@ def rclpy_types() -> MessageTypes:
         MultiArrayDimension=MultiArrayDimension, MultiArrayLayout=MultiArrayLayout,
         Float64MultiArray=Float64MultiArray, KeyValue=KeyValue, DiagnosticStatus=DiagnosticStatus,
         DiagnosticArray=DiagnosticArray, Transform=Transform, TransformStamped=TransformStamped,
-        TFMessage=TFMessage,
+        TFMessage=TFMessage, Vector3Stamped=Vector3Stamped,
         level_is_bytes=True,
         float_sequence_is_array=True,
     )

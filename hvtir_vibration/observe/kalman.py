@@ -39,6 +39,7 @@ class ObserverSamples:
     sensor_names: tuple[str, ...]
     innovation_mps2: np.ndarray = field(repr=False)  # (K, q)
     nis: np.ndarray = field(repr=False)  # (K, q): innovation² / its predicted variance
+    innovation_sigma_mps2: np.ndarray = field(repr=False)  # (K, q): that variance's square root
     bias_mps2: np.ndarray = field(repr=False)  # (K, q)
 
     def __len__(self) -> int:
@@ -174,9 +175,10 @@ class ContactForceObserver:
             q = len(self.sensors)
             empty = np.zeros((0, len(self.output_names)))
             return ObserverSamples(times, self.output_names, empty, empty, self._sensor_names, np.zeros((0, q)),
-                                   np.zeros((0, q)), np.zeros((0, q)))
-        outputs, sigma, innovation, nis, bias = (np.vstack(x) for x in zip(*parts))
-        return ObserverSamples(times, self.output_names, outputs, sigma, self._sensor_names, innovation, nis, bias)
+                                   np.zeros((0, q)), np.zeros((0, q)), np.zeros((0, q)))
+        outputs, sigma, innovation, nis, innovation_sigma, bias = (np.vstack(x) for x in zip(*parts))
+        return ObserverSamples(times, self.output_names, outputs, sigma, self._sensor_names, innovation, nis,
+                               innovation_sigma, bias)
 
     @property
     def _sensor_names(self) -> tuple[str, ...]:
@@ -190,9 +192,10 @@ class ContactForceObserver:
         self._u = inputs[-1]
         o, q = len(self.output_names), len(self.sensors)
         innovation = y[:, o:o + q] @ filt.residual_to_innovation.T
-        nis = innovation ** 2 / np.diag(filt.innovation_variance)[None, :]
+        variance = np.diag(filt.innovation_variance)
+        nis = innovation ** 2 / variance[None, :]
         sigma = np.broadcast_to(filt.output_sigma, (len(inputs), o))
-        return y[:, :o], sigma, innovation, nis, y[:, o + q:]
+        return y[:, :o], sigma, innovation, nis, np.broadcast_to(np.sqrt(variance), (len(inputs), q)), y[:, o + q:]
 
     def _step(self, u_next: np.ndarray, measured: np.ndarray):  # noqa: ANN202 - a tuple of arrays
         steady = self._filters[self.engaged].steady
@@ -202,6 +205,7 @@ class ContactForceObserver:
         present = np.isfinite(measured)
         innovation = np.full(len(self.sensors), np.nan)
         nis = np.full(len(self.sensors), np.nan)
+        innovation_sigma = np.full(len(self.sensors), np.nan)
         if present.any():
             h, r = a.h[present], a.r[np.ix_(present, present)]
             nu = measured[present] - h @ x - a.j[present] @ u_next
@@ -212,6 +216,7 @@ class ContactForceObserver:
             p = 0.5 * (p + p.T)
             innovation[present] = nu
             nis[present] = nu ** 2 / np.diag(s)
+            innovation_sigma[present] = np.sqrt(np.diag(s))
         self._x, self._p, self._u = x, p, u_next
         self._steady = bool(present.all() and steady is not None
                             and np.linalg.norm(p - steady.posterior) <= CONVERGED * np.linalg.norm(steady.posterior))
@@ -219,4 +224,5 @@ class ContactForceObserver:
             self._p = steady.posterior.copy()
         outputs = a.outputs @ x + a.output_inputs @ u_next
         sigma = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", a.outputs, p, a.outputs), 0.0))
-        return outputs[None], sigma[None], innovation[None], nis[None], x[a.layout.biases][None]
+        return (outputs[None], sigma[None], innovation[None], nis[None], innovation_sigma[None],
+                x[a.layout.biases][None])

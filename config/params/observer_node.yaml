@@ -1,0 +1,20 @@
+# observer_node parameters (ros2 run hvtir_vibration observer_node --ros-args --params-file THIS).
+# The contact force observer: a Kalman filter on the model's own discretisation, corrected by
+# the measured IMUs (hvtir_vibration/observe). Noise figures are the MPU6050 datasheet's.
+observer_node:
+  ros__parameters:
+    model_config: ""            # model YAML (empty: the shipped lab config)
+    dlpf_cfg: 3                 # the sensors' DLPF_CFG, as the observer models their filter (-1: none)
+    sensors: ["gripper:gripper_e", "line_e:line_e", "line_f:line_f"]   # measured sensor : model point
+    mountings: ["+z", "+z", "+z"]
+    tick_rate_hz: 25.0          # Hz; its period a multiple of the model tick's, so it shares their wake-ups
+    lag_s: 0.05                 # s behind ROS time: FIFO bursts stamped inside it are still fused
+    max_gap_s: 0.0015           # s; a grid time with no sample this close is a missing sample
+    nis_window_s: 1.0           # s, NIS mean and its chi-square band on /diagnostics
+    accel_noise_density_g_rthz: 0.0004
+    contact_force_n: 1.0        # N, 1 sigma of each contact force error
+    line_force_n: 1.0           # N, 1 sigma of each external force on the line
+    force_correlation_s: 0.02   # s
+    command_timeout_s: 0.5
+    max_catch_up_s: 1.0
+    diagnostics_period_s: 1.0

@@ -1,0 +1,68 @@
+"""A 1 kHz sensor_msgs/Imu stream taken in bulk, from a polled subscription or handed over in process."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from hvtir_vibration.cdr import ImuDecoder
+from hvtir_vibration.conversions import NS_PER_S
+from hvtir_vibration.live.handed import HandedSamples
+from hvtir_vibration.live.health import DelayMeter, FreshnessMonitor
+from hvtir_vibration.nodes.runtime import take_all
+
+
+class ImuInput:
+    """One 1 kHz IMU stream a node takes in bulk: its source, decoder, freshness and delays.
+
+    The source is a polled subscription, or in ``bringup`` the arrays the publishing node
+    of the same process hands over (``runtime.connect_in_process``).
+    """
+
+    def __init__(self, subscription, timeout_s: float):  # noqa: ANN001 - rclpy Subscription
+        self.subscription = subscription
+        self.handed: HandedSamples | None = None
+        self.decoder = ImuDecoder()
+        self.freshness = FreshnessMonitor(timeout_s)
+        self.delay = DelayMeter()
+        self.rejected = 0
+
+    def take_in_process(self, queue: HandedSamples) -> None:
+        self.subscription, self.handed = None, queue
+
+    @property
+    def source(self) -> str:
+        return "over DDS" if self.handed is None else "in process"
+
+    @property
+    def dropped(self) -> int:
+        return 0 if self.handed is None else self.handed.dropped
+
+    def take(self, now: int) -> tuple[np.ndarray, np.ndarray] | None:
+        """(stamps ns, specific force (K, 3)) of every queued message; bad and non-finite ones are counted, left out."""
+        taken = self._take_handed() if self.handed is not None else self._take_polled()
+        if taken is None:
+            return None
+        self.freshness.mark(now)
+        stamps, accel = taken
+        finite = np.all(np.isfinite(accel), axis=1)
+        self.rejected += int(np.count_nonzero(~finite))
+        return stamps[finite], accel[finite]
+
+    def _take_handed(self) -> tuple[np.ndarray, np.ndarray] | None:
+        taken = self.handed.take_all()  # type: ignore[union-attr]
+        if taken is None:
+            return None
+        stamps, values = taken
+        self.delay.add((time.time_ns() - stamps) / NS_PER_S)  # system clock, as the DDS take's
+        return stamps, values[:, :3]
+
+    def _take_polled(self) -> tuple[np.ndarray, np.ndarray] | None:
+        taken = list(take_all(self.subscription))
+        if not taken:
+            return None
+        stamps, accel, undecodable = self.decoder.decode_valid([raw for raw, _ in taken])
+        if not undecodable:  # else the take times no longer line up with the stamps: this batch goes unmeasured
+            self.delay.add((np.array([ns for _, ns in taken], dtype=np.int64) - stamps) / NS_PER_S)
+        self.rejected += undecodable
+        return stamps, accel

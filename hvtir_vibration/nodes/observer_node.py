@@ -1,0 +1,179 @@
+"""observer_node: the gripper–line contact force estimated live from the measured IMUs.
+
+Subscribes: ``hvtir/imu/<sensor>/data_raw`` (taken in bulk, or in ``bringup`` handed over in
+process), rotor commands (reliable, taken at each tick), gripper contact (transient local).
+Publishes per grid sample, ``lag_s`` behind ROS time, as pre-serialised CDR:
+``hvtir/observer/contact_<e|f>/wrench`` (WrenchStamped, force.z N, positive when the line
+carries the robot: the model's convention and frames) and ``hvtir/observer/<sensor>/innovation``
+(Vector3Stamped: x innovation m/s², y NIS, z its predicted 1σ m/s²); /diagnostics with
+each sensor's NIS against its chi-square band, bias, missing and late samples.  The logic
+is :class:`~hvtir_vibration.live.observer_stepper.ObserverStepper`.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Bool
+
+from hvtir_vibration import conversions, topics
+from hvtir_vibration.cdr import vector3_encoder, wrench_encoder
+from hvtir_vibration.conversions import MessageError
+from hvtir_vibration.errors import HvtirError
+from hvtir_vibration.live.health import Level, Status
+from hvtir_vibration.live.model_stepper import ModelStepper
+from hvtir_vibration.live.observer_stepper import NisWindow, ObserverBatch, ObserverStepper
+from hvtir_vibration.live.specs import OBSERVER_NODE, observer_node_settings
+from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
+from hvtir_vibration.nodes.inputs import ImuInput
+from hvtir_vibration.nodes.ros_types import rclpy_types
+from hvtir_vibration.nodes.runtime import (
+    CONTACT_QOS, DiagnosticsPublisher, EncodedStream, PolledGroup, declare, now_ns, polled_commands,
+    polled_subscription, spin, take_commands,
+)
+from hvtir_vibration.observe.kalman import ContactForceObserver
+from hvtir_vibration.observe.system import ObservedSensor
+
+NODE_NAME = "observer_node"
+
+
+class ObserverNode(Node):
+    def __init__(self, **node_options):  # noqa: ANN003 - rclpy Node keyword options
+        super().__init__(NODE_NAME, **node_options)
+        settings = observer_node_settings(declare(self, OBSERVER_NODE))
+        self.settings = settings
+        # the model only gives the observer its inputs and contact state (the observer carries the
+        # DLPF itself), so it is stepped without one: lfilter was a third of its step
+        model = VibrationModel(load_config(settings.config_path))
+        observer = ContactForceObserver(model, [ObservedSensor(i.sensor, i.point) for i in settings.inputs],
+                                        settings.noise, dlpf_cfg=settings.dlpf_cfg)
+        stepper = ModelStepper(model, command_timeout_s=settings.command_timeout_s,
+                               max_catch_up_s=settings.max_catch_up_s)
+        self.core = ObserverStepper(stepper, observer, settings.inputs, lag_s=settings.lag_s,
+                                    max_gap_s=settings.max_gap_s)
+        types = rclpy_types()
+        polled = PolledGroup()
+        self._measured = [
+            ImuInput(polled_subscription(self, Imu, topics.measured_imu(i.sensor), polled), 1.0)
+            for i in settings.inputs
+        ]
+        self._commands = polled_commands(self, polled)
+        for gripper in GRIPPERS:
+            self.create_subscription(
+                Bool, topics.gripper_contact(gripper),
+                lambda msg, g=gripper: stepper.on_contact(now_ns(self), g, bool(msg.data)), CONTACT_QOS,
+            )
+        self._wrenches = [EncodedStream(self, types.WrenchStamped, topics.observer_wrench(g),
+                                        wrench_encoder(topics.contact_frame(g))) for g in GRIPPERS]
+        self._innovations = [EncodedStream(self, types.Vector3Stamped, topics.observer_innovation(i.sensor),
+                                           vector3_encoder(topics.imu_frame(i.sensor))) for i in settings.inputs]
+        self._nis = [NisWindow(settings.nis_window_s, model.dt) for _ in settings.inputs]
+        self._last: ObserverBatch | None = None
+        self.rejected_commands = 0
+        self._tick_cost_max_s = 0.0
+        #: CPU (s, this thread) of the ticks, and (when, how much) at the last report: what the observer adds
+        self._busy_s = 0.0
+        self._busy_at = (time.monotonic(), 0.0)
+        self._step_errors = 0
+        self._diagnostics = DiagnosticsPublisher(self)
+        self.create_timer(settings.tick_period_s, self._tick)
+        self.create_timer(settings.diagnostics_period_s, self._publish_diagnostics)
+        self.get_logger().info(
+            f"contact force observer on {settings.config_path}, sensors "
+            + ", ".join(f"{i.sensor} at {i.point}" for i in settings.inputs)
+            + f", {settings.lag_s * 1e3:g} ms behind ROS time"
+        )
+
+    @property
+    def in_process_inputs(self) -> list[ImuInput]:
+        return list(self._measured)
+
+    def _on_command(self, msg: JointState) -> None:
+        try:
+            speeds = conversions.rotor_speeds(msg, topics.ROTOR_JOINTS)
+        except MessageError as exc:
+            self.rejected_commands += 1
+            self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
+            return
+        self.core.stepper.on_command(now_ns(self), speeds, conversions.stamp_to_ns(msg.header.stamp))
+
+    def _tick(self) -> None:
+        started, cpu = time.perf_counter(), time.thread_time()
+        for command in take_commands(self._commands):
+            self._on_command(command)
+        now = now_ns(self)
+        for spec, measured in zip(self.settings.inputs, self._measured):
+            taken = measured.take(now)
+            if taken is not None:
+                self.core.add_measured(spec.sensor, *taken)
+        try:
+            batch = self.core.tick(now)
+        except HvtirError as exc:  # bad input must not end the node
+            self._step_errors += 1
+            self.get_logger().error(f"observer step failed: {exc}", throttle_duration_sec=5.0)
+            return
+        if batch is not None and len(batch):
+            self._publish(batch)
+            self._last = batch
+        self._tick_cost_max_s = max(self._tick_cost_max_s, time.perf_counter() - started)
+        self._busy_s += time.thread_time() - cpu
+
+    def _publish(self, batch: ObserverBatch) -> None:
+        estimates = batch.estimates
+        for gripper, stream in zip(GRIPPERS, self._wrenches):
+            stream.publish(batch.stamps_ns, estimates.output(f"contact_{gripper}")[:, None])
+        for i, stream in enumerate(self._innovations):
+            nis = estimates.nis[:, i]
+            stream.publish(batch.stamps_ns, np.column_stack(
+                [estimates.innovation_mps2[:, i], nis, estimates.innovation_sigma_mps2[:, i]]))
+            self._nis[i].add(nis)
+
+    def _publish_diagnostics(self) -> None:
+        now = now_ns(self)
+        statuses = [self._sensor_status(i) for i in range(len(self.settings.inputs))]
+        last = self._last
+        (then, busy_then), wall = self._busy_at, time.monotonic()
+        self._busy_at = (wall, self._busy_s)
+        values: dict[str, object] = {"CPU of its ticks (cores)": (self._busy_s - busy_then) / max(wall - then, 1e-9),
+                                     "max tick cost (s)": self._tick_cost_max_s, "failed ticks": self._step_errors,
+                                     "rejected commands": self.rejected_commands, "lag (s)": self.settings.lag_s}
+        if last is not None:
+            for g in GRIPPERS:
+                values[f"contact_{g} force (N)"] = float(last.estimates.output(f"contact_{g}")[-1])
+                values[f"contact_{g} 1 sigma (N)"] = float(last.estimates.sigma(f"contact_{g}")[-1])
+        level, message = ((Level.STALE, "no estimate yet") if last is None else
+                          (Level.ERROR, f"{self._step_errors} ticks failed") if self._step_errors else
+                          (Level.OK, "estimating (the static part is the model's: accelerometers cannot see it)"))
+        statuses.insert(0, Status(level, f"{NODE_NAME}: contact force", message, values=values))
+        self._diagnostics.publish(now, statuses)
+
+    def _sensor_status(self, index: int) -> Status:
+        spec = self.settings.inputs[index]
+        window = self._nis[index]
+        low, high = window.band()
+        last = self._last
+        values: dict[str, object] = {
+            "NIS mean": window.mean(), "NIS band low": low, "NIS band high": high, "NIS samples": window.count,
+            "missing samples": int(self.core.observer.missing[index]),
+            "late samples dropped": self.core.late[spec.sensor], "received": self.core.received[spec.sensor],
+            "bias (m/s^2)": math.nan if last is None else float(last.estimates.bias_mps2[-1, index]),
+            **self._measured[index].delay.report("measurement stamp-to-take"),
+        }
+        name = f"{NODE_NAME}: {spec.sensor}"
+        in_band = window.in_band()
+        if in_band is None:
+            return Status(Level.STALE if window.count == 0 else Level.OK, name, "NIS window filling", values=values)
+        if window.mean() > high:
+            return Status(Level.WARN, name, "NIS above its band: the model no longer explains this sensor",
+                          values=values)
+        if window.mean() < low:
+            return Status(Level.OK, name, "NIS below its band: the filter expects more disturbance than there is",
+                          values=values)
+        return Status(Level.OK, name, "NIS in band", values=values)
+
+
+def main(args: list[str] | None = None) -> int:
+    return spin(lambda: [ObserverNode()], args)

@@ -1,0 +1,100 @@
+"""The observer stepped to ROS time: samples off the grid, bursts, late samples and outages."""
+import numpy as np
+import pytest
+
+from hvtir_vibration.live.model_stepper import ModelStepper
+from hvtir_vibration.live.observer_stepper import NisWindow, ObservedInput, ObserverStepper, SampleBuffer
+from hvtir_vibration.model import VibrationModel, load_config
+from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.observe.kalman import ContactForceObserver
+from hvtir_vibration.observe.validation import LAB_SENSORS
+from hvtir_vibration.paths import shipped_config
+
+T0 = 1_700_000_000_000_000_000
+MS = 1_000_000
+
+
+@pytest.fixture(scope="module")
+def lab():
+    return load_config(shipped_config("hvtir_lab.yaml"))
+
+
+def _rig(lab):
+    model = VibrationModel(lab, dlpf_cfg=3)
+    stepper = ModelStepper(model, command_timeout_s=1.0)
+    observer = ContactForceObserver(model, LAB_SENSORS, dlpf_cfg=3)
+    inputs = [ObservedInput(s.name, s.point, Mounting.up_axis("+z")) for s in LAB_SENSORS]
+    truth = ModelStepper(VibrationModel(lab, dlpf_cfg=3), command_timeout_s=1.0)
+    return ObserverStepper(stepper, observer, inputs, lag_s=0.05), truth
+
+
+def _run(rig, truth, polls, skip=lambda k: False):
+    """Poll every 10 ms: the truth's virtual IMUs (on the grid), then an observer tick.
+
+    Returns the observer's batches and the truth's contact force by stamp.
+    """
+    batches, true_force = [], {}
+    now = T0
+    truth.tick(now)
+    rig.tick(now)
+    for k in range(polls):
+        now += 10 * MS
+        samples = truth.tick(now)
+        true_force.update(zip(samples.stamps_ns.tolist(), samples.samples.output("contact_e")))
+        if not skip(k):
+            for s in LAB_SENSORS:
+                force = samples.samples.specific_force(s.point)
+                rig.add_measured(s.name, samples.stamps_ns, np.column_stack([0 * force, 0 * force, force]))
+        batch = rig.tick(now)
+        if batch is not None and len(batch):
+            batches.append(batch)
+    return batches, true_force
+
+
+def test_bursts_are_fused_on_the_grid_and_the_estimate_follows_the_model(lab):
+    rig, truth = _rig(lab)
+    batches, true_force = _run(rig, truth, 100)
+    forces = np.concatenate([b.estimates.output("contact_e") for b in batches])
+    stamps = np.concatenate([b.stamps_ns for b in batches])
+    assert np.all(np.diff(stamps) == MS)  # every grid sample once
+    assert T0 + 100 * 10 * MS - stamps[-1] == rig.lag_ns  # lag_s behind now
+    # only the grid before the sensors' first sample went without a measurement
+    assert np.all(rig.observer.missing <= rig.lag_ns // MS + 1)
+    assert all(n == 0 for n in rig.late.values())
+    # the truth is the nominal model: the estimate is its contact force
+    later = stamps > T0 + 200 * MS
+    truth = np.array([true_force[t] for t in stamps[later].tolist()])
+    assert np.max(np.abs(forces[later] - truth)) < 1e-3
+
+
+def test_samples_off_the_grid_are_interpolated_onto_it_and_gaps_are_missing():
+    buffer = SampleBuffer()
+    stamps = T0 + np.array([300_000, 1_300_000, 2_300_000, 6_300_000])  # chip clock, 0.3 ms off; a gap
+    buffer.add(stamps[2:], 2.0 * stamps[2:])  # out of order: bursts need not come in order
+    buffer.add(stamps[:2], 2.0 * stamps[:2])
+    grid = T0 + np.arange(1, 7) * MS
+    values = buffer.on_grid(grid, max_gap_ns=1_500_000)
+    np.testing.assert_allclose(values[:2], 2.0 * grid[:2])  # linear data, linear interpolation: exact
+    assert np.all(np.isnan(values[2:5]))  # more than 1.5 ms from a sample on one side
+    assert np.isnan(values[5])  # after the last sample: not yet known
+
+
+def test_a_late_burst_is_counted_and_an_outage_is_a_time_update(lab):
+    rig, truth = _rig(lab)
+    _run(rig, truth, 50, skip=lambda k: 20 <= k < 30)  # 100 ms without samples
+    assert np.all(rig.observer.missing >= rig.lag_ns // MS + 90)
+    stamps = np.arange(5) * MS + T0  # stamped long before the grid observed
+    rig.add_measured("gripper", stamps, np.zeros((5, 3)))
+    assert rig.late["gripper"] == 5
+
+
+def test_the_nis_of_a_consistent_filter_is_in_its_band_and_a_larger_one_is_not():
+    rng = np.random.default_rng(4)
+    window = NisWindow(window_s=1.0, dt_s=1e-3)
+    window.add(rng.standard_normal(500) ** 2)
+    assert window.in_band() is None  # not full yet
+    window.add(rng.standard_normal(500) ** 2)
+    low, high = window.band()
+    assert low < 1.0 < high and window.in_band() is True
+    window.add((1.5 * rng.standard_normal(1000)) ** 2)  # innovations 1.5 times what the filter expects
+    assert window.in_band() is False and window.mean() > high

@@ -1,0 +1,52 @@
+"""observer_node on rclpy: the contact force estimated from emulated sensors, published and diagnosed."""
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from geometry_msgs.msg import Vector3Stamped, WrenchStamped  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+
+from hvtir_vibration import topics  # noqa: E402
+from hvtir_vibration.nodes.imu_node import ImuNode  # noqa: E402
+from hvtir_vibration.nodes.observer_node import ObserverNode  # noqa: E402
+from hvtir_vibration.nodes.runtime import COMMAND_QOS, SENSOR_QOS, connect_in_process  # noqa: E402
+from rclpy_harness import spin_until  # noqa: E402
+
+
+@pytest.mark.parametrize("in_process", [False, True], ids=["over DDS", "in process"])
+def test_the_observer_estimates_the_contact_force_from_simulated_sensors(context, tmp_path, in_process):
+    imu = ImuNode(context=context, parameter_overrides=[
+        Parameter("source", value="simulated"), Parameter("simulated_offsets", value=["contact.stiffness*=1.0"]),
+        *(Parameter(f"{s}.calibration_file", value=str(tmp_path / f"{s}.yaml")) for s in topics.MEASURED_SENSORS),
+    ])
+    observer = ObserverNode(context=context, parameter_overrides=[Parameter("diagnostics_period_s", value=0.2)])
+    if in_process:
+        assert len(connect_in_process([imu, observer])) == 3
+    probe = Node("probe", context=context)
+    wrenches, innovations, diagnostics = [], [], []
+    probe.create_subscription(WrenchStamped, topics.observer_wrench("e"), wrenches.append, SENSOR_QOS)
+    probe.create_subscription(Vector3Stamped, topics.observer_innovation("gripper"), innovations.append, SENSOR_QOS)
+    probe.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, diagnostics.append, COMMAND_QOS)
+    executor = SingleThreadedExecutor(context=context)
+    for node in (imu, observer, probe):
+        executor.add_node(node)
+    try:
+        assert spin_until(executor, lambda: len(wrenches) > 500 and len(innovations) > 500, timeout_s=20.0)
+        # hovering on the line: each contact carries part of the weight the rotors do not lift
+        forces = [w.wrench.force.z for w in wrenches[-200:]]
+        assert all(abs(f) < 200.0 for f in forces)
+        assert wrenches[-1].header.frame_id == topics.contact_frame("e")
+        assert innovations[-1].vector.z > 0.0  # the predicted 1 sigma of the innovation
+
+        def reported():
+            names = {s.name for d in diagnostics for s in d.status}
+            return {"observer_node: contact force", "observer_node: gripper"} <= names
+
+        assert spin_until(executor, reported, timeout_s=5.0)
+    finally:
+        executor.shutdown()
+        for node in (imu, observer, probe):
+            node.destroy_node()
