@@ -3,10 +3,12 @@ import numpy as np
 import pytest
 
 from hvtir_vibration.live.model_stepper import ModelStepper
-from hvtir_vibration.live.observer_stepper import NisWindow, ObservedInput, ObserverStepper, SampleBuffer
+from hvtir_vibration.live.observer_stepper import ObservedInput, ObserverStepper
+from hvtir_vibration.observe.grid import SampleBuffer
 from hvtir_vibration.model import VibrationModel, load_config
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.observe.kalman import ContactForceObserver
+from hvtir_vibration.observe.nis import NisWindow
 from hvtir_vibration.observe.validation import LAB_SENSORS
 from hvtir_vibration.paths import shipped_config
 

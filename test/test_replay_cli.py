@@ -181,7 +181,8 @@ def test_figures_with_the_plot_extra(sample_bag: Path, tmp_path: Path, capsys: p
     assert main(["replay", str(sample_bag), "--out", str(tmp_path), "--no-bag"]) == 0
     capsys.readouterr()
     names = {p.name for p in tmp_path.glob("*.png")}
-    assert names == {"boxplots.png", *(f"{kind}_{s}.png" for kind in ("timeseries", "qq") for s in SENSORS)}
+    assert names == {"boxplots.png", "contact_force.png",
+                     *(f"{kind}_{s}.png" for kind in ("timeseries", "qq") for s in SENSORS)}
 
 
 def _copied_bag(source: Path, target: Path, rename=lambda t: t, keep=lambda topic, stamp: True) -> Path:  # noqa: ANN001
@@ -264,3 +265,20 @@ def test_a_bias_beyond_the_datasheet_tolerance_is_a_warning(
     code, out, _ = run_cli([str(bare), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
     assert code == 0 and "warning: line_e: bias -1" in out and "datasheet tolerance" in out
     assert json.loads((tmp_path / "out" / "metrics.json").read_text())["warnings"][0].startswith("line_e: bias")
+
+
+def test_the_observer_estimate_is_reported_and_written_unless_left_out(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run_cli([str(sample_bag), "--out", str(tmp_path / "with")], capsys)
+    assert code == 0 and "contact force observer over the window" in out and "mean NIS" in out
+    observer = json.loads((tmp_path / "with" / "metrics.json").read_text())["observer"]
+    assert set(observer["grippers"]) == {"e", "f"} and set(observer["sensors"]) == set(SENSORS)
+    low, high = observer["nis_band"]
+    assert 0.0 < low < 1.0 < high
+    with BagReader(tmp_path / "with" / "result_bag") as bag:
+        assert bag.topics[topics.observer_wrench("e")] == "geometry_msgs/msg/WrenchStamped"
+    code, out, _ = run_cli([str(sample_bag), "--out", str(tmp_path / "without"), "--no-observer"], capsys)
+    assert code == 0 and "contact force observer" not in out
+    assert json.loads((tmp_path / "without" / "metrics.json").read_text())["observer"] is None
+    with BagReader(tmp_path / "without" / "result_bag") as bag:
+        assert topics.observer_wrench("e") not in bag.topics

@@ -41,6 +41,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="output directory (default: ./replay_<bag name>)")
     parser.add_argument("--overwrite", action="store_true", help="replace the result bag of an earlier run in --out")
     parser.add_argument("--command-topic", metavar="TOPIC", help="rotor command topic (sensor_msgs/JointState)")
+    parser.add_argument("--no-observer", action="store_true",
+                        help="leave out the contact force observer's estimate (report, result bag, figure)")
     parser.add_argument("--namespace", metavar="NS",
                         help="the robot's ROS namespace (--ros-args -r __ns:=NS): relative topics resolve in it")
     parser.add_argument("--imu", type=_assignment, action="append", default=[], metavar="SENSOR=TOPIC",
@@ -80,6 +82,8 @@ def _settings(args: argparse.Namespace):  # noqa: ANN202 - ReplaySettings
     settings = dataclasses.replace(settings, **{k: v for k, v in changes.items() if v is not None})
     if hasattr(args, "dlpf"):
         settings = dataclasses.replace(settings, dlpf_cfg=args.dlpf)
+    if args.no_observer:
+        settings = dataclasses.replace(settings, observer=False)
     for sensor, topic in args.imu:
         settings = settings.with_pair(sensor, topic=topic)
     for sensor, point in args.pair:

@@ -25,7 +25,7 @@ from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.model_stepper import ModelStepper
-from hvtir_vibration.live.observer_stepper import NisWindow, ObserverBatch, ObserverStepper
+from hvtir_vibration.live.observer_stepper import ObserverBatch, ObserverStepper
 from hvtir_vibration.live.specs import OBSERVER_NODE, observer_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.inputs import ImuInput
@@ -35,6 +35,7 @@ from hvtir_vibration.nodes.runtime import (
     polled_subscription, spin, take_commands,
 )
 from hvtir_vibration.observe.kalman import ContactForceObserver
+from hvtir_vibration.observe.nis import NisWindow
 from hvtir_vibration.observe.system import ObservedSensor
 
 NODE_NAME = "observer_node"

@@ -13,7 +13,7 @@ matrices take over.  Two ways of stepping, which give the same estimates:
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,8 +24,10 @@ from hvtir_vibration.model import VibrationModel
 from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem
 from hvtir_vibration.observe.system import AugmentedSystem, ObservedSensor, ObserverNoise, augmented_system
 
-#: P is back at its steady state when ‖P - P_ss‖ ≤ CONVERGED ‖P_ss‖ (Frobenius).
-CONVERGED = 1e-3
+#: P is back at its steady state when ‖P - P_ss‖ ≤ CONVERGED ‖P_ss‖ (Frobenius).  After an outage
+#: the disturbance block takes seconds to settle (at ~130 µs a time-varying step on the lab
+#: config); at 1 % the estimate differs from the textbook filter's by 0.03 N, at 0.1 % by none.
+CONVERGED = 1e-2
 
 
 @dataclass(frozen=True)
@@ -50,6 +52,18 @@ class ObserverSamples:
 
     def sigma(self, name: str) -> np.ndarray:
         return self.output_sigma[:, self.output_names.index(name)]
+
+
+class _Filters(dict):
+    """contact state -> its :class:`_ContactFilter`, made on first use."""
+
+    def __init__(self, make: Callable[[frozenset[str]], _ContactFilter]):
+        super().__init__()
+        self._make = make
+
+    def __missing__(self, state: frozenset[str]) -> _ContactFilter:
+        self[state] = made = self._make(state)
+        return made
 
 
 class _ContactFilter:
@@ -111,16 +125,16 @@ class ContactForceObserver:
         self.sensors = tuple(sensors)
         self.noise = noise
         self.dt = model.dt
-        self._filters = {
-            state: _ContactFilter(augmented_system(model, state, self.sensors, noise, dlpf_cfg), block)
-            for state in model.contact_states
-        }
+        # each contact state's filter is made when first needed: a Riccati solution takes 0.1 s
+        # on the lab config and 1 s on the field one, and most runs stay in one state
+        self._filters = _Filters(lambda state: _ContactFilter(
+            augmented_system(model, state, self.sensors, noise, dlpf_cfg), block))
         #: P to start from where a state has no steady state of its own: the all-engaged one's
-        self._fallback_posterior = next(
-            (f.steady.posterior for _, f in sorted(self._filters.items(), key=lambda kv: -len(kv[0]))
-             if f.steady is not None), None)
-        if self._fallback_posterior is None:
-            raise HvtirError("observer: no contact state has a steady-state filter: are the sensors on the robot?")
+        held = self._filters[frozenset(model.structure.switches)].steady
+        if held is None:
+            raise HvtirError("observer: the robot held by both grippers has no steady-state filter: "
+                             "are the sensors on the robot?")
+        self._fallback_posterior = held.posterior
         first = self._filters[model.engaged].system
         self.output_names = first.output_names
         self.layout = first.layout

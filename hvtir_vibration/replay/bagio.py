@@ -80,6 +80,7 @@ class BagReader:
             # YAML: which ones depends on the rosbags version) raise many types on bytes that are not a bag
             raise BagError(f"cannot read bag {self.path}: it is corrupt, truncated or not a rosbag2 bag ({exc})") from None
         self.topics: dict[str, str] = {c.topic: c.msgtype for c in self._reader.connections}
+        self._mounts: dict[str, conversions.SensorMount] | None = None
         if not self.topics or self._reader.message_count == 0:
             self.close()
             raise BagError(f"bag {self.path} holds no messages")
@@ -134,34 +135,48 @@ class BagReader:
         """
         recorded = {self.require(topic, IMU): topic for topic in imu_topics}
         recorded_command = self.require(command_topic, JOINT_STATE)
+        recorded_tf = self._tf_static_topic()
         imus = {topic: _ImuCollector(self.path, topic) for topic in imu_topics}
         commands = _CommandCollector(self.path, command_topic, joints)
+        mounts: dict[str, conversions.SensorMount] = {}
         count = 0
-        for count, (topic, raw) in enumerate(self._raw_messages([*recorded, recorded_command]), 1):
+        wanted = [*recorded, recorded_command, *([recorded_tf] if recorded_tf else [])]
+        for count, (topic, raw) in enumerate(self._raw_messages(wanted), 1):
             if topic == recorded_command:
                 commands.add(raw)
+            elif topic == recorded_tf:
+                mounts.update(self._mounts_of(raw))
             else:
                 imus[recorded[topic]].add(raw)
             if on_message is not None and count % _BATCH == 0:
                 on_message(count)
         if on_message is not None:
             on_message(count)
+        self._mounts = mounts  # in the same pass: a second one decompresses every chunk again
         return {topic: collector.record() for topic, collector in imus.items()}, commands.record()
 
     def sensor_mounts(self) -> dict[str, conversions.SensorMount]:
-        """Sensor frame -> its mount, from the bag's /tf_static (empty if it has none); the latest wins."""
-        recorded = next((t for t in self.topics if names.as_recorded(t) == TF_STATIC), None)
-        if recorded is None or self.topics[recorded] != TF_MESSAGE:
-            return {}
-        store, mounts = typestore(), {}
-        for _, raw in self._raw_messages([recorded]):
-            try:
-                mounts.update(conversions.sensor_mounts(store.deserialize_cdr(raw, TF_MESSAGE)))
-            except SerdeError as exc:
-                raise BagError(f"{self.path}: a /tf_static message cannot be deserialised, the bag is corrupt ({exc})") from None
-            except conversions.MessageError as exc:
-                raise BagError(f"{self.path}: /tf_static: {exc}") from None
-        return mounts
+        """Sensor frame -> its mount, from the bag's /tf_static (empty if it has none); the latest wins.
+
+        Taken in :meth:`read`'s pass when that ran, else in a pass of its own.
+        """
+        if self._mounts is None:
+            recorded = self._tf_static_topic()
+            self._mounts = {}
+            for _, raw in self._raw_messages([recorded] if recorded else []):
+                self._mounts.update(self._mounts_of(raw))
+        return dict(self._mounts)
+
+    def _tf_static_topic(self) -> str | None:
+        return next((t for t, m in self.topics.items() if names.as_recorded(t) == TF_STATIC and m == TF_MESSAGE), None)
+
+    def _mounts_of(self, raw: bytes) -> dict[str, conversions.SensorMount]:
+        try:
+            return conversions.sensor_mounts(typestore().deserialize_cdr(raw, TF_MESSAGE))
+        except SerdeError as exc:
+            raise BagError(f"{self.path}: a /tf_static message cannot be deserialised, the bag is corrupt ({exc})") from None
+        except conversions.MessageError as exc:
+            raise BagError(f"{self.path}: /tf_static: {exc}") from None
 
     def _raw_messages(self, topics: Sequence[str]) -> Iterator[tuple[str, bytes]]:
         wanted = [c for c in self._reader.connections if c.topic in topics]

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from hvtir_vibration.model import GRIPPERS
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.run import ReplayResult
 
@@ -83,7 +84,29 @@ def write_plots(result: ReplayResult, out_dir: Path) -> list[Path]:
     ax.set_xticks(range(1, len(labels) + 1), labels, fontsize="small")
     ax.set(ylabel="vertical vibration (m/s²)", title="vibration over the window (whiskers 1.5 IQR)")
     paths.append(_save(fig, plt, out_dir / "boxplots.png"))
+    if result.observed is not None:
+        paths.append(_observer_figure(result, plt, out_dir / "contact_force.png"))
     return paths
+
+
+def _observer_figure(result: ReplayResult, plt, path: Path) -> Path:  # noqa: ANN001 - pyplot
+    """Each gripper's estimated contact force with its 1 sigma band beside the open-loop prediction."""
+    observed = result.observed
+    assert observed is not None
+    t = observed.estimates.time_s
+    fig, axes = plt.subplots(len(GRIPPERS), 1, figsize=(10, 6), sharex=True)
+    for ax, (k, g) in zip(axes, enumerate(GRIPPERS)):
+        estimate, sigma = observed.estimates.output(f"contact_{g}"), observed.estimates.sigma(f"contact_{g}")
+        ax.fill_between(t, estimate - sigma, estimate + sigma, color="tab:orange", alpha=0.3, lw=0,
+                        label="estimate ± 1σ (the static part is the model's)")
+        ax.plot(t, estimate, lw=0.7, color="tab:orange", label="observer estimate")
+        ax.plot(t, observed.open_loop_n[:, k], lw=0.7, color="tab:blue", label="open-loop prediction")
+        ax.axvspan(*result.window_s, color="0.9", zorder=0)
+        ax.set(ylabel=f"contact_{g} force (N)")
+        ax.legend(loc="upper left", fontsize="small")
+    axes[-1].set_xlabel("time since first command (s)")
+    fig.suptitle("contact force: observer estimate vs open-loop prediction (grey: compared window)")
+    return _save(fig, plt, path)
 
 
 def _save(fig, plt, path: Path) -> Path:  # noqa: ANN001 - matplotlib Figure / pyplot

@@ -10,6 +10,7 @@ from typing import Any
 
 from hvtir_vibration.compare import PairMetrics
 from hvtir_vibration.dlpf import dlpf_setting
+from hvtir_vibration.model import GRIPPERS
 from hvtir_vibration.mpu6050.sensor_model import VERTICAL_OFFSET_TOLERANCE_MPS2
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.run import ReplayResult
@@ -88,6 +89,7 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
             lines.append(f"{pair.pair.sensor}: the bag's live prediction {c.topic} against replay's: "
                          f"max |difference| {c.max_abs_mps2:.2e} m/s^2 (at {c.at_s:.3f} s), RMS {c.rms_mps2:.2e} "
                          f"over {c.samples} samples")
+    lines += observer_lines(result)
     lines += [f"note: {n}" for n in result.notes]
     lines += [f"warning: {w}" for w in bias_warnings(result)]
     lines += [
@@ -97,6 +99,25 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
         "from each measurement over the still interval (m/s^2)",
     ]
     return "\n".join(lines)
+
+
+def observer_lines(result: ReplayResult) -> list[str]:
+    """The contact force observer's estimate against the open-loop prediction, and its NIS per sensor."""
+    observed = result.observed
+    if observed is None:
+        return []
+    low, high = observed.nis_band
+    lines = ["", "contact force observer over the window: estimate - open-loop prediction, RMS N (the static part",
+             "is the model's: accelerometers cannot see it; the dynamic part is the force less its 50 ms mean)"]
+    for g, whole, dynamic, sigma in zip(GRIPPERS, observed.rms_difference_n, observed.rms_dynamic_difference_n,
+                                        observed.mean_sigma_n):
+        lines.append(f"  contact_{g}: whole {whole:.3f}, dynamic {dynamic:.3f}, estimate's 1 sigma {sigma:.3f}")
+    for sensor, nis in zip(observed.sensors, observed.window_nis):
+        verdict = ("in band" if low <= nis <= high else
+                   "above: the model does not explain this sensor" if nis > high else
+                   "below: the filter expects more disturbance than there is")
+        lines.append(f"  {sensor}: mean NIS {nis:.2f}, 95 % band {low:.2f}-{high:.2f}: {verdict}")
+    return lines
 
 
 def bias_warnings(result: ReplayResult) -> list[str]:
@@ -130,6 +151,7 @@ def json_report(result: ReplayResult) -> dict[str, Any]:
             for p in result.pairs
         },
         "not_compared": {f.pair.sensor: f.reason for f in result.failures},
+        "observer": None if result.observed is None else result.observed.to_dict(),
     }
 
 

@@ -4,7 +4,7 @@ Topics and frames are the live nodes' (``hvtir_vibration.topics``), so the same 
 live recording and a replay: predicted IMUs on ``predicted_imu(point)`` (sensor_msgs/Imu in
 the frame of the sensor compared with that point, the specific force along its up axis,
 as model_node publishes them), the line's force on each gripper on
-``contact_wrench(g)``, each pair's metrics on ``comparison_metrics(sensor)`` (labelled
+``contact_wrench(g)`` and, when the observer ran, its estimate on ``observer_wrench(g)``, each pair's metrics on ``comparison_metrics(sensor)`` (labelled
 Float64MultiArray) and as a DiagnosticStatus on /diagnostics, stamped at the window's end.
 """
 from __future__ import annotations
@@ -62,6 +62,8 @@ def write_result_bag(path: Path, result: ReplayResult) -> None:
             bag.add_topic(topics.predicted_imu(point), IMU)
         for g in GRIPPERS:
             bag.add_topic(topics.contact_wrench(g), WRENCH_STAMPED)
+            if result.observed is not None:
+                bag.add_topic(topics.observer_wrench(g), WRENCH_STAMPED)
         for pair in result.pairs:
             bag.add_topic(topics.comparison_metrics(pair.pair.sensor), FLOAT64_MULTI_ARRAY)
         bag.add_topic(topics.DIAGNOSTICS, DIAGNOSTIC_ARRAY)
@@ -75,6 +77,9 @@ def write_result_bag(path: Path, result: ReplayResult) -> None:
                 streams.append((topics.predicted_imu(point), encoder.encode(ns, force)))
             for g, encoder in wrenches.items():
                 streams.append((topics.contact_wrench(g), encoder.encode(ns, prediction.output(f"contact_{g}")[rows])))
+                if result.observed is not None:
+                    estimate = result.observed.estimates.output(f"contact_{g}")[rows, None]
+                    streams.append((topics.observer_wrench(g), encoder.encode(ns, estimate)))
             for k, t in enumerate(ns.tolist()):
                 for topic, raws in streams:
                     bag.write_raw(topic, t, raws[k])

@@ -38,6 +38,7 @@ from hvtir_vibration.model import (
 )
 from hvtir_vibration.replay.bagio import BagReader, CommandRecord, ImuRecord
 from hvtir_vibration.replay.errors import ReplayError
+from hvtir_vibration.replay.observed import ObservedLanding, observe
 from hvtir_vibration.replay.progress import Progress, SilentProgress
 from hvtir_vibration.replay.settings import AUTO, ReplaySettings, SensorPair
 
@@ -113,6 +114,7 @@ class ReplayResult:
     still_s: tuple[float, float] | None = None  # where the bias was taken; None: no bias removed
     still_kind: str = "as set"  # how still_s was chosen
     notes: tuple[str, ...] = ()  # what the bag said that the settings did not (mountings)
+    observed: ObservedLanding | None = None  # the contact force observer over the landing (settings.observer)
 
     @property
     def duration_s(self) -> float:
@@ -128,6 +130,18 @@ def relative_s(stamp_ns: np.ndarray, origin_ns: int) -> np.ndarray:
     return (np.asarray(stamp_ns, dtype=np.int64) - origin_ns) / NS_PER_S
 
 
+def replay_model(config: ModelConfig, settings: ReplaySettings, track: CommandTrack,
+                 origin_ns: int) -> VibrationModel:
+    """The model replay steps, at its start: hovering at the first command, its grid on the bag's clock."""
+    dt_ns = round(settings.dt_s * NS_PER_S)
+    start_s = float(track.time_s[0]) + (-(origin_ns + round(float(track.time_s[0]) * NS_PER_S)) % dt_ns) / NS_PER_S
+    return VibrationModel(
+        config, dt=settings.dt_s, start_time_s=start_s,
+        initial_speeds_rads=track.speeds_rads[0], dlpf_cfg=settings.dlpf_cfg,
+        phase_clock_s=origin_ns / NS_PER_S + start_s,
+    )
+
+
 def run_model(
     config: ModelConfig, settings: ReplaySettings, track: CommandTrack, end_s: float, progress: Progress,
     origin_ns: int = 0,
@@ -139,13 +153,8 @@ def run_model(
     command (a lift step placed a fraction of a millisecond apart changes what the
     lightly damped modes do), the phases as if the rotors had turned since time 0.
     """
-    dt_ns = round(settings.dt_s * NS_PER_S)
-    start_s = float(track.time_s[0]) + (-(origin_ns + round(float(track.time_s[0]) * NS_PER_S)) % dt_ns) / NS_PER_S
-    model = VibrationModel(
-        config, dt=settings.dt_s, start_time_s=start_s,
-        initial_speeds_rads=track.speeds_rads[0], dlpf_cfg=settings.dlpf_cfg,
-        phase_clock_s=origin_ns / NS_PER_S + start_s,
-    )
+    model = replay_model(config, settings, track, origin_ns)
+    start_s = model.time_s
     progress.stage("model", end_s - start_s)
     parts = []
     t = start_s
@@ -276,8 +285,15 @@ def replay(
         except ReplayError as exc:  # one bad sensor must not hide the others' results
             failures.append(PairFailure(pair, str(exc)))
         progress.update(done)
-    progress.finish()
     if not pairs:
         raise ReplayError("no sensor could be compared: " + "; ".join(f.reason for f in failures))
+    observed = None
+    if settings.observer:
+        progress.stage("observer", 1)
+        observed = observe(replay_model(config, settings, track, origin_ns), settings.dlpf_cfg,
+                           [p.pair for p in pairs], [imus[topic_of[p.pair.sensor]] for p in pairs], origin_ns,
+                           prediction, window)
+        progress.update(1)
+    progress.finish()
     return ReplayResult(Path(bag_path), origin_ns, window, prediction, commands, tuple(pairs), comparator,
-                        settings, tuple(failures), window_kind, still, still_kind, tuple(notes))
+                        settings, tuple(failures), window_kind, still, still_kind, tuple(notes), observed)

@@ -55,6 +55,8 @@ class ReplaySettings:
     chunk_s: float = 1.0  # s of model time per streaming step (progress, bounded memory)
     #: the robot's ROS namespace: relative topic names resolve in it (``names.resolve``)
     namespace: str = "/"
+    #: run the contact force observer over the landing too (``replay.observed``)
+    observer: bool = True
 
     def __post_init__(self) -> None:
         if not self.pairs:

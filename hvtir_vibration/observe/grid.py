@@ -1,0 +1,37 @@
+"""Sensor samples on the model's grid: a chip's clock is not the grid, and samples go missing."""
+from __future__ import annotations
+
+import numpy as np
+
+
+class SampleBuffer:
+    """One sensor's recent vertical specific force (m/s²) by stamp, sorted, for interpolation."""
+
+    def __init__(self) -> None:
+        self.stamps = np.zeros(0, dtype=np.int64)
+        self.values = np.zeros(0)
+
+    def add(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+        stamps = np.concatenate([self.stamps, np.asarray(stamps_ns, dtype=np.int64)])
+        values = np.concatenate([self.values, np.asarray(values, dtype=float)])
+        order = np.argsort(stamps, kind="stable")
+        self.stamps, self.values = stamps[order], values[order]
+
+    def on_grid(self, grid_ns: np.ndarray, max_gap_ns: int) -> np.ndarray:
+        """Values at ``grid_ns``, linear between the samples around each; NaN where none is near."""
+        if self.stamps.size == 0:
+            return np.full(grid_ns.shape, np.nan)
+        after = np.searchsorted(self.stamps, grid_ns, side="left")
+        before = np.clip(after - 1, 0, self.stamps.size - 1)
+        after = np.clip(after, 0, self.stamps.size - 1)
+        t0, t1 = self.stamps[before], self.stamps[after]
+        near = (grid_ns - t0 <= max_gap_ns) & (t1 - grid_ns <= max_gap_ns) & (t0 <= grid_ns) & (grid_ns <= t1)
+        span = np.maximum(t1 - t0, 1)
+        weight = np.where(t1 > t0, (grid_ns - t0) / span, 0.0)
+        values = self.values[before] + weight * (self.values[after] - self.values[before])
+        return np.where(near, values, np.nan)
+
+    def forget_before(self, stamp_ns: int) -> None:
+        """Drop samples no later grid time can need (the last one before ``stamp_ns`` stays)."""
+        keep = max(int(np.searchsorted(self.stamps, stamp_ns, side="left")) - 1, 0)
+        self.stamps, self.values = self.stamps[keep:], self.values[keep:]

@@ -1,0 +1,47 @@
+"""The normalised innovation squared: a live test of whether the model still explains a sensor."""
+from __future__ import annotations
+
+import numpy as np
+from scipy.stats import chi2
+
+
+def nis_band(samples: int) -> tuple[float, float]:
+    """The 95 % band of the mean of ``samples`` one-degree-of-freedom NIS values of a consistent filter."""
+    n = max(int(samples), 1)
+    return float(chi2.ppf(0.025, n) / n), float(chi2.ppf(0.975, n) / n)
+
+
+class NisWindow:
+    """One sensor's normalised innovation squared over the last ``window_s``, with its 95 % band.
+
+    For a filter whose model explains the measurement, each NIS is chi-square with one
+    degree of freedom, so the mean of n of them lies in chi2(n)'s 2.5–97.5 % quantiles over
+    n nineteen times in twenty (innovations of a consistent filter are white).  Above the
+    band the model no longer explains the measurement; below it, the filter expects more
+    disturbance than there is.
+    """
+
+    def __init__(self, window_s: float, dt_s: float):
+        self.size = max(int(round(window_s / dt_s)), 1)
+        self._values = np.zeros(0)
+
+    def add(self, nis: np.ndarray) -> None:
+        values = np.asarray(nis, dtype=float)
+        self._values = np.concatenate([self._values, values[np.isfinite(values)]])[-self.size:]
+
+    @property
+    def count(self) -> int:
+        return int(self._values.size)
+
+    def mean(self) -> float:
+        return float(self._values.mean()) if self._values.size else float("nan")
+
+    def band(self) -> tuple[float, float]:
+        return nis_band(self.count)
+
+    def in_band(self) -> bool | None:
+        """None until the window is full."""
+        if self.count < self.size:
+            return None
+        low, high = self.band()
+        return low <= self.mean() <= high

@@ -1,0 +1,83 @@
+"""The contact force observer over a replayed landing: the estimate beside the open-loop prediction.
+
+The observer starts from replay's model at the first command and is corrected by every
+compared sensor's samples, interpolated onto replay's grid (``observe.grid``), raw: it
+estimates each sensor's bias itself.  Its static part is the model's: a robot at rest
+reads g whatever it weighs, so only the dynamic part of the force comes from the sensors.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hvtir_vibration.conversions import NS_PER_S
+from hvtir_vibration.model import GRIPPERS, ModelSamples, VibrationModel
+from hvtir_vibration.observe.grid import SampleBuffer
+from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
+from hvtir_vibration.observe.nis import nis_band
+from hvtir_vibration.observe.system import ObservedSensor, ObserverNoise
+from hvtir_vibration.observe.validation import dynamic_part
+from hvtir_vibration.replay.bagio import ImuRecord
+from hvtir_vibration.replay.settings import SensorPair
+
+#: A grid time with no sample this close on both sides is missing (s).
+MAX_GAP_S = 0.0015
+
+
+@dataclass(frozen=True)
+class ObservedLanding:
+    """The observer's contact force against the open-loop one; NIS per sensor over the window."""
+
+    estimates: ObserverSamples = field(repr=False)
+    open_loop_n: np.ndarray = field(repr=False)  # (K, 2) the prediction's contact forces, GRIPPERS order
+    sensors: tuple[str, ...]
+    window_nis: tuple[float, ...]  # mean NIS per sensor over the window
+    nis_band: tuple[float, float]  # its 95 % band for that many samples
+    rms_difference_n: tuple[float, ...]  # per gripper: estimate - open loop over the window, whole force
+    rms_dynamic_difference_n: tuple[float, ...]  # the same, dynamic part (less its 50 ms moving mean)
+    mean_sigma_n: tuple[float, ...]  # per gripper: the estimate's mean 1 sigma over the window
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "sensors": {s: {"window_nis": n} for s, n in zip(self.sensors, self.window_nis)},
+            "nis_band": list(self.nis_band),
+            "grippers": {g: {"rms_difference_n": d, "rms_dynamic_difference_n": dd, "mean_sigma_n": m}
+                         for g, d, dd, m in zip(GRIPPERS, self.rms_difference_n, self.rms_dynamic_difference_n,
+                                                self.mean_sigma_n)},
+            "static_part": "the model's: accelerometers cannot observe it",
+        }
+
+
+def observe(
+    model: VibrationModel, dlpf_cfg: int | None, pairs: Sequence[SensorPair], records: Sequence[ImuRecord],
+    origin_ns: int, prediction: ModelSamples, window_s: tuple[float, float], noise: ObserverNoise = ObserverNoise(),
+) -> ObservedLanding:
+    """Run the observer from ``model`` (replay's, at its start) over ``prediction``'s grid with the pairs'
+    records (each pair's sensor at its point; stamps counted from ``origin_ns`` as the grid is)."""
+    observer = ContactForceObserver(model, [ObservedSensor(p.sensor, p.point) for p in pairs], noise,
+                                    dlpf_cfg=dlpf_cfg)
+    grid_s = prediction.time_s
+    columns = []
+    for pair, record in zip(pairs, records):
+        buffer = SampleBuffer()
+        buffer.add(record.stamp_ns - origin_ns, pair.mounting.vertical(record.accel_mps2))
+        columns.append(buffer.on_grid(np.rint(grid_s * NS_PER_S).astype(np.int64), int(MAX_GAP_S * NS_PER_S)))
+    estimates = observer.update(prediction.inputs, np.column_stack(columns))
+    open_loop = np.column_stack([prediction.output(f"contact_{g}") for g in GRIPPERS])
+    inside = (grid_s >= window_s[0]) & (grid_s <= window_s[1])
+    estimated = np.column_stack([estimates.output(f"contact_{g}") for g in GRIPPERS])
+    sigma = np.column_stack([estimates.sigma(f"contact_{g}") for g in GRIPPERS])
+    dynamic = dynamic_part(estimated, model.dt) - dynamic_part(open_loop, model.dt)
+    nis = estimates.nis[inside]
+    counts = np.count_nonzero(np.isfinite(nis), axis=0)
+
+    def rms(x: np.ndarray) -> tuple[float, ...]:
+        return tuple(float(v) for v in np.sqrt(np.mean(x[inside] ** 2, axis=0)))
+
+    return ObservedLanding(
+        estimates, open_loop, tuple(p.sensor for p in pairs),
+        tuple(float(v) for v in np.nanmean(nis, axis=0)), nis_band(int(counts.min()) if counts.size else 0),
+        rms(estimated - open_loop), rms(dynamic), tuple(float(v) for v in sigma[inside].mean(axis=0)),
+    )
