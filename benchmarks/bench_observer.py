@@ -2,10 +2,12 @@
 
 Prints, in one run:
 - per landing (matched, issue #10's parameter mismatch, the mismatch with a 0.2 s outage
-  of every sensor inside the deceleration), the RMS error of the estimated contact force
+  of every sensor inside the deceleration, a 10 N force on the line for 50 ms that the
+  model knows nothing of), the RMS error of the estimated contact force
   against the truth beside that of the open-loop prediction, whole and dynamic part
   (less its 50 ms moving mean), the observer's mean 1σ, and the mean NIS per sensor with
-  its 95 % band for one sample (the chi-square with 1 degree of freedom: mean 1);
+  its 95 % band for one sample (the chi-square with 1 degree of freedom: mean 1), and how
+  soon after the pulse each sensor's NIS over a trailing 0.1 s leaves its band;
 - the cost per sample of the observer in steady state beside the open-loop model's
   (``VibrationModel.advance``), on the lab and the field configs, in blocks of 1 s.
 
@@ -22,20 +24,26 @@ import numpy as np
 
 from hvtir_vibration.model import HeldSpeeds, VibrationModel, load_config
 from hvtir_vibration.observe.kalman import ContactForceObserver
+from hvtir_vibration.observe.nis import nis_band
 from hvtir_vibration.observe.validation import (
-    LAB_SENSORS, MISMATCH, force_errors, observe_landing, synthetic_landing,
+    LAB_SENSORS, MISMATCH, ForcePulse, force_errors, observe_landing, synthetic_landing,
 )
 from hvtir_vibration.paths import shipped_config
 
-LANDINGS = (("matched", (), None), ("mismatch", MISMATCH, None), ("mismatch, 0.2 s outage", MISMATCH, (1.6, 1.8)))
+PULSE = ForcePulse("line_e", start_s=2.0, end_s=2.05, force_n=10.0)
+LANDINGS = (("matched", (), None, None), ("mismatch", MISMATCH, None, None),
+            ("mismatch, 0.2 s outage", MISMATCH, (1.6, 1.8), None), ("matched, 10 N line pulse", (), None, PULSE))
+#: NIS averaged over this trailing window (s) for its reaction to the pulse.
+NIS_WINDOW_S = 0.1
 
 
 def accuracy() -> None:
     lab = load_config(shipped_config("hvtir_lab.yaml"))
     print("contact force error over the deceleration, RMS N (e, f): estimate | open loop   [synthetic]")
     print(f"{'landing':24s} {'whole':>25s} {'dynamic part':>25s} {'1 sigma':>12s}   mean NIS per sensor")
-    for name, offsets, outage in LANDINGS:
-        landing = synthetic_landing(lab, offsets, seed=1, outage_s=outage)
+    reactions = []
+    for name, offsets, outage, pulse in LANDINGS:
+        landing = synthetic_landing(lab, offsets, seed=1, outage_s=outage, pulse=pulse)
         estimate, open_loop = observe_landing(lab, landing)
         e = force_errors(landing, estimate, open_loop)
         inside = (landing.time_s >= landing.window_s[0]) & (landing.time_s <= landing.window_s[1])
@@ -47,6 +55,25 @@ def accuracy() -> None:
         print(f"{name:24s} {pair(e.estimate_whole):>12s} | {pair(e.open_loop_whole):>11s} "
               f"{pair(e.estimate_dynamic):>12s} | {pair(e.open_loop_dynamic):>11s} {pair(e.estimate_sigma):>12s}   "
               + " ".join(f"{s.name} {v:.2f}" for s, v in zip(LAB_SENSORS, nis)))
+        if pulse is not None:
+            reactions = nis_reaction(landing.time_s, estimate.nis, pulse.start_s)
+    high = nis_band(round(NIS_WINDOW_S / 1e-3))[1]
+    print(f"NIS over a trailing {NIS_WINDOW_S:g} s above its band ({high:.2f}) after the pulse starts: "
+          + ", ".join(f"{s.name} {'never' if r is None else f'{1e3 * r:.0f} ms'}" for s, r in zip(LAB_SENSORS, reactions)))
+
+
+def nis_reaction(time_s: np.ndarray, nis: np.ndarray, start_s: float) -> list[float | None]:
+    """Per sensor, s from ``start_s`` until the trailing NIS_WINDOW_S mean of NIS leaves its 95 % band upwards."""
+    dt = float(time_s[1] - time_s[0])
+    width = round(NIS_WINDOW_S / dt)
+    high = nis_band(width)[1]
+    kernel = np.ones(width) / width
+    reactions: list[float | None] = []
+    for column in nis.T:
+        trailing = np.convolve(np.nan_to_num(column), kernel, mode="full")[:len(time_s)]
+        above = np.flatnonzero((time_s >= start_s) & (trailing > high))
+        reactions.append(float(time_s[above[0]] - start_s) if above.size else None)
+    return reactions
 
 
 def cost(config_name: str, seconds: float = 1.0, repeats: int = 5) -> None:

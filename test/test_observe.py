@@ -7,7 +7,7 @@ from hvtir_vibration.observe import kalman
 from hvtir_vibration.observe.kalman import ContactForceObserver
 from hvtir_vibration.observe.system import ObserverNoise
 from hvtir_vibration.observe.validation import (
-    LAB_SENSORS, MISMATCH, force_errors, landing_profile, observe_landing, synthetic_landing,
+    LAB_SENSORS, MISMATCH, ForcePulse, force_errors, landing_profile, observe_landing, synthetic_landing,
 )
 from hvtir_vibration.paths import shipped_config
 
@@ -88,3 +88,18 @@ def test_on_a_mismatched_landing_the_estimate_beats_the_open_loop_prediction(lab
     errors = force_errors(landing, estimate, open_loop)
     assert np.all(errors.estimate_dynamic < errors.open_loop_dynamic)
     assert np.all(errors.estimate_whole < 1.1 * errors.open_loop_whole)
+
+
+def test_an_unmodelled_force_on_the_line_is_followed_to_within_a_third_of_the_open_loop_error(lab):
+    """Synthetic: the nominal robot, datasheet sensors, and 10 N on the line for 50 ms that the model does not know."""
+    landing = synthetic_landing(lab, (), seed=1, pulse=ForcePulse("line_e", 2.0, 2.05, 10.0))
+    estimate, open_loop = observe_landing(lab, landing)
+    errors = force_errors(landing, estimate, open_loop)
+    assert np.all(errors.estimate_dynamic < errors.open_loop_dynamic / 3.0)
+
+
+def test_a_zero_pulse_changes_nothing(lab):
+    plain = synthetic_landing(lab, (), seed=2)
+    zero = synthetic_landing(lab, (), seed=2, pulse=ForcePulse("line_e", 2.0, 2.05, 0.0))
+    np.testing.assert_allclose(zero.true_contact_n, plain.true_contact_n, atol=1e-9)
+    np.testing.assert_array_equal(zero.measured_mps2, plain.measured_mps2)

@@ -12,11 +12,13 @@ accelerometers, a robot at rest reads g whatever it weighs).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from hvtir_vibration.model import GRIPPERS, LandingProfile, ModelConfig, VibrationModel
+from hvtir_vibration.model import GRIPPERS, LandingProfile, ModelConfig, ModelSamples, VibrationModel
+from hvtir_vibration.model.discrete import BlockPropagator, discretise
+from hvtir_vibration.model.statespace import point_force_inputs
 from hvtir_vibration.model.offsets import apply_offsets
 from hvtir_vibration.mpu6050.sensor_model import ChipSettings, SensorModel, simulate_readings
 from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
@@ -43,6 +45,35 @@ def landing_profile(config: ModelConfig) -> LandingProfile:
 
 
 @dataclass(frozen=True)
+class ForcePulse:
+    """An unmodelled vertical force (N, up) on the line at model point ``point`` over [start_s, end_s)."""
+
+    point: str
+    start_s: float
+    end_s: float
+    force_n: float
+
+
+def _with_pulse(truth: VibrationModel, samples: ModelSamples, u_before: np.ndarray, x_before: np.ndarray,
+                pulse: ForcePulse) -> tuple[np.ndarray, np.ndarray]:
+    """(accelerations (K, q), contact forces (K, 2)) of ``truth`` over ``samples``' inputs plus ``pulse``:
+    the model's own discretisation with the pulse as one more input, held over each step."""
+    continuous = truth.continuous_system(truth.engaged)
+    probes = {p.name: p.point for p in continuous.structure.accelerations}
+    b, d = point_force_inputs(continuous, [probes[pulse.point]])
+    extended = discretise(replace(continuous, b=np.hstack([continuous.b, b]), d=np.hstack([continuous.d, d])),
+                          truth.dt)
+    inside = (samples.time_s >= pulse.start_s) & (samples.time_s < pulse.end_s)
+    force = np.where(inside, pulse.force_n, 0.0)
+    inputs = np.column_stack([np.vstack([u_before, samples.inputs]), np.concatenate([[0.0], force])])
+    outputs, _ = BlockPropagator(extended).run(x_before, inputs)
+    names = continuous.structure.output_names
+    imus = [names.index(n) for n in samples.imu_names]
+    contacts = [names.index(f"contact_{g}") for g in GRIPPERS]
+    return outputs[:, imus], outputs[:, contacts]
+
+
+@dataclass(frozen=True)
 class SyntheticLanding:
     """A landing of the offset robot: measurements (K, q) on the grid, the true contact forces (K, 2)."""
 
@@ -55,17 +86,25 @@ class SyntheticLanding:
 def synthetic_landing(
     config: ModelConfig, offsets: Sequence[str], seed: int, *, dlpf_cfg: int = 3,
     sensors: Sequence[ObservedSensor] = LAB_SENSORS, outage_s: tuple[float, float] | None = None,
+    pulse: ForcePulse | None = None,
 ) -> SyntheticLanding:
-    """The offset robot's landing as its sensors read it; every sensor silent (NaN) over ``outage_s``."""
+    """The offset robot's landing as its sensors read it; every sensor silent (NaN) over ``outage_s``;
+    ``pulse`` a force on the line the model knows nothing of."""
     profile = landing_profile(config)
     truth = VibrationModel(apply_offsets(config, list(offsets)) if offsets else config, start_time_s=-PRE_ROLL_S)
+    u_before, x_before = truth.input_row, truth.state
     everything = truth.advance_to(profile.duration_s, profile)
+    specific = everything.specific_force_mps2
+    forces = np.column_stack([everything.output(f"contact_{g}") for g in GRIPPERS])
+    if pulse is not None:
+        accelerations, forces = _with_pulse(truth, everything, u_before, x_before, pulse)
+        specific = accelerations + config.gravity
     recorded = everything.time_s > 1e-9
     rng = np.random.default_rng(seed)
     columns = []
     for sensor in sensors:
         vertical = np.zeros((len(everything), 3))
-        vertical[:, 2] = everything.specific_force(sensor.point)
+        vertical[:, 2] = specific[:, everything.imu_names.index(sensor.point)]
         readings = simulate_readings(vertical, np.zeros_like(vertical), rng, model=SensorModel.typical(rng),
                                      settings=ChipSettings(dlpf_cfg=dlpf_cfg))
         columns.append(readings.accel_mps2[recorded, 2])
@@ -73,8 +112,7 @@ def synthetic_landing(
     time_s = everything.time_s[recorded]
     if outage_s is not None:
         measured[(time_s >= outage_s[0]) & (time_s < outage_s[1])] = np.nan
-    forces = np.column_stack([everything.output(f"contact_{g}")[recorded] for g in GRIPPERS])
-    return SyntheticLanding(time_s, measured, forces, profile.ramp_window_s)
+    return SyntheticLanding(time_s, measured, forces[recorded], profile.ramp_window_s)
 
 
 @dataclass(frozen=True)
