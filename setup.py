@@ -31,7 +31,7 @@ setup(
         "rosbags>=0.10",
     ],
     extras_require={
-        "test": ["pytest>=7"],
+        "test": ["pytest>=7", "ruff>=0.4"],
         "plot": ["matplotlib>=3.6"],
     },
     zip_safe=True,

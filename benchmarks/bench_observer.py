@@ -59,7 +59,8 @@ def accuracy() -> None:
             reactions = nis_reaction(landing.time_s, estimate.nis, pulse.start_s)
     high = nis_band(round(NIS_WINDOW_S / 1e-3))[1]
     print(f"NIS over a trailing {NIS_WINDOW_S:g} s above its band ({high:.2f}) after the pulse starts: "
-          + ", ".join(f"{s.name} {'never' if r is None else f'{1e3 * r:.0f} ms'}" for s, r in zip(LAB_SENSORS, reactions)))
+          + ", ".join(f"{s.name} {'never' if r is None else f'{1e3 * r:.0f} ms'}"
+                      for s, r in zip(LAB_SENSORS, reactions)))
 
 
 def nis_reaction(time_s: np.ndarray, nis: np.ndarray, start_s: float) -> list[float | None]:

@@ -3,7 +3,8 @@
 Prints, from the same run: the baselines (reading the bag's raw messages with rosbags;
 deserialising every Imu with rosbags' ``deserialize_cdr``; the model alone; rosbags
 writing as many pre-serialised messages as the result bag holds) and the replay itself
-(read + decode + model + compare), then the result bag, the report files, and all of it.  Real-time factor = bag duration / wall time.  Target: replay >= 50x.
+(read + decode + model + compare), then the result bag, the report files, and all of it.
+Real-time factor = bag duration / wall time.  Target: replay >= 50x.
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/bench_replay.py [--repeat 3]
 """

@@ -11,7 +11,8 @@ from hvtir_vibration.errors import ConfigError
 def landing_vibration(t):
     """Synthetic landing-like vibration: a decaying 12 Hz and 31 Hz ring after t = 1 s."""
     s = np.clip(t - 1.0, 0.0, None)
-    return np.where(t > 1.0, 15.98 * np.exp(-2.0 * s) * np.sin(2 * np.pi * 12.0 * s) + 3.0 * np.sin(2 * np.pi * 31.0 * s), 0.0)
+    decaying = 15.98 * np.exp(-2.0 * s) * np.sin(2 * np.pi * 12.0 * s)
+    return np.where(t > 1.0, decaying + 3.0 * np.sin(2 * np.pi * 31.0 * s), 0.0)
 
 
 def pair(lag_s, gain=1.0):

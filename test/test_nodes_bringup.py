@@ -25,7 +25,8 @@ def test_the_simulated_chain_produces_metrics(over_dds):
     nodes = []
     try:
         nodes = make_nodes(plan(parser.parse_args(["--simulated", *(["--over-dds"] if over_dds else [])])))
-        assert [n.get_name() for n in nodes] == ["rotor_profile", "model_node", "imu_node", "comparator_node", "observer_node"]
+        assert [n.get_name() for n in nodes] == [
+            "rotor_profile", "model_node", "imu_node", "comparator_node", "observer_node"]
         comparator = nodes[3]
         assert {i.source for i in comparator.in_process_inputs} == {"over DDS" if over_dds else "in process"}
         imu_subscriptions = [s for s in comparator.subscriptions if s.msg_type is Imu]

@@ -42,14 +42,16 @@ def hand_bag(path: Path, *, imu_stamps_s=None, nan_at=(), imu_type=IMU, command_
     imu_stamps_s = np.arange(1, 1500) * 1e-3 if imu_stamps_s is None else np.asarray(imu_stamps_s)
     command_stamps_s = np.arange(151) * 1e-2 if command_stamps_s is None else np.asarray(command_stamps_s)
     with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as bag:
-        tf = bag.add_connection(topics.TF_STATIC, TF_MESSAGE, typestore=STORE)  # the mountings, as imu_node latches them
+        # the mountings, as imu_node latches them
+        tf = bag.add_connection(topics.TF_STATIC, TF_MESSAGE, typestore=STORE)
         mounts = [conversions.SensorMount(topics.mount_link(topics.DEFAULT_PAIRS[s]), topics.imu_frame(s),
                                           Mounting.up_axis(up)) for s, up in MOUNTED_UP.items()]
         bag.write(tf, 10**12 - 1, STORE.serialize_cdr(conversions.static_transforms(TYPES, 10**12, mounts), TF_MESSAGE))
         cmd = bag.add_connection(topics.ROTOR_COMMAND, JOINT_STATE, typestore=STORE)
         # Log times increase as a recorder's receive times do; the header stamps are as asked.
         for k, t in enumerate(command_stamps_s):
-            msg = conversions.joint_state(TYPES, 10**12 + conversions.seconds_to_ns(t), topics.ROTOR_JOINTS, [174.4] * 4)
+            ns = 10**12 + conversions.seconds_to_ns(t)
+            msg = conversions.joint_state(TYPES, ns, topics.ROTOR_JOINTS, [174.4] * 4)
             bag.write(cmd, 10**12 + k * 10**7, STORE.serialize_cdr(msg, JOINT_STATE))
         for sensor in SENSORS:
             conn = bag.add_connection(topics.measured_imu(sensor), imu_type, typestore=STORE)
@@ -129,7 +131,8 @@ def test_nan_messages_are_skipped_and_reported(tmp_path: Path, capsys: pytest.Ca
     ("make", "message"),
     [
         (lambda p: p / "missing", "does not exist"),
-        (lambda p: hand_bag(p / "b", imu_type=TEMPERATURE), "has type sensor_msgs/msg/Temperature, expected sensor_msgs/msg/Imu"),
+        (lambda p: hand_bag(p / "b", imu_type=TEMPERATURE),
+         "has type sensor_msgs/msg/Temperature, expected sensor_msgs/msg/Imu"),
         (lambda p: hand_bag(p / "b", imu_stamps_s=[0.1, 0.2, 0.15, 0.3]), "goes backwards"),
         (lambda p: hand_bag(p / "b", command_stamps_s=[0.0, 0.5, 0.4]), "goes backwards"),
         (lambda p: hand_bag(p / "b", nan_at=range(1499)), "no message has a finite linear_acceleration"),
@@ -142,7 +145,8 @@ def test_bad_bag_gives_one_message(make, message: str, tmp_path: Path, capsys: p
     assert err.startswith("error: ") and message in err and err.count("\n") == 1
 
 
-def test_missing_topic_lists_what_the_bag_has(sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_missing_topic_lists_what_the_bag_has(sample_bag: Path, tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
     code, _, err = run_cli([str(sample_bag), "--out", str(tmp_path), "--imu", "gripper=/nowhere"], capsys)
     assert code == 2 and "'/nowhere'" in err and "is not in the bag" in err and topics.ROTOR_COMMAND in err
 
@@ -164,7 +168,8 @@ def test_truncated_or_corrupt_mcap(sample_bag: Path, tmp_path: Path, keep: float
     assert code == 2 and "corrupt" in err and err.count("\n") == 1
 
 
-def test_corrupt_chunk_inside_a_complete_file(sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_corrupt_chunk_inside_a_complete_file(sample_bag: Path, tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
     data = bytearray((sample_bag / "bag.mcap").read_bytes())
     # Zstd frames carry no checksum as rosbags writes them, so only a damaged frame header
     # is sure to be noticed: damage the first chunk's.
@@ -238,7 +243,8 @@ def test_a_bag_recorded_from_inside_the_landing_removes_no_bias_and_says_so(
         first = min(stamp for _, stamp, _ in reader.messages())
     # the recording starts 1.15 s into the sample, mid-deceleration (and after /tf_static was latched)
     late = _copied_bag(sample_bag, tmp_path / "late",
-                       keep=lambda topic, stamp: stamp is None or topic == topics.TF_STATIC or stamp >= first + 1_150_000_000)
+                       keep=lambda topic, stamp: (stamp is None or topic == topics.TF_STATIC
+                                                  or stamp >= first + 1_150_000_000))
     code, out, err = run_cli([str(late), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
     assert (code, err) == (0, "")
     assert "no steady hover before the landing, so no bias is removed" in out
@@ -251,7 +257,8 @@ def test_the_bags_tf_static_mountings_win_over_the_settings_and_say_so(
         sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     code, out, _ = run_cli([str(sample_bag), "--out", str(tmp_path), "--no-bag", "--mount", "line_e=+z"], capsys)
     assert code == 0
-    assert "note: line_e: the bag's /tf_static mounts line_e_imu_link on line_e_link -x up, the settings say +z up" in out
+    assert ("note: line_e: the bag's /tf_static mounts line_e_imu_link on line_e_link -x up, "
+            "the settings say +z up") in out
     pairs = json.loads((tmp_path / "metrics.json").read_text())["pairs"]
     assert pairs["line_e"]["mounting"]["source"] == "/tf_static (line_e_link)"
     np.testing.assert_allclose(pairs["line_e"]["mounting"]["up_in_sensor"], [-1.0, 0.0, 0.0], atol=1e-12)

@@ -84,7 +84,8 @@ def print_table(config_path: str, profile, summaries: list[OutputSummary]) -> No
     t0, t1 = profile.ramp_window_s
     print(f"{config_path}: landing, hover {profile.hover_speed_rads:.1f} rad/s, lift ramp {t0:g}-{t1:g} s, "
           f"{profile.duration_s:g} s in all (vibration = acceleration without gravity)")
-    header = f"{'output':<10} {'unit':<6} {'peak':>10} {'t_peak':>7} {'Q1':>10} {'Q3':>10} {'IQR':>10} {'RMS':>10} {'final':>10}"
+    header = (f"{'output':<10} {'unit':<6} {'peak':>10} {'t_peak':>7} {'Q1':>10} {'Q3':>10} {'IQR':>10} "
+              f"{'RMS':>10} {'final':>10}")
     print(header)
     for s in summaries:
         print(f"{s.name:<10} {s.unit:<6} {s.peak:>10.4f} {s.peak_time_s:>7.3f} {s.q1:>10.4f} {s.q3:>10.4f} "

@@ -92,7 +92,8 @@ class StreamingComparator:
         if t[0] <= self._last_stamp_s:
             raise CompareError(f"stamp {t[0]!r} s does not follow the previous stamp {self._last_stamp_s!r} s")
         samples = np.vstack(
-            (t, checked_values(np.atleast_1d(pred), t.size, "pred"), checked_values(np.atleast_1d(meas), t.size, "meas"))
+            (t, checked_values(np.atleast_1d(pred), t.size, "pred"),
+             checked_values(np.atleast_1d(meas), t.size, "meas"))
         )
         t_min = t[-1] - self.sliding_window_s
         self._sliding.drop_before(t_min)

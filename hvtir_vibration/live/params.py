@@ -151,7 +151,8 @@ class ParamSpecs:
                 reason = spec.reason_to_reject(value)
                 if reason is not None:
                     return reason
-        merged = {name: self.specs[name].normalise(v) for name, v in {**current, **updates}.items() if name in self.specs}
+        merged = {name: self.specs[name].normalise(v)
+                  for name, v in {**current, **updates}.items() if name in self.specs}
         if len(merged) < len(self.specs):
             return None
         for cross_check in self.cross_checks:

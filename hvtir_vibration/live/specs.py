@@ -40,7 +40,8 @@ def _mounting_reason(value: Value) -> str | None:
 
 def _window_reason(value: Value) -> str | None:
     if not (isinstance(value, tuple) and len(value) == 2 and value[0] < value[1]):
-        return f"must be two times [t0, t1] with t0 < t1 (s), got {list(value) if isinstance(value, tuple) else value!r}"
+        shown = list(value) if isinstance(value, tuple) else value
+        return f"must be two times [t0, t1] with t0 < t1 (s), got {shown!r}"
     return None
 
 

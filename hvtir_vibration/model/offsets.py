@@ -1,10 +1,10 @@
 """Parameter offsets: a second model that is not the prediction, for a "real" robot.
 
 In a dry run the emulated sensors measure a model whose parameters differ from the
-predicting model's, as a real robot's would; the synthetic sample bag is made the same way.  An offset is ``path*=factor`` (scale) or
-``path+=delta`` (add, in the key's SI unit) on a numeric key of the model config, for
-example ``contact.stiffness*=0.8`` or ``robot.hang_depth+=0.05``; the changed config is
-validated like a loaded one.
+predicting model's, as a real robot's would; the synthetic sample bag is made the same way.
+An offset is ``path*=factor`` (scale) or ``path+=delta`` (add, in the key's SI unit) on a
+numeric key of the model config, for example ``contact.stiffness*=0.8`` or
+``robot.hang_depth+=0.05``; the changed config is validated like a loaded one.
 """
 from __future__ import annotations
 
@@ -29,7 +29,8 @@ class ModelOffset:
     def parse(cls, text: str) -> ModelOffset:
         match = _OFFSET.match(text)
         if match is None:
-            raise ConfigError(f"model offset {text!r} must look like 'contact.stiffness*=0.8' or 'robot.hang_depth+=0.05'")
+            raise ConfigError(
+                f"model offset {text!r} must look like 'contact.stiffness*=0.8' or 'robot.hang_depth+=0.05'")
         try:
             amount = float(match["amount"])
         except ValueError:

@@ -35,7 +35,8 @@ SENSITIVITY_TOLERANCE = 0.03
 #: The largest offset the datasheet allows on a still sensor's vertical axis (m/s²): the
 #: widest zero-g tolerance plus the sensitivity error at 1 g.  A bias beyond it means a
 #: wrong mounting or a "still" interval that was not still, more likely than a bad chip.
-VERTICAL_OFFSET_TOLERANCE_MPS2 = float(np.max(ACCEL_ZERO_G_TOLERANCE_MPS2)) + SENSITIVITY_TOLERANCE * STANDARD_GRAVITY_MPS2
+VERTICAL_OFFSET_TOLERANCE_MPS2 = (float(np.max(ACCEL_ZERO_G_TOLERANCE_MPS2))
+                                  + SENSITIVITY_TOLERANCE * STANDARD_GRAVITY_MPS2)
 
 _VECTOR_FIELDS = ("accel_bias_mps2", "gyro_bias_rads", "accel_scale_error", "gyro_scale_error")
 

@@ -1,10 +1,10 @@
-"""bringup: model, IMU, comparator and observer nodes (and with --simulated the rotor profile) in one process.
+"""bringup: model, IMU, comparator and observer nodes (with --simulated the rotor profile too) in one process.
 
 No launch file: each node gets its params file through ``cli_args`` and the plan's
 overrides through ``parameter_overrides`` (which win over the file), and all spin on one
 single-threaded executor; Ctrl-C stops them cleanly (``runtime.spin``).  The comparator is
-handed the 1 kHz streams it compares (and the observer those it fuses) in process (``runtime.connect_in_process``) unless
-``--over-dds``; they are published on their topics either way.
+handed the 1 kHz streams it compares (and the observer those it fuses) in process
+(``runtime.connect_in_process``) unless ``--over-dds``; they are published on their topics either way.
 """
 from __future__ import annotations
 

@@ -146,7 +146,8 @@ class ContactForceObserver:
 
     # -- state ---------------------------------------------------------------------------
     def reset_from(self, model: VibrationModel) -> None:
-        """Start at the model's present state and time: no unmodelled force, biases unknown within the datasheet's tolerance."""
+        """Start at the model's present state and time: no unmodelled force, biases unknown within
+        the datasheet's tolerance."""
         filt = self._filters[model.engaged]
         self._u = model.input_row
         model_filters = model.imu_filter_state

@@ -67,7 +67,8 @@ class ObserverNoise:
     force_correlation_s: float = 0.02
 
     def __post_init__(self) -> None:
-        for name in ("accel_noise_density_g_rthz", "bias_walk_mps2_rts", "initial_bias_mps2", "contact_force_n", "line_force_n",
+        for name in ("accel_noise_density_g_rthz", "bias_walk_mps2_rts", "initial_bias_mps2", "contact_force_n",
+                     "line_force_n",
                      "force_correlation_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):

@@ -78,7 +78,8 @@ class BagReader:
             self._reader.open()
         except Exception as exc:  # noqa: BLE001 - rosbags' reader and its storage libraries (zstd, lz4, sqlite,
             # YAML: which ones depends on the rosbags version) raise many types on bytes that are not a bag
-            raise BagError(f"cannot read bag {self.path}: it is corrupt, truncated or not a rosbag2 bag ({exc})") from None
+            raise BagError(
+                f"cannot read bag {self.path}: it is corrupt, truncated or not a rosbag2 bag ({exc})") from None
         self.topics: dict[str, str] = {c.topic: c.msgtype for c in self._reader.connections}
         self._mounts: dict[str, conversions.SensorMount] | None = None
         if not self.topics or self._reader.message_count == 0:
@@ -174,7 +175,8 @@ class BagReader:
         try:
             return conversions.sensor_mounts(typestore().deserialize_cdr(raw, TF_MESSAGE))
         except SerdeError as exc:
-            raise BagError(f"{self.path}: a /tf_static message cannot be deserialised, the bag is corrupt ({exc})") from None
+            raise BagError(
+                f"{self.path}: a /tf_static message cannot be deserialised, the bag is corrupt ({exc})") from None
         except conversions.MessageError as exc:
             raise BagError(f"{self.path}: /tf_static: {exc}") from None
 
@@ -204,7 +206,8 @@ class _ImuCollector:
                 self._frame_id = str(typestore().deserialize_cdr(raw, IMU).header.frame_id)
             except SerdeError as exc:
                 raise BagError(
-                    f"{self._path}: topic {self._topic!r}: an Imu message cannot be deserialised, the bag is corrupt ({exc})"
+                    f"{self._path}: topic {self._topic!r}: an Imu message cannot be deserialised, "
+                    f"the bag is corrupt ({exc})"
                 ) from None
         self._pending.append(raw)
         if len(self._pending) >= _BATCH:
@@ -216,7 +219,8 @@ class _ImuCollector:
                 stamps, accel = decode_imu(self._pending)
             except SerdeError as exc:  # rosbags' deserialiser on bytes that are not an Imu
                 raise BagError(
-                    f"{self._path}: topic {self._topic!r}: an Imu message cannot be deserialised, the bag is corrupt ({exc})"
+                    f"{self._path}: topic {self._topic!r}: an Imu message cannot be deserialised, "
+                    f"the bag is corrupt ({exc})"
                 ) from None
             self._stamps.append(stamps)
             self._accel.append(accel)

@@ -65,7 +65,8 @@ def write_plots(result: ReplayResult, out_dir: Path) -> list[Path]:
         paths.append(_save(fig, plt, out_dir / f"timeseries_{sensor}.png"))
 
         fig, axes = plt.subplots(1, 2, figsize=(9, 4), sharey=True)
-        for ax, values, label in ((axes[0], pred[keep], f"model ({point})"), (axes[1], meas[keep], f"measured ({sensor})")):
+        panels = ((axes[0], pred[keep], f"model ({point})"), (axes[1], meas[keep], f"measured ({sensor})"))
+        for ax, values, label in panels:
             (theory, ordered), (slope, intercept, r) = stats.probplot(values, dist="norm")
             ax.plot(theory, ordered, ".", ms=2)
             ax.plot(theory, slope * theory + intercept, "r-", lw=1)

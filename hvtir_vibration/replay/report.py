@@ -48,7 +48,8 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
     filtered = "unfiltered" if settings.dlpf_cfg is None else (
         f"DLPF_CFG {settings.dlpf_cfg} ({dlpf_setting(settings.dlpf_cfg).accel_bandwidth_hz:g} Hz)")
     t0, t1 = result.window_s
-    lag = "as stamped" if result.comparator.max_lag_s is None else f"best lag within ±{1e3 * result.comparator.max_lag_s:g} ms"
+    max_lag_s = result.comparator.max_lag_s
+    lag = "as stamped" if max_lag_s is None else f"best lag within ±{1e3 * max_lag_s:g} ms"
     skipped = (f" ({result.commands.skipped} skipped: {result.commands.first_skip_reason})"
                if result.commands.skipped else "")
     lines = [

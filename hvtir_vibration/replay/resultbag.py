@@ -4,8 +4,9 @@ Topics and frames are the live nodes' (``hvtir_vibration.topics``), so the same 
 live recording and a replay: predicted IMUs on ``predicted_imu(point)`` (sensor_msgs/Imu in
 the frame of the sensor compared with that point, the specific force along its up axis,
 as model_node publishes them), the line's force on each gripper on
-``contact_wrench(g)`` and, when the observer ran, its estimate on ``observer_wrench(g)``, each pair's metrics on ``comparison_metrics(sensor)`` (labelled
-Float64MultiArray) and as a DiagnosticStatus on /diagnostics, stamped at the window's end.
+``contact_wrench(g)`` and, when the observer ran, its estimate on ``observer_wrench(g)``,
+each pair's metrics on ``comparison_metrics(sensor)`` (labelled Float64MultiArray) and as a
+DiagnosticStatus on /diagnostics, stamped at the window's end.
 """
 from __future__ import annotations
 

@@ -59,7 +59,8 @@ class LiveCheck:
 
 def live_check(topic: str, record: ImuRecord, pair: SensorPair, prediction: ModelSamples,
                origin_ns: int) -> LiveCheck | None:
-    """Replay's prediction at the recorded live prediction's stamps (both on the same grid); None if none lands on it."""
+    """Replay's prediction at the recorded live prediction's stamps (both on the same grid); None if
+    none lands on it."""
     t = relative_s(record.stamp_ns, origin_ns)
     grid = prediction.time_s
     dt = float(grid[1] - grid[0]) if len(grid) > 1 else 0.0
