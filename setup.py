@@ -29,6 +29,8 @@ setup(
         "PyYAML>=6.0",
         "smbus2>=0.4",
         "rosbags>=0.10",
+        # reads an mcap bag cut short (no summary or footer) as a stream: replay's salvage
+        "mcap>=1.1",
     ],
     extras_require={
         "test": ["pytest>=7", "ruff>=0.4"],

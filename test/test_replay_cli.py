@@ -158,14 +158,42 @@ def test_empty_bag(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert code == 2 and "holds no messages" in err
 
 
-@pytest.mark.parametrize("keep", [0.5, 0.98, 0.0])
-def test_truncated_or_corrupt_mcap(sample_bag: Path, tmp_path: Path, keep: float,
-                                   capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.mark.parametrize("keep", [0.02, 0.0])
+def test_a_file_with_nothing_left_to_read_is_refused_in_one_line(sample_bag: Path, tmp_path: Path, keep: float,
+                                                                 capsys: pytest.CaptureFixture[str]) -> None:
     data = (sample_bag / "bag.mcap").read_bytes()
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(data[: int(len(data) * keep)] if keep else b"not a bag at all" * 10)
     code, _, err = run_cli([str(cut), "--out", str(tmp_path / "out")], capsys)
-    assert code == 2 and "corrupt" in err and err.count("\n") == 1
+    assert code == 2 and err.count("\n") == 1
+    assert "corrupt" in err or "no messages" in err or "not in the bag" in err
+
+
+def test_a_bag_cut_short_replays_up_to_the_cut_and_says_so(sample_bag: Path, tmp_path: Path,
+                                                           capsys: pytest.CaptureFixture[str]) -> None:
+    """The power failed during the landing: no summary, no footer, the last chunk cut."""
+    data = (sample_bag / "bag.mcap").read_bytes()
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    (cut / "cut.mcap").write_bytes(data[: int(len(data) * 0.6)])  # metadata.yaml was never written either
+    code, out, err = run_cli([str(cut), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
+    assert (code, err) == (0, "")
+    assert "bag cut at " in out and "compared up to there" in out
+    report = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert report["cut"]["messages_read"] > 0 and 0.0 < report["cut"]["at_s"] < 0.9 * RECIPE.duration_s
+    assert set(report["pairs"]) == set(SENSORS)
+
+
+def test_random_truncations_never_crash_replay(sample_bag: Path, tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    data = (sample_bag / "bag.mcap").read_bytes()
+    rng = np.random.default_rng(7)
+    for i, keep in enumerate(rng.uniform(0.0, 1.0, 12)):
+        cut = tmp_path / f"cut{i}.mcap"
+        cut.write_bytes(data[: int(len(data) * keep)])
+        code, _, err = run_cli([str(cut), "--out", str(tmp_path / f"out{i}"), "--no-bag", "--no-observer"], capsys)
+        assert code in (0, 2), err
+        assert code == 0 or err.count("\n") == 1, err  # a refusal is one line, no traceback
 
 
 def test_corrupt_chunk_inside_a_complete_file(sample_bag: Path, tmp_path: Path,

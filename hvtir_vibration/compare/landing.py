@@ -30,6 +30,11 @@ class LandingDetector:
         self._previous: float | None = None
         self._start: float | None = None
 
+    @property
+    def started_at(self) -> float | None:
+        """When the landing under way began (the last command at hover), None if none is."""
+        return self._start
+
     def on_command(self, t: float, speeds_rads: np.ndarray) -> tuple[float, float] | None:
         """The landing's window if this command ends one, else None."""
         mean = float(np.mean(speeds_rads))
@@ -55,6 +60,19 @@ def deceleration_window(time_s: np.ndarray, speeds_rads: np.ndarray) -> tuple[fl
         if window is not None:
             return window
     return None
+
+
+def unfinished_deceleration(time_s: np.ndarray, speeds_rads: np.ndarray) -> float | None:
+    """Where a deceleration starts that the commands do not see to its end (a bag cut during the
+    landing); None if there is none (or it ends: :func:`deceleration_window`)."""
+    detector = LandingDetector()
+    for t, speeds in zip(np.asarray(time_s, dtype=float).tolist(), np.asarray(speeds_rads, dtype=float)):
+        if detector.on_command(t, speeds) is not None:
+            return None
+    return detector.started_at
+
+
+
 
 
 #: Commands within this share of each other count as one steady speed...

@@ -19,6 +19,7 @@ from hvtir_vibration.topics import TF_STATIC
 from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, typestore
 from hvtir_vibration.cdr import decode_imu
 from hvtir_vibration.replay.errors import BagError
+from hvtir_vibration.replay.salvage import Cut, SalvagedMcap, mcap_file
 
 #: Messages decoded per batch: bounds the memory of raw bytes held at once.
 _BATCH = 8192
@@ -65,7 +66,11 @@ def _check_order(path: Path, topic: str, stamp_ns: np.ndarray, *, strict: bool) 
 
 
 class BagReader:
-    """An open rosbag2 bag: a directory with metadata.yaml, or a bare .mcap or .db3 file."""
+    """An open rosbag2 bag: a directory with metadata.yaml, or a bare .mcap or .db3 file.
+
+    An mcap cut short (no summary or footer: the power failed while recording) is read as a
+    stream up to the cut (``salvage``); ``cut`` then says what was read, else it is None.
+    """
 
     def __init__(self, path: str | Path):
         from rosbags.rosbag2 import Reader
@@ -73,25 +78,47 @@ class BagReader:
         self.path = Path(path)
         if not self.path.exists():
             raise BagError(f"bag {self.path} does not exist")
+        self._reader = None
+        self._salvaged: SalvagedMcap | None = None
         try:
             self._reader = Reader(self.path)
             self._reader.open()
         except Exception as exc:  # noqa: BLE001 - rosbags' reader and its storage libraries (zstd, lz4, sqlite,
             # YAML: which ones depends on the rosbags version) raise many types on bytes that are not a bag
-            raise BagError(
-                f"cannot read bag {self.path}: it is corrupt, truncated or not a rosbag2 bag ({exc})") from None
-        self.topics: dict[str, str] = {c.topic: c.msgtype for c in self._reader.connections}
+            self._reader = None
+            self._salvaged = self._salvage(exc)
+        if self._reader is not None:
+            self.topics: dict[str, str] = {c.topic: c.msgtype for c in self._reader.connections}
+        else:
+            self.topics = dict(self._salvaged.topics)  # type: ignore[union-attr]
         self._mounts: dict[str, conversions.SensorMount] | None = None
-        if not self.topics or self._reader.message_count == 0:
+        if not self.topics or self.message_count == 0:
             self.close()
             raise BagError(f"bag {self.path} holds no messages")
 
+    def _salvage(self, error: Exception) -> SalvagedMcap:
+        refused = f"cannot read bag {self.path}: it is corrupt, truncated or not a rosbag2 bag ({error})"
+        file = mcap_file(self.path)
+        if file is None:
+            raise BagError(refused) from None
+        salvaged = SalvagedMcap(file)
+        if salvaged.message_count == 0:
+            raise BagError(refused) from None
+        return salvaged
+
+    @property
+    def cut(self) -> Cut | None:
+        """What a cut-short bag still held (None for a whole bag)."""
+        return None if self._salvaged is None else self._salvaged.cut
+
     @property
     def message_count(self) -> int:
-        return int(self._reader.message_count)
+        if self._salvaged is not None:
+            return self._salvaged.message_count
+        return int(self._reader.message_count)  # type: ignore[union-attr]
 
     def close(self) -> None:
-        if self._reader.is_open:
+        if self._reader is not None and self._reader.is_open:
             self._reader.close()
 
     def __enter__(self) -> BagReader:
@@ -181,6 +208,10 @@ class BagReader:
             raise BagError(f"{self.path}: /tf_static: {exc}") from None
 
     def _raw_messages(self, topics: Sequence[str]) -> Iterator[tuple[str, bytes]]:
+        if self._salvaged is not None:
+            yield from self._salvaged.messages(topics)
+            return
+        assert self._reader is not None
         wanted = [c for c in self._reader.connections if c.topic in topics]
         # Only rosbags' own reading runs inside this try (the caller's loop body does not).
         try:

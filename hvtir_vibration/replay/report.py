@@ -54,6 +54,7 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
                if result.commands.skipped else "")
     lines = [
         f"bag {result.bag}: {len(result.commands)} rotor commands{skipped}, {result.duration_s:.3f} s of model time",
+        *([cut_line(result)] if result.cut is not None else []),
         f"model {config_path}: dt {1e3 * settings.dt_s:g} ms, virtual IMUs {filtered}",
         f"window {t0:.3f}-{t1:.3f} s after the first command ({result.window_kind}), {lag}",
         ("bias: " + (f"mean over {result.still_s[0]:.3f}-{result.still_s[1]:.3f} s ({result.still_kind})"
@@ -102,6 +103,20 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
     return "\n".join(lines)
 
 
+def cut_line(result: ReplayResult) -> str:
+    cut = result.cut
+    assert cut is not None
+    return (f"bag cut at {cut_at_s(result):.3f} s after the first command: compared up to there "
+            f"({cut.messages} messages read before the cut: {cut.reason})")
+
+
+def cut_at_s(result: ReplayResult) -> float:
+    """s after the first command of the last message a cut-short bag still held."""
+    cut = result.cut
+    assert cut is not None and cut.last_log_time_ns is not None
+    return (cut.last_log_time_ns - result.origin_ns) / 1e9
+
+
 def observer_lines(result: ReplayResult) -> list[str]:
     """The contact force observer's estimate against the open-loop prediction, and its NIS per sensor."""
     observed = result.observed
@@ -133,6 +148,8 @@ def bias_warnings(result: ReplayResult) -> list[str]:
 def json_report(result: ReplayResult) -> dict[str, Any]:
     return {
         "warnings": bias_warnings(result),
+        "cut": None if result.cut is None else {"at_s": cut_at_s(result), "messages_read": result.cut.messages,
+                                                "reason": result.cut.reason},
         "notes": list(result.notes),
         "bag": str(result.bag),
         "origin_ns": result.origin_ns,

@@ -26,6 +26,7 @@ from hvtir_vibration.compare import (
     first_steady_stretch_end,
     predicted_vibration,
     steady_hover,
+    unfinished_deceleration,
 )
 from hvtir_vibration import topics
 from hvtir_vibration.conversions import NS_PER_S, SensorMount
@@ -39,6 +40,7 @@ from hvtir_vibration.model import (
 from hvtir_vibration.replay.bagio import BagReader, CommandRecord, ImuRecord
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.observed import ObservedLanding, observe
+from hvtir_vibration.replay.salvage import Cut
 from hvtir_vibration.replay.progress import Progress, SilentProgress
 from hvtir_vibration.replay.settings import AUTO, ReplaySettings, SensorPair
 
@@ -116,6 +118,7 @@ class ReplayResult:
     still_kind: str = "as set"  # how still_s was chosen
     notes: tuple[str, ...] = ()  # what the bag said that the settings did not (mountings)
     observed: ObservedLanding | None = None  # the contact force observer over the landing (settings.observer)
+    cut: Cut | None = None  # what a cut-short bag still held (None: the bag is whole)
 
     @property
     def duration_s(self) -> float:
@@ -174,8 +177,9 @@ def _still(settings: ReplaySettings, track: CommandTrack, end_s: float) -> tuple
     if settings.still_interval_s != AUTO:
         return settings.still_interval_s, "as set" if settings.still_interval_s is not None else "none: as set"
     deceleration = deceleration_window(track.time_s, track.speeds_rads)
-    if deceleration is not None:
-        before, where = deceleration[0], "before the landing"
+    unfinished = unfinished_deceleration(track.time_s, track.speeds_rads)
+    if deceleration is not None or unfinished is not None:
+        before, where = (deceleration[0] if deceleration is not None else unfinished), "before the landing"
     else:  # no landing: the first steady stretch, and at most the first half of the data, so some is left to compare
         change = first_steady_stretch_end(track.time_s, track.speeds_rads)
         half = 0.5 * (float(track.time_s[0]) + end_s)
@@ -194,6 +198,9 @@ def _window(settings: ReplaySettings, track: CommandTrack, end_s: float,
     deceleration = deceleration_window(track.time_s, track.speeds_rads)
     if deceleration is not None and deceleration[0] < end_s:
         return (deceleration[0], min(deceleration[1], end_s)), "the deceleration, from the commands"
+    unfinished = unfinished_deceleration(track.time_s, track.speeds_rads)
+    if unfinished is not None and unfinished < end_s:
+        return (unfinished, end_s), "the deceleration up to the end of the data: the rotors had not stopped"
     start = still[1] if still is not None else 0.0
     if not start < end_s:
         raise ReplayError(
@@ -261,6 +268,7 @@ def replay(
             settings.joints, progress.update,
         )
         mounts = bag.sensor_mounts()
+        cut = bag.cut
     imus = {topic: records[topic] for topic in topic_of.values()}
     origin_ns = int(commands.stamp_ns[0])
     track = CommandTrack(relative_s(commands.stamp_ns, origin_ns), commands.speeds_rads, interpolation="hold")
@@ -297,4 +305,4 @@ def replay(
         progress.update(1)
     progress.finish()
     return ReplayResult(Path(bag_path), origin_ns, window, prediction, commands, tuple(pairs), comparator,
-                        settings, tuple(failures), window_kind, still, still_kind, tuple(notes), observed)
+                        settings, tuple(failures), window_kind, still, still_kind, tuple(notes), observed, cut)

@@ -1,0 +1,73 @@
+"""Reading what a cut-short mcap bag still holds: the bag left when power fails during a landing.
+
+rosbag2 writes an mcap's summary and footer when it closes; without them (and with the last
+chunk cut) no indexed reader opens the file.  The ``mcap`` package reads it as a stream
+instead, record after record, and the messages of every whole chunk before the cut are
+still there.  What the cut took is reported, not hidden.
+"""
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from hvtir_vibration.replay.errors import BagError
+
+
+@dataclass(frozen=True)
+class Cut:
+    """Where the stream of a cut-short bag ends, and what was read before it."""
+
+    messages: int
+    last_log_time_ns: int | None
+    reason: str
+
+
+class SalvagedMcap:
+    """An mcap file read as a stream up to where it is cut: its topics, types and messages, in file order."""
+
+    def __init__(self, path: Path):
+        try:
+            from mcap.stream_reader import StreamReader
+        except ImportError:
+            raise BagError(f"{path} is cut short (no summary or footer); reading what it holds needs the "
+                           "'mcap' package: pip install mcap") from None
+        self.path = path
+        self.topics: dict[str, str] = {}
+        self._messages: list[tuple[str, int, bytes]] = []
+        channels: dict[int, tuple[str, str]] = {}
+        schemas: dict[int, str] = {}
+        reason = "the file ends after its last complete record"
+        try:
+            with path.open("rb") as stream:
+                for record in StreamReader(stream, emit_chunks=False, validate_crcs=True).records:
+                    kind = type(record).__name__
+                    if kind == "Schema":
+                        schemas[record.id] = record.name
+                    elif kind == "Channel":
+                        msgtype = schemas.get(record.schema_id, "")
+                        channels[record.id] = (record.topic, msgtype)
+                        self.topics[record.topic] = msgtype
+                    elif kind == "Message" and record.channel_id in channels:
+                        self._messages.append((channels[record.channel_id][0], record.log_time, bytes(record.data)))
+        except Exception as exc:  # noqa: BLE001 - the stream reader's errors on a cut (struct, zstd, EOF, CRC)
+            reason = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+        self.cut = Cut(len(self._messages), self._messages[-1][1] if self._messages else None, reason)
+
+    @property
+    def message_count(self) -> int:
+        return len(self._messages)
+
+    def messages(self, topics: Sequence[str]) -> Iterator[tuple[str, bytes]]:
+        wanted = set(topics)
+        for topic, _, raw in self._messages:
+            if topic in wanted:
+                yield topic, raw
+
+
+def mcap_file(path: Path) -> Path | None:
+    """The one .mcap of ``path`` (a file, or a bag directory holding one), else None."""
+    if path.is_file():
+        return path if path.suffix == ".mcap" else None
+    files = sorted(path.glob("*.mcap")) if path.is_dir() else []
+    return files[0] if len(files) == 1 else None
