@@ -317,3 +317,19 @@ def test_the_observer_estimate_is_reported_and_written_unless_left_out(
     assert json.loads((tmp_path / "without" / "metrics.json").read_text())["observer"] is None
     with BagReader(tmp_path / "without" / "result_bag") as bag:
         assert topics.observer_wrench("e") not in bag.topics
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_a_bag_whose_metadata_yaml_is_missing_is_read_from_its_storage_file(
+        storage: str, sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    copy = tmp_path / "copy"
+    plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+    with Reader(sample_bag) as reader, Writer(copy, version=9, storage_plugin=plugin) as writer:
+        connections = {c.id: writer.add_connection(c.topic, c.msgtype, typestore=STORE) for c in reader.connections}
+        for connection, stamp, raw in reader.messages():
+            writer.write(connections[connection.id], stamp, raw)
+    (copy / "metadata.yaml").unlink()  # the recorder died before writing it
+    code, out, err = run_cli([str(copy), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
+    assert (code, err) == (0, "")
+    assert "metadata.yaml is missing or unreadable: read its storage file alone" in out
+    assert set(json.loads((tmp_path / "out" / "metrics.json").read_text())["pairs"]) == set(SENSORS)

@@ -19,7 +19,7 @@ from hvtir_vibration.topics import TF_STATIC
 from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, typestore
 from hvtir_vibration.cdr import decode_imu
 from hvtir_vibration.replay.errors import BagError
-from hvtir_vibration.replay.salvage import Cut, SalvagedMcap, mcap_file
+from hvtir_vibration.replay.salvage import Cut, SalvagedMcap, storage_file
 
 #: Messages decoded per batch: bounds the memory of raw bytes held at once.
 _BATCH = 8192
@@ -87,6 +87,7 @@ class BagReader:
             # YAML: which ones depends on the rosbags version) raise many types on bytes that are not a bag
             self._reader = None
             self._salvaged = self._salvage(exc)
+        self.metadata_ignored = self._reader is not None and self._reader.path != self.path
         if self._reader is not None:
             self.topics: dict[str, str] = {c.topic: c.msgtype for c in self._reader.connections}
         else:
@@ -96,10 +97,21 @@ class BagReader:
             self.close()
             raise BagError(f"bag {self.path} holds no messages")
 
-    def _salvage(self, error: Exception) -> SalvagedMcap:
+    def _salvage(self, error: Exception) -> SalvagedMcap | None:
+        """What to read when rosbags refuses the bag: its one storage file alone (a ``metadata.yaml``
+        missing or stale), else an mcap cut short as a stream; else the refusal."""
+        from rosbags.rosbag2 import Reader
+
         refused = f"cannot read bag {self.path}: it is corrupt, truncated or not a rosbag2 bag ({error})"
-        file = mcap_file(self.path)
-        if file is None:
+        file = storage_file(self.path)
+        if file is not None and file != self.path:
+            try:
+                self._reader = Reader(file)
+                self._reader.open()
+                return None
+            except Exception:  # noqa: BLE001 - as in __init__; the mcap stream is tried next
+                self._reader = None
+        if file is None or file.suffix != ".mcap":
             raise BagError(refused) from None
         salvaged = SalvagedMcap(file)
         if salvaged.message_count == 0:

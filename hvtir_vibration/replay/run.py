@@ -269,6 +269,8 @@ def replay(
         )
         mounts = bag.sensor_mounts()
         cut = bag.cut
+        unindexed = ([f"{bag_path}: its metadata.yaml is missing or unreadable: read its storage file alone"]
+                     if bag.metadata_ignored else [])
     imus = {topic: records[topic] for topic in topic_of.values()}
     origin_ns = int(commands.stamp_ns[0])
     track = CommandTrack(relative_s(commands.stamp_ns, origin_ns), commands.speeds_rads, interpolation="hold")
@@ -280,7 +282,7 @@ def replay(
     window, window_kind = _window(settings, track, end_s, still)
     comparator = Comparator(window_s=window, max_lag_s=settings.max_lag_s, lowpass_hz=settings.lowpass_hz)
     progress.stage("comparing", len(settings.pairs))
-    pairs, failures, notes = [], [], []
+    pairs, failures, notes = [], [], list(unindexed)
     for done, pair in enumerate(settings.pairs, 1):
         record = imus[topic_of[pair.sensor]]
         pair, source, note = bag_mounting(pair, record, mounts)

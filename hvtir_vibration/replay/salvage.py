@@ -65,9 +65,9 @@ class SalvagedMcap:
                 yield topic, raw
 
 
-def mcap_file(path: Path) -> Path | None:
-    """The one .mcap of ``path`` (a file, or a bag directory holding one), else None."""
+def storage_file(path: Path) -> Path | None:
+    """The one .mcap or .db3 of ``path`` (a file, or a bag directory holding one), else None."""
     if path.is_file():
-        return path if path.suffix == ".mcap" else None
-    files = sorted(path.glob("*.mcap")) if path.is_dir() else []
+        return path if path.suffix in (".mcap", ".db3") else None
+    files = sorted([*path.glob("*.mcap"), *path.glob("*.db3")]) if path.is_dir() else []
     return files[0] if len(files) == 1 else None
