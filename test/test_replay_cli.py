@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -184,14 +185,35 @@ def test_a_bag_cut_short_replays_up_to_the_cut_and_says_so(sample_bag: Path, tmp
     assert set(report["pairs"]) == set(SENSORS)
 
 
-def test_random_truncations_never_crash_replay(sample_bag: Path, tmp_path: Path,
-                                               capsys: pytest.CaptureFixture[str]) -> None:
-    data = (sample_bag / "bag.mcap").read_bytes()
-    rng = np.random.default_rng(7)
-    for i, keep in enumerate(rng.uniform(0.0, 1.0, 12)):
-        cut = tmp_path / f"cut{i}.mcap"
-        cut.write_bytes(data[: int(len(data) * keep)])
-        code, _, err = run_cli([str(cut), "--out", str(tmp_path / f"out{i}"), "--no-bag", "--no-observer"], capsys)
+def _damaged(bag: Path, target: Path, rng: np.random.Generator, kind: str) -> Path:
+    """A copy of ``bag`` with one kind of damage: cut, flipped bits, a zeroed block, a broken metadata line."""
+    shutil.copytree(bag, target)
+    mcap, meta = target / "bag.mcap", target / "metadata.yaml"
+    data = bytearray(mcap.read_bytes())
+    if kind == "cut":
+        data = data[: int(len(data) * rng.uniform())]
+    elif kind == "flips":
+        for at in rng.integers(0, len(data), rng.integers(1, 20)):
+            data[at] ^= 1 << int(rng.integers(0, 8))
+    elif kind == "zeroed":
+        at = int(rng.integers(0, len(data)))
+        data[at:at + 4096] = bytes(len(data[at:at + 4096]))
+    else:
+        lines = meta.read_text().splitlines()
+        line = int(rng.integers(0, len(lines)))
+        lines[line] = lines[line][: int(rng.integers(0, len(lines[line]) + 1))] + "\x00}: ["
+        meta.write_text("\n".join(lines))
+    mcap.write_bytes(bytes(data))
+    return target
+
+
+@pytest.mark.parametrize("kind", ["cut", "flips", "zeroed", "metadata"])
+def test_damaged_bags_never_crash_replay(kind: str, sample_bag: Path, tmp_path: Path,
+                                         capsys: pytest.CaptureFixture[str]) -> None:
+    rng = np.random.default_rng(["cut", "flips", "zeroed", "metadata"].index(kind))
+    for i in range(6):
+        bag = _damaged(sample_bag, tmp_path / f"bag{i}", rng, kind)
+        code, _, err = run_cli([str(bag), "--out", str(tmp_path / f"out{i}"), "--no-bag", "--no-observer"], capsys)
         assert code in (0, 2), err
         assert code == 0 or err.count("\n") == 1, err  # a refusal is one line, no traceback
 
