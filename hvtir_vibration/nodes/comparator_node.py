@@ -19,14 +19,14 @@ from sensor_msgs.msg import Imu, JointState
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.compare import LandingDetector, MeasuredVibration
-from hvtir_vibration.conversions import NS_PER_S, MessageError
+from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.pairing import LivePair, WindowReport, metric_labels, metric_values
 from hvtir_vibration.live.specs import COMPARATOR_NODE, ComparedPair, comparator_node_settings
 from hvtir_vibration.nodes.inputs import ImuInput
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    COMMAND_QOS, SUMMARY_QOS, DiagnosticsPublisher, PolledGroup, declare, now_ns,
+    COMMAND_QOS, SUMMARY_QOS, DiagnosticsPublisher, PolledGroup, command_speeds, declare, now_ns,
     on_dynamic_change, polled_commands, polled_subscription, publisher, spin, take_commands,
 )
 
@@ -99,11 +99,9 @@ class ComparatorNode(Node):
                     stream.freshness.timeout_s = float(value)  # type: ignore[arg-type]
 
     def _on_command(self, msg: JointState) -> None:
-        try:
-            speeds = conversions.rotor_speeds(msg, topics.ROTOR_JOINTS)
-        except MessageError as exc:
+        speeds = command_speeds(self, msg)
+        if speeds is None:
             self.rejected_commands += 1
-            self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
             return
         window = self._landings.on_command(conversions.stamp_to_ns(msg.header.stamp), speeds)
         if window is not None:

@@ -21,7 +21,6 @@ from std_msgs.msg import Bool
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.cdr import vector3_encoder, wrench_encoder
-from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.model_stepper import ModelStepper
@@ -31,7 +30,7 @@ from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.inputs import ImuInput
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    CONTACT_QOS, DiagnosticsPublisher, EncodedStream, PolledGroup, declare, now_ns, polled_commands,
+    CONTACT_QOS, DiagnosticsPublisher, EncodedStream, PolledGroup, command_speeds, declare, now_ns, polled_commands,
     polled_subscription, spin, take_commands,
 )
 from hvtir_vibration.observe.kalman import ContactForceObserver
@@ -93,11 +92,9 @@ class ObserverNode(Node):
         return list(self._measured)
 
     def _on_command(self, msg: JointState) -> None:
-        try:
-            speeds = conversions.rotor_speeds(msg, topics.ROTOR_JOINTS)
-        except MessageError as exc:
+        speeds = command_speeds(self, msg)
+        if speeds is None:
             self.rejected_commands += 1
-            self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
             return
         self.core.stepper.on_command(now_ns(self), speeds, conversions.stamp_to_ns(msg.header.stamp))
 

@@ -26,7 +26,7 @@ from hvtir_vibration.live.handed import HandedSamples
 from hvtir_vibration.live.health import Status
 from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
 from hvtir_vibration.nodes.ros_types import rclpy_types
-from hvtir_vibration.topics import DIAGNOSTICS, ROTOR_COMMAND
+from hvtir_vibration.topics import DIAGNOSTICS, ROTOR_COMMAND, ROTOR_JOINTS
 
 #: Commands: every message matters, so reliable; a late joiner needs no history.
 COMMAND_QOS = QoSProfile(
@@ -255,7 +255,8 @@ def connect_in_process(nodes: Sequence[Node]) -> list[str]:
             streams[stream.topic] = stream
     handed = []
     for node in nodes:
-        for polled in getattr(node, "in_process_inputs", ()):
+        inputs: Sequence[InProcessInput] = getattr(node, "in_process_inputs", ())
+        for polled in inputs:
             subscription = polled.subscription
             stream = None if subscription is None else streams.get(subscription.topic_name)
             if stream is None:
@@ -296,6 +297,15 @@ def _taken(subscription: Subscription) -> Iterator[tuple[object, dict]]:
         if taken is None:
             return
         yield taken
+
+
+def command_speeds(node: Node, msg: JointState) -> np.ndarray | None:
+    """A rotor command's speeds (rad/s, ROTORS order), or None after a throttled warning saying what is wrong."""
+    try:
+        return conversions.rotor_speeds(msg, ROTOR_JOINTS)
+    except conversions.MessageError as exc:
+        node.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
+        return None
 
 
 def take_commands(subscription: Subscription) -> Iterator[JointState]:
