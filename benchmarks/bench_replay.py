@@ -71,7 +71,7 @@ def main() -> None:
             raw = imu_encoder("x").encode([0], [[0.0, 0.0, 9.81]])[0]
             with BagWriter(Path(tmp) / f"floor{attempt}") as out:
                 out.add_topic("x", IMU)
-                for k in range(5 * int(duration * RECIPE.imu_rate_hz)):
+                for k in range(10 * int(duration * RECIPE.imu_rate_hz)):
                     out.write_raw("x", k, raw)
 
         print("baselines")
@@ -82,11 +82,11 @@ def main() -> None:
         track = CommandTrack(relative_s(commands.stamp_ns, commands.stamp_ns[0]), commands.speeds_rads)
         timed("  model alone (streaming, 1 ms, DLPF)", duration,
               lambda _: run_model(config, settings, track, duration, SilentProgress()), repeat)
-        timed("  rosbags: write 300k pre-serialised messages", duration, write_floor, repeat)
+        timed("  rosbags: write 600k pre-serialised messages", duration, write_floor, repeat)
         print(f"replay ({count} messages)")
         result = timed("  replay: read + decode + model + compare", duration,
                        lambda _: replay(bag, config, settings), repeat)
-        timed("  result bag (3 IMUs + 2 wrenches at 1 kHz)", duration,
+        timed("  result bag (3+3 IMUs, 2+2 wrenches at 1 kHz)", duration,
               lambda attempt: write_result_bag(Path(tmp) / f"result{attempt}", result), repeat)
         timed("  report text/JSON/CSV", duration,
               lambda attempt: write_reports(result, Path(tmp) / f"out{attempt}", text_report(result, "lab")), repeat)

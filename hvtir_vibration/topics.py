@@ -40,6 +40,12 @@ def observer_wrench(gripper: str) -> str:
     return f"hvtir/observer/contact_{gripper}/wrench"
 
 
+def observer_imu(point: str) -> str:
+    """sensor_msgs/Imu: the observer's estimate of what a virtual IMU at ``point`` reads (specific force,
+    unfiltered), in the frame model_node's virtual IMU there uses."""
+    return f"hvtir/observer/{point}/imu"
+
+
 def observer_innovation(sensor: str) -> str:
     """geometry_msgs/Vector3Stamped: x the innovation of sensor ``sensor`` (m/s²), y its normalised
     square (NIS), z its predicted 1 sigma (m/s²)."""

@@ -334,6 +334,7 @@ def test_the_observer_estimate_is_reported_and_written_unless_left_out(
     assert 0.0 < low < 1.0 < high
     with BagReader(tmp_path / "with" / "result_bag") as bag:
         assert bag.topics[topics.observer_wrench("e")] == "geometry_msgs/msg/WrenchStamped"
+        assert bag.topics[topics.observer_imu("gripper_e")] == IMU
     code, out, _ = run_cli([str(sample_bag), "--out", str(tmp_path / "without"), "--no-observer"], capsys)
     assert code == 0 and "contact force observer" not in out
     assert json.loads((tmp_path / "without" / "metrics.json").read_text())["observer"] is None

@@ -4,7 +4,8 @@ Topics and frames are the live nodes' (``hvtir_vibration.topics``), so the same 
 live recording and a replay: predicted IMUs on ``predicted_imu(point)`` (sensor_msgs/Imu in
 the frame of the sensor compared with that point, the specific force along its up axis,
 as model_node publishes them), the line's force on each gripper on
-``contact_wrench(g)`` and, when the observer ran, its estimate on ``observer_wrench(g)``,
+``contact_wrench(g)`` and, when the observer ran, its estimates on ``observer_wrench(g)`` and
+``observer_imu(point)``,
 each pair's metrics on ``comparison_metrics(sensor)`` (labelled Float64MultiArray) and as a
 DiagnosticStatus on /diagnostics, stamped at the window's end.
 """
@@ -24,6 +25,7 @@ from hvtir_vibration.messages import (
     rosbags_types,
 )
 from hvtir_vibration.model import GRIPPERS
+from hvtir_vibration.model.statespace import GRAVITY_INPUT  # the input that is g itself
 from hvtir_vibration.replay.bagio import BagWriter
 from hvtir_vibration.cdr import imu_encoder, wrench_encoder
 from hvtir_vibration.replay.report import METRIC_NAMES
@@ -61,6 +63,8 @@ def write_result_bag(path: Path, result: ReplayResult) -> None:
     with BagWriter(path) as bag:
         for point in sites:
             bag.add_topic(topics.predicted_imu(point), IMU)
+            if result.observed is not None:
+                bag.add_topic(topics.observer_imu(point), IMU)
         for g in GRIPPERS:
             bag.add_topic(topics.contact_wrench(g), WRENCH_STAMPED)
             if result.observed is not None:
@@ -76,6 +80,9 @@ def write_result_bag(path: Path, result: ReplayResult) -> None:
                 up = sites[point].mounting.up_in_sensor
                 force = prediction.specific_force(point)[rows, None] * up[None, :]
                 streams.append((topics.predicted_imu(point), encoder.encode(ns, force)))
+                if result.observed is not None:  # the estimated vibration as the specific force it would read
+                    estimated = result.observed.estimates.output(point)[rows] + prediction.inputs[rows, GRAVITY_INPUT]
+                    streams.append((topics.observer_imu(point), encoder.encode(ns, estimated[:, None] * up[None, :])))
             for g, encoder in wrenches.items():
                 streams.append((topics.contact_wrench(g), encoder.encode(ns, prediction.output(f"contact_{g}")[rows])))
                 if result.observed is not None:
