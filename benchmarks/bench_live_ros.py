@@ -326,6 +326,14 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
         f"{name} p50 {float(v.get('sample age at publish p50 (ms)', 'nan')):.2f} "
         f"p99 {float(v.get('sample age at publish p99 (ms)', 'nan')):.2f} "
         f"max {float(v.get('sample age at publish max (ms)', 'nan')):.2f}" for name, v in ages))
+    if "observer_node: contact force" in d:
+        ticks = float(_value(d, "observer_node: contact force", "CPU of its ticks (cores)"))
+        print(f"observer_node: its ticks {ticks:.3f} cores; " + "; ".join(
+                  f"{s} NIS {float(_value(d, f'observer_node: {s}', 'NIS mean')):.2f} "
+                  f"(band {float(_value(d, f'observer_node: {s}', 'NIS band low')):.2f}-"
+                  f"{float(_value(d, f'observer_node: {s}', 'NIS band high')):.2f}), "
+                  f"missing {_value(d, f'observer_node: {s}', 'missing samples')}, "
+                  f"late {_value(d, f'observer_node: {s}', 'late samples dropped')}" for s in topics.MEASURED_SENSORS))
     for sensor, m in report["landings"].items():
         print(f"landing summary {sensor}: " + ", ".join(
             f"{k.split('.')[1]} {m[k]:.4g}" for k in ("landing.max_ratio", "landing.iqr_ratio", "landing.rmse",
