@@ -356,3 +356,61 @@ def test_a_bag_whose_metadata_yaml_is_missing_is_read_from_its_storage_file(
     assert (code, err) == (0, "")
     assert "metadata.yaml is missing or unreadable: read its storage file alone" in out
     assert set(json.loads((tmp_path / "out" / "metrics.json").read_text())["pairs"]) == set(SENSORS)
+
+
+def _rewritten(source: Path, target: Path, plugin, mode=None, restart_after_ns: int | None = None) -> Path:  # noqa: ANN001
+    """``source`` written again as rosbag2 may have written it: another storage, zstd per file or
+    per message, or with every IMU publisher restarted (a second connection on its topic)."""
+    from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+    from rosbags.rosbag2.enums import CompressionFormat
+
+    never = QosTime(2**31 - 1, 0)
+    restarted_qos = [Qos(QosHistory.KEEP_LAST, 200, QosReliability.BEST_EFFORT, QosDurability.VOLATILE,
+                         never, never, QosLiveliness.AUTOMATIC, never, False)]
+    writer = Writer(target, version=9, storage_plugin=plugin)
+    if mode is not None:
+        writer.set_compression(mode, CompressionFormat.ZSTD)
+    writer.open()
+    with Reader(source) as reader:
+        connections = {c.id: writer.add_connection(c.topic, c.msgtype, typestore=STORE) for c in reader.connections}
+        restarted: dict[int, object] = {}
+        for connection, stamp, raw in reader.messages():
+            out = connections[connection.id]
+            if restart_after_ns is not None and connection.msgtype == IMU and stamp > restart_after_ns:
+                if connection.id not in restarted:
+                    restarted[connection.id] = writer.add_connection(
+                        connection.topic, connection.msgtype, typestore=STORE, offered_qos_profiles=restarted_qos)
+                out = restarted[connection.id]
+            writer.write(out, stamp, raw)
+    writer.close()
+    return target
+
+
+@pytest.mark.parametrize(("storage", "compression"), [
+    ("mcap", "file"), ("mcap", "message"), ("sqlite3", None), ("sqlite3", "file"), ("sqlite3", "message"),
+])
+def test_storages_and_compressions_as_rosbag2_writes_them_give_the_same_figures(
+        storage: str, compression: str | None, sample_bag: Path, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    from rosbags.rosbag2.enums import CompressionMode
+
+    plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+    mode = {None: None, "file": CompressionMode.FILE, "message": CompressionMode.MESSAGE}[compression]
+    bag = _rewritten(sample_bag, tmp_path / "bag", plugin, mode)
+    assert run_cli([str(sample_bag), "--out", str(tmp_path / "a"), "--no-bag", "--no-observer"], capsys)[0] == 0
+    code, _, err = run_cli([str(bag), "--out", str(tmp_path / "b"), "--no-bag", "--no-observer"], capsys)
+    assert (code, err) == (0, "")
+    assert _figures(tmp_path / "b") == _figures(tmp_path / "a")
+
+
+def test_a_publisher_that_restarted_is_one_stream(sample_bag: Path, tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    with Reader(sample_bag) as reader:
+        middle = (reader.start_time + reader.end_time) // 2
+    bag = _rewritten(sample_bag, tmp_path / "bag", StoragePlugin.MCAP, restart_after_ns=middle)
+    with Reader(bag) as reader:
+        assert sum(c.topic == topics.measured_imu("gripper") for c in reader.connections) == 2
+    assert run_cli([str(sample_bag), "--out", str(tmp_path / "a"), "--no-bag", "--no-observer"], capsys)[0] == 0
+    code, _, err = run_cli([str(bag), "--out", str(tmp_path / "b"), "--no-bag", "--no-observer"], capsys)
+    assert (code, err) == (0, "")
+    assert _figures(tmp_path / "b") == _figures(tmp_path / "a")
