@@ -414,3 +414,23 @@ def test_a_publisher_that_restarted_is_one_stream(sample_bag: Path, tmp_path: Pa
     code, _, err = run_cli([str(bag), "--out", str(tmp_path / "b"), "--no-bag", "--no-observer"], capsys)
     assert (code, err) == (0, "")
     assert _figures(tmp_path / "b") == _figures(tmp_path / "a")
+
+
+RECORDED = Path(__file__).resolve().parent.parent / "bags" / "recorded_bringup_simulated"
+
+
+def test_a_real_ros2_bag_recording_of_the_suite_replays_with_no_options(tmp_path: Path,
+                                                                        capsys: pytest.CaptureFixture[str]) -> None:
+    """`ros2 bag record` (rosbag2 0.26.5, Jazzy, zstd per file) of `bringup --simulated`: synthetic data,
+    a real recording, with fully qualified names, type hashes, QoS profiles and /tf_static."""
+    with Reader(RECORDED) as reader:
+        assert all(c.topic.startswith("/") for c in reader.connections)
+    code, out, err = run_cli([str(RECORDED), "--out", str(tmp_path), "--no-bag"], capsys)
+    assert (code, err) == (0, "")
+    assert "(the deceleration, from the commands)" in out and "the steady hover before the landing" in out
+    report = json.loads((tmp_path / "metrics.json").read_text())
+    assert set(report["pairs"]) == set(SENSORS) and not report["warnings"]
+    gripper = report["pairs"]["gripper"]
+    assert gripper["mounting"]["source"] == "/tf_static (gripper_e_link)"
+    assert gripper["live_prediction"]["max_abs_mps2"] < 1e-4  # the live model and replay's agree
+    assert gripper["metrics"]["pearson_r"] > 0.9
