@@ -142,9 +142,9 @@ rosbag2_bagfile_information:
   compression_format: zstd
   compression_mode: FILE
   relative_file_paths:
-    - fix_0.mcap.zstd
+    - recorded_0.mcap.zstd
   files:
-    - path: fix_0.mcap
+    - path: recorded_0.mcap
       starting_time:
         nanoseconds_since_epoch: 1797365515865383793
       duration:
