@@ -28,7 +28,7 @@ setup(
         "scipy>=1.10",
         "PyYAML>=6.0",
         "smbus2>=0.4",
-        "rosbags>=0.10",
+        "rosbags>=0.11.6",  # the whole suite passes on 0.11.6; 0.11.5 drops a restarted publisher's connection
         # reads an mcap bag cut short (no summary or footer) as a stream: replay's salvage
         "mcap>=1.1",
     ],

@@ -19,6 +19,11 @@ from rosbags.serde import SerdeError
 from hvtir_vibration import conversions
 from hvtir_vibration.messages import IMU, VECTOR3_STAMPED, WRENCH_STAMPED, rosbags_types, typestore
 
+#: What rosbags' ``deserialize_cdr`` raises on bytes that are not the message it was told:
+#: SerdeError in recent releases; struct.error, IndexError or UnicodeDecodeError (a string
+#: field cut mid-character) in older ones.  Anything else is a bug and keeps its traceback.
+DESERIALISE_ERRORS: tuple[type[Exception], ...] = (SerdeError, struct.error, IndexError, UnicodeDecodeError)
+
 #: Encapsulation header of little-endian plain CDR (rosbags' and rclpy's default).
 CDR_LE_HEADER = b"\x00\x01\x00\x00"
 _HEADER = len(CDR_LE_HEADER)
@@ -112,12 +117,12 @@ class ImuDecoder:
         try:
             stamps, accel = self.decode(raws)
             return stamps, accel, 0
-        except SerdeError:
+        except DESERIALISE_ERRORS:
             decoded = []
             for raw in raws:
                 try:
                     decoded.append(self.decode([raw]))
-                except SerdeError:
+                except DESERIALISE_ERRORS:
                     pass
             if not decoded:
                 return np.empty(0, dtype=np.int64), np.empty((0, 3)), len(raws)

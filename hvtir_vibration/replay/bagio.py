@@ -7,17 +7,17 @@ that cannot be used (NaN, a missing joint) are skipped and counted, never used.
 """
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from rosbags.serde import SerdeError
 
 from hvtir_vibration import conversions, names
 from hvtir_vibration.topics import TF_STATIC
 from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, typestore
-from hvtir_vibration.cdr import decode_imu
+from hvtir_vibration.cdr import DESERIALISE_ERRORS, decode_imu
 from hvtir_vibration.replay.errors import BagError
 from hvtir_vibration.replay.salvage import Cut, SalvagedMcap, storage_file
 
@@ -176,7 +176,8 @@ class BagReader:
         recorded = {self.require(topic, IMU): topic for topic in imu_topics}
         recorded_command = self.require(command_topic, JOINT_STATE)
         recorded_tf = self._tf_static_topic()
-        imus = {topic: _ImuCollector(self.path, topic) for topic in imu_topics}
+        per_topic = Counter(c.topic for c in self._connections())
+        imus = {asked: _ImuCollector(self.path, asked, merged=per_topic[rec] > 1) for rec, asked in recorded.items()}
         commands = _CommandCollector(self.path, command_topic, joints)
         mounts: dict[str, conversions.SensorMount] = {}
         count = 0
@@ -213,11 +214,17 @@ class BagReader:
     def _mounts_of(self, raw: bytes) -> dict[str, conversions.SensorMount]:
         try:
             return conversions.sensor_mounts(typestore().deserialize_cdr(raw, TF_MESSAGE))
-        except SerdeError as exc:
+        except DESERIALISE_ERRORS as exc:
             raise BagError(
                 f"{self.path}: a /tf_static message cannot be deserialised, the bag is corrupt ({exc})") from None
         except conversions.MessageError as exc:
             raise BagError(f"{self.path}: /tf_static: {exc}") from None
+
+    def _connections(self) -> list:  # noqa: ANN401 - rosbags Connection objects
+        """The bag's connections (a salvaged stream has one per topic)."""
+        if self._reader is None:
+            return []
+        return list(self._reader.connections)
 
     def _raw_messages(self, topics: Sequence[str]) -> Iterator[tuple[str, bytes]]:
         if self._salvaged is not None:
@@ -234,10 +241,15 @@ class BagReader:
 
 
 class _ImuCollector:
-    """Decodes Imu messages in batches into growing stamp/acceleration arrays."""
+    """Decodes Imu messages in batches into growing stamp/acceleration arrays.
 
-    def __init__(self, path: Path, topic: str):
+    ``merged``: the topic has several connections (a publisher that restarted), whose
+    messages a reader need not interleave in time: they are put in stamp order.
+    """
+
+    def __init__(self, path: Path, topic: str, *, merged: bool = False):
         self._path, self._topic = path, topic
+        self._merged = merged
         self._pending: list[bytes] = []
         self._stamps: list[np.ndarray] = []
         self._accel: list[np.ndarray] = []
@@ -247,7 +259,7 @@ class _ImuCollector:
         if self._frame_id is None:
             try:
                 self._frame_id = str(typestore().deserialize_cdr(raw, IMU).header.frame_id)
-            except SerdeError as exc:
+            except DESERIALISE_ERRORS as exc:
                 raise BagError(
                     f"{self._path}: topic {self._topic!r}: an Imu message cannot be deserialised, "
                     f"the bag is corrupt ({exc})"
@@ -260,7 +272,7 @@ class _ImuCollector:
         if self._pending:
             try:
                 stamps, accel = decode_imu(self._pending)
-            except SerdeError as exc:  # rosbags' deserialiser on bytes that are not an Imu
+            except DESERIALISE_ERRORS as exc:  # rosbags' deserialiser on bytes that are not an Imu
                 raise BagError(
                     f"{self._path}: topic {self._topic!r}: an Imu message cannot be deserialised, "
                     f"the bag is corrupt ({exc})"
@@ -276,6 +288,9 @@ class _ImuCollector:
             raise BagError(f"{path}: topic {topic!r} has no messages")
         stamps = np.concatenate(self._stamps)
         accel = np.vstack(self._accel)
+        if self._merged:
+            order = np.argsort(stamps, kind="stable")
+            stamps, accel = stamps[order], accel[order]
         finite = np.all(np.isfinite(accel), axis=1)
         _check_order(path, topic, stamps, strict=True)
         if not np.any(finite):
@@ -298,7 +313,7 @@ class _CommandCollector:
     def add(self, raw: bytes) -> None:
         try:
             msg = self._store.deserialize_cdr(raw, JOINT_STATE)
-        except SerdeError as exc:  # rosbags' deserialiser on bytes that are not a JointState
+        except DESERIALISE_ERRORS as exc:  # rosbags' deserialiser on bytes that are not a JointState
             raise BagError(
                 f"{self._path}: topic {self._topic!r}: a JointState message cannot be deserialised, "
                 f"the bag is corrupt ({exc})"
