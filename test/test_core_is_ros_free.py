@@ -25,9 +25,10 @@ def test_no_core_module_imports_rclpy():
 
 
 def test_nodes_that_never_touch_i2c_import_without_smbus2():
-    """model_node and comparator_node import the chip's settings (live.specs), not a bus."""
+    """model_node and comparator_node import the chip's settings (live.specs.imu_node), not a bus."""
     code = ("import sys; sys.modules['smbus2'] = None\n"
-            "import hvtir_vibration.live.specs, hvtir_vibration.mpu6050, hvtir_vibration.live.simulated_imu")
+            "import hvtir_vibration.live.specs.imu_node, hvtir_vibration.live.specs.comparator_node, "
+            "hvtir_vibration.mpu6050, hvtir_vibration.live.simulated_imu")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
 

@@ -10,7 +10,7 @@ from hvtir_vibration.live.imu_poller import CalibrationRun, SensorPoller
 from hvtir_vibration.model.offsets import apply_offsets
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.live.simulated_imu import TruthModel, emulated_drivers
-from hvtir_vibration.live.specs import imu_node_settings
+from hvtir_vibration.live.specs.imu_node import imu_node_settings
 from hvtir_vibration.model import VibrationModel, load_config
 from hvtir_vibration.mpu6050 import CalibrationError, Mpu6050Error, load_calibration
 

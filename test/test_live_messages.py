@@ -6,7 +6,8 @@ from hvtir_vibration import conversions, messages
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.pairing import metric_labels
-from hvtir_vibration.live.specs import DEFAULT_ACCEL_STDDEV_MPS2, model_node_settings
+from hvtir_vibration.live.specs.imu_node import DEFAULT_ACCEL_STDDEV_MPS2
+from hvtir_vibration.live.specs.model_node import model_node_settings
 from hvtir_vibration.mounting import Mounting
 
 TYPES = messages.rosbags_types()

@@ -13,18 +13,11 @@ from hvtir_vibration.live.params import (
     kind_of,
     same_length,
 )
-from hvtir_vibration.live.specs import (
-    COMPARATOR_NODE,
-    IMU_NODE,
-    MODEL_NODE,
-    MODEL_POINTS,
-    ROTOR_PROFILE_NODE,
-    comparator_node_settings,
-    imu_node_settings,
-    model_node_settings,
-    rotor_profile_settings,
-    sensor_specs,
-)
+from hvtir_vibration.live.specs.common import MODEL_POINTS
+from hvtir_vibration.live.specs.comparator_node import COMPARATOR_NODE, comparator_node_settings
+from hvtir_vibration.live.specs.imu_node import IMU_NODE, imu_node_settings, sensor_specs
+from hvtir_vibration.live.specs.model_node import MODEL_NODE, model_node_settings
+from hvtir_vibration.live.specs.rotor_profile import ROTOR_PROFILE_NODE, rotor_profile_settings
 from hvtir_vibration.model import load_config
 from hvtir_vibration.model.structure import build_structure
 from hvtir_vibration.paths import shipped_config

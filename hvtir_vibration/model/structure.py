@@ -52,6 +52,11 @@ class Structure:
         raise KeyError(name)
 
 
+#: The model's virtual IMU sites, in the order of ``Structure.accelerations``: each gripper,
+#: the line at each contact, the body.
+IMU_POINTS: tuple[str, ...] = (*(f"gripper_{j}" for j in GRIPPERS), *(f"line_{j}" for j in GRIPPERS), "body")
+
+
 def contact_switch(gripper: str) -> str:
     return f"contact_{gripper}"
 
@@ -67,15 +72,16 @@ def build_structure(config: ModelConfig) -> Structure:
         )
         for j in GRIPPERS
     )
+    sites = {
+        **{f"gripper_{j}": Point.of(gripper_dof(j)) for j in GRIPPERS},
+        **{f"line_{j}": line_points[j] for j in GRIPPERS},
+        "body": Point.of(BODY),
+    }
     return Structure(
         dofs=robot.dofs + line.dofs,
         elements=robot.elements + robot.gravity_restoring(config.gravity) + line.elements + contacts,
         rotor_points=tuple(Point.of(rotor_dof(i)) for i in ROTORS),
-        accelerations=(
-            *(AccelerationProbe(f"gripper_{j}", Point.of(gripper_dof(j))) for j in GRIPPERS),
-            *(AccelerationProbe(f"line_{j}", line_points[j]) for j in GRIPPERS),
-            AccelerationProbe("body", Point.of(BODY)),
-        ),
+        accelerations=tuple(AccelerationProbe(name, sites[name]) for name in IMU_POINTS),
         # The contact element's first point is the gripper, so its force is the line
         # pushing the gripper up: positive while the line carries the robot.
         forces=tuple(ForceProbe(contact_switch(j), contact_switch(j)) for j in GRIPPERS),

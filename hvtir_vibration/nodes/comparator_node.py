@@ -22,7 +22,7 @@ from hvtir_vibration.compare import LandingDetector, MeasuredVibration
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.pairing import LivePair, WindowReport, metric_labels, metric_values
-from hvtir_vibration.live.specs import COMPARATOR_NODE, ComparedPair, comparator_node_settings
+from hvtir_vibration.live.specs.comparator_node import COMPARATOR_NODE, ComparedPair, comparator_node_settings
 from hvtir_vibration.nodes.inputs import ImuInput
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (

@@ -28,7 +28,7 @@ from hvtir_vibration.live.imu_poller import CalibrationRun, SensorBatch, SensorP
 from hvtir_vibration.model.offsets import apply_offsets
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.live.simulated_imu import TruthModel, emulated_drivers
-from hvtir_vibration.live.specs import IMU_NODE, ImuNodeSettings, imu_node_settings, sensor_specs
+from hvtir_vibration.live.specs.imu_node import IMU_NODE, ImuNodeSettings, imu_node_settings, sensor_specs
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Emulator, Mpu6050Error

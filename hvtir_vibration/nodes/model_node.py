@@ -20,7 +20,7 @@ from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.live.health import DelayMeter, Level, RateMeter, Status
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart, StepBatch
-from hvtir_vibration.live.specs import MODEL_NODE, model_node_settings
+from hvtir_vibration.live.specs.model_node import MODEL_NODE, model_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (

@@ -25,7 +25,7 @@ from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.live.observer_stepper import ObserverBatch, ObserverStepper
-from hvtir_vibration.live.specs import OBSERVER_NODE, observer_node_settings
+from hvtir_vibration.live.specs.observer_node import OBSERVER_NODE, observer_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.inputs import ImuInput
 from hvtir_vibration.nodes.ros_types import rclpy_types

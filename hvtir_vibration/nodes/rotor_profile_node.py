@@ -9,7 +9,7 @@ from rclpy.node import Node
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.live.rotor_profile import ProfilePlayer, load_profile
-from hvtir_vibration.live.specs import ROTOR_PROFILE_NODE, rotor_profile_settings
+from hvtir_vibration.live.specs.rotor_profile import ROTOR_PROFILE_NODE, rotor_profile_settings
 from hvtir_vibration.model import LandingProfile, load_config
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import COMMAND_QOS, declare, now_ns, publisher, spin

@@ -17,7 +17,7 @@ from typing import Any, Literal
 from hvtir_vibration import names, topics
 from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.errors import ConfigError
-from hvtir_vibration.live.specs import imu_node_settings_from_file
+from hvtir_vibration.live.specs.imu_node import imu_node_settings_from_file
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.paths import shipped_config
 from hvtir_vibration.yamlfile import load_yaml

@@ -1,0 +1,60 @@
+"""What several nodes' parameters share: the model points, the model config, pairs and mountings."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from hvtir_vibration.errors import ConfigError
+from hvtir_vibration.live.params import ParamSpec, Value, distinct_name_tokens
+from hvtir_vibration.model.structure import IMU_POINTS
+from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.paths import shipped_config
+from hvtir_vibration.topics import DEFAULT_PAIRS, imu_frame
+
+#: The model's virtual IMU sites (``Structure.accelerations``).
+MODEL_POINTS: tuple[str, ...] = IMU_POINTS
+LAB_CONFIG = "hvtir_lab.yaml"
+
+
+def mounting_reason(value: Value) -> str | None:
+    for item in value if isinstance(value, tuple) else (value,):
+        try:
+            Mounting.parse(str(item))
+        except ConfigError as exc:
+            return str(exc)
+    return None
+
+
+def window_reason(value: Value) -> str | None:
+    if not (isinstance(value, tuple) and len(value) == 2 and value[0] < value[1]):
+        shown = list(value) if isinstance(value, tuple) else value
+        return f"must be two times [t0, t1] with t0 < t1 (s), got {shown!r}"
+    return None
+
+
+def frame_of_point(point: str) -> str:
+    """The frame of the real sensor a point is compared with, so both share one frame_id."""
+    sensors = {p: s for s, p in DEFAULT_PAIRS.items()}
+    return imu_frame(sensors.get(point, point))
+
+
+def model_config_path(value: str) -> Path:
+    """The model config file: the parameter's path, or the shipped lab config when empty."""
+    return Path(value) if value else shipped_config(LAB_CONFIG)
+
+
+MODEL_CONFIG = ParamSpec("model_config", "", "model config YAML; empty: the shipped config/hvtir_lab.yaml")
+
+def parse_pair(text: str) -> tuple[str, str]:
+    """``sensor:point`` -> (measured sensor, model point)."""
+    sensor, sep, point = str(text).partition(":")
+    if not sep or not sensor or point not in MODEL_POINTS:
+        raise ConfigError(f"a pair must be 'sensor:point' with point one of {list(MODEL_POINTS)}, got {text!r}")
+    return sensor, point
+
+
+def pairs_reason(value: Value) -> str | None:
+    try:
+        sensors = [parse_pair(str(p))[0] for p in value]  # type: ignore[union-attr]
+    except ConfigError as exc:
+        return str(exc)
+    return distinct_name_tokens(tuple(sensors))

@@ -1,0 +1,95 @@
+"""comparator_node's parameters and the settings they make."""
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from hvtir_vibration.compare import GRAVITY_MPS2
+from hvtir_vibration.live.pairing import PairSettings
+from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, same_length
+from hvtir_vibration.live.specs.common import mounting_reason, pairs_reason, parse_pair, window_reason
+from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.topics import DEFAULT_PAIRS
+
+
+COMPARATOR_NODE = ParamSpecs(
+    [
+        ParamSpec("pairs", tuple(f"{s}:{p}" for s, p in DEFAULT_PAIRS.items()),
+                  "compared pairs as 'measured sensor:model point'", check=pairs_reason),
+        ParamSpec("mountings", ("+z",) * len(DEFAULT_PAIRS),
+                  "sensor axis pointing up, per pair (applies to measured and predicted alike)",
+                  check=mounting_reason),
+        ParamSpec("sliding_window_s", 10.0, "length of the sliding metrics window (s)", bounds=(0.1, 600.0)),
+        ParamSpec("noise_stddev_mps2", 0.033,
+                  "sensor noise (1 sigma, m/s²; the MPU6050's 400 µg/√Hz over DLPF 3): a window whose predicted "
+                  "vibration has an IQR below the noise's is 'below noise' and gets no ratios", bounds=(0.0, 10.0)),
+        ParamSpec("history_s", 60.0, "s of both streams kept for a landing's summary (the longest landing)",
+                  bounds=(1.0, 3600.0)),
+        ParamSpec("max_lag_s", 0.02, "landing summary: search the best lag within ± this (s; 0: as stamped), "
+                  "as replay's max_lag", bounds=(0.0, 1.0)),
+        ParamSpec("lowpass_hz", 0.0, "landing summary: low-pass both signals (Hz; 0: none), as replay's lowpass",
+                  bounds=(0.0, 1000.0)),
+        ParamSpec("remove_still_bias", False, "subtract the mean measured vibration over still_interval_s"),
+        ParamSpec("still_interval_s", (0.0, 0.5),
+                  "interval [t0, t1] (s after the first measured sample) in which the robot is still",
+                  check=window_reason),
+        ParamSpec("lag_s", 0.0, "measurement lag behind the prediction compensated when pairing (s)",
+                  bounds=(-0.5, 0.5)),
+        ParamSpec("max_wait_s", 0.5, "measured samples the prediction leaves uncovered this long are dropped (s)",
+                  bounds=(0.01, 10.0)),
+        ParamSpec("max_rate_hz", 1200.0, "highest measured rate to expect, jitter included (Hz)",
+                  bounds=(1.0, 10000.0)),
+        ParamSpec("gravity_mps2", GRAVITY_MPS2, "g subtracted from both vertical specific forces (m/s²)",
+                  bounds=(9.7, 9.9)),
+        ParamSpec("input_timeout_s", 1.0, "an input silent for this long is reported stale (s)",
+                  bounds=(0.05, 60.0), read_only=False),
+        ParamSpec("report_period_s", 1.0, "period of metrics and /diagnostics (s)", bounds=(0.1, 60.0)),
+    ],
+    [same_length("pairs", "mountings")],
+)
+
+
+@dataclass(frozen=True)
+class ComparedPair:
+    sensor: str
+    point: str
+    mounting: Mounting
+
+    @property
+    def name(self) -> str:
+        return self.sensor
+
+
+@dataclass(frozen=True)
+class ComparatorNodeSettings:
+    pairs: tuple[ComparedPair, ...]
+    pair: PairSettings
+    gravity_mps2: float
+    input_timeout_s: float
+    report_period_s: float
+
+
+def comparator_node_settings(values: Mapping[str, Value]) -> ComparatorNodeSettings:
+    v = COMPARATOR_NODE.validated(values)
+    pairs = tuple(
+        ComparedPair(*parse_pair(p), Mounting.parse(m))
+        for p, m in zip(v["pairs"], v["mountings"])  # type: ignore[arg-type]
+    )
+    still = tuple(float(x) for x in v["still_interval_s"])  # type: ignore[union-attr]
+    return ComparatorNodeSettings(
+        pairs=pairs,
+        pair=PairSettings(
+            sliding_window_s=float(v["sliding_window_s"]),
+            max_rate_hz=float(v["max_rate_hz"]),
+            lag_s=float(v["lag_s"]),
+            max_wait_s=float(v["max_wait_s"]),
+            history_s=float(v["history_s"]),
+            still_interval_s=(still[0], still[1]) if v["remove_still_bias"] else None,
+            noise_stddev_mps2=float(v["noise_stddev_mps2"]),
+            max_lag_s=float(v["max_lag_s"]) or None,  # type: ignore[arg-type]
+            lowpass_hz=float(v["lowpass_hz"]) or None,  # type: ignore[arg-type]
+        ),
+        gravity_mps2=float(v["gravity_mps2"]),
+        input_timeout_s=float(v["input_timeout_s"]),
+        report_period_s=float(v["report_period_s"]),
+    )

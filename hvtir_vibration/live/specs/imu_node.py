@@ -1,0 +1,169 @@
+"""imu_node's parameters (and each sensor's) and the settings they make."""
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+from hvtir_vibration.errors import ConfigError
+from hvtir_vibration.live.imu_poller import SensorSettings
+from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, distinct_name_tokens
+from hvtir_vibration.live.specs.common import MODEL_CONFIG, model_config_path, MODEL_POINTS, mounting_reason
+from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.mpu6050 import Mpu6050Config
+from hvtir_vibration.topics import DEFAULT_PAIRS, imu_frame
+from hvtir_vibration.yamlfile import load_yaml
+
+
+#: 400 µg/√Hz over the DLPF_CFG 3 noise bandwidth (44 Hz × π/2), and 0.005 °/s/√Hz over 42 Hz × π/2.
+DEFAULT_ACCEL_STDDEV_MPS2 = 0.033
+DEFAULT_GYRO_STDDEV_RADS = 7.1e-4
+
+IMU_NODE = ParamSpecs(
+    [
+        ParamSpec("source", "hardware", "'hardware' (I2C) or 'simulated' (emulated chips measuring an offset model)",
+                  choices=("hardware", "simulated")),
+        ParamSpec("sensors", tuple(DEFAULT_PAIRS), "names of the sensors; each has the '<name>.*' parameters",
+                  check=distinct_name_tokens),
+        ParamSpec("poll_rate_hz", 100.0, "FIFO poll rate (Hz); the 1 kB FIFO holds 170 accel samples",
+                  bounds=(10.0, 1000.0)),
+        ParamSpec("publish_gyro", False, "put the gyro in the FIFO and publish angular velocity"),
+        ParamSpec("reopen_interval_s", 1.0, "retry period for a sensor that failed (s)", bounds=(0.1, 60.0)),
+        ParamSpec("calibration_samples", 500, "still samples averaged by the calibrate service",
+                  bounds=(10, 100000)),
+        ParamSpec("temperature_period_s", 1.0, "period of the temperature topic (s)", bounds=(0.1, 60.0)),
+        ParamSpec("diagnostics_period_s", 1.0, "period of /diagnostics (s)", bounds=(0.1, 60.0)),
+        MODEL_CONFIG,
+        ParamSpec("simulated_offsets", ("rotors.unbalance_amplitude*=1.2",),
+                  "simulated source: offsets 'key*=factor' / 'key+=delta' of the measured model"),
+        ParamSpec("simulated_seed", 1, "simulated source: seed of the chips' errors and noise", bounds=(0, 2**31 - 1)),
+    ]
+)
+
+
+def _range_reason(allowed: tuple[int, ...]) -> Callable[[Value], str | None]:
+    def check(value: Value) -> str | None:
+        return None if value in allowed else f"must be one of {list(allowed)}, got {value!r}"
+
+    return check
+
+
+def sensor_specs(name: str, index: int = 0) -> ParamSpecs:
+    """The parameters of sensor ``name``, all under ``<name>.``.
+
+    The ``index``-th sensor defaults to bus 1 + index // 2 at 0x68 + index % 2: two chips per bus.
+    """
+    default_point = DEFAULT_PAIRS.get(name, "gripper_e")
+    calibration = f"~/.ros/hvtir_vibration/{name}_calibration.yaml"
+    return ParamSpecs(
+        [
+            ParamSpec(f"{name}.bus", 1 + index // 2, "I2C bus number (/dev/i2c-N)", bounds=(0, 255)),
+            ParamSpec(f"{name}.address", 0x68 + index % 2, "I2C address: 104 (0x68, AD0 low) or 105 (0x69)",
+                      bounds=(0x68, 0x69)),
+            ParamSpec(f"{name}.frame_id", imu_frame(name), "frame_id of its messages"),
+            ParamSpec(f"{name}.accel_range_g", 2, "accelerometer full scale (g)", check=_range_reason((2, 4, 8, 16))),
+            ParamSpec(f"{name}.gyro_range_dps", 250, "gyroscope full scale (°/s)",
+                      check=_range_reason((250, 500, 1000, 2000))),
+            ParamSpec(f"{name}.dlpf_cfg", 3, "DLPF_CFG (0: 260 Hz .. 6: 5 Hz)", bounds=(0, 6)),
+            ParamSpec(f"{name}.sample_rate_hz", 1000.0, "output rate (Hz) = 1 kHz / (1 + SMPLRT_DIV)",
+                      bounds=(3.92, 1000.0)),
+            ParamSpec(f"{name}.mounting", "+z", "sensor axis pointing up (+x..-z)", check=mounting_reason),
+            ParamSpec(f"{name}.calibration_file", calibration, "bias file loaded at start, written by calibrate"),
+            ParamSpec(f"{name}.accel_stddev_mps2", DEFAULT_ACCEL_STDDEV_MPS2, "accel noise stddev for the covariance",
+                      bounds=(0.0, 10.0)),
+            ParamSpec(f"{name}.gyro_stddev_rads", DEFAULT_GYRO_STDDEV_RADS, "gyro noise stddev for the covariance",
+                      bounds=(0.0, 1.0)),
+            ParamSpec(f"{name}.simulated_point", default_point,
+                      "model point the sensor sits at: its frame's parent link on /tf_static (<point>_link), "
+                      "and what the simulated source measures", choices=MODEL_POINTS),
+        ]
+    )
+
+
+@dataclass(frozen=True)
+class ImuNodeSettings:
+    simulated: bool
+    sensors: tuple[SensorSettings, ...]
+    poll_period_s: float
+    reopen_interval_s: float
+    calibration_samples: int
+    temperature_period_s: float
+    diagnostics_period_s: float
+    model_config_path: Path
+    simulated_offsets: tuple[str, ...]
+    simulated_seed: int
+
+
+def imu_node_settings(values: Mapping[str, Value]) -> ImuNodeSettings:
+    """Node values and every sensor's ``<name>.*`` values, validated; addresses must not collide."""
+    node_values = {k: v for k, v in values.items() if k in IMU_NODE.specs}
+    v = IMU_NODE.validated(node_values)
+    sensors = []
+    for index, name in enumerate(v["sensors"]):  # type: ignore[arg-type]
+        specs = sensor_specs(str(name), index)
+        s = specs.validated({k: x for k, x in values.items() if k in specs.specs})
+        sensors.append(_sensor_settings(str(name), s, bool(v["publish_gyro"])))
+    places = [(s.bus, s.address) for s in sensors]
+    for i, place in enumerate(places):
+        if place in places[:i]:
+            raise ConfigError(f"sensor {sensors[i].name}: bus {place[0]} address 0x{place[1]:02x} is already in use")
+    return ImuNodeSettings(
+        simulated=v["source"] == "simulated",
+        sensors=tuple(sensors),
+        poll_period_s=1.0 / float(v["poll_rate_hz"]),
+        reopen_interval_s=float(v["reopen_interval_s"]),
+        calibration_samples=int(v["calibration_samples"]),
+        temperature_period_s=float(v["temperature_period_s"]),
+        diagnostics_period_s=float(v["diagnostics_period_s"]),
+        model_config_path=model_config_path(str(v["model_config"])),
+        simulated_offsets=tuple(str(o) for o in v["simulated_offsets"]),  # type: ignore[union-attr]
+        simulated_seed=int(v["simulated_seed"]),
+    )
+
+
+def _sensor_settings(name: str, s: Mapping[str, Value], gyro: bool) -> SensorSettings:
+    def get(key: str) -> Value:
+        return s[f"{name}.{key}"]
+
+    try:
+        chip = Mpu6050Config(
+            accel_range_g=int(get("accel_range_g")), gyro_range_dps=int(get("gyro_range_dps")),
+            dlpf_cfg=int(get("dlpf_cfg")), sample_rate_hz=float(get("sample_rate_hz")), fifo=True, fifo_gyro=gyro,
+        )
+    except ConfigError as exc:
+        raise ConfigError(f"sensor {name}: {exc}") from None
+    return SensorSettings(
+        name=name, bus=int(get("bus")), address=int(get("address")), frame_id=str(get("frame_id")), chip=chip,
+        mounting=Mounting.parse(str(get("mounting"))),
+        calibration_file=Path(str(get("calibration_file"))).expanduser(),
+        accel_stddev_mps2=float(get("accel_stddev_mps2")), gyro_stddev_rads=float(get("gyro_stddev_rads")),
+        simulated_point=str(get("simulated_point")),
+    )
+
+
+def _flattened(parameters: Mapping[str, object], prefix: str = "") -> dict[str, object]:
+    """A params file's nested mapping as ROS names it: ``gripper: {bus: 1}`` is ``gripper.bus``."""
+    flat: dict[str, object] = {}
+    for key, value in parameters.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(_flattened(value, name + "."))
+        else:
+            flat[name] = tuple(value) if isinstance(value, list) else value
+    return flat
+
+
+#: The node name a params file keys imu_node's parameters by.
+IMU_NODE_NAME = "imu_node"
+
+
+def imu_node_settings_from_file(path: str | Path) -> ImuNodeSettings:
+    """imu_node's settings from a ROS 2 params file, as the node would declare them (its defaults filled in)."""
+    def build(data: object) -> ImuNodeSettings:
+        try:
+            parameters = data[IMU_NODE_NAME]["ros__parameters"]  # type: ignore[index]
+        except (KeyError, TypeError):
+            raise ConfigError(f"expected {IMU_NODE_NAME}: ros__parameters: ...") from None
+        return imu_node_settings(_flattened(parameters))
+
+    return load_yaml(path, "imu_node params file", build)

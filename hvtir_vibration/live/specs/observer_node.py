@@ -1,0 +1,87 @@
+"""observer_node's parameters and the settings they make."""
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+from hvtir_vibration.live.observer_stepper import ObservedInput
+from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, same_length
+from hvtir_vibration.live.specs.common import (
+    MODEL_CONFIG, model_config_path, mounting_reason, pairs_reason, parse_pair,
+)
+from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.observe.system import ObserverNoise
+from hvtir_vibration.topics import DEFAULT_PAIRS
+
+
+_NOISE = ObserverNoise()
+OBSERVER_NODE = ParamSpecs(
+    [
+        MODEL_CONFIG,
+        ParamSpec("dlpf_cfg", 3, "MPU6050 DLPF_CFG of the sensors, as the observer models their filter (-1: none)",
+                  bounds=(-1, 6)),
+        ParamSpec("sensors", tuple(f"{s}:{p}" for s, p in DEFAULT_PAIRS.items()),
+                  "fused sensors as 'measured sensor:model point'", check=pairs_reason),
+        ParamSpec("mountings", ("+z",) * len(DEFAULT_PAIRS), "sensor axis pointing up, per sensor",
+                  check=mounting_reason),
+        ParamSpec("tick_rate_hz", 25.0, "rate (Hz) at which the observer catches up", bounds=(1.0, 1000.0)),
+        ParamSpec("lag_s", 0.05, "the observer runs this far behind ROS time, so that a FIFO burst stamped "
+                  "inside it is still fused in stamp order (s)", bounds=(0.0, 1.0)),
+        ParamSpec("max_gap_s", 0.0015, "a grid time with no sample this close on both sides is a missing sample (s)",
+                  bounds=(1e-4, 0.1)),
+        ParamSpec("nis_window_s", 1.0, "window of the normalised innovation squared and its chi-square band (s)",
+                  bounds=(0.01, 60.0)),
+        ParamSpec("accel_noise_density_g_rthz", _NOISE.accel_noise_density_g_rthz,
+                  "accelerometer white noise (g/sqrt(Hz); datasheet 400e-6)", bounds=(0.0, 1.0)),
+        ParamSpec("contact_force_n", _NOISE.contact_force_n, "1 sigma of each contact force error (N)",
+                  bounds=(0.0, 1e4)),
+        ParamSpec("line_force_n", _NOISE.line_force_n, "1 sigma of each external force on the line (N)",
+                  bounds=(0.0, 1e4)),
+        ParamSpec("force_correlation_s", _NOISE.force_correlation_s, "correlation time of those forces (s)",
+                  bounds=(1e-4, 60.0)),
+        ParamSpec("command_timeout_s", 0.5, "rotor commands older than this are stale (s)", bounds=(0.01, 60.0)),
+        ParamSpec("max_catch_up_s", 1.0, "a clock leap longer than this restarts the observer (s)",
+                  bounds=(0.01, 60.0)),
+        ParamSpec("diagnostics_period_s", 1.0, "period of /diagnostics (s)", bounds=(0.1, 60.0)),
+    ],
+    [same_length("sensors", "mountings")],
+)
+
+
+@dataclass(frozen=True)
+class ObserverNodeSettings:
+    config_path: Path
+    dlpf_cfg: int | None
+    inputs: tuple[ObservedInput, ...]
+    tick_period_s: float
+    lag_s: float
+    max_gap_s: float
+    nis_window_s: float
+    noise: ObserverNoise
+    command_timeout_s: float
+    max_catch_up_s: float
+    diagnostics_period_s: float
+
+
+def observer_node_settings(values: Mapping[str, Value]) -> ObserverNodeSettings:
+    v = OBSERVER_NODE.validated(values)
+    dlpf = int(v["dlpf_cfg"])
+    return ObserverNodeSettings(
+        config_path=model_config_path(str(v["model_config"])),
+        dlpf_cfg=None if dlpf < 0 else dlpf,
+        inputs=tuple(ObservedInput(*parse_pair(p), Mounting.parse(m))
+                     for p, m in zip(v["sensors"], v["mountings"])),  # type: ignore[arg-type]
+        tick_period_s=1.0 / float(v["tick_rate_hz"]),
+        lag_s=float(v["lag_s"]),
+        max_gap_s=float(v["max_gap_s"]),
+        nis_window_s=float(v["nis_window_s"]),
+        noise=ObserverNoise(
+            accel_noise_density_g_rthz=float(v["accel_noise_density_g_rthz"]),
+            contact_force_n=float(v["contact_force_n"]), line_force_n=float(v["line_force_n"]),
+            force_correlation_s=float(v["force_correlation_s"]),
+        ),
+        command_timeout_s=float(v["command_timeout_s"]),
+        max_catch_up_s=float(v["max_catch_up_s"]),
+        diagnostics_period_s=float(v["diagnostics_period_s"]),
+    )

@@ -1,0 +1,48 @@
+"""rotor_profile's parameters and the settings they make."""
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value
+from hvtir_vibration.live.rotor_profile import ProfileClock
+from hvtir_vibration.live.specs.common import MODEL_CONFIG, model_config_path
+
+
+ROTOR_PROFILE_NODE = ParamSpecs(
+    [
+        ParamSpec("profile", "landing", "'landing' (MODEL.md §6) or a CSV file time_s,rotor_a..rotor_d (s, rad/s)"),
+        MODEL_CONFIG,
+        ParamSpec("rate_hz", 100.0, "command publish rate (Hz)", bounds=(1.0, 1000.0)),
+        ParamSpec("start_delay_s", 2.0, "hover this long before the profile starts (s)", bounds=(0.0, 3600.0)),
+        ParamSpec("loop", False, "restart the profile at its end instead of holding the last command"),
+        ParamSpec("hold_s", 0.5, "landing profile: hover time before the ramp (s)", bounds=(0.0, 600.0)),
+        ParamSpec("ramp_s", 2.0, "landing profile: lift ramp-down time (s)", bounds=(0.01, 600.0)),
+        ParamSpec("stopped_s", 1.5, "landing profile: time with rotors stopped (s)", bounds=(0.0, 600.0)),
+    ]
+)
+
+
+@dataclass(frozen=True)
+class RotorProfileSettings:
+    profile: str
+    config_path: Path
+    period_s: float
+    clock: ProfileClock
+    hold_s: float
+    ramp_s: float
+    stopped_s: float
+
+
+def rotor_profile_settings(values: Mapping[str, Value]) -> RotorProfileSettings:
+    v = ROTOR_PROFILE_NODE.validated(values)
+    return RotorProfileSettings(
+        profile=str(v["profile"]),
+        config_path=model_config_path(str(v["model_config"])),
+        period_s=1.0 / float(v["rate_hz"]),
+        clock=ProfileClock(float(v["start_delay_s"]), bool(v["loop"])),
+        hold_s=float(v["hold_s"]),
+        ramp_s=float(v["ramp_s"]),
+        stopped_s=float(v["stopped_s"]),
+    )
