@@ -41,7 +41,7 @@ except ImportError as exc:  # the ROS-free install: nothing to measure here
     sys.exit(0)
 
 from hvtir_vibration import topics
-from hvtir_vibration.live.bringup import NODES
+from hvtir_vibration.live.bringup_plan import NODES
 from hvtir_vibration.nodes.runtime import DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS
 
 TICKS = os.sysconf("SC_CLK_TCK")

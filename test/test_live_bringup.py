@@ -6,12 +6,13 @@ import pytest
 
 from hvtir_vibration.cli import main
 from hvtir_vibration.errors import ConfigError
-from hvtir_vibration.live.bringup import add_arguments, plan, split_ros_args
+from hvtir_vibration.commands.bringup import add_options, split_ros_args
+from hvtir_vibration.live.bringup_plan import plan
 
 
 def parse(argv):
     parser = argparse.ArgumentParser()
-    add_arguments(parser)
+    add_options(parser)
     return parser.parse_args(argv)
 
 

@@ -11,7 +11,8 @@ from sensor_msgs.msg import Imu  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 
 from hvtir_vibration import topics  # noqa: E402
-from hvtir_vibration.live.bringup import add_arguments, plan  # noqa: E402
+from hvtir_vibration.commands.bringup import add_options  # noqa: E402
+from hvtir_vibration.live.bringup_plan import plan  # noqa: E402
 from hvtir_vibration.nodes.bringup import make_nodes  # noqa: E402
 from hvtir_vibration.nodes.runtime import COMMAND_QOS, SENSOR_QOS  # noqa: E402
 from rclpy_harness import spin_until  # noqa: E402
@@ -20,7 +21,7 @@ from rclpy_harness import spin_until  # noqa: E402
 @pytest.mark.parametrize("over_dds", [False, True], ids=["in process", "over DDS"])
 def test_the_simulated_chain_produces_metrics(over_dds):
     parser = argparse.ArgumentParser()
-    add_arguments(parser)
+    add_options(parser)
     rclpy.init(args=[])
     nodes = []
     try:

@@ -2,16 +2,43 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
+from pathlib import Path
 
 from hvtir_vibration.errors import HvtirError
-from hvtir_vibration.live.bringup import add_arguments as add_bringup_arguments
-from hvtir_vibration.live.bringup import plan, split_ros_args
+from hvtir_vibration.live.bringup_plan import plan
+
+
+def add_options(parser: argparse.ArgumentParser) -> None:
+    """bringup's own options, shared with ``ros2 run hvtir_vibration bringup`` (``nodes.bringup``)."""
+    parser.add_argument("--simulated", action="store_true",
+                        help="emulated sensors measuring an offset model, and a rotor command source: no hardware")
+    parser.add_argument("--params-dir", type=Path, default=None,
+                        help="folder with <node>.yaml params files (default: the shipped config/params)")
+    parser.add_argument("--offset", action="append", default=[], metavar="KEY*=F|KEY+=D",
+                        help="with --simulated: offset of the measured model (repeatable), e.g. contact.stiffness*=0.8")
+    parser.add_argument("--profile", default=None,
+                        help="with --simulated: 'landing' (default) or a rotor profile CSV file")
+    parser.add_argument("--no-observer", action="store_true",
+                        help="leave out the contact force observer (observer_node)")
+    parser.add_argument("--over-dds", action="store_true",
+                        help="the comparator takes the IMU streams over DDS, as a separate process would, "
+                             "rather than being handed them in process (they are published either way)")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_bringup_arguments(parser)
+    add_options(parser)
     parser.add_argument("ros_args", nargs=argparse.REMAINDER,
                         help="--ros-args ... passed to ROS (e.g. --ros-args -p use_sim_time:=true)")
+
+
+def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
+    """(our arguments, ROS arguments from ``--ros-args`` on)."""
+    argv = list(argv)
+    if "--ros-args" in argv:
+        i = argv.index("--ros-args")
+        return argv[:i], argv[i:]
+    return argv, []
 
 
 def run(args: argparse.Namespace) -> int:

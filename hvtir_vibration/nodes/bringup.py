@@ -16,7 +16,8 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from hvtir_vibration.errors import HvtirError
-from hvtir_vibration.live.bringup import BringupPlan, add_arguments, plan, split_ros_args
+from hvtir_vibration.commands.bringup import add_options, split_ros_args
+from hvtir_vibration.live.bringup_plan import BringupPlan, plan
 from hvtir_vibration.nodes.comparator_node import ComparatorNode
 from hvtir_vibration.nodes.imu_node import ImuNode
 from hvtir_vibration.nodes.model_node import ModelNode
@@ -50,7 +51,7 @@ def run(bringup: BringupPlan) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     ours, ros_args = split_ros_args(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(prog="bringup", description=__doc__.splitlines()[0])
-    add_arguments(parser)
+    add_options(parser)
     try:
         bringup = plan(parser.parse_args(ours), ros_args)
     except HvtirError as exc:

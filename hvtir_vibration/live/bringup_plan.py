@@ -1,8 +1,8 @@
 """What ``bringup`` starts: which nodes, with which params file and overrides (ROS-free).
 
-Shared by ``ros2 run hvtir_vibration bringup`` and ``python -m hvtir_vibration bringup``:
-both parse the same options into a :class:`BringupPlan` that the rclpy layer executes.
-Arguments after ``--ros-args`` go to ROS unchanged (``use_sim_time``, remappings...).
+``ros2 run hvtir_vibration bringup`` and ``python -m hvtir_vibration bringup`` both parse
+their options (``commands.bringup``) into a :class:`BringupPlan` that the rclpy layer
+(``nodes.bringup``) executes.
 """
 from __future__ import annotations
 
@@ -33,31 +33,6 @@ class BringupPlan:
     ros_args: tuple[str, ...]
     #: hand the 1 kHz streams to the comparator in process rather than over DDS
     in_process: bool = True
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--simulated", action="store_true",
-                        help="emulated sensors measuring an offset model, and a rotor command source: no hardware")
-    parser.add_argument("--params-dir", type=Path, default=None,
-                        help="folder with <node>.yaml params files (default: the shipped config/params)")
-    parser.add_argument("--offset", action="append", default=[], metavar="KEY*=F|KEY+=D",
-                        help="with --simulated: offset of the measured model (repeatable), e.g. contact.stiffness*=0.8")
-    parser.add_argument("--profile", default=None,
-                        help="with --simulated: 'landing' (default) or a rotor profile CSV file")
-    parser.add_argument("--no-observer", action="store_true",
-                        help="leave out the contact force observer (observer_node)")
-    parser.add_argument("--over-dds", action="store_true",
-                        help="the comparator takes the IMU streams over DDS, as a separate process would, "
-                             "rather than being handed them in process (they are published either way)")
-
-
-def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
-    """(our arguments, ROS arguments from ``--ros-args`` on)."""
-    argv = list(argv)
-    if "--ros-args" in argv:
-        i = argv.index("--ros-args")
-        return argv[:i], argv[i:]
-    return argv, []
 
 
 def params_file(params_dir: Path | None, node: str) -> Path:
