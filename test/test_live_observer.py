@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from hvtir_vibration.live.model_stepper import ModelStepper
-from hvtir_vibration.live.observer_stepper import ObservedInput, ObserverStepper
+from hvtir_vibration.live.observer_stepper import ObserverStepper
+from hvtir_vibration.live.specs.common import MountedSensor
 from hvtir_vibration.observe.grid import SampleBuffer
 from hvtir_vibration.model import VibrationModel, load_config
 from hvtir_vibration.mounting import Mounting
@@ -25,7 +26,7 @@ def _rig(lab):
     model = VibrationModel(lab, dlpf_cfg=3)
     stepper = ModelStepper(model, command_timeout_s=1.0)
     observer = ContactForceObserver(model, LAB_SENSORS, dlpf_cfg=3)
-    inputs = [ObservedInput(s.name, s.point, Mounting.up_axis("+z")) for s in LAB_SENSORS]
+    inputs = [MountedSensor(s.name, s.point, Mounting.up_axis("+z")) for s in LAB_SENSORS]
     truth = ModelStepper(VibrationModel(lab, dlpf_cfg=3), command_timeout_s=1.0)
     return ObserverStepper(stepper, observer, inputs, lag_s=0.05), truth
 

@@ -17,18 +17,9 @@ import numpy as np
 
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart
-from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.live.specs.common import MountedSensor
 from hvtir_vibration.observe.grid import SampleBuffer
 from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
-
-
-@dataclass(frozen=True)
-class ObservedInput:
-    """A measured sensor the observer fuses: its name, model point and mounting."""
-
-    sensor: str
-    point: str
-    mounting: Mounting
 
 
 @dataclass(frozen=True)
@@ -46,7 +37,7 @@ class ObserverBatch:
 class ObserverStepper:
     """Steps ``observer`` on the grid of ``stepper`` (the nominal model's) up to ``lag_s`` before now."""
 
-    def __init__(self, stepper: ModelStepper, observer: ContactForceObserver, inputs: Sequence[ObservedInput],
+    def __init__(self, stepper: ModelStepper, observer: ContactForceObserver, inputs: Sequence[MountedSensor],
                  *, lag_s: float = 0.05, max_gap_s: float = 0.0015):
         self.stepper = stepper
         self.observer = observer

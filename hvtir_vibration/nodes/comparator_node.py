@@ -22,7 +22,8 @@ from hvtir_vibration.compare import LandingDetector, MeasuredVibration
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.pairing import LivePair, WindowReport, metric_labels, metric_values
-from hvtir_vibration.live.specs.comparator_node import COMPARATOR_NODE, ComparedPair, comparator_node_settings
+from hvtir_vibration.live.specs.common import MountedSensor
+from hvtir_vibration.live.specs.comparator_node import COMPARATOR_NODE, comparator_node_settings
 from hvtir_vibration.nodes.inputs import ImuInput
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
@@ -43,7 +44,7 @@ _SHOWN = ("max_pred", "max_meas", "max_ratio", "iqr_pred", "iqr_meas", "iqr_rati
 
 
 class _PairIo:
-    def __init__(self, pair: LivePair, compared: ComparedPair, predicted: ImuInput, measured: ImuInput,
+    def __init__(self, pair: LivePair, compared: MountedSensor, predicted: ImuInput, measured: ImuInput,
                  metrics, landing):  # noqa: ANN001 - rclpy publishers
         self.pair = pair
         self.compared = compared

@@ -1,6 +1,8 @@
 """What several nodes' parameters share: the model points, the model config, pairs and mountings."""
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 from hvtir_vibration.errors import ConfigError
@@ -58,3 +60,21 @@ def pairs_reason(value: Value) -> str | None:
     except ConfigError as exc:
         return str(exc)
     return distinct_name_tokens(tuple(sensors))
+
+
+@dataclass(frozen=True)
+class MountedSensor:
+    """A measured sensor, the model point it sits at, and which of its axes points up."""
+
+    sensor: str
+    point: str
+    mounting: Mounting
+
+    @property
+    def name(self) -> str:
+        return self.sensor
+
+
+def mounted_sensors(pairs: Sequence[str], mountings: Sequence[str]) -> tuple[MountedSensor, ...]:
+    """The ``sensor:point`` and mounting parameters (validated, of one length) as sensors."""
+    return tuple(MountedSensor(*parse_pair(p), Mounting.parse(m)) for p, m in zip(pairs, mountings))

@@ -7,8 +7,9 @@ from dataclasses import dataclass
 from hvtir_vibration.compare import GRAVITY_MPS2
 from hvtir_vibration.live.pairing import PairSettings
 from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, same_length
-from hvtir_vibration.live.specs.common import mounting_reason, pairs_reason, parse_pair, window_reason
-from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.live.specs.common import (
+    MountedSensor, mounted_sensors, mounting_reason, pairs_reason, window_reason,
+)
 from hvtir_vibration.topics import DEFAULT_PAIRS
 
 
@@ -50,19 +51,8 @@ COMPARATOR_NODE = ParamSpecs(
 
 
 @dataclass(frozen=True)
-class ComparedPair:
-    sensor: str
-    point: str
-    mounting: Mounting
-
-    @property
-    def name(self) -> str:
-        return self.sensor
-
-
-@dataclass(frozen=True)
 class ComparatorNodeSettings:
-    pairs: tuple[ComparedPair, ...]
+    pairs: tuple[MountedSensor, ...]
     pair: PairSettings
     gravity_mps2: float
     input_timeout_s: float
@@ -71,10 +61,7 @@ class ComparatorNodeSettings:
 
 def comparator_node_settings(values: Mapping[str, Value]) -> ComparatorNodeSettings:
     v = COMPARATOR_NODE.validated(values)
-    pairs = tuple(
-        ComparedPair(*parse_pair(p), Mounting.parse(m))
-        for p, m in zip(v["pairs"], v["mountings"])  # type: ignore[arg-type]
-    )
+    pairs = mounted_sensors(v["pairs"], v["mountings"])  # type: ignore[arg-type]
     still = tuple(float(x) for x in v["still_interval_s"])  # type: ignore[union-attr]
     return ComparatorNodeSettings(
         pairs=pairs,

@@ -5,12 +5,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from hvtir_vibration.live.observer_stepper import ObservedInput
 from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, same_length
 from hvtir_vibration.live.specs.common import (
-    MODEL_CONFIG, model_config_path, mounting_reason, pairs_reason, parse_pair,
+    MODEL_CONFIG, MountedSensor, model_config_path, mounted_sensors, mounting_reason, pairs_reason,
 )
-from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.observe.system import ObserverNoise
 from hvtir_vibration.topics import DEFAULT_PAIRS
 
@@ -53,7 +51,7 @@ OBSERVER_NODE = ParamSpecs(
 class ObserverNodeSettings:
     config_path: Path
     dlpf_cfg: int | None
-    inputs: tuple[ObservedInput, ...]
+    inputs: tuple[MountedSensor, ...]
     tick_period_s: float
     lag_s: float
     max_gap_s: float
@@ -70,8 +68,7 @@ def observer_node_settings(values: Mapping[str, Value]) -> ObserverNodeSettings:
     return ObserverNodeSettings(
         config_path=model_config_path(str(v["model_config"])),
         dlpf_cfg=None if dlpf < 0 else dlpf,
-        inputs=tuple(ObservedInput(*parse_pair(p), Mounting.parse(m))
-                     for p, m in zip(v["sensors"], v["mountings"])),  # type: ignore[arg-type]
+        inputs=mounted_sensors(v["sensors"], v["mountings"]),  # type: ignore[arg-type]
         tick_period_s=1.0 / float(v["tick_rate_hz"]),
         lag_s=float(v["lag_s"]),
         max_gap_s=float(v["max_gap_s"]),
