@@ -26,7 +26,7 @@ from hvtir_vibration.cdr import imu_encoder
 from hvtir_vibration.replay.progress import SilentProgress
 from hvtir_vibration.replay.report import text_report, write_reports
 from hvtir_vibration.replay.resultbag import write_result_bag
-from hvtir_vibration.replay.run import relative_s, replay, run_model
+from hvtir_vibration.replay.run import relative_s, replay, replay_model, run_model
 from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
 from hvtir_vibration.replay.settings import load_settings
 
@@ -81,7 +81,8 @@ def main() -> None:
             _, commands = reader.read([], settings.command_topic, settings.joints)
         track = CommandTrack(relative_s(commands.stamp_ns, commands.stamp_ns[0]), commands.speeds_rads)
         timed("  model alone (streaming, 1 ms, DLPF)", duration,
-              lambda _: run_model(config, settings, track, duration, SilentProgress()), repeat)
+              lambda _: run_model(replay_model(config, settings, track), settings, track, duration, SilentProgress()),
+              repeat)
         timed("  rosbags: write 600k pre-serialised messages", duration, write_floor, repeat)
         print(f"replay ({count} messages)")
         result = timed("  replay: read + decode + model + compare", duration,

@@ -243,8 +243,8 @@ def connect_in_process(nodes: Sequence[Node]) -> list[str]:
     """Hand each same-process stream straight to the polled inputs that subscribe to it; the topics handed.
 
     In one process (``bringup``) a consumer of the 1 kHz streams need not take them back
-    through DDS: that costs rclpy a take and the consumer a decode per message, about a
-    fifth of a core for the comparator's six streams on this VM.  Each matched input drops
+    through DDS: that costs rclpy a take and the consumer a decode per message, about 0.07
+    of a core for the comparator's six streams on this VM (bench_live_ros.py --over-dds).  Each matched input drops
     its DDS subscription (so nothing is received twice) and is handed the publisher's
     arrays; the messages are still published for everyone else.  Names are compared fully
     qualified, so namespaces and remappings count.

@@ -135,8 +135,14 @@ def relative_s(stamp_ns: np.ndarray, origin_ns: int) -> np.ndarray:
 
 
 def replay_model(config: ModelConfig, settings: ReplaySettings, track: CommandTrack,
-                 origin_ns: int) -> VibrationModel:
-    """The model replay steps, at its start: hovering at the first command, its grid on the bag's clock."""
+                 origin_ns: int = 0) -> VibrationModel:
+    """The model replay steps, at its start: hovering at the first command, its grid on the bag's clock.
+
+    Its grid and rotor phases are on the bag's clock (``origin_ns`` is time 0 of ``track``),
+    as live: the grid on whole multiples of dt from the first one at or after the first
+    command (a lift step placed a fraction of a millisecond apart changes what the
+    lightly damped modes do), the phases as if the rotors had turned since time 0.
+    """
     dt_ns = round(settings.dt_s * NS_PER_S)
     start_s = float(track.time_s[0]) + (-(origin_ns + round(float(track.time_s[0]) * NS_PER_S)) % dt_ns) / NS_PER_S
     return VibrationModel(
@@ -147,17 +153,9 @@ def replay_model(config: ModelConfig, settings: ReplaySettings, track: CommandTr
 
 
 def run_model(
-    config: ModelConfig, settings: ReplaySettings, track: CommandTrack, end_s: float, progress: Progress,
-    origin_ns: int = 0,
+    model: VibrationModel, settings: ReplaySettings, track: CommandTrack, end_s: float, progress: Progress,
 ) -> ModelSamples:
-    """The streaming model over ``track`` from its first stamp to ``end_s``, in chunks of ``chunk_s``.
-
-    Its grid and rotor phases are on the bag's clock (``origin_ns`` is time 0 of ``track``),
-    as live: the grid on whole multiples of dt from the first one at or after the first
-    command (a lift step placed a fraction of a millisecond apart changes what the
-    lightly damped modes do), the phases as if the rotors had turned since time 0.
-    """
-    model = replay_model(config, settings, track, origin_ns)
+    """``model`` (:func:`replay_model`) stepped over ``track`` to ``end_s``, in chunks of ``chunk_s``."""
     start_s = model.time_s
     progress.stage("model", end_s - start_s)
     parts = []
@@ -277,7 +275,9 @@ def replay(
     end_s = max(float(relative_s(r.stamp_ns[-1:], origin_ns)[0]) for r in imus.values())
     if not end_s > 0.0:
         raise ReplayError(f"{bag_path}: the IMU data ends before the first rotor command")
-    prediction = run_model(config, settings, track, end_s, progress, origin_ns)
+    model = replay_model(config, settings, track, origin_ns)
+    start = model.checkpoint()  # the observer starts where the prediction did
+    prediction = run_model(model, settings, track, end_s, progress)
     still, still_kind = _still(settings, track, end_s)
     window, window_kind = _window(settings, track, end_s, still)
     comparator = Comparator(window_s=window, max_lag_s=settings.max_lag_s, lowpass_hz=settings.lowpass_hz)
@@ -301,7 +301,8 @@ def replay(
     observed = None
     if settings.observer:
         progress.stage("observer", 1)
-        observed = observe(replay_model(config, settings, track, origin_ns), settings.dlpf_cfg,
+        model.restore(start)
+        observed = observe(model, settings.dlpf_cfg,
                            [p.pair for p in pairs], [imus[topic_of[p.pair.sensor]] for p in pairs], origin_ns,
                            prediction, window)
         progress.update(1)
