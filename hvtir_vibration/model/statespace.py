@@ -52,22 +52,27 @@ def continuous_system(structure: Structure, engaged: frozenset[str]) -> Continuo
     b_dof = input_matrix(structure)
     a = np.block([[np.zeros((n, n)), np.eye(n)],
                   [-inv_mass @ asm.stiffness, -inv_mass @ asm.damping]])
-    b = np.vstack([np.zeros_like(b_dof), inv_mass @ b_dof])
+    b, d = _input_columns(structure, asm, b_dof)
     index = dof_index(structure.dofs)
-    c_rows, d_rows = [], []
-    for probe in structure.accelerations:
-        row = probe.point.row(index)
-        c_rows.append(row @ a[n:, :])
-        d_rows.append(row @ b[n:, :])
+    c_rows = [probe.point.row(index) @ a[n:, :] for probe in structure.accelerations]
     for probe in structure.forces:
         element = structure.element(probe.element)
         row = element.difference_row(index)
         present = element.switch is None or element.switch in engaged
         gain = 1.0 if present else 0.0
         c_rows.append(-gain * np.concatenate([element.stiffness * row, element.damping * row]))
-        d_rows.append(np.zeros(b.shape[1]))
-    return ContinuousSystem(structure, frozenset(engaged), asm, b_dof, a, b,
-                            np.array(c_rows), np.array(d_rows))
+    return ContinuousSystem(structure, frozenset(engaged), asm, b_dof, a, b, np.array(c_rows), d)
+
+
+def _input_columns(structure: Structure, asm: Assembly, b_dof: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(B (2n, r), D (p, r)) of generalised input forces ``b_dof`` (n, r): accelerations feel
+    them at once, element forces do not."""
+    n = len(structure.dofs)
+    index = dof_index(structure.dofs)
+    b = np.vstack([np.zeros_like(b_dof), np.diag(1.0 / np.diag(asm.mass)) @ b_dof])
+    d_rows = [probe.point.row(index) @ b[n:, :] for probe in structure.accelerations]
+    d_rows += [np.zeros(b.shape[1]) for _ in structure.forces]
+    return b, np.array(d_rows).reshape(len(d_rows), b.shape[1])
 
 
 def point_force_inputs(system: ContinuousSystem, points: Sequence[Point]) -> tuple[np.ndarray, np.ndarray]:
@@ -79,10 +84,6 @@ def point_force_inputs(system: ContinuousSystem, points: Sequence[Point]) -> tup
     """
     structure = system.structure
     index = dof_index(structure.dofs)
-    n = len(structure.dofs)
-    inv_mass = np.diag(1.0 / np.diag(system.assembly.mass))
-    b_dof = np.column_stack([point.row(index) for point in points]) if points else np.zeros((n, 0))
-    b = np.vstack([np.zeros_like(b_dof), inv_mass @ b_dof])
-    d_rows = [probe.point.row(index) @ b[n:, :] for probe in structure.accelerations]
-    d_rows += [np.zeros(b.shape[1]) for _ in structure.forces]
-    return b, np.array(d_rows).reshape(len(d_rows), b.shape[1])
+    b_dof = (np.column_stack([point.row(index) for point in points]) if points
+             else np.zeros((len(structure.dofs), 0)))
+    return _input_columns(structure, system.assembly, b_dof)
