@@ -72,9 +72,6 @@ def unfinished_deceleration(time_s: np.ndarray, speeds_rads: np.ndarray) -> floa
     return detector.started_at
 
 
-
-
-
 #: Commands within this share of each other count as one steady speed...
 STEADY = 1e-3
 #: ... the structure rings this long after a speed change before it is still (s) ...

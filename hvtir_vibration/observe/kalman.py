@@ -54,6 +54,11 @@ class ObserverSamples:
         return self.output_sigma[:, self.output_names.index(name)]
 
 
+def _output_sigma(outputs: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """1σ of each output row's estimate, from the state covariance ``p``."""
+    return np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", outputs, p, outputs), 0.0))
+
+
 class _Filters(dict):
     """contact state -> its :class:`_ContactFilter`, made on first use."""
 
@@ -103,7 +108,7 @@ class _SteadyState:
                        np.zeros((q, m + q))])
         self.propagator = BlockPropagator(DiscreteSystem(a.dt, closed @ a.f, e0, e1, c, d), block)
         self.residual_to_innovation = s @ np.linalg.inv(a.r)
-        self.output_sigma = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", a.outputs, self.posterior, a.outputs), 0.0))
+        self.output_sigma = _output_sigma(a.outputs, self.posterior)
 
 
 class ContactForceObserver:
@@ -238,6 +243,6 @@ class ContactForceObserver:
         if self._steady:
             self._p = steady.posterior.copy()
         outputs = a.outputs @ x + a.output_inputs @ u_next
-        sigma = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", a.outputs, p, a.outputs), 0.0))
+        sigma = _output_sigma(a.outputs, p)
         return (outputs[None], sigma[None], innovation[None], nis[None], innovation_sigma[None],
                 x[a.layout.biases][None])
