@@ -139,18 +139,23 @@ class BagReader:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
+    def _recorded_name(self, topic: str) -> str | None:
+        """The bag's own name of ``topic`` (fully qualified, or relative to the root), None if absent."""
+        wanted = names.as_recorded(topic)
+        return next((t for t in self.topics if names.as_recorded(t) == wanted), None)
+
     def has(self, topic: str, msgtype: str) -> bool:
         """Whether ``topic`` (fully qualified, or relative to the root) is in the bag with type ``msgtype``."""
-        wanted = names.as_recorded(topic)
-        return any(names.as_recorded(t) == wanted and m == msgtype for t, m in self.topics.items())
+        recorded = self._recorded_name(topic)
+        return recorded is not None and self.topics[recorded] == msgtype
 
     def require(self, topic: str, msgtype: str) -> str:
         """The bag's own name of ``topic`` (fully qualified, as ``names.resolve`` gives it), which must
         hold ``msgtype``; else :class:`BagError`, naming any candidates in another namespace."""
-        qualified = {names.as_recorded(t): t for t in self.topics}
-        recorded = qualified.get(names.as_recorded(topic))
+        recorded = self._recorded_name(topic)
         if recorded is None:
-            candidates = names.namespace_candidates(names.as_recorded(topic), sorted(qualified))
+            qualified = sorted(names.as_recorded(t) for t in self.topics)
+            candidates = names.namespace_candidates(names.as_recorded(topic), qualified)
             hint = (f"; it is in the bag under another namespace: {', '.join(candidates)} "
                     "(give --namespace, or the topic in full)") if candidates else ""
             listing = ", ".join(f"{t} [{m}]" for t, m in sorted(self.topics.items()))
@@ -209,7 +214,7 @@ class BagReader:
         return dict(self._mounts)
 
     def _tf_static_topic(self) -> str | None:
-        return next((t for t, m in self.topics.items() if names.as_recorded(t) == TF_STATIC and m == TF_MESSAGE), None)
+        return self._recorded_name(TF_STATIC) if self.has(TF_STATIC, TF_MESSAGE) else None
 
     def _mounts_of(self, raw: bytes) -> dict[str, conversions.SensorMount]:
         try:
