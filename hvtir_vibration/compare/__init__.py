@@ -12,7 +12,7 @@ Lag sign everywhere: lag_s > 0 means the measurement lags the prediction.
 from hvtir_vibration.compare.align import LagEstimate, best_lag, interpolate
 from hvtir_vibration.compare.errors import CompareError
 from hvtir_vibration.compare.landing import (
-    LandingDetector, deceleration_window, first_steady_stretch_end, steady_hover, unfinished_deceleration,
+    LandingDetector, deceleration, deceleration_window, first_steady_stretch_end, steady_hover,
 )
 from hvtir_vibration.compare.metrics import MIN_SAMPLES, PairMetrics, pair_metrics, without_ratios
 from hvtir_vibration.compare.pipeline import AlignedPair, Comparator
@@ -40,10 +40,10 @@ __all__ = [
     "StillBias",
     "StreamingComparator",
     "best_lag",
+    "deceleration",
     "deceleration_window",
     "first_steady_stretch_end",
     "steady_hover",
-    "unfinished_deceleration",
     "interpolate",
     "low_pass",
     "pair_metrics",

@@ -52,24 +52,22 @@ class LandingDetector:
         return None
 
 
-def deceleration_window(time_s: np.ndarray, speeds_rads: np.ndarray) -> tuple[float, float] | None:
-    """The first landing's deceleration (s) in recorded commands (K,) s, (K, 4) rad/s; None if the rotors never stop."""
+def deceleration(time_s: np.ndarray, speeds_rads: np.ndarray) -> tuple[float, float | None] | None:
+    """The first landing's deceleration (s) in recorded commands (K,) s, (K, 4) rad/s: (start,
+    stop), stop None when the commands end before the rotors stop (a bag cut during the
+    landing); None if no landing starts."""
     detector = LandingDetector()
     for t, speeds in zip(np.asarray(time_s, dtype=float).tolist(), np.asarray(speeds_rads, dtype=float)):
         window = detector.on_command(t, speeds)
         if window is not None:
             return window
-    return None
+    return None if detector.started_at is None else (detector.started_at, None)
 
 
-def unfinished_deceleration(time_s: np.ndarray, speeds_rads: np.ndarray) -> float | None:
-    """Where a deceleration starts that the commands do not see to its end (a bag cut during the
-    landing); None if there is none (or it ends: :func:`deceleration_window`)."""
-    detector = LandingDetector()
-    for t, speeds in zip(np.asarray(time_s, dtype=float).tolist(), np.asarray(speeds_rads, dtype=float)):
-        if detector.on_command(t, speeds) is not None:
-            return None
-    return detector.started_at
+def deceleration_window(time_s: np.ndarray, speeds_rads: np.ndarray) -> tuple[float, float] | None:
+    """The first landing's deceleration (s) in recorded commands (K,) s, (K, 4) rad/s; None if the rotors never stop."""
+    found = deceleration(time_s, speeds_rads)
+    return None if found is None or found[1] is None else (found[0], found[1])
 
 
 #: Commands within this share of each other count as one steady speed...

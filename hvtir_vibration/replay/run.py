@@ -22,11 +22,10 @@ from hvtir_vibration.compare import (
     MeasuredVibration,
     PairMetrics,
     Series,
-    deceleration_window,
+    deceleration,
     first_steady_stretch_end,
     predicted_vibration,
     steady_hover,
-    unfinished_deceleration,
 )
 from hvtir_vibration import topics
 from hvtir_vibration.conversions import NS_PER_S, SensorMount
@@ -170,14 +169,17 @@ def run_model(
     return ModelSamples.concatenate(samples)
 
 
-def _still(settings: ReplaySettings, track: CommandTrack, end_s: float) -> tuple[tuple[float, float] | None, str]:
+#: The landing found in the commands (``compare.deceleration``): (start, stop or None), or None.
+Landing = tuple[float, float | None] | None
+
+
+def _still(settings: ReplaySettings, track: CommandTrack, end_s: float,
+           landing: Landing) -> tuple[tuple[float, float] | None, str]:
     """Where the sensors' bias is taken, and how that was chosen."""
     if settings.still_interval_s != AUTO:
         return settings.still_interval_s, "as set" if settings.still_interval_s is not None else "none: as set"
-    deceleration = deceleration_window(track.time_s, track.speeds_rads)
-    unfinished = unfinished_deceleration(track.time_s, track.speeds_rads)
-    if deceleration is not None or unfinished is not None:
-        before, where = (deceleration[0] if deceleration is not None else unfinished), "before the landing"
+    if landing is not None:
+        before, where = landing[0], "before the landing"
     else:  # no landing: the first steady stretch, and at most the first half of the data, so some is left to compare
         change = first_steady_stretch_end(track.time_s, track.speeds_rads)
         half = 0.5 * (float(track.time_s[0]) + end_s)
@@ -188,17 +190,16 @@ def _still(settings: ReplaySettings, track: CommandTrack, end_s: float) -> tuple
     return hover, f"the steady hover {where}, from the commands"
 
 
-def _window(settings: ReplaySettings, track: CommandTrack, end_s: float,
-            still: tuple[float, float] | None) -> tuple[tuple[float, float], str]:
+def _window(settings: ReplaySettings, end_s: float, still: tuple[float, float] | None,
+            landing: Landing) -> tuple[tuple[float, float], str]:
     """The compared window and how it was chosen."""
     if settings.window_s is not None:
         return settings.window_s, "as set"
-    deceleration = deceleration_window(track.time_s, track.speeds_rads)
-    if deceleration is not None and deceleration[0] < end_s:
-        return (deceleration[0], min(deceleration[1], end_s)), "the deceleration, from the commands"
-    unfinished = unfinished_deceleration(track.time_s, track.speeds_rads)
-    if unfinished is not None and unfinished < end_s:
-        return (unfinished, end_s), "the deceleration up to the end of the data: the rotors had not stopped"
+    if landing is not None and landing[0] < end_s:
+        start, stop = landing
+        if stop is not None:
+            return (start, min(stop, end_s)), "the deceleration, from the commands"
+        return (start, end_s), "the deceleration up to the end of the data: the rotors had not stopped"
     start = still[1] if still is not None else 0.0
     if not start < end_s:
         raise ReplayError(
@@ -278,8 +279,9 @@ def replay(
     model = replay_model(config, settings, track, origin_ns)
     start = model.checkpoint()  # the observer starts where the prediction did
     prediction = run_model(model, settings, track, end_s, progress)
-    still, still_kind = _still(settings, track, end_s)
-    window, window_kind = _window(settings, track, end_s, still)
+    landing = deceleration(track.time_s, track.speeds_rads)
+    still, still_kind = _still(settings, track, end_s, landing)
+    window, window_kind = _window(settings, end_s, still, landing)
     comparator = Comparator(window_s=window, max_lag_s=settings.max_lag_s, lowpass_hz=settings.lowpass_hz)
     progress.stage("comparing", len(settings.pairs))
     pairs, failures, notes = [], [], list(unindexed)
