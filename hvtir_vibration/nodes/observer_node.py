@@ -34,7 +34,7 @@ from hvtir_vibration.nodes.runtime import (
     polled_subscription, spin, take_commands,
 )
 from hvtir_vibration.observe.kalman import ContactForceObserver
-from hvtir_vibration.observe.nis import NisWindow
+from hvtir_vibration.observe.nis import NisWindow, nis_verdict
 from hvtir_vibration.observe.system import ObservedSensor
 
 NODE_NAME = "observer_node"
@@ -161,16 +161,10 @@ class ObserverNode(Node):
             **self._measured[index].delay.report("measurement stamp-to-take"),
         }
         name = f"{NODE_NAME}: {spec.sensor}"
-        in_band = window.in_band()
-        if in_band is None:
+        if window.in_band() is None:
             return Status(Level.STALE if window.count == 0 else Level.OK, name, "NIS window filling", values=values)
-        if window.mean() > high:
-            return Status(Level.WARN, name, "NIS above its band: the model no longer explains this sensor",
-                          values=values)
-        if window.mean() < low:
-            return Status(Level.OK, name, "NIS below its band: the filter expects more disturbance than there is",
-                          values=values)
-        return Status(Level.OK, name, "NIS in band", values=values)
+        level = Level.WARN if window.mean() > high else Level.OK  # the model no longer explains it
+        return Status(level, name, f"NIS {nis_verdict(window.mean(), (low, high))}", values=values)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -11,6 +11,16 @@ def nis_band(samples: int) -> tuple[float, float]:
     return float(chi2.ppf(0.025, n) / n), float(chi2.ppf(0.975, n) / n)
 
 
+def nis_verdict(mean: float, band: tuple[float, float]) -> str:
+    """What a NIS mean says against its band, in words."""
+    low, high = band
+    if mean > high:
+        return "above its band: the model no longer explains this sensor"
+    if mean < low:
+        return "below its band: the filter expects more disturbance than there is"
+    return "in band"
+
+
 class NisWindow:
     """One sensor's normalised innovation squared over the last ``window_s``, with its 95 % band.
 

@@ -12,6 +12,7 @@ from hvtir_vibration.compare import PairMetrics
 from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.model import GRIPPERS
 from hvtir_vibration.mpu6050.sensor_model import VERTICAL_OFFSET_TOLERANCE_MPS2
+from hvtir_vibration.observe.nis import nis_verdict
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.run import ReplayResult
 
@@ -129,10 +130,8 @@ def observer_lines(result: ReplayResult) -> list[str]:
                                         observed.mean_sigma_n):
         lines.append(f"  contact_{g}: whole {whole:.3f}, dynamic {dynamic:.3f}, estimate's 1 sigma {sigma:.3f}")
     for sensor, nis in zip(observed.sensors, observed.window_nis):
-        verdict = ("in band" if low <= nis <= high else
-                   "above: the model does not explain this sensor" if nis > high else
-                   "below: the filter expects more disturbance than there is")
-        lines.append(f"  {sensor}: mean NIS {nis:.2f}, 95 % band {low:.2f}-{high:.2f}: {verdict}")
+        lines.append(f"  {sensor}: mean NIS {nis:.2f}, 95 % band {low:.2f}-{high:.2f}: "
+                     f"{nis_verdict(nis, observed.nis_band)}")
     return lines
 
 
