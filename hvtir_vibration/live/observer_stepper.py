@@ -18,7 +18,7 @@ import numpy as np
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart
 from hvtir_vibration.live.specs.common import MountedSensor
-from hvtir_vibration.observe.grid import SampleBuffer
+from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer
 from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
 
 
@@ -38,7 +38,7 @@ class ObserverStepper:
     """Steps ``observer`` on the grid of ``stepper`` (the nominal model's) up to ``lag_s`` before now."""
 
     def __init__(self, stepper: ModelStepper, observer: ContactForceObserver, inputs: Sequence[MountedSensor],
-                 *, lag_s: float = 0.05, max_gap_s: float = 0.0015):
+                 *, lag_s: float = 0.05, max_gap_s: float = MAX_GAP_S):
         self.stepper = stepper
         self.observer = observer
         self.inputs = tuple(inputs)

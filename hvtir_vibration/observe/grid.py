@@ -3,6 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
+#: A grid time with no sample this close on both sides (s) is a missing sample: at 1 kHz,
+#: one sample lost leaves a 2 ms gap.
+MAX_GAP_S = 0.0015
+
 
 class SampleBuffer:
     """One sensor's recent vertical specific force (m/s²) by stamp, sorted, for interpolation."""

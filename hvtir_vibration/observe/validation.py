@@ -11,7 +11,7 @@ accelerometers, a robot at rest reads g whatever it weighs).
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -95,7 +95,7 @@ def synthetic_landing(
     u_before, x_before = truth.input_row, truth.state
     everything = truth.advance_to(profile.duration_s, profile)
     specific = everything.specific_force_mps2
-    forces = np.column_stack([everything.output(f"contact_{g}") for g in GRIPPERS])
+    forces = contact_forces(everything.output)
     if pulse is not None:
         accelerations, forces = _with_pulse(truth, everything, u_before, x_before, pulse)
         specific = accelerations + config.gravity
@@ -143,22 +143,27 @@ def observe_landing(
     observer = ContactForceObserver(model, sensors, noise, dlpf_cfg=dlpf_cfg)
     samples = model.advance_to(profile.duration_s, profile)
     estimate = observer.update(samples.inputs, landing.measured_mps2)
-    open_loop = np.column_stack([samples.output(f"contact_{g}") for g in GRIPPERS])
-    return estimate, open_loop
+    return estimate, contact_forces(samples.output)
 
 
 def force_errors(landing: SyntheticLanding, estimate: ObserverSamples, open_loop: np.ndarray) -> ForceErrors:
     dt = float(landing.time_s[1] - landing.time_s[0])
     inside = (landing.time_s >= landing.window_s[0]) & (landing.time_s <= landing.window_s[1])
-    estimated = np.column_stack([estimate.output(f"contact_{g}") for g in GRIPPERS])
-    sigma = np.column_stack([estimate.sigma(f"contact_{g}") for g in GRIPPERS])
+    estimate_whole, estimate_dynamic = rms_errors(contact_forces(estimate.output), landing.true_contact_n, inside, dt)
+    open_loop_whole, open_loop_dynamic = rms_errors(open_loop, landing.true_contact_n, inside, dt)
+    return ForceErrors(estimate_whole, open_loop_whole, estimate_dynamic, open_loop_dynamic,
+                       contact_forces(estimate.sigma)[inside].mean(axis=0))
 
+
+def contact_forces(of: Callable[[str], np.ndarray]) -> np.ndarray:
+    """(K, 2) the contact forces (GRIPPERS order) of a per-output accessor: ``samples.output``, ``estimates.sigma``."""
+    return np.column_stack([of(f"contact_{g}") for g in GRIPPERS])
+
+
+def rms_errors(force: np.ndarray, reference: np.ndarray, inside: np.ndarray,
+               dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """RMS over the samples ``inside`` of ``force`` - ``reference`` (K, n), per column: whole, dynamic part."""
     def rms(error: np.ndarray) -> np.ndarray:
         return np.sqrt(np.mean(error[inside] ** 2, axis=0))
 
-    truth_dynamic = dynamic_part(landing.true_contact_n, dt)
-    return ForceErrors(
-        rms(estimated - landing.true_contact_n), rms(open_loop - landing.true_contact_n),
-        rms(dynamic_part(estimated, dt) - truth_dynamic), rms(dynamic_part(open_loop, dt) - truth_dynamic),
-        sigma[inside].mean(axis=0),
-    )
+    return rms(force - reference), rms(dynamic_part(force, dt) - dynamic_part(reference, dt))

@@ -14,16 +14,13 @@ import numpy as np
 
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.model import GRIPPERS, ModelSamples, VibrationModel
-from hvtir_vibration.observe.grid import SampleBuffer
+from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer
 from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
 from hvtir_vibration.observe.nis import nis_band
 from hvtir_vibration.observe.system import ObservedSensor, ObserverNoise
-from hvtir_vibration.observe.validation import dynamic_part
+from hvtir_vibration.observe.validation import contact_forces, rms_errors
 from hvtir_vibration.replay.bagio import ImuRecord
 from hvtir_vibration.replay.settings import SensorPair
-
-#: A grid time with no sample this close on both sides is missing (s).
-MAX_GAP_S = 0.0015
 
 
 @dataclass(frozen=True)
@@ -65,19 +62,17 @@ def observe(
         buffer.add(record.stamp_ns - origin_ns, pair.mounting.vertical(record.accel_mps2))
         columns.append(buffer.on_grid(np.rint(grid_s * NS_PER_S).astype(np.int64), int(MAX_GAP_S * NS_PER_S)))
     estimates = observer.update(prediction.inputs, np.column_stack(columns))
-    open_loop = np.column_stack([prediction.output(f"contact_{g}") for g in GRIPPERS])
+    open_loop = contact_forces(prediction.output)
     inside = (grid_s >= window_s[0]) & (grid_s <= window_s[1])
-    estimated = np.column_stack([estimates.output(f"contact_{g}") for g in GRIPPERS])
-    sigma = np.column_stack([estimates.sigma(f"contact_{g}") for g in GRIPPERS])
-    dynamic = dynamic_part(estimated, model.dt) - dynamic_part(open_loop, model.dt)
+    whole, dynamic = rms_errors(contact_forces(estimates.output), open_loop, inside, model.dt)
     nis = estimates.nis[inside]
     counts = np.count_nonzero(np.isfinite(nis), axis=0)
 
-    def rms(x: np.ndarray) -> tuple[float, ...]:
-        return tuple(float(v) for v in np.sqrt(np.mean(x[inside] ** 2, axis=0)))
+    def floats(values: np.ndarray) -> tuple[float, ...]:
+        return tuple(float(v) for v in values)
 
     return ObservedLanding(
         estimates, open_loop, tuple(p.sensor for p in pairs),
-        tuple(float(v) for v in np.nanmean(nis, axis=0)), nis_band(int(counts.min()) if counts.size else 0),
-        rms(estimated - open_loop), rms(dynamic), tuple(float(v) for v in sigma[inside].mean(axis=0)),
+        floats(np.nanmean(nis, axis=0)), nis_band(int(counts.min()) if counts.size else 0),
+        floats(whole), floats(dynamic), floats(contact_forces(estimates.sigma)[inside].mean(axis=0)),
     )

@@ -9,6 +9,7 @@ from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, same_lengt
 from hvtir_vibration.live.specs.common import (
     MODEL_CONFIG, MountedSensor, model_config_path, mounted_sensors, mounting_reason, pairs_reason,
 )
+from hvtir_vibration.observe.grid import MAX_GAP_S
 from hvtir_vibration.observe.system import ObserverNoise
 from hvtir_vibration.topics import DEFAULT_PAIRS
 
@@ -26,7 +27,7 @@ OBSERVER_NODE = ParamSpecs(
         ParamSpec("tick_rate_hz", 25.0, "rate (Hz) at which the observer catches up", bounds=(1.0, 1000.0)),
         ParamSpec("lag_s", 0.05, "the observer runs this far behind ROS time, so that a FIFO burst stamped "
                   "inside it is still fused in stamp order (s)", bounds=(0.0, 1.0)),
-        ParamSpec("max_gap_s", 0.0015, "a grid time with no sample this close on both sides is a missing sample (s)",
+        ParamSpec("max_gap_s", MAX_GAP_S, "a grid time with no sample this close on both sides is a missing sample (s)",
                   bounds=(1e-4, 0.1)),
         ParamSpec("nis_window_s", 1.0, "window of the normalised innovation squared and its chi-square band (s)",
                   bounds=(0.01, 60.0)),
