@@ -170,11 +170,11 @@ def run_model(
 
 
 #: The landing found in the commands (``compare.deceleration``): (start, stop or None), or None.
-Landing = tuple[float, float | None] | None
+Deceleration = tuple[float, float | None] | None
 
 
 def _still(settings: ReplaySettings, track: CommandTrack, end_s: float,
-           landing: Landing) -> tuple[tuple[float, float] | None, str]:
+           landing: Deceleration) -> tuple[tuple[float, float] | None, str]:
     """Where the sensors' bias is taken, and how that was chosen."""
     if settings.still_interval_s != AUTO:
         return settings.still_interval_s, "as set" if settings.still_interval_s is not None else "none: as set"
@@ -191,7 +191,7 @@ def _still(settings: ReplaySettings, track: CommandTrack, end_s: float,
 
 
 def _window(settings: ReplaySettings, end_s: float, still: tuple[float, float] | None,
-            landing: Landing) -> tuple[tuple[float, float], str]:
+            landing: Deceleration) -> tuple[tuple[float, float], str]:
     """The compared window and how it was chosen."""
     if settings.window_s is not None:
         return settings.window_s, "as set"
@@ -251,10 +251,36 @@ def compare_pair(
         raise ReplayError(f"sensor {pair.sensor!r} on {pair.topic!r}: {exc}") from None
 
 
-def replay(
-    bag_path: str | Path, config: ModelConfig, settings: ReplaySettings, progress: Progress | None = None,
-) -> ReplayResult:
-    """Read the bag, run the model on its commands, and compare every pair of ``settings``."""
+@dataclass(frozen=True)
+class Landing:
+    """What a bag holds for replay, read once: no open file, so it pickles (``identify``, fleet runs).
+
+    Times are s after the first command (``origin_ns``); ``records`` holds every IMU
+    topic read: the pairs' (``topic_of``) and the bag's live predictions (``live_of``).
+    """
+
+    bag: Path
+    commands: CommandRecord
+    records: dict[str, ImuRecord]
+    topic_of: dict[str, str]  # sensor -> its Imu topic in the bag
+    live_of: dict[str, str]  # sensor -> the topic of model_node's prediction of its point, if recorded
+    mounts: dict[str, SensorMount]  # sensor frame -> its mounting on the bag's /tf_static
+    track: CommandTrack
+    end_s: float  # the last IMU sample
+    landing: Deceleration  # the deceleration in the commands
+    cut: Cut | None = None
+    notes: tuple[str, ...] = ()
+
+    @property
+    def origin_ns(self) -> int:
+        return int(self.commands.stamp_ns[0])
+
+    def record(self, pair: SensorPair) -> ImuRecord:
+        return self.records[self.topic_of[pair.sensor]]
+
+
+def read_landing(bag_path: str | Path, settings: ReplaySettings, progress: Progress | None = None) -> Landing:
+    """The commands and every IMU topic ``settings`` compares, and the bag's live predictions of their points."""
     progress = progress or SilentProgress()
     with BagReader(bag_path) as bag:
         progress.stage("reading bag", bag.message_count)
@@ -268,31 +294,72 @@ def replay(
         )
         mounts = bag.sensor_mounts()
         cut = bag.cut
-        unindexed = ([f"{bag_path}: its metadata.yaml is missing or unreadable: read its storage file alone"]
-                     if bag.metadata_ignored else [])
-    imus = {topic: records[topic] for topic in topic_of.values()}
+        notes = ((f"{bag_path}: its metadata.yaml is missing or unreadable: read its storage file alone",)
+                 if bag.metadata_ignored else ())
     origin_ns = int(commands.stamp_ns[0])
     track = CommandTrack(relative_s(commands.stamp_ns, origin_ns), commands.speeds_rads, interpolation="hold")
-    end_s = max(float(relative_s(r.stamp_ns[-1:], origin_ns)[0]) for r in imus.values())
+    end_s = max(float(relative_s(records[t].stamp_ns[-1:], origin_ns)[0]) for t in topic_of.values())
     if not end_s > 0.0:
         raise ReplayError(f"{bag_path}: the IMU data ends before the first rotor command")
-    model = replay_model(config, settings, track, origin_ns)
-    start = model.checkpoint()  # the observer starts where the prediction did
-    prediction = run_model(model, settings, track, end_s, progress)
-    landing = deceleration(track.time_s, track.speeds_rads)
-    still, still_kind = _still(settings, track, end_s, landing)
-    window, window_kind = _window(settings, end_s, still, landing)
-    comparator = Comparator(window_s=window, max_lag_s=settings.max_lag_s, lowpass_hz=settings.lowpass_hz)
+    return Landing(Path(bag_path), commands, records, topic_of, live_of, mounts, track, end_s,
+                   deceleration(track.time_s, track.speeds_rads), cut, notes)
+
+
+@dataclass(frozen=True)
+class Windows:
+    """Where the sensors' bias is taken (None: no bias removed) and the compared window, and how each was chosen."""
+
+    still_s: tuple[float, float] | None
+    still_kind: str
+    window_s: tuple[float, float]
+    window_kind: str
+
+
+def windows(landing: Landing, settings: ReplaySettings) -> Windows:
+    still, still_kind = _still(settings, landing.track, landing.end_s, landing.landing)
+    window, window_kind = _window(settings, landing.end_s, still, landing.landing)
+    return Windows(still, still_kind, window, window_kind)
+
+
+@dataclass(frozen=True)
+class Prediction:
+    samples: ModelSamples
+    model: VibrationModel  # after the last sample
+    start: object  # ``model.checkpoint()`` where it started (the observer starts there too)
+
+
+def predict(landing: Landing, config: ModelConfig, settings: ReplaySettings,
+            progress: Progress | None = None) -> Prediction:
+    """The model of ``config`` stepped over the landing's commands to its last IMU sample."""
+    model = replay_model(config, settings, landing.track, landing.origin_ns)
+    start = model.checkpoint()
+    samples = run_model(model, settings, landing.track, landing.end_s, progress or SilentProgress())
+    return Prediction(samples, model, start)
+
+
+def replay(
+    bag_path: str | Path, config: ModelConfig, settings: ReplaySettings, progress: Progress | None = None,
+) -> ReplayResult:
+    """Read the bag, run the model on its commands, and compare every pair of ``settings``."""
+    progress = progress or SilentProgress()
+    landing = read_landing(bag_path, settings, progress)
+    origin_ns = landing.origin_ns
+    predicted = predict(landing, config, settings, progress)
+    prediction = predicted.samples
+    chosen = windows(landing, settings)
+    comparator = Comparator(window_s=chosen.window_s, max_lag_s=settings.max_lag_s, lowpass_hz=settings.lowpass_hz)
     progress.stage("comparing", len(settings.pairs))
-    pairs, failures, notes = [], [], list(unindexed)
+    pairs, failures, notes = [], [], list(landing.notes)
     for done, pair in enumerate(settings.pairs, 1):
-        record = imus[topic_of[pair.sensor]]
-        pair, source, note = bag_mounting(pair, record, mounts)
+        record = landing.record(pair)
+        pair, source, note = bag_mounting(pair, record, landing.mounts)
         notes += [note] if note else []
         try:
-            result = compare_pair(pair, record, prediction, origin_ns, comparator, still, config.gravity, source)
-            if pair.sensor in live_of:
-                live = live_check(live_of[pair.sensor], records[live_of[pair.sensor]], pair, prediction, origin_ns)
+            result = compare_pair(pair, record, prediction, origin_ns, comparator, chosen.still_s, config.gravity,
+                                  source)
+            if pair.sensor in landing.live_of:
+                live_topic = landing.live_of[pair.sensor]
+                live = live_check(live_topic, landing.records[live_topic], pair, prediction, origin_ns)
                 result = dataclasses.replace(result, live=live)
             pairs.append(result)
         except ReplayError as exc:  # one bad sensor must not hide the others' results
@@ -303,11 +370,12 @@ def replay(
     observed = None
     if settings.observer:
         progress.stage("observer", 1)
-        model.restore(start)
-        observed = observe(model, settings.dlpf_cfg,
-                           [p.pair for p in pairs], [imus[topic_of[p.pair.sensor]] for p in pairs], origin_ns,
-                           prediction, window)
+        model = predicted.model
+        model.restore(predicted.start)  # the observer starts where the prediction did
+        observed = observe(model, settings.dlpf_cfg, [p.pair for p in pairs],
+                           [landing.record(p.pair) for p in pairs], origin_ns, prediction, chosen.window_s)
         progress.update(1)
     progress.finish()
-    return ReplayResult(Path(bag_path), origin_ns, window, prediction, commands, tuple(pairs), comparator,
-                        settings, tuple(failures), window_kind, still, still_kind, tuple(notes), observed, cut)
+    return ReplayResult(landing.bag, origin_ns, chosen.window_s, prediction, landing.commands, tuple(pairs),
+                        comparator, settings, tuple(failures), chosen.window_kind, chosen.still_s, chosen.still_kind,
+                        tuple(notes), observed, landing.cut)
