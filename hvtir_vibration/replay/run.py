@@ -337,15 +337,19 @@ def predict(landing: Landing, config: ModelConfig, settings: ReplaySettings,
     return Prediction(samples, model, start)
 
 
-def replay(
-    bag_path: str | Path, config: ModelConfig, settings: ReplaySettings, progress: Progress | None = None,
-) -> ReplayResult:
-    """Read the bag, run the model on its commands, and compare every pair of ``settings``."""
+@dataclass(frozen=True)
+class ComparedLanding:
+    windows: Windows
+    comparator: Comparator
+    pairs: tuple[PairResult, ...]
+    failures: tuple[PairFailure, ...]
+    notes: tuple[str, ...]  # the bag's own notes and where its /tf_static overrode the settings
+
+
+def compare_landing(landing: Landing, prediction: ModelSamples, config: ModelConfig, settings: ReplaySettings,
+                    progress: Progress | None = None) -> ComparedLanding:
+    """Every pair of ``settings`` compared over the landing's windows; ReplayError if none could be."""
     progress = progress or SilentProgress()
-    landing = read_landing(bag_path, settings, progress)
-    origin_ns = landing.origin_ns
-    predicted = predict(landing, config, settings, progress)
-    prediction = predicted.samples
     chosen = windows(landing, settings)
     comparator = Comparator(window_s=chosen.window_s, max_lag_s=settings.max_lag_s, lowpass_hz=settings.lowpass_hz)
     progress.stage("comparing", len(settings.pairs))
@@ -355,11 +359,11 @@ def replay(
         pair, source, note = bag_mounting(pair, record, landing.mounts)
         notes += [note] if note else []
         try:
-            result = compare_pair(pair, record, prediction, origin_ns, comparator, chosen.still_s, config.gravity,
-                                  source)
+            result = compare_pair(pair, record, prediction, landing.origin_ns, comparator, chosen.still_s,
+                                  config.gravity, source)
             if pair.sensor in landing.live_of:
                 live_topic = landing.live_of[pair.sensor]
-                live = live_check(live_topic, landing.records[live_topic], pair, prediction, origin_ns)
+                live = live_check(live_topic, landing.records[live_topic], pair, prediction, landing.origin_ns)
                 result = dataclasses.replace(result, live=live)
             pairs.append(result)
         except ReplayError as exc:  # one bad sensor must not hide the others' results
@@ -367,6 +371,20 @@ def replay(
         progress.update(done)
     if not pairs:
         raise ReplayError("no sensor could be compared: " + "; ".join(f.reason for f in failures))
+    return ComparedLanding(chosen, comparator, tuple(pairs), tuple(failures), tuple(notes))
+
+
+def replay(
+    bag_path: str | Path, config: ModelConfig, settings: ReplaySettings, progress: Progress | None = None,
+) -> ReplayResult:
+    """Read the bag, run the model on its commands, and compare every pair of ``settings``."""
+    progress = progress or SilentProgress()
+    landing = read_landing(bag_path, settings, progress)
+    origin_ns = landing.origin_ns
+    predicted = predict(landing, config, settings, progress)
+    prediction = predicted.samples
+    compared = compare_landing(landing, prediction, config, settings, progress)
+    chosen, comparator, pairs = compared.windows, compared.comparator, compared.pairs
     observed = None
     if settings.observer:
         progress.stage("observer", 1)
@@ -376,6 +394,6 @@ def replay(
                            [landing.record(p.pair) for p in pairs], origin_ns, prediction, chosen.window_s)
         progress.update(1)
     progress.finish()
-    return ReplayResult(landing.bag, origin_ns, chosen.window_s, prediction, landing.commands, tuple(pairs),
-                        comparator, settings, tuple(failures), chosen.window_kind, chosen.still_s, chosen.still_kind,
-                        tuple(notes), observed, landing.cut)
+    return ReplayResult(landing.bag, origin_ns, chosen.window_s, prediction, landing.commands, pairs,
+                        comparator, settings, compared.failures, chosen.window_kind, chosen.still_s, chosen.still_kind,
+                        compared.notes, observed, landing.cut)
