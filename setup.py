@@ -35,6 +35,8 @@ setup(
     extras_require={
         "test": ["pytest>=7", "ruff>=0.4"],
         "plot": ["matplotlib>=3.6"],
+        # fleet runs on Dask (replay --workers / --scheduler); the fleet tests pass on 2024.1.1 and 2026.11.0
+        "fleet": ["dask[distributed]>=2024.1.1"],
     },
     zip_safe=True,
     maintainer="hvtir_vibration maintainers",

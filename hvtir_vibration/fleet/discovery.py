@@ -1,0 +1,54 @@
+"""Which bags a ``replay`` argument names: one bag, every bag in a folder, or every bag a glob matches.
+
+A rosbag2 bag is a folder holding ``metadata.yaml`` or a storage file (``.mcap``, ``.db3``), or
+such a file itself.  A folder of bags is searched one level down only: bags sit side by side,
+and a bag's own folder is never searched for more (a glob with ``**`` reaches deeper trees).
+"""
+from __future__ import annotations
+
+import glob
+from dataclasses import dataclass
+from pathlib import Path
+
+from hvtir_vibration.fleet.errors import FleetError
+
+STORAGE_SUFFIXES = (".mcap", ".db3")
+
+
+@dataclass(frozen=True)
+class BagSet:
+    """The bags named by one argument, in sorted order; ``fleet`` when it named a folder of bags or a glob."""
+
+    bags: tuple[Path, ...]
+    fleet: bool
+
+
+def is_bag(path: Path) -> bool:
+    """A rosbag2 bag folder, or a bare storage file."""
+    if path.is_file():
+        return path.suffix in STORAGE_SUFFIXES
+    if not path.is_dir():
+        return False
+    return (path / "metadata.yaml").is_file() or any(
+        child.is_file() and child.suffix in STORAGE_SUFFIXES for child in path.iterdir())
+
+
+def find_bags(target: str | Path) -> BagSet:
+    """The bags ``target`` names.
+
+    A path that is a bag, or that exists but holds no bag, or does not exist and is no glob,
+    is one bag as ``replay`` has always read it (replay's own errors then say what is wrong
+    with it); a folder holding bags is a fleet of them; anything else is a glob pattern.
+    """
+    path = Path(target)
+    if path.exists() or not glob.has_magic(str(target)):
+        if path.is_dir() and not is_bag(path):
+            bags = tuple(sorted(child for child in path.iterdir() if child.is_dir() and is_bag(child)))
+            if bags:
+                return BagSet(bags, fleet=True)
+        return BagSet((path,), fleet=False)
+    bags = tuple(sorted(Path(p) for p in glob.glob(str(target), recursive=True) if is_bag(Path(p))))
+    if not bags:
+        raise FleetError(f"no rosbag2 bag matches {str(target)!r} (a folder with metadata.yaml, .mcap or .db3 "
+                         "files, or such a file)")
+    return BagSet(bags, fleet=True)
