@@ -1,7 +1,8 @@
 """``replay BAG``: the model on a landing bag's rotor commands, compared with its IMUs.
 
 Writes report.txt, metrics.json, metrics.csv, a result bag (mcap) and, with the ``plot``
-extra, PNG figures into ``--out``.
+extra, PNG figures into ``--out``.  A folder of bags or a glob is a fleet run instead
+(``replay_fleet``: a report across the bags, in this process or on Dask).
 """
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from hvtir_vibration.commands import replay_fleet
 from hvtir_vibration.paths import shipped_config
 
 DEFAULT_CONFIG = "hvtir_lab.yaml"
@@ -32,7 +34,9 @@ def _dlpf(text: str) -> int | None:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("bag", type=Path, help="rosbag2 bag: a directory, or a .mcap or .db3 file")
+    parser.add_argument("bag", type=Path,
+                        help="rosbag2 bag: a directory, or a .mcap or .db3 file; or a folder of bags or a quoted glob "
+                             "(a fleet run)")
     parser.add_argument("--config", type=Path, default=shipped_config(DEFAULT_CONFIG),
                         help="model config YAML (default: the shipped %(default)s)")
     parser.add_argument("--settings", type=Path, default=shipped_config("replay.yaml"),
@@ -61,6 +65,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--lowpass", type=float, metavar="HZ", help="extra low-pass on both signals, Hz")
     parser.add_argument("--no-plots", action="store_true", help="do not draw figures")
     parser.add_argument("--no-bag", action="store_true", help="do not write the result bag")
+    replay_fleet.add_engine_arguments(parser)
 
 
 def _settings(args: argparse.Namespace):  # noqa: ANN202 - ReplaySettings
@@ -96,6 +101,7 @@ def _settings(args: argparse.Namespace):  # noqa: ANN202 - ReplaySettings
 def run(args: argparse.Namespace) -> int:
     import shutil
 
+    from hvtir_vibration.fleet.discovery import find_bags
     from hvtir_vibration.model import load_config
     from hvtir_vibration.replay.errors import ReplayError
     from hvtir_vibration.replay.progress import progress_for
@@ -104,6 +110,9 @@ def run(args: argparse.Namespace) -> int:
 
     config = load_config(args.config)
     settings = _settings(args)
+    found = find_bags(args.bag)
+    if found.fleet or args.workers or args.scheduler:
+        return replay_fleet.run(args, found.bags, config, settings)
     out_dir = args.out or Path(f"replay_{args.bag.resolve().name}")
     result_bag = out_dir / RESULT_BAG
     if not args.no_bag and result_bag.exists() and not args.overwrite:

@@ -1,0 +1,83 @@
+"""The fleet half of ``replay``: a folder of bags or a glob, in this process or on Dask.
+
+Not a command of its own: ``replay`` hands over to :func:`run` when its argument names several
+bags or ``--workers`` / ``--scheduler`` is given.  ``add_engine_arguments`` defines those two
+options for any command that maps per-bag work over a cluster.
+
+Writes into ``--out``: ``fleet.csv`` (a row per bag and sensor), ``fleet_summary.csv``
+(median and quartiles per sensor and metric), ``fleet_report.txt``, ``fleet_metrics.png``
+(with the ``plot`` extra) and ``results/<key>.json``, each replayed bag's record, which a
+re-run with the same bags, config, settings and package version reads instead of replaying.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from collections import Counter
+from pathlib import Path
+
+RESULTS = "results"
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number of workers >= 1, got {text!r}")
+    return value
+
+
+def add_engine_arguments(parser: argparse.ArgumentParser) -> None:
+    engine = parser.add_mutually_exclusive_group()
+    engine.add_argument("--workers", type=_positive, metavar="N",
+                        help="run the bags on a local Dask cluster of N worker processes (the 'fleet' extra)")
+    engine.add_argument("--scheduler", metavar="ADDR",
+                        help="run the bags on the Dask cluster whose scheduler is at ADDR, e.g. tcp://host:8786")
+
+
+def default_out(target: Path) -> Path:
+    """``./replay_<folder>`` for a folder of bags, ``./replay_fleet`` for a glob."""
+    return Path(f"replay_{target.resolve().name}") if target.is_dir() else Path("replay_fleet")
+
+
+def run(args: argparse.Namespace, bags: tuple[Path, ...], config, settings) -> int:  # noqa: ANN001
+    from hvtir_vibration.fleet.cache import ResultCache
+    from hvtir_vibration.fleet.record import BagRecord
+    from hvtir_vibration.fleet.replay import replay_fleet
+    from hvtir_vibration.fleet.report import aggregates, text_report, write_aggregates_csv, write_csv
+    from hvtir_vibration.fleet.runner import dask_client
+
+    out_dir = args.out or default_out(args.bag)
+    seen: Counter[str] = Counter()  # ok, failed, cached
+
+    def progress(record: BagRecord, what: str, seconds: float) -> None:  # one line per bag, as it is done
+        seen[what] += 1
+        done = sum(seen.values())
+        detail = f"{seconds:.2f} s" if what != "cached" else "already in the results cache"
+        if record.reason:
+            detail = record.reason
+        print(f"[{done:>{len(str(len(bags)))}}/{len(bags)}] {what:<6} {record.bag}: {detail}", file=sys.stderr,
+              flush=True)
+
+    with dask_client(args.workers, args.scheduler) as client:
+        records = replay_fleet(bags, config, settings, ResultCache(out_dir / RESULTS), client, progress)
+    text = text_report(records, seen["cached"])
+    print(text)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = [write_csv(records, out_dir / "fleet.csv"),
+               write_aggregates_csv(aggregates(records), out_dir / "fleet_summary.csv")]
+    (out_dir / "fleet_report.txt").write_text(text + "\n")
+    written.append(out_dir / "fleet_report.txt")
+    if not args.no_plots:
+        from hvtir_vibration.fleet.plots import write_fleet_plot
+        from hvtir_vibration.replay.plots import plots_available
+
+        if plots_available():
+            written.append(write_fleet_plot(records, out_dir / "fleet_metrics.png"))
+        else:
+            print('plots skipped: matplotlib is not installed (pip install "hvtir_vibration[plot]")')
+    print("wrote " + ", ".join(str(p) for p in written))
+    failed = any(r.reason or any(s.reason for s in r.sensors) for r in records)
+    return 2 if failed else 0
