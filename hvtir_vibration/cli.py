@@ -20,6 +20,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "modes": ("modes", "natural frequencies and static deflection/contact forces"),
     "bringup": ("bringup", "start the ROS 2 nodes in one process (needs rclpy); --simulated for a desk dry run"),
     "replay": ("replay", "run the model on a landing bag's rotor commands and compare with its IMUs"),
+    "identify": ("identify", "fit model parameters to landing bags, with intervals and a held-out check"),
     "make-sample-bag": ("make_sample_bag", "write the synthetic landing bag (bit for bit from a seed)"),
 }
 

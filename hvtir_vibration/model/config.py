@@ -5,10 +5,13 @@ YAML files under ``config/``.  Values are validated on load; see ``schema.build`
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+import yaml
 
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model.schema import build, non_negative, positive
@@ -152,3 +155,17 @@ def config_from_dict(data: Any) -> ModelConfig:
 def load_config(path: str | Path) -> ModelConfig:
     """Read and validate a model config YAML; every problem is a ConfigError naming the key."""
     return load_yaml(path, "model config", config_from_dict)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def config_to_yaml(config: ModelConfig, comment: str = "") -> str:
+    """``config`` as a model YAML that :func:`load_config` reads back to an equal config; ``comment`` heads it."""
+    header = "".join(f"# {line}\n" if line else "#\n" for line in comment.splitlines())
+    return header + yaml.safe_dump(_plain(dataclasses.asdict(config)), sort_keys=False)

@@ -1,0 +1,72 @@
+"""``identify BAG [BAG ...] --fit KEY[,KEY...]``: fit model parameters to landing bags.
+
+Writes identify_report.txt, identify.json, fitted_model.yaml (unless validation says the
+fit is worse than the nominal model) and, with the ``plot`` extra, figures into ``--out``.
+The fitted YAML is a model config like the shipped ones: ``replay --config``,
+``model_node``'s and ``observer_node``'s ``model_config`` take it.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from hvtir_vibration.commands.replay_options import add_settings_arguments, replay_settings
+
+#: exit status when validation refused the fit (the report says why)
+REFUSED = 3
+
+NUISANCE_CHOICES = {"none": (), "bias": ("bias",), "gain": ("gain",), "gain,bias": ("gain", "bias")}
+
+
+def _keys(text: str) -> list[str]:
+    keys = [k.strip() for k in text.split(",") if k.strip()]
+    if not keys:
+        raise argparse.ArgumentTypeError("name at least one model key, e.g. contact.stiffness")
+    return keys
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("bags", type=Path, nargs="+", help="landing bags (rosbag2 directories or files)")
+    parser.add_argument("--fit", type=_keys, required=True, metavar="KEY[,KEY...]",
+                        help="model config keys to fit as scale factors, e.g. rotors.unbalance_amplitude,"
+                             "contact.stiffness,contact.damping,robot.gripper_arm.damping,line.segment_stiffness,"
+                             "line.segment_damping,robot.hang_depth")
+    parser.add_argument("--nuisance", choices=list(NUISANCE_CHOICES), default="bias",
+                        help="per sensor and bag, solved alongside: its bias, its gain, both or none "
+                             "(default %(default)s; a free gain hides an overall amplitude such as the unbalance)")
+    parser.add_argument("--out", type=Path, default=Path("identify_out"), metavar="DIR",
+                        help="output directory (default: %(default)s)")
+    parser.add_argument("--max-iterations", type=int, default=30, metavar="N",
+                        help="most residual evaluations of the optimiser (default %(default)s)")
+    parser.add_argument("--no-plots", action="store_true", help="do not draw figures")
+    add_settings_arguments(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from hvtir_vibration.identify.report import text_report, write_reports
+    from hvtir_vibration.identify.run import identify
+    from hvtir_vibration.model import load_config
+
+    base = load_config(args.config)
+    settings = dataclasses.replace(replay_settings(args), observer=False)
+    result = identify(args.bags, base, settings, args.fit, NUISANCE_CHOICES[args.nuisance],
+                      max_iterations=args.max_iterations)
+    text = text_report(result, args.config)
+    print(text)
+    written = write_reports(result, args.out, text, args.config)
+    if not args.no_plots:
+        from hvtir_vibration.identify.plots import write_plots
+        from hvtir_vibration.replay.plots import plots_available
+
+        if plots_available():
+            written += write_plots(result, args.out)
+        else:
+            print('plots skipped: matplotlib is not installed (pip install "hvtir_vibration[plot]")')
+    print("wrote " + ", ".join(str(p) for p in written))
+    if not result.accepted:
+        print(f"error: {result.verdict}", file=sys.stderr)
+        return REFUSED
+    return 0

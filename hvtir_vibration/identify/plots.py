@@ -1,0 +1,60 @@
+"""identify's figures (the ``plot`` extra): each bag's fit before and after, and the residuals' spectra.
+
+A fit that took the model's error out leaves residuals as flat as the sensor's noise; a
+peak left in a spectrum is a mode the fitted parameters cannot reach.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from scipy import signal
+
+from hvtir_vibration.identify.problem import PairFit
+from hvtir_vibration.identify.run import IdentifyResult
+from hvtir_vibration.replay.plots import _pyplot, _save
+
+
+def write_plots(result: IdentifyResult, out_dir: Path) -> list[Path]:
+    plt = _pyplot()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = [_fit_figure(before, after, plt, out_dir / f"fit_{before.bag}.png")
+             for before, after in zip(result.fit.nominal, result.fit.fitted)]
+    paths.append(_spectra_figure(result, plt, out_dir / "residual_spectra.png"))
+    return paths
+
+
+def _fit_figure(before, after, plt, path: Path) -> Path:  # noqa: ANN001 - BagFit, BagFit, pyplot
+    fig, axes = plt.subplots(len(before.pairs), 1, figsize=(10, 2.6 * len(before.pairs)), sharex=True, squeeze=False)
+    for ax, nominal, fitted in zip(axes[:, 0], before.pairs, after.pairs):
+        ax.plot(nominal.stamp_s, nominal.measured, lw=0.6, color="tab:orange", label="measured")
+        ax.plot(nominal.stamp_s, nominal.predicted, lw=0.7, color="0.5", label=f"nominal (RMS {nominal.rms:.2f})")
+        ax.plot(fitted.stamp_s, fitted.predicted, lw=0.8, color="tab:blue", label=f"fitted (RMS {fitted.rms:.2f})")
+        ax.set(ylabel=f"{nominal.sensor} (m/s²)")
+        ax.legend(loc="upper right", fontsize="small")
+    axes[-1, 0].set_xlabel("time since first command (s)")
+    fig.suptitle(f"{before.bag}: vertical vibration over the landing window (RMS of residual in noise units)")
+    return _save(fig, plt, path)
+
+
+def _spectrum(pair: PairFit) -> tuple[np.ndarray, np.ndarray]:
+    rate = 1.0 / float(np.median(np.diff(pair.stamp_s)))
+    residual = pair.measured - pair.predicted
+    return signal.welch(residual, fs=rate, nperseg=min(1024, residual.size))
+
+
+def _spectra_figure(result: IdentifyResult, plt, path: Path) -> Path:  # noqa: ANN001 - pyplot
+    sensors = [p.sensor for p in result.fit.nominal[0].pairs]
+    fig, axes = plt.subplots(len(sensors), 1, figsize=(10, 2.6 * len(sensors)), sharex=True, squeeze=False)
+    for index, (ax, sensor) in enumerate(zip(axes[:, 0], sensors)):
+        for before, after in zip(result.fit.nominal, result.fit.fitted):
+            if index >= len(before.pairs):
+                continue
+            for bag_fit, style, label in ((before.pairs[index], "--", "nominal"), (after.pairs[index], "-", "fitted")):
+                f, power = _spectrum(bag_fit)
+                ax.semilogy(f, power, style, lw=0.8, label=f"{before.bag} {label}")
+        ax.set(ylabel=f"{sensor} (m²/s⁴/Hz)")
+        ax.legend(loc="upper right", fontsize="x-small")
+    axes[-1, 0].set_xlabel("frequency (Hz)")
+    fig.suptitle("power spectral density of the residual (measured - predicted), Welch")
+    return _save(fig, plt, path)

@@ -1,0 +1,83 @@
+"""``identify``: bags in, a fitted model config and the evidence for it out.
+
+Reads each bag once (``replay.run.read_landing``, the same pairing, windows, lag and DLPF
+as replay), fits the named keys jointly (``identify.fit``), checks the fit on bags it did
+not see (leave one bag out) and scores every bag before and after with replay's metrics.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from hvtir_vibration.compare import PairMetrics
+from hvtir_vibration.identify.fit import FitResult, HeldOut, Mapper, fit, leave_one_bag_out, sequential
+from hvtir_vibration.identify.problem import NUISANCES, BagProblem, bag_problem
+from hvtir_vibration.model import ModelConfig
+from hvtir_vibration.replay.run import compare_landing, predict, read_landing
+from hvtir_vibration.replay.settings import ReplaySettings
+
+#: sensor -> its replay metrics, for one bag and one config
+BagMetrics = dict[str, PairMetrics]
+
+
+@dataclass(frozen=True)
+class IdentifyResult:
+    bags: tuple[Path, ...]
+    fit: FitResult
+    held_out: tuple[HeldOut, ...]  # empty with one bag
+    before: tuple[BagMetrics, ...]  # per bag, the nominal config
+    after: tuple[BagMetrics, ...]  # per bag, the fitted config
+    nuisances: tuple[str, ...]
+
+    @property
+    def validation(self) -> tuple[float, float] | None:
+        """Mean held-out residual RMS (nominal, fitted); None with one bag."""
+        if not self.held_out:
+            return None
+        n = len(self.held_out)
+        return sum(h.rms_nominal for h in self.held_out) / n, sum(h.rms_fitted for h in self.held_out) / n
+
+    @property
+    def accepted(self) -> bool:
+        """False when the fit made the error on bags it did not see worse than the nominal model's."""
+        validation = self.validation
+        return validation is None or validation[1] <= validation[0]
+
+    @property
+    def verdict(self) -> str:
+        validation = self.validation
+        if validation is None:
+            return ("one bag: no out-of-sample check; the fit can only be as good as the fitted bag is typical "
+                    "(give several bags to validate it)")
+        nominal, fitted = validation
+        if not self.accepted:
+            return (f"the fit makes the error on held-out bags worse ({fitted:.3f} > {nominal:.3f} noise RMS): "
+                    "keep the nominal model; no fitted config is written")
+        return f"the fit lowers the error on held-out bags from {nominal:.3f} to {fitted:.3f} noise RMS"
+
+
+def _problem(task: tuple[Path, ModelConfig, ReplaySettings, tuple[str, ...]]) -> BagProblem:
+    bag, base, settings, nuisances = task
+    return bag_problem(read_landing(bag, settings), base, settings, nuisances)
+
+
+def _metrics(task: tuple[BagProblem, ModelConfig]) -> BagMetrics:
+    problem, config = task
+    prediction = predict(problem.landing, config, problem.settings).samples
+    compared = compare_landing(problem.landing, prediction, config, problem.settings)
+    return {result.pair.sensor: result.metrics for result in compared.pairs}
+
+
+def identify(bags: Sequence[Path], base: ModelConfig, settings: ReplaySettings, keys: Sequence[str],
+             nuisances: Sequence[str] = ("bias",), mapper: Mapper = sequential,
+             max_iterations: int = 30) -> IdentifyResult:
+    """Fit ``keys`` to ``bags`` jointly, validate, and score before and after."""
+    chosen = tuple(n for n in NUISANCES if n in nuisances)
+    problems = mapper(_problem, [(Path(b), base, settings, chosen) for b in bags])
+    joint = fit(problems, base, keys, mapper, max_iterations=max_iterations)
+    held_out = leave_one_bag_out(problems, base, keys, joint, mapper, max_iterations)
+    scored = mapper(_metrics, [(p, c) for c in (base, joint.config) for p in problems])
+    n = len(problems)
+    return IdentifyResult(tuple(Path(b) for b in bags), joint, held_out, tuple(scored[:n]), tuple(scored[n:]),
+                          chosen)

@@ -1,0 +1,120 @@
+"""identify: parameters of a known offset model come back from synthetic landings, or are said not to.
+
+The bags are synthetic (``replay.samplebag``): the lab model with known factors on some
+keys, measured through the MPU6050 sensor model, shortened to keep the fits quick.
+"""
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from hvtir_vibration.cli import main
+from hvtir_vibration.errors import ConfigError
+from hvtir_vibration.identify.fit import HeldOut, checked_keys
+from hvtir_vibration.identify.run import identify
+from hvtir_vibration.model import load_config
+from hvtir_vibration.model.offsets import apply_offsets
+from hvtir_vibration.paths import shipped_config
+from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
+from hvtir_vibration.replay.settings import load_settings
+
+LAB = shipped_config("hvtir_lab.yaml")
+SAMPLE_BAG = Path(__file__).resolve().parents[1] / "bags" / "landing_synthetic"
+TRUTH = {"rotors.unbalance_amplitude": 1.2, "line.segment_stiffness": 0.8}
+
+
+def _settings():  # noqa: ANN202 - ReplaySettings
+    return dataclasses.replace(load_settings(shipped_config("replay.yaml")), observer=False)
+
+
+def _short_bag(path: Path, seed: int, truth: dict[str, float]) -> Path:
+    """A synthetic landing of the lab model with ``truth`` factors and exact sensor gains, 2.4 s long."""
+    sensors = tuple(dataclasses.replace(s, vertical_gain_error=0.0) for s in SampleBagRecipe().sensors)
+    recipe = SampleBagRecipe(seed=seed, extra_hover_s=0.6, landing_hold_s=0.3, landing_ramp_s=1.0,
+                             landing_stopped_s=0.5, perturbation=tuple(truth.items()), sensors=sensors)
+    write_sample_bag(path, recipe, LAB)
+    return path
+
+
+@pytest.fixture(scope="module")
+def two_landings(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
+    folder = tmp_path_factory.mktemp("identify")
+    return [_short_bag(folder / f"landing_{seed}", seed, TRUTH) for seed in (1, 2)]
+
+
+@pytest.fixture(scope="module")
+def joint(two_landings: list[Path]):  # noqa: ANN201 - IdentifyResult
+    return identify(two_landings, load_config(LAB), _settings(), list(TRUTH))
+
+
+def test_identifiable_parameters_come_back_within_5_percent(joint) -> None:  # noqa: ANN001
+    assert joint.fit.converged
+    for estimate in joint.fit.estimates:
+        true = TRUTH[estimate.key]
+        assert estimate.identifiable, estimate.why_not
+        assert estimate.factor == pytest.approx(true, rel=0.05)
+        low, high = estimate.interval95
+        assert low <= true * estimate.nominal <= high
+
+
+def test_the_fit_explains_the_landings_down_to_the_sensor_noise(joint) -> None:  # noqa: ANN001
+    assert joint.fit.cost_nominal > 2.0  # the nominal model is visibly wrong
+    assert joint.fit.cost_fitted < 1.1  # residuals of about the datasheet noise: nothing left to explain
+
+
+def test_every_bag_is_validated_by_a_fit_of_the_others(joint, two_landings: list[Path]) -> None:  # noqa: ANN001
+    assert [h.bag for h in joint.held_out] == [b.name for b in two_landings]
+    assert all(h.rms_fitted < h.rms_nominal for h in joint.held_out)
+    assert joint.accepted
+    for before, after in zip(joint.before, joint.after):
+        for sensor, metrics in before.items():
+            assert abs(after[sensor].max_ratio) < abs(metrics.max_ratio)
+
+
+def test_a_fit_that_is_worse_on_held_out_bags_is_refused(joint) -> None:  # noqa: ANN001
+    worse = dataclasses.replace(joint, held_out=(HeldOut("a", 1.0, 1.5), HeldOut("b", 1.0, 0.9)))
+    assert not worse.accepted
+    assert "keep the nominal model" in worse.verdict
+
+
+def test_a_parameter_the_data_cannot_pin_down_is_reported_as_such() -> None:
+    # the shipped sample bag: its contact stiffness is 20 % off, but the nominal model already
+    # explains the landing to within the sensors' noise, so the stiffness is not determined
+    result = identify([SAMPLE_BAG], load_config(LAB), _settings(), ["contact.stiffness"])
+    (estimate,) = result.fit.estimates
+    assert not estimate.identifiable
+    assert "interval" in estimate.why_not or "bound" in estimate.why_not
+    assert result.held_out == ()
+    assert "no out-of-sample check" in result.verdict
+
+
+def test_keys_are_checked_before_any_model_runs() -> None:
+    lab = load_config(LAB)
+    with pytest.raises(ConfigError, match="no key 'contact.stifness'"):
+        checked_keys(lab, ["contact.stifness"])
+    with pytest.raises(ConfigError, match="a count"):
+        checked_keys(lab, ["line.segments"])
+    with pytest.raises(ConfigError, match="nothing to fit"):
+        checked_keys(lab, [])
+
+
+def test_cli_writes_a_fitted_config_that_loads_as_a_model_config(tmp_path: Path, two_landings: list[Path],
+                                                                  capsys: pytest.CaptureFixture) -> None:
+    out = tmp_path / "out"
+    # a few iterations: this is about the files, the fits are tested above
+    code = main(["identify", str(two_landings[0]), "--fit", "rotors.unbalance_amplitude",
+                 "--out", str(out), "--no-plots", "--max-iterations", "3"])
+    assert code == 0
+    assert "rotors.unbalance_amplitude" in capsys.readouterr().out
+    fitted = load_config(out / "fitted_model.yaml")
+    factor = fitted.rotors.unbalance_amplitude / load_config(LAB).rotors.unbalance_amplitude
+    assert fitted == apply_offsets(load_config(LAB), [f"rotors.unbalance_amplitude*={factor!r}"])
+    assert (out / "identify.json").is_file() and (out / "identify_report.txt").is_file()
+
+
+def test_cli_names_a_bad_key_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    code = main(["identify", str(SAMPLE_BAG), "--fit", "contact.stifness", "--out", str(tmp_path)])
+    assert code == 2
+    assert capsys.readouterr().err.strip().count("\n") == 0
