@@ -191,3 +191,19 @@ def test_a_closed_bus_fails_until_reopened():
         chip.read_byte_data(ADDR, Register.WHO_AM_I)
     assert caught.value.errno == errno.EBADF
     assert chip.open().read_byte_data(ADDR, Register.WHO_AM_I) == 0x68
+
+
+def test_a_bus_with_a_clock_holds_each_transfer_for_its_wire_time():
+    clock = ManualClock()
+    chip = Mpu6050Emulator(at_rest(), clock=clock)
+    bus = EmulatedBus([chip], bus_hz=400e3, sleep=clock.sleep)
+    bus.read_byte_data(ADDR, Register.WHO_AM_I)
+    assert clock() == pytest.approx(4 * 9 / 400e3)  # address, register, address, data: 9 bits a byte
+    bus.read_i2c_block_data(ADDR, Register.ACCEL_XOUT_H, 6)
+    assert clock() == pytest.approx((4 + 9) * 9 / 400e3)
+    start = clock()
+    pointer, data = i2c_msg.write(ADDR, [Register.FIFO_R_W]), i2c_msg.read(ADDR, 60)
+    bus.i2c_rdwr(pointer, data)
+    assert clock() - start == pytest.approx((2 + 61) * 9 / 400e3)  # ten accel samples: 1.4 ms at 400 kHz
+    with pytest.raises(Mpu6050ConfigError, match="bus clock"):
+        EmulatedBus([chip], bus_hz=-1.0)

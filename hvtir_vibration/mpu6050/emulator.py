@@ -89,10 +89,26 @@ def _bus_error(code: int, detail: str = "") -> OSError:
     return OSError(code, os.strerror(code) + (f" ({detail})" if detail else ""))
 
 
+#: Bits on the wire per byte: 8 data bits and the acknowledge.
+I2C_BITS_PER_BYTE = 9
+
+
 class _SmbusMethods(abc.ABC):
-    """The ``smbus2.SMBus`` methods the driver uses, on top of :meth:`_chip_at`."""
+    """The ``smbus2.SMBus`` methods the driver uses, on top of :meth:`_chip_at`.
+
+    With a ``bus_hz`` > 0 each transfer also takes the time its bytes take on the wire at
+    that clock (address, register and data bytes, 9 bits each), slept while the caller
+    waits, as the kernel's I2C ioctl blocks: on a robot a FIFO read of 10 samples at
+    400 kHz takes about 1.6 ms, and whatever thread reads holds still meanwhile.
+    """
 
     _closed = False
+    bus_hz = 0.0  # 0: transfers take no time
+    _bus_sleep: Callable[[float], None] = staticmethod(time.sleep)
+
+    def _hold_bus(self, wire_bytes: int) -> None:
+        if self.bus_hz > 0.0:
+            self._bus_sleep(I2C_BITS_PER_BYTE * wire_bytes / self.bus_hz)
 
     @abc.abstractmethod
     def _chip_at(self, address: int) -> Mpu6050Emulator:
@@ -108,12 +124,15 @@ class _SmbusMethods(abc.ABC):
     def read_byte_data(self, i2c_addr: int, register: int, force: bool | None = None) -> int:
         chip = self._begin(i2c_addr)
         chip.point_at(register)
-        return chip.read(1)[0]
+        value = chip.read(1)[0]
+        self._hold_bus(4)  # address, register, address, data
+        return value
 
     def write_byte_data(self, i2c_addr: int, register: int, value: int, force: bool | None = None) -> None:
         chip = self._begin(i2c_addr)
         chip.point_at(register)
         chip.write(bytes([value & 0xFF]))
+        self._hold_bus(3)
 
     def read_i2c_block_data(
         self, i2c_addr: int, register: int, length: int, force: bool | None = None
@@ -122,7 +141,9 @@ class _SmbusMethods(abc.ABC):
             raise ValueError(f"Desired block length over {I2C_SMBUS_BLOCK_MAX} bytes")
         chip = self._begin(i2c_addr)
         chip.point_at(register)
-        return list(chip.read(length))
+        data = list(chip.read(length))
+        self._hold_bus(3 + length)
+        return data
 
     def write_i2c_block_data(
         self, i2c_addr: int, register: int, data: Iterable[int], force: bool | None = None
@@ -133,6 +154,7 @@ class _SmbusMethods(abc.ABC):
         chip = self._begin(i2c_addr)
         chip.point_at(register)
         chip.write(payload)
+        self._hold_bus(2 + len(payload))
 
     def i2c_rdwr(self, *i2c_msgs: i2c_msg) -> None:
         """Combined transfer: a write sets the register pointer (first byte) and writes the rest."""
@@ -146,6 +168,7 @@ class _SmbusMethods(abc.ABC):
                 if payload:
                     chip.point_at(payload[0])
                     chip.write(payload[1:])
+        self._hold_bus(sum(1 + m.len for m in i2c_msgs))
 
     def close(self) -> None:
         self._closed = True
@@ -385,9 +408,14 @@ class Mpu6050Emulator(_SmbusMethods):
 
 
 class EmulatedBus(_SmbusMethods):
-    """One I2C bus carrying several emulated chips, routed by address."""
+    """One I2C bus carrying several emulated chips, routed by address; ``bus_hz`` > 0: transfers take their time."""
 
-    def __init__(self, chips: Iterable[Mpu6050Emulator]):
+    def __init__(self, chips: Iterable[Mpu6050Emulator], *, bus_hz: float = 0.0,
+                 sleep: Callable[[float], None] = time.sleep):
+        if not (math.isfinite(bus_hz) and bus_hz >= 0.0):
+            raise Mpu6050ConfigError(f"emulated bus clock must be >= 0 Hz, got {bus_hz!r}")
+        self.bus_hz = float(bus_hz)
+        self._bus_sleep = sleep
         self._chips: dict[int, Mpu6050Emulator] = {}
         for chip in chips:
             if chip.address in self._chips:
