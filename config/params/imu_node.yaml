@@ -13,6 +13,7 @@ imu_node:
     model_config: ""            # simulated source: model config (empty: shipped lab config)
     simulated_offsets: ["rotors.unbalance_amplitude*=1.2", "contact.stiffness*=0.9"]
     simulated_seed: 1
+    simulated_bus_hz: 400000.0  # Hz; emulated transfers take their I2C wire time, as on the robot (0: none)
     gripper:
       bus: 1
       address: 104

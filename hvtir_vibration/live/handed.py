@@ -1,6 +1,7 @@
 """Samples handed from a publishing node to a consumer in the same process, without DDS."""
 from __future__ import annotations
 
+import threading
 from collections import deque
 
 import numpy as np
@@ -10,19 +11,25 @@ class HandedSamples:
     """Samples an :class:`EncodedStream` of the same process handed over, kept as a keep-last reader keeps them.
 
     Like the DDS reader it replaces, it keeps the last ``depth`` samples; unlike it, it
-    counts what it dropped.  ROS-free, so that CI tests it.
+    counts what it dropped.  The publisher may hand from another thread (``imu_node``'s bus
+    readers), hence the lock.  ROS-free, so that CI tests it.
     """
 
     def __init__(self, depth: int):
         self.depth = depth
         self.dropped = 0
+        self._lock = threading.Lock()
         self._stamps: deque[np.ndarray] = deque()
         self._values: deque[np.ndarray] = deque()
         self._count = 0
 
     def put(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
-        self._stamps.append(np.array(stamps_ns, dtype=np.int64))
-        self._values.append(np.array(values, dtype=float))
+        with self._lock:
+            self._put(np.array(stamps_ns, dtype=np.int64), np.array(values, dtype=float))
+
+    def _put(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+        self._stamps.append(stamps_ns)
+        self._values.append(values)
         self._count += len(stamps_ns)
         while self._count > self.depth:
             excess = self._count - self.depth
@@ -40,10 +47,11 @@ class HandedSamples:
 
     def take_all(self) -> tuple[np.ndarray, np.ndarray] | None:
         """(stamps (K,) ns, values (K, n)) of every sample held, oldest first; None when empty."""
-        if not self._stamps:
-            return None
-        stamps, values = np.concatenate(self._stamps), np.concatenate(self._values)
-        self._stamps.clear()
-        self._values.clear()
-        self._count = 0
+        with self._lock:
+            if not self._stamps:
+                return None
+            stamps, values = np.concatenate(self._stamps), np.concatenate(self._values)
+            self._stamps.clear()
+            self._values.clear()
+            self._count = 0
         return stamps, values

@@ -9,6 +9,7 @@ stamps from the driver (seconds of the driver's clock), mapped to ROS time by th
 """
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -112,6 +113,8 @@ class SensorPoller:
         self.delay = DelayMeter()
         self.last_stamp_ns: int | None = None
         self.calibration_run: CalibrationRun | None = None
+        #: held by whoever uses the sensor: its bus reader polls it, the node reads its status
+        self.lock = threading.Lock()
         self._load_calibration()
 
     def _load_calibration(self) -> None:

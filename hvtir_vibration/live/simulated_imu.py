@@ -12,6 +12,7 @@ keep sub-microsecond resolution there, not at 1.7e9 s).
 """
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
 
 import numpy as np
@@ -35,10 +36,13 @@ class TruthModel:
 
     The stepped samples are kept in one array (times (K,) s, forces (K, q)), the last
     ``TRUTH_HISTORY_S`` of them: every emulated transaction asks for a few new times, and
-    re-joining a history of chunks per question cost more than the model itself.
+    re-joining a history of chunks per question cost more than the model itself.  The
+    chips of each bus ask from their bus's reader thread, the node hands in commands from
+    its own: ``lock`` serialises them (hold it around ``stepper.on_command``/``on_contact``).
     """
 
     def __init__(self, stepper: ModelStepper, epoch_ns: int):
+        self.lock = threading.Lock()
         self.stepper = stepper
         self.epoch_ns = int(epoch_ns)
         names = stepper.model.imu_names
@@ -68,11 +72,12 @@ class TruthModel:
     def vertical_specific_force(self, point: str, t_s: np.ndarray) -> np.ndarray:
         """m/s², +g at rest, at emulator times ``t_s``; held at the ends of the stepped span."""
         t_s = np.asarray(t_s, dtype=float)
-        if t_s.size:
-            self._advance(float(t_s.max()))
-        if self._times.size == 0:
-            return np.full(t_s.shape, self.stepper.model.config.gravity)
-        return np.interp(t_s, self._times, self._forces[:, self._columns[point]])
+        with self.lock:
+            if t_s.size:
+                self._advance(float(t_s.max()))
+            if self._times.size == 0:
+                return np.full(t_s.shape, self.stepper.model.config.gravity)
+            return np.interp(t_s, self._times, self._forces[:, self._columns[point]])
 
 
 def emulated_drivers(
@@ -81,11 +86,13 @@ def emulated_drivers(
     clock_s: Callable[[], float],
     sleep: Callable[[float], None],
     seed: int,
+    bus_hz: float = 0.0,
 ) -> tuple[dict[str, Callable[[], Mpu6050]], dict[str, Mpu6050Emulator]]:
     """For each sensor, a factory of a configured driver reading its emulated chip, and the chips.
 
     ``clock_s`` and ``sleep`` are shared by the chips and the drivers (the emulated reset
     settles on that clock): ROS time and ``time.sleep`` in the node, a manual clock in tests.
+    ``bus_hz`` > 0: each bus's transfers take their time at that I2C clock (``EmulatedBus``).
     """
     buses: dict[int, list[Mpu6050Emulator]] = {}
     chips: dict[str, Mpu6050Emulator] = {}
@@ -103,7 +110,7 @@ def emulated_drivers(
         )
         chips[sensor.name] = chip
         buses.setdefault(sensor.bus, []).append(chip)
-    shared = {bus: EmulatedBus(members) for bus, members in buses.items()}
+    shared = {bus: EmulatedBus(members, bus_hz=bus_hz, sleep=sleep) for bus, members in buses.items()}
 
     def factory(sensor: SensorSettings) -> Callable[[], Mpu6050]:
         def open_driver() -> Mpu6050:

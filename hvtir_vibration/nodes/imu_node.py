@@ -2,9 +2,11 @@
 
 Per sensor: ``hvtir/imu/<name>/data_raw`` (Imu) and ``hvtir/imu/<name>/temperature``
 (Temperature), both best effort (``runtime.SENSOR_QOS``), the samples as pre-serialised
-CDR; service ``hvtir/imu/<name>/calibrate`` (Trigger, a coroutine: it awaits the samples
-the poll gathers); health on /diagnostics.  ``source: simulated`` replaces the I2C buses by emulated chips
-that measure a second, offset model driven by the rotor commands (a dry run).
+CDR, published by each I2C bus's reader thread as soon as they are read
+(:class:`~hvtir_vibration.live.bus_reader.BusReader`); service ``hvtir/imu/<name>/calibrate``
+(Trigger, a coroutine: it awaits the samples the reader gathers); health on /diagnostics.
+``source: simulated`` replaces the I2C buses by emulated chips that measure a second,
+offset model driven by the rotor commands (a dry run), their transfers taking their wire time.
 Polling, faults and calibration are :class:`~hvtir_vibration.live.imu_poller.SensorPoller`.
 """
 from __future__ import annotations
@@ -15,6 +17,7 @@ from collections.abc import Callable, Generator
 
 import numpy as np
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
@@ -24,6 +27,7 @@ from std_srvs.srv import Trigger
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.cdr import imu_encoder
 from hvtir_vibration.conversions import MessageError
+from hvtir_vibration.live.bus_reader import BusReader
 from hvtir_vibration.live.imu_poller import CalibrationRun, SensorBatch, SensorPoller, SensorSettings
 from hvtir_vibration.model.offsets import apply_offsets
 from hvtir_vibration.live.model_stepper import ModelStepper
@@ -52,7 +56,8 @@ class _SensorIo:
 
 class _Until:
     """Awaitable that is done once ``condition()`` holds: rclpy's executor resumes a waiting
-    coroutine on every wake-up (here at least every poll), so no thread blocks meanwhile."""
+    coroutine on every wake-up (the bus reader wakes it when the samples are in), so no thread
+    blocks meanwhile."""
 
     def __init__(self, condition: Callable[[], bool]):
         self._condition = condition
@@ -92,7 +97,7 @@ class ImuNode(Node):
             self.create_service(
                 Trigger, topics.calibration_service(sensor.name),
                 functools.partial(self._calibrate, io),  # a partial of a coroutine stays one for rclpy
-                # a pending coroutine holds its mutually exclusive group: not the poll timer's
+                # a pending coroutine holds its mutually exclusive group: not the other timers'
                 callback_group=MutuallyExclusiveCallbackGroup(),
             )
         opened = now_ns(self)
@@ -103,10 +108,21 @@ class ImuNode(Node):
             types, opened, [sensor.mount for sensor in settings.sensors]))
         for io in self.sensors:  # all before the first poll, which restarts their FIFOs together
             io.poller.open(opened)
+        by_poller = {id(io.poller): io for io in self.sensors}
+        self.readers = [
+            BusReader(f"i2c-{bus}", [io.poller for io in self.sensors if io.poller.settings.bus == bus],
+                      settings.poll_period_s, lambda: now_ns(self), self._to_ros_ns,
+                      lambda poller, batch: self._publish(by_poller[id(poller)], batch),
+                      settings.temperature_period_s)
+            for bus in dict.fromkeys(s.bus for s in settings.sensors)
+        ]
         self._diagnostics = DiagnosticsPublisher(self)
-        self.create_timer(settings.poll_period_s, self._poll)
+        if self._truth_commands is not None:
+            self.create_timer(settings.poll_period_s, self._take_truth_commands)
         self.create_timer(settings.temperature_period_s, self._publish_temperatures)
         self.create_timer(settings.diagnostics_period_s, self._publish_diagnostics)
+        for reader in self.readers:
+            reader.start()
         self.get_logger().info(
             f"{'simulated' if settings.simulated else 'hardware'} source, sensors "
             + ", ".join(f"{s.name} (i2c-{s.bus} 0x{s.address:02x})" for s in settings.sensors)
@@ -132,11 +148,12 @@ class ImuNode(Node):
         for gripper in GRIPPERS:
             self.create_subscription(
                 Bool, topics.gripper_contact(gripper),
-                lambda m, g=gripper: truth.stepper.on_contact(now_ns(self), g, bool(m.data)), CONTACT_QOS,
+                lambda m, g=gripper: self._on_contact(truth, g, m), CONTACT_QOS,
             )
         self.get_logger().info("simulated truth model offsets: " + ", ".join(settings.simulated_offsets))
         factories, self._chips = emulated_drivers(
-            list(settings.sensors), truth, lambda: truth.clock_s(now_ns(self)), time.sleep, settings.simulated_seed
+            list(settings.sensors), truth, lambda: truth.clock_s(now_ns(self)), time.sleep, settings.simulated_seed,
+            settings.simulated_bus_hz,
         )
         return factories, lambda stamp_s: epoch_ns + conversions.seconds_to_ns_array(stamp_s)
 
@@ -147,33 +164,57 @@ class ImuNode(Node):
         except MessageError as exc:
             self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
 
+    def _on_contact(self, truth: TruthModel, gripper: str, msg: Bool) -> None:
+        with truth.lock:
+            truth.stepper.on_contact(now_ns(self), gripper, bool(msg.data))
+
+    def destroy_node(self) -> None:
+        """Stop the bus readers first: they publish on this node's publishers."""
+        for reader in self.readers:
+            reader.stop()
+        super().destroy_node()
+
     # -- publishing ----------------------------------------------------------------------
-    def _poll(self) -> None:
-        if self._truth_commands is not None:
-            truth, subscription = self._truth_commands
+    def _take_truth_commands(self) -> None:
+        """The simulated robot's commands, handed to its model under its lock (the bus readers step it)."""
+        assert self._truth_commands is not None
+        truth, subscription = self._truth_commands
+        with truth.lock:
             for command in take_commands(subscription):
                 self._on_command(truth, command)
-        now = now_ns(self)
-        for io in self.sensors:
-            batch = io.poller.poll(now, self._to_ros_ns)
-            if batch is not None:
-                self._publish(io, batch)
 
     def _publish(self, io: _SensorIo, batch: SensorBatch) -> None:
+        """On the bus reader's thread, as soon as a batch is read (rclpy publishers may be used from any thread)."""
         values = batch.accel_mps2 if batch.gyro_rads is None else np.hstack([batch.accel_mps2, batch.gyro_rads])
-        io.data.publish(batch.stamps_ns, values)
+        try:
+            io.data.publish(batch.stamps_ns, values)
+        except _rclpy.RCLError:
+            # Ctrl-C shuts the context down before destroy_node stops this thread: drop the batch then
+            if self.context.ok():
+                raise
+            return
+        run = io.poller.calibration_run
+        if run is not None and run.complete and self.executor is not None:
+            self.executor.wake()  # the calibrate coroutine waits for the executor's next wake-up
 
     def _publish_temperatures(self) -> None:
-        for io in self.sensors:
-            celsius = io.poller.read_temperature_c()
-            if celsius is not None:
-                stamp = io.poller.last_stamp_ns or now_ns(self)
-                frame = io.poller.settings.frame_id
-                io.temperature.publish(conversions.temperature(self._types, stamp, frame, celsius))
+        """The latest temperature each bus reader read (a read here would share the bus with the reader)."""
+        for reader in self.readers:
+            for poller in reader.pollers:
+                latest = reader.temperature(poller.settings.name)
+                if latest is not None:
+                    io = next(io for io in self.sensors if io.poller is poller)
+                    io.temperature.publish(conversions.temperature(self._types, latest[0],
+                                                                   poller.settings.frame_id, latest[1]))
 
     def _publish_diagnostics(self) -> None:
         now = now_ns(self)
-        statuses = [io.poller.status(now) for io in self.sensors]
+        statuses = []
+        for io in self.sensors:
+            with io.poller.lock:
+                statuses.append(io.poller.status(now))
+        statuses += [Status(Level.ERROR, f"{NODE_NAME}: {r.name}", f"bus reader stopped: {r.failure or 'unknown'}")
+                     for r in self.readers if not r.alive]
         if self._chips:
             statuses.append(self._simulation_status())
         self._diagnostics.publish(now, statuses)
@@ -188,13 +229,14 @@ class ImuNode(Node):
 
     # -- calibration service ---------------------------------------------------------------
     async def _calibrate(self, io: _SensorIo, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        """Waits (without blocking the executor) while the poll timer gathers the still samples."""
+        """Waits (without blocking the executor) while the bus reader gathers the still samples."""
         poller = io.poller
         if poller.calibration_run is not None:
             response.success, response.message = False, f"{poller.settings.name}: a calibration is already running"
             return response
         run = CalibrationRun(self.settings.calibration_samples)
-        poller.calibration_run = run
+        with poller.lock:  # its bus reader adds every poll's samples to the run
+            poller.calibration_run = run
         patience_s = CALIBRATION_PATIENCE * run.sample_count * poller.settings.chip.sample_period_s + 1.0
         deadline = time.monotonic() + patience_s
         try:
@@ -203,12 +245,14 @@ class ImuNode(Node):
                 response.success = False
                 response.message = f"{poller.settings.name}: too few samples arrived ({poller.last_error or 'no data'})"
                 return response
-            calibration = poller.finish_calibration(run)
+            with poller.lock:
+                calibration = poller.finish_calibration(run)
         except Mpu6050Error as exc:
             response.success, response.message = False, f"{poller.settings.name}: {exc}"
             return response
         finally:
-            poller.calibration_run = None
+            with poller.lock:
+                poller.calibration_run = None
         response.success = True
         response.message = (
             f"{poller.settings.name}: accel bias {np.round(calibration.accel_bias_mps2, 4).tolist()} m/s², "
@@ -223,7 +267,7 @@ def _hardware_driver(sensor: SensorSettings) -> Callable[[], Mpu6050]:
     def open_driver() -> Mpu6050:
         try:
             from smbus2 import SMBus
-        except ImportError as exc:  # raised in the poll timer, it would end the node: report it instead
+        except ImportError as exc:  # raised in the bus reader, it would end its thread: report it instead
             raise Mpu6050Error(f"the hardware source needs smbus2: {exc}") from None
 
         driver = Mpu6050(None, sensor.address, bus_factory=lambda: SMBus(sensor.bus))

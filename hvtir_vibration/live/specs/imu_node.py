@@ -37,6 +37,9 @@ IMU_NODE = ParamSpecs(
         ParamSpec("simulated_offsets", ("rotors.unbalance_amplitude*=1.2",),
                   "simulated source: offsets 'key*=factor' / 'key+=delta' of the measured model"),
         ParamSpec("simulated_seed", 1, "simulated source: seed of the chips' errors and noise", bounds=(0, 2**31 - 1)),
+        ParamSpec("simulated_bus_hz", 400000.0,
+                  "simulated source: I2C clock (Hz) at which each transfer takes its wire time, as on the robot "
+                  "(0: transfers take no time)", bounds=(0.0, 3.4e6)),
     ]
 )
 
@@ -92,6 +95,7 @@ class ImuNodeSettings:
     model_config_path: Path
     simulated_offsets: tuple[str, ...]
     simulated_seed: int
+    simulated_bus_hz: float
 
 
 def imu_node_settings(values: Mapping[str, Value]) -> ImuNodeSettings:
@@ -118,6 +122,7 @@ def imu_node_settings(values: Mapping[str, Value]) -> ImuNodeSettings:
         model_config_path=model_config_path(str(v["model_config"])),
         simulated_offsets=tuple(str(o) for o in v["simulated_offsets"]),  # type: ignore[union-attr]
         simulated_seed=int(v["simulated_seed"]),
+        simulated_bus_hz=float(v["simulated_bus_hz"]),
     )
 
 

@@ -1,0 +1,98 @@
+"""One I2C bus's sensors read on a thread of their own (ROS-free; ``imu_node`` runs one per bus).
+
+A FIFO read blocks its caller for the bus time of its bytes: at 400 kHz about 1.6 ms for
+ten samples of one sensor, so three sensors polled every 10 ms held the node's thread
+still for half of each period, and in ``bringup`` every model tick behind it.  The
+kernel's ioctl releases Python's GIL while it waits, so a reader per bus overlaps the two
+buses and leaves the executor's thread to the rest, as the kernel's inv_mpu6050 driver
+reads its FIFO in a threaded interrupt handler rather than in the caller of ``read()``.
+
+Everything that touches a bus runs on its reader: opening and reopening the sensors, the
+FIFO reads and the temperature reads.  Each poller's lock keeps its statistics whole for
+the diagnostics read from the node's thread.
+"""
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
+
+#: (poller, its new samples): called on the reader's thread, once per batch read.
+OnBatch = Callable[[SensorPoller, SensorBatch], None]
+
+
+class BusReader:
+    """Polls ``pollers`` (sensors of one bus) every ``period_s`` on its own thread.
+
+    ``now_ns`` is the node's clock; ``to_ros_ns`` maps driver stamps to it.  Every
+    ``temperature_period_s`` the die temperatures are read too, kept for :meth:`temperature`.
+    """
+
+    def __init__(self, name: str, pollers: Sequence[SensorPoller], period_s: float, now_ns: Callable[[], int],
+                 to_ros_ns: Callable[[np.ndarray], np.ndarray], on_batch: OnBatch, temperature_period_s: float):
+        self.name = name
+        self.pollers = list(pollers)
+        self._period_s = float(period_s)
+        self._now_ns = now_ns
+        self._to_ros_ns = to_ros_ns
+        self._on_batch = on_batch
+        self._temperature_period_s = float(temperature_period_s)
+        self._temperatures: dict[str, tuple[int, float]] = {}
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name=f"imu bus {name}", daemon=True)
+        #: polls that started a period or more late (the thread was held up)
+        self.late_polls = 0
+        self.failure = ""  # what ended the thread, if anything did
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def stop(self, timeout_s: float = 1.0) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout_s)
+
+    @property
+    def alive(self) -> bool:
+        return self._thread.is_alive()
+
+    def temperature(self, sensor: str) -> tuple[int, float] | None:
+        """(stamp ns, °C) of the sensor's latest temperature read; None before one."""
+        return self._temperatures.get(sensor)
+
+    def poll_once(self) -> None:
+        """One round over the bus's sensors (the thread's body; tests call it directly)."""
+        for poller in self.pollers:
+            with poller.lock:
+                batch = poller.poll(self._now_ns(), self._to_ros_ns)
+            if batch is not None:
+                self._on_batch(poller, batch)
+
+    def read_temperatures(self) -> None:
+        for poller in self.pollers:
+            with poller.lock:
+                celsius = poller.read_temperature_c()
+            if celsius is not None:
+                self._temperatures[poller.settings.name] = (poller.last_stamp_ns or self._now_ns(), celsius)
+
+    def _run(self) -> None:
+        next_poll = time.monotonic()
+        next_temperature = next_poll + self._temperature_period_s
+        try:
+            while not self._stop.wait(max(0.0, next_poll - time.monotonic())):
+                self.poll_once()
+                now = time.monotonic()
+                if now >= next_temperature:
+                    self.read_temperatures()
+                    next_temperature = now + self._temperature_period_s
+                next_poll += self._period_s
+                if next_poll <= now:  # held up a period or more: skip to the next one in phase
+                    self.late_polls += 1
+                    next_poll += self._period_s * (1 + (now - next_poll) // self._period_s)
+        except Exception as exc:  # noqa: BLE001 - reported on /diagnostics; the node goes on without this bus
+            self.failure = f"{type(exc).__name__}: {exc}"
+            raise

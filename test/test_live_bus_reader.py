@@ -1,0 +1,64 @@
+"""Bus readers: each I2C bus's sensors polled on a thread of their own, handing batches on as they come."""
+from __future__ import annotations
+
+import time
+
+import pytest
+from test_live_imu import Rig
+
+from hvtir_vibration.live.bus_reader import BusReader
+
+
+def _reader(rig: Rig, batches: list, bus: int = 1, period_s: float = 0.01) -> BusReader:
+    pollers = [p for p in rig.pollers if p.settings.bus == bus]
+    return BusReader(f"i2c-{bus}", pollers, period_s, lambda: rig.now, rig.to_ros_ns,
+                     lambda poller, batch: batches.append((poller.settings.name, len(batch))), 1.0)
+
+
+def test_a_round_polls_only_the_sensors_of_its_bus_and_hands_every_batch_on(tmp_path) -> None:
+    rig = Rig(tmp_path)
+    for poller in rig.pollers:
+        poller.open(rig.now)
+    batches: list = []
+    reader = _reader(rig, batches)
+    rig.now += 10_000_000
+    reader.poll_once()
+    rig.now += 10_000_000
+    reader.poll_once()
+    names = {name for name, _ in batches}
+    assert names == {s.name for s in rig.sensors if s.bus == 1} and len(names) == 2
+    assert all(count > 0 for _, count in batches)
+
+
+def test_temperatures_are_read_on_the_reader_and_kept_for_the_node(tmp_path) -> None:
+    rig = Rig(tmp_path)
+    for poller in rig.pollers:
+        poller.open(rig.now)
+    reader = _reader(rig, [])
+    reader.read_temperatures()
+    for poller in reader.pollers:
+        stamp_ns, celsius = reader.temperature(poller.settings.name)
+        assert stamp_ns == rig.now and -40.0 < celsius < 85.0
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnhandledThreadExceptionWarning")  # the bug's traceback
+def test_the_thread_stops_when_asked_and_reports_a_bug_that_ended_it(tmp_path) -> None:
+    rig = Rig(tmp_path)
+    reader = _reader(rig, [], period_s=0.005)
+    reader.start()
+    time.sleep(0.05)
+    assert reader.alive
+    reader.stop()
+    assert not reader.alive and reader.failure == ""
+
+    def broken(poller, batch) -> None:  # noqa: ANN001 - a bug in whoever takes the batches
+        raise RuntimeError("a bug")
+
+    rig.pollers[0].open(rig.now)
+    failing = BusReader("i2c-1", [rig.pollers[0]], 0.005, lambda: rig.now + 50_000_000, rig.to_ros_ns, broken, 1.0)
+    failing.start()
+    deadline = time.monotonic() + 2.0
+    while failing.alive and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert not failing.alive
+    assert failing.failure == "RuntimeError: a bug"
