@@ -12,11 +12,11 @@ from scipy import signal
 
 from hvtir_vibration.identify.problem import PairFit
 from hvtir_vibration.identify.run import IdentifyResult
-from hvtir_vibration.replay.plots import _pyplot, _save
+from hvtir_vibration.replay.plots import pyplot, save_figure
 
 
 def write_plots(result: IdentifyResult, out_dir: Path) -> list[Path]:
-    plt = _pyplot()
+    plt = pyplot()
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [_fit_figure(before, after, plt, out_dir / f"fit_{before.bag}.png")
              for before, after in zip(result.fit.nominal, result.fit.fitted)]
@@ -34,7 +34,7 @@ def _fit_figure(before, after, plt, path: Path) -> Path:  # noqa: ANN001 - BagFi
         ax.legend(loc="upper right", fontsize="small")
     axes[-1, 0].set_xlabel("time since first command (s)")
     fig.suptitle(f"{before.bag}: vertical vibration over the landing window (RMS of residual in noise units)")
-    return _save(fig, plt, path)
+    return save_figure(fig, plt, path)
 
 
 def _spectrum(pair: PairFit) -> tuple[np.ndarray, np.ndarray]:
@@ -57,4 +57,4 @@ def _spectra_figure(result: IdentifyResult, plt, path: Path) -> Path:  # noqa: A
         ax.legend(loc="upper right", fontsize="x-small")
     axes[-1, 0].set_xlabel("frequency (Hz)")
     fig.suptitle("power spectral density of the residual (measured - predicted), Welch")
-    return _save(fig, plt, path)
+    return save_figure(fig, plt, path)

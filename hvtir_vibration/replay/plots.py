@@ -16,7 +16,7 @@ from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.run import ReplayResult
 
 
-def _pyplot():  # noqa: ANN202 - matplotlib.pyplot
+def pyplot():  # noqa: ANN202 - matplotlib.pyplot
     try:
         import matplotlib
     except ImportError:
@@ -48,7 +48,7 @@ def _windowed(result: ReplayResult) -> dict[str, tuple[np.ndarray, np.ndarray, n
 
 def write_plots(result: ReplayResult, out_dir: Path) -> list[Path]:
     """Write the figures into ``out_dir``; returns their paths."""
-    plt = _pyplot()
+    plt = pyplot()
     out_dir.mkdir(parents=True, exist_ok=True)
     data = _windowed(result)
     paths = []
@@ -62,7 +62,7 @@ def write_plots(result: ReplayResult, out_dir: Path) -> list[Path]:
         ax.set(xlabel="time since first command (s)", ylabel="vertical vibration (m/s²)",
                title=f"{sensor}: predicted vs measured")
         ax.legend(loc="upper right", fontsize="small")
-        paths.append(_save(fig, plt, out_dir / f"timeseries_{sensor}.png"))
+        paths.append(save_figure(fig, plt, out_dir / f"timeseries_{sensor}.png"))
 
         fig, axes = plt.subplots(1, 2, figsize=(9, 4), sharey=True)
         panels = ((axes[0], pred[keep], f"model ({point})"), (axes[1], meas[keep], f"measured ({sensor})"))
@@ -73,7 +73,7 @@ def write_plots(result: ReplayResult, out_dir: Path) -> list[Path]:
             ax.set(title=f"{label}, r = {r:.3f}", xlabel="normal quantile")
         axes[0].set_ylabel("vibration (m/s²)")
         fig.suptitle(f"{sensor}: normal Q-Q plots over the window")
-        paths.append(_save(fig, plt, out_dir / f"qq_{sensor}.png"))
+        paths.append(save_figure(fig, plt, out_dir / f"qq_{sensor}.png"))
 
     fig, ax = plt.subplots(figsize=(2.2 * len(result.pairs) + 2, 4))
     boxes, labels = [], []
@@ -84,7 +84,7 @@ def write_plots(result: ReplayResult, out_dir: Path) -> list[Path]:
     ax.boxplot(boxes, showfliers=False)
     ax.set_xticks(range(1, len(labels) + 1), labels, fontsize="small")
     ax.set(ylabel="vertical vibration (m/s²)", title="vibration over the window (whiskers 1.5 IQR)")
-    paths.append(_save(fig, plt, out_dir / "boxplots.png"))
+    paths.append(save_figure(fig, plt, out_dir / "boxplots.png"))
     if result.observed is not None:
         paths.append(_observer_figure(result, plt, out_dir / "contact_force.png"))
     return paths
@@ -107,10 +107,10 @@ def _observer_figure(result: ReplayResult, plt, path: Path) -> Path:  # noqa: AN
         ax.legend(loc="upper left", fontsize="small")
     axes[-1].set_xlabel("time since first command (s)")
     fig.suptitle("contact force: observer estimate vs open-loop prediction (grey: compared window)")
-    return _save(fig, plt, path)
+    return save_figure(fig, plt, path)
 
 
-def _save(fig, plt, path: Path) -> Path:  # noqa: ANN001 - matplotlib Figure / pyplot
+def save_figure(fig, plt, path: Path) -> Path:  # noqa: ANN001 - matplotlib Figure / pyplot
     fig.tight_layout()
     try:
         fig.savefig(path, dpi=110)
