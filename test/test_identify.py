@@ -105,13 +105,15 @@ def test_cli_writes_a_fitted_config_that_loads_as_a_model_config(tmp_path: Path,
     out = tmp_path / "out"
     # a few iterations: this is about the files, the fits are tested above
     code = main(["identify", str(two_landings[0]), "--fit", "rotors.unbalance_amplitude",
-                 "--out", str(out), "--no-plots", "--max-iterations", "3"])
+                 "--out", str(out), "--max-iterations", "3"])
     assert code == 0
     assert "rotors.unbalance_amplitude" in capsys.readouterr().out
     fitted = load_config(out / "fitted_model.yaml")
     factor = fitted.rotors.unbalance_amplitude / load_config(LAB).rotors.unbalance_amplitude
     assert fitted == apply_offsets(load_config(LAB), [f"rotors.unbalance_amplitude*={factor!r}"])
     assert (out / "identify.json").is_file() and (out / "identify_report.txt").is_file()
+    pytest.importorskip("matplotlib")
+    assert (out / f"fit_{two_landings[0].name}.png").is_file() and (out / "residual_spectra.png").is_file()
 
 
 def test_cli_names_a_bad_key_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
