@@ -120,3 +120,16 @@ def test_cli_names_a_bad_key_in_one_line(tmp_path: Path, capsys: pytest.CaptureF
     code = main(["identify", str(SAMPLE_BAG), "--fit", "contact.stifness", "--out", str(tmp_path)])
     assert code == 2
     assert capsys.readouterr().err.strip().count("\n") == 0
+
+
+def test_on_a_dask_cluster_the_fit_is_the_one_made_in_this_process(two_landings: list[Path]) -> None:
+    distributed = pytest.importorskip("distributed")
+    from hvtir_vibration.identify.engine import ClusterMapper
+
+    args = (two_landings, load_config(LAB), _settings(), ["rotors.unbalance_amplitude"])
+    here = identify(*args, max_iterations=4)
+    with distributed.Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None) as client:
+        there = identify(*args, mapper=ClusterMapper(client), max_iterations=4)
+    assert [e.factor for e in there.fit.estimates] == [e.factor for e in here.fit.estimates]
+    assert there.fit.model_runs == here.fit.model_runs
+    assert [h.rms_fitted for h in there.held_out] == [h.rms_fitted for h in here.held_out]

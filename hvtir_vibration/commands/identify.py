@@ -1,5 +1,8 @@
 """``identify BAG [BAG ...] --fit KEY[,KEY...]``: fit model parameters to landing bags.
 
+With ``--workers N`` or ``--scheduler ADDR`` (the ``fleet`` extra) every model run of the
+fit (start points, Jacobian columns, held-out fits, one per bag) is a Dask task.
+
 Writes identify_report.txt, identify.json, fitted_model.yaml (unless validation says the
 fit is worse than the nominal model) and, with the ``plot`` extra, figures into ``--out``.
 The fitted YAML is a model config like the shipped ones: ``replay --config``,
@@ -11,6 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from hvtir_vibration.commands.replay_fleet import add_engine_arguments
 from hvtir_vibration.commands.replay_options import add_settings_arguments, replay_settings
 
 #: exit status when validation refused the fit (the report says why)
@@ -27,7 +31,8 @@ def _keys(text: str) -> list[str]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("bags", type=Path, nargs="+", help="landing bags (rosbag2 directories or files)")
+    parser.add_argument("bags", type=Path, nargs="+",
+                        help="landing bags (rosbag2 directories or files), folders of bags or quoted globs")
     parser.add_argument("--fit", type=_keys, required=True, metavar="KEY[,KEY...]",
                         help="model config keys to fit as scale factors, e.g. rotors.unbalance_amplitude,"
                              "contact.stiffness,contact.damping,robot.gripper_arm.damping,line.segment_stiffness,"
@@ -41,19 +46,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="most residual evaluations of the optimiser (default %(default)s)")
     parser.add_argument("--no-plots", action="store_true", help="do not draw figures")
     add_settings_arguments(parser)
+    add_engine_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     import dataclasses
 
+    from hvtir_vibration.fleet.discovery import find_bags
+    from hvtir_vibration.fleet.runner import dask_client
+    from hvtir_vibration.identify.engine import ClusterMapper
+    from hvtir_vibration.identify.fit import sequential
     from hvtir_vibration.identify.report import text_report, write_reports
     from hvtir_vibration.identify.run import identify
     from hvtir_vibration.model import load_config
 
     base = load_config(args.config)
     settings = dataclasses.replace(replay_settings(args), observer=False)
-    result = identify(args.bags, base, settings, args.fit, NUISANCE_CHOICES[args.nuisance],
-                      max_iterations=args.max_iterations)
+    bags = [bag for target in args.bags for bag in find_bags(target).bags]
+    with dask_client(args.workers, args.scheduler) as client:
+        mapper = sequential if client is None else ClusterMapper(client)
+        result = identify(bags, base, settings, args.fit, NUISANCE_CHOICES[args.nuisance], mapper,
+                          max_iterations=args.max_iterations)
     text = text_report(result, args.config)
     print(text)
     written = write_reports(result, args.out, text, args.config)

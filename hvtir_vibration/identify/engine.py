@@ -1,0 +1,46 @@
+"""identify's model runs as Dask tasks: each landing goes to the cluster once, then every run is a task.
+
+The fit maps batches of (landing, config) runs: the scored start points, each Jacobian's
+columns, the held-out fits.  A landing is megabytes of samples and a config a few hundred
+bytes, so :class:`ClusterMapper` scatters each landing to the workers the first time it
+is seen and sends only its future after that.  A run that fails stops the fit with its
+one-line reason, as it would in one process.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
+from hvtir_vibration.fleet.errors import FleetError
+from hvtir_vibration.fleet.runner import one_line
+from hvtir_vibration.identify.problem import BagProblem
+
+if TYPE_CHECKING:
+    from distributed import Client
+
+
+def _call(fn: Callable, *item: Any) -> Any:
+    return fn(tuple(item))
+
+
+class ClusterMapper:
+    """A ``fit.Mapper`` on a Dask client."""
+
+    def __init__(self, client: Client):
+        self._client = client
+        self._scattered: dict[int, tuple[BagProblem, Any]] = {}  # id -> (the problem, kept alive; its future)
+
+    def _sent(self, part: Any) -> Any:
+        if not isinstance(part, BagProblem):
+            return part
+        key = id(part)
+        if key not in self._scattered:
+            self._scattered[key] = (part, self._client.scatter(part, broadcast=True))
+        return self._scattered[key][1]
+
+    def __call__(self, fn: Callable, items: Sequence) -> list:
+        futures = [self._client.submit(_call, fn, *(self._sent(p) for p in item), pure=False) for item in items]
+        try:
+            return self._client.gather(futures)
+        except Exception as exc:  # noqa: BLE001 - a worker's error, re-raised here as one line
+            raise FleetError(f"a model run on the cluster failed: {one_line(exc)}") from None
