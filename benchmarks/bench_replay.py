@@ -18,6 +18,7 @@ from pathlib import Path
 
 from rosbags.rosbag2 import Reader
 
+from hvtir_vibration import qos
 from hvtir_vibration.messages import IMU, typestore
 from hvtir_vibration.model import CommandTrack, load_config
 from hvtir_vibration.paths import shipped_config
@@ -70,7 +71,7 @@ def main() -> None:
         def write_floor(attempt: int) -> None:
             raw = imu_encoder("x").encode([0], [[0.0, 0.0, 9.81]])[0]
             with BagWriter(Path(tmp) / f"floor{attempt}") as out:
-                out.add_topic("x", IMU)
+                out.add_topic("x", IMU, qos.SENSOR)
                 for k in range(10 * int(duration * RECIPE.imu_rate_hz)):
                     out.write_raw("x", k, raw)
 

@@ -88,3 +88,25 @@ def test_a_bug_in_the_imu_decoder_keeps_its_traceback(tmp_path: Path, monkeypatc
     monkeypatch.setattr(bagio, "decode_imu", broken)
     with pytest.raises(ZeroDivisionError):
         read(tmp_path / "bag")
+
+
+def test_written_bags_say_jazzy_and_offer_the_live_publishers_qos(tmp_path: Path) -> None:
+    import yaml
+    from rosbags.interfaces import QosDurability, QosReliability
+    from rosbags.rosbag2 import Reader
+
+    from hvtir_vibration import qos
+    from hvtir_vibration.replay.bagio import BagWriter
+
+    with BagWriter(tmp_path / "bag") as bag:
+        bag.add_topic(topics.TF_STATIC, "tf2_msgs/msg/TFMessage", qos.LATCHED)
+        bag.add_topic(topics.measured_imu("gripper"), IMU, qos.SENSOR)
+    info = yaml.safe_load((tmp_path / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["ros_distro"] == "jazzy"
+    with Reader(tmp_path / "bag") as reader:
+        offered = {c.topic: c.ext.offered_qos_profiles[0] for c in reader.connections}
+    latched, sensor = offered[topics.TF_STATIC], offered[topics.measured_imu("gripper")]
+    assert (latched.reliability, latched.durability, latched.depth) == (
+        QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL, 1)
+    assert (sensor.reliability, sensor.durability, sensor.depth) == (
+        QosReliability.BEST_EFFORT, QosDurability.VOLATILE, 200)

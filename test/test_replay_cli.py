@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
-from hvtir_vibration import conversions, topics
+from hvtir_vibration import conversions, qos, topics
 from hvtir_vibration.cli import main
 from hvtir_vibration.messages import (
     IMU,
@@ -246,7 +246,7 @@ def _copied_bag(source: Path, target: Path, rename=lambda t: t, keep=lambda topi
         writer = BagWriter(target)
         for connection in reader.connections:
             if keep(connection.topic, None):
-                writer.add_topic(rename(connection.topic), connection.msgtype)
+                writer.add_topic(rename(connection.topic), connection.msgtype, qos.SENSOR)  # any QoS will do here
         for connection, stamp, raw in reader.messages():
             if keep(connection.topic, stamp):
                 writer.write_raw(rename(connection.topic), stamp, raw)

@@ -19,7 +19,7 @@ from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
-from hvtir_vibration import conversions
+from hvtir_vibration import conversions, qos
 from hvtir_vibration.cdr import StampedEncoder
 from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.live.handed import HandedSamples
@@ -28,35 +28,20 @@ from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.topics import DIAGNOSTICS, ROTOR_COMMAND, ROTOR_JOINTS
 
-#: Commands: every message matters, so reliable; a late joiner needs no history.
-COMMAND_QOS = QoSProfile(
-    history=QoSHistoryPolicy.KEEP_LAST, depth=10,
-    reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.VOLATILE,
-)
-#: Rotor commands taken by a node's timer rather than by callbacks: a second of them.
-POLLED_COMMAND_QOS = QoSProfile(
-    history=QoSHistoryPolicy.KEEP_LAST, depth=100,
-    reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.VOLATILE,
-)
-#: Gripper contact is a state, not an event: the latest value is kept for a node that starts
-#: late (publishers and subscribers must both be transient local for that).
-CONTACT_QOS = QoSProfile(
-    history=QoSHistoryPolicy.KEEP_LAST, depth=1,
-    reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
-)
-#: A landing summary is the last word on the last landing: kept for late joiners, like contact.
-SUMMARY_QOS = CONTACT_QOS
-#: /tf_static as tf2_ros's StaticTransformBroadcaster publishes it (reliable, transient local, depth 1).
-STATIC_TRANSFORM_QOS = CONTACT_QOS
-#: Sensor streams: qos_profile_sensor_data's best effort and volatility (so either side talks to
-#: any publisher or subscriber of sensor data) with a deeper history than its 5: samples come in
-#: bursts (a model tick, a FIFO read) and a depth of 5 would drop the rest of a burst.
-SENSOR_QOS = QoSProfile(
-    history=QoSHistoryPolicy.KEEP_LAST, depth=200,
-    reliability=QoSReliabilityPolicy.BEST_EFFORT, durability=QoSDurabilityPolicy.VOLATILE,
-)
-#: /diagnostics as diagnostic_aggregator subscribes to it (reliable, depth 10).
-DIAGNOSTICS_QOS = COMMAND_QOS
+def qos_profile(spec: qos.QosSpec) -> QoSProfile:
+    """The rclpy profile of one of the suite's QoS choices (``hvtir_vibration.qos``)."""
+    return QoSProfile(
+        history=QoSHistoryPolicy.KEEP_LAST, depth=spec.depth,
+        reliability=QoSReliabilityPolicy.RELIABLE if spec.reliable else QoSReliabilityPolicy.BEST_EFFORT,
+        durability=QoSDurabilityPolicy.TRANSIENT_LOCAL if spec.transient_local else QoSDurabilityPolicy.VOLATILE,
+    )
+
+
+COMMAND_QOS = qos_profile(qos.COMMAND)
+POLLED_COMMAND_QOS = qos_profile(qos.POLLED_COMMAND)
+CONTACT_QOS = SUMMARY_QOS = STATIC_TRANSFORM_QOS = qos_profile(qos.LATCHED)
+SENSOR_QOS = qos_profile(qos.SENSOR)
+DIAGNOSTICS_QOS = qos_profile(qos.DIAGNOSTICS)
 
 _TYPES = {
     ParamKind.BOOL: ParameterType.PARAMETER_BOOL,

@@ -13,8 +13,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from hvtir_vibration import conversions, names
+from hvtir_vibration.qos import QosSpec
 from hvtir_vibration.topics import TF_STATIC
 from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, typestore
 from hvtir_vibration.cdr import DESERIALISE_ERRORS, decode_imu
@@ -342,12 +344,28 @@ class _CommandCollector:
         return CommandRecord(topic, stamps, np.vstack(self._speeds), self._skipped, self._first_reason)
 
 
+#: rmw's infinite duration as rosbag2 (Jazzy) writes it in offered_qos_profiles.
+_INFINITE = (9223372036, 854775807)
+
+
+def _offered(spec: QosSpec) -> object:
+    from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+
+    infinite = QosTime(*_INFINITE)
+    return Qos(QosHistory.KEEP_LAST, spec.depth,
+               QosReliability.RELIABLE if spec.reliable else QosReliability.BEST_EFFORT,
+               QosDurability.TRANSIENT_LOCAL if spec.transient_local else QosDurability.VOLATILE,
+               infinite, infinite, QosLiveliness.AUTOMATIC, infinite, False)
+
+
 class BagWriter:
     """Writes a new mcap rosbag2 bag (version 9, the Jazzy default) directory at ``path``.
 
     ``compress`` stores chunks zstd-compressed (MCAP's own chunk compression).  Messages
     are written with their stamps as log times and nothing from the wall clock, so the
-    same messages give the same bytes.
+    same messages give the same bytes.  Each topic offers the QoS its live publisher
+    offers, and the metadata says ``ros_distro: jazzy`` (rosbags writes "rosbags"): the
+    bag holds Jazzy's message types and type hashes, as ``ros2 bag record`` there writes it.
     """
 
     def __init__(self, path: str | Path, *, compress: bool = False, custom_data: Mapping[str, str] | None = None):
@@ -367,8 +385,9 @@ class BagWriter:
             raise BagError(f"cannot write bag {self.path}: {exc}") from None
         self._connections: dict[str, object] = {}
 
-    def add_topic(self, topic: str, msgtype: str) -> None:
-        self._connections[topic] = self._writer.add_connection(topic, msgtype, typestore=self._store)
+    def add_topic(self, topic: str, msgtype: str, offered: QosSpec) -> None:
+        self._connections[topic] = self._writer.add_connection(topic, msgtype, typestore=self._store,
+                                                               offered_qos_profiles=[_offered(offered)])
 
     def write(self, topic: str, stamp_ns: int, msg: object, msgtype: str) -> None:
         self.write_raw(topic, stamp_ns, bytes(self._store.serialize_cdr(msg, msgtype)))
@@ -378,6 +397,10 @@ class BagWriter:
 
     def close(self) -> None:
         self._writer.close()
+        metadata = self.path / "metadata.yaml"
+        document = yaml.safe_load(metadata.read_text(encoding="utf-8"))
+        document["rosbag2_bagfile_information"]["ros_distro"] = "jazzy"
+        metadata.write_text(yaml.safe_dump(document, sort_keys=False), encoding="utf-8")
 
     def __enter__(self) -> BagWriter:
         return self

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hvtir_vibration import conversions, topics
+from hvtir_vibration import conversions, qos, topics
 from hvtir_vibration.messages import (
     DIAGNOSTIC_ARRAY,
     FLOAT64_MULTI_ARRAY,
@@ -62,16 +62,16 @@ def write_result_bag(path: Path, result: ReplayResult) -> None:
     wrenches = {g: wrench_encoder(topics.contact_frame(g)) for g in GRIPPERS}
     with BagWriter(path) as bag:
         for point in sites:
-            bag.add_topic(topics.predicted_imu(point), IMU)
+            bag.add_topic(topics.predicted_imu(point), IMU, qos.SENSOR)
             if result.observed is not None:
-                bag.add_topic(topics.observer_imu(point), IMU)
+                bag.add_topic(topics.observer_imu(point), IMU, qos.SENSOR)
         for g in GRIPPERS:
-            bag.add_topic(topics.contact_wrench(g), WRENCH_STAMPED)
+            bag.add_topic(topics.contact_wrench(g), WRENCH_STAMPED, qos.SENSOR)
             if result.observed is not None:
-                bag.add_topic(topics.observer_wrench(g), WRENCH_STAMPED)
+                bag.add_topic(topics.observer_wrench(g), WRENCH_STAMPED, qos.SENSOR)
         for pair in result.pairs:
-            bag.add_topic(topics.comparison_metrics(pair.pair.sensor), FLOAT64_MULTI_ARRAY)
-        bag.add_topic(topics.DIAGNOSTICS, DIAGNOSTIC_ARRAY)
+            bag.add_topic(topics.comparison_metrics(pair.pair.sensor), FLOAT64_MULTI_ARRAY, qos.COMMAND)
+        bag.add_topic(topics.DIAGNOSTICS, DIAGNOSTIC_ARRAY, qos.DIAGNOSTICS)
         for start in range(0, stamp_ns.size, _BATCH):
             rows = slice(start, start + _BATCH)
             ns = stamp_ns[rows]

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hvtir_vibration import conversions, topics
+from hvtir_vibration import conversions, qos, topics
 from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, rosbags_types, typestore
 from hvtir_vibration.model import CommandTrack, LandingProfile, VibrationModel, load_config
 from hvtir_vibration.model.offsets import ModelOffset, apply_offsets
@@ -146,10 +146,10 @@ def write_sample_bag(path: Path, recipe: SampleBagRecipe, config_path: Path) -> 
     stamped.sort(key=lambda item: item[:2])
     custom = {RECIPE_KEY: recipe.to_json(), "hvtir_vibration.synthetic": "true"}
     with BagWriter(path, compress=True, custom_data=custom) as bag:
-        bag.add_topic(topics.TF_STATIC, TF_MESSAGE)
-        bag.add_topic(topics.ROTOR_COMMAND, JOINT_STATE)
+        bag.add_topic(topics.TF_STATIC, TF_MESSAGE, qos.LATCHED)
+        bag.add_topic(topics.ROTOR_COMMAND, JOINT_STATE, qos.COMMAND)
         for sensor in recipe.sensors:
-            bag.add_topic(topics.measured_imu(sensor.sensor), IMU)
+            bag.add_topic(topics.measured_imu(sensor.sensor), IMU, qos.SENSOR)
         for ns, _, topic, raw in stamped:
             bag.write_raw(topic, ns, raw)
     return recording
