@@ -2,8 +2,8 @@
 
 On a ROS 2 machine ``colcon build`` installs the node executables under
 ``lib/hvtir_vibration`` (see setup.cfg) where ``ros2 run`` finds them.  Without ROS,
-``pip install -e ".[test]"`` installs the ROS-free core and ``python -m hvtir_vibration``
-runs its commands.
+``pip install -e ".[test]"`` installs the ROS-free core, and ``hvtir_vibration COMMAND``
+(or ``python -m hvtir_vibration COMMAND``) runs its commands.
 """
 from glob import glob
 
@@ -51,6 +51,8 @@ setup(
             f"observer_node = {PACKAGE}.nodes.observer_node:main",
             f"rotor_profile = {PACKAGE}.nodes.rotor_profile_node:main",
             f"bringup = {PACKAGE}.nodes.bringup:main",
+            # the ROS-free command line (python -m hvtir_vibration): `hvtir_vibration replay BAG`
+            f"{PACKAGE} = {PACKAGE}.cli:main",
         ],
     },
 )

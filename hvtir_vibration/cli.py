@@ -1,4 +1,4 @@
-"""``python -m hvtir_vibration COMMAND``: the ROS-free command line.
+"""``hvtir_vibration COMMAND`` (or ``python -m hvtir_vibration COMMAND``): the ROS-free command line.
 
 Each command lives in its own module under ``hvtir_vibration.commands`` with two
 functions, ``add_arguments(parser)`` and ``run(args) -> int``; this module only
@@ -27,7 +27,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="python -m hvtir_vibration",
+        prog="hvtir_vibration",
         description="HVTIR-line coupled landing vibration: model, MPU6050, comparator.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")

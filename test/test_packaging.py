@@ -41,6 +41,13 @@ def test_executables_are_where_ros2_run_looks(prefix, name):
     assert f"{name} = hvtir_vibration.nodes.{module}:main" in entry_points.read_text()
 
 
+def test_the_command_line_is_installed_as_a_script(prefix):
+    script = prefix / "lib" / "hvtir_vibration" / "hvtir_vibration"
+    assert script.is_file(), f"no {script}"
+    (entry_points,) = prefix.glob("lib/python*/site-packages/hvtir_vibration*-info/entry_points.txt")
+    assert "hvtir_vibration = hvtir_vibration.cli:main" in entry_points.read_text()
+
+
 def test_share_files_are_installed(prefix):
     share = prefix / "share"
     assert (share / "ament_index" / "resource_index" / "packages" / "hvtir_vibration").is_file()
