@@ -108,11 +108,11 @@ class ImuNode(Node):
             types, opened, [sensor.mount for sensor in settings.sensors]))
         for io in self.sensors:  # all before the first poll, which restarts their FIFOs together
             io.poller.open(opened)
-        by_poller = {id(io.poller): io for io in self.sensors}
+        self._io = {io.poller.settings.name: io for io in self.sensors}
         self.readers = [
             BusReader(f"i2c-{bus}", [io.poller for io in self.sensors if io.poller.settings.bus == bus],
                       settings.poll_period_s, lambda: now_ns(self), self._to_ros_ns,
-                      lambda poller, batch: self._publish(by_poller[id(poller)], batch),
+                      lambda poller, batch: self._publish(self._io[poller.settings.name], batch),
                       settings.temperature_period_s)
             for bus in dict.fromkeys(s.bus for s in settings.sensors)
         ]
@@ -203,9 +203,8 @@ class ImuNode(Node):
             for poller in reader.pollers:
                 latest = reader.temperature(poller.settings.name)
                 if latest is not None:
-                    io = next(io for io in self.sensors if io.poller is poller)
-                    io.temperature.publish(conversions.temperature(self._types, latest[0],
-                                                                   poller.settings.frame_id, latest[1]))
+                    self._io[poller.settings.name].temperature.publish(conversions.temperature(
+                        self._types, latest[0], poller.settings.frame_id, latest[1]))
 
     def _publish_diagnostics(self) -> None:
         now = now_ns(self)
