@@ -30,11 +30,15 @@ class BusReader:
 
     ``now_ns`` is the node's clock; ``to_ros_ns`` maps driver stamps to it.  Every
     ``temperature_period_s`` the die temperatures are read too, kept for :meth:`temperature`.
+    ``before_poll`` runs on the reader's thread before each round (the simulated robot takes
+    its rotor commands there, just before its chips are read).
     """
 
     def __init__(self, name: str, pollers: Sequence[SensorPoller], period_s: float, now_ns: Callable[[], int],
-                 to_ros_ns: Callable[[np.ndarray], np.ndarray], on_batch: OnBatch, temperature_period_s: float):
+                 to_ros_ns: Callable[[np.ndarray], np.ndarray], on_batch: OnBatch, temperature_period_s: float,
+                 before_poll: Callable[[], None] | None = None):
         self.name = name
+        self._before_poll = before_poll
         self.pollers = list(pollers)
         self._period_s = float(period_s)
         self._now_ns = now_ns
@@ -66,6 +70,8 @@ class BusReader:
 
     def poll_once(self) -> None:
         """One round over the bus's sensors (the thread's body; tests call it directly)."""
+        if self._before_poll is not None:
+            self._before_poll()
         for poller in self.pollers:
             with poller.lock:
                 batch = poller.poll(self._now_ns(), self._to_ros_ns)

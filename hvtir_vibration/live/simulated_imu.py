@@ -28,7 +28,9 @@ TRUTH_HISTORY_S = 1.0
 #: for new times at every transaction; stepping the model a sample at a time for each cost
 #: more than the chips themselves.  A rotor command stamped inside the stepped span rewinds
 #: the truth (``ModelStepper``); only samples a chip has already taken keep the old command.
-TRUTH_LOOKAHEAD_S = 0.005
+#: With a reader thread per bus each stepping it at its own phase, 5 ms rewound 80 % of the
+#: 100 Hz commands and 1 ms 40 %, for the same emulation CPU (imu_node's diagnostics).
+TRUTH_LOOKAHEAD_S = 0.001
 
 
 class TruthModel:

@@ -113,12 +113,14 @@ class ImuNode(Node):
             BusReader(f"i2c-{bus}", [io.poller for io in self.sensors if io.poller.settings.bus == bus],
                       settings.poll_period_s, lambda: now_ns(self), self._to_ros_ns,
                       lambda poller, batch: self._publish(self._io[poller.settings.name], batch),
-                      settings.temperature_period_s)
+                      settings.temperature_period_s,
+                      # the simulated robot takes its commands just before its chips are read: taken
+                      # on the executor's thread, most came after it had stepped past their stamps
+                      # (every command rewound it, doubling the emulation's CPU)
+                      None if self._truth_commands is None else self._take_truth_commands)
             for bus in dict.fromkeys(s.bus for s in settings.sensors)
         ]
         self._diagnostics = DiagnosticsPublisher(self)
-        if self._truth_commands is not None:
-            self.create_timer(settings.poll_period_s, self._take_truth_commands)
         self.create_timer(settings.temperature_period_s, self._publish_temperatures)
         self.create_timer(settings.diagnostics_period_s, self._publish_diagnostics)
         for reader in self.readers:
@@ -176,7 +178,7 @@ class ImuNode(Node):
 
     # -- publishing ----------------------------------------------------------------------
     def _take_truth_commands(self) -> None:
-        """The simulated robot's commands, handed to its model under its lock (the bus readers step it)."""
+        """The simulated robot's commands, handed to its model under its lock (on a bus reader's thread)."""
         assert self._truth_commands is not None
         truth, subscription = self._truth_commands
         with truth.lock:
@@ -223,8 +225,12 @@ class ImuNode(Node):
         wall, cpu = time.monotonic(), sum(chip.sampling_cpu_s for chip in self._chips.values())
         share = (cpu - self._sampling[1]) / max(wall - self._sampling[0], 1e-9)
         self._sampling = (wall, cpu)
+        assert self._truth_commands is not None
+        stepper = self._truth_commands[0].stepper
         return Status(Level.OK, f"{NODE_NAME}: simulated source", "emulated chips measuring the offset model",
-                      values={"emulated sampling CPU (cores)": share, "emulated sampling CPU total (s)": cpu})
+                      values={"emulated sampling CPU (cores)": share, "emulated sampling CPU total (s)": cpu,
+                              "simulated robot: late commands rewound": stepper.rewinds,
+                              "simulated robot: commands too late to rewind": stepper.late_inputs})
 
     # -- calibration service ---------------------------------------------------------------
     async def _calibrate(self, io: _SensorIo, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
