@@ -234,8 +234,7 @@ def _estimate(key: str, nominal: float, factors: np.ndarray, stderr: np.ndarray,
     for k, other in enumerate(keys):
         if k != j and abs(correlation[j, k]) > MAX_CORRELATION:
             reasons.append(f"correlation {correlation[j, k]:+.3f} with {other}")
-    at_bound = math.isclose(factors[j], LOWER) or math.isclose(factors[j], UPPER)
-    if at_bound:
+    if any(math.isclose(factors[j], bound, rel_tol=1e-3) for bound in (LOWER, UPPER)):
         reasons.append(f"the fit ran to the bound of its factor ({factors[j]:g})")
     stderr_j = float(stderr[j]) if np.any(jac[:, j]) else math.nan
     return Estimate(key, nominal, float(factors[j]), stderr_j, not reasons, "; ".join(reasons))
