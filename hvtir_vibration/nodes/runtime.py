@@ -333,9 +333,10 @@ def align_timers(nodes: Sequence[Node]) -> None:
 def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = None) -> int:
     """The Jazzy pattern: init, spin one single-threaded executor, Ctrl-C, shut down, destroy, try_shutdown.
 
-    No callback of the suite blocks (imu_node's calibrate service awaits its samples), so one
-    thread serves every node: a multi-threaded executor costs more per callback and buys
-    nothing here.  A configuration error while the nodes are built is printed on one line (exit 2).
+    No callback of the suite blocks (imu_node's calibrate service awaits its samples; its
+    blocking I2C reads run on a thread per bus, ``live.bus_reader``), so one thread serves
+    every node: a multi-threaded executor costs more per callback and buys nothing here.  A
+    configuration error while the nodes are built is printed on one line (exit 2).
     """
     rclpy.init(args=list(args) if args is not None else sys.argv)
     nodes: list[Node] = []
