@@ -5,6 +5,7 @@ bad input and raises).  Values may be non-finite: the metrics skip and count the
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,10 +59,24 @@ class Series:
         object.__setattr__(self, "values", checked_values(self.values, t.size, "values"))
 
 
-def checked_window(window_s: tuple[float, float], name: str = "window_s") -> tuple[float, float]:
-    t0, t1 = (float(x) for x in window_s)
+def window_problem(window_s: object) -> str | None:
+    """What is wrong with an interval (t0, t1) of times in s, or None: the one rule the
+    comparator, replay's settings and the nodes' parameters all apply."""
+    try:
+        t0, t1 = (float(x) for x in window_s)  # type: ignore[attr-defined]  # anything iterable, checked here
+    except (TypeError, ValueError):
+        return f"must be two times [t0, t1] in s, got {window_s!r}"
     if not (np.isfinite(t0) and np.isfinite(t1) and t0 < t1):
-        raise ConfigError(f"{name} must be finite times (t0, t1) with t0 < t1, got {window_s!r}")
+        return f"must be finite times [t0, t1] in s with t0 < t1, got {window_s!r}"
+    return None
+
+
+def checked_window(window_s: Sequence[object], name: str = "window_s") -> tuple[float, float]:
+    """``window_s`` as (t0, t1) floats; ConfigError naming ``name`` and :func:`window_problem`'s reason."""
+    problem = window_problem(window_s)
+    if problem is not None:
+        raise ConfigError(f"{name} {problem}")
+    t0, t1 = (float(x) for x in window_s)  # type: ignore[arg-type]  # numbers: window_problem checked them
     return t0, t1
 
 

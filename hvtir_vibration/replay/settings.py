@@ -15,6 +15,7 @@ from typing import Any, Literal
 
 
 from hvtir_vibration import names, topics
+from hvtir_vibration.compare.series import checked_window
 from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.specs.imu_node import imu_node_settings_from_file
@@ -115,10 +116,7 @@ def _optional_interval(value: Any, key: str, also: str = "") -> tuple[float, flo
         return None
     if not isinstance(value, (list, tuple)) or len(value) != 2:
         raise ConfigError(f"{key}: expected {also}[t0, t1] in s or null, got {value!r}")
-    t0, t1 = (_optional_number(v, key) for v in value)
-    if t0 is None or t1 is None or not t0 < t1:
-        raise ConfigError(f"{key}: expected [t0, t1] with t0 < t1, got {value!r}")
-    return t0, t1
+    return checked_window([_optional_number(v, key) for v in value], f"{key}:")
 
 
 @lru_cache(maxsize=1)

@@ -5,6 +5,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from hvtir_vibration.compare.series import window_problem
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.params import ParamSpec, Value, distinct_name_tokens
 from hvtir_vibration.model.structure import IMU_POINTS
@@ -27,10 +28,7 @@ def mounting_reason(value: Value) -> str | None:
 
 
 def window_reason(value: Value) -> str | None:
-    if not (isinstance(value, tuple) and len(value) == 2 and value[0] < value[1]):
-        shown = list(value) if isinstance(value, tuple) else value
-        return f"must be two times [t0, t1] with t0 < t1 (s), got {shown!r}"
-    return None
+    return window_problem(list(value) if isinstance(value, tuple) else value)
 
 
 def frame_of_point(point: str) -> str:
