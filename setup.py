@@ -49,7 +49,7 @@ setup(
             f"imu_node = {PACKAGE}.nodes.imu_node:main",
             f"comparator_node = {PACKAGE}.nodes.comparator_node:main",
             f"observer_node = {PACKAGE}.nodes.observer_node:main",
-            f"rotor_profile = {PACKAGE}.nodes.rotor_profile_node:main",
+            f"rotor_profile = {PACKAGE}.nodes.rotor_profile:main",
             f"bringup = {PACKAGE}.nodes.bringup:main",
             # the ROS-free command line (python -m hvtir_vibration): `hvtir_vibration replay BAG`
             f"{PACKAGE} = {PACKAGE}.cli:main",

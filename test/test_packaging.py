@@ -37,8 +37,7 @@ def test_executables_are_where_ros2_run_looks(prefix, name):
     assert script.is_file()
     assert f"'console_scripts', '{name}'" in script.read_text()
     (entry_points,) = prefix.glob("lib/python*/site-packages/hvtir_vibration*-info/entry_points.txt")
-    module = "rotor_profile_node" if name == "rotor_profile" else name
-    assert f"{name} = hvtir_vibration.nodes.{module}:main" in entry_points.read_text()
+    assert f"{name} = hvtir_vibration.nodes.{name}:main" in entry_points.read_text()  # one pattern for all
 
 
 def test_the_command_line_is_installed_as_a_script(prefix):

@@ -22,7 +22,7 @@ from hvtir_vibration.nodes.comparator_node import ComparatorNode
 from hvtir_vibration.nodes.imu_node import ImuNode
 from hvtir_vibration.nodes.model_node import ModelNode
 from hvtir_vibration.nodes.observer_node import ObserverNode
-from hvtir_vibration.nodes.rotor_profile_node import RotorProfileNode
+from hvtir_vibration.nodes.rotor_profile import RotorProfileNode
 from hvtir_vibration.nodes.runtime import connect_in_process, spin
 
 _CLASSES = {"model_node": ModelNode, "imu_node": ImuNode, "comparator_node": ComparatorNode,
