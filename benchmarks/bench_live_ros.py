@@ -188,9 +188,12 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     if args.separate:
         params = CONFIG / "params"
         overrides = {"imu_node": ["-p", "source:=simulated"]}
-        processes = [start([py, "-c", f"from hvtir_vibration.nodes.{n}{'_node' if n == 'rotor_profile' else ''} "
-                                       "import main; main()", "--ros-args", "--params-file", str(params / f"{n}.yaml"),
-                            *overrides.get(n, [])], work / f"{n}.log") for n in separate_nodes(args)]
+        processes = [
+            start([py, "-c", f"from hvtir_vibration.nodes.{n} import main; main()",
+                   "--ros-args", "--params-file", str(params / f"{n}.yaml"), *overrides.get(n, [])],
+                  work / f"{n}.log")
+            for n in separate_nodes(args)
+        ]
     else:
         extra = ["--params-dir", str(args.params_dir)] if args.params_dir else []
         extra += ["--over-dds"] if args.over_dds else []
@@ -335,9 +338,8 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
                   f"missing {_value(d, f'observer_node: {s}', 'missing samples')}, "
                   f"late {_value(d, f'observer_node: {s}', 'late samples dropped')}" for s in topics.MEASURED_SENSORS))
     for sensor, m in report["landings"].items():
-        print(f"landing summary {sensor}: " + ", ".join(
-            f"{k.split('.')[1]} {m[k]:.4g}" for k in ("landing.max_ratio", "landing.iqr_ratio", "landing.rmse",
-                                                       "landing.pearson_r", "landing.lag_s")))
+        keys = ("landing.max_ratio", "landing.iqr_ratio", "landing.rmse", "landing.pearson_r", "landing.lag_s")
+        print(f"landing summary {sensor}: " + ", ".join(f"{k.split('.')[1]} {m[k]:.4g}" for k in keys))
     if "recording" in report:
         rec = report["recording"]
         missing = sorted(rec["missing stamps"].items())

@@ -82,7 +82,7 @@ class Mounting:
         return float(q[0]), float(q[1]), float(q[2]), float(q[3])
 
     def describe(self) -> str:
-        """"-x up" for a sensor axis pointing up, else the up direction in the sensor frame."""
+        """The text ``-x up`` for a sensor axis pointing up, else the up direction in the sensor frame."""
         up = self.up_in_sensor
         axis = int(np.argmax(np.abs(up)))
         if abs(abs(up[axis]) - 1.0) < 1e-6:

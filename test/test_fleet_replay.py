@@ -35,8 +35,8 @@ def sequential(bags: list[Path], tmp_path_factory: pytest.TempPathFactory) -> li
     return fleet_replay.replay_fleet(bags, CONFIG, SETTINGS, ResultCache(tmp_path_factory.mktemp("sequential")))
 
 
-def test_records_are_those_of_single_replays_and_a_junk_bag_fails_alone(bags: list[Path],
-                                                                         sequential: list[BagRecord]) -> None:
+def test_records_are_those_of_single_replays_and_a_junk_bag_fails_alone(
+        bags: list[Path], sequential: list[BagRecord]) -> None:
     settings = fleet_replay.fleet_settings(SETTINGS)
     for bag, record in zip(bags[:2], sequential):
         alone = BagRecord.from_replay(replay(bag, CONFIG, settings), content_key(bag, CONFIG, settings))
@@ -72,8 +72,8 @@ def test_an_unreadable_cache_file_is_replayed_again(bags: list[Path], tmp_path: 
     assert cache.load(key, str(bags[1])).to_dict() == record.to_dict()
 
 
-def test_on_an_in_process_dask_cluster_the_records_are_identical(bags: list[Path], tmp_path: Path,
-                                                                  sequential: list[BagRecord]) -> None:
+def test_on_an_in_process_dask_cluster_the_records_are_identical(
+        bags: list[Path], tmp_path: Path, sequential: list[BagRecord]) -> None:
     distributed = pytest.importorskip("distributed")
     with distributed.Client(processes=False, n_workers=2, threads_per_worker=1, dashboard_address=None) as client:
         on_dask = fleet_replay.replay_fleet(bags, CONFIG, SETTINGS, ResultCache(tmp_path), client)
@@ -91,8 +91,8 @@ def test_aggregates_are_median_and_quartiles_across_the_bags_replayed(sequential
     assert text.splitlines()[-1].startswith("failed: ")
 
 
-def test_the_command_writes_the_fleet_report_and_a_rerun_says_cached(bags: list[Path], tmp_path: Path,
-                                                                    capsys: pytest.CaptureFixture[str]) -> None:
+def test_the_command_writes_the_fleet_report_and_a_rerun_says_cached(
+        bags: list[Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "out"
     assert main(["replay", str(bags[0].parent), "--out", str(out)]) == 2  # the junk bag failed
     stdout, stderr = capsys.readouterr()

@@ -100,8 +100,8 @@ def test_keys_are_checked_before_any_model_runs() -> None:
         checked_keys(lab, [])
 
 
-def test_cli_writes_a_fitted_config_that_loads_as_a_model_config(tmp_path: Path, two_landings: list[Path],
-                                                                  capsys: pytest.CaptureFixture) -> None:
+def test_cli_writes_a_fitted_config_that_loads_as_a_model_config(
+        tmp_path: Path, two_landings: list[Path], capsys: pytest.CaptureFixture) -> None:
     out = tmp_path / "out"
     # a few iterations: this is about the files, the fits are tested above
     code = main(["identify", str(two_landings[0]), "--fit", "rotors.unbalance_amplitude",

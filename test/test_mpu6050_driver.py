@@ -93,9 +93,9 @@ def test_init_resets_waits_wakes_on_the_pll_checks_identity_then_configures():
 @pytest.mark.parametrize(
     ("options", "registers"),
     [
-        (dict(accel_range_g=8, gyro_range_dps=1000, dlpf_cfg=0, sample_rate_hz=500.0), (0, 0x10, 0x10, 15)),
-        (dict(accel_range_g=16, gyro_range_dps=2000, dlpf_cfg=3, sample_rate_hz=200.0), (3, 0x18, 0x18, 4)),
-        (dict(accel_range_g=4, gyro_range_dps=500, dlpf_cfg=6, sample_rate_hz=1000.0), (6, 0x08, 0x08, 0)),
+        ({"accel_range_g": 8, "gyro_range_dps": 1000, "dlpf_cfg": 0, "sample_rate_hz": 500.0}, (0, 0x10, 0x10, 15)),
+        ({"accel_range_g": 16, "gyro_range_dps": 2000, "dlpf_cfg": 3, "sample_rate_hz": 200.0}, (3, 0x18, 0x18, 4)),
+        ({"accel_range_g": 4, "gyro_range_dps": 500, "dlpf_cfg": 6, "sample_rate_hz": 1000.0}, (6, 0x08, 0x08, 0)),
     ],
 )
 def test_configure_writes_ranges_filter_and_divider(options, registers):
@@ -111,12 +111,12 @@ def test_configure_writes_ranges_filter_and_divider(options, registers):
 @pytest.mark.parametrize(
     ("options", "message"),
     [
-        (dict(sample_rate_hz=300.0), "333.3"),
-        (dict(sample_rate_hz=2000.0, dlpf_cfg=0), r"\[31.25, 1000\]"),
-        (dict(accel_range_g=3), "accel_range_g"),
-        (dict(gyro_range_dps=300), "gyro_range_dps"),
-        (dict(dlpf_cfg=7), "dlpf_cfg"),
-        (dict(fifo=False, fifo_gyro=True), "fifo_gyro"),
+        ({"sample_rate_hz": 300.0}, "333.3"),
+        ({"sample_rate_hz": 2000.0, "dlpf_cfg": 0}, r"\[31.25, 1000\]"),
+        ({"accel_range_g": 3}, "accel_range_g"),
+        ({"gyro_range_dps": 300}, "gyro_range_dps"),
+        ({"dlpf_cfg": 7}, "dlpf_cfg"),
+        ({"fifo": False, "fifo_gyro": True}, "fifo_gyro"),
     ],
 )
 def test_configure_refuses_what_the_chip_cannot_do(options, message):

@@ -140,7 +140,8 @@ def test_nan_messages_are_skipped_and_reported(tmp_path: Path, capsys: pytest.Ca
     ],
     ids=["missing-path", "wrong-type", "imu-backwards", "command-backwards", "all-nan"],
 )
-def test_bad_bag_gives_one_message(make, message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:  # noqa: ANN001
+def test_bad_bag_gives_one_message(make, message: str, tmp_path: Path,  # noqa: ANN001
+                                   capsys: pytest.CaptureFixture[str]) -> None:
     code, _, err = run_cli([str(make(tmp_path)), "--out", str(tmp_path / "out")], capsys)
     assert code == 2
     assert err.startswith("error: ") and message in err and err.count("\n") == 1
@@ -358,7 +359,8 @@ def test_a_bag_whose_metadata_yaml_is_missing_is_read_from_its_storage_file(
     assert set(json.loads((tmp_path / "out" / "metrics.json").read_text())["pairs"]) == set(SENSORS)
 
 
-def _rewritten(source: Path, target: Path, plugin, mode=None, restart_after_ns: int | None = None) -> Path:  # noqa: ANN001
+def _rewritten(source: Path, target: Path, plugin, mode=None,  # noqa: ANN001
+               restart_after_ns: int | None = None) -> Path:
     """``source`` written again as rosbag2 may have written it: another storage, zstd per file or
     per message, or with every IMU publisher restarted (a second connection on its topic)."""
     from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime

@@ -104,7 +104,7 @@ class ModelStepper:
         self._pending: list[_Command | _Contact] = []
         self._origin_ns: int | None = None
         self._steps = 0
-        self.restarts: dict[Restart, int] = {r: 0 for r in Restart}
+        self.restarts: dict[Restart, int] = dict.fromkeys(Restart, 0)
         self.published = 0
 
     # -- inputs ------------------------------------------------------------------------

@@ -28,6 +28,7 @@ from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.topics import DIAGNOSTICS, ROTOR_COMMAND, ROTOR_JOINTS
 
+
 def qos_profile(spec: qos.QosSpec) -> QoSProfile:
     """The rclpy profile of one of the suite's QoS choices (``hvtir_vibration.qos``)."""
     return QoSProfile(

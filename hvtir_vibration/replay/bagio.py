@@ -410,4 +410,3 @@ class BagWriter:
             self.close()
         else:
             self._writer.abort()
-

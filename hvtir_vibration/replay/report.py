@@ -178,7 +178,7 @@ def csv_rows(result: ReplayResult) -> list[dict[str, Any]]:
         metrics = {k: ("" if v is None else v) for k, v in p.metrics.to_dict().items()}
         rows.append({"sensor": p.pair.sensor, "point": p.pair.point, "topic": p.pair.topic, **metrics,
                      "skipped_messages": p.skipped_messages,
-                "live_prediction": None if p.live is None else p.live.to_dict(), "bias_mps2": p.bias_mps2})
+                     "live_prediction": None if p.live is None else p.live.to_dict(), "bias_mps2": p.bias_mps2})
     return rows
 
 

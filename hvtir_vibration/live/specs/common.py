@@ -44,6 +44,7 @@ def model_config_path(value: str) -> Path:
 
 MODEL_CONFIG = ParamSpec("model_config", "", "model config YAML; empty: the shipped config/hvtir_lab.yaml")
 
+
 def parse_pair(text: str) -> tuple[str, str]:
     """``sensor:point`` -> (measured sensor, model point)."""
     sensor, sep, point = str(text).partition(":")
