@@ -1,4 +1,6 @@
 """observer_node on rclpy: the contact force estimated from emulated sensors, published and diagnosed."""
+import math
+
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
@@ -39,7 +41,10 @@ def test_the_observer_estimates_the_contact_force_from_simulated_sensors(context
         forces = [w.wrench.force.z for w in wrenches[-200:]]
         assert all(abs(f) < 200.0 for f in forces)
         assert wrenches[-1].header.frame_id == topics.contact_frame("e")
-        assert innovations[-1].vector.z > 0.0  # the predicted 1 sigma of the innovation
+        # z: the predicted 1 sigma of the innovation; nan at a grid time whose sample was missing
+        # or came later than the observer's lag (a stall of this machine can do that)
+        sigmas = [i.vector.z for i in innovations[-200:] if math.isfinite(i.vector.z)]
+        assert len(sigmas) > 100 and all(s > 0.0 for s in sigmas)
 
         def reported():
             names = {s.name for d in diagnostics for s in d.status}
