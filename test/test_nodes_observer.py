@@ -1,5 +1,6 @@
 """observer_node on rclpy: the contact force estimated from emulated sensors, published and diagnosed."""
 import math
+import threading
 
 import pytest
 
@@ -33,8 +34,14 @@ def test_the_observer_estimates_the_contact_force_from_simulated_sensors(context
     probe.create_subscription(Vector3Stamped, topics.observer_innovation("gripper"), innovations.append, SENSOR_QOS)
     probe.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, diagnostics.append, COMMAND_QOS)
     executor = SingleThreadedExecutor(context=context)
-    for node in (imu, observer, probe):
+    for node in (imu, observer):
         executor.add_node(node)
+    # the probe takes its 2 kHz of messages one callback each: on the nodes' executor that starved
+    # the observer's tick past its lag, as another process's subscriber never does
+    probe_executor = SingleThreadedExecutor(context=context)
+    probe_executor.add_node(probe)
+    probing = threading.Thread(target=probe_executor.spin, daemon=True)
+    probing.start()
     try:
         assert spin_until(executor, lambda: len(wrenches) > 500 and len(innovations) > 500, timeout_s=20.0)
         # hovering on the line: each contact carries part of the weight the rotors do not lift
@@ -53,5 +60,7 @@ def test_the_observer_estimates_the_contact_force_from_simulated_sensors(context
         assert spin_until(executor, reported, timeout_s=5.0)
     finally:
         executor.shutdown()
+        probe_executor.shutdown()
+        probing.join(timeout=5.0)
         for node in (imu, observer, probe):
             node.destroy_node()
