@@ -186,6 +186,36 @@ def test_a_bag_cut_short_replays_up_to_the_cut_and_says_so(sample_bag: Path, tmp
     assert set(report["pairs"]) == set(SENSORS)
 
 
+@pytest.mark.parametrize("cut_at", [None, 0.6])
+def test_a_split_recording_without_its_metadata_replays_its_files_in_order(
+        sample_bag: Path, tmp_path: Path, cut_at: float | None, capsys: pytest.CaptureFixture[str]) -> None:
+    """Power failed while ``ros2 bag record --max-bag-duration`` wrote its third file: no metadata.yaml."""
+    whole_code, _, _ = run_cli([str(sample_bag), "--out", str(tmp_path / "whole"), "--no-bag"], capsys)
+    first = RECIPE.start_ns
+    bounds = [first + int(f * RECIPE.duration_s * 1e9) for f in (0.0, 0.35, 0.7)] + [2**62]
+    split = tmp_path / "rec"
+    split.mkdir()
+    for index, (low, high) in enumerate(zip(bounds, bounds[1:])):
+        part = _copied_bag(sample_bag, tmp_path / f"part{index}",
+                           keep=lambda topic, stamp, low=low, high=high: stamp is None or low <= stamp < high)
+        (part / f"part{index}.mcap").rename(split / f"rec_{index}.mcap")
+    last = split / "rec_2.mcap"
+    if cut_at is not None:
+        last.write_bytes(last.read_bytes()[: int(last.stat().st_size * cut_at)])
+    code, out, err = run_cli([str(split), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
+    assert whole_code == 0 and (code, err) == (0, "")
+    assert "read its 3 files in order" in out
+    report = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert set(report["pairs"]) == set(SENSORS)
+    if cut_at is None:
+        whole = json.loads((tmp_path / "whole" / "metrics.json").read_text())
+        assert report["cut"] is None
+        assert report["pairs"]["gripper"]["metrics"] == whole["pairs"]["gripper"]["metrics"]
+    else:
+        assert "rec_2.mcap of 3 files" in report["cut"]["reason"]
+        assert 0.6 * RECIPE.duration_s < report["cut"]["at_s"] < RECIPE.duration_s  # the first two files whole
+
+
 def _damaged(bag: Path, target: Path, rng: np.random.Generator, kind: str) -> Path:
     """A copy of ``bag`` with one kind of damage: cut, flipped bits, a zeroed block, a broken metadata line."""
     shutil.copytree(bag, target)

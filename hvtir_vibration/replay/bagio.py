@@ -21,7 +21,7 @@ from hvtir_vibration.topics import TF_STATIC
 from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, typestore
 from hvtir_vibration.cdr import DESERIALISE_ERRORS, decode_imu
 from hvtir_vibration.replay.errors import BagError
-from hvtir_vibration.replay.salvage import Cut, SalvagedMcap, storage_file
+from hvtir_vibration.replay.salvage import Cut, SalvagedMcap, SalvagedSplit, split_files, storage_file
 
 #: Messages decoded per batch: bounds the memory of raw bytes held at once.
 _BATCH = 8192
@@ -81,7 +81,9 @@ class BagReader:
         if not self.path.exists():
             raise BagError(f"bag {self.path} does not exist")
         self._reader = None
-        self._salvaged: SalvagedMcap | None = None
+        self._salvaged: SalvagedMcap | SalvagedSplit | None = None
+        #: files of a split bag read in order because its metadata.yaml is missing (0: not such a bag)
+        self.split_without_metadata = 0
         try:
             self._reader = Reader(self.path)
             self._reader.open()
@@ -89,7 +91,8 @@ class BagReader:
             # YAML: which ones depends on the rosbags version) raise many types on bytes that are not a bag
             self._reader = None
             self._salvaged = self._salvage(exc)
-        self.metadata_ignored = self._reader is not None and self._reader.path != self.path
+        self.metadata_ignored = (self._reader is not None and self._reader.path != self.path) or bool(
+            self.split_without_metadata)
         if self._reader is not None:
             self.topics: dict[str, str] = {c.topic: c.msgtype for c in self._reader.connections}
         else:
@@ -99,9 +102,10 @@ class BagReader:
             self.close()
             raise BagError(f"bag {self.path} holds no messages")
 
-    def _salvage(self, error: Exception) -> SalvagedMcap | None:
+    def _salvage(self, error: Exception) -> SalvagedMcap | SalvagedSplit | None:
         """What to read when rosbags refuses the bag: its one storage file alone (a ``metadata.yaml``
-        missing or stale), else an mcap cut short as a stream; else the refusal."""
+        missing or stale), the files of a split bag in order, else an mcap cut short as a stream;
+        else the refusal."""
         from rosbags.rosbag2 import Reader
 
         refused = f"cannot read bag {self.path}: it is corrupt, truncated or not a rosbag2 bag ({error})"
@@ -113,6 +117,13 @@ class BagReader:
                 return None
             except Exception:  # noqa: BLE001 - as in __init__; the mcap stream is tried next
                 self._reader = None
+        split = split_files(self.path)
+        if split:
+            salvaged_split = SalvagedSplit(split)
+            if salvaged_split.message_count == 0:
+                raise BagError(refused) from None
+            self.split_without_metadata = len(split)
+            return salvaged_split
         if file is None or file.suffix != ".mcap":
             raise BagError(refused) from None
         salvaged = SalvagedMcap(file)

@@ -294,7 +294,9 @@ def read_landing(bag_path: str | Path, settings: ReplaySettings, progress: Progr
         )
         mounts = bag.sensor_mounts()
         cut = bag.cut
-        notes = ((f"{bag_path}: its metadata.yaml is missing or unreadable: read its storage file alone",)
+        alone = (f"its {bag.split_without_metadata} files in order" if bag.split_without_metadata
+                 else "its storage file alone")
+        notes = ((f"{bag_path}: its metadata.yaml is missing or unreadable: read {alone}",)
                  if bag.metadata_ignored else ())
     origin_ns = int(commands.stamp_ns[0])
     track = CommandTrack(relative_s(commands.stamp_ns, origin_ns), commands.speeds_rads, interpolation="hold")

@@ -7,6 +7,7 @@ still there.  What the cut took is reported, not hidden.
 """
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -71,3 +72,65 @@ def storage_file(path: Path) -> Path | None:
         return path if path.suffix in (".mcap", ".db3") else None
     files = sorted([*path.glob("*.mcap"), *path.glob("*.db3")]) if path.is_dir() else []
     return files[0] if len(files) == 1 else None
+
+
+def split_files(path: Path) -> list[Path]:
+    """The .mcap files of a split bag directory in recording order (rosbag2 names them
+    ``<bag>_<n>``); [] for fewer than two."""
+    files = list(path.glob("*.mcap")) if path.is_dir() else []
+    if len(files) < 2:
+        return []
+
+    def order(file: Path) -> tuple[int, str]:
+        match = re.search(r"_(\d+)$", file.stem)
+        return (int(match.group(1)) if match else -1, file.name)
+
+    return sorted(files, key=order)
+
+
+class SalvagedSplit:
+    """A split mcap bag whose metadata.yaml is missing (rosbag2 writes it when recording stops): its
+    files in recording order, each read whole, up to the first that is cut short, read as a stream
+    up to its cut.  The recording stopped there: files after it are counted, not read."""
+
+    def __init__(self, files: Sequence[Path]):
+        from rosbags.rosbag2 import Reader
+
+        self.topics: dict[str, str] = {}
+        self._whole: list[Path] = []
+        self._counts = 0
+        self._stream: SalvagedMcap | None = None
+        self.cut: Cut | None = None
+        last_ns: int | None = None  # log time of the last message of the whole files
+        for index, file in enumerate(files):
+            try:
+                with Reader(file) as reader:
+                    self.topics.update({c.topic: c.msgtype for c in reader.connections})
+                    self._counts += reader.message_count
+                    last_ns = reader.end_time - 1 if reader.message_count else last_ns
+                self._whole.append(file)
+            except Exception:  # noqa: BLE001 - rosbags refuses a cut file many ways (see BagReader)
+                self._stream = SalvagedMcap(file)
+                self.topics.update(self._stream.topics)
+                later = len(files) - index - 1
+                after = f"; {later} later file(s) not read" if later else ""
+                cut = self._stream.cut
+                self.cut = Cut(self._counts + cut.messages,
+                               cut.last_log_time_ns if cut.last_log_time_ns is not None else last_ns,
+                               f"{file.name} of {len(files)} files: {cut.reason}{after}")
+                break
+
+    @property
+    def message_count(self) -> int:
+        return self._counts + (self._stream.message_count if self._stream is not None else 0)
+
+    def messages(self, topics: Sequence[str]) -> Iterator[tuple[str, bytes]]:
+        from rosbags.rosbag2 import Reader
+
+        for file in self._whole:
+            with Reader(file) as reader:
+                wanted = [c for c in reader.connections if c.topic in topics]
+                for connection, _, raw in reader.messages(connections=wanted):
+                    yield connection.topic, raw
+        if self._stream is not None:
+            yield from self._stream.messages(topics)
