@@ -56,6 +56,7 @@ class BusReader:
         self._thread.start()
 
     def stop(self, timeout_s: float = 1.0) -> None:
+        """Stop and join the thread (a reader never started stops at once)."""
         self._stop.set()
         if self._thread.is_alive():
             self._thread.join(timeout_s)

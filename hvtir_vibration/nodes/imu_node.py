@@ -123,8 +123,10 @@ class ImuNode(Node):
         self._diagnostics = DiagnosticsPublisher(self)
         self.create_timer(settings.temperature_period_s, self._publish_temperatures)
         self.create_timer(settings.diagnostics_period_s, self._publish_diagnostics)
-        for reader in self.readers:
-            reader.start()
+        # the readers start with the executor, not here: in bringup the nodes built after this one
+        # (and the in-process hand-over made after them all) would miss the first samples, and the
+        # comparator would count its still interval from a later first sample than a recording does
+        self._start_timer = self.create_timer(0.0, self._start_readers)
         self.get_logger().info(
             f"{'simulated' if settings.simulated else 'hardware'} source, sensors "
             + ", ".join(f"{s.name} (i2c-{s.bus} 0x{s.address:02x})" for s in settings.sensors)
@@ -169,6 +171,11 @@ class ImuNode(Node):
     def _on_contact(self, truth: TruthModel, gripper: str, msg: Bool) -> None:
         with truth.lock:
             truth.stepper.on_contact(now_ns(self), gripper, bool(msg.data))
+
+    def _start_readers(self) -> None:
+        self.destroy_timer(self._start_timer)
+        for reader in self.readers:
+            reader.start()
 
     def destroy_node(self) -> None:
         """Stop the bus readers first: they publish on this node's publishers."""
