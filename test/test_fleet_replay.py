@@ -108,6 +108,11 @@ def test_the_command_writes_the_fleet_report_and_a_rerun_says_cached(
         ("b_short", "gripper", "ok"), ("b_short", "line_e", "ok"), ("b_short", "line_f", "ok"),
         ("c_junk", "", "failed")]
     assert rows[6]["reason"].startswith("cannot read bag") and rows[6]["max_ratio"] == ""
+    with (out / "fleet_bags.csv").open() as stream:
+        per_bag = list(csv.DictReader(stream))
+    assert [(Path(r["bag"]).name, r["status"]) for r in per_bag] == [
+        ("a_sample", "ok"), ("b_short", "ok"), ("c_junk", "failed")]
+    assert per_bag[0]["gripper.max_ratio"] == rows[0]["max_ratio"] and per_bag[2]["line_f.max_ratio"] == ""
     cached = [json.loads(p.read_text()) for p in (out / "results").glob("*.json")]
     assert float(rows[0]["max_ratio"]) in [c["sensors"][0]["max_ratio"] for c in cached]  # exact, both ways
     assert main(["replay", str(bags[0].parent / "[ab]_*"), "--out", str(out), "--no-plots"]) == 0

@@ -4,7 +4,7 @@ Not a command of its own: ``replay`` hands over to :func:`run` when its argument
 bags or ``--workers`` / ``--scheduler`` is given.  ``add_engine_arguments`` defines those two
 options for any command that maps per-bag work over a cluster.
 
-Writes into ``--out``: ``fleet.csv`` (a row per bag and sensor), ``fleet_summary.csv``
+Writes into ``--out``: ``fleet_bags.csv`` (a row per bag), ``fleet.csv`` (a row per bag and sensor), ``fleet_summary.csv``
 (median and quartiles per sensor and metric), ``fleet_report.txt``, ``fleet_metrics.png``
 (with the ``plot`` extra) and ``results/<key>.json``, each replayed bag's record, which a
 re-run with the same bags, config, settings and package version reads instead of replaying.
@@ -46,7 +46,9 @@ def run(args: argparse.Namespace, bags: tuple[Path, ...], config, settings) -> i
     from hvtir_vibration.fleet.cache import ResultCache
     from hvtir_vibration.fleet.record import BagRecord
     from hvtir_vibration.fleet.replay import replay_fleet
-    from hvtir_vibration.fleet.report import aggregates, text_report, write_aggregates_csv, write_csv
+    from hvtir_vibration.fleet.report import (
+        aggregates, text_report, write_aggregates_csv, write_bag_csv, write_csv,
+    )
     from hvtir_vibration.fleet.runner import dask_client
 
     out_dir = args.out or default_out(args.bag)
@@ -66,7 +68,7 @@ def run(args: argparse.Namespace, bags: tuple[Path, ...], config, settings) -> i
     text = text_report(records, seen["cached"])
     print(text)
     out_dir.mkdir(parents=True, exist_ok=True)
-    written = [write_csv(records, out_dir / "fleet.csv"),
+    written = [write_bag_csv(records, out_dir / "fleet_bags.csv"), write_csv(records, out_dir / "fleet.csv"),
                write_aggregates_csv(aggregates(records), out_dir / "fleet_summary.csv")]
     (out_dir / "fleet_report.txt").write_text(text + "\n")
     written.append(out_dir / "fleet_report.txt")

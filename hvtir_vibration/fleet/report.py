@@ -1,4 +1,5 @@
-"""The fleet report: one CSV row per bag and sensor, aggregate statistics across bags, and a text summary.
+"""The fleet report: one CSV row per bag (wide) and per bag and sensor (tidy), aggregate statistics
+across bags, and a text summary.
 
 The CSV is tidy (one observation per row: a bag's sensor), so that a spreadsheet or pandas can
 group it by bag or by sensor as it likes; a bag that could not be replayed is one row with its
@@ -53,6 +54,35 @@ def rows(records: Sequence[BagRecord]) -> list[dict[str, Any]]:
             table.append({**common, "status": sensor.status, "reason": sensor.reason, "sensor": sensor.sensor,
                           "point": sensor.point, **{m: v for m, v in metrics.items() if math.isfinite(v)}})
     return table
+
+
+def bag_rows(records: Sequence[BagRecord]) -> tuple[list[str], list[dict[str, Any]]]:
+    """The wide table: one row per bag, a ``<sensor>.<metric>`` column per sensor and metric (and
+    ``<sensor>.reason`` for a sensor not compared); the columns, and the rows."""
+    sensors = list(dict.fromkeys(s.sensor for r in records for s in r.sensors))
+    columns = ["bag", "status", "reason", *(f"{s}.{m}" for s in sensors for m in (*METRICS, "reason")),
+               "window_t0_s", "window_t1_s", "duration_s", "key"]
+    table = []
+    for record in records:
+        window = record.window_s or (None, None)
+        row: dict[str, Any] = {"bag": record.bag, "status": record.status, "reason": record.reason or "",
+                               "window_t0_s": window[0], "window_t1_s": window[1],
+                               "duration_s": record.duration_s, "key": record.key}
+        for sensor in record.sensors:
+            row.update({f"{sensor.sensor}.{m}": getattr(sensor, m) for m in METRICS
+                        if math.isfinite(getattr(sensor, m))})
+            row[f"{sensor.sensor}.reason"] = sensor.reason or ""
+        table.append(row)
+    return columns, table
+
+
+def write_bag_csv(records: Sequence[BagRecord], path: Path) -> Path:
+    columns, table = bag_rows(records)
+    with path.open("w", newline="") as stream:
+        writer = csv.DictWriter(stream, columns, restval="")
+        writer.writeheader()
+        writer.writerows(table)
+    return path
 
 
 def write_csv(records: Sequence[BagRecord], path: Path) -> Path:
