@@ -4,10 +4,11 @@ Not a command of its own: ``replay`` hands over to :func:`run` when its argument
 bags or ``--workers`` / ``--scheduler`` is given.  ``add_engine_arguments`` defines those two
 options for any command that maps per-bag work over a cluster.
 
-Writes into ``--out``: ``fleet_bags.csv`` (a row per bag), ``fleet.csv`` (a row per bag and sensor), ``fleet_summary.csv``
-(median and quartiles per sensor and metric), ``fleet_report.txt``, ``fleet_metrics.png``
-(with the ``plot`` extra) and ``results/<key>.json``, each replayed bag's record, which a
-re-run with the same bags, config, settings and package version reads instead of replaying.
+Writes into ``--out``: ``fleet_bags.csv`` (a row per bag), ``fleet.csv`` (a row per bag and
+sensor), ``fleet_summary.csv`` (median and quartiles per sensor and metric),
+``fleet_report.txt``, ``fleet_metrics.png`` (with the ``plot`` extra) and
+``results/<key>.json``, each replayed bag's record, which a re-run with the same bags,
+config, settings and package version reads instead of replaying.
 """
 from __future__ import annotations
 
