@@ -31,6 +31,12 @@ def window_reason(value: Value) -> str | None:
     return window_problem(list(value) if isinstance(value, tuple) else value)
 
 
+def optional_dlpf(value: Value) -> int | None:
+    """A ``dlpf_cfg`` parameter as the model takes it: -1 (no filter) is None."""
+    dlpf = int(value)  # type: ignore[arg-type]
+    return None if dlpf < 0 else dlpf
+
+
 def frame_of_point(point: str) -> str:
     """The frame of the real sensor a point is compared with, so both share one frame_id."""
     sensors = {p: s for s, p in DEFAULT_PAIRS.items()}

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, distinct, same_length
 from hvtir_vibration.live.specs.common import (
-    frame_of_point, MODEL_CONFIG, model_config_path, MODEL_POINTS, mounting_reason,
+    frame_of_point, MODEL_CONFIG, model_config_path, MODEL_POINTS, mounting_reason, optional_dlpf,
 )
 from hvtir_vibration.mounting import Mounting
 
@@ -59,12 +59,11 @@ class ModelNodeSettings:
 
 def model_node_settings(values: Mapping[str, Value]) -> ModelNodeSettings:
     v = MODEL_NODE.validated(values)
-    dlpf = int(v["dlpf_cfg"])
     return ModelNodeSettings(
         config_path=model_config_path(str(v["model_config"])),
         dt_s=float(v["dt_s"]),
         tick_period_s=1.0 / float(v["tick_rate_hz"]),
-        dlpf_cfg=None if dlpf < 0 else dlpf,
+        dlpf_cfg=optional_dlpf(v["dlpf_cfg"]),
         imus=tuple(
             VirtualImu(p, f, Mounting.parse(m))
             for p, f, m in zip(v["imu_points"], v["imu_frames"], v["imu_mountings"])  # type: ignore[arg-type]

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, same_length
 from hvtir_vibration.live.specs.common import (
-    MODEL_CONFIG, MountedSensor, model_config_path, mounted_sensors, mounting_reason, pairs_reason,
+    MODEL_CONFIG, MountedSensor, model_config_path, mounted_sensors, mounting_reason, optional_dlpf, pairs_reason,
 )
 from hvtir_vibration.observe.grid import MAX_GAP_S
 from hvtir_vibration.observe.system import ObserverNoise
@@ -65,10 +65,9 @@ class ObserverNodeSettings:
 
 def observer_node_settings(values: Mapping[str, Value]) -> ObserverNodeSettings:
     v = OBSERVER_NODE.validated(values)
-    dlpf = int(v["dlpf_cfg"])
     return ObserverNodeSettings(
         config_path=model_config_path(str(v["model_config"])),
-        dlpf_cfg=None if dlpf < 0 else dlpf,
+        dlpf_cfg=optional_dlpf(v["dlpf_cfg"]),
         inputs=mounted_sensors(v["sensors"], v["mountings"]),  # type: ignore[arg-type]
         tick_period_s=1.0 / float(v["tick_rate_hz"]),
         lag_s=float(v["lag_s"]),
