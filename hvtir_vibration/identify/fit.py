@@ -184,12 +184,14 @@ def fit(problems: Sequence[BagProblem], base: ModelConfig, keys: Sequence[str], 
     """
     keys = checked_keys(base, keys)
     residuals = _Residuals(problems, base, keys, mapper)
-    nominal = residuals.fits([np.ones(len(keys))])[0]
     if start is None:
         candidates = start_points(len(keys))
-        scores = [float(np.sum(_stacked(f) ** 2)) for f in residuals.fits(list(candidates))]
+        scored = residuals.fits(list(candidates))
+        nominal = scored[0]  # the first start point is the nominal one
+        scores = [float(np.sum(_stacked(f) ** 2)) for f in scored]
         starts = [candidates[i] for i in np.argsort(scores)[:LOCAL_STARTS]]
     else:
+        nominal = residuals.fits([np.ones(len(keys))])[0]
         starts = [np.clip(np.asarray(start, dtype=float), LOWER, UPPER)]
     solutions = [least_squares(residuals, x0, jac=residuals.jacobian, bounds=(LOWER, UPPER), method="trf",
                                x_scale="jac", max_nfev=max_iterations) for x0 in starts]
