@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hvtir_vibration.compare import Series, interpolate, low_pass, predicted_vibration
+from hvtir_vibration.compare import PairMetrics, Series, interpolate, low_pass, predicted_vibration
 from hvtir_vibration.compare.series import sample_spacing_s, window_mask
 from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.errors import ConfigError
@@ -68,6 +68,7 @@ class BagProblem:
     settings: ReplaySettings
     gravity_mps2: float
     nuisances: tuple[str, ...]
+    nominal_metrics: dict[str, PairMetrics]  # sensor -> replay's metrics with the nominal config
 
     @property
     def name(self) -> str:
@@ -89,7 +90,8 @@ def bag_problem(landing: Landing, nominal: ModelConfig, settings: ReplaySettings
         noise = accel_noise_mps2(settings.dlpf_cfg, 1.0 / sample_spacing_s(t))
         pairs.append(PairData(result.pair.sensor, result.pair.point, t, measured,
                               window_mask(t, compared.windows.window_s), result.metrics.lag_s, noise))
-    return BagProblem(landing, tuple(pairs), settings, nominal.gravity, tuple(n for n in NUISANCES if n in nuisances))
+    return BagProblem(landing, tuple(pairs), settings, nominal.gravity, tuple(n for n in NUISANCES if n in nuisances),
+                      {result.pair.sensor: result.metrics for result in compared.pairs})
 
 
 @dataclass(frozen=True)

@@ -77,7 +77,6 @@ def identify(bags: Sequence[Path], base: ModelConfig, settings: ReplaySettings, 
     problems = mapper(_problem, [(Path(b), base, settings, chosen) for b in bags])
     joint = fit(problems, base, keys, mapper, max_iterations=max_iterations)
     held_out = leave_one_bag_out(problems, base, keys, joint, mapper, max_iterations)
-    scored = mapper(_metrics, [(p, c) for c in (base, joint.config) for p in problems])
-    n = len(problems)
-    return IdentifyResult(tuple(Path(b) for b in bags), joint, held_out, tuple(scored[:n]), tuple(scored[n:]),
-                          chosen)
+    after = mapper(_metrics, [(p, joint.config) for p in problems])
+    return IdentifyResult(tuple(Path(b) for b in bags), joint, held_out, tuple(p.nominal_metrics for p in problems),
+                          tuple(after), chosen)
