@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from hvtir_vibration.compare.metrics import quartiles
-from hvtir_vibration.fleet.record import METRICS, OK, BagRecord
+from hvtir_vibration.fleet.record import METRICS, OK, BagRecord, SensorMetrics
 
 COLUMNS = ("bag", "status", "reason", "sensor", "point", *METRICS,
            "window_t0_s", "window_t1_s", "duration_s", "key")
@@ -40,19 +40,28 @@ class Aggregate:
         return self.q3 - self.q1
 
 
+def _bag_columns(record: BagRecord) -> dict[str, Any]:
+    """What every row of a bag carries, in either table."""
+    window = record.window_s or (None, None)
+    return {"bag": record.bag, "window_t0_s": window[0], "window_t1_s": window[1],
+            "duration_s": record.duration_s, "key": record.key}
+
+
+def _finite_metrics(sensor: SensorMetrics) -> dict[str, float]:
+    """The sensor's defined metrics (a nan one is left empty in the tables)."""
+    return {m: getattr(sensor, m) for m in METRICS if math.isfinite(getattr(sensor, m))}
+
+
 def rows(records: Sequence[BagRecord]) -> list[dict[str, Any]]:
     """The tidy table: a row per bag and sensor (a failed bag: one row, no sensor); nan metrics empty."""
     table = []
     for record in records:
-        window = record.window_s or (None, None)
-        common = {"bag": record.bag, "window_t0_s": window[0], "window_t1_s": window[1],
-                  "duration_s": record.duration_s, "key": record.key}
+        common = _bag_columns(record)
         if record.status != OK:
             table.append({**common, "status": record.status, "reason": record.reason})
         for sensor in record.sensors:
-            metrics = {m: getattr(sensor, m) for m in METRICS}
             table.append({**common, "status": sensor.status, "reason": sensor.reason, "sensor": sensor.sensor,
-                          "point": sensor.point, **{m: v for m, v in metrics.items() if math.isfinite(v)}})
+                          "point": sensor.point, **_finite_metrics(sensor)})
     return table
 
 
@@ -64,20 +73,15 @@ def bag_rows(records: Sequence[BagRecord]) -> tuple[list[str], list[dict[str, An
                "window_t0_s", "window_t1_s", "duration_s", "key"]
     table = []
     for record in records:
-        window = record.window_s or (None, None)
-        row: dict[str, Any] = {"bag": record.bag, "status": record.status, "reason": record.reason or "",
-                               "window_t0_s": window[0], "window_t1_s": window[1],
-                               "duration_s": record.duration_s, "key": record.key}
+        row: dict[str, Any] = {**_bag_columns(record), "status": record.status, "reason": record.reason or ""}
         for sensor in record.sensors:
-            row.update({f"{sensor.sensor}.{m}": getattr(sensor, m) for m in METRICS
-                        if math.isfinite(getattr(sensor, m))})
+            row.update({f"{sensor.sensor}.{m}": v for m, v in _finite_metrics(sensor).items()})
             row[f"{sensor.sensor}.reason"] = sensor.reason or ""
         table.append(row)
     return columns, table
 
 
-def write_bag_csv(records: Sequence[BagRecord], path: Path) -> Path:
-    columns, table = bag_rows(records)
+def _write(path: Path, columns: Sequence[str], table: list[dict[str, Any]]) -> Path:
     with path.open("w", newline="") as stream:
         writer = csv.DictWriter(stream, columns, restval="")
         writer.writeheader()
@@ -85,12 +89,12 @@ def write_bag_csv(records: Sequence[BagRecord], path: Path) -> Path:
     return path
 
 
+def write_bag_csv(records: Sequence[BagRecord], path: Path) -> Path:
+    return _write(path, *bag_rows(records))
+
+
 def write_csv(records: Sequence[BagRecord], path: Path) -> Path:
-    with path.open("w", newline="") as stream:
-        writer = csv.DictWriter(stream, COLUMNS, restval="")
-        writer.writeheader()
-        writer.writerows(rows(records))
-    return path
+    return _write(path, COLUMNS, rows(records))
 
 
 def aggregates(records: Sequence[BagRecord]) -> list[Aggregate]:
