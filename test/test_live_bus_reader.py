@@ -7,6 +7,7 @@ import pytest
 from test_live_imu import Rig
 
 from hvtir_vibration.live.bus_reader import BusReader
+from hvtir_vibration.live.health import Level
 
 
 def _reader(rig: Rig, batches: list, bus: int = 1, period_s: float = 0.01) -> BusReader:
@@ -47,7 +48,7 @@ def test_the_thread_stops_when_asked_and_reports_a_bug_that_ended_it(tmp_path) -
     reader = _reader(rig, [], period_s=0.005)
     reader.start()
     time.sleep(0.05)
-    assert reader.alive
+    assert reader.alive and reader.status("imu_node").level == Level.OK
     reader.stop()
     assert not reader.alive and reader.failure == ""
 
@@ -62,3 +63,5 @@ def test_the_thread_stops_when_asked_and_reports_a_bug_that_ended_it(tmp_path) -
         time.sleep(0.01)
     assert not failing.alive
     assert failing.failure == "RuntimeError: a bug"
+    status = failing.status("imu_node")
+    assert status.level == Level.ERROR and status.message == "bus reader stopped: RuntimeError: a bug"

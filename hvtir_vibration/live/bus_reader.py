@@ -19,6 +19,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
 
 #: (poller, its new samples): called on the reader's thread, once per batch read.
@@ -64,6 +65,14 @@ class BusReader:
     @property
     def alive(self) -> bool:
         return self._thread.is_alive()
+
+    def status(self, node: str) -> Status:
+        """ERROR once the thread has ended (what ended it), else OK; with the polls it started late."""
+        values = {"polls started a period or more late": self.late_polls}
+        if not self.alive:
+            return Status(Level.ERROR, f"{node}: {self.name}", f"bus reader stopped: {self.failure or 'unknown'}",
+                          values=values)
+        return Status(Level.OK, f"{node}: {self.name}", "bus reader polling", values=values)
 
     def temperature(self, sensor: str) -> tuple[int, float] | None:
         """(stamp ns, °C) of the sensor's latest temperature read; None before one."""

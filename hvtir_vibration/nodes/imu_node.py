@@ -221,8 +221,7 @@ class ImuNode(Node):
         for io in self.sensors:
             with io.poller.lock:
                 statuses.append(io.poller.status(now))
-        statuses += [Status(Level.ERROR, f"{NODE_NAME}: {r.name}", f"bus reader stopped: {r.failure or 'unknown'}")
-                     for r in self.readers if not r.alive]
+        statuses += [reader.status(NODE_NAME) for reader in self.readers]
         if self._chips:
             statuses.append(self._simulation_status())
         self._diagnostics.publish(now, statuses)
