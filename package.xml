@@ -22,6 +22,9 @@
   <!-- /tf_static: each IMU frame on the link it is mounted on (REP 105) -->
   <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
+  <!-- launch/hvtir.launch.py (bringup needs neither) -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

@@ -14,5 +14,5 @@ def test_flake8() -> None:
     main = pytest.importorskip("ament_flake8.main")
     pytest.importorskip("flake8")
     rc, errors = main.main_with_errors(argv=["--config", str(ROOT / "setup.cfg"),
-                                             *(str(ROOT / d) for d in ("hvtir_vibration", "test", "benchmarks"))])
+                                             *(str(ROOT / d) for d in ("hvtir_vibration", "test", "benchmarks", "launch"))])
     assert rc == 0, f"{len(errors)} flake8 errors:\n" + "\n".join(errors)

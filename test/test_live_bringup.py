@@ -7,13 +7,13 @@ import pytest
 from hvtir_vibration.cli import main
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.commands.bringup import add_options, split_ros_args
-from hvtir_vibration.live.bringup_plan import plan
+from hvtir_vibration.live.bringup_plan import BringupOptions, plan
 
 
 def parse(argv):
     parser = argparse.ArgumentParser()
     add_options(parser)
-    return parser.parse_args(argv)
+    return BringupOptions.from_args(parser.parse_args(argv))
 
 
 def test_real_robot_plan_has_four_nodes_with_their_params_files():

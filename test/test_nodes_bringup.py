@@ -1,6 +1,4 @@
 """bringup --simulated on rclpy: commands, prediction, "measurement" and metrics on one desk."""
-import argparse
-
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
@@ -11,8 +9,7 @@ from sensor_msgs.msg import Imu  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 
 from hvtir_vibration import topics  # noqa: E402
-from hvtir_vibration.commands.bringup import add_options  # noqa: E402
-from hvtir_vibration.live.bringup_plan import plan  # noqa: E402
+from hvtir_vibration.live.bringup_plan import BringupOptions, plan  # noqa: E402
 from hvtir_vibration.nodes.bringup import make_nodes  # noqa: E402
 from hvtir_vibration.nodes.runtime import COMMAND_QOS, SENSOR_QOS  # noqa: E402
 from rclpy_harness import spin_until  # noqa: E402
@@ -20,12 +17,10 @@ from rclpy_harness import spin_until  # noqa: E402
 
 @pytest.mark.parametrize("over_dds", [False, True], ids=["in process", "over DDS"])
 def test_the_simulated_chain_produces_metrics(over_dds):
-    parser = argparse.ArgumentParser()
-    add_options(parser)
     rclpy.init(args=[])
     nodes = []
     try:
-        nodes = make_nodes(plan(parser.parse_args(["--simulated", *(["--over-dds"] if over_dds else [])])))
+        nodes = make_nodes(plan(BringupOptions(simulated=True, in_process=not over_dds)))
         assert [n.get_name() for n in nodes] == [
             "rotor_profile", "model_node", "imu_node", "comparator_node", "observer_node"]
         comparator = nodes[3]

@@ -1,5 +1,5 @@
 """setup.py/setup.cfg install what ``ros2 run`` needs: six executables under lib/hvtir_vibration
-and the share/ files (manifest, ament index marker, configs, params files)."""
+and the share/ files (manifest, ament index marker, configs, params files, launch file)."""
 import shutil
 import subprocess
 import sys
@@ -17,7 +17,7 @@ def prefix(tmp_path_factory):
     source = tmp_path_factory.mktemp("src")
     for name in ("setup.py", "setup.cfg", "package.xml"):
         shutil.copy(ROOT / name, source / name)
-    for folder in ("resource", "config", "hvtir_vibration"):
+    for folder in ("resource", "config", "launch", "hvtir_vibration"):
         shutil.copytree(ROOT / folder, source / folder, ignore=shutil.ignore_patterns("__pycache__"))
     target = tmp_path_factory.mktemp("install")
     result = subprocess.run(
@@ -54,6 +54,7 @@ def test_share_files_are_installed(prefix):
     assert (share / "hvtir_vibration" / "config" / "hvtir_lab.yaml").is_file()
     for node in ("model_node", "imu_node", "comparator_node", "observer_node", "rotor_profile"):
         assert (share / "hvtir_vibration" / "config" / "params" / f"{node}.yaml").is_file()
+    assert (share / "hvtir_vibration" / "launch" / "hvtir.launch.py").is_file()  # ros2 launch finds it there
 
 
 def test_nodes_package_is_installed(prefix):

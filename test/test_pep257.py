@@ -18,5 +18,5 @@ def test_pep257() -> None:
     main = pytest.importorskip("ament_pep257.main")
     pytest.importorskip("pydocstyle")
     rc = main.main(argv=["--add-ignore", *IGNORED, "--",
-                         *(str(ROOT / d) for d in ("hvtir_vibration", "test", "benchmarks"))])
+                         *(str(ROOT / d) for d in ("hvtir_vibration", "test", "benchmarks", "launch"))])
     assert rc == 0, "Found code style errors / warnings"

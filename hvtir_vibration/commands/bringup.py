@@ -6,7 +6,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from hvtir_vibration.errors import HvtirError
-from hvtir_vibration.live.bringup_plan import plan
+from hvtir_vibration.live.bringup_plan import BringupOptions, plan
 
 
 def add_options(parser: argparse.ArgumentParser) -> None:
@@ -43,7 +43,7 @@ def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
 
 def run(args: argparse.Namespace) -> int:
     _, ros_args = split_ros_args(args.ros_args)
-    bringup = plan(args, ros_args)
+    bringup = plan(BringupOptions.from_args(args), ros_args)
     try:
         from hvtir_vibration.nodes.bringup import run as run_nodes
     except ImportError as exc:

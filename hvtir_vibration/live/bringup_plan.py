@@ -1,8 +1,9 @@
 """What ``bringup`` starts: which nodes, with which params file and overrides (ROS-free).
 
 ``ros2 run hvtir_vibration bringup`` and ``python -m hvtir_vibration bringup`` both parse
-their options (``commands.bringup``) into a :class:`BringupPlan` that the rclpy layer
-(``nodes.bringup``) executes.
+their options (``commands.bringup``) into :class:`BringupOptions`, and ``launch/hvtir.launch.py``
+makes them from its launch arguments; :func:`plan` turns them into the :class:`BringupPlan` that
+the rclpy layer (``nodes.bringup``) runs in one process and the launch file as a process per node.
 """
 from __future__ import annotations
 
@@ -28,6 +29,29 @@ class NodePlan:
 
 
 @dataclass(frozen=True)
+class BringupOptions:
+    """What the user asked for (bringup's options, or the launch file's arguments)."""
+
+    #: emulated sensors measuring an offset model, and a rotor command source: no hardware
+    simulated: bool = False
+    #: folder of <node>.yaml params files; None: the shipped config/params
+    params_dir: Path | None = None
+    #: with ``simulated``: offsets of the measured model, e.g. ``contact.stiffness*=0.8``
+    offsets: tuple[str, ...] = ()
+    #: with ``simulated``: 'landing' or a rotor profile CSV file; None: the params file's
+    profile: str | None = None
+    observer: bool = True
+    #: hand the 1 kHz streams to their consumers in process rather than over DDS (one process only)
+    in_process: bool = True
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace) -> BringupOptions:
+        """From the options ``commands.bringup.add_options`` declares."""
+        return cls(simulated=args.simulated, params_dir=args.params_dir, offsets=tuple(args.offset),
+                   profile=args.profile, observer=not args.no_observer, in_process=not args.over_dds)
+
+
+@dataclass(frozen=True)
 class BringupPlan:
     nodes: tuple[NodePlan, ...]
     ros_args: tuple[str, ...]
@@ -42,26 +66,27 @@ def params_file(params_dir: Path | None, node: str) -> Path:
     return path
 
 
-def plan(args: argparse.Namespace, ros_args: Sequence[str] = ()) -> BringupPlan:
-    if not args.simulated and (args.offset or args.profile):
+def plan(options: BringupOptions, ros_args: Sequence[str] = ()) -> BringupPlan:
+    """The nodes to start; a ConfigError for options that cannot go together or a missing params file."""
+    if not options.simulated and (options.offsets or options.profile):
         raise ConfigError("--offset and --profile only apply with --simulated")
-    for offset in args.offset:
+    for offset in options.offsets:
         ModelOffset.parse(offset)  # refuse a typo before anything starts
     nodes: list[NodePlan] = []
-    if args.simulated:
+    if options.simulated:
         # the command source first: in a shared wake-up its timer runs before the others', so
         # the model and the simulated robot take a command the moment it is stamped instead of
         # a wake-up later (the simulated robot, already stepped past the stamp, would rewind)
-        profile = (("profile", args.profile),) if args.profile else ()
-        nodes.append(NodePlan("rotor_profile", params_file(args.params_dir, "rotor_profile"), profile))
-    nodes.append(NodePlan("model_node", params_file(args.params_dir, "model_node")))
+        profile = (("profile", options.profile),) if options.profile else ()
+        nodes.append(NodePlan("rotor_profile", params_file(options.params_dir, "rotor_profile"), profile))
+    nodes.append(NodePlan("model_node", params_file(options.params_dir, "model_node")))
     imu_overrides: list[tuple[str, object]] = []
-    if args.simulated:
+    if options.simulated:
         imu_overrides.append(("source", "simulated"))
-        if args.offset:
-            imu_overrides.append(("simulated_offsets", list(args.offset)))
-    nodes.append(NodePlan("imu_node", params_file(args.params_dir, "imu_node"), tuple(imu_overrides)))
-    nodes.append(NodePlan("comparator_node", params_file(args.params_dir, "comparator_node")))
-    if not args.no_observer:
-        nodes.append(NodePlan("observer_node", params_file(args.params_dir, "observer_node")))
-    return BringupPlan(tuple(nodes), tuple(ros_args), in_process=not args.over_dds)
+        if options.offsets:
+            imu_overrides.append(("simulated_offsets", list(options.offsets)))
+    nodes.append(NodePlan("imu_node", params_file(options.params_dir, "imu_node"), tuple(imu_overrides)))
+    nodes.append(NodePlan("comparator_node", params_file(options.params_dir, "comparator_node")))
+    if options.observer:
+        nodes.append(NodePlan("observer_node", params_file(options.params_dir, "observer_node")))
+    return BringupPlan(tuple(nodes), tuple(ros_args), in_process=options.in_process)

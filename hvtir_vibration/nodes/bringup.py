@@ -17,7 +17,7 @@ from rclpy.parameter import Parameter
 
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.commands.bringup import add_options, split_ros_args
-from hvtir_vibration.live.bringup_plan import BringupPlan, plan
+from hvtir_vibration.live.bringup_plan import BringupOptions, BringupPlan, plan
 from hvtir_vibration.nodes.comparator_node import ComparatorNode
 from hvtir_vibration.nodes.imu_node import ImuNode
 from hvtir_vibration.nodes.model_node import ModelNode
@@ -53,7 +53,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="bringup", description=__doc__.splitlines()[0])
     add_options(parser)
     try:
-        bringup = plan(parser.parse_args(ours), ros_args)
+        bringup = plan(BringupOptions.from_args(parser.parse_args(ours)), ros_args)
     except HvtirError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

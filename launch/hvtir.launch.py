@@ -1,0 +1,72 @@
+"""The hvtir_vibration suite as a process per node: the nodes ``bringup`` starts, from the same plan.
+
+    ros2 launch hvtir_vibration hvtir.launch.py [namespace:=robot1] [params_dir:=DIR]
+        [simulated:=true [offsets:=contact.stiffness*=0.8,...] [profile:=landing|FILE.csv]] [observer:=false]
+
+For users who compose with launch; ``bringup`` stays the launch-free way, in one process.
+Both take their nodes, params files and overrides from ``live.bringup_plan.plan``, so they
+cannot start different suites.  Separate processes take the 1 kHz streams over DDS (the
+in-process hand-over needs one process) and cost more CPU (README: "The live suite on real rclpy").
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from launch import LaunchContext, LaunchDescription
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from hvtir_vibration.live.bringup_plan import BringupOptions, plan
+
+ARGUMENTS = {
+    "namespace": ("", "namespace of every node and topic, e.g. robot1"),
+    "params_dir": ("", "folder with <node>.yaml params files (empty: the shipped config/params)"),
+    "simulated": ("false", "emulated sensors measuring an offset model, and a rotor command source"),
+    "offsets": ("", "with simulated: comma-separated offsets of the measured model, e.g. contact.stiffness*=0.8"),
+    "profile": ("", "with simulated: 'landing' or a rotor profile CSV file (empty: the params file's)"),
+    "observer": ("true", "start the contact force observer (observer_node)"),
+}
+
+
+def _flag(name: str, text: str) -> bool:
+    lowered = text.strip().lower()
+    if lowered not in ("true", "false"):
+        raise ValueError(f"launch argument {name}:={text!r} must be true or false")
+    return lowered == "true"
+
+
+def options(context: LaunchContext) -> BringupOptions:
+    """The launch arguments as bringup's options."""
+    def value(name: str) -> str:
+        return LaunchConfiguration(name).perform(context)
+
+    return BringupOptions(
+        simulated=_flag("simulated", value("simulated")),
+        params_dir=Path(value("params_dir")) if value("params_dir") else None,
+        offsets=tuple(o.strip() for o in value("offsets").split(",") if o.strip()),
+        profile=value("profile") or None,
+        observer=_flag("observer", value("observer")),
+        in_process=False,
+    )
+
+
+def _nodes(context: LaunchContext) -> list[Node]:
+    namespace = LaunchConfiguration("namespace").perform(context)
+    return [
+        Node(
+            package="hvtir_vibration", executable=node.name, name=node.name, namespace=namespace,
+            # the params file first, then the plan's overrides, which win over it (as in bringup)
+            parameters=[str(node.params_file), dict(node.overrides)],
+            output="screen", emulate_tty=True,
+        )
+        for node in plan(options(context)).nodes
+    ]
+
+
+def generate_launch_description() -> LaunchDescription:
+    return LaunchDescription([
+        *(DeclareLaunchArgument(name, default_value=default, description=description)
+          for name, (default, description) in ARGUMENTS.items()),
+        OpaqueFunction(function=_nodes),
+    ])
