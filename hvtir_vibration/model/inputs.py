@@ -21,10 +21,27 @@ def lift(config: RotorConfig, speed_rads: np.ndarray) -> np.ndarray:
     return config.lift_per_rev2 * revs**2
 
 
-def unbalance(config: RotorConfig, speed_rads: np.ndarray, phase_rad: np.ndarray) -> np.ndarray:
-    """N, vertical unbalance force; it fades with the square of the speed."""
+def unbalance_amplitude(config: RotorConfig, speed_rads: np.ndarray) -> np.ndarray:
+    """N, amplitude of the unbalance of rotors turning at ``speed_rads``: it fades with the square of the speed."""
     ratio = np.asarray(speed_rads) / config.hover_speed
-    return config.unbalance_amplitude * ratio**2 * np.cos(phase_rad)
+    return config.unbalance_amplitude * ratio**2
+
+
+def unbalance(config: RotorConfig, speed_rads: np.ndarray, phase_rad: np.ndarray) -> np.ndarray:
+    """N, vertical unbalance force."""
+    return unbalance_amplitude(config, speed_rads) * np.cos(phase_rad)
+
+
+def unbalance_regressor(config: RotorConfig, speed_rads: np.ndarray, phase_rad: np.ndarray) -> np.ndarray:
+    """N, (..., 4, 2): per rotor, the unbalance in phase and in quadrature, A (omega / omega_hover)^2 [cos, sin].
+
+    An error (a, b) in the unbalance's amplitude and phase is a rotor force error of
+    ``regressor @ [a, b]``: a true unbalance of (1 + a) times the model's, or one turned
+    by atan(b / (1 + a)), is the model's plus that.
+    """
+    amplitude = unbalance_amplitude(config, speed_rads)[..., None]
+    phase = np.asarray(phase_rad)[..., None]
+    return amplitude * np.concatenate([np.cos(phase), np.sin(phase)], axis=-1)
 
 
 def integrate_phase(phase0: np.ndarray, speed0: np.ndarray, speeds: np.ndarray, dt: float) -> np.ndarray:

@@ -43,6 +43,8 @@ class ModelSamples:
     imu_names: tuple[str, ...]
     specific_force_mps2: np.ndarray = field(repr=False)  # (K, q) virtual IMUs: a + g, DLPF'd
     rotor_speed_rads: np.ndarray = field(repr=False)  # (K, 4)
+    #: (K, 4) rad, each rotor's unbalance phase (integrated from its speed, as the inputs have it)
+    rotor_phase_rad: np.ndarray = field(repr=False)
     #: (K, m) the model's input rows at the samples (statespace.INPUT_NAMES: rotor forces N, g)
     inputs: np.ndarray = field(repr=False)
 
@@ -60,7 +62,7 @@ class ModelSamples:
         if not parts:
             raise ValueError("nothing to concatenate")
         first = parts[0]
-        if len(parts) == 1:  # a live tick's usual case: six vstacks saved
+        if len(parts) == 1:  # a live tick's usual case: seven vstacks saved
             return first
         return ModelSamples(
             np.concatenate([p.time_s for p in parts]),
@@ -69,6 +71,7 @@ class ModelSamples:
             first.imu_names,
             np.vstack([p.specific_force_mps2 for p in parts]),
             np.vstack([p.rotor_speed_rads for p in parts]),
+            np.vstack([p.rotor_phase_rad for p in parts]),
             np.vstack([p.inputs for p in parts]),
         )
 
@@ -170,6 +173,11 @@ class VibrationModel:
         if x.shape != self._x.shape:
             raise HvtirError(f"state must have shape {self._x.shape}, got {x.shape}")
         self._x = x.copy()
+
+    @property
+    def rotor_speeds_rads(self) -> np.ndarray:
+        """rad/s, each rotor's speed at ``time_s``."""
+        return self._speeds.copy()
 
     @property
     def rotor_phases_rad(self) -> np.ndarray:
@@ -297,4 +305,4 @@ class VibrationModel:
         specific = outputs[:, self._imu_columns] + self.config.gravity
         if self._lowpass is not None:
             specific = self._lowpass.apply(specific)
-        return ModelSamples(times, self.output_names, outputs, self.imu_names, specific, speeds, u)
+        return ModelSamples(times, self.output_names, outputs, self.imu_names, specific, speeds, phases, u)

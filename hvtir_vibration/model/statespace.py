@@ -17,6 +17,8 @@ from hvtir_vibration.model.structure import Structure
 
 INPUT_NAMES: tuple[str, ...] = tuple(f"force_rotor_{i}" for i in ROTORS) + ("gravity",)
 GRAVITY_INPUT = len(ROTORS)
+#: The rotor force columns of u, in ROTORS order.
+ROTOR_INPUTS = slice(0, len(ROTORS))
 
 
 @dataclass(frozen=True)
