@@ -87,7 +87,7 @@ def cost(config_name: str, seconds: float = 1.0, repeats: int = 5) -> None:
     made = time.perf_counter() - made
     samples = model.advance(steps, held)
     measured = np.column_stack([samples.specific_force(s.point) for s in LAB_SENSORS])
-    observer.update(samples.inputs, measured)  # learn the (zero) biases: steady state from here
+    observer.update(samples, measured)  # learn the (zero) biases: steady state from here
     model_s, observer_s = [], []
     for _ in range(repeats):
         t = time.perf_counter()
@@ -95,7 +95,7 @@ def cost(config_name: str, seconds: float = 1.0, repeats: int = 5) -> None:
         model_s.append(time.perf_counter() - t)
         measured = np.column_stack([samples.specific_force(s.point) for s in LAB_SENSORS])
         t = time.perf_counter()
-        observer.update(samples.inputs, measured)
+        observer.update(samples, measured)
         observer_s.append(time.perf_counter() - t)
     size = observer.layout.size
     print(f"{config_name}: {size} observer states, built in {made:.1f} s; per sample, best of {repeats} x {steps}: "

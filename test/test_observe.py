@@ -3,13 +3,19 @@ import numpy as np
 import pytest
 
 from hvtir_vibration.model import HeldSpeeds, VibrationModel, load_config
+from hvtir_vibration.model.inputs import input_rows, unbalance_regressor
+from hvtir_vibration.model.offsets import apply_offsets
+from hvtir_vibration.model.statespace import ROTOR_INPUTS
 from hvtir_vibration.observe import kalman
 from hvtir_vibration.observe.kalman import ContactForceObserver
 from hvtir_vibration.observe.system import ObserverNoise
 from hvtir_vibration.observe.validation import (
     LAB_SENSORS, MISMATCH, ForcePulse, force_errors, landing_profile, observe_landing, synthetic_landing,
 )
+
 from hvtir_vibration.paths import shipped_config
+
+UNBALANCE_13 = ("rotors.unbalance_amplitude*=1.3",)
 
 
 @pytest.fixture(scope="module")
@@ -32,12 +38,15 @@ def test_measurements_the_model_explains_leave_the_model_prediction(lab):
     model = VibrationModel(lab, dlpf_cfg=3)
     observer = ContactForceObserver(model, LAB_SENSORS, ObserverNoise(), dlpf_cfg=3)
     _, samples, measured = _noise_free_run(lab)
-    estimate = observer.update(samples.inputs, measured)
+    estimate = observer.update(samples, measured)
+    # (in steady state the innovation is the posterior residual times S R^-1, ~1e4: its round-off
+    # too, ~1e-6 m/s²; the unbalance error is a regression on those innovations, ~1e-5 of the
+    # unbalance, and moves the contact force by ~2e-5 N and the biases by ~2e-6 m/s²)
     for g in ("e", "f"):
-        np.testing.assert_allclose(estimate.output(f"contact_{g}"), samples.output(f"contact_{g}"), atol=1e-6)
-    # (in steady state the innovation is the posterior residual times S R^-1, ~1e4: its round-off too)
+        np.testing.assert_allclose(estimate.output(f"contact_{g}"), samples.output(f"contact_{g}"), atol=1e-4)
     np.testing.assert_allclose(estimate.innovation_mps2, 0.0, atol=1e-5)
-    np.testing.assert_allclose(estimate.bias_mps2, 0.0, atol=1e-7)
+    np.testing.assert_allclose(estimate.unbalance_error, 0.0, atol=1e-4)
+    np.testing.assert_allclose(estimate.bias_mps2, 0.0, atol=1e-5)
 
 
 def test_steady_state_blocks_and_the_time_varying_filter_agree(lab, monkeypatch):
@@ -45,13 +54,15 @@ def test_steady_state_blocks_and_the_time_varying_filter_agree(lab, monkeypatch)
     measured = measured + np.random.default_rng(3).normal(0.0, 0.01, measured.shape)
     steady = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
     steady._steady = True  # start in steady state, as after the biases were learned
-    fast = steady.update(samples.inputs, measured)
+    fast = steady.update(samples, measured)
     monkeypatch.setattr(kalman, "CONVERGED", -1.0)  # never steady: the textbook filter throughout
     slow_observer = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
     slow_observer._p = steady._filters[model.engaged].steady.posterior.copy()
-    slow = slow_observer.update(samples.inputs, measured)
-    np.testing.assert_allclose(fast.outputs, slow.outputs, atol=1e-6)
+    slow = slow_observer.update(samples, measured)
+    # (the steady state's innovations carry ~1e-6 m/s² of round-off, and the unbalance error learned from them ~1e-5)
+    np.testing.assert_allclose(fast.outputs, slow.outputs, atol=1e-4)
     np.testing.assert_allclose(fast.innovation_mps2, slow.innovation_mps2, atol=1e-5)
+    np.testing.assert_allclose(fast.unbalance_error, slow.unbalance_error, atol=1e-4)
 
 
 def test_an_outage_is_counted_and_its_uncertainty_grows_then_shrinks(lab):
@@ -59,7 +70,7 @@ def test_an_outage_is_counted_and_its_uncertainty_grows_then_shrinks(lab):
     observer = ContactForceObserver(model, LAB_SENSORS, dlpf_cfg=3)
     _, samples, measured = _noise_free_run(lab, steps=1500)
     measured[500:700] = np.nan
-    estimate = observer.update(samples.inputs, measured)
+    estimate = observer.update(samples, measured)
     sigma = estimate.sigma("contact_e")
     assert list(observer.missing) == [200, 200, 200]
     assert sigma[699] > 1.5 * sigma[499]
@@ -72,11 +83,11 @@ def test_a_contact_switch_carries_the_estimate_over(lab):
     observer = ContactForceObserver(model, LAB_SENSORS, dlpf_cfg=3)
     held = HeldSpeeds(model.hover_speeds)
     first = model.advance(100, held)
-    before = observer.update(first.inputs, np.column_stack([first.specific_force(s.point) for s in LAB_SENSORS]))
+    before = observer.update(first, np.column_stack([first.specific_force(s.point) for s in LAB_SENSORS]))
     model.set_contact("f", False)
     observer.set_contacts(model.engaged)
     second = model.advance(100, held)
-    after = observer.update(second.inputs, np.column_stack([second.specific_force(s.point) for s in LAB_SENSORS]))
+    after = observer.update(second, np.column_stack([second.specific_force(s.point) for s in LAB_SENSORS]))
     assert np.all(after.output("contact_f") == 0.0)  # an open contact carries no force
     assert abs(after.output("contact_e")[0] - before.output("contact_e")[-1]) < 1.0  # no jump in the state
 
@@ -103,3 +114,104 @@ def test_a_zero_pulse_changes_nothing(lab):
     zero = synthetic_landing(lab, (), seed=2, pulse=ForcePulse("line_e", 2.0, 2.05, 0.0))
     np.testing.assert_allclose(zero.true_contact_n, plain.true_contact_n, atol=1e-9)
     np.testing.assert_array_equal(zero.measured_mps2, plain.measured_mps2)
+
+
+def test_an_unbalance_error_is_a_rotor_force_error_along_the_regressor(lab):
+    """The observer's unbalance error (a, b): a true unbalance 1.3 times the model's, or turned by 0.4 rad."""
+    speeds = np.array([[174.0, 170.0, 150.0, 0.0]])
+    phases = np.array([[0.3, 1.0, 2.0, 4.0]])
+    regressor = unbalance_regressor(lab.rotors, speeds, phases)[0]
+    nominal = input_rows(lab.rotors, lab.gravity, speeds, phases)[0, ROTOR_INPUTS]
+    stronger = apply_offsets(lab, list(UNBALANCE_13)).rotors
+    np.testing.assert_allclose(input_rows(stronger, lab.gravity, speeds, phases)[0, ROTOR_INPUTS] - nominal,
+                               regressor @ [0.3, 0.0], atol=1e-12)
+    turned = input_rows(lab.rotors, lab.gravity, speeds, phases - 0.4)[0, ROTOR_INPUTS]
+    np.testing.assert_allclose(turned - nominal, regressor @ [np.cos(0.4) - 1.0, np.sin(0.4)], atol=1e-12)
+
+
+def _augmented_filter(observer, samples, measured, prior_sigma):
+    """The textbook Kalman filter on X augmented with a constant (a, b): what the two stages must equal.
+
+    Returns the contact forces (K, 2) and (a, b) (K, 2)."""
+    a = observer._filters[observer.engaged].system
+    n = a.layout.size
+    r_all = unbalance_regressor(observer._rotors, samples.rotor_speed_rads, samples.rotor_phase_rad)
+    x = np.concatenate([observer._x, np.zeros(2)])
+    m0 = prior_sigma ** 2 * np.eye(2)
+    v0 = observer._v
+    p = np.block([[observer._p + v0 @ m0 @ v0.T, v0 @ m0], [m0 @ v0.T, m0]])
+    u_prev, r_prev = observer._u, observer._regressor
+    forces, betas = [], []
+    for u, r, m in zip(samples.inputs, r_all, measured):
+        f = np.block([[a.f, a.g0[:, ROTOR_INPUTS] @ r_prev + a.g1[:, ROTOR_INPUTS] @ r], [np.zeros((2, n)), np.eye(2)]])
+        h = np.hstack([a.h, a.j[:, ROTOR_INPUTS] @ r])
+        q = np.zeros((n + 2, n + 2))
+        q[:n, :n] = a.q
+        x = f @ x + np.concatenate([a.g0 @ u_prev + a.g1 @ u, np.zeros(2)])
+        p = f @ p @ f.T + q
+        s = h @ p @ h.T + a.r
+        gain = np.linalg.solve(s, h @ p).T
+        x = x + gain @ (m - h @ x - a.j @ u)
+        p = p - gain @ s @ gain.T
+        p = 0.5 * (p + p.T)
+        out = a.outputs[:2]
+        forces.append(out @ x[:n] + a.output_inputs[:2] @ u + (a.output_inputs[:2, ROTOR_INPUTS] @ r) @ x[n:])
+        betas.append(x[n:].copy())
+        u_prev, r_prev = u, r
+    return np.array(forces), np.array(betas)
+
+
+def test_the_two_stages_are_the_filter_augmented_with_the_unbalance_error(lab, monkeypatch):
+    """Friedland's separation: with (a, b) constant (no forgetting), the estimates are the augmented filter's."""
+    truth = VibrationModel(apply_offsets(lab, list(UNBALANCE_13)), dlpf_cfg=3)
+    model = VibrationModel(lab, dlpf_cfg=3)
+    noise = ObserverNoise(unbalance_memory_s=1e9)
+    monkeypatch.setattr(kalman, "CONVERGED", -1.0)  # the textbook first stage throughout: no round-off of blocks
+    observer = ContactForceObserver(model, LAB_SENSORS, noise, dlpf_cfg=3)
+    profile = landing_profile(lab)
+    truth_samples, samples = truth.advance(150, profile), model.advance(150, profile)
+    measured = np.column_stack([truth_samples.specific_force(s.point) for s in LAB_SENSORS])
+    measured += np.random.default_rng(5).normal(0.0, 0.003, measured.shape)
+    forces, betas = _augmented_filter(observer, samples, measured, noise.unbalance_error)
+    estimate = observer.update(samples, measured)
+    np.testing.assert_allclose(estimate.unbalance_error, betas, atol=1e-7)
+    np.testing.assert_allclose(np.column_stack([estimate.output("contact_e"), estimate.output("contact_f")]), forces,
+                               atol=1e-6)
+
+
+def test_a_robot_that_hovered_with_another_unbalance_is_followed_from_the_start(lab):
+    """Noise-free sensors on a robot with twice the model's unbalance: its vibration at the start already holds
+    the error (``unbalance.hover_sensitivity``), so (a, b) is (1, 0) at once and the force is the truth's."""
+    truth = VibrationModel(apply_offsets(lab, ["rotors.unbalance_amplitude*=2"]), dlpf_cfg=3)
+    model = VibrationModel(lab, dlpf_cfg=3)
+    observer = ContactForceObserver(model, LAB_SENSORS, dlpf_cfg=3)
+    held = HeldSpeeds(model.hover_speeds)
+    truth_samples, samples = truth.advance(500, held), model.advance(500, held)
+    estimate = observer.update(samples, np.column_stack([truth_samples.specific_force(s.point) for s in LAB_SENSORS]))
+    later = slice(100, None)
+    np.testing.assert_allclose(estimate.unbalance_error[later], [[1.0, 0.0]] * 400, atol=0.01)
+    error = estimate.output("contact_e")[later] - truth_samples.output("contact_e")[later]
+    open_loop = samples.output("contact_e")[later] - truth_samples.output("contact_e")[later]
+    assert np.sqrt(np.mean(error ** 2)) < 0.01 * np.sqrt(np.mean(open_loop ** 2))
+
+
+def test_on_an_unbalance_mismatch_the_unbalance_error_is_learned(lab):
+    """Synthetic: the lab model with 1.3 times its unbalance, datasheet sensors: (a, b) is about (0.3, 0) by
+    the end of the hover, within 3 of its own 1 sigma."""
+    landing = synthetic_landing(lab, UNBALANCE_13, seed=1)
+    estimate, _ = observe_landing(lab, landing)
+    at = np.searchsorted(landing.time_s, landing.window_s[0])
+    sigma = estimate.unbalance_sigma[at]
+    assert np.all(sigma < 0.05)
+    assert np.all(np.abs(estimate.unbalance_error[at] - [0.3, 0.0]) < 3.0 * sigma)
+
+
+def test_an_unbalance_mismatch_leaves_the_estimate_as_good_as_on_a_matched_landing(lab):
+    """Synthetic, issue #10's mismatch: what is left of the estimate's error is what it has on the matched landing
+    (sensor noise through the gain), not the unbalance's."""
+    matched = synthetic_landing(lab, (), seed=1)
+    matched_errors = force_errors(matched, *observe_landing(lab, matched))
+    mismatched = synthetic_landing(lab, MISMATCH, seed=1)
+    errors = force_errors(mismatched, *observe_landing(lab, mismatched))
+    assert np.all(errors.estimate_dynamic < 1.05 * matched_errors.estimate_dynamic)
+    assert np.all(errors.estimate_dynamic < 0.5 * errors.open_loop_dynamic)

@@ -70,7 +70,7 @@ class ObserverStepper:
         self.observer.set_contacts(self.stepper.model.engaged)
         measured = np.column_stack([self._buffers[i.sensor].on_grid(batch.stamps_ns, self.max_gap_ns)
                                     for i in self.inputs]) if len(batch) else np.zeros((0, len(self.inputs)))
-        estimates = self.observer.update(batch.samples.inputs, measured)
+        estimates = self.observer.update(batch.samples, measured)
         if len(batch):
             for buffer in self._buffers.values():
                 buffer.forget_before(int(batch.stamps_ns[-1]))

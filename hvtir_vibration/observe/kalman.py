@@ -10,6 +10,12 @@ matrices take over.  Two ways of stepping, which give the same estimates:
 - **time-varying**: where a sample is missing (an outage: time updates only, P grows), at
   a contact switch, or until P has come back to within ``CONVERGED`` of its steady state,
   the textbook predict/update per sample.
+
+The rotors' unbalance error (a, b) is a second stage on that filter (``observe.unbalance``):
+the filter above does not see it, its sensitivity to it is stepped beside it (in blocks in
+steady state), and the estimates are corrected by it.  For a constant (a, b) that is the
+filter augmented with (a, b) exactly, without losing the steady-state gain to the
+unbalance's time-varying regressor.
 """
 from __future__ import annotations
 
@@ -20,9 +26,15 @@ import numpy as np
 from scipy.linalg import solve_discrete_are
 
 from hvtir_vibration.errors import HvtirError
-from hvtir_vibration.model import VibrationModel
+from hvtir_vibration.model import ModelSamples, VibrationModel
 from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem
+from hvtir_vibration.model.inputs import unbalance_regressor
+from hvtir_vibration.model.statespace import ROTOR_INPUTS
 from hvtir_vibration.observe.system import AugmentedSystem, ObservedSensor, ObserverNoise, augmented_system
+from hvtir_vibration.observe.unbalance import (
+    UNBALANCE_ERROR, UnbalanceBelief, UnbalanceRegression, added_variance, hover_sensitivity, run_sensitivity,
+    sensitivity_system, times_beta,
+)
 
 #: P is back at its steady state when ‖P - P_ss‖ ≤ CONVERGED ‖P_ss‖ (Frobenius).  After an outage
 #: the disturbance block takes seconds to settle (at ~130 µs a time-varying step on the lab
@@ -43,6 +55,11 @@ class ObserverSamples:
     nis: np.ndarray = field(repr=False)  # (K, q): innovation² / its predicted variance
     innovation_sigma_mps2: np.ndarray = field(repr=False)  # (K, q): that variance's square root
     bias_mps2: np.ndarray = field(repr=False)  # (K, q)
+    #: (K, 2) the rotors' unbalance error (a, b) (UNBALANCE_ERROR order, relative to the model's
+    #: unbalance: in phase, in quadrature) and its 1σ; with the rotors stopped nothing tells it,
+    #: and it returns to its prior (0 ± ObserverNoise.unbalance_error) over its memory
+    unbalance_error: np.ndarray = field(repr=False)
+    unbalance_sigma: np.ndarray = field(repr=False)
 
     def __len__(self) -> int:
         return len(self.time_s)
@@ -108,15 +125,18 @@ class _SteadyState:
                        np.zeros((q, m + q))])
         self.propagator = BlockPropagator(DiscreteSystem(a.dt, closed @ a.f, e0, e1, c, d), block)
         self.residual_to_innovation = s @ np.linalg.inv(a.r)
+        self.innovation_weight = np.linalg.inv(s)
         self.output_sigma = _output_sigma(a.outputs, self.posterior)
+        #: the estimates' sensitivity to the unbalance error (observe.unbalance), with the same gain
+        self.sensitivity = BlockPropagator(sensitivity_system(a, gain, self.residual_to_innovation), block)
 
 
 class ContactForceObserver:
     """Estimates the contact forces from the model's inputs and the sensors' vertical specific force.
 
-    Feed it, per batch of grid samples, the model's input rows (``ModelSamples.inputs``,
-    from a :class:`VibrationModel` stepped open loop on the same commands) and each
-    sensor's vertical specific force (m/s², +g at rest; NaN where it has no sample).
+    Feed it, per batch of grid samples, the samples of a :class:`VibrationModel` stepped open
+    loop on the same commands (their input rows, rotor speeds and phases) and each sensor's
+    vertical specific force (m/s², +g at rest; NaN where it has no sample).
     """
 
     def __init__(
@@ -130,6 +150,8 @@ class ContactForceObserver:
         self.sensors = tuple(sensors)
         self.noise = noise
         self.dt = model.dt
+        self._rotors = model.config.rotors
+        self._unbalance = UnbalanceRegression(noise.unbalance_error, noise.unbalance_memory_s, model.dt)
         # each contact state's filter is made when first needed: a Riccati solution takes 0.1 s
         # on the lab config and 1 s on the field one, and most runs stay in one state
         self._filters = _Filters(lambda state: _ContactFilter(
@@ -159,6 +181,11 @@ class ContactForceObserver:
         filters = None if model_filters is None or filt.system.lowpass is None else model_filters[
             :, [model.imu_names.index(s.point) for s in self.sensors]]
         self._x = filt.system.initial_state(model.state, self._u, filters)
+        # the unbalance error's second stage: no error known yet, but the robot has hovered with it
+        speeds, phases = model.rotor_speeds_rads, model.rotor_phases_rad
+        self._regressor = unbalance_regressor(self._rotors, speeds, phases)
+        self._v = hover_sensitivity(filt.system, self._rotors, speeds, phases)
+        self._unbalance.reset()
         self._p = (filt.steady.posterior if filt.steady is not None else self._fallback_posterior).copy()
         biases = filt.system.layout.biases
         self._p[biases, biases] += self.noise.initial_bias_mps2 ** 2 * np.eye(len(self.sensors))
@@ -174,9 +201,10 @@ class ContactForceObserver:
             self._steady = False
 
     # -- stepping ------------------------------------------------------------------------
-    def update(self, inputs: np.ndarray, measured_mps2: np.ndarray) -> ObserverSamples:
-        """Estimates at the next K grid samples from input rows (K, m) and measurements (K, q)."""
-        inputs = np.asarray(inputs, dtype=float)
+    def update(self, samples: ModelSamples, measured_mps2: np.ndarray) -> ObserverSamples:
+        """Estimates at the next K grid samples from the model's samples there and measurements (K, q)."""
+        inputs = np.asarray(samples.inputs, dtype=float)
+        regressors = unbalance_regressor(self._rotors, samples.rotor_speed_rads, samples.rotor_phase_rad)
         measured = np.asarray(measured_mps2, dtype=float).reshape(len(inputs), len(self.sensors))
         present = np.isfinite(measured)
         self.missing += np.count_nonzero(~present, axis=0)
@@ -185,64 +213,88 @@ class ContactForceObserver:
         while k < len(inputs):
             if self._steady and present[k].all():
                 end = k + int(np.argmin(present[k:].all(axis=1))) if not present[k:].all() else len(inputs)
-                parts.append(self._run_steady(inputs[k:end], measured[k:end]))
+                parts.append(self._run_steady(inputs[k:end], regressors[k:end], measured[k:end]))
             else:
                 end = k + 1
-                parts.append(self._step(inputs[k], measured[k]))
+                parts.append(self._step(inputs[k], regressors[k], measured[k]))
             k = end
         self.time_s = float(times[-1]) if len(times) else self.time_s
         if not parts:
             q = len(self.sensors)
             empty = np.zeros((0, len(self.output_names)))
+            beta = np.zeros((0, len(UNBALANCE_ERROR)))
             return ObserverSamples(times, self.output_names, empty, empty, self._sensor_names, np.zeros((0, q)),
-                                   np.zeros((0, q)), np.zeros((0, q)), np.zeros((0, q)))
-        outputs, sigma, innovation, nis, innovation_sigma, bias = (np.vstack(x) for x in zip(*parts))
+                                   np.zeros((0, q)), np.zeros((0, q)), np.zeros((0, q)), beta, beta)
+        outputs, sigma, innovation, nis, innovation_sigma, bias, beta, beta_sigma = (
+            np.vstack(x) for x in zip(*parts))
         return ObserverSamples(times, self.output_names, outputs, sigma, self._sensor_names, innovation, nis,
-                               innovation_sigma, bias)
+                               innovation_sigma, bias, beta, beta_sigma)
 
     @property
     def _sensor_names(self) -> tuple[str, ...]:
         return tuple(s.name for s in self.sensors)
 
-    def _run_steady(self, inputs: np.ndarray, measured: np.ndarray):  # noqa: ANN202 - a tuple of arrays
+    def _run_steady(self, inputs: np.ndarray, regressors: np.ndarray,  # noqa: ANN202 - a tuple of arrays
+                    measured: np.ndarray):
         filt = self._filters[self.engaged].steady
         assert filt is not None  # only stepped in steady state where there is one
         w = np.hstack([np.vstack([self._u, inputs]), np.vstack([np.zeros(measured.shape[1]), measured])])
         y, self._x = filt.propagator.run(self._x, w)
-        self._u = inputs[-1]
+        dy, self._v = run_sensitivity(filt.sensitivity, self._v, np.concatenate([self._regressor[None], regressors]))
+        self._u, self._regressor = inputs[-1], regressors[-1]
         o, q = len(self.output_names), len(self.sensors)
-        innovation = y[:, o:o + q] @ filt.residual_to_innovation.T
-        variance = np.diag(filt.innovation_variance)
-        nis = innovation ** 2 / variance[None, :]
-        sigma = np.broadcast_to(filt.output_sigma, (len(inputs), o))
-        return y[:, :o], sigma, innovation, nis, np.broadcast_to(np.sqrt(variance), (len(inputs), q)), y[:, o + q:]
+        # first stage's innovations (the posterior residual's times S R^-1), and their sensitivity to beta
+        first_innovation = y[:, o:o + q] @ filt.residual_to_innovation.T
+        to_beta = dy[:, o:o + q]
+        beta = self._unbalance.update(to_beta, filt.innovation_weight, first_innovation)
+        innovation = first_innovation - times_beta(to_beta, beta.prior_mean)
+        variance = np.diag(filt.innovation_variance)[None, :] + added_variance(to_beta, beta.prior_covariance)
+        sigma = np.sqrt(filt.output_sigma[None, :] ** 2 + added_variance(dy[:, :o], beta.covariance))
+        biases = y[:, o + q:] + times_beta(dy[:, o + q:], beta.mean)
+        return (y[:, :o] + times_beta(dy[:, :o], beta.mean), sigma, innovation, innovation ** 2 / variance,
+                np.sqrt(variance), biases, *_beta_columns(beta))
 
-    def _step(self, u_next: np.ndarray, measured: np.ndarray):  # noqa: ANN202 - a tuple of arrays
+    def _step(self, u_next: np.ndarray, r_next: np.ndarray,  # noqa: ANN202 - a tuple of arrays
+              measured: np.ndarray):
         steady = self._filters[self.engaged].steady
         a = self._filters[self.engaged].system
         x = a.f @ self._x + a.g0 @ self._u + a.g1 @ u_next
         p = a.f @ self._p @ a.f.T + a.q
+        # the prior's sensitivity to the unbalance error: beta enters as rotor forces R beta
+        v = a.f @ self._v + a.g0[:, ROTOR_INPUTS] @ self._regressor + a.g1[:, ROTOR_INPUTS] @ r_next
         present = np.isfinite(measured)
         innovation = np.full(len(self.sensors), np.nan)
         nis = np.full(len(self.sensors), np.nan)
         innovation_sigma = np.full(len(self.sensors), np.nan)
+        h, j = a.h[present], a.j[present]
+        to_beta = h @ v + j[:, ROTOR_INPUTS] @ r_next  # the first stage's innovation's sensitivity
+        nu = measured[present] - h @ x - j @ u_next
+        s = h @ p @ h.T + a.r[np.ix_(present, present)]
         if present.any():
-            h, r = a.h[present], a.r[np.ix_(present, present)]
-            nu = measured[present] - h @ x - a.j[present] @ u_next
-            s = h @ p @ h.T + r
             gain = np.linalg.solve(s, h @ p).T
             x = x + gain @ nu
+            v = v - gain @ to_beta
             p = p - gain @ s @ gain.T
             p = 0.5 * (p + p.T)
-            innovation[present] = nu
-            nis[present] = nu ** 2 / np.diag(s)
-            innovation_sigma[present] = np.sqrt(np.diag(s))
-        self._x, self._p, self._u = x, p, u_next
+        beta = self._unbalance.update(to_beta[None], np.linalg.inv(s) if present.any() else s, nu[None])
+        if present.any():
+            innovation[present] = nu - to_beta @ beta.prior_mean[0]
+            variance = np.diag(s) + added_variance(to_beta[None], beta.prior_covariance)[0]
+            nis[present] = innovation[present] ** 2 / variance
+            innovation_sigma[present] = np.sqrt(variance)
+        self._x, self._p, self._u, self._v, self._regressor = x, p, u_next, v, r_next
         self._steady = bool(present.all() and steady is not None
                             and np.linalg.norm(p - steady.posterior) <= CONVERGED * np.linalg.norm(steady.posterior))
         if self._steady:
             self._p = steady.posterior.copy()
-        outputs = a.outputs @ x + a.output_inputs @ u_next
-        sigma = _output_sigma(a.outputs, p)
-        return (outputs[None], sigma[None], innovation[None], nis[None], innovation_sigma[None],
-                x[a.layout.biases][None])
+        # the estimates' sensitivity to beta: through the state and the outputs' feedthrough of rotor forces
+        dy = (a.outputs @ v + a.output_inputs[:, ROTOR_INPUTS] @ r_next)[None]
+        outputs = (a.outputs @ x + a.output_inputs @ u_next)[None] + times_beta(dy, beta.mean)
+        sigma = np.sqrt(_output_sigma(a.outputs, p)[None] ** 2 + added_variance(dy, beta.covariance))
+        biases = x[a.layout.biases][None] + times_beta(v[a.layout.biases][None], beta.mean)
+        return (outputs, sigma, innovation[None], nis[None], innovation_sigma[None], biases, *_beta_columns(beta))
+
+
+def _beta_columns(beta: UnbalanceBelief) -> tuple[np.ndarray, np.ndarray]:
+    """(K, 2) beta's estimate and 1σ after each sample."""
+    return beta.mean, beta.sigma

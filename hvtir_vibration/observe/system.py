@@ -65,16 +65,25 @@ class ObserverNoise:
     line_force_n: float = 1.0
     #: their correlation time (s): shorter than a second, longer than the model's fast modes
     force_correlation_s: float = 0.02
+    #: 1σ of each component of the rotors' unbalance error (a, b) before any is learned, relative
+    #: to the model's unbalance (``observe.unbalance``): MODEL.md's A = 1 N at hover and its
+    #: in-phase rotors are assumptions, so the true unbalance may be anywhere from none to about
+    #: twice the model's, at any phase
+    unbalance_error: float = 1.0
+    #: memory of the unbalance error's estimate (s): the landing's deceleration takes 2 s and
+    #: the estimate should follow a change within a fraction of it; it follows a phase slip of
+    #: up to about 1 rad/s (a rotor 0.6 % off its commanded hover speed)
+    unbalance_memory_s: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ("accel_noise_density_g_rthz", "bias_walk_mps2_rts", "initial_bias_mps2", "contact_force_n",
-                     "line_force_n",
-                     "force_correlation_s"):
+                     "line_force_n", "force_correlation_s", "unbalance_error", "unbalance_memory_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ConfigError(f"observer noise {name} must be a finite number >= 0, got {value!r}")
-        if not self.force_correlation_s > 0.0:
-            raise ConfigError("observer noise force_correlation_s must be positive")
+        for name in ("force_correlation_s", "unbalance_error", "unbalance_memory_s"):
+            if not getattr(self, name) > 0.0:
+                raise ConfigError(f"observer noise {name} must be positive")
 
     def accel_sigma_mps2(self, dt: float) -> float:
         """1σ of one sample of the white noise (m/s²) at a 1/dt sample rate."""

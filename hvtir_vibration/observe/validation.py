@@ -142,7 +142,7 @@ def observe_landing(
     model = VibrationModel(config, dlpf_cfg=dlpf_cfg)
     observer = ContactForceObserver(model, sensors, noise, dlpf_cfg=dlpf_cfg)
     samples = model.advance_to(profile.duration_s, profile)
-    estimate = observer.update(samples.inputs, landing.measured_mps2)
+    estimate = observer.update(samples, landing.measured_mps2)
     return estimate, contact_forces(samples.output)
 
 

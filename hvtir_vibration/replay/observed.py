@@ -61,7 +61,7 @@ def observe(
         buffer = SampleBuffer()
         buffer.add(record.stamp_ns - origin_ns, pair.mounting.vertical(record.accel_mps2))
         columns.append(buffer.on_grid(np.rint(grid_s * NS_PER_S).astype(np.int64), int(MAX_GAP_S * NS_PER_S)))
-    estimates = observer.update(prediction.inputs, np.column_stack(columns))
+    estimates = observer.update(prediction, np.column_stack(columns))
     open_loop = contact_forces(prediction.output)
     inside = (grid_s >= window_s[0]) & (grid_s <= window_s[1])
     whole, dynamic = rms_errors(contact_forces(estimates.output), open_loop, inside, model.dt)
