@@ -363,6 +363,7 @@ def test_the_observer_estimate_is_reported_and_written_unless_left_out(
     assert set(observer["grippers"]) == {"e", "f"} and set(observer["sensors"]) == set(SENSORS)
     low, high = observer["nis_band"]
     assert 0.0 < low < 1.0 < high
+    assert set(observer["unbalance_error"]) == {"in_phase", "quadrature"} and "unbalance error learned" in out
     with BagReader(tmp_path / "with" / "result_bag") as bag:
         assert bag.topics[topics.observer_wrench("e")] == "geometry_msgs/msg/WrenchStamped"
         assert bag.topics[topics.observer_imu("gripper_e")] == IMU

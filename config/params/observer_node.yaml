@@ -15,6 +15,8 @@ observer_node:
     contact_force_n: 1.0        # N, 1 sigma of each contact force error
     line_force_n: 1.0           # N, 1 sigma of each external force on the line
     force_correlation_s: 0.02   # s
+    unbalance_error: 1.0        # 1 sigma of the rotors' unbalance error (in phase, quadrature), relative to the model's
+    unbalance_memory_s: 1.0     # s, memory of its estimate
     command_timeout_s: 0.5
     max_catch_up_s: 1.0
     diagnostics_period_s: 1.0

@@ -6,7 +6,8 @@ Publishes per grid sample, ``lag_s`` behind ROS time, as pre-serialised CDR:
 ``hvtir/observer/contact_<e|f>/wrench`` (WrenchStamped, force.z N, positive when the line
 carries the robot: the model's convention and frames) and ``hvtir/observer/<sensor>/innovation``
 (Vector3Stamped: x innovation m/s², y NIS, z its predicted 1σ m/s²); /diagnostics with
-each sensor's NIS against its chi-square band, bias, missing and late samples.  The logic
+each sensor's NIS against its chi-square band, bias, missing and late samples, and the
+rotors' unbalance error the observer has learned.  The logic
 is :class:`~hvtir_vibration.live.observer_stepper.ObserverStepper`.
 """
 from __future__ import annotations
@@ -36,6 +37,7 @@ from hvtir_vibration.nodes.runtime import (
 from hvtir_vibration.observe.kalman import ContactForceObserver
 from hvtir_vibration.observe.nis import NisWindow, nis_verdict
 from hvtir_vibration.observe.system import ObservedSensor
+from hvtir_vibration.observe.unbalance import UNBALANCE_ERROR
 
 NODE_NAME = "observer_node"
 
@@ -142,6 +144,9 @@ class ObserverNode(Node):
             for g in GRIPPERS:
                 values[f"contact_{g} force (N)"] = float(last.estimates.output(f"contact_{g}")[-1])
                 values[f"contact_{g} 1 sigma (N)"] = float(last.estimates.sigma(f"contact_{g}")[-1])
+            for i, part in enumerate(UNBALANCE_ERROR):  # relative to the model's unbalance
+                values[f"unbalance error {part}"] = float(last.estimates.unbalance_error[-1, i])
+                values[f"unbalance error {part} 1 sigma"] = float(last.estimates.unbalance_sigma[-1, i])
         level, message = ((Level.STALE, "no estimate yet") if last is None else
                           (Level.ERROR, f"{self._step_errors} ticks failed") if self._step_errors else
                           (Level.OK, "estimating (the static part is the model's: accelerometers cannot see it)"))

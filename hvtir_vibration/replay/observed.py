@@ -18,6 +18,7 @@ from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer
 from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
 from hvtir_vibration.observe.nis import nis_band
 from hvtir_vibration.observe.system import ObservedSensor, ObserverNoise
+from hvtir_vibration.observe.unbalance import UNBALANCE_ERROR
 from hvtir_vibration.observe.validation import contact_forces, rms_errors
 from hvtir_vibration.replay.bagio import ImuRecord
 from hvtir_vibration.replay.settings import SensorPair
@@ -35,6 +36,10 @@ class ObservedLanding:
     rms_difference_n: tuple[float, ...]  # per gripper: estimate - open loop over the window, whole force
     rms_dynamic_difference_n: tuple[float, ...]  # the same, dynamic part (less its 50 ms moving mean)
     mean_sigma_n: tuple[float, ...]  # per gripper: the estimate's mean 1 sigma over the window
+    #: the rotors' unbalance error (in phase, quadrature; relative to the model's) as learned by the
+    #: window's start (the hover before it), and its 1 sigma
+    unbalance_error: tuple[float, ...]
+    unbalance_sigma: tuple[float, ...]
 
     def to_dict(self) -> dict[str, object]:
         return {
@@ -44,6 +49,8 @@ class ObservedLanding:
                          for g, d, dd, m in zip(GRIPPERS, self.rms_difference_n, self.rms_dynamic_difference_n,
                                                 self.mean_sigma_n)},
             "static_part": "the model's: accelerometers cannot observe it",
+            "unbalance_error": {part: {"value": v, "sigma": sig} for part, v, sig in
+                                zip(UNBALANCE_ERROR, self.unbalance_error, self.unbalance_sigma)},
         }
 
 
@@ -67,6 +74,7 @@ def observe(
     whole, dynamic = rms_errors(contact_forces(estimates.output), open_loop, inside, model.dt)
     nis = estimates.nis[inside]
     counts = np.count_nonzero(np.isfinite(nis), axis=0)
+    learned = min(int(np.searchsorted(grid_s, window_s[0])), len(grid_s) - 1)
 
     def floats(values: np.ndarray) -> tuple[float, ...]:
         return tuple(float(v) for v in values)
@@ -75,4 +83,5 @@ def observe(
         estimates, open_loop, tuple(p.sensor for p in pairs),
         floats(np.nanmean(nis, axis=0)), nis_band(int(counts.min()) if counts.size else 0),
         floats(whole), floats(dynamic), floats(contact_forces(estimates.sigma)[inside].mean(axis=0)),
+        floats(estimates.unbalance_error[learned]), floats(estimates.unbalance_sigma[learned]),
     )

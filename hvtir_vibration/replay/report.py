@@ -132,6 +132,10 @@ def observer_lines(result: ReplayResult) -> list[str]:
     for sensor, nis in zip(observed.sensors, observed.window_nis):
         lines.append(f"  {sensor}: mean NIS {nis:.2f}, 95 % band {low:.2f}-{high:.2f}: "
                      f"{nis_verdict(nis, observed.nis_band)}")
+    (a, b), (sa, sb) = observed.unbalance_error, observed.unbalance_sigma
+    lines.append(f"  rotors' unbalance error learned by the window's start: in phase {a:+.3f} +- {sa:.3f}, "
+                 f"in quadrature {b:+.3f} +- {sb:.3f} (the robot's unbalance is {math.hypot(1 + a, b):.3f} times "
+                 f"the model's, lagging it by {math.degrees(math.atan2(b, 1 + a)):+.1f} deg)")
     return lines
 
 

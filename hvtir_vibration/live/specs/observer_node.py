@@ -39,6 +39,10 @@ OBSERVER_NODE = ParamSpecs(
                   bounds=(0.0, 1e4)),
         ParamSpec("force_correlation_s", _NOISE.force_correlation_s, "correlation time of those forces (s)",
                   bounds=(1e-4, 60.0)),
+        ParamSpec("unbalance_error", _NOISE.unbalance_error, "1 sigma of the rotors' unbalance error in phase and "
+                  "in quadrature before any is learned, relative to the model's unbalance", bounds=(1e-3, 100.0)),
+        ParamSpec("unbalance_memory_s", _NOISE.unbalance_memory_s, "memory of the unbalance error's estimate (s)",
+                  bounds=(1e-2, 3600.0)),
         ParamSpec("command_timeout_s", 0.5, "rotor commands older than this are stale (s)", bounds=(0.01, 60.0)),
         ParamSpec("max_catch_up_s", 1.0, "a clock leap longer than this restarts the observer (s)",
                   bounds=(0.01, 60.0)),
@@ -77,6 +81,7 @@ def observer_node_settings(values: Mapping[str, Value]) -> ObserverNodeSettings:
             accel_noise_density_g_rthz=float(v["accel_noise_density_g_rthz"]),
             contact_force_n=float(v["contact_force_n"]), line_force_n=float(v["line_force_n"]),
             force_correlation_s=float(v["force_correlation_s"]),
+            unbalance_error=float(v["unbalance_error"]), unbalance_memory_s=float(v["unbalance_memory_s"]),
         ),
         command_timeout_s=float(v["command_timeout_s"]),
         max_catch_up_s=float(v["max_catch_up_s"]),
