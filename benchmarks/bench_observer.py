@@ -7,17 +7,22 @@ Prints, in one run:
   against the truth beside that of the open-loop prediction, whole and dynamic part
   (less its 50 ms moving mean), the observer's mean 1σ, and the mean NIS per sensor with
   its 95 % band for one sample (the chi-square with 1 degree of freedom: mean 1), and how
-  soon after the pulse each sensor's NIS over a trailing 0.1 s leaves its band;
+  soon after the pulse each sensor's NIS over a trailing 0.1 s leaves its band, and the
+  rotors' unbalance error (a, b) the observer has learned by the end of the hover;
 - the cost per sample of the observer in steady state beside the open-loop model's
   (``VibrationModel.advance``), on the lab and the field configs, in blocks of 1 s.
+
+With ``--sweep`` it prints instead how the disturbance forces' assumed 1 sigma trades the
+matched landing's error and NIS against following the mismatch and the pulse.
 
 **Synthetic**: the truth is the lab model with offsets, read through the MPU6050 signal
 chain (``observe.validation``).
 
-    OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/bench_observer.py
+    OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/bench_observer.py [--sweep]
 """
 from __future__ import annotations
 
+import sys
 import time
 
 import numpy as np
@@ -25,6 +30,7 @@ import numpy as np
 from hvtir_vibration.model import HeldSpeeds, VibrationModel, load_config
 from hvtir_vibration.observe.kalman import ContactForceObserver
 from hvtir_vibration.observe.nis import nis_band
+from hvtir_vibration.observe.system import ObserverNoise
 from hvtir_vibration.observe.validation import (
     LAB_SENSORS, MISMATCH, ForcePulse, force_errors, observe_landing, synthetic_landing,
 )
@@ -40,7 +46,8 @@ NIS_WINDOW_S = 0.1
 def accuracy() -> None:
     lab = load_config(shipped_config("hvtir_lab.yaml"))
     print("contact force error over the deceleration, RMS N (e, f): estimate | open loop   [synthetic]")
-    print(f"{'landing':24s} {'whole':>25s} {'dynamic part':>25s} {'1 sigma':>12s}   mean NIS per sensor")
+    print(f"{'landing':24s} {'whole':>25s} {'dynamic part':>25s} {'1 sigma':>12s}   mean NIS per sensor"
+          "                (a, b) learned")
     reactions = []
     for name, offsets, outage, pulse in LANDINGS:
         landing = synthetic_landing(lab, offsets, seed=1, outage_s=outage, pulse=pulse)
@@ -48,19 +55,54 @@ def accuracy() -> None:
         e = force_errors(landing, estimate, open_loop)
         inside = (landing.time_s >= landing.window_s[0]) & (landing.time_s <= landing.window_s[1])
         nis = np.nanmean(estimate.nis[inside], axis=0)
-
-        def pair(a: np.ndarray) -> str:
-            return f"{a[0]:.3f} {a[1]:.3f}"
+        learned = int(np.searchsorted(landing.time_s, landing.window_s[0]))
 
         print(f"{name:24s} {pair(e.estimate_whole):>12s} | {pair(e.open_loop_whole):>11s} "
               f"{pair(e.estimate_dynamic):>12s} | {pair(e.open_loop_dynamic):>11s} {pair(e.estimate_sigma):>12s}   "
-              + " ".join(f"{s.name} {v:.2f}" for s, v in zip(LAB_SENSORS, nis)))
+              + " ".join(f"{s.name} {v:.2f}" for s, v in zip(LAB_SENSORS, nis))
+              + f"   {estimate.unbalance_error[learned, 0]:+.2f} {estimate.unbalance_error[learned, 1]:+.2f}"
+              f" +- {estimate.unbalance_sigma[learned].max():.2f}")
         if pulse is not None:
             reactions = nis_reaction(landing.time_s, estimate.nis, pulse.start_s)
     high = nis_band(round(NIS_WINDOW_S / 1e-3))[1]
     print(f"NIS over a trailing {NIS_WINDOW_S:g} s above its band ({high:.2f}) after the pulse starts: "
           + ", ".join(f"{s.name} {'never' if r is None else f'{1e3 * r:.0f} ms'}"
                       for s, r in zip(LAB_SENSORS, reactions)))
+
+
+def pair(a: np.ndarray) -> str:
+    return f"{a[0]:.3f} {a[1]:.3f}"
+
+
+#: (contact force error, line force) 1 sigma (N) tried by ``--sweep``; the first is the default.
+SWEEP_FORCES_N = ((1.0, 1.0), (0.3, 0.3), (0.1, 0.1), (0.02, 1.0))
+
+
+def sweep() -> None:
+    """The disturbance forces' 1 sigma against the matched, mismatched and pulse landings (seed 1)."""
+    lab = load_config(shipped_config("hvtir_lab.yaml"))
+    landings = {name: synthetic_landing(lab, offsets, seed=1, outage_s=outage, pulse=pulse)
+                for name, offsets, outage, pulse in LANDINGS if outage is None}
+    print("disturbance 1 sigma (N) against the landings' dynamic-part error, RMS N (e, f), and NIS   [synthetic]")
+    print(f"{'contact, line':>13s} {'matched':>12s} {'mean NIS matched':>18s} {'mismatch / open loop':>22s} "
+          f"{'pulse / open loop':>20s}   pulse NIS above band after")
+    for contact_n, line_n in SWEEP_FORCES_N:
+        noise = ObserverNoise(contact_force_n=contact_n, line_force_n=line_n)
+        row = {}
+        for name, landing in landings.items():
+            estimate, open_loop = observe_landing(lab, landing, noise)
+            inside = (landing.time_s >= landing.window_s[0]) & (landing.time_s <= landing.window_s[1])
+            row[name] = (force_errors(landing, estimate, open_loop), np.nanmean(estimate.nis[inside], axis=0),
+                         estimate)
+        matched, nis, _ = row["matched"]
+        mismatch = row["mismatch"][0]
+        pulse, _, pulsed = row["matched, 10 N line pulse"]
+        reactions = nis_reaction(landings["matched, 10 N line pulse"].time_s, pulsed.nis, PULSE.start_s)
+        print(f"{contact_n:>5.2f}, {line_n:<5.2f}  {pair(matched.estimate_dynamic):>12s} "
+              f"{' '.join(f'{v:.2f}' for v in nis):>18s} "
+              f"{pair(mismatch.estimate_dynamic / mismatch.open_loop_dynamic):>22s} "
+              f"{pair(pulse.estimate_dynamic / pulse.open_loop_dynamic):>20s}   "
+              + ", ".join('never' if r is None else f'{1e3 * r:.0f} ms' for r in reactions))
 
 
 def nis_reaction(time_s: np.ndarray, nis: np.ndarray, start_s: float) -> list[float | None]:
@@ -104,6 +146,9 @@ def cost(config_name: str, seconds: float = 1.0, repeats: int = 5) -> None:
 
 
 def main() -> None:
+    if "--sweep" in sys.argv[1:]:
+        sweep()
+        return
     accuracy()
     print()
     for name in ("hvtir_lab.yaml", "hvtir_field.yaml"):
