@@ -13,6 +13,6 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_flake8() -> None:
     main = pytest.importorskip("ament_flake8.main")
     pytest.importorskip("flake8")
-    rc, errors = main.main_with_errors(argv=["--config", str(ROOT / "setup.cfg"),
-                                             *(str(ROOT / d) for d in ("hvtir_vibration", "test", "benchmarks", "launch"))])
+    checked = (str(ROOT / d) for d in ("hvtir_vibration", "test", "benchmarks", "launch"))
+    rc, errors = main.main_with_errors(argv=["--config", str(ROOT / "setup.cfg"), *checked])
     assert rc == 0, f"{len(errors)} flake8 errors:\n" + "\n".join(errors)
