@@ -10,7 +10,8 @@ recording and replays it with ``python -m hvtir_vibration replay`` to compare re
 numbers with the live landing summary.  The baseline, measured in the same run: rclpy's
 cost of publishing an Imu object against the same message as bytes, of one executor
 round, of an idle executor wake-up and of an idle sample-clock wake-up (the suite's
-sample-rate work runs on the latter, ``live.sample_clock``).  Synthetic: the sensors are emulated chips measuring an offset model.
+sample-rate work runs on the latter, ``live.sample_clock``).  Synthetic: the sensors are
+emulated chips measuring an offset model.
 
     python benchmarks/bench_live_ros.py [--duration 60] [--separate] [--record]
 """
