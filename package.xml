@@ -28,6 +28,7 @@
   <exec_depend>python3-smbus2</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
 
+  <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
