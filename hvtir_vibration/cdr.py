@@ -26,11 +26,13 @@ from __future__ import annotations
 
 import struct
 from collections.abc import Callable, Sequence
+from typing import TypeVar
 
 import numpy as np
 from rosbags.serde import SerdeError
 
 from hvtir_vibration import conversions
+from hvtir_vibration.arrays import BoolArray, ByteArray, FloatArray, IntArray
 from hvtir_vibration.messages import IMU, VECTOR3_STAMPED, WRENCH_STAMPED, rosbags_types, typestore
 
 #: What rosbags' ``deserialize_cdr`` raises on bytes that are not the message it was told:
@@ -46,9 +48,11 @@ _HEADER = len(CDR_LE_HEADER)
 _DOUBLES_BEFORE_ACCEL = 4 + 9 + 3 + 9
 #: Doubles from linear_acceleration to the end: the vector (3) and its covariance (9).
 _DOUBLES_FROM_ACCEL = 3 + 9
+#: One frame_id length (a template's) or one per message (a block's).
+_Lengths = TypeVar("_Lengths", int, IntArray)
 
 
-def _aligned_body(frame_id_bytes: int | np.ndarray) -> int | np.ndarray:
+def _aligned_body(frame_id_bytes: _Lengths) -> _Lengths:
     """Offset (after the encapsulation header) of the first double after a std_msgs/Header.
 
     The header is stamp (int32 sec, uint32 nanosec), then frame_id as a uint32 length
@@ -58,22 +62,22 @@ def _aligned_body(frame_id_bytes: int | np.ndarray) -> int | np.ndarray:
     return -(-(12 + frame_id_bytes) // 8) * 8
 
 
-def _imu_size(frame_id_bytes: np.ndarray) -> np.ndarray:
+def _imu_size(frame_id_bytes: IntArray) -> IntArray:
     """Bytes of a little-endian Imu message with the given frame_id lengths (NUL included)."""
     return _HEADER + _aligned_body(frame_id_bytes) + 8 * (_DOUBLES_BEFORE_ACCEL + _DOUBLES_FROM_ACCEL)
 
 
-def _decode_generic(store, raw: bytes | memoryview) -> tuple[int, np.ndarray]:  # noqa: ANN001 - rosbags Typestore
+def _decode_generic(store, raw: bytes | memoryview) -> tuple[int, FloatArray]:  # noqa: ANN001 - rosbags Typestore
     msg = store.deserialize_cdr(raw, IMU)
     a = msg.linear_acceleration
     return conversions.stamp_to_ns(msg.header.stamp), np.array([a.x, a.y, a.z], dtype=float)
 
 
-def _u32(block: np.ndarray, offset: int, dtype: str) -> np.ndarray:
+def _u32(block: ByteArray, offset: int, dtype: str) -> IntArray:
     return np.ascontiguousarray(block[:, offset:offset + 4]).view(dtype)[:, 0].astype(np.int64)
 
 
-def _decode_block(block: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _decode_block(block: ByteArray) -> tuple[IntArray, FloatArray, BoolArray]:
     """Stamps, accelerations and a mask of the rows of ``block`` (K, size) in the fast layout."""
     size = block.shape[1]
     if size < _HEADER + 12:
@@ -101,7 +105,7 @@ class ImuDecoder:
         self._store = typestore()
         self._fast_sizes: dict[int, bool] = {}
 
-    def decode(self, raws: Sequence[bytes | memoryview]) -> tuple[np.ndarray, np.ndarray]:
+    def decode(self, raws: Sequence[bytes | memoryview]) -> tuple[IntArray, FloatArray]:
         """(header stamps, ns int64 (K,), linear_acceleration m/s² (K, 3)) of ``raws``.
 
         Values are returned as stored (NaN included); the caller decides what to skip.
@@ -111,8 +115,8 @@ class ImuDecoder:
         by_size: dict[int, list[int]] = {}
         for i, raw in enumerate(raws):
             by_size.setdefault(len(raw), []).append(i)
-        for size, index in by_size.items():
-            index = np.array(index)
+        for size, members in by_size.items():
+            index = np.array(members)
             block = np.frombuffer(b"".join(raws[i] for i in index), dtype=np.uint8).reshape(index.size, size)
             fast_stamps, fast_accel, fast = _decode_block(block)
             if np.any(fast) and not self._layout_checked(size, raws[int(index[fast][0])], fast_stamps, fast_accel):
@@ -123,7 +127,7 @@ class ImuDecoder:
                 stamps[i], accel[i] = _decode_generic(self._store, raws[i])
         return stamps, accel
 
-    def decode_valid(self, raws: Sequence[bytes | memoryview]) -> tuple[np.ndarray, np.ndarray, int]:
+    def decode_valid(self, raws: Sequence[bytes | memoryview]) -> tuple[IntArray, FloatArray, int]:
         """As :meth:`decode`, leaving out (and counting, third) the messages that are not an Imu's CDR.
 
         For a live subscriber: one bad message must not cost the batch, nor raise in a node.
@@ -143,7 +147,7 @@ class ImuDecoder:
             return (np.concatenate([s for s, _ in decoded]), np.vstack([a for _, a in decoded]),
                     len(raws) - len(decoded))
 
-    def _layout_checked(self, size: int, raw: bytes | memoryview, stamps: np.ndarray, accel: np.ndarray) -> bool:
+    def _layout_checked(self, size: int, raw: bytes | memoryview, stamps: IntArray, accel: FloatArray) -> bool:
         if size not in self._fast_sizes:
             check_stamp, check_accel = _decode_generic(self._store, raw)
             self._fast_sizes[size] = bool(
@@ -152,7 +156,7 @@ class ImuDecoder:
         return self._fast_sizes[size]
 
 
-def decode_imu(raws: Sequence[bytes | memoryview]) -> tuple[np.ndarray, np.ndarray]:
+def decode_imu(raws: Sequence[bytes | memoryview]) -> tuple[IntArray, FloatArray]:
     """(header stamps, ns int64 (K,), linear_acceleration m/s² (K, 3)) of serialised Imu messages.
 
     Values are returned as stored (NaN included); the caller decides what to skip.
@@ -172,7 +176,7 @@ class StampedEncoder:
     """
 
     def __init__(
-        self, msgtype: str, build: Callable[[int, np.ndarray], object], fields: Sequence[tuple[int, int]],
+        self, msgtype: str, build: Callable[[int, FloatArray], object], fields: Sequence[tuple[int, int]],
     ):
         store = typestore()
         self.count = sum(n for _, n in fields)
@@ -188,7 +192,7 @@ class StampedEncoder:
         if self.encode(np.array([probe_ns]), probe[None, :])[0] != expected:
             raise AssertionError(f"{msgtype}: the patched template differs from rosbags' serialisation")
 
-    def encode(self, stamp_ns: np.ndarray, values: np.ndarray) -> list[bytes]:
+    def encode(self, stamp_ns: IntArray, values: FloatArray) -> list[bytes]:
         """One serialised message per stamp (K,) ns, with ``values`` (K, count)."""
         stamp_ns = np.asarray(stamp_ns, dtype=np.int64)
         values = np.asarray(values, dtype="<f8").reshape(stamp_ns.size, self.count)

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.messages import MessageTypes
 from hvtir_vibration.mounting import Mounting
@@ -53,7 +54,7 @@ def seconds_to_ns(seconds: float) -> int:
     return int(round(seconds * NS_PER_S))
 
 
-def seconds_to_ns_array(seconds: np.ndarray) -> np.ndarray:
+def seconds_to_ns_array(seconds: FloatArray) -> IntArray:
     """int64 ns of float seconds, rounded like :func:`seconds_to_ns`."""
     return np.round(np.asarray(seconds, dtype=float) * NS_PER_S).astype(np.int64)
 
@@ -63,7 +64,7 @@ def header(types: MessageTypes, ns: int, frame_id: str):  # noqa: ANN201
 
 
 # -- rotor commands ----------------------------------------------------------------------
-def rotor_speeds(msg, joints: Sequence[str]) -> np.ndarray:  # noqa: ANN001
+def rotor_speeds(msg, joints: Sequence[str]) -> FloatArray:  # noqa: ANN001
     """rad/s of ``joints`` (in that order) from a JointState; all must be present, finite, >= 0."""
     names = list(msg.name)
     velocity = np.asarray(msg.velocity, dtype=float)
@@ -92,7 +93,7 @@ def joint_state(types: MessageTypes, ns: int, joints: Sequence[str], speeds_rads
 
 
 # -- IMU ---------------------------------------------------------------------------------
-def covariance(stddev: float | None) -> np.ndarray:
+def covariance(stddev: float | None) -> FloatArray:
     """Diagonal 3x3 covariance (row-major, 9) from a per-axis stddev; None -> not reported."""
     if stddev is None:
         return NOT_REPORTED.copy()

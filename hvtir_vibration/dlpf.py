@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.errors import ConfigError
 
 
@@ -68,9 +69,9 @@ class BiquadStateSpace:
     exactly as the model's virtual IMU does.
     """
 
-    f: np.ndarray  # (2, 2)
-    g: np.ndarray  # (2,)
-    h: np.ndarray  # (2,)
+    f: FloatArray  # (2, 2)
+    g: FloatArray  # (2,)
+    h: FloatArray  # (2,)
     j: float
 
 
@@ -94,8 +95,8 @@ class LowPass:
         # One biquad: lfilter's direct form is as exact as second-order sections at order 2,
         # and its per-call cost (~5 µs) is a fifth of sosfilt's, which a live node pays per tick.
         self._b, self._a = signal.butter(2, bandwidth_hz, fs=sample_rate_hz)
-        self._zi_unit = signal.lfilter_zi(self._b, self._a)  # (2,) for a unit step
-        self._zi: np.ndarray | None = None
+        self._zi_unit: FloatArray = signal.lfilter_zi(self._b, self._a)  # (2,) for a unit step
+        self._zi: FloatArray | None = None
 
     @classmethod
     def for_dlpf(cls, dlpf_cfg: int, sample_rate_hz: float, channels: int = 1) -> LowPass:
@@ -109,30 +110,31 @@ class LowPass:
             h=np.array([1.0, 0.0]), j=float(b0),
         )
 
-    def steady_state(self, value: float) -> np.ndarray:
+    def steady_state(self, value: float) -> FloatArray:
         """(2,) the state in which a constant ``value`` passes unchanged."""
         return self._zi_unit * float(value)
 
-    def reset(self, initial: np.ndarray | float) -> None:
+    def reset(self, initial: FloatArray | float) -> None:
         """Start in steady state at ``initial`` (per channel), so a constant passes unchanged."""
         initial = np.broadcast_to(np.asarray(initial, dtype=float), (self.channels,))
         self._zi = self._zi_unit[:, None] * initial[None, :]
 
     @property
-    def state(self) -> np.ndarray | None:
+    def state(self) -> FloatArray | None:
         """The filter's memory (a copy), None before the first sample; assign it back to resume there."""
         return None if self._zi is None else self._zi.copy()
 
     @state.setter
-    def state(self, zi: np.ndarray | None) -> None:
+    def state(self, zi: FloatArray | None) -> None:
         self._zi = None if zi is None else np.array(zi, dtype=float)
 
-    def apply(self, samples: np.ndarray) -> np.ndarray:
+    def apply(self, samples: FloatArray) -> FloatArray:
         """Filter ``samples`` of shape (K, channels); the first call starts at samples[0]."""
         samples = np.asarray(samples, dtype=float).reshape(-1, self.channels)
         if samples.shape[0] == 0:
             return samples.copy()
         if self._zi is None:
             self.reset(samples[0])
+        out: FloatArray
         out, self._zi = signal.lfilter(self._b, self._a, samples, axis=0, zi=self._zi)
         return out

@@ -29,6 +29,8 @@ from typing import Any
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
+
 #: Message type names, as in a bag's topic table.
 IMU = "sensor_msgs/msg/Imu"
 JOINT_STATE = "sensor_msgs/msg/JointState"
@@ -72,7 +74,7 @@ class MessageTypes:
     def diagnostic_level(self, level: int) -> int | bytes:
         return bytes([level]) if self.level_is_bytes else int(level)
 
-    def float_sequence(self, values: Sequence[float] | np.ndarray) -> Any:
+    def float_sequence(self, values: Sequence[float] | FloatArray) -> Any:
         """``values`` as this library's float64[] field value."""
         values = np.asarray(values, dtype=float)
         return array.array("d", values.tobytes()) if self.float_sequence_is_array else values

@@ -26,12 +26,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.errors import ConfigError
 
 _AXES = {"x": 0, "y": 1, "z": 2}
 
 
-def _rotation_taking(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def _rotation_taking(a: FloatArray, b: FloatArray) -> FloatArray:
     """The smallest rotation R with R @ a == b, for unit vectors a and b."""
     v = np.cross(a, b)
     c = float(a @ b)
@@ -40,7 +41,7 @@ def _rotation_taking(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         axis = np.cross(a, normal)
         axis /= np.linalg.norm(axis)
         return 2.0 * np.outer(axis, axis) - np.eye(3)
-    vx = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    vx: FloatArray = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
     return np.eye(3) + vx + vx @ vx / (1.0 + c)
 
 
@@ -48,7 +49,7 @@ def _rotation_taking(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 class Mounting:
     """``rotation`` is R_world_from_sensor: world = rotation @ sensor."""
 
-    rotation: np.ndarray
+    rotation: FloatArray
 
     def __post_init__(self) -> None:
         r = np.asarray(self.rotation, dtype=float)
@@ -108,17 +109,17 @@ class Mounting:
         return float(np.arccos(np.clip(self.up_in_sensor @ other.up_in_sensor, -1.0, 1.0)))
 
     @property
-    def up_in_sensor(self) -> np.ndarray:
+    def up_in_sensor(self) -> FloatArray:
         """World up (+z) as a unit vector in the sensor frame."""
         return self.rotation[2, :].copy()
 
-    def vertical(self, sensor_vectors: np.ndarray) -> np.ndarray:
+    def vertical(self, sensor_vectors: FloatArray) -> FloatArray:
         """World-vertical component of sensor-frame vectors, shape (..., 3) -> (...)."""
         return np.asarray(sensor_vectors, dtype=float) @ self.up_in_sensor
 
-    def to_sensor(self, world_vectors: np.ndarray) -> np.ndarray:
+    def to_sensor(self, world_vectors: FloatArray) -> FloatArray:
         """World-frame vectors (..., 3) expressed in the sensor frame."""
         return np.asarray(world_vectors, dtype=float) @ self.rotation
 
-    def to_world(self, sensor_vectors: np.ndarray) -> np.ndarray:
+    def to_world(self, sensor_vectors: FloatArray) -> FloatArray:
         return np.asarray(sensor_vectors, dtype=float) @ self.rotation.T

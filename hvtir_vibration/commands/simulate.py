@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.paths import shipped_config
 
 DEFAULT_CONFIG = "hvtir_lab.yaml"
@@ -57,7 +58,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=None, metavar="DIR", help="also write DIR/simulation.csv")
 
 
-def summarise(time_s: np.ndarray, values: np.ndarray, name: str, unit: str,
+def summarise(time_s: FloatArray, values: FloatArray, name: str, unit: str,
               window_s: tuple[float, float]) -> OutputSummary:
     from hvtir_vibration.compare.metrics import quartiles, signed_peak
 

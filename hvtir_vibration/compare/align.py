@@ -25,13 +25,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.compare.errors import CompareError
 from hvtir_vibration.compare.metrics import pearson_r
 from hvtir_vibration.compare.series import checked_stamps, checked_values, sample_spacing_s
 from hvtir_vibration.errors import ConfigError
 
 
-def interpolate(t_pred_s: np.ndarray, pred: np.ndarray, t_meas_s: np.ndarray) -> np.ndarray:
+def interpolate(t_pred_s: FloatArray, pred: FloatArray, t_meas_s: FloatArray) -> FloatArray:
     """The prediction linearly interpolated at the measured times ``t_meas_s``.
 
     Measured times outside the prediction's span get nan (no extrapolation), so the
@@ -51,13 +52,13 @@ class LagEstimate:
     correlation: float
 
 
-def _lags_nearest_first(max_lag: int) -> np.ndarray:
+def _lags_nearest_first(max_lag: int) -> IntArray:
     """0, 1, −1, 2, −2, …: the argmax then prefers the smallest lag on a tie."""
     k = np.arange(1, max_lag + 1)
     return np.concatenate(([0], np.column_stack((k, -k)).ravel()))
 
 
-def _overlap_r(pred: np.ndarray, meas: np.ndarray, lag: int) -> float:
+def _overlap_r(pred: FloatArray, meas: FloatArray, lag: int) -> float:
     """Pearson r of pred[i] against meas[i + lag] over their finite overlap."""
     n = pred.size
     a = pred[: n - lag] if lag >= 0 else pred[-lag:]
@@ -68,7 +69,7 @@ def _overlap_r(pred: np.ndarray, meas: np.ndarray, lag: int) -> float:
     return pearson_r(a[finite], b[finite])
 
 
-def best_lag(stamp_s: np.ndarray, pred: np.ndarray, meas: np.ndarray, max_lag_s: float) -> LagEstimate:
+def best_lag(stamp_s: FloatArray, pred: FloatArray, meas: FloatArray, max_lag_s: float) -> LagEstimate:
     """The lag within ±``max_lag_s`` (s) that maximises the normalised cross-correlation.
 
     ``pred`` and ``meas`` are aligned at ``stamp_s`` (see :func:`interpolate`).  Both are

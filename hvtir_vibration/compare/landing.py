@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from hvtir_vibration.arrays import BoolArray, FloatArray
+
 #: A command slower than this share of the reference speed leaves hover...
 LEAVING_HOVER = 0.999
 #: ... and one at or below this share of it has the rotors stopped.
@@ -49,7 +51,7 @@ class LandingDetector:
         """When the landing under way began (the last command at hover), None if none is."""
         return self._start
 
-    def on_command(self, t: float, speeds_rads: np.ndarray) -> tuple[float, float] | None:
+    def on_command(self, t: float, speeds_rads: FloatArray) -> tuple[float, float] | None:
         """The landing's window if this command ends one, else None."""
         mean = float(np.mean(speeds_rads))
         if self._start is None:
@@ -66,7 +68,7 @@ class LandingDetector:
         return None
 
 
-def deceleration(time_s: np.ndarray, speeds_rads: np.ndarray) -> tuple[float, float | None] | None:
+def deceleration(time_s: FloatArray, speeds_rads: FloatArray) -> tuple[float, float | None] | None:
     """The first landing's deceleration (s) in recorded commands (K,) s, (K, 4) rad/s: (start,
     stop), stop None when the commands end before the rotors stop (a bag cut during the
     landing); None if no landing starts."""
@@ -78,7 +80,7 @@ def deceleration(time_s: np.ndarray, speeds_rads: np.ndarray) -> tuple[float, fl
     return None if detector.started_at is None else (detector.started_at, None)
 
 
-def deceleration_window(time_s: np.ndarray, speeds_rads: np.ndarray) -> tuple[float, float] | None:
+def deceleration_window(time_s: FloatArray, speeds_rads: FloatArray) -> tuple[float, float] | None:
     """The first landing's deceleration (s) in recorded commands (K,) s, (K, 4) rad/s; None if the rotors never stop."""
     found = deceleration(time_s, speeds_rads)
     return None if found is None or found[1] is None else (found[0], found[1])
@@ -92,13 +94,14 @@ SETTLE_S = 0.1
 MIN_STILL_S = 0.3
 
 
-def _steady(speeds: np.ndarray, reference: np.ndarray) -> np.ndarray:
+def _steady(speeds: FloatArray, reference: FloatArray) -> BoolArray:
     """Which rows of ``speeds`` (K, 4) are the speed ``reference`` (4,)."""
     scale = max(float(np.max(np.abs(reference))), 1e-9)
-    return np.max(np.abs(speeds - reference[None, :]), axis=1) <= STEADY * scale
+    deviation: FloatArray = np.max(np.abs(speeds - reference[None, :]), axis=1)
+    return deviation <= STEADY * scale
 
 
-def steady_hover(time_s: np.ndarray, speeds_rads: np.ndarray, before_s: float) -> tuple[float, float] | None:
+def steady_hover(time_s: FloatArray, speeds_rads: FloatArray, before_s: float) -> tuple[float, float] | None:
     """The steady-speed stretch (s) of recorded commands that ends at ``before_s`` (the
     deceleration's start), less SETTLE_S at its start; None if it is shorter than MIN_STILL_S.
 
@@ -117,7 +120,7 @@ def steady_hover(time_s: np.ndarray, speeds_rads: np.ndarray, before_s: float) -
     return (start, end) if end - start >= MIN_STILL_S else None
 
 
-def first_steady_stretch_end(time_s: np.ndarray, speeds_rads: np.ndarray) -> float | None:
+def first_steady_stretch_end(time_s: FloatArray, speeds_rads: FloatArray) -> float | None:
     """When the commands first leave the first command's speed (s); None if they never do."""
     speeds = np.asarray(speeds_rads, dtype=float)
     changed = np.flatnonzero(~_steady(speeds, speeds[0]))

@@ -29,6 +29,7 @@ from functools import lru_cache
 import numpy as np
 from scipy import stats
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.compare.errors import CompareError
 from hvtir_vibration.compare.series import checked_stamps, checked_values
 
@@ -82,7 +83,7 @@ class PairMetrics:
         return {k: (v if isinstance(v, int) or math.isfinite(v) else None) for k, v in asdict(self).items()}
 
 
-def signed_peak(x: np.ndarray) -> float:
+def signed_peak(x: FloatArray) -> float:
     """The sample of largest magnitude, with its sign."""
     return float(x[np.argmax(np.abs(x))])
 
@@ -92,18 +93,18 @@ def relative_change(reference: float, other: float) -> float:
     return (other - reference) / reference if reference != 0.0 else math.nan
 
 
-def quartiles(x: np.ndarray) -> tuple[float, float]:
+def quartiles(x: FloatArray) -> tuple[float, float]:
     q1, q3 = np.quantile(x, [0.25, 0.75], method="linear")
     return float(q1), float(q3)
 
 
-def _dot(a: np.ndarray, b: np.ndarray) -> float:
+def _dot(a: FloatArray, b: FloatArray) -> float:
     # einsum, not BLAS: OpenBLAS splits a dot product of 10 000 samples over its threads,
     # which on a busy two-core robot computer stalled the live comparator for milliseconds
     return float(np.einsum("i,i->", a, b))
 
 
-def pearson_r(a: np.ndarray, b: np.ndarray) -> float:
+def pearson_r(a: FloatArray, b: FloatArray) -> float:
     """Pearson correlation; nan if either signal is constant."""
     da = a - a.mean()
     db = b - b.mean()
@@ -114,7 +115,7 @@ def pearson_r(a: np.ndarray, b: np.ndarray) -> float:
 
 
 @lru_cache(maxsize=8)
-def _normal_order_medians(n: int) -> np.ndarray:
+def _normal_order_medians(n: int) -> FloatArray:
     """The normal quantiles of Filliben's order statistic medians, as ``scipy.stats.probplot`` uses.
 
     Kept for a few sample counts: a live sliding window asks for nearly the same n every
@@ -123,12 +124,12 @@ def _normal_order_medians(n: int) -> np.ndarray:
     medians = (np.arange(1, n + 1) - 0.3175) / (n + 0.365)
     medians[-1] = 0.5 ** (1.0 / n)
     medians[0] = 1.0 - medians[-1]
-    quantiles = stats.norm.ppf(medians)
+    quantiles: FloatArray = stats.norm.ppf(medians)
     quantiles.flags.writeable = False
     return quantiles
 
 
-def normal_plot_r(x: np.ndarray) -> float:
+def normal_plot_r(x: FloatArray) -> float:
     """Correlation of the normal probability (Q-Q) plot of ``x``: ``scipy.stats.probplot(x, "norm")``'s r.
 
     nan if ``x`` is constant.
@@ -138,7 +139,7 @@ def normal_plot_r(x: np.ndarray) -> float:
     return pearson_r(_normal_order_medians(len(x)), np.sort(x))
 
 
-def pair_metrics(pred: np.ndarray, meas: np.ndarray, stamp_s: np.ndarray, *, lag_s: float = 0.0) -> PairMetrics:
+def pair_metrics(pred: FloatArray, meas: FloatArray, stamp_s: FloatArray, *, lag_s: float = 0.0) -> PairMetrics:
     """Metrics of aligned ``pred`` and ``meas`` samples at ``stamp_s`` (s).
 
     Pairs where either value is not finite are skipped and counted in ``skipped``.

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import BoolArray, FloatArray
 from hvtir_vibration.compare.align import best_lag, interpolate
 from hvtir_vibration.compare.metrics import PairMetrics, pair_metrics
 from hvtir_vibration.compare.series import Series, checked_window, occupied_window_mask
@@ -42,9 +43,9 @@ class AlignedPair:
     normalised cross-correlation (nan when no lag search was made).
     """
 
-    stamp_s: np.ndarray
-    pred: np.ndarray
-    meas: np.ndarray
+    stamp_s: FloatArray
+    pred: FloatArray
+    meas: FloatArray
     lag_s: float
     lag_correlation: float
 
@@ -91,7 +92,7 @@ class Comparator:
         keep = self._window(aligned.stamp_s)
         return pair_metrics(aligned.pred[keep], aligned.meas[keep], aligned.stamp_s[keep], lag_s=aligned.lag_s)
 
-    def _window(self, stamp_s: np.ndarray) -> np.ndarray:
+    def _window(self, stamp_s: FloatArray) -> BoolArray:
         if self.window_s is None:
             return np.ones(stamp_s.size, dtype=bool)
         return occupied_window_mask(stamp_s, self.window_s)

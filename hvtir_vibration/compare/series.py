@@ -24,11 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import BoolArray, FloatArray
 from hvtir_vibration.compare.errors import CompareError
 from hvtir_vibration.errors import ConfigError
 
 
-def checked_stamps(stamp_s: np.ndarray, name: str = "stamp_s") -> np.ndarray:
+def checked_stamps(stamp_s: FloatArray, name: str = "stamp_s") -> FloatArray:
     """``stamp_s`` as a 1-D float array, non-empty, finite and strictly increasing."""
     t = np.asarray(stamp_s, dtype=float)
     if t.ndim != 1 or t.size == 0:
@@ -45,7 +46,7 @@ def checked_stamps(stamp_s: np.ndarray, name: str = "stamp_s") -> np.ndarray:
     return t
 
 
-def checked_values(values: np.ndarray, length: int, name: str) -> np.ndarray:
+def checked_values(values: FloatArray, length: int, name: str) -> FloatArray:
     """``values`` as a 1-D float array of ``length`` samples (non-finite allowed)."""
     v = np.asarray(values, dtype=float)
     if v.ndim != 1 or v.size != length:
@@ -53,7 +54,7 @@ def checked_values(values: np.ndarray, length: int, name: str) -> np.ndarray:
     return v
 
 
-def sample_spacing_s(stamp_s: np.ndarray) -> float:
+def sample_spacing_s(stamp_s: FloatArray) -> float:
     """Median spacing of checked stamps: robust to jitter and to the odd dropped sample."""
     if stamp_s.size < 2:
         raise CompareError("a sample spacing needs at least two time stamps")
@@ -64,8 +65,8 @@ def sample_spacing_s(stamp_s: np.ndarray) -> float:
 class Series:
     """One signal: ``values`` (e.g. vibration, m/s²) at ``stamp_s`` (s, strictly increasing)."""
 
-    stamp_s: np.ndarray
-    values: np.ndarray
+    stamp_s: FloatArray
+    values: FloatArray
 
     def __post_init__(self) -> None:
         t = checked_stamps(self.stamp_s)
@@ -94,13 +95,13 @@ def checked_window(window_s: Sequence[object], name: str = "window_s") -> tuple[
     return t0, t1
 
 
-def window_mask(stamp_s: np.ndarray, window_s: tuple[float, float]) -> np.ndarray:
+def window_mask(stamp_s: FloatArray, window_s: tuple[float, float]) -> BoolArray:
     """Which stamps lie in the closed interval ``window_s`` = (t0, t1)."""
     t0, t1 = checked_window(window_s)
     return (stamp_s >= t0) & (stamp_s <= t1)
 
 
-def occupied_window_mask(stamp_s: np.ndarray, window_s: tuple[float, float]) -> np.ndarray:
+def occupied_window_mask(stamp_s: FloatArray, window_s: tuple[float, float]) -> BoolArray:
     """:func:`window_mask`, raising :class:`CompareError` if no stamp lies in the window."""
     keep = window_mask(stamp_s, window_s)
     if not np.any(keep):

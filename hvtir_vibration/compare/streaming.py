@@ -28,12 +28,13 @@ import math
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.compare.errors import CompareError
 from hvtir_vibration.compare.metrics import PairMetrics, pair_metrics
 from hvtir_vibration.compare.series import checked_stamps, checked_values
 from hvtir_vibration.errors import ConfigError
 
-_Samples = tuple[np.ndarray, np.ndarray, np.ndarray]  # stamp_s, pred, meas
+_Samples = tuple[FloatArray, FloatArray, FloatArray]  # stamp_s, pred, meas
 
 
 class _Ring:
@@ -44,7 +45,7 @@ class _Ring:
         self._start = 0
         self._size = 0
 
-    def _order(self) -> np.ndarray:
+    def _order(self) -> IntArray:
         return (self._start + np.arange(self._size)) % self._data.shape[1]
 
     def drop_before(self, t_min_s: float) -> None:
@@ -52,14 +53,14 @@ class _Ring:
         self._start = (self._start + dropped) % self._data.shape[1]
         self._size -= dropped
 
-    def extend(self, samples: np.ndarray) -> int:
+    def extend(self, samples: FloatArray) -> int:
         """Append samples (3, k); returns how many samples were pushed out by the capacity."""
         capacity = self._data.shape[1]
-        too_many = max(0, samples.shape[1] - capacity)
+        too_many: int = max(0, samples.shape[1] - capacity)
         samples = samples[:, too_many:]
         k = samples.shape[1]
         self._data[:, (self._start + self._size + np.arange(k)) % capacity] = samples
-        overwritten = max(0, self._size + k - capacity)
+        overwritten: int = max(0, self._size + k - capacity)
         self._start = (self._start + overwritten) % capacity
         self._size += k - overwritten
         return too_many + overwritten
@@ -97,7 +98,7 @@ class StreamingComparator:
         self.skipped = 0
         self.overrun = 0
 
-    def push(self, stamp_s: np.ndarray | float, pred: np.ndarray | float, meas: np.ndarray | float) -> None:
+    def push(self, stamp_s: FloatArray | float, pred: FloatArray | float, meas: FloatArray | float) -> None:
         """Add one sample (scalars) or a chunk (1-D arrays) with times after all earlier ones."""
         t = np.atleast_1d(np.asarray(stamp_s, dtype=float))
         if t.size == 0:

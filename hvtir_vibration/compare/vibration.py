@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.compare.errors import CompareError
 from hvtir_vibration.compare.series import checked_stamps, checked_window, sample_spacing_s, window_mask
 from hvtir_vibration.dlpf import LowPass
@@ -38,12 +39,12 @@ from hvtir_vibration.mounting import Mounting
 GRAVITY_MPS2 = 9.81
 
 
-def predicted_vibration(specific_force_mps2: np.ndarray, gravity_mps2: float = GRAVITY_MPS2) -> np.ndarray:
+def predicted_vibration(specific_force_mps2: FloatArray, gravity_mps2: float = GRAVITY_MPS2) -> FloatArray:
     """A virtual IMU's vertical specific force (m/s², +g at rest) as vibration (m/s²)."""
     return np.asarray(specific_force_mps2, dtype=float) - gravity_mps2
 
 
-def _mean_in_interval(stamp_s: np.ndarray, vibration: np.ndarray, interval_s: tuple[float, float]) -> float:
+def _mean_in_interval(stamp_s: FloatArray, vibration: FloatArray, interval_s: tuple[float, float]) -> float:
     values = vibration[window_mask(stamp_s, interval_s) & np.isfinite(vibration)]
     if values.size == 0:
         raise CompareError(
@@ -72,21 +73,21 @@ class MeasuredVibration:
         if self.still_interval_s is not None:
             object.__setattr__(self, "still_interval_s", checked_window(self.still_interval_s, "still_interval_s"))
 
-    def uncorrected(self, accel_mps2: np.ndarray) -> np.ndarray:
+    def uncorrected(self, accel_mps2: FloatArray) -> FloatArray:
         """Vertical specific force minus g, before any bias removal: (K, 3) -> (K,)."""
         a = np.asarray(accel_mps2, dtype=float)
         if a.ndim != 2 or a.shape[1] != 3:
             raise CompareError(f"accel_mps2 must have shape (K, 3), got {a.shape}")
         return self.mounting.vertical(a) - self.gravity_mps2
 
-    def bias_mps2(self, stamp_s: np.ndarray, accel_mps2: np.ndarray) -> float:
+    def bias_mps2(self, stamp_s: FloatArray, accel_mps2: FloatArray) -> float:
         """Mean uncorrected vibration over the still interval (0 without one)."""
         if self.still_interval_s is None:
             return 0.0
         t = checked_stamps(stamp_s)
         return _mean_in_interval(t, self._uncorrected_at(t, accel_mps2), self.still_interval_s)
 
-    def __call__(self, stamp_s: np.ndarray, accel_mps2: np.ndarray) -> np.ndarray:
+    def __call__(self, stamp_s: FloatArray, accel_mps2: FloatArray) -> FloatArray:
         """Vertical vibration (K,) m/s² of samples ``accel_mps2`` (K, 3) at ``stamp_s`` (K,) s."""
         t = checked_stamps(stamp_s)
         v = self._uncorrected_at(t, accel_mps2)
@@ -94,7 +95,7 @@ class MeasuredVibration:
             return v
         return v - _mean_in_interval(t, v, self.still_interval_s)
 
-    def _uncorrected_at(self, stamp_s: np.ndarray, accel_mps2: np.ndarray) -> np.ndarray:
+    def _uncorrected_at(self, stamp_s: FloatArray, accel_mps2: FloatArray) -> FloatArray:
         v = self.uncorrected(accel_mps2)
         if v.size != stamp_s.size:
             raise CompareError(f"accel_mps2 has {v.size} samples but stamp_s has {stamp_s.size}")
@@ -115,7 +116,7 @@ class StillBias:
         self._count = 0
         self._closed = False
 
-    def push(self, stamp_s: np.ndarray | float, vibration: np.ndarray | float) -> None:
+    def push(self, stamp_s: FloatArray | float, vibration: FloatArray | float) -> None:
         t = np.atleast_1d(np.asarray(stamp_s, dtype=float))
         v = np.atleast_1d(np.asarray(vibration, dtype=float))
         if t.shape != v.shape:
@@ -142,7 +143,7 @@ class StillBias:
         return self._sum / self._count
 
 
-def low_pass(stamp_s: np.ndarray, values: np.ndarray, bandwidth_hz: float) -> np.ndarray:
+def low_pass(stamp_s: FloatArray, values: FloatArray, bandwidth_hz: float) -> FloatArray:
     """``values`` through the project's low-pass (:class:`~hvtir_vibration.dlpf.LowPass`).
 
     The sample rate is 1 / the median spacing of ``stamp_s``.  Only the finite samples are

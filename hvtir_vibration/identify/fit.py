@@ -38,6 +38,7 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.stats import qmc
 
+from hvtir_vibration.arrays import FloatArray, Floats
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.identify.problem import BagFit, BagProblem, bag_fit
 from hvtir_vibration.model import ModelConfig
@@ -65,7 +66,7 @@ def sequential(fn: Callable, items: Sequence) -> list:
     return [fn(item) for item in items]
 
 
-def scaled(base: ModelConfig, keys: Sequence[str], factors: Sequence[float]) -> ModelConfig:
+def scaled(base: ModelConfig, keys: Sequence[str], factors: Floats) -> ModelConfig:
     """``base`` with each key multiplied by its factor, validated like a loaded config."""
     return apply_offsets(base, [ModelOffset(tuple(k.split(".")), True, float(f)) for k, f in zip(keys, factors)])
 
@@ -103,9 +104,9 @@ class _Residuals:
     def __init__(self, problems: Sequence[BagProblem], base: ModelConfig, keys: Sequence[str], mapper: Mapper):
         self.problems, self.base, self.keys, self.mapper = list(problems), base, tuple(keys), mapper
         self.runs = 0
-        self._last: tuple[np.ndarray, list[BagFit]] | None = None
+        self._last: tuple[FloatArray, list[BagFit]] | None = None
 
-    def fits(self, factors_list: Sequence[np.ndarray]) -> list[list[BagFit]]:
+    def fits(self, factors_list: Sequence[FloatArray]) -> list[list[BagFit]]:
         """Every bag's fit under each factor vector: one mapped batch of len(factors_list) × bags runs."""
         configs = [scaled(self.base, self.keys, f) for f in factors_list]
         tasks = [(problem, config) for config in configs for problem in self.problems]
@@ -114,12 +115,12 @@ class _Residuals:
         n = len(self.problems)
         return [done[i * n:(i + 1) * n] for i in range(len(configs))]
 
-    def __call__(self, factors: np.ndarray) -> np.ndarray:
+    def __call__(self, factors: FloatArray) -> FloatArray:
         fits = self.fits([np.asarray(factors, dtype=float)])[0]
         self._last = (np.array(factors, dtype=float), fits)
         return _stacked(fits)
 
-    def jacobian(self, factors: np.ndarray) -> np.ndarray:
+    def jacobian(self, factors: FloatArray) -> FloatArray:
         x = np.asarray(factors, dtype=float)
         steps = DIFF_STEP * np.maximum(np.abs(x), 1.0)
         base = self(x) if self._last is None or not np.array_equal(self._last[0], x) else _stacked(self._last[1])
@@ -128,7 +129,7 @@ class _Residuals:
         return np.column_stack(columns)
 
 
-def _stacked(fits: Sequence[BagFit]) -> np.ndarray:
+def _stacked(fits: Sequence[BagFit]) -> FloatArray:
     return np.concatenate([f.residual for f in fits])
 
 
@@ -156,7 +157,7 @@ class Estimate:
 class FitResult:
     keys: tuple[str, ...]
     estimates: tuple[Estimate, ...]
-    correlation: np.ndarray  # (P, P) of the estimates
+    correlation: FloatArray  # (P, P) of the estimates
     nominal: tuple[BagFit, ...]  # every bag's residuals with the base config
     fitted: tuple[BagFit, ...]  # ... and with the fitted one
     config: ModelConfig  # the fitted config
@@ -180,7 +181,7 @@ def _rms(fits: Sequence[BagFit]) -> float:
     return float(np.sqrt(np.mean(_stacked(fits) ** 2)))
 
 
-def start_points(count: int, seed: int = 0) -> np.ndarray:
+def start_points(count: int, seed: int = 0) -> FloatArray:
     """The nominal point and a Latin hypercube of factors in [1/``SPREAD``, ``SPREAD``] (log-uniform), seeded."""
     design = qmc.LatinHypercube(d=count, seed=seed).random(max(MIN_STARTS, 4 * count))
     return np.vstack([np.ones(count), SPREAD ** (2.0 * design - 1.0)])
@@ -240,8 +241,8 @@ def _lag_one_correlation(fits: Sequence[BagFit]) -> float:
     return float(min(max(rho, 0.0), 0.999))
 
 
-def _estimate(key: str, nominal: float, factors: np.ndarray, stderr: np.ndarray, correlation: np.ndarray,
-              keys: Sequence[str], j: int, jac: np.ndarray, converged: bool) -> Estimate:
+def _estimate(key: str, nominal: float, factors: FloatArray, stderr: FloatArray, correlation: FloatArray,
+              keys: Sequence[str], j: int, jac: FloatArray, converged: bool) -> Estimate:
     reasons = [] if converged else ["the optimiser did not converge"]
     if not np.any(jac[:, j]):
         reasons.append("the residuals do not depend on it")

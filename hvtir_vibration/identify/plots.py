@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 from scipy import signal
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.identify.problem import PairFit
 from hvtir_vibration.identify.run import IdentifyResult
 from hvtir_vibration.replay.plots import pyplot, save_figure
@@ -51,10 +52,11 @@ def _fit_figure(before, after, plt, path: Path) -> Path:  # noqa: ANN001 - BagFi
     return save_figure(fig, plt, path)
 
 
-def _spectrum(pair: PairFit) -> tuple[np.ndarray, np.ndarray]:
+def _spectrum(pair: PairFit) -> tuple[FloatArray, FloatArray]:
     rate = 1.0 / float(np.median(np.diff(pair.stamp_s)))
     residual = pair.measured - pair.predicted
-    return signal.welch(residual, fs=rate, nperseg=min(1024, residual.size))
+    spectrum: tuple[FloatArray, FloatArray] = signal.welch(residual, fs=rate, nperseg=min(1024, residual.size))
+    return spectrum
 
 
 def _spectra_figure(result: IdentifyResult, plt, path: Path) -> Path:  # noqa: ANN001 - pyplot

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import BoolArray, FloatArray
 from hvtir_vibration.compare import PairMetrics, Series, interpolate, low_pass, predicted_vibration
 from hvtir_vibration.compare.series import sample_spacing_s, window_mask
 from hvtir_vibration.dlpf import dlpf_setting
@@ -66,9 +67,9 @@ class PairData:
 
     sensor: str
     point: str
-    stamp_s: np.ndarray  # (K,) s after the first command, the whole record (the low-pass runs over it)
-    measured: np.ndarray  # (K,) m/s², vertical vibration, still bias removed, low-passed as replay does
-    in_window: np.ndarray  # (K,) bool: the compared samples
+    stamp_s: FloatArray  # (K,) s after the first command, the whole record (the low-pass runs over it)
+    measured: FloatArray  # (K,) m/s², vertical vibration, still bias removed, low-passed as replay does
+    in_window: BoolArray  # (K,) bool: the compared samples
     lag_s: float  # held at the nominal comparison's
     noise_mps2: float  # the residual's unit (accel_noise_mps2)
 
@@ -113,15 +114,15 @@ class PairFit:
     """One sensor's residual under one config: nuisances solved, in units of the sensor's noise."""
 
     sensor: str
-    stamp_s: np.ndarray  # (M,) the compared samples' times
-    measured: np.ndarray  # (M,) m/s²
-    predicted: np.ndarray  # (M,) m/s², gain * prediction + bias
+    stamp_s: FloatArray  # (M,) the compared samples' times
+    measured: FloatArray  # (M,) m/s²
+    predicted: FloatArray  # (M,) m/s², gain * prediction + bias
     gain: float
     bias_mps2: float
     noise_mps2: float  # the residual's unit
 
     @property
-    def residual(self) -> np.ndarray:
+    def residual(self) -> FloatArray:
         """(M,) (measured - predicted) / noise."""
         return (self.measured - self.predicted) / self.noise_mps2
 
@@ -138,7 +139,7 @@ class BagFit:
     pairs: tuple[PairFit, ...]
 
     @property
-    def residual(self) -> np.ndarray:
+    def residual(self) -> FloatArray:
         return np.concatenate([p.residual for p in self.pairs])
 
 

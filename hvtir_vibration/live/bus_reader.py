@@ -31,8 +31,7 @@ import threading
 import time
 from collections.abc import Callable, Sequence
 
-import numpy as np
-
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
 
@@ -50,7 +49,7 @@ class BusReader:
     """
 
     def __init__(self, name: str, pollers: Sequence[SensorPoller], period_s: float, now_ns: Callable[[], int],
-                 to_ros_ns: Callable[[np.ndarray], np.ndarray], on_batch: OnBatch, temperature_period_s: float,
+                 to_ros_ns: Callable[[FloatArray], IntArray], on_batch: OnBatch, temperature_period_s: float,
                  before_poll: Callable[[], None] | None = None):
         self.name = name
         self._before_poll = before_poll

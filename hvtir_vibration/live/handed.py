@@ -20,6 +20,8 @@ from collections import deque
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
+
 
 class HandedSamples:
     """Samples an :class:`EncodedStream` of the same process handed over, kept as a keep-last reader keeps them.
@@ -33,15 +35,15 @@ class HandedSamples:
         self.depth = depth
         self.dropped = 0
         self._lock = threading.Lock()
-        self._stamps: deque[np.ndarray] = deque()
-        self._values: deque[np.ndarray] = deque()
+        self._stamps: deque[IntArray] = deque()
+        self._values: deque[FloatArray] = deque()
         self._count = 0
 
-    def put(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+    def put(self, stamps_ns: IntArray, values: FloatArray) -> None:
         with self._lock:
             self._put(np.array(stamps_ns, dtype=np.int64), np.array(values, dtype=float))
 
-    def _put(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+    def _put(self, stamps_ns: IntArray, values: FloatArray) -> None:
         self._stamps.append(stamps_ns)
         self._values.append(values)
         self._count += len(stamps_ns)
@@ -59,7 +61,7 @@ class HandedSamples:
                 self._count -= excess
                 self.dropped += excess
 
-    def take_all(self) -> tuple[np.ndarray, np.ndarray] | None:
+    def take_all(self) -> tuple[IntArray, FloatArray] | None:
         """(stamps (K,) ns, values (K, n)) of every sample held, oldest first; None when empty."""
         with self._lock:
             if not self._stamps:

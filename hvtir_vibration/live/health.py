@@ -27,6 +27,7 @@ from enum import IntEnum
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.conversions import NS_PER_S
 
 
@@ -119,10 +120,10 @@ class DelayMeter:
     """
 
     def __init__(self) -> None:
-        self._delays: list[np.ndarray] = []
+        self._delays: list[FloatArray] = []
         self.max_ever_s = 0.0
 
-    def add(self, delays_s: np.ndarray | float) -> None:
+    def add(self, delays_s: FloatArray | float) -> None:
         delays = np.atleast_1d(np.asarray(delays_s, dtype=float))
         if delays.size:
             self._delays.append(delays)

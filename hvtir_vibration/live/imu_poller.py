@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from hvtir_vibration import topics
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.conversions import NS_PER_S, SensorMount, seconds_to_ns
 from hvtir_vibration.live.health import DelayMeter, Level, RateMeter, Status
 from hvtir_vibration.mounting import Mounting
@@ -70,9 +71,9 @@ class SensorSettings:
 class SensorBatch:
     """Calibrated samples of one poll: stamps (K,) ns, accel (K, 3) m/s², gyro (K, 3) rad/s or None."""
 
-    stamps_ns: np.ndarray
-    accel_mps2: np.ndarray
-    gyro_rads: np.ndarray | None
+    stamps_ns: IntArray
+    accel_mps2: FloatArray
+    gyro_rads: FloatArray | None
 
     def __len__(self) -> int:
         return len(self.stamps_ns)
@@ -83,15 +84,15 @@ class CalibrationRun:
 
     def __init__(self, sample_count: int):
         self.sample_count = int(sample_count)
-        self._accel: list[np.ndarray] = []
-        self._gyro: list[np.ndarray] = []
+        self._accel: list[FloatArray] = []
+        self._gyro: list[FloatArray] = []
         self._gathered = 0
 
     @property
     def complete(self) -> bool:
         return self._gathered >= self.sample_count
 
-    def add(self, accel_mps2: np.ndarray, gyro_rads: np.ndarray | None) -> None:
+    def add(self, accel_mps2: FloatArray, gyro_rads: FloatArray | None) -> None:
         if self.complete:
             return
         self._accel.append(np.asarray(accel_mps2, dtype=float))
@@ -168,7 +169,7 @@ class SensorPoller:
                 pass  # the bus is already gone; the reopen will tell
         self.driver = None
 
-    def poll(self, now_ns: int, to_ros_ns: Callable[[np.ndarray], np.ndarray]) -> SensorBatch | None:
+    def poll(self, now_ns: int, to_ros_ns: Callable[[FloatArray], IntArray]) -> SensorBatch | None:
         """Every new FIFO sample, calibrated and stamped in ROS time; None when none or on a fault."""
         driver = self.open(now_ns)
         if driver is None:

@@ -49,6 +49,7 @@ from enum import Enum
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.health import FreshnessMonitor, Level, Status
@@ -66,7 +67,7 @@ class Restart(Enum):
 class StepBatch:
     """The grid samples of one tick; ``stamps_ns`` (K,) int64 are their ROS times."""
 
-    stamps_ns: np.ndarray
+    stamps_ns: IntArray
     samples: ModelSamples
     restart: Restart | None = None
 
@@ -77,7 +78,7 @@ class StepBatch:
 @dataclass(frozen=True)
 class _Command:
     at_ns: int  # ROS time it takes effect from: its stamp, or its arrival
-    speeds_rads: np.ndarray
+    speeds_rads: FloatArray
 
 
 @dataclass(frozen=True)
@@ -122,7 +123,7 @@ class ModelStepper:
         self.published = 0
 
     # -- inputs ------------------------------------------------------------------------
-    def on_command(self, now_ns: int, speeds_rads: np.ndarray, stamp_ns: int = 0) -> None:
+    def on_command(self, now_ns: int, speeds_rads: FloatArray, stamp_ns: int = 0) -> None:
         """A validated rotor command (rad/s, ROTORS order) stamped ``stamp_ns`` (0: none) that arrived at ``now_ns``."""
         self.commands.mark(now_ns)
         effective = int(stamp_ns) if 0 < stamp_ns <= now_ns else int(now_ns)
@@ -132,7 +133,7 @@ class ModelStepper:
         self._pending.append(_Contact(int(now_ns), gripper, bool(engaged)))
 
     @property
-    def held_speeds_rads(self) -> np.ndarray:
+    def held_speeds_rads(self) -> FloatArray:
         return self._held.speeds_rads.copy()
 
     @property
@@ -171,11 +172,13 @@ class ModelStepper:
         self._keep_checkpoint()
         samples = ModelSamples.concatenate(parts)
         first = self._steps - len(samples) + 1
+        assert self._origin_ns is not None  # grid_ns is not None
         stamps = self._origin_ns + (first + np.arange(len(samples), dtype=np.int64)) * self.dt_ns
         self.published += len(samples)
         return StepBatch(stamps, samples)
 
     def _advance_to(self, t_ns: int) -> ModelSamples:
+        assert self._origin_ns is not None  # set by the first _restart, before any step
         steps = max(0, (t_ns - self._origin_ns) // self.dt_ns - self._steps)
         samples = self.model.advance(steps, self._held)
         self._steps += steps
@@ -219,7 +222,7 @@ class ModelStepper:
         else:
             self.model.set_contact(event.gripper, event.engaged)
 
-    def _apply_all_pending(self, now_ns: int) -> np.ndarray:
+    def _apply_all_pending(self, now_ns: int) -> FloatArray:
         """Apply every input that has arrived (there is no grid to place them on yet)."""
         due = sorted((e for e in self._pending if e.at_ns <= now_ns), key=lambda e: e.at_ns)
         self._pending = [e for e in self._pending if e.at_ns > now_ns]
@@ -227,7 +230,7 @@ class ModelStepper:
             self._apply(event)
         return self._held.speeds_rads
 
-    def _restart(self, now_ns: int, reason: Restart, speeds_rads: np.ndarray) -> StepBatch:
+    def _restart(self, now_ns: int, reason: Restart, speeds_rads: FloatArray) -> StepBatch:
         """Steady state at ``speeds_rads`` on a grid whose origin is the grid point at or before now."""
         self._origin_ns = now_ns - now_ns % self.dt_ns
         self._steps = 0

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart
 from hvtir_vibration.live.specs.common import MountedSensor
@@ -40,7 +41,7 @@ from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
 class ObserverBatch:
     """Estimates at grid stamps (K,) ns of ROS time."""
 
-    stamps_ns: np.ndarray
+    stamps_ns: IntArray
     estimates: ObserverSamples
     restart: Restart | None = None
 
@@ -63,7 +64,7 @@ class ObserverStepper:
         self.late = {i.sensor: 0 for i in self.inputs}
         self.received = {i.sensor: 0 for i in self.inputs}
 
-    def add_measured(self, sensor: str, stamps_ns: np.ndarray, accel_mps2: np.ndarray) -> None:
+    def add_measured(self, sensor: str, stamps_ns: IntArray, accel_mps2: FloatArray) -> None:
         """A burst of sensor ``sensor``'s samples: stamps (K,) ns, specific force (K, 3) in its frame."""
         spec = next(i for i in self.inputs if i.sensor == sensor)
         stamps = np.asarray(stamps_ns, dtype=np.int64)

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.compare import (
     Comparator,
     CompareError,
@@ -114,14 +115,14 @@ class _History:
         return self._end - self._start
 
     @property
-    def stamps_ns(self) -> np.ndarray:
+    def stamps_ns(self) -> IntArray:
         return self._stamps[self._start:self._end]
 
     @property
-    def values(self) -> np.ndarray:
+    def values(self) -> FloatArray:
         return self._values[self._start:self._end]
 
-    def extend(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+    def extend(self, stamps_ns: IntArray, values: FloatArray) -> None:
         k, size = len(stamps_ns), len(self)
         if self._end + k > self._stamps.size:
             capacity = max(self._stamps.size, 2 * (size + k))
@@ -141,11 +142,11 @@ class _History:
         self.first_index += len(self)
         self._start = self._end = 0
 
-    def since(self, index: int) -> tuple[np.ndarray, np.ndarray]:
+    def since(self, index: int) -> tuple[IntArray, FloatArray]:
         start = max(index - self.first_index, 0)
         return self.stamps_ns[start:], self.values[start:]
 
-    def around(self, first_ns: int, last_ns: int) -> tuple[np.ndarray, np.ndarray]:
+    def around(self, first_ns: int, last_ns: int) -> tuple[IntArray, FloatArray]:
         """The samples in [first_ns, last_ns] and one more on each side: what interpolation there needs."""
         stamps = self.stamps_ns
         lo = max(int(np.searchsorted(stamps, first_ns, side="right")) - 1, 0)
@@ -174,10 +175,10 @@ class LivePair:
         self.epoch_ns: int | None = None
 
     # -- input ---------------------------------------------------------------------------
-    def _vertical(self, accel_mps2: np.ndarray) -> np.ndarray:
+    def _vertical(self, accel_mps2: FloatArray) -> FloatArray:
         return self.vibration.uncorrected(np.atleast_2d(accel_mps2))
 
-    def add_predicted(self, stamps_ns: np.ndarray, accel_mps2: np.ndarray) -> None:
+    def add_predicted(self, stamps_ns: IntArray, accel_mps2: FloatArray) -> None:
         """Predicted specific force (K, 3) m/s^2 in the sensor's frame at grid stamps (K,) ns."""
         stamps = np.atleast_1d(np.asarray(stamps_ns, dtype=np.int64))
         if stamps.size == 0:
@@ -198,7 +199,7 @@ class LivePair:
     def _kept_s(self) -> float:
         return max(self.settings.history_s, self.settings.max_wait_s)
 
-    def add_measured(self, stamps_ns: np.ndarray, accel_mps2: np.ndarray) -> None:
+    def add_measured(self, stamps_ns: IntArray, accel_mps2: FloatArray) -> None:
         """Measured specific force (K, 3) m/s^2 at sensor stamps (K,) ns."""
         stamps = np.atleast_1d(np.asarray(stamps_ns, dtype=np.int64))
         if stamps.size == 0:
@@ -220,7 +221,7 @@ class LivePair:
                     continue
             self._append_measured(np.array([stamp]), np.array([value]))
 
-    def _append_measured(self, stamps: np.ndarray, vertical: np.ndarray) -> None:
+    def _append_measured(self, stamps: IntArray, vertical: FloatArray) -> None:
         if self.epoch_ns is None:
             self.epoch_ns = int(stamps[0])
         self._measured.extend(stamps, vertical)
@@ -253,17 +254,18 @@ class LivePair:
         predicted = interpolate(self._seconds(pred_t), pred_v, self._seconds(shifted_ready))
         return self._push(self._seconds(ready_t), predicted, ready_v)
 
-    def _expire(self, waiting_ns: np.ndarray) -> None:
+    def _expire(self, waiting_ns: IntArray) -> None:
         """Give up on waiting (uncovered) samples older than max_wait_s of measured time."""
         limit = int(waiting_ns[-1]) - seconds_to_ns(self.settings.max_wait_s)
         expired = int(np.searchsorted(waiting_ns, limit, side="left"))
         self.counters.timed_out += expired
         self._next_unpaired += expired
 
-    def _seconds(self, stamps_ns: np.ndarray) -> np.ndarray:
+    def _seconds(self, stamps_ns: IntArray) -> FloatArray:
+        assert self.epoch_ns is not None, "the first measured sample sets it, before any is paired"
         return (stamps_ns - self.epoch_ns) / NS_PER_S
 
-    def _push(self, t_s: np.ndarray, pred: np.ndarray, meas: np.ndarray) -> int:
+    def _push(self, t_s: FloatArray, pred: FloatArray, meas: FloatArray) -> int:
         if self._still is not None:
             self._still.push(t_s, meas)
             after = t_s > self._still.still_interval_s[1]
@@ -334,7 +336,7 @@ def metric_labels() -> tuple[str, ...]:
     return tuple(f"{window}.{name}" for window in _WINDOWS for name in fields)
 
 
-def metric_values(reports: dict[str, WindowReport | None]) -> np.ndarray:
+def metric_values(reports: dict[str, WindowReport | None]) -> FloatArray:
     """The numbers of :func:`metric_labels` (nan for undefined metrics and empty windows)."""
     fields = tuple(PairMetrics.__dataclass_fields__)
     values: list[float] = []
@@ -342,5 +344,5 @@ def metric_values(reports: dict[str, WindowReport | None]) -> np.ndarray:
         report = reports.get(window)
         m = report.metrics if report is not None else None
         values.extend(float(getattr(m, name)) if m is not None else math.nan for name in fields)
-        values.append(float(report.below_noise) if m is not None else math.nan)
+        values.append(float(report.below_noise) if report is not None and m is not None else math.nan)
     return np.array(values)

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.conversions import NS_PER_S, seconds_to_ns
 from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.model import CommandTrack, SpeedSchedule
@@ -100,9 +101,10 @@ class ProfilePlayer:
             return math.fmod(t, self.duration_s)
         return min(t, self.duration_s)
 
-    def speeds_at(self, now_ns: int) -> np.ndarray:
+    def speeds_at(self, now_ns: int) -> FloatArray:
         t = max(0.0, self.profile_time_s(now_ns))
-        return np.asarray(self.schedule.speeds_at(np.array([t])), dtype=float)[0]
+        speeds: FloatArray = np.asarray(self.schedule.speeds_at(np.array([t])), dtype=float)[0]
+        return speeds
 
     def finished(self, now_ns: int) -> bool:
         return not self.clock.loop and self.profile_time_s(now_ns) >= self.duration_s

@@ -31,6 +31,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.imu_poller import SensorSettings
 from hvtir_vibration.live.model_stepper import ModelStepper
@@ -85,7 +86,7 @@ class TruthModel:
             self._times = np.concatenate([self._times[keep], (batch.stamps_ns - self.epoch_ns) / NS_PER_S])
             self._forces = np.vstack([self._forces[keep], batch.samples.specific_force_mps2])
 
-    def vertical_specific_force(self, point: str, t_s: np.ndarray) -> np.ndarray:
+    def vertical_specific_force(self, point: str, t_s: FloatArray) -> FloatArray:
         """m/s², +g at rest, at emulator times ``t_s``; held at the ends of the stepped span."""
         t_s = np.asarray(t_s, dtype=float)
         with self.lock:
@@ -116,7 +117,7 @@ def emulated_drivers(
     for sensor in sensors:
         up = sensor.mounting.up_in_sensor
 
-        def chip_truth(t: np.ndarray, point: str = sensor.simulated_point, up: np.ndarray = up):
+        def chip_truth(t: FloatArray, point: str = sensor.simulated_point, up: FloatArray = up):
             force = truth.vertical_specific_force(point, t)
             return force[:, None] * up[None, :], np.zeros((len(t), 3))
 

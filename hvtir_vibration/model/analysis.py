@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.model.config import GRIPPERS, ModelConfig
 from hvtir_vibration.model.elements import dof_index
 from hvtir_vibration.model.equilibrium import static_displacement
@@ -60,7 +61,7 @@ def natural_modes(system: ContinuousSystem) -> list[Mode]:
     return modes
 
 
-def static_state(config: ModelConfig, system: ContinuousSystem, speeds_rads: np.ndarray) -> StaticState:
+def static_state(config: ModelConfig, system: ContinuousSystem, speeds_rads: FloatArray) -> StaticState:
     u = static_input_rows(config.rotors, config.gravity, np.asarray(speeds_rads, float)[None, :])[0]
     x = static_displacement(system, u)
     structure = system.structure

@@ -29,22 +29,23 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import expm
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.model.statespace import ContinuousSystem
 
 
 @dataclass(frozen=True)
 class DiscreteSystem:
     dt: float  # s
-    phi: np.ndarray = field(repr=False)  # (s, s)
-    e0: np.ndarray = field(repr=False)  # (s, m)
-    e1: np.ndarray = field(repr=False)  # (s, m)
-    c: np.ndarray = field(repr=False)  # (p, s)
-    d: np.ndarray = field(repr=False)  # (p, m)
+    phi: FloatArray = field(repr=False)  # (s, s)
+    e0: FloatArray = field(repr=False)  # (s, m)
+    e1: FloatArray = field(repr=False)  # (s, m)
+    c: FloatArray = field(repr=False)  # (p, s)
+    d: FloatArray = field(repr=False)  # (p, m)
 
-    def step(self, x: np.ndarray, u_now: np.ndarray, u_next: np.ndarray) -> np.ndarray:
+    def step(self, x: FloatArray, u_now: FloatArray, u_next: FloatArray) -> FloatArray:
         return self.phi @ x + self.e0 @ u_now + self.e1 @ u_next
 
-    def output(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+    def output(self, x: FloatArray, u: FloatArray) -> FloatArray:
         return self.c @ x + self.d @ u
 
 
@@ -98,7 +99,7 @@ class BlockPropagator:
         self.toeplitz = toeplitz
 
     @staticmethod
-    def _input_gain(h: list[np.ndarray], f: list[np.ndarray], k: int, j: int) -> np.ndarray:
+    def _input_gain(h: list[FloatArray], f: list[FloatArray], k: int, j: int) -> FloatArray:
         """d x[k] / d u[j]: E0 from step j (if j < k) and E1 from step j - 1 (if j >= 1)."""
         gain = np.zeros_like(h[0])
         if j <= k - 1:
@@ -107,7 +108,7 @@ class BlockPropagator:
             gain = gain + f[k - j]
         return gain
 
-    def run(self, x0: np.ndarray, inputs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def run(self, x0: FloatArray, inputs: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Outputs y[1..K] (K, p) and x[K] from x[0] and inputs u[0..K] of shape (K+1, m)."""
         sys = self.system
         total = inputs.shape[0] - 1

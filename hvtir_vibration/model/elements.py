@@ -27,6 +27,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
+
 
 @dataclass(frozen=True)
 class Dof:
@@ -51,7 +53,7 @@ class Point:
     def combine(cls, weighted: Mapping[str, float]) -> Point:
         return cls(tuple((name, float(w)) for name, w in weighted.items() if w != 0.0))
 
-    def row(self, index: Mapping[str, int]) -> np.ndarray:
+    def row(self, index: Mapping[str, int]) -> FloatArray:
         """The point as a row vector over the DOFs of ``index``."""
         row = np.zeros(len(index))
         for name, weight in self.terms:
@@ -77,7 +79,7 @@ class Element:
     damping: float
     switch: str | None = None
 
-    def difference_row(self, index: Mapping[str, int]) -> np.ndarray:
+    def difference_row(self, index: Mapping[str, int]) -> FloatArray:
         return self.p.row(index) - self.p_prime.row(index)
 
 
@@ -86,9 +88,9 @@ class Assembly:
     """Mass, damping and stiffness matrices over ``dofs`` (in that order)."""
 
     dofs: tuple[Dof, ...]
-    mass: np.ndarray = field(repr=False)
-    damping: np.ndarray = field(repr=False)
-    stiffness: np.ndarray = field(repr=False)
+    mass: FloatArray = field(repr=False)
+    damping: FloatArray = field(repr=False)
+    stiffness: FloatArray = field(repr=False)
 
 
 def dof_index(dofs: Sequence[Dof]) -> dict[str, int]:

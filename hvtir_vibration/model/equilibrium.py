@@ -15,8 +15,11 @@
 """Static equilibria and the harmonic steady state of the rotor unbalance (MODEL.md section 5)."""
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model.config import RotorConfig
 from hvtir_vibration.model.inputs import ROTOR_COUNT, unbalance
@@ -31,7 +34,7 @@ def is_restrained(system: ContinuousSystem) -> bool:
     return bool(np.linalg.cond(system.assembly.stiffness) <= _SINGULAR_CONDITION)
 
 
-def static_displacement(system: ContinuousSystem, u: np.ndarray) -> np.ndarray:
+def static_displacement(system: ContinuousSystem, u: FloatArray) -> FloatArray:
     """m (rad for tilts), solution of K x = B u."""
     stiffness = system.assembly.stiffness
     if not is_restrained(system):
@@ -39,12 +42,13 @@ def static_displacement(system: ContinuousSystem, u: np.ndarray) -> np.ndarray:
             f"no static equilibrium with contacts {sorted(system.engaged) or 'none'} engaged: "
             "the robot is not held by the line"
         )
-    return np.linalg.solve(stiffness, system.input_matrix @ u)
+    # float64 in, float64 out: numpy's stubs widen solve's result to any floating type
+    return cast(FloatArray, np.linalg.solve(stiffness, system.input_matrix @ u))
 
 
 def unbalance_steady_state(
-    system: ContinuousSystem, rotors: RotorConfig, speeds_rads: np.ndarray, phases_rad: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+    system: ContinuousSystem, rotors: RotorConfig, speeds_rads: FloatArray, phases_rad: FloatArray
+) -> tuple[FloatArray, FloatArray]:
     """Displacement and velocity of the unbalance forces' harmonic steady state at the phases given.
 
     x_h = Re{(K - w^2 M + i w C)^-1 b A e^(i phi)}, velocity Re{i w (...)}, summed over rotors.

@@ -24,24 +24,25 @@ import math
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.model.config import ROTORS, RotorConfig
 
 ROTOR_COUNT = len(ROTORS)
 
 
-def lift(config: RotorConfig, speed_rads: np.ndarray) -> np.ndarray:
+def lift(config: RotorConfig, speed_rads: FloatArray) -> FloatArray:
     """N, lift of rotors turning at ``speed_rads`` (rad/s)."""
     revs = np.asarray(speed_rads) / (2.0 * math.pi)
     return config.lift_per_rev2 * revs**2
 
 
-def unbalance(config: RotorConfig, speed_rads: np.ndarray, phase_rad: np.ndarray) -> np.ndarray:
+def unbalance(config: RotorConfig, speed_rads: FloatArray, phase_rad: FloatArray) -> FloatArray:
     """N, vertical unbalance force; it fades with the square of the speed."""
     ratio = np.asarray(speed_rads) / config.hover_speed
     return config.unbalance_amplitude * ratio**2 * np.cos(phase_rad)
 
 
-def integrate_phase(phase0: np.ndarray, speed0: np.ndarray, speeds: np.ndarray, dt: float) -> np.ndarray:
+def integrate_phase(phase0: FloatArray, speed0: FloatArray, speeds: FloatArray, dt: float) -> FloatArray:
     """rad, rotor phases at each row of ``speeds`` (K, 4), trapezoidal from (phase0, speed0).
 
     Exact when the speed is linear between grid samples, which is how the grid carries it.
@@ -50,16 +51,16 @@ def integrate_phase(phase0: np.ndarray, speed0: np.ndarray, speeds: np.ndarray, 
     return phase0 + (0.5 * dt) * (before + speeds).cumsum(axis=0)
 
 
-def input_rows(config: RotorConfig, gravity: float, speeds: np.ndarray, phases: np.ndarray) -> np.ndarray:
+def input_rows(config: RotorConfig, gravity: float, speeds: FloatArray, phases: FloatArray) -> FloatArray:
     """State-space inputs u (K, 5): rotor forces a..d in N, then g in m/s^2."""
     forces = lift(config, speeds) + unbalance(config, speeds, phases)
     return _with_gravity(forces, gravity)
 
 
-def static_input_rows(config: RotorConfig, gravity: float, speeds: np.ndarray) -> np.ndarray:
+def static_input_rows(config: RotorConfig, gravity: float, speeds: FloatArray) -> FloatArray:
     """Inputs u (K, 5) of lift and gravity alone, for static equilibria."""
     return _with_gravity(lift(config, speeds), gravity)
 
 
-def _with_gravity(forces: np.ndarray, gravity: float) -> np.ndarray:
+def _with_gravity(forces: FloatArray, gravity: float) -> FloatArray:
     return np.column_stack([forces, np.full(forces.shape[0], gravity)])

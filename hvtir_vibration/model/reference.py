@@ -24,18 +24,19 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.model.inputs import ROTOR_COUNT, input_rows
 from hvtir_vibration.model.schedules import SpeedSchedule
 from hvtir_vibration.model.simulator import VibrationModel
 
 
-def absolute_tolerances(dofs: int) -> np.ndarray:
+def absolute_tolerances(dofs: int) -> FloatArray:
     """Per-state atol: m, m/s, then rad; states are ~1e-5 m and ~1e-3 m/s, phases ~1e2 rad."""
     return np.concatenate([np.full(dofs, 1e-13), np.full(dofs, 1e-11), np.full(ROTOR_COUNT, 1e-9)])
 
 
-def radau_outputs(model: VibrationModel, schedule: SpeedSchedule, t_eval: np.ndarray,
-                  rtol: float = 1e-8) -> np.ndarray:
+def radau_outputs(model: VibrationModel, schedule: SpeedSchedule, t_eval: FloatArray,
+                  rtol: float = 1e-8) -> FloatArray:
     """Outputs (K, p) of the continuous system on ``t_eval`` from the model's present state.
 
     Runs the model's present contact state and starts from its state and rotor phases
@@ -47,15 +48,15 @@ def radau_outputs(model: VibrationModel, schedule: SpeedSchedule, t_eval: np.nda
     a, b, c, d = system.a, system.b, system.c, system.d
     s = a.shape[0]
 
-    def inputs(t, phases):  # noqa: ANN001, ANN202
+    def inputs(t: float | FloatArray, phases: FloatArray) -> tuple[FloatArray, FloatArray]:
         speeds = schedule.speeds_at(np.atleast_1d(t))
         return input_rows(rotors, config.gravity, speeds, np.atleast_2d(phases)), speeds
 
-    def rhs(t, y):  # noqa: ANN001, ANN202
+    def rhs(t: float, y: FloatArray) -> FloatArray:
         u, speeds = inputs(t, y[s:])
         return np.concatenate([a @ y[:s] + b @ u[0], speeds[0]])
 
-    def jacobian(t, y):  # noqa: ANN001, ANN202
+    def jacobian(t: float, y: FloatArray) -> FloatArray:
         speed = schedule.speeds_at(np.array([t]))[0]
         jac = np.zeros((s + ROTOR_COUNT, s + ROTOR_COUNT))
         jac[:s, :s] = a
@@ -70,4 +71,5 @@ def radau_outputs(model: VibrationModel, schedule: SpeedSchedule, t_eval: np.nda
     if not sol.success:
         raise RuntimeError(f"Radau reference failed: {sol.message}")
     u, _ = inputs(t_eval, sol.y[s:].T)
-    return sol.y[:s].T @ c.T + u @ d.T
+    outputs: FloatArray = sol.y[:s].T @ c.T + u @ d.T
+    return outputs

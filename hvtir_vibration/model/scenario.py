@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model.inputs import ROTOR_COUNT
 
@@ -49,11 +50,11 @@ class LandingProfile:
     def ramp_window_s(self) -> tuple[float, float]:
         return self.hold_s, self.hold_s + self.ramp_s
 
-    def lift_fraction(self, time_s: np.ndarray) -> np.ndarray:
+    def lift_fraction(self, time_s: FloatArray) -> FloatArray:
         """Lift as a fraction of hover lift: 1, then linearly down to 0, then 0."""
         ramp = np.clip((np.asarray(time_s, dtype=float) - self.hold_s) / self.ramp_s, 0.0, 1.0)
         return 1.0 - ramp
 
-    def speeds_at(self, time_s: np.ndarray) -> np.ndarray:
+    def speeds_at(self, time_s: FloatArray) -> FloatArray:
         speed = self.hover_speed_rads * np.sqrt(self.lift_fraction(time_s))
         return np.repeat(speed[:, None], ROTOR_COUNT, axis=1)

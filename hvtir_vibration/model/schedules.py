@@ -25,17 +25,18 @@ from typing import Literal, Protocol
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model.inputs import ROTOR_COUNT
 
 
 class SpeedSchedule(Protocol):
-    def speeds_at(self, time_s: np.ndarray) -> np.ndarray:
+    def speeds_at(self, time_s: FloatArray) -> FloatArray:
         """rad/s, (K, 4) for grid times (K,)."""
         ...
 
 
-def as_rotor_speeds(speeds: np.ndarray | list[float]) -> np.ndarray:
+def as_rotor_speeds(speeds: FloatArray | list[float]) -> FloatArray:
     """Validate one command of four rotor speeds: finite, not negative."""
     speeds = np.asarray(speeds, dtype=float)
     if speeds.shape != (ROTOR_COUNT,):
@@ -49,12 +50,12 @@ def as_rotor_speeds(speeds: np.ndarray | list[float]) -> np.ndarray:
 class HeldSpeeds:
     """One command held for all time (the live case between two commands)."""
 
-    speeds_rads: np.ndarray
+    speeds_rads: FloatArray
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "speeds_rads", as_rotor_speeds(self.speeds_rads))
 
-    def speeds_at(self, time_s: np.ndarray) -> np.ndarray:
+    def speeds_at(self, time_s: FloatArray) -> FloatArray:
         return np.broadcast_to(self.speeds_rads, (len(time_s), ROTOR_COUNT)).copy()
 
 
@@ -62,8 +63,8 @@ class HeldSpeeds:
 class CommandTrack:
     """Stamped commands (s, rad/s); before the first stamp the first command holds."""
 
-    time_s: np.ndarray
-    speeds_rads: np.ndarray = field(repr=False)
+    time_s: FloatArray
+    speeds_rads: FloatArray = field(repr=False)
     interpolation: Literal["hold", "linear"] = "hold"
 
     def __post_init__(self) -> None:
@@ -80,7 +81,7 @@ class CommandTrack:
         object.__setattr__(self, "time_s", t)
         object.__setattr__(self, "speeds_rads", w)
 
-    def speeds_at(self, time_s: np.ndarray) -> np.ndarray:
+    def speeds_at(self, time_s: FloatArray) -> FloatArray:
         time_s = np.asarray(time_s, dtype=float)
         if self.interpolation == "linear":
             return np.column_stack(

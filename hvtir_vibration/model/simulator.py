@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.dlpf import LowPass
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model.config import GRIPPERS, ModelConfig
@@ -51,22 +52,22 @@ _GRID_SLACK_ULPS = 8.0
 class ModelSamples:
     """Grid samples (k = 1..K after the previous call's last sample)."""
 
-    time_s: np.ndarray  # (K,) s
+    time_s: FloatArray  # (K,) s
     output_names: tuple[str, ...]
-    outputs: np.ndarray = field(repr=False)  # (K, p): accelerations m/s^2 (no gravity), forces N
+    outputs: FloatArray = field(repr=False)  # (K, p): accelerations m/s^2 (no gravity), forces N
     imu_names: tuple[str, ...]
-    specific_force_mps2: np.ndarray = field(repr=False)  # (K, q) virtual IMUs: a + g, DLPF'd
-    rotor_speed_rads: np.ndarray = field(repr=False)  # (K, 4)
+    specific_force_mps2: FloatArray = field(repr=False)  # (K, q) virtual IMUs: a + g, DLPF'd
+    rotor_speed_rads: FloatArray = field(repr=False)  # (K, 4)
     #: (K, m) the model's input rows at the samples (statespace.INPUT_NAMES: rotor forces N, g)
-    inputs: np.ndarray = field(repr=False)
+    inputs: FloatArray = field(repr=False)
 
     def __len__(self) -> int:
         return len(self.time_s)
 
-    def output(self, name: str) -> np.ndarray:
+    def output(self, name: str) -> FloatArray:
         return self.outputs[:, self.output_names.index(name)]
 
-    def specific_force(self, name: str) -> np.ndarray:
+    def specific_force(self, name: str) -> FloatArray:
         return self.specific_force_mps2[:, self.imu_names.index(name)]
 
     @staticmethod
@@ -92,12 +93,12 @@ class ModelCheckpoint:
     """Everything :meth:`VibrationModel.restore` needs to step again from one grid sample."""
 
     steps: int
-    x: np.ndarray
-    u: np.ndarray
-    speeds: np.ndarray
-    phases: np.ndarray
+    x: FloatArray
+    u: FloatArray
+    speeds: FloatArray
+    phases: FloatArray
     engaged: frozenset[str]
-    lowpass_state: np.ndarray | None
+    lowpass_state: FloatArray | None
 
 
 def _contact_states(structure: Structure) -> list[frozenset[str]]:
@@ -121,13 +122,20 @@ class VibrationModel:
     passes the virtual IMU outputs through the MPU6050 low-pass of that setting.
     """
 
+    # the state, set by reset() (and restore()): [displacements, velocities], the input row
+    # at the latest grid sample, and the rotors' speeds (rad/s) and unbalance phases (rad)
+    _x: FloatArray
+    _u: FloatArray
+    _speeds: FloatArray
+    _phases: FloatArray
+
     def __init__(
         self,
         config: ModelConfig,
         *,
         dt: float = 1e-3,
         start_time_s: float = 0.0,
-        initial_speeds_rads: np.ndarray | None = None,
+        initial_speeds_rads: FloatArray | None = None,
         engaged: frozenset[str] | None = None,
         dlpf_cfg: int | None = None,
         phase_clock_s: float | None = None,
@@ -161,7 +169,7 @@ class VibrationModel:
 
     # -- state -------------------------------------------------------------------------
     @property
-    def hover_speeds(self) -> np.ndarray:
+    def hover_speeds(self) -> FloatArray:
         return np.full(len(self.structure.rotor_points), self.config.rotors.hover_speed)
 
     @property
@@ -174,19 +182,19 @@ class VibrationModel:
         return self._engaged
 
     @property
-    def state(self) -> np.ndarray:
+    def state(self) -> FloatArray:
         """[displacements (m, rad), velocities] over ``structure.dofs``."""
         return self._x.copy()
 
     @state.setter
-    def state(self, x: np.ndarray) -> None:
+    def state(self, x: FloatArray) -> None:
         x = np.asarray(x, dtype=float)
         if x.shape != self._x.shape:
             raise HvtirError(f"state must have shape {self._x.shape}, got {x.shape}")
         self._x = x.copy()
 
     @property
-    def rotor_phases_rad(self) -> np.ndarray:
+    def rotor_phases_rad(self) -> FloatArray:
         """rad, unbalance phase of each rotor at ``time_s``."""
         return self._phases.copy()
 
@@ -208,17 +216,17 @@ class VibrationModel:
         return self._propagators[frozenset(engaged)].system
 
     @property
-    def imu_filter_state(self) -> np.ndarray | None:
+    def imu_filter_state(self) -> FloatArray | None:
         """(2, q) the virtual IMUs' DLPF state (lfilter's, per imu_names column); None without a DLPF."""
         return None if self._lowpass is None else self._lowpass.state
 
     @property
-    def input_row(self) -> np.ndarray:
+    def input_row(self) -> FloatArray:
         """(m,) the input at the latest grid sample (first-order hold: the next step starts from it)."""
         return self._u.copy()
 
     def reset(
-        self, time_s: float, speeds_rads: np.ndarray, engaged: frozenset[str] | None = None,
+        self, time_s: float, speeds_rads: FloatArray, engaged: frozenset[str] | None = None,
         *, phase_clock_s: float | None = None,
     ) -> None:
         """Restart in steady hover at ``speeds_rads``, on a grid starting at ``time_s``.
@@ -296,7 +304,7 @@ class VibrationModel:
 
     def advance(self, steps: int, schedule: SpeedSchedule) -> ModelSamples:
         """The next ``steps`` grid samples, rotor speeds taken from ``schedule`` at each."""
-        k = self._steps + np.arange(1, steps + 1)
+        k = self._steps + np.arange(1, steps + 1, dtype=float)  # whole numbers: k * dt as with int64 k
         times = self._start_s + k * self.dt
         speeds = np.asarray(schedule.speeds_at(times), dtype=float).reshape(steps, len(self._speeds))
         if steps and not (speeds.min() >= 0.0 and speeds.max() < math.inf):  # NaN fails both

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.model.config import ROTORS
 from hvtir_vibration.model.elements import Assembly, Point, assemble, dof_index
 from hvtir_vibration.model.structure import Structure
@@ -38,18 +39,18 @@ class ContinuousSystem:
     structure: Structure
     engaged: frozenset[str]
     assembly: Assembly = field(repr=False)
-    input_matrix: np.ndarray = field(repr=False)  # B over DOFs, (n, m)
-    a: np.ndarray = field(repr=False)  # (2n, 2n)
-    b: np.ndarray = field(repr=False)  # (2n, m)
-    c: np.ndarray = field(repr=False)  # (p, 2n)
-    d: np.ndarray = field(repr=False)  # (p, m)
+    input_matrix: FloatArray = field(repr=False)  # B over DOFs, (n, m)
+    a: FloatArray = field(repr=False)  # (2n, 2n)
+    b: FloatArray = field(repr=False)  # (2n, m)
+    c: FloatArray = field(repr=False)  # (p, 2n)
+    d: FloatArray = field(repr=False)  # (p, m)
 
     @property
     def dof_count(self) -> int:
         return len(self.assembly.dofs)
 
 
-def input_matrix(structure: Structure) -> np.ndarray:
+def input_matrix(structure: Structure) -> FloatArray:
     index = dof_index(structure.dofs)
     columns = [point.row(index) for point in structure.rotor_points]
     columns.append(np.array([-dof.inertia if dof.translational else 0.0 for dof in structure.dofs]))
@@ -78,7 +79,7 @@ def continuous_system(structure: Structure, engaged: frozenset[str]) -> Continuo
     return ContinuousSystem(structure, frozenset(engaged), asm, b_dof, a, b, np.array(c_rows), d)
 
 
-def _input_columns(structure: Structure, asm: Assembly, b_dof: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _input_columns(structure: Structure, asm: Assembly, b_dof: FloatArray) -> tuple[FloatArray, FloatArray]:
     """(B (2n, r), D (p, r)) of generalised input forces ``b_dof`` (n, r): accelerations feel
     them at once, element forces do not."""
     n = len(structure.dofs)
@@ -89,7 +90,7 @@ def _input_columns(structure: Structure, asm: Assembly, b_dof: np.ndarray) -> tu
     return b, np.array(d_rows).reshape(len(d_rows), b.shape[1])
 
 
-def point_force_inputs(system: ContinuousSystem, points: Sequence[Point]) -> tuple[np.ndarray, np.ndarray]:
+def point_force_inputs(system: ContinuousSystem, points: Sequence[Point]) -> tuple[FloatArray, FloatArray]:
     """(B columns (2n, r), D columns (p, r)) of vertical forces (N, up) applied at ``points``.
 
     Extra inputs of ``system`` for forces the model does not know (an observer's

@@ -18,15 +18,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 
-def read_only(array: np.ndarray | None) -> np.ndarray | None:
+
+def read_only(array: FloatArray | None) -> FloatArray | None:
     """Make ``array`` immutable in place, so a frozen dataclass holding it stays frozen."""
     if array is not None:
         array.setflags(write=False)
     return array
 
 
-def vector3(value: object, what: str, error: type[Exception]) -> np.ndarray:
+def vector3(value: object, what: str, error: type[Exception]) -> FloatArray:
     """A read-only copy of ``value`` as three finite floats, or ``error`` naming ``what``."""
     try:
         vector = np.array(value, dtype=float)

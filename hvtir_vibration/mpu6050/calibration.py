@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050.arrays import vector3
 from hvtir_vibration.mpu6050.driver import Mpu6050
@@ -60,8 +61,8 @@ class StillnessLimits:
 class Calibration:
     """Biases to subtract from readings (sensor frame) and the mounting they assume."""
 
-    accel_bias_mps2: np.ndarray
-    gyro_bias_rads: np.ndarray
+    accel_bias_mps2: FloatArray
+    gyro_bias_rads: FloatArray
     mounting: Mounting
     sample_count: int
 
@@ -71,16 +72,16 @@ class Calibration:
                 self, name, vector3(getattr(self, name), f"calibration {name}", CalibrationError)
             )
 
-    def correct_accel(self, accel_mps2: np.ndarray) -> np.ndarray:
+    def correct_accel(self, accel_mps2: FloatArray) -> FloatArray:
         return np.asarray(accel_mps2, dtype=float) - self.accel_bias_mps2
 
-    def correct_gyro(self, gyro_rads: np.ndarray) -> np.ndarray:
+    def correct_gyro(self, gyro_rads: FloatArray) -> FloatArray:
         return np.asarray(gyro_rads, dtype=float) - self.gyro_bias_rads
 
 
 def estimate_bias(
-    accel_mps2: np.ndarray,
-    gyro_rads: np.ndarray,
+    accel_mps2: FloatArray,
+    gyro_rads: FloatArray,
     mounting: Mounting,
     limits: StillnessLimits | None = None,
 ) -> Calibration:

@@ -32,6 +32,7 @@ from types import TracebackType
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.mpu6050.config import Mpu6050Config
 from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError, Mpu6050Error, NoDataError, WrongDeviceError
 from hvtir_vibration.mpu6050.link import I2cLink, SmbusLike, TransferInterrupted
@@ -328,7 +329,7 @@ class Mpu6050:
         )
         self._pending_lost += increments.get("lost_samples", 0)
 
-    def _batch(self, stamps: np.ndarray, accel: np.ndarray, gyro: np.ndarray | None) -> FifoBatch:
+    def _batch(self, stamps: FloatArray, accel: FloatArray, gyro: FloatArray | None) -> FifoBatch:
         if gyro is None and self._config.fifo_gyro:
             gyro = np.empty((0, 3))
         lost, self._pending_lost = self._pending_lost, 0

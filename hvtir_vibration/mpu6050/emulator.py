@@ -51,6 +51,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from hvtir_vibration.arrays import CountArray, FloatArray
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError
 from hvtir_vibration.mpu6050.link import I2C_M_RD, I2C_SMBUS_BLOCK_MAX
@@ -75,7 +76,7 @@ if TYPE_CHECKING:
     from smbus2 import i2c_msg
 
 #: t (K,) in s -> (specific force (K, 3) in m/s², angular rate (K, 3) in rad/s), sensor frame.
-Truth = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+Truth = Callable[[FloatArray], tuple[FloatArray, FloatArray]]
 
 _READ_ONLY = frozenset(range(Register.INT_STATUS, Register.GYRO_ZOUT_L + 1)) | {
     Register.FIFO_COUNT_H,
@@ -92,7 +93,7 @@ def at_rest(mounting: Mounting | None = None) -> Truth:
     """A still sensor: gravity's reaction (1 g up) in the sensor frame, no rotation."""
     up_mps2 = (mounting or Mounting.up_axis("+z")).up_in_sensor * STANDARD_GRAVITY_MPS2
 
-    def truth(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def truth(t: FloatArray) -> tuple[FloatArray, FloatArray]:
         count = len(t)
         return np.tile(up_mps2, (count, 1)), np.zeros((count, 3))
 
@@ -240,11 +241,11 @@ class Mpu6050Emulator(_SmbusMethods):
         """The true period of the output samples, rate error included."""
         return (self._regs[Register.SMPLRT_DIV] + 1) / self._true_internal_rate_hz()
 
-    def fifo_sample_times_s(self, count: int) -> np.ndarray:
+    def fifo_sample_times_s(self, count: int) -> FloatArray:
         """True times of the first ``count`` samples pushed into the FIFO since its last reset."""
         if self._fifo_first_time_s is None:
             return np.empty(0)
-        return self._fifo_first_time_s + self.sample_period_s * np.arange(count)
+        return self._fifo_first_time_s + self.sample_period_s * np.arange(count, dtype=float)
 
     def register(self, register: int) -> int:
         """A register's stored value, read without side effects (for tests and diagnostics)."""
@@ -392,7 +393,7 @@ class Mpu6050Emulator(_SmbusMethods):
     # -- the FIFO -------------------------------------------------------------------------
 
     def _push_fifo(
-        self, accel: np.ndarray, temperature: np.ndarray, gyro: np.ndarray, first_s: float
+        self, accel: CountArray, temperature: CountArray, gyro: CountArray, first_s: float
     ) -> None:
         enabled = self._regs[Register.FIFO_EN]
         columns = []  # in register order, as the chip writes them

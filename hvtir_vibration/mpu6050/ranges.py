@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 
+from hvtir_vibration.arrays import CountArray, FloatArray
 from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError
 
 STANDARD_GRAVITY_MPS2 = 9.80665
@@ -70,7 +71,7 @@ def gyro_rads_per_lsb(range_dps: float) -> float:
     return math.radians(1.0) / _GYRO[_select(_GYRO, range_dps, "gyro_range_dps")]
 
 
-def to_counts(values: np.ndarray, unit_per_lsb: float) -> np.ndarray:
+def to_counts(values: FloatArray, unit_per_lsb: float) -> CountArray:
     """Quantise to the nearest LSB and saturate like the 16-bit ADC."""
     counts = np.rint(np.asarray(values, dtype=float) / unit_per_lsb)
     return np.clip(counts, -32768, 32767).astype(np.int16)

@@ -18,8 +18,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-import numpy as np
-
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.mpu6050.arrays import read_only
 from hvtir_vibration.mpu6050.link import LinkFaults
 
@@ -33,8 +32,8 @@ class ImuSample:
     """
 
     stamp_s: float
-    accel_mps2: np.ndarray
-    gyro_rads: np.ndarray
+    accel_mps2: FloatArray
+    gyro_rads: FloatArray
     temperature_c: float
 
     def __post_init__(self) -> None:
@@ -51,9 +50,9 @@ class FifoBatch:
     is None when the FIFO holds the accelerometer only.
     """
 
-    stamp_s: np.ndarray
-    accel_mps2: np.ndarray
-    gyro_rads: np.ndarray | None
+    stamp_s: FloatArray
+    accel_mps2: FloatArray
+    gyro_rads: FloatArray | None
     lost_samples: int = 0
 
     def __post_init__(self) -> None:

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hvtir_vibration.arrays import CountArray, FloatArray
 from hvtir_vibration.dlpf import LowPass, dlpf_setting
 from hvtir_vibration.mpu6050.arrays import vector3
 from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError
@@ -55,7 +56,7 @@ VERTICAL_OFFSET_TOLERANCE_MPS2 = (float(np.max(ACCEL_ZERO_G_TOLERANCE_MPS2))
 _VECTOR_FIELDS = ("accel_bias_mps2", "gyro_bias_rads", "accel_scale_error", "gyro_scale_error")
 
 
-def _zeros() -> np.ndarray:
+def _zeros() -> FloatArray:
     return np.zeros(3)
 
 
@@ -65,10 +66,10 @@ class SensorModel:
 
     accel_noise_density_g_rthz: float = 400e-6
     gyro_noise_density_dps_rthz: float = 0.005
-    accel_bias_mps2: np.ndarray = field(default_factory=_zeros)
-    gyro_bias_rads: np.ndarray = field(default_factory=_zeros)
-    accel_scale_error: np.ndarray = field(default_factory=_zeros)
-    gyro_scale_error: np.ndarray = field(default_factory=_zeros)
+    accel_bias_mps2: FloatArray = field(default_factory=_zeros)
+    gyro_bias_rads: FloatArray = field(default_factory=_zeros)
+    accel_scale_error: FloatArray = field(default_factory=_zeros)
+    gyro_scale_error: FloatArray = field(default_factory=_zeros)
     temperature_c: float = 25.0
     #: False passes the signal unfiltered: for known-answer tests of the register level.
     dlpf: bool = True
@@ -137,8 +138,8 @@ class SignalChain:
             self._gyro_filter = LowPass(setting.gyro_bandwidth_hz, sample_rate_hz, 3)
 
     def counts(
-        self, specific_force_mps2: np.ndarray, angular_rate_rads: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
+        self, specific_force_mps2: FloatArray, angular_rate_rads: FloatArray
+    ) -> tuple[CountArray, CountArray]:
         """Accelerometer and gyroscope output counts, both int16 of shape (K, 3)."""
         force = np.asarray(specific_force_mps2, dtype=float).reshape(-1, 3)
         rate = np.asarray(angular_rate_rads, dtype=float).reshape(-1, 3)
@@ -168,15 +169,15 @@ class SignalChain:
 class Readings:
     """What the chip reports: counts, and the same scaled to SI as the driver scales them."""
 
-    accel_counts: np.ndarray
-    gyro_counts: np.ndarray
-    accel_mps2: np.ndarray
-    gyro_rads: np.ndarray
+    accel_counts: CountArray
+    gyro_counts: CountArray
+    accel_mps2: FloatArray
+    gyro_rads: FloatArray
 
 
 def simulate_readings(
-    specific_force_mps2: np.ndarray,
-    angular_rate_rads: np.ndarray,
+    specific_force_mps2: FloatArray,
+    angular_rate_rads: FloatArray,
     rng: np.random.Generator | int,
     *,
     model: SensorModel | None = None,
@@ -194,6 +195,6 @@ def simulate_readings(
     return Readings(
         accel_counts=accel_counts,
         gyro_counts=gyro_counts,
-        accel_mps2=accel_counts * chain.accel_mps2_per_lsb,
-        gyro_rads=gyro_counts * chain.gyro_rads_per_lsb,
+        accel_mps2=(accel_counts * chain.accel_mps2_per_lsb).astype(np.float64, copy=False),
+        gyro_rads=(gyro_counts * chain.gyro_rads_per_lsb).astype(np.float64, copy=False),
     )

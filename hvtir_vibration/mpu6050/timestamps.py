@@ -35,6 +35,7 @@ from collections import deque
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError
 
 
@@ -93,7 +94,7 @@ class SampleClock:
         quiet_s = self.quiet_for_s(now_s)
         return max(0, math.floor(quiet_s / self._period_s)) if math.isfinite(quiet_s) else 0
 
-    def stamp(self, count: int, read_start_s: float, read_end_s: float) -> np.ndarray:
+    def stamp(self, count: int, read_start_s: float, read_end_s: float) -> FloatArray:
         """Stamps (s) of ``count`` samples whose FIFO count latched within [read_start, read_end]."""
         if count <= 0:
             return np.empty(0)

@@ -39,6 +39,7 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from hvtir_vibration import conversions, topics
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.cdr import imu_encoder
 from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.live.bus_reader import BusReader
@@ -153,7 +154,7 @@ class ImuNode(Node):
     # -- sources -------------------------------------------------------------------------
     def _sources(self, settings: ImuNodeSettings) -> tuple[dict[str, Callable[[], Mpu6050]], Callable]:
         if not settings.simulated:
-            def to_ros_ns(stamp_s: np.ndarray) -> np.ndarray:
+            def to_ros_ns(stamp_s: FloatArray) -> IntArray:
                 # driver stamps are time.monotonic(): shift them by the present ROS-minus-monotonic offset
                 offset_ns = now_ns(self) - time.monotonic_ns()
                 return conversions.seconds_to_ns_array(stamp_s) + offset_ns

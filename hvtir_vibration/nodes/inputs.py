@@ -19,6 +19,7 @@ import time
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.cdr import ImuDecoder
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.handed import HandedSamples
@@ -52,7 +53,7 @@ class ImuInput:
     def dropped(self) -> int:
         return 0 if self.handed is None else self.handed.dropped
 
-    def take(self, now: int) -> tuple[np.ndarray, np.ndarray] | None:
+    def take(self, now: int) -> tuple[IntArray, FloatArray] | None:
         """(stamps ns, specific force (K, 3)) of every queued message; bad and non-finite ones are counted, left out."""
         taken = self._take_handed() if self.handed is not None else self._take_polled()
         if taken is None:
@@ -63,7 +64,7 @@ class ImuInput:
         self.rejected += int(np.count_nonzero(~finite))
         return stamps[finite], accel[finite]
 
-    def _take_handed(self) -> tuple[np.ndarray, np.ndarray] | None:
+    def _take_handed(self) -> tuple[IntArray, FloatArray] | None:
         taken = self.handed.take_all()  # type: ignore[union-attr]
         if taken is None:
             return None
@@ -71,7 +72,7 @@ class ImuInput:
         self.delay.add((time.time_ns() - stamps) / NS_PER_S)  # system clock, as the DDS take's
         return stamps, values[:, :3]
 
-    def _take_polled(self) -> tuple[np.ndarray, np.ndarray] | None:
+    def _take_polled(self) -> tuple[IntArray, FloatArray] | None:
         taken = list(take_all(self.subscription))
         if not taken:
             return None

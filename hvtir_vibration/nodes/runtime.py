@@ -19,7 +19,6 @@ import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import Protocol
 
-import numpy as np
 import rclpy
 from rclpy.callback_groups import CallbackGroup
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
@@ -34,6 +33,7 @@ from sensor_msgs.msg import JointState
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
 from hvtir_vibration import conversions, qos
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.cdr import StampedEncoder
 from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.live.handed import HandedSamples
@@ -222,7 +222,7 @@ class EncodedStream:
     def hand_to(self, queue: HandedSamples) -> None:
         self._handed_to.append(queue)
 
-    def publish(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+    def publish(self, stamps_ns: IntArray, values: FloatArray) -> None:
         """One message per stamp (K,) ns with ``values`` (K, the encoder's count)."""
         for queue in self._handed_to:
             queue.put(stamps_ns, values)
@@ -299,7 +299,7 @@ def _taken(subscription: Subscription) -> Iterator[tuple[object, dict]]:
         yield taken
 
 
-def command_speeds(node: Node, msg: JointState) -> np.ndarray | None:
+def command_speeds(node: Node, msg: JointState) -> FloatArray | None:
     """A rotor command's speeds (rad/s, ROTORS order), or None after a throttled warning saying what is wrong."""
     try:
         return conversions.rotor_speeds(msg, ROTOR_JOINTS)

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
+
 #: A grid time with no sample this close on both sides (s) is a missing sample: at 1 kHz,
 #: one sample lost leaves a 2 ms gap.
 MAX_GAP_S = 0.0015
@@ -29,13 +31,13 @@ class SampleBuffer:
         self.stamps = np.zeros(0, dtype=np.int64)
         self.values = np.zeros(0)
 
-    def add(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+    def add(self, stamps_ns: IntArray, values: FloatArray) -> None:
         stamps = np.concatenate([self.stamps, np.asarray(stamps_ns, dtype=np.int64)])
         values = np.concatenate([self.values, np.asarray(values, dtype=float)])
         order = np.argsort(stamps, kind="stable")
         self.stamps, self.values = stamps[order], values[order]
 
-    def on_grid(self, grid_ns: np.ndarray, max_gap_ns: int) -> np.ndarray:
+    def on_grid(self, grid_ns: IntArray, max_gap_ns: int) -> FloatArray:
         """Values at ``grid_ns``, linear between the samples around each; NaN where none is near."""
         if self.stamps.size == 0:
             return np.full(grid_ns.shape, np.nan)

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import solve_discrete_are
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model import VibrationModel
 from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem
@@ -48,32 +49,38 @@ CONVERGED = 1e-2
 class ObserverSamples:
     """Estimates at grid samples (K,); innovation and NIS are NaN where a sensor had no sample."""
 
-    time_s: np.ndarray  # (K,)
+    time_s: FloatArray  # (K,)
     output_names: tuple[str, ...]  # contact_e, contact_f, then the model points
-    outputs: np.ndarray = field(repr=False)  # (K, o): contact forces N, vertical vibration m/s² (no gravity)
-    output_sigma: np.ndarray = field(repr=False)  # (K, o) 1σ of each
+    outputs: FloatArray = field(repr=False)  # (K, o): contact forces N, vertical vibration m/s² (no gravity)
+    output_sigma: FloatArray = field(repr=False)  # (K, o) 1σ of each
     sensor_names: tuple[str, ...]
-    innovation_mps2: np.ndarray = field(repr=False)  # (K, q)
-    nis: np.ndarray = field(repr=False)  # (K, q): innovation² / its predicted variance
-    innovation_sigma_mps2: np.ndarray = field(repr=False)  # (K, q): that variance's square root
-    bias_mps2: np.ndarray = field(repr=False)  # (K, q)
+    innovation_mps2: FloatArray = field(repr=False)  # (K, q)
+    nis: FloatArray = field(repr=False)  # (K, q): innovation² / its predicted variance
+    innovation_sigma_mps2: FloatArray = field(repr=False)  # (K, q): that variance's square root
+    bias_mps2: FloatArray = field(repr=False)  # (K, q)
 
     def __len__(self) -> int:
         return len(self.time_s)
 
-    def output(self, name: str) -> np.ndarray:
+    def output(self, name: str) -> FloatArray:
         return self.outputs[:, self.output_names.index(name)]
 
-    def sigma(self, name: str) -> np.ndarray:
+    def sigma(self, name: str) -> FloatArray:
         return self.output_sigma[:, self.output_names.index(name)]
 
 
-def _output_sigma(outputs: np.ndarray, p: np.ndarray) -> np.ndarray:
+def _output_sigma(outputs: FloatArray, p: FloatArray) -> FloatArray:
     """1σ of each output row's estimate, from the state covariance ``p``."""
-    return np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", outputs, p, outputs), 0.0))
+    variance: FloatArray = np.einsum("ij,jk,ik->i", outputs, p, outputs)
+    return np.sqrt(np.maximum(variance, 0.0))
 
 
-class _Filters(dict):
+#: What the observer estimates at a run of grid samples, each (K, ...): outputs, their sigma, the
+#: innovation, its NIS and sigma, and the sensor biases (ObserverSamples' columns, in its order).
+_Rows = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
+
+
+class _Filters(dict[frozenset[str], "_ContactFilter"]):
     """contact state -> its :class:`_ContactFilter`, made on first use."""
 
     def __init__(self, make: Callable[[frozenset[str]], _ContactFilter]):
@@ -188,13 +195,13 @@ class ContactForceObserver:
             self._steady = False
 
     # -- stepping ------------------------------------------------------------------------
-    def update(self, inputs: np.ndarray, measured_mps2: np.ndarray) -> ObserverSamples:
+    def update(self, inputs: FloatArray, measured_mps2: FloatArray) -> ObserverSamples:
         """Estimates at the next K grid samples from input rows (K, m) and measurements (K, q)."""
         inputs = np.asarray(inputs, dtype=float)
         measured = np.asarray(measured_mps2, dtype=float).reshape(len(inputs), len(self.sensors))
         present = np.isfinite(measured)
         self.missing += np.count_nonzero(~present, axis=0)
-        times = self.time_s + self.dt * np.arange(1, len(inputs) + 1)
+        times = self.time_s + self.dt * np.arange(1, len(inputs) + 1, dtype=float)
         parts, k = [], 0
         while k < len(inputs):
             if self._steady and present[k].all():
@@ -218,7 +225,7 @@ class ContactForceObserver:
     def _sensor_names(self) -> tuple[str, ...]:
         return tuple(s.name for s in self.sensors)
 
-    def _run_steady(self, inputs: np.ndarray, measured: np.ndarray):  # noqa: ANN202 - a tuple of arrays
+    def _run_steady(self, inputs: FloatArray, measured: FloatArray) -> _Rows:
         filt = self._filters[self.engaged].steady
         assert filt is not None  # only stepped in steady state where there is one
         w = np.hstack([np.vstack([self._u, inputs]), np.vstack([np.zeros(measured.shape[1]), measured])])
@@ -231,7 +238,7 @@ class ContactForceObserver:
         sigma = np.broadcast_to(filt.output_sigma, (len(inputs), o))
         return y[:, :o], sigma, innovation, nis, np.broadcast_to(np.sqrt(variance), (len(inputs), q)), y[:, o + q:]
 
-    def _step(self, u_next: np.ndarray, measured: np.ndarray):  # noqa: ANN202 - a tuple of arrays
+    def _step(self, u_next: FloatArray, measured: FloatArray) -> _Rows:
         steady = self._filters[self.engaged].steady
         a = self._filters[self.engaged].system
         x = a.f @ self._x + a.g0 @ self._u + a.g1 @ u_next
@@ -255,6 +262,7 @@ class ContactForceObserver:
         self._steady = bool(present.all() and steady is not None
                             and np.linalg.norm(p - steady.posterior) <= CONVERGED * np.linalg.norm(steady.posterior))
         if self._steady:
+            assert steady is not None  # as _steady says
             self._p = steady.posterior.copy()
         outputs = a.outputs @ x + a.output_inputs @ u_next
         sigma = _output_sigma(a.outputs, p)

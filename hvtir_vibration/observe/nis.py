@@ -18,6 +18,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import chi2
 
+from hvtir_vibration.arrays import FloatArray
+
 
 def nis_band(samples: int) -> tuple[float, float]:
     """The 95 % band of the mean of ``samples`` one-degree-of-freedom NIS values of a consistent filter."""
@@ -49,7 +51,7 @@ class NisWindow:
         self.size = max(int(round(window_s / dt_s)), 1)
         self._values = np.zeros(0)
 
-    def add(self, nis: np.ndarray) -> None:
+    def add(self, nis: FloatArray) -> None:
         values = np.asarray(nis, dtype=float)
         self._values = np.concatenate([self._values, values[np.isfinite(values)]])[-self.size:]
 

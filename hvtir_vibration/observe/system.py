@@ -41,6 +41,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.dlpf import LowPass
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model import GRIPPERS, VibrationModel
@@ -130,23 +131,23 @@ class AugmentedSystem:
     engaged: frozenset[str]
     dt: float
     layout: Layout
-    f: np.ndarray = field(repr=False)
-    g0: np.ndarray = field(repr=False)
-    g1: np.ndarray = field(repr=False)
-    h: np.ndarray = field(repr=False)
-    j: np.ndarray = field(repr=False)
-    q: np.ndarray = field(repr=False)
-    r: np.ndarray = field(repr=False)
+    f: FloatArray = field(repr=False)
+    g0: FloatArray = field(repr=False)
+    g1: FloatArray = field(repr=False)
+    h: FloatArray = field(repr=False)
+    j: FloatArray = field(repr=False)
+    q: FloatArray = field(repr=False)
+    r: FloatArray = field(repr=False)
     output_names: tuple[str, ...]
-    outputs: np.ndarray = field(repr=False)  # (o, size)
-    output_inputs: np.ndarray = field(repr=False)  # (o, m): the vibration's feedthrough of u
+    outputs: FloatArray = field(repr=False)  # (o, size)
+    output_inputs: FloatArray = field(repr=False)  # (o, m): the vibration's feedthrough of u
     #: each sensor's DLPF input e = a + g + n as rows over X and u, and the DLPF (None: unfiltered)
-    filter_input_x: np.ndarray = field(repr=False)  # (q, size)
-    filter_input_u: np.ndarray = field(repr=False)  # (q, m)
+    filter_input_x: FloatArray = field(repr=False)  # (q, size)
+    filter_input_u: FloatArray = field(repr=False)  # (q, m)
     lowpass: LowPass | None = field(repr=False)
 
-    def initial_state(self, plant_state: np.ndarray, u: np.ndarray,
-                      filter_state: np.ndarray | None = None) -> np.ndarray:
+    def initial_state(self, plant_state: FloatArray, u: FloatArray,
+                      filter_state: FloatArray | None = None) -> FloatArray:
         """X for a model at ``plant_state`` with input ``u``: no unmodelled force, noise or bias.
 
         ``filter_state`` (2, q) is each sensor's DLPF state as the model has it (lfilter's,

@@ -30,6 +30,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from hvtir_vibration.arrays import BoolArray, FloatArray
 from hvtir_vibration.model import GRIPPERS, LandingProfile, ModelConfig, ModelSamples, VibrationModel
 from hvtir_vibration.model.discrete import BlockPropagator, discretise
 from hvtir_vibration.model.statespace import point_force_inputs
@@ -68,8 +69,8 @@ class ForcePulse:
     force_n: float
 
 
-def _with_pulse(truth: VibrationModel, samples: ModelSamples, u_before: np.ndarray, x_before: np.ndarray,
-                pulse: ForcePulse) -> tuple[np.ndarray, np.ndarray]:
+def _with_pulse(truth: VibrationModel, samples: ModelSamples, u_before: FloatArray, x_before: FloatArray,
+                pulse: ForcePulse) -> tuple[FloatArray, FloatArray]:
     """(accelerations (K, q), contact forces (K, 2)) of ``truth`` over ``samples``' inputs plus ``pulse``:
     the model's own discretisation with the pulse as one more input, held over each step."""
     continuous = truth.continuous_system(truth.engaged)
@@ -91,9 +92,9 @@ def _with_pulse(truth: VibrationModel, samples: ModelSamples, u_before: np.ndarr
 class SyntheticLanding:
     """A landing of the offset robot: measurements (K, q) on the grid, the true contact forces (K, 2)."""
 
-    time_s: np.ndarray
-    measured_mps2: np.ndarray
-    true_contact_n: np.ndarray
+    time_s: FloatArray
+    measured_mps2: FloatArray
+    true_contact_n: FloatArray
     window_s: tuple[float, float]
 
 
@@ -133,24 +134,25 @@ def synthetic_landing(
 class ForceErrors:
     """RMS errors (N) over the window, per gripper (GRIPPERS order)."""
 
-    estimate_whole: np.ndarray
-    open_loop_whole: np.ndarray
-    estimate_dynamic: np.ndarray
-    open_loop_dynamic: np.ndarray
-    estimate_sigma: np.ndarray  # mean 1σ the observer gave for the whole force
+    estimate_whole: FloatArray
+    open_loop_whole: FloatArray
+    estimate_dynamic: FloatArray
+    open_loop_dynamic: FloatArray
+    estimate_sigma: FloatArray  # mean 1σ the observer gave for the whole force
 
 
-def dynamic_part(force: np.ndarray, dt: float) -> np.ndarray:
+def dynamic_part(force: FloatArray, dt: float) -> FloatArray:
     """``force`` (K, n) less its centred moving mean over DYNAMIC_WINDOW_S."""
     width = max(int(round(DYNAMIC_WINDOW_S / dt)), 1)
     kernel = np.ones(width) / width
-    return force - np.column_stack([np.convolve(f, kernel, mode="same") for f in force.T])
+    moving_mean: FloatArray = np.column_stack([np.convolve(f, kernel, mode="same") for f in force.T])
+    return force - moving_mean
 
 
 def observe_landing(
     config: ModelConfig, landing: SyntheticLanding, noise: ObserverNoise = ObserverNoise(), *,
     dlpf_cfg: int = 3, sensors: Sequence[ObservedSensor] = LAB_SENSORS,
-) -> tuple[ObserverSamples, np.ndarray]:
+) -> tuple[ObserverSamples, FloatArray]:
     """(the observer's estimates, the open-loop contact forces (K, 2)) of the nominal model on ``landing``."""
     profile = landing_profile(config)
     model = VibrationModel(config, dlpf_cfg=dlpf_cfg)
@@ -160,7 +162,7 @@ def observe_landing(
     return estimate, contact_forces(samples.output)
 
 
-def force_errors(landing: SyntheticLanding, estimate: ObserverSamples, open_loop: np.ndarray) -> ForceErrors:
+def force_errors(landing: SyntheticLanding, estimate: ObserverSamples, open_loop: FloatArray) -> ForceErrors:
     dt = float(landing.time_s[1] - landing.time_s[0])
     inside = (landing.time_s >= landing.window_s[0]) & (landing.time_s <= landing.window_s[1])
     estimate_whole, estimate_dynamic = rms_errors(contact_forces(estimate.output), landing.true_contact_n, inside, dt)
@@ -169,15 +171,16 @@ def force_errors(landing: SyntheticLanding, estimate: ObserverSamples, open_loop
                        contact_forces(estimate.sigma)[inside].mean(axis=0))
 
 
-def contact_forces(of: Callable[[str], np.ndarray]) -> np.ndarray:
+def contact_forces(of: Callable[[str], FloatArray]) -> FloatArray:
     """(K, 2) the contact forces (GRIPPERS order) of a per-output accessor: ``samples.output``, ``estimates.sigma``."""
     return np.column_stack([of(f"contact_{g}") for g in GRIPPERS])
 
 
-def rms_errors(force: np.ndarray, reference: np.ndarray, inside: np.ndarray,
-               dt: float) -> tuple[np.ndarray, np.ndarray]:
+def rms_errors(force: FloatArray, reference: FloatArray, inside: BoolArray,
+               dt: float) -> tuple[FloatArray, FloatArray]:
     """RMS over the samples ``inside`` of ``force`` - ``reference`` (K, n), per column: whole, dynamic part."""
-    def rms(error: np.ndarray) -> np.ndarray:
-        return np.sqrt(np.mean(error[inside] ** 2, axis=0))
+    def rms(error: FloatArray) -> FloatArray:
+        mean_square: FloatArray = np.mean(error[inside] ** 2, axis=0)
+        return np.sqrt(mean_square)
 
     return rms(force - reference), rms(dynamic_part(force, dt) - dynamic_part(reference, dt))

@@ -30,6 +30,7 @@ import numpy as np
 import yaml
 
 from hvtir_vibration import conversions, names
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.qos import QosSpec
 from hvtir_vibration.topics import TF_STATIC
 from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, typestore
@@ -46,8 +47,8 @@ class ImuRecord:
     """Accelerometer samples of one Imu topic, in bag order, non-finite ones removed."""
 
     topic: str
-    stamp_ns: np.ndarray  # (K,) int64, header stamps
-    accel_mps2: np.ndarray  # (K, 3) linear_acceleration, sensor frame
+    stamp_ns: IntArray  # (K,) int64, header stamps
+    accel_mps2: FloatArray  # (K, 3) linear_acceleration, sensor frame
     skipped: int  # messages left out: linear_acceleration not finite
     frame_id: str = ""  # the sensor frame, as the first message names it
 
@@ -60,8 +61,8 @@ class CommandRecord:
     """Rotor commands of one JointState topic, in bag order, unusable ones removed."""
 
     topic: str
-    stamp_ns: np.ndarray  # (K,) int64, header stamps
-    speeds_rads: np.ndarray  # (K, 4) rad/s, rotor order of ``joints``
+    stamp_ns: IntArray  # (K,) int64, header stamps
+    speeds_rads: FloatArray  # (K, 4) rad/s, rotor order of ``joints``
     skipped: int  # messages left out: a joint missing, velocity not finite or negative
     first_skip_reason: str | None  # why the first skipped message was left out
 
@@ -69,7 +70,7 @@ class CommandRecord:
         return int(self.stamp_ns.size)
 
 
-def _check_order(path: Path, topic: str, stamp_ns: np.ndarray, *, strict: bool) -> None:
+def _check_order(path: Path, topic: str, stamp_ns: IntArray, *, strict: bool) -> None:
     steps = np.diff(stamp_ns)
     bad = steps <= 0 if strict else steps < 0
     if np.any(bad):
@@ -283,8 +284,8 @@ class _ImuCollector:
         self._path, self._topic = path, topic
         self._merged = merged
         self._pending: list[bytes] = []
-        self._stamps: list[np.ndarray] = []
-        self._accel: list[np.ndarray] = []
+        self._stamps: list[IntArray] = []
+        self._accel: list[FloatArray] = []
         self._frame_id: str | None = None
 
     def add(self, raw: bytes) -> None:
@@ -337,7 +338,7 @@ class _CommandCollector:
         self._path, self._topic = path, topic
         self._joints = tuple(joints)
         self._stamps: list[int] = []
-        self._speeds: list[np.ndarray] = []
+        self._speeds: list[FloatArray] = []
         self._skipped = 0
         self._first_reason: str | None = None
         self._store = typestore()

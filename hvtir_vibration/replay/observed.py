@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.model import GRIPPERS, ModelSamples, VibrationModel
 from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer
@@ -42,7 +43,7 @@ class ObservedLanding:
     """The observer's contact force against the open-loop one; NIS per sensor over the window."""
 
     estimates: ObserverSamples = field(repr=False)
-    open_loop_n: np.ndarray = field(repr=False)  # (K, 2) the prediction's contact forces, GRIPPERS order
+    open_loop_n: FloatArray = field(repr=False)  # (K, 2) the prediction's contact forces, GRIPPERS order
     sensors: tuple[str, ...]
     window_nis: tuple[float, ...]  # mean NIS per sensor over the window
     nis_band: tuple[float, float]  # its 95 % band for that many samples
@@ -82,7 +83,7 @@ def observe(
     nis = estimates.nis[inside]
     counts = np.count_nonzero(np.isfinite(nis), axis=0)
 
-    def floats(values: np.ndarray) -> tuple[float, ...]:
+    def floats(values: FloatArray) -> tuple[float, ...]:
         return tuple(float(v) for v in values)
 
     return ObservedLanding(

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from hvtir_vibration.arrays import BoolArray, FloatArray
 from hvtir_vibration.model import GRIPPERS
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.run import ReplayResult
@@ -49,7 +50,7 @@ def plots_available() -> bool:
     return True
 
 
-def _windowed(result: ReplayResult) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+def _windowed(result: ReplayResult) -> dict[str, tuple[FloatArray, FloatArray, FloatArray, BoolArray]]:
     """sensor -> (stamps, pred, meas over the record; mask of the finite window samples)."""
     t0, t1 = result.window_s
     out = {}

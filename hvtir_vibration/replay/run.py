@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.compare import (
     AlignedPair,
     Comparator,
@@ -142,7 +143,7 @@ class ReplayResult:
         return self.comparator.align(pair.predicted, pair.measured)
 
 
-def relative_s(stamp_ns: np.ndarray, origin_ns: int) -> np.ndarray:
+def relative_s(stamp_ns: IntArray, origin_ns: int) -> FloatArray:
     """Seconds since ``origin_ns``, from integer ns (exact before the conversion to float)."""
     return (np.asarray(stamp_ns, dtype=np.int64) - origin_ns) / NS_PER_S
 

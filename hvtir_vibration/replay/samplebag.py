@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from hvtir_vibration import conversions, qos, topics
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, rosbags_types, typestore
 from hvtir_vibration.model import CommandTrack, LandingProfile, VibrationModel, load_config
 from hvtir_vibration.model.offsets import ModelOffset, apply_offsets
@@ -100,11 +101,11 @@ class SampleBagRecipe:
 class SyntheticRecording:
     """What went into the bag, for tests: the truth and each sensor's SI readings."""
 
-    command_time_s: np.ndarray  # (C,) s since the first command
-    command_speeds_rads: np.ndarray  # (C, 4)
-    truth_time_s: np.ndarray  # (K,) s, truth sample times (before the time offset)
-    truth_specific_force: dict[str, np.ndarray]  # point -> (K,) vertical specific force, m/s²
-    readings_mps2: dict[str, np.ndarray]  # sensor -> (K, 3) accelerometer readings, sensor frame
+    command_time_s: FloatArray  # (C,) s since the first command
+    command_speeds_rads: FloatArray  # (C, 4)
+    truth_time_s: FloatArray  # (K,) s, truth sample times (before the time offset)
+    truth_specific_force: dict[str, FloatArray]  # point -> (K,) vertical specific force, m/s²
+    readings_mps2: dict[str, FloatArray]  # sensor -> (K, 3) accelerometer readings, sensor frame
 
 
 def synthesise(recipe: SampleBagRecipe, config_path: Path) -> SyntheticRecording:
