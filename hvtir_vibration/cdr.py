@@ -26,14 +26,17 @@ from __future__ import annotations
 
 import struct
 from collections.abc import Callable, Sequence
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 from rosbags.serde import SerdeError
 
 from hvtir_vibration import conversions
 from hvtir_vibration.arrays import BoolArray, ByteArray, FloatArray, IntArray
-from hvtir_vibration.messages import IMU, VECTOR3_STAMPED, WRENCH_STAMPED, rosbags_types, typestore
+from hvtir_vibration.messages import IMU, VECTOR3_STAMPED, WRENCH_STAMPED, deserialized_imu, rosbags_types, typestore
+
+if TYPE_CHECKING:
+    from rosbags.typesys.store import Typestore
 
 #: What rosbags' ``deserialize_cdr`` raises on bytes that are not the message it was told:
 #: SerdeError in recent releases; struct.error, IndexError or UnicodeDecodeError (a string
@@ -67,8 +70,8 @@ def _imu_size(frame_id_bytes: IntArray) -> IntArray:
     return _HEADER + _aligned_body(frame_id_bytes) + 8 * (_DOUBLES_BEFORE_ACCEL + _DOUBLES_FROM_ACCEL)
 
 
-def _decode_generic(store, raw: bytes | memoryview) -> tuple[int, FloatArray]:  # noqa: ANN001 - rosbags Typestore
-    msg = store.deserialize_cdr(raw, IMU)
+def _decode_generic(store: Typestore, raw: bytes | memoryview) -> tuple[int, FloatArray]:
+    msg = deserialized_imu(store, raw)
     a = msg.linear_acceleration
     return conversions.stamp_to_ns(msg.header.stamp), np.array([a.x, a.y, a.z], dtype=float)
 

@@ -26,9 +26,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hvtir_vibration.arrays import FloatArray, IntArray
+from hvtir_vibration.arrays import FloatArray, Floats, IntArray
 from hvtir_vibration.errors import ConfigError, HvtirError
-from hvtir_vibration.messages import MessageTypes
+from hvtir_vibration.messages import (
+    DiagnosticArrayLike,
+    DiagnosticStatusLike,
+    Float64MultiArrayLike,
+    HeaderLike,
+    ImuLike,
+    JointStateLike,
+    MessageTypes,
+    TemperatureLike,
+    TFMessageLike,
+    TimeLike,
+    Vector3StampedLike,
+    WrenchStampedLike,
+)
 from hvtir_vibration.mounting import Mounting
 
 NS_PER_S = 1_000_000_000
@@ -41,11 +54,11 @@ class MessageError(HvtirError):
 
 
 # -- time ------------------------------------------------------------------------------
-def stamp_to_ns(stamp) -> int:  # noqa: ANN001 - builtin_interfaces/Time of either library
+def stamp_to_ns(stamp: TimeLike) -> int:
     return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
 
 
-def ns_to_stamp(types: MessageTypes, ns: int):  # noqa: ANN201
+def ns_to_stamp(types: MessageTypes, ns: int) -> TimeLike:
     sec, nanosec = divmod(int(ns), NS_PER_S)
     return types.Time(sec=sec, nanosec=nanosec)
 
@@ -59,12 +72,12 @@ def seconds_to_ns_array(seconds: FloatArray) -> IntArray:
     return np.round(np.asarray(seconds, dtype=float) * NS_PER_S).astype(np.int64)
 
 
-def header(types: MessageTypes, ns: int, frame_id: str):  # noqa: ANN201
+def header(types: MessageTypes, ns: int, frame_id: str) -> HeaderLike:
     return types.Header(stamp=ns_to_stamp(types, ns), frame_id=frame_id)
 
 
 # -- rotor commands ----------------------------------------------------------------------
-def rotor_speeds(msg, joints: Sequence[str]) -> FloatArray:  # noqa: ANN001
+def rotor_speeds(msg: JointStateLike, joints: Sequence[str]) -> FloatArray:
     """rad/s of ``joints`` (in that order) from a JointState; all must be present, finite, >= 0."""
     names = list(msg.name)
     velocity = np.asarray(msg.velocity, dtype=float)
@@ -82,7 +95,7 @@ def rotor_speeds(msg, joints: Sequence[str]) -> FloatArray:  # noqa: ANN001
     return speeds
 
 
-def joint_state(types: MessageTypes, ns: int, joints: Sequence[str], speeds_rads: Sequence[float]):  # noqa: ANN201
+def joint_state(types: MessageTypes, ns: int, joints: Sequence[str], speeds_rads: Floats) -> JointStateLike:
     return types.JointState(
         header=header(types, ns, ""),
         name=list(joints),
@@ -104,11 +117,11 @@ def imu(
     types: MessageTypes,
     ns: int,
     frame_id: str,
-    accel_mps2: Sequence[float],
-    gyro_rads: Sequence[float] | None = None,
+    accel_mps2: Floats,
+    gyro_rads: Floats | None = None,
     accel_stddev: float = 0.0,
     gyro_stddev: float = 0.0,
-):  # noqa: ANN201
+) -> ImuLike:
     """sensor_msgs/Imu with specific force (m/s^2) and optional angular rate (rad/s); no orientation."""
     ax, ay, az = (float(v) for v in accel_mps2)
     gx, gy, gz = (float(v) for v in gyro_rads) if gyro_rads is not None else (0.0, 0.0, 0.0)
@@ -133,7 +146,7 @@ class SensorMount:
     mounting: Mounting
 
 
-def static_transforms(types: MessageTypes, ns: int, mounts: Sequence[SensorMount]):  # noqa: ANN201
+def static_transforms(types: MessageTypes, ns: int, mounts: Sequence[SensorMount]) -> TFMessageLike:
     """tf2_msgs/TFMessage of every mount, as tf2's static broadcaster sends them (rotation only)."""
     transforms = []
     for mount in mounts:
@@ -146,7 +159,7 @@ def static_transforms(types: MessageTypes, ns: int, mounts: Sequence[SensorMount
     return types.TFMessage(transforms=transforms)
 
 
-def sensor_mounts(msg) -> dict[str, SensorMount]:  # noqa: ANN001 - a TFMessage of either library
+def sensor_mounts(msg: TFMessageLike) -> dict[str, SensorMount]:
     """child frame -> its mount, from a TFMessage; a rotation that is not one raises MessageError."""
     mounts = {}
     for t in msg.transforms:
@@ -160,19 +173,21 @@ def sensor_mounts(msg) -> dict[str, SensorMount]:  # noqa: ANN001 - a TFMessage 
 
 
 # -- model outputs, health, metrics ---------------------------------------------------------
-def vector3_stamped(types: MessageTypes, ns: int, frame_id: str, values: Sequence[float]):  # noqa: ANN201
+def vector3_stamped(types: MessageTypes, ns: int, frame_id: str, values: Floats) -> Vector3StampedLike:
     x, y, z = (float(v) for v in values)
     return types.Vector3Stamped(header=header(types, ns, frame_id), vector=types.Vector3(x=x, y=y, z=z))
 
 
-def contact_wrench(types: MessageTypes, ns: int, frame_id: str, force_z_n: float):  # noqa: ANN201
+def contact_wrench(types: MessageTypes, ns: int, frame_id: str, force_z_n: float) -> WrenchStampedLike:
     zero = types.Vector3(x=0.0, y=0.0, z=0.0)
     force = types.Vector3(x=0.0, y=0.0, z=float(force_z_n))
     return types.WrenchStamped(header=header(types, ns, frame_id),
                                wrench=types.Wrench(force=force, torque=zero))
 
 
-def temperature(types: MessageTypes, ns: int, frame_id: str, celsius: float, variance: float = 0.0):  # noqa: ANN201
+def temperature(
+    types: MessageTypes, ns: int, frame_id: str, celsius: float, variance: float = 0.0,
+) -> TemperatureLike:
     return types.Temperature(header=header(types, ns, frame_id), temperature=float(celsius),
                              variance=float(variance))
 
@@ -180,7 +195,7 @@ def temperature(types: MessageTypes, ns: int, frame_id: str, celsius: float, var
 def diagnostic_status(
     types: MessageTypes, level: int, name: str, message: str, hardware_id: str,
     values: Mapping[str, object],
-):  # noqa: ANN201
+) -> DiagnosticStatusLike:
     """DiagnosticStatus; ``level`` is 0 OK, 1 WARN, 2 ERROR, 3 STALE; values shown as text."""
     return types.DiagnosticStatus(
         level=types.diagnostic_level(level),
@@ -191,11 +206,11 @@ def diagnostic_status(
     )
 
 
-def diagnostic_array(types: MessageTypes, ns: int, statuses: Sequence[object]):  # noqa: ANN201
+def diagnostic_array(types: MessageTypes, ns: int, statuses: Sequence[DiagnosticStatusLike]) -> DiagnosticArrayLike:
     return types.DiagnosticArray(header=header(types, ns, ""), status=list(statuses))
 
 
-def labelled_array(types: MessageTypes, labels: Sequence[str], values: Sequence[float]):  # noqa: ANN201
+def labelled_array(types: MessageTypes, labels: Sequence[str], values: Floats) -> Float64MultiArrayLike:
     """Float64MultiArray whose one dimension's label lists the value names, comma separated."""
     dim = types.MultiArrayDimension(label=",".join(labels), size=len(labels), stride=len(labels))
     return types.Float64MultiArray(

@@ -25,6 +25,7 @@ from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import yaml
@@ -33,10 +34,21 @@ from hvtir_vibration import conversions, names
 from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.qos import QosSpec
 from hvtir_vibration.topics import TF_STATIC
-from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, typestore
+from hvtir_vibration.messages import (
+    IMU,
+    JOINT_STATE,
+    TF_MESSAGE,
+    deserialized_imu,
+    deserialized_joint_state,
+    deserialized_tf_message,
+    typestore,
+)
 from hvtir_vibration.cdr import DESERIALISE_ERRORS, decode_imu
 from hvtir_vibration.replay.errors import BagError
 from hvtir_vibration.replay.salvage import Cut, SalvagedMcap, SalvagedSplit, split_files, storage_file
+
+if TYPE_CHECKING:
+    from rosbags.interfaces import Connection, Qos
 
 #: Messages decoded per batch: bounds the memory of raw bytes held at once.
 _BATCH = 8192
@@ -246,14 +258,14 @@ class BagReader:
 
     def _mounts_of(self, raw: bytes) -> dict[str, conversions.SensorMount]:
         try:
-            return conversions.sensor_mounts(typestore().deserialize_cdr(raw, TF_MESSAGE))
+            return conversions.sensor_mounts(deserialized_tf_message(typestore(), raw))
         except DESERIALISE_ERRORS as exc:
             raise BagError(
                 f"{self.path}: a /tf_static message cannot be deserialised, the bag is corrupt ({exc})") from None
         except conversions.MessageError as exc:
             raise BagError(f"{self.path}: /tf_static: {exc}") from None
 
-    def _connections(self) -> list:  # noqa: ANN401 - rosbags Connection objects
+    def _connections(self) -> list[Connection]:
         """The bag's connections (a salvaged stream has one per topic)."""
         if self._reader is None:
             return []
@@ -291,7 +303,7 @@ class _ImuCollector:
     def add(self, raw: bytes) -> None:
         if self._frame_id is None:
             try:
-                self._frame_id = str(typestore().deserialize_cdr(raw, IMU).header.frame_id)
+                self._frame_id = str(deserialized_imu(typestore(), raw).header.frame_id)
             except DESERIALISE_ERRORS as exc:
                 raise BagError(
                     f"{self._path}: topic {self._topic!r}: an Imu message cannot be deserialised, "
@@ -345,7 +357,7 @@ class _CommandCollector:
 
     def add(self, raw: bytes) -> None:
         try:
-            msg = self._store.deserialize_cdr(raw, JOINT_STATE)
+            msg = deserialized_joint_state(self._store, raw)
         except DESERIALISE_ERRORS as exc:  # rosbags' deserialiser on bytes that are not a JointState
             raise BagError(
                 f"{self._path}: topic {self._topic!r}: a JointState message cannot be deserialised, "
@@ -374,7 +386,7 @@ class _CommandCollector:
 _INFINITE = (9223372036, 854775807)
 
 
-def _offered(spec: QosSpec) -> object:
+def _offered(spec: QosSpec) -> Qos:
     from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
     infinite = QosTime(*_INFINITE)
@@ -409,7 +421,7 @@ class BagWriter:
             self._writer.open()
         except (WriterError, OSError) as exc:
             raise BagError(f"cannot write bag {self.path}: {exc}") from None
-        self._connections: dict[str, object] = {}
+        self._connections: dict[str, Connection] = {}
 
     def add_topic(self, topic: str, msgtype: str, offered: QosSpec) -> None:
         self._connections[topic] = self._writer.add_connection(topic, msgtype, typestore=self._store,

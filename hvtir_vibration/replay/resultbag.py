@@ -36,6 +36,8 @@ from hvtir_vibration.messages import (
     FLOAT64_MULTI_ARRAY,
     IMU,
     WRENCH_STAMPED,
+    DiagnosticStatusLike,
+    MessageTypes,
     rosbags_types,
 )
 from hvtir_vibration.model import GRIPPERS
@@ -54,7 +56,7 @@ def _metric_values(pair: PairResult) -> list[float]:
     return [float(getattr(pair.metrics, name)) for name in METRIC_NAMES]
 
 
-def _status(types, pair: PairResult):  # noqa: ANN001, ANN202 - rosbags MessageTypes / DiagnosticStatus
+def _status(types: MessageTypes, pair: PairResult) -> DiagnosticStatusLike:
     m = pair.metrics
     ratio = "n/a" if math.isnan(m.max_ratio) else f"{100 * m.max_ratio:+.1f}%"
     return conversions.diagnostic_status(

@@ -144,15 +144,15 @@ def write_sample_bag(path: Path, recipe: SampleBagRecipe, config_path: Path) -> 
     stamped: list[tuple[int, int, str, bytes]] = []
     for t, speeds in zip(recording.command_time_s, recording.command_speeds_rads):
         ns = recipe.start_ns + conversions.seconds_to_ns(t)
-        msg = conversions.joint_state(types, ns, topics.ROTOR_JOINTS, speeds)
-        stamped.append((ns, 0, topics.ROTOR_COMMAND, bytes(store.serialize_cdr(msg, JOINT_STATE))))
+        command = conversions.joint_state(types, ns, topics.ROTOR_JOINTS, speeds)
+        stamped.append((ns, 0, topics.ROTOR_COMMAND, bytes(store.serialize_cdr(command, JOINT_STATE))))
     offset_ns = recipe.start_ns + conversions.seconds_to_ns(recipe.time_offset_s)
     truth_ns = np.rint(recording.truth_time_s * conversions.NS_PER_S).astype(np.int64) + offset_ns
     for order, sensor in enumerate(recipe.sensors, 1):
         topic, frame = topics.measured_imu(sensor.sensor), topics.imu_frame(sensor.sensor)
         for ns, accel in zip(truth_ns.tolist(), recording.readings_mps2[sensor.sensor]):
-            msg = conversions.imu(types, ns, frame, accel)
-            stamped.append((ns, order, topic, bytes(store.serialize_cdr(msg, IMU))))
+            reading = conversions.imu(types, ns, frame, accel)
+            stamped.append((ns, order, topic, bytes(store.serialize_cdr(reading, IMU))))
     # the mountings, latched before the data as imu_node publishes them: replay reads them from here
     mounts = [conversions.SensorMount(topics.mount_link(s.point), topics.imu_frame(s.sensor), Mounting.up_axis(s.up))
               for s in recipe.sensors]
