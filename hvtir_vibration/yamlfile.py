@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TypeVar
 
 import yaml
 
@@ -26,8 +26,8 @@ from hvtir_vibration.errors import ConfigError, HvtirError
 T = TypeVar("T")
 
 
-def read_yaml(path: str | Path, what: str, error: type[HvtirError] = ConfigError) -> Any:
-    """The parsed contents of ``path``; ``error`` names ``what`` the file is and what is wrong."""
+def read_yaml(path: str | Path, what: str, error: type[HvtirError] = ConfigError) -> object:
+    """The parsed contents of ``path``, still to be checked; ``error`` names ``what`` the file is and what is wrong."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -41,7 +41,7 @@ def read_yaml(path: str | Path, what: str, error: type[HvtirError] = ConfigError
         raise error(f"{what} {path} is not valid YAML: {exc}") from None
 
 
-def load_yaml(path: str | Path, what: str, build: Callable[[Any], T]) -> T:
+def load_yaml(path: str | Path, what: str, build: Callable[[object], T]) -> T:
     """``build`` applied to the contents of ``path``; a ConfigError it raises is prefixed with the path."""
     data = read_yaml(path, what)
     try:

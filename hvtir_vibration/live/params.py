@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Union
@@ -52,7 +52,8 @@ class ParamKind(Enum):
 
     @property
     def element(self) -> type:
-        return self.value[0] if self.is_array else self.value
+        element: type = self.value[0] if self.is_array else self.value
+        return element
 
 
 def kind_of(value: Value) -> ParamKind:
@@ -121,7 +122,8 @@ class ParamSpec:
                 return f"{self.name} must be of type {kind.name.lower()}, got {value!r}"
             if isinstance(element, float) and not math.isfinite(element):
                 return f"{self.name} must be finite, got {value!r}"
-            if self.bounds is not None and not self.bounds[0] <= element <= self.bounds[1]:
+            if (self.bounds is not None and isinstance(element, (int, float))
+                    and not self.bounds[0] <= element <= self.bounds[1]):
                 return f"{self.name} must lie in [{self.bounds[0]:g}, {self.bounds[1]:g}], got {value!r}"
             if self.choices and element not in self.choices:
                 return f"{self.name} must be one of {list(self.choices)}, got {element!r}"
@@ -135,6 +137,33 @@ class ParamSpec:
 CrossCheck = Callable[[Mapping[str, Value]], Union[str, None]]
 
 
+# A validated value as its spec's kind: these raise TypeError only for a spec that says another kind.
+def number(value: Value) -> float:
+    """A DOUBLE (or INTEGER) parameter's value as a float."""
+    if isinstance(value, (int, float)):
+        return float(value)
+    raise TypeError(f"not a number parameter: {value!r}")
+
+
+def integer(value: Value) -> int:
+    """An INTEGER parameter's value."""
+    if isinstance(value, int):
+        return int(value)
+    raise TypeError(f"not an integer parameter: {value!r}")
+
+
+def elements(value: Value) -> tuple[Scalar, ...]:
+    """An array parameter's value."""
+    if isinstance(value, tuple):
+        return value
+    raise TypeError(f"not an array parameter: {value!r}")
+
+
+def texts(value: Value) -> tuple[str, ...]:
+    """A STRING_ARRAY parameter's value."""
+    return tuple(str(item) for item in elements(value))
+
+
 class ParamSpecs:
     """A node's parameters, with the checks that involve several of them at once."""
 
@@ -146,7 +175,7 @@ class ParamSpecs:
             self.specs[spec.name] = spec
         self.cross_checks = tuple(cross_checks)
 
-    def __iter__(self):  # noqa: ANN204 - iterator of ParamSpec
+    def __iter__(self) -> Iterator[ParamSpec]:
         return iter(self.specs.values())
 
     def defaults(self) -> dict[str, Value]:
@@ -191,7 +220,7 @@ def same_length(*names: str) -> CrossCheck:
     """A cross check: the array parameters ``names`` have one element each per item."""
 
     def check(values: Mapping[str, Value]) -> str | None:
-        lengths = {name: len(values[name]) for name in names}  # type: ignore[arg-type]
+        lengths = {name: len(elements(values[name])) for name in names}
         if len(set(lengths.values())) > 1:
             return f"parameters {list(names)} must have the same length, got {lengths}"
         return None

@@ -23,7 +23,6 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import yaml
 
@@ -162,7 +161,7 @@ class ModelConfig:
             raise ConfigError("line.contact_positions: gripper e must come before gripper f")
 
 
-def config_from_dict(data: Any) -> ModelConfig:
+def config_from_dict(data: object) -> ModelConfig:
     return build(ModelConfig, data)
 
 
@@ -171,7 +170,7 @@ def load_config(path: str | Path) -> ModelConfig:
     return load_yaml(path, "model config", config_from_dict)
 
 
-def _plain(value: Any) -> Any:
+def _plain(value: object) -> object:
     if isinstance(value, dict):
         return {k: _plain(v) for k, v in value.items()}
     if isinstance(value, (tuple, list)):

@@ -26,9 +26,16 @@ import dataclasses
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, TypeVar
 
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model.config import ModelConfig, config_from_dict
+
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+#: The config or one of its sections: a frozen dataclass.
+Section = TypeVar("Section", bound="DataclassInstance")
 
 _OFFSET = re.compile(r"^\s*(?P<path>[a-z_]+(?:\.[a-z_]+)*)\s*(?P<op>\*=|\+=)\s*(?P<amount>[-+0-9.eE]+)\s*$")
 
@@ -55,12 +62,18 @@ class ModelOffset:
         return f"{'.'.join(self.path)}{'*=' if self.scale else '+='}{self.amount:g}"
 
 
-def _replaced(node: object, path: tuple[str, ...], offset: ModelOffset) -> object:
+def _no_key(offset: ModelOffset) -> ConfigError:
+    return ConfigError(f"model offset {offset}: the model config has no key {'.'.join(offset.path)!r}")
+
+
+def _replaced(node: Section, path: tuple[str, ...], offset: ModelOffset) -> Section:
     key = path[0]
-    if not dataclasses.is_dataclass(node) or key not in {f.name for f in dataclasses.fields(node)}:
-        raise ConfigError(f"model offset {offset}: the model config has no key {'.'.join(offset.path)!r}")
+    if key not in {f.name for f in dataclasses.fields(node)}:
+        raise _no_key(offset)
     value = getattr(node, key)
     if len(path) > 1:
+        if not dataclasses.is_dataclass(value) or isinstance(value, type):  # a number has no keys
+            raise _no_key(offset)
         return dataclasses.replace(node, **{key: _replaced(value, path[1:], offset)})
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"model offset {offset}: {'.'.join(offset.path)} is not a single number")
@@ -74,7 +87,7 @@ def apply_offsets(config: ModelConfig, offsets: Iterable[str | ModelOffset]) -> 
     """``config`` with every offset applied in order, re-validated (ConfigError naming the key)."""
     for item in offsets:
         offset = item if isinstance(item, ModelOffset) else ModelOffset.parse(item)
-        config = _replaced(config, offset.path, offset)  # type: ignore[assignment]
+        config = _replaced(config, offset.path, offset)
     # rebuild through the schema so the offsets meet the same checks as a config file
     try:
         return config_from_dict(dataclasses.asdict(config))

@@ -24,22 +24,25 @@ import dataclasses
 import math
 import typing
 from collections.abc import Mapping
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 from hvtir_vibration.errors import ConfigError
 
-T = TypeVar("T")
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+T = TypeVar("T", bound="DataclassInstance")
 
 
-def positive(**extra: Any) -> dict[str, Any]:
+def positive(**extra: float) -> dict[str, float]:
     return {"positive": True, **extra}
 
 
-def non_negative(**extra: Any) -> dict[str, Any]:
+def non_negative(**extra: float) -> dict[str, float]:
     return {"non_negative": True, **extra}
 
 
-def _number(value: Any, path: str) -> float:
+def _number(value: object, path: str) -> float:
     if isinstance(value, str) and _looks_numeric(value):
         raise ConfigError(
             f"{path}: {value!r} is text, not a number (YAML reads 8.6e6 as text: write 8.6e+6)"
@@ -59,7 +62,7 @@ def _looks_numeric(text: str) -> bool:
     return True
 
 
-def _check_range(value: float, meta: Mapping[str, Any], path: str) -> None:
+def _check_range(value: float, meta: Mapping[str, float], path: str) -> None:
     if meta.get("positive") and not value > 0:
         raise ConfigError(f"{path}: must be positive, got {value!r}")
     if meta.get("non_negative") and not value >= 0:
@@ -68,9 +71,9 @@ def _check_range(value: float, meta: Mapping[str, Any], path: str) -> None:
         raise ConfigError(f"{path}: must be at least {meta['minimum']}, got {value!r}")
 
 
-def _convert(hint: Any, value: Any, meta: Mapping[str, Any], path: str) -> Any:
+def _convert(hint: object, value: object, meta: Mapping[str, float], path: str) -> object:
     origin = typing.get_origin(hint)
-    if dataclasses.is_dataclass(hint):
+    if isinstance(hint, type) and dataclasses.is_dataclass(hint):
         return build(hint, value, path)
     if hint is float:
         number = _number(value, path)
@@ -92,12 +95,12 @@ def _convert(hint: Any, value: Any, meta: Mapping[str, Any], path: str) -> Any:
     raise TypeError(f"unsupported schema type {hint!r} at {path}")  # a bug in the schema
 
 
-def build(cls: type[T], data: Any, path: str = "") -> T:
+def build(cls: type[T], data: object, path: str = "") -> T:
     """Instantiate dataclass ``cls`` from mapping ``data``; unknown and missing keys are errors."""
     where = path or "config"
     if not isinstance(data, Mapping):
         raise ConfigError(f"{where}: expected a mapping of keys, got {data!r}")
-    fields = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(data) - set(fields))
     if unknown:
         raise ConfigError(f"{where}: unknown key {_join(path, unknown[0])!r}")

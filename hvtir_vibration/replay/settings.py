@@ -25,7 +25,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Literal, TypedDict
 
 
 from hvtir_vibration import names, topics
@@ -36,6 +36,9 @@ from hvtir_vibration.live.specs.imu_node import imu_node_settings_from_file
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.paths import shipped_config
 from hvtir_vibration.yamlfile import load_yaml
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack  # typing's own from Python 3.11
 
 DEFAULT_SETTINGS = "replay.yaml"
 
@@ -51,6 +54,14 @@ class SensorPair:
     sensor: str  # e.g. "gripper"
     topic: str  # its sensor_msgs/Imu topic
     point: str  # model virtual IMU, e.g. "gripper_e"
+    mounting: Mounting
+
+
+class PairChanges(TypedDict, total=False):
+    """What :meth:`ReplaySettings.with_pair` changes of a pair."""
+
+    topic: str
+    point: str
     mounting: Mounting
 
 
@@ -93,7 +104,7 @@ class ReplaySettings:
         """``topic`` fully qualified in the settings' namespace."""
         return names.resolve(topic, self.namespace)
 
-    def with_pair(self, sensor: str, **changes: Any) -> ReplaySettings:
+    def with_pair(self, sensor: str, **changes: Unpack[PairChanges]) -> ReplaySettings:
         """A copy with ``sensor``'s pair changed (topic, point, mounting), added if new."""
         pairs = {p.sensor: p for p in self.pairs}
         base = pairs.get(sensor) or default_pair(sensor)
@@ -101,7 +112,7 @@ class ReplaySettings:
         return dataclasses.replace(self, pairs=tuple(pairs.values()))
 
 
-def _section(data: Mapping[str, Any], key: str, allowed: set[str]) -> Mapping[str, Any]:
+def _section(data: Mapping[str, object], key: str, allowed: set[str]) -> Mapping[str, object]:
     value = data.get(key) or {}
     if not isinstance(value, Mapping):
         raise ConfigError(f"{key}: expected a mapping, got {value!r}")
@@ -111,7 +122,7 @@ def _section(data: Mapping[str, Any], key: str, allowed: set[str]) -> Mapping[st
     return value
 
 
-def _optional_number(value: Any, key: str) -> float | None:
+def _optional_number(value: object, key: str) -> float | None:
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -119,13 +130,13 @@ def _optional_number(value: Any, key: str) -> float | None:
     return float(value)
 
 
-def _still_interval(value: Any) -> tuple[float, float] | None | Literal["auto"]:
+def _still_interval(value: object) -> tuple[float, float] | None | Literal["auto"]:
     if value == AUTO:
         return AUTO
     return _optional_interval(value, "comparison.still_interval", also="'auto', ")
 
 
-def _optional_interval(value: Any, key: str, also: str = "") -> tuple[float, float] | None:
+def _optional_interval(value: object, key: str, also: str = "") -> tuple[float, float] | None:
     if value is None:
         return None
     if not isinstance(value, (list, tuple)) or len(value) != 2:
@@ -149,7 +160,7 @@ def default_pair(sensor: str) -> SensorPair:
         sensor, topics.measured_imu(sensor), topics.DEFAULT_PAIRS.get(sensor, sensor), Mounting.up_axis("+z"))
 
 
-def _pair(sensor: str, value: Any) -> SensorPair:
+def _pair(sensor: str, value: object) -> SensorPair:
     if not isinstance(value, Mapping):
         raise ConfigError(f"sensors.{sensor}: expected a mapping with topic, point, mounting, got {value!r}")
     unknown = sorted(set(value) - {"topic", "point", "mounting"})
@@ -168,7 +179,7 @@ def _pair(sensor: str, value: Any) -> SensorPair:
     )
 
 
-def settings_from_dict(data: Any) -> ReplaySettings:
+def settings_from_dict(data: object) -> ReplaySettings:
     if not isinstance(data, Mapping):
         raise ConfigError(f"replay settings: expected a mapping of keys, got {data!r}")
     unknown = sorted(set(data) - {"namespace", "command_topic", "model", "comparison", "sensors"})

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from hvtir_vibration.compare.series import window_problem
 from hvtir_vibration.errors import ConfigError
-from hvtir_vibration.live.params import ParamSpec, Value, distinct_name_tokens
+from hvtir_vibration.live.params import ParamSpec, Value, distinct_name_tokens, elements, integer
 from hvtir_vibration.model.structure import IMU_POINTS
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.paths import shipped_config
@@ -47,7 +47,7 @@ def window_reason(value: Value) -> str | None:
 
 def optional_dlpf(value: Value) -> int | None:
     """A ``dlpf_cfg`` parameter as the model takes it: -1 (no filter) is None."""
-    dlpf = int(value)  # type: ignore[arg-type]
+    dlpf = integer(value)
     return None if dlpf < 0 else dlpf
 
 
@@ -75,7 +75,7 @@ def parse_pair(text: str) -> tuple[str, str]:
 
 def pairs_reason(value: Value) -> str | None:
     try:
-        sensors = [parse_pair(str(p))[0] for p in value]  # type: ignore[union-attr]
+        sensors = [parse_pair(str(p))[0] for p in elements(value)]
     except ConfigError as exc:
         return str(exc)
     return distinct_name_tokens(tuple(sensors))

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 from hvtir_vibration.compare import GRAVITY_MPS2
 from hvtir_vibration.live.pairing import PairSettings
-from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, same_length
+from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, elements, number, same_length, texts
 from hvtir_vibration.live.specs.common import (
     MountedSensor, mounted_sensors, mounting_reason, pairs_reason, window_reason,
 )
@@ -75,22 +75,22 @@ class ComparatorNodeSettings:
 
 def comparator_node_settings(values: Mapping[str, Value]) -> ComparatorNodeSettings:
     v = COMPARATOR_NODE.validated(values)
-    pairs = mounted_sensors(v["pairs"], v["mountings"])  # type: ignore[arg-type]
-    still = tuple(float(x) for x in v["still_interval_s"])  # type: ignore[union-attr]
+    pairs = mounted_sensors(texts(v["pairs"]), texts(v["mountings"]))
+    still = tuple(float(x) for x in elements(v["still_interval_s"]))
     return ComparatorNodeSettings(
         pairs=pairs,
         pair=PairSettings(
-            sliding_window_s=float(v["sliding_window_s"]),
-            max_rate_hz=float(v["max_rate_hz"]),
-            lag_s=float(v["lag_s"]),
-            max_wait_s=float(v["max_wait_s"]),
-            history_s=float(v["history_s"]),
+            sliding_window_s=number(v["sliding_window_s"]),
+            max_rate_hz=number(v["max_rate_hz"]),
+            lag_s=number(v["lag_s"]),
+            max_wait_s=number(v["max_wait_s"]),
+            history_s=number(v["history_s"]),
             still_interval_s=(still[0], still[1]) if v["remove_still_bias"] else None,
-            noise_stddev_mps2=float(v["noise_stddev_mps2"]),
-            max_lag_s=float(v["max_lag_s"]) or None,  # type: ignore[arg-type]
-            lowpass_hz=float(v["lowpass_hz"]) or None,  # type: ignore[arg-type]
+            noise_stddev_mps2=number(v["noise_stddev_mps2"]),
+            max_lag_s=number(v["max_lag_s"]) or None,
+            lowpass_hz=number(v["lowpass_hz"]) or None,
         ),
-        gravity_mps2=float(v["gravity_mps2"]),
-        input_timeout_s=float(v["input_timeout_s"]),
-        report_period_s=float(v["report_period_s"]),
+        gravity_mps2=number(v["gravity_mps2"]),
+        input_timeout_s=number(v["input_timeout_s"]),
+        report_period_s=number(v["report_period_s"]),
     )

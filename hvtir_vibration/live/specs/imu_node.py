@@ -21,7 +21,7 @@ from pathlib import Path
 
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.imu_poller import SensorSettings
-from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, distinct_name_tokens
+from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, distinct_name_tokens, integer, number, texts
 from hvtir_vibration.live.specs.common import MODEL_CONFIG, model_config_path, MODEL_POINTS, mounting_reason
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050 import Mpu6050Config
@@ -112,12 +112,12 @@ class ImuNodeSettings:
     simulated_bus_hz: float
 
 
-def imu_node_settings(values: Mapping[str, Value]) -> ImuNodeSettings:
+def imu_node_settings(values: Mapping[str, object]) -> ImuNodeSettings:
     """Node values and every sensor's ``<name>.*`` values, validated; addresses must not collide."""
     node_values = {k: v for k, v in values.items() if k in IMU_NODE.specs}
     v = IMU_NODE.validated(node_values)
     sensors = []
-    for index, name in enumerate(v["sensors"]):  # type: ignore[arg-type]
+    for index, name in enumerate(texts(v["sensors"])):
         specs = sensor_specs(str(name), index)
         s = specs.validated({k: x for k, x in values.items() if k in specs.specs})
         sensors.append(_sensor_settings(str(name), s, bool(v["publish_gyro"])))
@@ -128,15 +128,15 @@ def imu_node_settings(values: Mapping[str, Value]) -> ImuNodeSettings:
     return ImuNodeSettings(
         simulated=v["source"] == "simulated",
         sensors=tuple(sensors),
-        poll_period_s=1.0 / float(v["poll_rate_hz"]),
-        reopen_interval_s=float(v["reopen_interval_s"]),
-        calibration_samples=int(v["calibration_samples"]),
-        temperature_period_s=float(v["temperature_period_s"]),
-        diagnostics_period_s=float(v["diagnostics_period_s"]),
+        poll_period_s=1.0 / number(v["poll_rate_hz"]),
+        reopen_interval_s=number(v["reopen_interval_s"]),
+        calibration_samples=integer(v["calibration_samples"]),
+        temperature_period_s=number(v["temperature_period_s"]),
+        diagnostics_period_s=number(v["diagnostics_period_s"]),
         model_config_path=model_config_path(str(v["model_config"])),
-        simulated_offsets=tuple(str(o) for o in v["simulated_offsets"]),  # type: ignore[union-attr]
-        simulated_seed=int(v["simulated_seed"]),
-        simulated_bus_hz=float(v["simulated_bus_hz"]),
+        simulated_offsets=texts(v["simulated_offsets"]),
+        simulated_seed=integer(v["simulated_seed"]),
+        simulated_bus_hz=number(v["simulated_bus_hz"]),
     )
 
 
@@ -146,16 +146,16 @@ def _sensor_settings(name: str, s: Mapping[str, Value], gyro: bool) -> SensorSet
 
     try:
         chip = Mpu6050Config(
-            accel_range_g=int(get("accel_range_g")), gyro_range_dps=int(get("gyro_range_dps")),
-            dlpf_cfg=int(get("dlpf_cfg")), sample_rate_hz=float(get("sample_rate_hz")), fifo=True, fifo_gyro=gyro,
+            accel_range_g=integer(get("accel_range_g")), gyro_range_dps=integer(get("gyro_range_dps")),
+            dlpf_cfg=integer(get("dlpf_cfg")), sample_rate_hz=number(get("sample_rate_hz")), fifo=True, fifo_gyro=gyro,
         )
     except ConfigError as exc:
         raise ConfigError(f"sensor {name}: {exc}") from None
     return SensorSettings(
-        name=name, bus=int(get("bus")), address=int(get("address")), frame_id=str(get("frame_id")), chip=chip,
+        name=name, bus=integer(get("bus")), address=integer(get("address")), frame_id=str(get("frame_id")), chip=chip,
         mounting=Mounting.parse(str(get("mounting"))),
         calibration_file=Path(str(get("calibration_file"))).expanduser(),
-        accel_stddev_mps2=float(get("accel_stddev_mps2")), gyro_stddev_rads=float(get("gyro_stddev_rads")),
+        accel_stddev_mps2=number(get("accel_stddev_mps2")), gyro_stddev_rads=number(get("gyro_stddev_rads")),
         simulated_point=str(get("simulated_point")),
     )
 
@@ -180,7 +180,7 @@ def imu_node_settings_from_file(path: str | Path) -> ImuNodeSettings:
     """imu_node's settings from a ROS 2 params file, as the node would declare them (its defaults filled in)."""
     def build(data: object) -> ImuNodeSettings:
         try:
-            parameters = data[IMU_NODE_NAME]["ros__parameters"]  # type: ignore[index]
+            parameters = data[IMU_NODE_NAME]["ros__parameters"]  # type: ignore[index]  # else TypeError, below
         except (KeyError, TypeError):
             raise ConfigError(f"expected {IMU_NODE_NAME}: ros__parameters: ...") from None
         return imu_node_settings(_flattened(parameters))

@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, distinct, same_length
+from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, distinct, number, same_length, texts
 from hvtir_vibration.live.specs.common import (
     frame_of_point, MODEL_CONFIG, model_config_path, MODEL_POINTS, mounting_reason, optional_dlpf,
 )
@@ -75,15 +75,15 @@ def model_node_settings(values: Mapping[str, Value]) -> ModelNodeSettings:
     v = MODEL_NODE.validated(values)
     return ModelNodeSettings(
         config_path=model_config_path(str(v["model_config"])),
-        dt_s=float(v["dt_s"]),
-        tick_period_s=1.0 / float(v["tick_rate_hz"]),
+        dt_s=number(v["dt_s"]),
+        tick_period_s=1.0 / number(v["tick_rate_hz"]),
         dlpf_cfg=optional_dlpf(v["dlpf_cfg"]),
         imus=tuple(
             VirtualImu(p, f, Mounting.parse(m))
-            for p, f, m in zip(v["imu_points"], v["imu_frames"], v["imu_mountings"])  # type: ignore[arg-type]
+            for p, f, m in zip(texts(v["imu_points"]), texts(v["imu_frames"]), texts(v["imu_mountings"]))
         ),
         publish_wrench=bool(v["publish_wrench"]),
-        command_timeout_s=float(v["command_timeout_s"]),
-        max_catch_up_s=float(v["max_catch_up_s"]),
-        diagnostics_period_s=float(v["diagnostics_period_s"]),
+        command_timeout_s=number(v["command_timeout_s"]),
+        max_catch_up_s=number(v["max_catch_up_s"]),
+        diagnostics_period_s=number(v["diagnostics_period_s"]),
     )

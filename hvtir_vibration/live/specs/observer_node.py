@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, same_length
+from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, number, same_length, texts
 from hvtir_vibration.live.specs.common import (
     MODEL_CONFIG, MountedSensor, model_config_path, mounted_sensors, mounting_reason, optional_dlpf, pairs_reason,
 )
@@ -82,17 +82,17 @@ def observer_node_settings(values: Mapping[str, Value]) -> ObserverNodeSettings:
     return ObserverNodeSettings(
         config_path=model_config_path(str(v["model_config"])),
         dlpf_cfg=optional_dlpf(v["dlpf_cfg"]),
-        inputs=mounted_sensors(v["sensors"], v["mountings"]),  # type: ignore[arg-type]
-        tick_period_s=1.0 / float(v["tick_rate_hz"]),
-        lag_s=float(v["lag_s"]),
-        max_gap_s=float(v["max_gap_s"]),
-        nis_window_s=float(v["nis_window_s"]),
+        inputs=mounted_sensors(texts(v["sensors"]), texts(v["mountings"])),
+        tick_period_s=1.0 / number(v["tick_rate_hz"]),
+        lag_s=number(v["lag_s"]),
+        max_gap_s=number(v["max_gap_s"]),
+        nis_window_s=number(v["nis_window_s"]),
         noise=ObserverNoise(
-            accel_noise_density_g_rthz=float(v["accel_noise_density_g_rthz"]),
-            contact_force_n=float(v["contact_force_n"]), line_force_n=float(v["line_force_n"]),
-            force_correlation_s=float(v["force_correlation_s"]),
+            accel_noise_density_g_rthz=number(v["accel_noise_density_g_rthz"]),
+            contact_force_n=number(v["contact_force_n"]), line_force_n=number(v["line_force_n"]),
+            force_correlation_s=number(v["force_correlation_s"]),
         ),
-        command_timeout_s=float(v["command_timeout_s"]),
-        max_catch_up_s=float(v["max_catch_up_s"]),
-        diagnostics_period_s=float(v["diagnostics_period_s"]),
+        command_timeout_s=number(v["command_timeout_s"]),
+        max_catch_up_s=number(v["max_catch_up_s"]),
+        diagnostics_period_s=number(v["diagnostics_period_s"]),
     )

@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value
+from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, number
 from hvtir_vibration.live.rotor_profile import ProfileClock
 from hvtir_vibration.live.specs.common import MODEL_CONFIG, model_config_path
 
@@ -54,9 +54,9 @@ def rotor_profile_settings(values: Mapping[str, Value]) -> RotorProfileSettings:
     return RotorProfileSettings(
         profile=str(v["profile"]),
         config_path=model_config_path(str(v["model_config"])),
-        period_s=1.0 / float(v["rate_hz"]),
-        clock=ProfileClock(float(v["start_delay_s"]), bool(v["loop"])),
-        hold_s=float(v["hold_s"]),
-        ramp_s=float(v["ramp_s"]),
-        stopped_s=float(v["stopped_s"]),
+        period_s=1.0 / number(v["rate_hz"]),
+        clock=ProfileClock(number(v["start_delay_s"]), bool(v["loop"])),
+        hold_s=number(v["hold_s"]),
+        ramp_s=number(v["ramp_s"]),
+        stopped_s=number(v["stopped_s"]),
     )
