@@ -27,7 +27,6 @@ import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -36,7 +35,7 @@ from hvtir_vibration import __version__
 _CHUNK_BYTES = 1 << 20
 
 
-def canonical(value: Any) -> Any:
+def canonical(value: object) -> object:
     """``value`` as plain JSON values that say exactly what it holds: dataclasses by type name and fields,
     arrays by shape and every element, floats exactly (JSON writes a float's shortest round-trip repr)."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
@@ -71,7 +70,7 @@ def bag_digest(bag: Path) -> str:
     return digest.hexdigest()
 
 
-def content_key(bag: Path, *inputs: Any) -> str:
+def content_key(bag: Path, *inputs: object) -> str:
     """The key of a job on ``bag`` with ``inputs`` (configs, settings) under this package version."""
     text = json.dumps([__version__, bag_digest(bag), canonical(list(inputs))], sort_keys=True, allow_nan=False)
     return hashlib.sha256(text.encode()).hexdigest()

@@ -21,8 +21,9 @@ compared) are nan, written as null in JSON.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
-from typing import TYPE_CHECKING, Any
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, fields
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from hvtir_vibration.replay.run import ReplayResult
@@ -38,8 +39,41 @@ def _json_number(value: float) -> float | None:
     return value if math.isfinite(value) else None
 
 
-def _number(value: float | None) -> float:
-    return math.nan if value is None else float(value)
+# Reading a record back: a value of another type is a TypeError (the cache then computes the bag again).
+def _number(value: object) -> float:
+    if isinstance(value, (int, float)):
+        return float(value)
+    raise TypeError(f"not a number: {value!r}")
+
+
+def _metric(value: object) -> float:
+    """A metric as written: a number, or null for nan."""
+    return math.nan if value is None else _number(value)
+
+
+def _window(value: object) -> tuple[float, float] | None:
+    """A compared window as written: [t0, t1] s, or null."""
+    if not value:
+        return None
+    if isinstance(value, list) and len(value) == 2:
+        return _number(value[0]), _number(value[1])
+    raise TypeError(f"not a window: {value!r}")
+
+
+def _text(value: object) -> str:
+    if isinstance(value, str):
+        return value
+    raise TypeError(f"not text: {value!r}")
+
+
+def _optional_text(value: object) -> str | None:
+    return None if value is None else _text(value)
+
+
+def _mapping(value: object) -> Mapping[str, object]:
+    if isinstance(value, Mapping):
+        return value
+    raise TypeError(f"not a mapping: {value!r}")
 
 
 @dataclass(frozen=True)
@@ -59,12 +93,18 @@ class SensorMetrics:
     def status(self) -> str:
         return OK if self.reason is None else FAILED
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         return {k: (_json_number(v) if k in METRICS else v) for k, v in asdict(self).items()}
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> SensorMetrics:
-        return cls(**{k: (_number(v) if k in METRICS else v) for k, v in data.items()})
+    def from_dict(cls, data: Mapping[str, object]) -> SensorMetrics:
+        unknown = set(data) - {f.name for f in fields(cls)}
+        if unknown:
+            raise TypeError(f"unknown sensor metrics {sorted(unknown)}")
+        return cls(sensor=_text(data["sensor"]), point=_text(data["point"]),
+                   max_ratio=_metric(data["max_ratio"]), iqr_ratio=_metric(data["iqr_ratio"]),
+                   rmse_mps2=_metric(data["rmse_mps2"]), pearson_r=_metric(data["pearson_r"]),
+                   lag_s=_metric(data["lag_s"]), reason=_optional_text(data.get("reason")))
 
 
 @dataclass(frozen=True)
@@ -86,19 +126,24 @@ class BagRecord:
     def from_replay(cls, result: ReplayResult, key: str) -> BagRecord:
         compared = [SensorMetrics(p.pair.sensor, p.pair.point, p.metrics.max_ratio, p.metrics.iqr_ratio,
                                   p.metrics.rmse, p.metrics.pearson_r, p.metrics.lag_s) for p in result.pairs]
-        failed = [SensorMetrics(f.pair.sensor, f.pair.point, *[math.nan] * len(METRICS), reason=f.reason)
+        nan = math.nan  # every metric of METRICS is undefined
+        failed = [SensorMetrics(f.pair.sensor, f.pair.point, nan, nan, nan, nan, nan, reason=f.reason)
                   for f in result.failures]
         order = [p.sensor for p in result.settings.pairs]  # the settings' order, compared or not
         sensors = sorted(compared + failed, key=lambda s: order.index(s.sensor))
-        return cls(str(result.bag), key, None, tuple(map(float, result.window_s)), result.duration_s, tuple(sensors))
+        t0, t1 = result.window_s
+        return cls(str(result.bag), key, None, (float(t0), float(t1)), result.duration_s, tuple(sensors))
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         return {"bag": self.bag, "key": self.key, "status": self.status, "reason": self.reason,
                 "window_s": list(self.window_s) if self.window_s else None, "duration_s": self.duration_s,
                 "sensors": [s.to_dict() for s in self.sensors]}
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> BagRecord:
-        window = data["window_s"]
-        return cls(data["bag"], data["key"], data["reason"], tuple(window) if window else None, data["duration_s"],
-                   tuple(SensorMetrics.from_dict(s) for s in data["sensors"]))
+    def from_dict(cls, data: Mapping[str, object]) -> BagRecord:
+        duration, sensors = data["duration_s"], data["sensors"]
+        if not isinstance(sensors, list):
+            raise TypeError(f"not a list of sensors: {sensors!r}")
+        return cls(_text(data["bag"]), _text(data["key"]), _optional_text(data["reason"]), _window(data["window_s"]),
+                   None if duration is None else _number(duration),
+                   tuple(SensorMetrics.from_dict(_mapping(s)) for s in sensors))

@@ -80,12 +80,13 @@ def replay_fleet(bags: Sequence[Path], config: ModelConfig, settings: ReplaySett
             try:
                 key = content_key(bag, config, settings)
             except OSError as exc:  # unreadable (permissions, a file vanishing): this bag fails, the others go on
-                records[slot] = BagRecord(str(bag), "", f"cannot read {bag}: {one_line(exc)}")
-                report(records[slot], "failed", 0.0)
+                failed = BagRecord(str(bag), "", f"cannot read {bag}: {one_line(exc)}")
+                records[slot] = failed
+                report(failed, "failed", 0.0)
                 continue
-            records[slot] = cache.load(key, str(bag))
-            if records[slot] is not None:
-                report(records[slot], "cached", 0.0)
+            cached = records[slot] = cache.load(key, str(bag))
+            if cached is not None:
+                report(cached, "cached", 0.0)
                 continue
             slots.append(slot)
             tasks.append(ReplayTask(bag, key, config, settings))

@@ -27,7 +27,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import astuple, dataclass
 from pathlib import Path
-from typing import Any
+from typing import TypeAlias
 
 import numpy as np
 
@@ -36,6 +36,8 @@ from hvtir_vibration.fleet.record import METRICS, OK, BagRecord, SensorMetrics
 
 COLUMNS = ("bag", "status", "reason", "sensor", "point", *METRICS,
            "window_t0_s", "window_t1_s", "duration_s", "key")
+#: A table row: column -> cell (None, or a column left out, is an empty cell).
+Row: TypeAlias = dict[str, str | float | None]
 
 
 @dataclass(frozen=True)
@@ -54,7 +56,7 @@ class Aggregate:
         return self.q3 - self.q1
 
 
-def _bag_columns(record: BagRecord) -> dict[str, Any]:
+def _bag_columns(record: BagRecord) -> Row:
     """What every row of a bag carries, in either table."""
     window = record.window_s or (None, None)
     return {"bag": record.bag, "window_t0_s": window[0], "window_t1_s": window[1],
@@ -66,9 +68,9 @@ def _finite_metrics(sensor: SensorMetrics) -> dict[str, float]:
     return {m: getattr(sensor, m) for m in METRICS if math.isfinite(getattr(sensor, m))}
 
 
-def rows(records: Sequence[BagRecord]) -> list[dict[str, Any]]:
+def rows(records: Sequence[BagRecord]) -> list[Row]:
     """The tidy table: a row per bag and sensor (a failed bag: one row, no sensor); nan metrics empty."""
-    table = []
+    table: list[Row] = []
     for record in records:
         common = _bag_columns(record)
         if record.status != OK:
@@ -79,7 +81,7 @@ def rows(records: Sequence[BagRecord]) -> list[dict[str, Any]]:
     return table
 
 
-def bag_rows(records: Sequence[BagRecord]) -> tuple[list[str], list[dict[str, Any]]]:
+def bag_rows(records: Sequence[BagRecord]) -> tuple[list[str], list[Row]]:
     """The wide table: one row per bag, a ``<sensor>.<metric>`` column per sensor and metric (and
     ``<sensor>.reason`` for a sensor not compared); the columns, and the rows."""
     sensors = list(dict.fromkeys(s.sensor for r in records for s in r.sensors))
@@ -87,7 +89,7 @@ def bag_rows(records: Sequence[BagRecord]) -> tuple[list[str], list[dict[str, An
                "window_t0_s", "window_t1_s", "duration_s", "key"]
     table = []
     for record in records:
-        row: dict[str, Any] = {**_bag_columns(record), "status": record.status, "reason": record.reason or ""}
+        row: Row = {**_bag_columns(record), "status": record.status, "reason": record.reason or ""}
         for sensor in record.sensors:
             row.update({f"{sensor.sensor}.{m}": v for m, v in _finite_metrics(sensor).items()})
             row[f"{sensor.sensor}.reason"] = sensor.reason or ""
@@ -95,7 +97,7 @@ def bag_rows(records: Sequence[BagRecord]) -> tuple[list[str], list[dict[str, An
     return columns, table
 
 
-def _write(path: Path, columns: Sequence[str], table: list[dict[str, Any]]) -> Path:
+def _write(path: Path, columns: Sequence[str], table: list[Row]) -> Path:
     with path.open("w", newline="") as stream:
         writer = csv.DictWriter(stream, columns, restval="")
         writer.writeheader()
@@ -121,12 +123,12 @@ def aggregates(records: Sequence[BagRecord]) -> list[Aggregate]:
                 for metric in METRICS:
                     per_metric[metric].append(getattr(sensor, metric))
     out = []
-    for sensor, per_metric in values.items():
+    for name, per_metric in values.items():
         for metric, series in per_metric.items():
             finite = np.array([v for v in series if math.isfinite(v)])
             q1, q3 = quartiles(finite) if finite.size else (math.nan, math.nan)
             median = float(np.median(finite)) if finite.size else math.nan
-            out.append(Aggregate(sensor, metric, int(finite.size), median, q1, q3))
+            out.append(Aggregate(name, metric, int(finite.size), median, q1, q3))
     return out
 
 

@@ -30,12 +30,14 @@ import time
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Generic, TypeVar
+from typing import TYPE_CHECKING, Generic, TypeVar
 
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.fleet.errors import FleetError
 
 if TYPE_CHECKING:
+    from types import ModuleType
+
     from distributed import Client
 
 T = TypeVar("T")
@@ -114,7 +116,7 @@ def run_tasks(fn: Callable[[T], R], items: Iterable[T], client: Client | None = 
     return [outcomes[index] for index in range(len(outcomes))]
 
 
-def _distributed() -> Any:  # the distributed module
+def _distributed() -> ModuleType:  # dask.distributed
     try:
         import distributed
     except ImportError:
@@ -141,6 +143,7 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
         with client:
             yield client
         return
+    assert workers is not None  # and scheduler is None
     if workers < 1:
         raise FleetError(f"the number of workers must be at least 1, got {workers}")
     with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True) as cluster, \

@@ -23,17 +23,18 @@ one-line reason, as it would in one process.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from hvtir_vibration.fleet.errors import FleetError
 from hvtir_vibration.fleet.runner import one_line
+from hvtir_vibration.identify.fit import Item, Result
 from hvtir_vibration.identify.problem import BagProblem
 
 if TYPE_CHECKING:
     from distributed import Client
 
 
-def _call(fn: Callable, *item: Any) -> Any:
+def _call(fn: Callable[[tuple[object, ...]], Result], *item: object) -> Result:
     return fn(tuple(item))
 
 
@@ -42,9 +43,9 @@ class ClusterMapper:
 
     def __init__(self, client: Client):
         self._client = client
-        self._scattered: dict[int, tuple[BagProblem, Any]] = {}  # id -> (the problem, kept alive; its future)
+        self._scattered: dict[int, tuple[BagProblem, object]] = {}  # id -> (the problem, kept alive; its future)
 
-    def _sent(self, part: Any) -> Any:
+    def _sent(self, part: object) -> object:
         if not isinstance(part, BagProblem):
             return part
         key = id(part)
@@ -52,9 +53,10 @@ class ClusterMapper:
             self._scattered[key] = (part, self._client.scatter(part, broadcast=True))
         return self._scattered[key][1]
 
-    def __call__(self, fn: Callable, items: Sequence) -> list:
+    def __call__(self, fn: Callable[[Item], Result], items: Sequence[Item]) -> list[Result]:
         futures = [self._client.submit(_call, fn, *(self._sent(p) for p in item), pure=False) for item in items]
         try:
-            return self._client.gather(futures)
+            results: list[Result] = self._client.gather(futures)
+            return results
         except Exception as exc:  # noqa: BLE001 - a worker's error, re-raised here as one line
             raise FleetError(f"a model run on the cluster failed: {one_line(exc)}") from None

@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol, TypeVar
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -58,11 +59,18 @@ SPREAD = 2.0
 MIN_STARTS = 8
 LOCAL_STARTS = 3
 
-#: ``mapper(fn, items)``: ``[fn(item) for item in items]``, in order, possibly in parallel.
-Mapper = Callable[[Callable, Sequence], list]
+#: A mapped run's arguments (each one a part a cluster may send ahead), and what it returns.
+Item = TypeVar("Item", bound=tuple[object, ...])
+Result = TypeVar("Result")
 
 
-def sequential(fn: Callable, items: Sequence) -> list:
+class Mapper(Protocol):
+    """``mapper(fn, items)``: ``[fn(item) for item in items]``, in order, possibly in parallel."""
+
+    def __call__(self, fn: Callable[[Item], Result], items: Sequence[Item], /) -> list[Result]: ...
+
+
+def sequential(fn: Callable[[Item], Result], items: Sequence[Item]) -> list[Result]:
     return [fn(item) for item in items]
 
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import Any
 
 from hvtir_vibration.identify.fit import MAX_CORRELATION, Estimate
 from hvtir_vibration.identify.run import IdentifyResult
@@ -101,7 +100,7 @@ def _finite(x: float) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def json_report(result: IdentifyResult) -> dict[str, Any]:
+def json_report(result: IdentifyResult) -> dict[str, object]:
     fit = result.fit
     finite = _finite
     return {

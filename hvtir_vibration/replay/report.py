@@ -20,7 +20,6 @@ import json
 import math
 from dataclasses import fields
 from pathlib import Path
-from typing import Any
 
 from hvtir_vibration.compare import PairMetrics
 from hvtir_vibration.dlpf import dlpf_setting
@@ -41,7 +40,7 @@ def _num(x: float, digits: int = 4) -> str:
     return "n/a" if not math.isfinite(x) else f"{x:.{digits}f}"
 
 
-def settings_summary(result: ReplayResult) -> dict[str, Any]:
+def settings_summary(result: ReplayResult) -> dict[str, object]:
     comparator = result.comparator
     settings = result.settings
     return {
@@ -158,7 +157,7 @@ def bias_warnings(result: ReplayResult) -> list[str]:
     ]
 
 
-def json_report(result: ReplayResult) -> dict[str, Any]:
+def json_report(result: ReplayResult) -> dict[str, object]:
     return {
         "warnings": bias_warnings(result),
         "cut": None if result.cut is None else {"at_s": cut_at_s(result), "messages_read": result.cut.messages,
@@ -186,8 +185,8 @@ def json_report(result: ReplayResult) -> dict[str, Any]:
     }
 
 
-def csv_rows(result: ReplayResult) -> list[dict[str, Any]]:
-    rows = []
+def csv_rows(result: ReplayResult) -> list[dict[str, object]]:
+    rows: list[dict[str, object]] = []
     for p in result.pairs:
         metrics = {k: ("" if v is None else v) for k, v in p.metrics.to_dict().items()}
         rows.append({"sensor": p.pair.sensor, "point": p.pair.point, "topic": p.pair.topic, **metrics,
