@@ -65,4 +65,5 @@ def run(args: argparse.Namespace) -> int:
             f"bringup needs ROS 2 Jazzy's rclpy, which is not importable here ({exc}); "
             "source /opt/ros/jazzy/setup.bash and the workspace's install/setup.bash first"
         ) from None
-    return run_nodes(bringup)
+    status: int = run_nodes(bringup)  # the nodes are not type-checked (no rclpy here)
+    return status

@@ -23,9 +23,13 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hvtir_vibration.commands import replay_fleet
 from hvtir_vibration.commands.replay_options import add_settings_arguments, replay_settings
+
+if TYPE_CHECKING:
+    from hvtir_vibration.replay.settings import ReplaySettings
 
 RESULT_BAG = "result_bag"
 
@@ -45,7 +49,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     replay_fleet.add_engine_arguments(parser)
 
 
-def _settings(args: argparse.Namespace):  # noqa: ANN202 - ReplaySettings
+def _settings(args: argparse.Namespace) -> ReplaySettings:
     import dataclasses
 
     settings = replay_settings(args)

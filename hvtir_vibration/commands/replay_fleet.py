@@ -30,6 +30,11 @@ import argparse
 import sys
 from collections import Counter
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from hvtir_vibration.model import ModelConfig
+    from hvtir_vibration.replay.settings import ReplaySettings
 
 RESULTS = "results"
 
@@ -57,7 +62,7 @@ def default_out(target: Path) -> Path:
     return Path(f"replay_{target.resolve().name}") if target.is_dir() else Path("replay_fleet")
 
 
-def run(args: argparse.Namespace, bags: tuple[Path, ...], config, settings) -> int:  # noqa: ANN001
+def run(args: argparse.Namespace, bags: tuple[Path, ...], config: ModelConfig, settings: ReplaySettings) -> int:
     from hvtir_vibration.fleet.cache import ResultCache
     from hvtir_vibration.fleet.record import BagRecord
     from hvtir_vibration.fleet.replay import replay_fleet

@@ -18,8 +18,12 @@ from __future__ import annotations
 import argparse
 import dataclasses
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hvtir_vibration.paths import shipped_config
+
+if TYPE_CHECKING:
+    from hvtir_vibration.replay.settings import ReplaySettings
 
 DEFAULT_CONFIG = "hvtir_lab.yaml"
 
@@ -64,7 +68,7 @@ def add_settings_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--lowpass", type=float, metavar="HZ", help="extra low-pass on both signals, Hz")
 
 
-def replay_settings(args: argparse.Namespace):  # noqa: ANN201 - ReplaySettings
+def replay_settings(args: argparse.Namespace) -> ReplaySettings:
     """The settings file with the options of :func:`add_settings_arguments` over it."""
     from hvtir_vibration.mounting import Mounting
     from hvtir_vibration.replay.settings import load_settings

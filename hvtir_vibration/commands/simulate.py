@@ -21,11 +21,15 @@ import json
 import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.paths import shipped_config
+
+if TYPE_CHECKING:
+    from hvtir_vibration.model import LandingProfile, ModelSamples
 
 DEFAULT_CONFIG = "hvtir_lab.yaml"
 
@@ -95,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def print_table(config_path: str, profile, summaries: list[OutputSummary]) -> None:  # noqa: ANN001
+def print_table(config_path: str, profile: LandingProfile, summaries: list[OutputSummary]) -> None:
     t0, t1 = profile.ramp_window_s
     print(f"{config_path}: landing, hover {profile.hover_speed_rads:.1f} rad/s, lift ramp {t0:g}-{t1:g} s, "
           f"{profile.duration_s:g} s in all (vibration = acceleration without gravity)")
@@ -107,7 +111,7 @@ def print_table(config_path: str, profile, summaries: list[OutputSummary]) -> No
               f"{s.iqr:>10.4f} {s.rms:>10.4f} {s.final:>10.4f}")
 
 
-def write_csv(path: Path, samples) -> None:  # noqa: ANN001 - ModelSamples
+def write_csv(path: Path, samples: ModelSamples) -> None:
     from hvtir_vibration.errors import HvtirError
 
     try:

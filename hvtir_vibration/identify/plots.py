@@ -20,12 +20,13 @@ peak left in a spectrum is a mode the fitted parameters cannot reach.
 from __future__ import annotations
 
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 from scipy import signal
 
 from hvtir_vibration.arrays import FloatArray
-from hvtir_vibration.identify.problem import PairFit
+from hvtir_vibration.identify.problem import BagFit, PairFit
 from hvtir_vibration.identify.run import IdentifyResult
 from hvtir_vibration.replay.plots import pyplot, save_figure
 
@@ -39,7 +40,7 @@ def write_plots(result: IdentifyResult, out_dir: Path) -> list[Path]:
     return paths
 
 
-def _fit_figure(before, after, plt, path: Path) -> Path:  # noqa: ANN001 - BagFit, BagFit, pyplot
+def _fit_figure(before: BagFit, after: BagFit, plt: ModuleType, path: Path) -> Path:
     fig, axes = plt.subplots(len(before.pairs), 1, figsize=(10, 2.6 * len(before.pairs)), sharex=True, squeeze=False)
     for ax, nominal, fitted in zip(axes[:, 0], before.pairs, after.pairs):
         ax.plot(nominal.stamp_s, nominal.measured, lw=0.6, color="tab:orange", label="measured")
@@ -59,7 +60,7 @@ def _spectrum(pair: PairFit) -> tuple[FloatArray, FloatArray]:
     return spectrum
 
 
-def _spectra_figure(result: IdentifyResult, plt, path: Path) -> Path:  # noqa: ANN001 - pyplot
+def _spectra_figure(result: IdentifyResult, plt: ModuleType, path: Path) -> Path:
     sensors = [p.sensor for p in result.fit.nominal[0].pairs]
     fig, axes = plt.subplots(len(sensors), 1, figsize=(10, 2.6 * len(sensors)), sharex=True, squeeze=False)
     for index, (ax, sensor) in enumerate(zip(axes[:, 0], sensors)):

@@ -37,7 +37,8 @@ from hvtir_vibration.compare.series import sample_spacing_s, window_mask
 from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model import ModelConfig, ModelSamples
-from hvtir_vibration.mpu6050.sensor_model import STANDARD_GRAVITY_MPS2, SensorModel
+from hvtir_vibration.mpu6050.ranges import STANDARD_GRAVITY_MPS2
+from hvtir_vibration.mpu6050.sensor_model import SensorModel
 from hvtir_vibration.replay.run import Landing, compare_landing, predict
 from hvtir_vibration.replay.settings import ReplaySettings
 

@@ -117,7 +117,8 @@ def emulated_drivers(
     for sensor in sensors:
         up = sensor.mounting.up_in_sensor
 
-        def chip_truth(t: FloatArray, point: str = sensor.simulated_point, up: FloatArray = up):
+        def chip_truth(t: FloatArray, point: str = sensor.simulated_point,
+                       up: FloatArray = up) -> tuple[FloatArray, FloatArray]:
             force = truth.vertical_specific_force(point, t)
             return force[:, None] * up[None, :], np.zeros((len(t), 3))
 

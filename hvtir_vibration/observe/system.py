@@ -112,11 +112,11 @@ class ObservedSensor:
 class Layout:
     """Where each part of X sits."""
 
-    plant: slice
-    forces: slice
-    noise: slice
-    filters: slice  # 2 per sensor, sensor-major
-    biases: slice
+    plant: slice[int, int, None]
+    forces: slice[int, int, None]
+    noise: slice[int, int, None]
+    filters: slice[int, int, None]  # 2 per sensor, sensor-major
+    biases: slice[int, int, None]
     size: int
 
 

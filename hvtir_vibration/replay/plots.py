@@ -21,6 +21,8 @@ normal Q-Q plots of each signal in the window.
 from __future__ import annotations
 
 from pathlib import Path
+from types import ModuleType
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import stats
@@ -30,8 +32,12 @@ from hvtir_vibration.model import GRIPPERS
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.run import ReplayResult
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
-def pyplot():  # noqa: ANN202 - matplotlib.pyplot
+
+def pyplot() -> ModuleType:
+    """matplotlib.pyplot on the Agg backend, imported here: only the figures need the ``plot`` extra."""
     try:
         import matplotlib
     except ImportError:
@@ -105,7 +111,7 @@ def write_plots(result: ReplayResult, out_dir: Path) -> list[Path]:
     return paths
 
 
-def _observer_figure(result: ReplayResult, plt, path: Path) -> Path:  # noqa: ANN001 - pyplot
+def _observer_figure(result: ReplayResult, plt: ModuleType, path: Path) -> Path:
     """Each gripper's estimated contact force with its 1 sigma band beside the open-loop prediction."""
     observed = result.observed
     assert observed is not None
@@ -125,7 +131,7 @@ def _observer_figure(result: ReplayResult, plt, path: Path) -> Path:  # noqa: AN
     return save_figure(fig, plt, path)
 
 
-def save_figure(fig, plt, path: Path) -> Path:  # noqa: ANN001 - matplotlib Figure / pyplot
+def save_figure(fig: Figure, plt: ModuleType, path: Path) -> Path:
     fig.tight_layout()
     try:
         fig.savefig(path, dpi=110)

@@ -51,6 +51,7 @@ from hvtir_vibration.model import (
     ModelSamples,
     VibrationModel,
 )
+from hvtir_vibration.model.simulator import ModelCheckpoint
 from hvtir_vibration.replay.bagio import BagReader, CommandRecord, ImuRecord
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.observed import ObservedLanding, observe
@@ -342,7 +343,7 @@ def windows(landing: Landing, settings: ReplaySettings) -> Windows:
 class Prediction:
     samples: ModelSamples
     model: VibrationModel  # after the last sample
-    start: object  # ``model.checkpoint()`` where it started (the observer starts there too)
+    start: ModelCheckpoint  # the model where it started (the observer starts there too)
 
 
 def predict(landing: Landing, config: ModelConfig, settings: ReplaySettings,

@@ -43,6 +43,7 @@ class SalvagedMcap:
 
     def __init__(self, path: Path):
         try:
+            from mcap.records import Channel, Message, Schema
             from mcap.stream_reader import StreamReader
         except ImportError:
             raise BagError(f"{path} is cut short (no summary or footer); reading what it holds needs the "
@@ -56,14 +57,13 @@ class SalvagedMcap:
         try:
             with path.open("rb") as stream:
                 for record in StreamReader(stream, emit_chunks=False, validate_crcs=True).records:
-                    kind = type(record).__name__
-                    if kind == "Schema":
+                    if isinstance(record, Schema):
                         schemas[record.id] = record.name
-                    elif kind == "Channel":
+                    elif isinstance(record, Channel):
                         msgtype = schemas.get(record.schema_id, "")
                         channels[record.id] = (record.topic, msgtype)
                         self.topics[record.topic] = msgtype
-                    elif kind == "Message" and record.channel_id in channels:
+                    elif isinstance(record, Message) and record.channel_id in channels:
                         self._messages.append((channels[record.channel_id][0], record.log_time, bytes(record.data)))
         except Exception as exc:  # noqa: BLE001 - the stream reader's errors on a cut (struct, zstd, EOF, CRC)
             reason = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
