@@ -32,6 +32,7 @@ measured sample; the still interval is given in that time base.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -336,7 +337,7 @@ def metric_labels() -> tuple[str, ...]:
     return tuple(f"{window}.{name}" for window in _WINDOWS for name in fields)
 
 
-def metric_values(reports: dict[str, WindowReport | None]) -> FloatArray:
+def metric_values(reports: Mapping[str, WindowReport | None]) -> FloatArray:
     """The numbers of :func:`metric_labels` (nan for undefined metrics and empty windows)."""
     fields = tuple(PairMetrics.__dataclass_fields__)
     values: list[float] = []

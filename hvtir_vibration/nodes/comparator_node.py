@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
@@ -45,6 +47,13 @@ from hvtir_vibration.nodes.runtime import (
     on_dynamic_change, polled_commands, polled_subscription, publisher, spin, take_commands,
 )
 
+if TYPE_CHECKING:
+    from rclpy.publisher import Publisher
+    from typing_extensions import Unpack  # typing's own from Python 3.11
+
+    from hvtir_vibration.messages import Float64MultiArrayLike
+    from hvtir_vibration.nodes.runtime import NodeOptions
+
 NODE_NAME = "comparator_node"
 #: One pair's streams are taken and paired this often (s), the pairs in turn: short callbacks,
 #: since the single executor thread also runs the model tick (5 ms; this is a multiple, so
@@ -59,7 +68,7 @@ _SHOWN = ("max_pred", "max_meas", "max_ratio", "iqr_pred", "iqr_meas", "iqr_rati
 
 class _PairIo:
     def __init__(self, pair: LivePair, compared: MountedSensor, predicted: ImuInput, measured: ImuInput,
-                 metrics, landing):  # noqa: ANN001 - rclpy publishers
+                 metrics: Publisher, landing: Publisher):
         self.pair = pair
         self.compared = compared
         self.predicted = predicted
@@ -71,7 +80,7 @@ class _PairIo:
 
 
 class ComparatorNode(Node):
-    def __init__(self, **node_options):  # noqa: ANN003 - rclpy Node keyword options
+    def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         settings = comparator_node_settings(declare(self, COMPARATOR_NODE))
         self.settings = settings
@@ -166,7 +175,7 @@ class ComparatorNode(Node):
             f"RMSE {m.rmse:.4f} m/s², lag {m.lag_s * 1e3:.1f} ms, {ratios}"
         )
 
-    def _array(self, reports: dict[str, WindowReport | None]):  # noqa: ANN202 - rclpy Float64MultiArray
+    def _array(self, reports: Mapping[str, WindowReport | None]) -> Float64MultiArrayLike:
         return conversions.labelled_array(self._types, self._labels, metric_values(reports))
 
     def _report(self) -> None:

@@ -28,6 +28,7 @@ from __future__ import annotations
 import functools
 import time
 from collections.abc import Callable, Generator
+from typing import TYPE_CHECKING
 
 import numpy as np
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
@@ -57,13 +58,19 @@ from hvtir_vibration.nodes.runtime import (
     polled_commands, publisher, sensor_publisher, spin, take_commands,
 )
 
+if TYPE_CHECKING:
+    from rclpy.publisher import Publisher
+    from typing_extensions import Unpack  # typing's own from Python 3.11
+
+    from hvtir_vibration.nodes.runtime import NodeOptions
+
 NODE_NAME = "imu_node"
 #: Wait for the calibration samples at most this many times their nominal duration (plus 1 s).
 CALIBRATION_PATIENCE = 3.0
 
 
 class _SensorIo:
-    def __init__(self, poller: SensorPoller, data: EncodedStream, temperature):  # noqa: ANN001 - rclpy publisher
+    def __init__(self, poller: SensorPoller, data: EncodedStream, temperature: Publisher):
         self.poller = poller
         self.data = data
         self.temperature = temperature
@@ -83,7 +90,7 @@ class _Until:
 
 
 class ImuNode(Node):
-    def __init__(self, **node_options):  # noqa: ANN003 - rclpy Node keyword options
+    def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         node_values = declare(self, IMU_NODE)
         values = dict(node_values)

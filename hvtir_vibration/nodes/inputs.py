@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,6 +27,9 @@ from hvtir_vibration.live.handed import HandedSamples
 from hvtir_vibration.live.health import DelayMeter, FreshnessMonitor
 from hvtir_vibration.nodes.runtime import take_all
 
+if TYPE_CHECKING:
+    from rclpy.subscription import Subscription
+
 
 class ImuInput:
     """One 1 kHz IMU stream a node takes in bulk: its source, decoder, freshness and delays.
@@ -34,7 +38,7 @@ class ImuInput:
     of the same process hands over (``runtime.connect_in_process``).
     """
 
-    def __init__(self, subscription, timeout_s: float):  # noqa: ANN001 - rclpy Subscription
+    def __init__(self, subscription: Subscription, timeout_s: float):
         self.subscription = subscription
         self.handed: HandedSamples | None = None
         self.decoder = ImuDecoder()

@@ -23,6 +23,7 @@ All timing, stale and clock-jump logic is :class:`~hvtir_vibration.live.model_st
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -42,6 +43,11 @@ from hvtir_vibration.nodes.runtime import (
     polled_commands, spin, take_commands,
 )
 
+if TYPE_CHECKING:
+    from typing_extensions import Unpack  # typing's own from Python 3.11
+
+    from hvtir_vibration.nodes.runtime import NodeOptions
+
 NODE_NAME = "model_node"
 
 
@@ -54,7 +60,7 @@ class _Channel:
 
 
 class ModelNode(Node):
-    def __init__(self, **node_options):  # noqa: ANN003 - rclpy Node keyword options
+    def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         settings = model_node_settings(declare(self, MODEL_NODE))
         self.settings = settings

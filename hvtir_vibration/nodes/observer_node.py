@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 from rclpy.node import Node
@@ -51,11 +52,16 @@ from hvtir_vibration.observe.kalman import ContactForceObserver
 from hvtir_vibration.observe.nis import NisWindow, nis_verdict
 from hvtir_vibration.observe.system import ObservedSensor
 
+if TYPE_CHECKING:
+    from typing_extensions import Unpack  # typing's own from Python 3.11
+
+    from hvtir_vibration.nodes.runtime import NodeOptions
+
 NODE_NAME = "observer_node"
 
 
 class ObserverNode(Node):
-    def __init__(self, **node_options):  # noqa: ANN003 - rclpy Node keyword options
+    def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         settings = observer_node_settings(declare(self, OBSERVER_NODE))
         self.settings = settings

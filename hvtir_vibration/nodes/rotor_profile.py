@@ -19,26 +19,34 @@ at ``rate_hz``; playback is :class:`~hvtir_vibration.live.rotor_profile.ProfileP
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from rclpy.node import Node
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.live.rotor_profile import ProfilePlayer, load_profile
 from hvtir_vibration.live.specs.rotor_profile import ROTOR_PROFILE_NODE, rotor_profile_settings
-from hvtir_vibration.model import LandingProfile, load_config
+from hvtir_vibration.model import LandingProfile, SpeedSchedule, load_config
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import COMMAND_QOS, declare, now_ns, publisher, spin
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack  # typing's own from Python 3.11
+
+    from hvtir_vibration.nodes.runtime import NodeOptions
 
 NODE_NAME = "rotor_profile"
 
 
 class RotorProfileNode(Node):
-    def __init__(self, **node_options):  # noqa: ANN003 - rclpy Node keyword options
+    def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         settings = rotor_profile_settings(declare(self, ROTOR_PROFILE_NODE))
         if settings.profile == "landing":
             hover = load_config(settings.config_path).rotors.hover_speed
             landing = LandingProfile(hover, settings.hold_s, settings.ramp_s, settings.stopped_s)
-            schedule, duration = landing, landing.duration_s
+            schedule: SpeedSchedule = landing
+            duration = landing.duration_s
         else:
             schedule, duration = load_profile(settings.profile)
         self.player = ProfilePlayer(schedule, duration, settings.clock)

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Iterator, Sequence
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol, TypedDict
 
 import rclpy
 from rclpy.callback_groups import CallbackGroup
@@ -41,6 +41,18 @@ from hvtir_vibration.live.health import Status
 from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.topics import DIAGNOSTICS, ROTOR_COMMAND, ROTOR_JOINTS
+
+if TYPE_CHECKING:
+    from rclpy.context import Context
+    from rclpy.parameter import Parameter
+
+
+class NodeOptions(TypedDict, total=False):
+    """The rclpy ``Node`` keyword options a node passes on: bringup's and the tests' arguments."""
+
+    context: Context
+    cli_args: list[str]  # bringup's --params-file
+    parameter_overrides: list[Parameter]
 
 
 def qos_profile(spec: qos.QosSpec) -> QoSProfile:
