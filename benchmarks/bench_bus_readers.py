@@ -35,7 +35,7 @@ from tempfile import TemporaryDirectory
 import numpy as np
 
 from hvtir_vibration.live.bus_reader import BusReader
-from hvtir_vibration.live.imu_poller import SensorPoller
+from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller, SensorSettings
 from hvtir_vibration.live.specs.imu_node import imu_node_settings
 from hvtir_vibration.mpu6050 import EmulatedBus, Mpu6050, Mpu6050Emulator, at_rest
 
@@ -51,7 +51,7 @@ def pollers(bus_hz: float, folder: Path) -> list[SensorPoller]:
     buses = {bus: EmulatedBus(members, bus_hz=bus_hz) for bus, members in chips.items()}
     made = []
     for sensor in settings.sensors:
-        def open_driver(s=sensor) -> Mpu6050:  # noqa: ANN001
+        def open_driver(s: SensorSettings = sensor) -> Mpu6050:
             driver = Mpu6050(buses[s.bus], s.address)
             c = s.chip
             driver.configure(c.accel_range_g, c.gyro_range_dps, c.dlpf_cfg, c.sample_rate_hz, c.fifo, c.fifo_gyro)
@@ -103,7 +103,7 @@ def polls_on_bus_readers(bus_hz: float, seconds: float, folder: Path) -> tuple[n
     sensors = pollers(bus_hz, folder)
     samples = [0]
 
-    def count(poller: SensorPoller, batch) -> None:  # noqa: ANN001
+    def count(poller: SensorPoller, batch: SensorBatch) -> None:
         samples[0] += len(batch)
 
     readers = [BusReader(f"i2c-{bus}", [p for p in sensors if p.settings.bus == bus], POLL_S, time.monotonic_ns,

@@ -36,9 +36,10 @@ import os
 import statistics
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import hvtir_vibration.replay.run  # noqa: F401 - imported before any timing, as the warm workers have it
 from hvtir_vibration.fleet.cache import ResultCache
@@ -49,6 +50,9 @@ from hvtir_vibration.model import load_config
 from hvtir_vibration.paths import shipped_config
 from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
 from hvtir_vibration.replay.settings import load_settings
+
+if TYPE_CHECKING:
+    from distributed import Client
 
 LAB = shipped_config("hvtir_lab.yaml")
 #: As this process started: Dask's nanny later sets it for its workers in os.environ too.
@@ -66,7 +70,7 @@ def make_bag(job: tuple[Path, int, float]) -> Path:
 
 
 @contextmanager
-def cluster(workers: int, in_process: bool):  # noqa: ANN201 - a distributed.Client
+def cluster(workers: int, in_process: bool) -> Iterator[Client | None]:
     """The measured cluster: worker processes as ``replay --workers`` starts them, or (for the benchmark's
     test) worker threads in this process, whose figures say nothing of speed."""
     if not in_process:
@@ -80,7 +84,7 @@ def cluster(workers: int, in_process: bool):  # noqa: ANN201 - a distributed.Cli
         yield client
 
 
-def timed_fleet(bags: Sequence[Path], out: Path, client) -> tuple[float, list[float], list[BagRecord]]:  # noqa: ANN001
+def timed_fleet(bags: Sequence[Path], out: Path, client: Client | None) -> tuple[float, list[float], list[BagRecord]]:
     """Wall time of a fleet replay into an empty cache, each bag's replay time where it ran, the records."""
     config, settings = load_config(LAB), load_settings(shipped_config("replay.yaml"))
     seconds: list[float] = []

@@ -42,7 +42,7 @@ from hvtir_vibration import conversions
 from hvtir_vibration.cdr import imu_encoder, wrench_encoder
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.messages import rosbags_types, typestore
-from hvtir_vibration.model import HeldSpeeds, LandingProfile, VibrationModel, load_config
+from hvtir_vibration.model import HeldSpeeds, LandingProfile, ModelConfig, VibrationModel, load_config
 from hvtir_vibration.paths import shipped_config
 
 NS_PER_S = conversions.NS_PER_S
@@ -55,7 +55,7 @@ def jittery_ticks(period_ns: int, duration_s: float, rng: np.random.Generator) -
     return NS_PER_S + np.arange(1, count + 1) * period_ns + jitter.astype(np.int64)
 
 
-def stepper_ticks(config, ticks_ns: np.ndarray, profile: LandingProfile) -> list[float]:  # noqa: ANN001
+def stepper_ticks(config: ModelConfig, ticks_ns: np.ndarray, profile: LandingProfile) -> list[float]:
     stepper = ModelStepper(VibrationModel(config, dlpf_cfg=3), command_timeout_s=1.0)
     costs = []
     for now in ticks_ns:
@@ -67,7 +67,7 @@ def stepper_ticks(config, ticks_ns: np.ndarray, profile: LandingProfile) -> list
     return costs
 
 
-def per_sample_ticks(config, ticks_ns: np.ndarray, profile: LandingProfile, dt_ns: int) -> list[float]:  # noqa: ANN001
+def per_sample_ticks(config: ModelConfig, ticks_ns: np.ndarray, profile: LandingProfile, dt_ns: int) -> list[float]:
     model = VibrationModel(config, dlpf_cfg=3)
     origin, done, costs = int(ticks_ns[0]), 0, []
     for now in ticks_ns:

@@ -28,7 +28,9 @@ import argparse
 import dataclasses
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
 
 from rosbags.rosbag2 import Reader
 
@@ -45,10 +47,11 @@ from hvtir_vibration.replay.run import relative_s, replay, replay_model, run_mod
 from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
 from hvtir_vibration.replay.settings import load_settings
 
+T = TypeVar("T")
 RECIPE = SampleBagRecipe(extra_hover_s=10.0, landing_hold_s=5.0, landing_ramp_s=30.0, landing_stopped_s=15.0)
 
 
-def timed(label: str, duration_s: float, action, repeat: int):  # noqa: ANN001, ANN201
+def timed(label: str, duration_s: float, action: Callable[[int], T], repeat: int) -> T:
     """Best wall time of ``repeat`` runs of ``action(attempt)``, printed; returns the last value."""
     best = float("inf")
     for attempt in range(repeat):

@@ -27,19 +27,19 @@ import pytest
 from hvtir_vibration.cli import main
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.identify.fit import HeldOut, checked_keys
-from hvtir_vibration.identify.run import identify
+from hvtir_vibration.identify.run import IdentifyResult, identify
 from hvtir_vibration.model import load_config
 from hvtir_vibration.model.offsets import apply_offsets
 from hvtir_vibration.paths import shipped_config
 from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
-from hvtir_vibration.replay.settings import load_settings
+from hvtir_vibration.replay.settings import ReplaySettings, load_settings
 
 LAB = shipped_config("hvtir_lab.yaml")
 SAMPLE_BAG = Path(__file__).resolve().parents[1] / "bags" / "landing_synthetic"
 TRUTH = {"rotors.unbalance_amplitude": 1.2, "line.segment_stiffness": 0.8}
 
 
-def _settings():  # noqa: ANN202 - ReplaySettings
+def _settings() -> ReplaySettings:
     return dataclasses.replace(load_settings(shipped_config("replay.yaml")), observer=False)
 
 
@@ -59,11 +59,11 @@ def two_landings(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
 
 
 @pytest.fixture(scope="module")
-def joint(two_landings: list[Path]):  # noqa: ANN201 - IdentifyResult
+def joint(two_landings: list[Path]) -> IdentifyResult:
     return identify(two_landings, load_config(LAB), _settings(), list(TRUTH))
 
 
-def test_identifiable_parameters_come_back_within_5_percent(joint) -> None:  # noqa: ANN001
+def test_identifiable_parameters_come_back_within_5_percent(joint: IdentifyResult) -> None:
     assert joint.fit.converged
     for estimate in joint.fit.estimates:
         true = TRUTH[estimate.key]
@@ -73,12 +73,12 @@ def test_identifiable_parameters_come_back_within_5_percent(joint) -> None:  # n
         assert low <= true * estimate.nominal <= high
 
 
-def test_the_fit_explains_the_landings_down_to_the_sensor_noise(joint) -> None:  # noqa: ANN001
+def test_the_fit_explains_the_landings_down_to_the_sensor_noise(joint: IdentifyResult) -> None:
     assert joint.fit.cost_nominal > 2.0  # the nominal model is visibly wrong
     assert joint.fit.cost_fitted < 1.1  # residuals of about the datasheet noise: nothing left to explain
 
 
-def test_every_bag_is_validated_by_a_fit_of_the_others(joint, two_landings: list[Path]) -> None:  # noqa: ANN001
+def test_every_bag_is_validated_by_a_fit_of_the_others(joint: IdentifyResult, two_landings: list[Path]) -> None:
     assert [h.bag for h in joint.held_out] == [b.name for b in two_landings]
     assert all(h.rms_fitted < h.rms_nominal for h in joint.held_out)
     assert joint.accepted
@@ -87,7 +87,7 @@ def test_every_bag_is_validated_by_a_fit_of_the_others(joint, two_landings: list
             assert abs(after[sensor].max_ratio) < abs(metrics.max_ratio)
 
 
-def test_a_fit_that_is_worse_on_held_out_bags_is_refused(joint) -> None:  # noqa: ANN001
+def test_a_fit_that_is_worse_on_held_out_bags_is_refused(joint: IdentifyResult) -> None:
     worse = dataclasses.replace(joint, held_out=(HeldOut("a", 1.0, 1.5), HeldOut("b", 1.0, 0.9)))
     assert not worse.accepted
     assert "keep the nominal model" in worse.verdict

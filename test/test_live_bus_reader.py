@@ -22,6 +22,7 @@ from test_live_imu import Rig
 
 from hvtir_vibration.live.bus_reader import BusReader
 from hvtir_vibration.live.health import Level
+from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
 
 
 def _reader(rig: Rig, batches: list, bus: int = 1, period_s: float = 0.01) -> BusReader:
@@ -66,7 +67,7 @@ def test_the_thread_stops_when_asked_and_reports_a_bug_that_ended_it(tmp_path) -
     reader.stop()
     assert not reader.alive and reader.failure == ""
 
-    def broken(poller, batch) -> None:  # noqa: ANN001 - a bug in whoever takes the batches
+    def broken(poller: SensorPoller, batch: SensorBatch) -> None:  # a bug in whoever takes the batches
         raise RuntimeError("a bug")
 
     rig.pollers[0].open(rig.now)

@@ -15,7 +15,9 @@
 """Reading bags: both storage formats give the same samples; unusable messages are skipped and counted."""
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 import pytest
@@ -23,7 +25,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.messages import IMU, JOINT_STATE, rosbags_types, typestore
-from hvtir_vibration.replay.bagio import BagReader
+from hvtir_vibration.replay.bagio import BagReader, CommandRecord, ImuRecord
 from hvtir_vibration.replay.errors import BagError
 
 TYPES = rosbags_types()
@@ -44,7 +46,7 @@ def write_bag(path: Path, plugin: StoragePlugin, accel: np.ndarray, speeds: np.n
             bag.write(imu, ns, STORE.serialize_cdr(conversions.imu(TYPES, ns, "gripper_imu_link", a), IMU))
 
 
-def read(path: Path):  # noqa: ANN201
+def read(path: Path) -> tuple[dict[str, ImuRecord], CommandRecord]:
     with BagReader(path) as bag:
         return bag.read([IMU_TOPIC], topics.ROTOR_COMMAND, topics.ROTOR_JOINTS)
 
@@ -95,7 +97,7 @@ def test_a_bug_in_the_imu_decoder_keeps_its_traceback(tmp_path: Path, monkeypatc
     """Only rosbags' deserialiser errors mean a corrupt bag; our own code's errors are not hidden."""
     import hvtir_vibration.replay.bagio as bagio
 
-    def broken(raws):  # noqa: ANN001, ANN202
+    def broken(raws: Sequence[bytes | memoryview]) -> NoReturn:
         raise ZeroDivisionError("a bug")
 
     write_bag(tmp_path / "bag", StoragePlugin.MCAP, np.zeros((10, 3)), np.zeros((1, 4)))

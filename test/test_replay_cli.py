@@ -17,7 +17,9 @@ from __future__ import annotations
 
 import json
 import shutil
+from collections.abc import Callable, Collection, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
@@ -37,6 +39,9 @@ from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.replay.bagio import BagReader, BagWriter
 from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
 
+if TYPE_CHECKING:
+    from rosbags.rosbag2.enums import CompressionMode
+
 TYPES = rosbags_types()
 STORE = typestore()
 #: The mountings of config/replay.yaml.
@@ -52,7 +57,8 @@ def sample_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
-def hand_bag(path: Path, *, imu_stamps_s=None, nan_at=(), imu_type=IMU, command_stamps_s=None) -> Path:  # noqa: ANN001
+def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at: Collection[int] = (),
+             imu_type: str = IMU, command_stamps_s: Sequence[float] | None = None) -> Path:
     """Commands at 100 Hz and three nearly still IMUs at 1 kHz over 1.5 s, with the defects asked for."""
     imu_stamps_s = np.arange(1, 1500) * 1e-3 if imu_stamps_s is None else np.asarray(imu_stamps_s)
     command_stamps_s = np.arange(151) * 1e-2 if command_stamps_s is None else np.asarray(command_stamps_s)
@@ -154,7 +160,7 @@ def test_nan_messages_are_skipped_and_reported(tmp_path: Path, capsys: pytest.Ca
     ],
     ids=["missing-path", "wrong-type", "imu-backwards", "command-backwards", "all-nan"],
 )
-def test_bad_bag_gives_one_message(make, message: str, tmp_path: Path,  # noqa: ANN001
+def test_bad_bag_gives_one_message(make: Callable[[Path], Path], message: str, tmp_path: Path,
                                    capsys: pytest.CaptureFixture[str]) -> None:
     code, _, err = run_cli([str(make(tmp_path)), "--out", str(tmp_path / "out")], capsys)
     assert code == 2
@@ -285,7 +291,8 @@ def test_figures_with_the_plot_extra(sample_bag: Path, tmp_path: Path, capsys: p
                      *(f"{kind}_{s}.png" for kind in ("timeseries", "qq") for s in SENSORS)}
 
 
-def _copied_bag(source: Path, target: Path, rename=lambda t: t, keep=lambda topic, stamp: True) -> Path:  # noqa: ANN001
+def _copied_bag(source: Path, target: Path, rename: Callable[[str], str] = lambda t: t,
+                keep: Callable[[str, int | None], bool] = lambda topic, stamp: True) -> Path:
     """A copy of ``source`` with topics renamed and only the messages ``keep`` keeps (a recorder set up otherwise)."""
     with Reader(source) as reader:
         writer = BagWriter(target)
@@ -403,7 +410,7 @@ def test_a_bag_whose_metadata_yaml_is_missing_is_read_from_its_storage_file(
     assert set(json.loads((tmp_path / "out" / "metrics.json").read_text())["pairs"]) == set(SENSORS)
 
 
-def _rewritten(source: Path, target: Path, plugin, mode=None,  # noqa: ANN001
+def _rewritten(source: Path, target: Path, plugin: StoragePlugin, mode: CompressionMode | None = None,
                restart_after_ns: int | None = None) -> Path:
     """``source`` written again as rosbag2 may have written it: another storage, zstd per file or
     per message, or with every IMU publisher restarted (a second connection on its topic)."""

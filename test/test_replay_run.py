@@ -35,7 +35,7 @@ import pytest
 
 from hvtir_vibration.model import load_config
 from hvtir_vibration.paths import shipped_config
-from hvtir_vibration.replay.run import replay
+from hvtir_vibration.replay.run import PairResult, ReplayResult, replay
 from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
 from hvtir_vibration.replay.settings import load_settings
 
@@ -45,44 +45,44 @@ HOVER_WINDOW = (0.1, 1.5)
 
 
 @pytest.fixture(scope="module")
-def hover_result(tmp_path_factory: pytest.TempPathFactory):  # noqa: ANN201
+def hover_result(tmp_path_factory: pytest.TempPathFactory) -> ReplayResult:
     bag = tmp_path_factory.mktemp("replay") / "bag"
     write_sample_bag(bag, RECIPE, LAB)
     settings = dataclasses.replace(load_settings(shipped_config("replay.yaml")), window_s=HOVER_WINDOW)
     return replay(bag, load_config(LAB), settings)
 
 
-def by_sensor(result):  # noqa: ANN001, ANN201
+def by_sensor(result: ReplayResult) -> dict[str, PairResult]:
     return {p.pair.sensor: p for p in result.pairs}
 
 
-def test_known_gain_shows_as_the_gripper_iqr_ratio(hover_result) -> None:  # noqa: ANN001
+def test_known_gain_shows_as_the_gripper_iqr_ratio(hover_result: ReplayResult) -> None:
     pairs = by_sensor(hover_result)
     assert pairs["gripper"].metrics.iqr_ratio == pytest.approx(0.10, abs=0.03)
     assert pairs["line_e"].metrics.iqr_ratio == pytest.approx(0.0, abs=0.03)
     assert pairs["line_f"].metrics.iqr_ratio == pytest.approx(0.0, abs=0.03)
 
 
-def test_known_time_offset_is_found_on_every_pair(hover_result) -> None:  # noqa: ANN001
+def test_known_time_offset_is_found_on_every_pair(hover_result: ReplayResult) -> None:
     for pair in hover_result.pairs:
         assert pair.metrics.lag_s == pytest.approx(RECIPE.time_offset_s, abs=0.5e-3)
         assert pair.metrics.pearson_r > 0.95
 
 
-def test_noise_raises_the_measured_peak(hover_result) -> None:  # noqa: ANN001
+def test_noise_raises_the_measured_peak(hover_result: ReplayResult) -> None:
     for pair in hover_result.pairs:
         gain = 1.0 + next(s.vertical_gain_error for s in RECIPE.sensors if s.sensor == pair.pair.sensor)
         assert gain * 1.0 < 1.0 + pair.metrics.max_ratio < gain * 1.45
 
 
-def test_mounting_and_bias_are_removed(hover_result) -> None:  # noqa: ANN001
+def test_mounting_and_bias_are_removed(hover_result: ReplayResult) -> None:
     for pair in hover_result.pairs:
         t0, t1 = HOVER_WINDOW
         inside = (pair.measured.stamp_s > t0) & (pair.measured.stamp_s < t1)
         assert abs(np.mean(pair.measured.values[inside])) < 0.01
 
 
-def test_model_starts_in_hover_at_the_first_command(hover_result) -> None:  # noqa: ANN001
+def test_model_starts_in_hover_at_the_first_command(hover_result: ReplayResult) -> None:
     assert hover_result.prediction.time_s[0] == pytest.approx(1e-3)
     assert np.allclose(hover_result.prediction.rotor_speed_rads[0], hover_result.commands.speeds_rads[0])
 

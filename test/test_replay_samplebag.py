@@ -47,7 +47,8 @@ def test_same_seed_same_bytes_other_seed_other_bytes(tmp_path: Path) -> None:
 SHIPPED = Path(__file__).resolve().parent.parent / "bags" / "landing_synthetic"
 
 
-def test_the_command_regenerates_the_shipped_bag_bit_for_bit(tmp_path: Path, capsys) -> None:  # noqa: ANN001
+def test_the_command_regenerates_the_shipped_bag_bit_for_bit(tmp_path: Path,
+                                                             capsys: pytest.CaptureFixture[str]) -> None:
     from importlib.metadata import version
 
     # rosbags writes its name and version into the mcap header: another version writes other bytes
