@@ -104,10 +104,10 @@ class ParamSpec:
         """``value`` as this spec's Python type (lists -> tuples, array.array -> tuple)."""
         if self.kind.is_array and not isinstance(value, str):
             try:
-                return tuple(value)  # type: ignore[arg-type]
+                return tuple(value)  # type: ignore[arg-type]  # any iterable: the TypeError says if not
             except TypeError:
-                return value  # type: ignore[return-value]
-        return value  # type: ignore[return-value]
+                return value  # type: ignore[return-value]  # reason_to_reject refuses what is not a Value
+        return value  # type: ignore[return-value]  # as above
 
     def reason_to_reject(self, value: object) -> str | None:
         """Why ``value`` is not acceptable (one sentence naming the parameter), or None."""

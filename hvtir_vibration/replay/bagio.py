@@ -123,7 +123,7 @@ class BagReader:
         if self._reader is not None:
             self.topics: dict[str, str] = {c.topic: c.msgtype for c in self._reader.connections}
         else:
-            self.topics = dict(self._salvaged.topics)  # type: ignore[union-attr]
+            self.topics = dict(self._salvaged.topics)  # type: ignore[union-attr]  # no reader: _salvage's
         self._mounts: dict[str, conversions.SensorMount] | None = None
         if not self.topics or self.message_count == 0:
             self.close()
@@ -167,7 +167,7 @@ class BagReader:
     def message_count(self) -> int:
         if self._salvaged is not None:
             return self._salvaged.message_count
-        return int(self._reader.message_count)  # type: ignore[union-attr]
+        return int(self._reader.message_count)  # type: ignore[union-attr]  # a reader, or else salvaged
 
     def close(self) -> None:
         if self._reader is not None and self._reader.is_open:
