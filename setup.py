@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """ament_python package that is also a plain pip-installable Python package.
 
 On a ROS 2 machine ``colcon build`` installs the node executables under
@@ -34,7 +48,8 @@ setup(
         "mcap>=1.1",
     ],
     extras_require={
-        "test": ["pytest>=7", "ruff>=0.4"],
+        # mypy checks the core as pyproject.toml configures it on 1.17.1 and 2.4.1 (1.16 misses a type)
+        "test": ["pytest>=7", "ruff>=0.4", "mypy>=1.17", "types-PyYAML>=6.0"],
         "plot": ["matplotlib>=3.6"],
         # fleet runs on Dask (replay --workers / --scheduler); the fleet tests pass on 2024.1.1 and 2026.11.0
         "fleet": ["dask[distributed]>=2024.1.1"],

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Cost of one model_node timer tick (the ROS-free part) against its period, on one core.
 
 The model node advances the model to "now" every tick (200 Hz by default) and publishes
@@ -28,7 +42,7 @@ from hvtir_vibration import conversions
 from hvtir_vibration.cdr import imu_encoder, wrench_encoder
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.messages import rosbags_types, typestore
-from hvtir_vibration.model import HeldSpeeds, LandingProfile, VibrationModel, load_config
+from hvtir_vibration.model import HeldSpeeds, LandingProfile, ModelConfig, VibrationModel, load_config
 from hvtir_vibration.paths import shipped_config
 
 NS_PER_S = conversions.NS_PER_S
@@ -41,7 +55,7 @@ def jittery_ticks(period_ns: int, duration_s: float, rng: np.random.Generator) -
     return NS_PER_S + np.arange(1, count + 1) * period_ns + jitter.astype(np.int64)
 
 
-def stepper_ticks(config, ticks_ns: np.ndarray, profile: LandingProfile) -> list[float]:  # noqa: ANN001
+def stepper_ticks(config: ModelConfig, ticks_ns: np.ndarray, profile: LandingProfile) -> list[float]:
     stepper = ModelStepper(VibrationModel(config, dlpf_cfg=3), command_timeout_s=1.0)
     costs = []
     for now in ticks_ns:
@@ -53,7 +67,7 @@ def stepper_ticks(config, ticks_ns: np.ndarray, profile: LandingProfile) -> list
     return costs
 
 
-def per_sample_ticks(config, ticks_ns: np.ndarray, profile: LandingProfile, dt_ns: int) -> list[float]:  # noqa: ANN001
+def per_sample_ticks(config: ModelConfig, ticks_ns: np.ndarray, profile: LandingProfile, dt_ns: int) -> list[float]:
     model = VibrationModel(config, dlpf_cfg=3)
     origin, done, costs = int(ticks_ns[0]), 0, []
     for now in ticks_ns:

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Replay speed on a 60 s synthetic landing bag: 3 IMUs at 1 kHz, commands at 100 Hz.
 
 Prints, from the same run: the baselines (reading the bag's raw messages with rosbags;
@@ -14,7 +28,9 @@ import argparse
 import dataclasses
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
 
 from rosbags.rosbag2 import Reader
 
@@ -31,10 +47,11 @@ from hvtir_vibration.replay.run import relative_s, replay, replay_model, run_mod
 from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
 from hvtir_vibration.replay.settings import load_settings
 
+T = TypeVar("T")
 RECIPE = SampleBagRecipe(extra_hover_s=10.0, landing_hold_s=5.0, landing_ramp_s=30.0, landing_stopped_s=15.0)
 
 
-def timed(label: str, duration_s: float, action, repeat: int):  # noqa: ANN001, ANN201
+def timed(label: str, duration_s: float, action: Callable[[int], T], repeat: int) -> T:
     """Best wall time of ``repeat`` runs of ``action(attempt)``, printed; returns the last value."""
     best = float("inf")
     for attempt in range(repeat):

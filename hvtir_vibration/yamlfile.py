@@ -1,9 +1,23 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Reading the project's YAML files with one clear message when a file cannot be used."""
 from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TypeVar
 
 import yaml
 
@@ -12,8 +26,8 @@ from hvtir_vibration.errors import ConfigError, HvtirError
 T = TypeVar("T")
 
 
-def read_yaml(path: str | Path, what: str, error: type[HvtirError] = ConfigError) -> Any:
-    """The parsed contents of ``path``; ``error`` names ``what`` the file is and what is wrong."""
+def read_yaml(path: str | Path, what: str, error: type[HvtirError] = ConfigError) -> object:
+    """The parsed contents of ``path``, still to be checked; ``error`` names ``what`` the file is and what is wrong."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -27,7 +41,7 @@ def read_yaml(path: str | Path, what: str, error: type[HvtirError] = ConfigError
         raise error(f"{what} {path} is not valid YAML: {exc}") from None
 
 
-def load_yaml(path: str | Path, what: str, build: Callable[[Any], T]) -> T:
+def load_yaml(path: str | Path, what: str, build: Callable[[object], T]) -> T:
     """``build`` applied to the contents of ``path``; a ConfigError it raises is prefixed with the path."""
     data = read_yaml(path, what)
     try:

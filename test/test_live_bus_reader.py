@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Bus readers: each I2C bus's sensors polled on a thread of their own, handing batches on as they come."""
 from __future__ import annotations
 
@@ -8,6 +22,7 @@ from test_live_imu import Rig
 
 from hvtir_vibration.live.bus_reader import BusReader
 from hvtir_vibration.live.health import Level
+from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
 
 
 def _reader(rig: Rig, batches: list, bus: int = 1, period_s: float = 0.01) -> BusReader:
@@ -52,7 +67,7 @@ def test_the_thread_stops_when_asked_and_reports_a_bug_that_ended_it(tmp_path) -
     reader.stop()
     assert not reader.alive and reader.failure == ""
 
-    def broken(poller, batch) -> None:  # noqa: ANN001 - a bug in whoever takes the batches
+    def broken(poller: SensorPoller, batch: SensorBatch) -> None:  # a bug in whoever takes the batches
         raise RuntimeError("a bug")
 
     rig.pollers[0].open(rig.now)

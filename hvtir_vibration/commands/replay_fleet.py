@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The fleet half of ``replay``: a folder of bags or a glob, in this process or on Dask.
 
 Not a command of its own: ``replay`` hands over to :func:`run` when its argument names several
@@ -16,6 +30,11 @@ import argparse
 import sys
 from collections import Counter
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from hvtir_vibration.model import ModelConfig
+    from hvtir_vibration.replay.settings import ReplaySettings
 
 RESULTS = "results"
 
@@ -43,7 +62,7 @@ def default_out(target: Path) -> Path:
     return Path(f"replay_{target.resolve().name}") if target.is_dir() else Path("replay_fleet")
 
 
-def run(args: argparse.Namespace, bags: tuple[Path, ...], config, settings) -> int:  # noqa: ANN001
+def run(args: argparse.Namespace, bags: tuple[Path, ...], config: ModelConfig, settings: ReplaySettings) -> int:
     from hvtir_vibration.fleet.cache import ResultCache
     from hvtir_vibration.fleet.record import BagRecord
     from hvtir_vibration.fleet.replay import replay_fleet

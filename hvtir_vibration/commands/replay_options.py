@@ -1,11 +1,29 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The options that say how a bag is replayed, shared by ``replay`` and ``identify``: topics, pairs, windows."""
 from __future__ import annotations
 
 import argparse
 import dataclasses
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hvtir_vibration.paths import shipped_config
+
+if TYPE_CHECKING:
+    from hvtir_vibration.replay.settings import ReplaySettings
 
 DEFAULT_CONFIG = "hvtir_lab.yaml"
 
@@ -50,7 +68,7 @@ def add_settings_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--lowpass", type=float, metavar="HZ", help="extra low-pass on both signals, Hz")
 
 
-def replay_settings(args: argparse.Namespace):  # noqa: ANN201 - ReplaySettings
+def replay_settings(args: argparse.Namespace) -> ReplaySettings:
     """The settings file with the options of :func:`add_settings_arguments` over it."""
     from hvtir_vibration.mounting import Mounting
     from hvtir_vibration.replay.settings import load_settings

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """``simulate``: the reference landing scenario (MODEL.md section 6), summarised per output."""
 from __future__ import annotations
 
@@ -7,10 +21,15 @@ import json
 import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.paths import shipped_config
+
+if TYPE_CHECKING:
+    from hvtir_vibration.model import LandingProfile, ModelSamples
 
 DEFAULT_CONFIG = "hvtir_lab.yaml"
 
@@ -43,7 +62,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=None, metavar="DIR", help="also write DIR/simulation.csv")
 
 
-def summarise(time_s: np.ndarray, values: np.ndarray, name: str, unit: str,
+def summarise(time_s: FloatArray, values: FloatArray, name: str, unit: str,
               window_s: tuple[float, float]) -> OutputSummary:
     from hvtir_vibration.compare.metrics import quartiles, signed_peak
 
@@ -80,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def print_table(config_path: str, profile, summaries: list[OutputSummary]) -> None:  # noqa: ANN001
+def print_table(config_path: str, profile: LandingProfile, summaries: list[OutputSummary]) -> None:
     t0, t1 = profile.ramp_window_s
     print(f"{config_path}: landing, hover {profile.hover_speed_rads:.1f} rad/s, lift ramp {t0:g}-{t1:g} s, "
           f"{profile.duration_s:g} s in all (vibration = acceleration without gravity)")
@@ -92,7 +111,7 @@ def print_table(config_path: str, profile, summaries: list[OutputSummary]) -> No
               f"{s.iqr:>10.4f} {s.rms:>10.4f} {s.final:>10.4f}")
 
 
-def write_csv(path: Path, samples) -> None:  # noqa: ANN001 - ModelSamples
+def write_csv(path: Path, samples: ModelSamples) -> None:
     from hvtir_vibration.errors import HvtirError
 
     try:

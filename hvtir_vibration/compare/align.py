@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Putting the prediction on the measurement's time base, and finding the lag between them.
 
 Sign convention, used everywhere in ``compare``: a lag L > 0 means the measurement lags
@@ -11,13 +25,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.compare.errors import CompareError
 from hvtir_vibration.compare.metrics import pearson_r
 from hvtir_vibration.compare.series import checked_stamps, checked_values, sample_spacing_s
 from hvtir_vibration.errors import ConfigError
 
 
-def interpolate(t_pred_s: np.ndarray, pred: np.ndarray, t_meas_s: np.ndarray) -> np.ndarray:
+def interpolate(t_pred_s: FloatArray, pred: FloatArray, t_meas_s: FloatArray) -> FloatArray:
     """The prediction linearly interpolated at the measured times ``t_meas_s``.
 
     Measured times outside the prediction's span get nan (no extrapolation), so the
@@ -37,13 +52,13 @@ class LagEstimate:
     correlation: float
 
 
-def _lags_nearest_first(max_lag: int) -> np.ndarray:
+def _lags_nearest_first(max_lag: int) -> IntArray:
     """0, 1, −1, 2, −2, …: the argmax then prefers the smallest lag on a tie."""
     k = np.arange(1, max_lag + 1)
     return np.concatenate(([0], np.column_stack((k, -k)).ravel()))
 
 
-def _overlap_r(pred: np.ndarray, meas: np.ndarray, lag: int) -> float:
+def _overlap_r(pred: FloatArray, meas: FloatArray, lag: int) -> float:
     """Pearson r of pred[i] against meas[i + lag] over their finite overlap."""
     n = pred.size
     a = pred[: n - lag] if lag >= 0 else pred[-lag:]
@@ -54,7 +69,7 @@ def _overlap_r(pred: np.ndarray, meas: np.ndarray, lag: int) -> float:
     return pearson_r(a[finite], b[finite])
 
 
-def best_lag(stamp_s: np.ndarray, pred: np.ndarray, meas: np.ndarray, max_lag_s: float) -> LagEstimate:
+def best_lag(stamp_s: FloatArray, pred: FloatArray, meas: FloatArray, max_lag_s: float) -> LagEstimate:
     """The lag within ±``max_lag_s`` (s) that maximises the normalised cross-correlation.
 
     ``pred`` and ``meas`` are aligned at ``stamp_s`` (see :func:`interpolate`).  Both are

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Comparing named prediction/measurement pairs in one call (offline replay and reports).
 
 Per pair: the prediction is interpolated onto the measured times; optionally the best
@@ -13,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import BoolArray, FloatArray
 from hvtir_vibration.compare.align import best_lag, interpolate
 from hvtir_vibration.compare.metrics import PairMetrics, pair_metrics
 from hvtir_vibration.compare.series import Series, checked_window, occupied_window_mask
@@ -28,9 +43,9 @@ class AlignedPair:
     normalised cross-correlation (nan when no lag search was made).
     """
 
-    stamp_s: np.ndarray
-    pred: np.ndarray
-    meas: np.ndarray
+    stamp_s: FloatArray
+    pred: FloatArray
+    meas: FloatArray
     lag_s: float
     lag_correlation: float
 
@@ -77,7 +92,7 @@ class Comparator:
         keep = self._window(aligned.stamp_s)
         return pair_metrics(aligned.pred[keep], aligned.meas[keep], aligned.stamp_s[keep], lag_s=aligned.lag_s)
 
-    def _window(self, stamp_s: np.ndarray) -> np.ndarray:
+    def _window(self, stamp_s: FloatArray) -> BoolArray:
         if self.window_s is None:
             return np.ones(stamp_s.size, dtype=bool)
         return occupied_window_mask(stamp_s, self.window_s)

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Content keys: what a per-bag result depends on, as one SHA-256.
 
 A key covers the bag's bytes (every file of its folder, named relative to it: the same bag
@@ -13,7 +27,6 @@ import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -22,7 +35,7 @@ from hvtir_vibration import __version__
 _CHUNK_BYTES = 1 << 20
 
 
-def canonical(value: Any) -> Any:
+def canonical(value: object) -> object:
     """``value`` as plain JSON values that say exactly what it holds: dataclasses by type name and fields,
     arrays by shape and every element, floats exactly (JSON writes a float's shortest round-trip repr)."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
@@ -57,7 +70,7 @@ def bag_digest(bag: Path) -> str:
     return digest.hexdigest()
 
 
-def content_key(bag: Path, *inputs: Any) -> str:
+def content_key(bag: Path, *inputs: object) -> str:
     """The key of a job on ``bag`` with ``inputs`` (configs, settings) under this package version."""
     text = json.dumps([__version__, bag_digest(bag), canonical(list(inputs))], sort_keys=True, allow_nan=False)
     return hashlib.sha256(text.encode()).hexdigest()

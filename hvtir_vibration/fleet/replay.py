@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Fleet replay: many bags through ``replay.run.replay``, each once per content key.
 
 Each bag becomes a :class:`ReplayTask` (its path, key, config and settings: no open file, nothing
@@ -66,12 +80,13 @@ def replay_fleet(bags: Sequence[Path], config: ModelConfig, settings: ReplaySett
             try:
                 key = content_key(bag, config, settings)
             except OSError as exc:  # unreadable (permissions, a file vanishing): this bag fails, the others go on
-                records[slot] = BagRecord(str(bag), "", f"cannot read {bag}: {one_line(exc)}")
-                report(records[slot], "failed", 0.0)
+                failed = BagRecord(str(bag), "", f"cannot read {bag}: {one_line(exc)}")
+                records[slot] = failed
+                report(failed, "failed", 0.0)
                 continue
-            records[slot] = cache.load(key, str(bag))
-            if records[slot] is not None:
-                report(records[slot], "cached", 0.0)
+            cached = records[slot] = cache.load(key, str(bag))
+            if cached is not None:
+                report(cached, "cached", 0.0)
                 continue
             slots.append(slot)
             tasks.append(ReplayTask(bag, key, config, settings))

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """identify's model runs as Dask tasks: each landing goes to the cluster once, then every run is a task.
 
 The fit maps batches of (landing, config) runs: the scored start points, each Jacobian's
@@ -9,17 +23,18 @@ one-line reason, as it would in one process.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from hvtir_vibration.fleet.errors import FleetError
 from hvtir_vibration.fleet.runner import one_line
+from hvtir_vibration.identify.fit import Item, Result
 from hvtir_vibration.identify.problem import BagProblem
 
 if TYPE_CHECKING:
     from distributed import Client
 
 
-def _call(fn: Callable, *item: Any) -> Any:
+def _call(fn: Callable[[tuple[object, ...]], Result], *item: object) -> Result:
     return fn(tuple(item))
 
 
@@ -28,9 +43,9 @@ class ClusterMapper:
 
     def __init__(self, client: Client):
         self._client = client
-        self._scattered: dict[int, tuple[BagProblem, Any]] = {}  # id -> (the problem, kept alive; its future)
+        self._scattered: dict[int, tuple[BagProblem, object]] = {}  # id -> (the problem, kept alive; its future)
 
-    def _sent(self, part: Any) -> Any:
+    def _sent(self, part: object) -> object:
         if not isinstance(part, BagProblem):
             return part
         key = id(part)
@@ -38,9 +53,10 @@ class ClusterMapper:
             self._scattered[key] = (part, self._client.scatter(part, broadcast=True))
         return self._scattered[key][1]
 
-    def __call__(self, fn: Callable, items: Sequence) -> list:
+    def __call__(self, fn: Callable[[Item], Result], items: Sequence[Item]) -> list[Result]:
         futures = [self._client.submit(_call, fn, *(self._sent(p) for p in item), pure=False) for item in items]
         try:
-            return self._client.gather(futures)
+            results: list[Result] = self._client.gather(futures)
+            return results
         except Exception as exc:  # noqa: BLE001 - a worker's error, re-raised here as one line
             raise FleetError(f"a model run on the cluster failed: {one_line(exc)}") from None

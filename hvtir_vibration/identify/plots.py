@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """identify's figures (the ``plot`` extra): each bag's fit before and after, and the residuals' spectra.
 
 A fit that took the model's error out leaves residuals as flat as the sensor's noise; a
@@ -6,11 +20,13 @@ peak left in a spectrum is a mode the fitted parameters cannot reach.
 from __future__ import annotations
 
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 from scipy import signal
 
-from hvtir_vibration.identify.problem import PairFit
+from hvtir_vibration.arrays import FloatArray
+from hvtir_vibration.identify.problem import BagFit, PairFit
 from hvtir_vibration.identify.run import IdentifyResult
 from hvtir_vibration.replay.plots import pyplot, save_figure
 
@@ -24,7 +40,7 @@ def write_plots(result: IdentifyResult, out_dir: Path) -> list[Path]:
     return paths
 
 
-def _fit_figure(before, after, plt, path: Path) -> Path:  # noqa: ANN001 - BagFit, BagFit, pyplot
+def _fit_figure(before: BagFit, after: BagFit, plt: ModuleType, path: Path) -> Path:
     fig, axes = plt.subplots(len(before.pairs), 1, figsize=(10, 2.6 * len(before.pairs)), sharex=True, squeeze=False)
     for ax, nominal, fitted in zip(axes[:, 0], before.pairs, after.pairs):
         ax.plot(nominal.stamp_s, nominal.measured, lw=0.6, color="tab:orange", label="measured")
@@ -37,13 +53,14 @@ def _fit_figure(before, after, plt, path: Path) -> Path:  # noqa: ANN001 - BagFi
     return save_figure(fig, plt, path)
 
 
-def _spectrum(pair: PairFit) -> tuple[np.ndarray, np.ndarray]:
+def _spectrum(pair: PairFit) -> tuple[FloatArray, FloatArray]:
     rate = 1.0 / float(np.median(np.diff(pair.stamp_s)))
     residual = pair.measured - pair.predicted
-    return signal.welch(residual, fs=rate, nperseg=min(1024, residual.size))
+    spectrum: tuple[FloatArray, FloatArray] = signal.welch(residual, fs=rate, nperseg=min(1024, residual.size))
+    return spectrum
 
 
-def _spectra_figure(result: IdentifyResult, plt, path: Path) -> Path:  # noqa: ANN001 - pyplot
+def _spectra_figure(result: IdentifyResult, plt: ModuleType, path: Path) -> Path:
     sensors = [p.sensor for p in result.fit.nominal[0].pairs]
     fig, axes = plt.subplots(len(sensors), 1, figsize=(10, 2.6 * len(sensors)), sharex=True, squeeze=False)
     for index, (ax, sensor) in enumerate(zip(axes[:, 0], sensors)):

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """One landing bag as a least-squares problem: weighted time-domain residuals of a model config.
 
 The measurement is put through replay's own chain once (pairing, the bag's mountings,
@@ -17,12 +31,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import BoolArray, FloatArray
 from hvtir_vibration.compare import PairMetrics, Series, interpolate, low_pass, predicted_vibration
 from hvtir_vibration.compare.series import sample_spacing_s, window_mask
 from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model import ModelConfig, ModelSamples
-from hvtir_vibration.mpu6050.sensor_model import STANDARD_GRAVITY_MPS2, SensorModel
+from hvtir_vibration.mpu6050.ranges import STANDARD_GRAVITY_MPS2
+from hvtir_vibration.mpu6050.sensor_model import SensorModel
 from hvtir_vibration.replay.run import Landing, compare_landing, predict
 from hvtir_vibration.replay.settings import ReplaySettings
 
@@ -52,9 +68,9 @@ class PairData:
 
     sensor: str
     point: str
-    stamp_s: np.ndarray  # (K,) s after the first command, the whole record (the low-pass runs over it)
-    measured: np.ndarray  # (K,) m/s², vertical vibration, still bias removed, low-passed as replay does
-    in_window: np.ndarray  # (K,) bool: the compared samples
+    stamp_s: FloatArray  # (K,) s after the first command, the whole record (the low-pass runs over it)
+    measured: FloatArray  # (K,) m/s², vertical vibration, still bias removed, low-passed as replay does
+    in_window: BoolArray  # (K,) bool: the compared samples
     lag_s: float  # held at the nominal comparison's
     noise_mps2: float  # the residual's unit (accel_noise_mps2)
 
@@ -99,15 +115,15 @@ class PairFit:
     """One sensor's residual under one config: nuisances solved, in units of the sensor's noise."""
 
     sensor: str
-    stamp_s: np.ndarray  # (M,) the compared samples' times
-    measured: np.ndarray  # (M,) m/s²
-    predicted: np.ndarray  # (M,) m/s², gain * prediction + bias
+    stamp_s: FloatArray  # (M,) the compared samples' times
+    measured: FloatArray  # (M,) m/s²
+    predicted: FloatArray  # (M,) m/s², gain * prediction + bias
     gain: float
     bias_mps2: float
     noise_mps2: float  # the residual's unit
 
     @property
-    def residual(self) -> np.ndarray:
+    def residual(self) -> FloatArray:
         """(M,) (measured - predicted) / noise."""
         return (self.measured - self.predicted) / self.noise_mps2
 
@@ -124,7 +140,7 @@ class BagFit:
     pairs: tuple[PairFit, ...]
 
     @property
-    def residual(self) -> np.ndarray:
+    def residual(self) -> FloatArray:
         return np.concatenate([p.residual for p in self.pairs])
 
 

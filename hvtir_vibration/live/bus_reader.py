@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """One I2C bus's sensors read on a thread of their own (ROS-free; ``imu_node`` runs one per bus).
 
 A FIFO read blocks its caller for the bus time of its bytes: at 400 kHz about 1.6 ms for
@@ -17,8 +31,7 @@ import threading
 import time
 from collections.abc import Callable, Sequence
 
-import numpy as np
-
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
 
@@ -36,7 +49,7 @@ class BusReader:
     """
 
     def __init__(self, name: str, pollers: Sequence[SensorPoller], period_s: float, now_ns: Callable[[], int],
-                 to_ros_ns: Callable[[np.ndarray], np.ndarray], on_batch: OnBatch, temperature_period_s: float,
+                 to_ros_ns: Callable[[FloatArray], IntArray], on_batch: OnBatch, temperature_period_s: float,
                  before_poll: Callable[[], None] | None = None):
         self.name = name
         self._before_poll = before_poll

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Samples handed from a publishing node to a consumer in the same process, without DDS."""
 from __future__ import annotations
 
@@ -5,6 +19,8 @@ import threading
 from collections import deque
 
 import numpy as np
+
+from hvtir_vibration.arrays import FloatArray, IntArray
 
 
 class HandedSamples:
@@ -19,15 +35,15 @@ class HandedSamples:
         self.depth = depth
         self.dropped = 0
         self._lock = threading.Lock()
-        self._stamps: deque[np.ndarray] = deque()
-        self._values: deque[np.ndarray] = deque()
+        self._stamps: deque[IntArray] = deque()
+        self._values: deque[FloatArray] = deque()
         self._count = 0
 
-    def put(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+    def put(self, stamps_ns: IntArray, values: FloatArray) -> None:
         with self._lock:
             self._put(np.array(stamps_ns, dtype=np.int64), np.array(values, dtype=float))
 
-    def _put(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+    def _put(self, stamps_ns: IntArray, values: FloatArray) -> None:
         self._stamps.append(stamps_ns)
         self._values.append(values)
         self._count += len(stamps_ns)
@@ -45,7 +61,7 @@ class HandedSamples:
                 self._count -= excess
                 self.dropped += excess
 
-    def take_all(self) -> tuple[np.ndarray, np.ndarray] | None:
+    def take_all(self) -> tuple[IntArray, FloatArray] | None:
         """(stamps (K,) ns, values (K, n)) of every sample held, oldest first; None when empty."""
         with self._lock:
             if not self._stamps:

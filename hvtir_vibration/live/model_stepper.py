@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The model node's catch-up stepper: every grid sample up to "now", exactly once.
 
 Each timer tick calls :meth:`ModelStepper.tick` with the node clock's time; the stepper
@@ -35,6 +49,7 @@ from enum import Enum
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.health import FreshnessMonitor, Level, Status
@@ -52,7 +67,7 @@ class Restart(Enum):
 class StepBatch:
     """The grid samples of one tick; ``stamps_ns`` (K,) int64 are their ROS times."""
 
-    stamps_ns: np.ndarray
+    stamps_ns: IntArray
     samples: ModelSamples
     restart: Restart | None = None
 
@@ -63,7 +78,7 @@ class StepBatch:
 @dataclass(frozen=True)
 class _Command:
     at_ns: int  # ROS time it takes effect from: its stamp, or its arrival
-    speeds_rads: np.ndarray
+    speeds_rads: FloatArray
 
 
 @dataclass(frozen=True)
@@ -108,7 +123,7 @@ class ModelStepper:
         self.published = 0
 
     # -- inputs ------------------------------------------------------------------------
-    def on_command(self, now_ns: int, speeds_rads: np.ndarray, stamp_ns: int = 0) -> None:
+    def on_command(self, now_ns: int, speeds_rads: FloatArray, stamp_ns: int = 0) -> None:
         """A validated rotor command (rad/s, ROTORS order) stamped ``stamp_ns`` (0: none) that arrived at ``now_ns``."""
         self.commands.mark(now_ns)
         effective = int(stamp_ns) if 0 < stamp_ns <= now_ns else int(now_ns)
@@ -118,7 +133,7 @@ class ModelStepper:
         self._pending.append(_Contact(int(now_ns), gripper, bool(engaged)))
 
     @property
-    def held_speeds_rads(self) -> np.ndarray:
+    def held_speeds_rads(self) -> FloatArray:
         return self._held.speeds_rads.copy()
 
     @property
@@ -157,11 +172,13 @@ class ModelStepper:
         self._keep_checkpoint()
         samples = ModelSamples.concatenate(parts)
         first = self._steps - len(samples) + 1
+        assert self._origin_ns is not None  # grid_ns is not None
         stamps = self._origin_ns + (first + np.arange(len(samples), dtype=np.int64)) * self.dt_ns
         self.published += len(samples)
         return StepBatch(stamps, samples)
 
     def _advance_to(self, t_ns: int) -> ModelSamples:
+        assert self._origin_ns is not None  # set by the first _restart, before any step
         steps = max(0, (t_ns - self._origin_ns) // self.dt_ns - self._steps)
         samples = self.model.advance(steps, self._held)
         self._steps += steps
@@ -205,7 +222,7 @@ class ModelStepper:
         else:
             self.model.set_contact(event.gripper, event.engaged)
 
-    def _apply_all_pending(self, now_ns: int) -> np.ndarray:
+    def _apply_all_pending(self, now_ns: int) -> FloatArray:
         """Apply every input that has arrived (there is no grid to place them on yet)."""
         due = sorted((e for e in self._pending if e.at_ns <= now_ns), key=lambda e: e.at_ns)
         self._pending = [e for e in self._pending if e.at_ns > now_ns]
@@ -213,7 +230,7 @@ class ModelStepper:
             self._apply(event)
         return self._held.speeds_rads
 
-    def _restart(self, now_ns: int, reason: Restart, speeds_rads: np.ndarray) -> StepBatch:
+    def _restart(self, now_ns: int, reason: Restart, speeds_rads: FloatArray) -> StepBatch:
         """Steady state at ``speeds_rads`` on a grid whose origin is the grid point at or before now."""
         self._origin_ns = now_ns - now_ns % self.dt_ns
         self._steps = 0

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The observer node's logic without rclpy: the contact force observer stepped to ROS time.
 
 Its inputs come from a :class:`ModelStepper` of the nominal model, so commands, contacts,
@@ -15,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart
 from hvtir_vibration.live.specs.common import MountedSensor
@@ -26,7 +41,7 @@ from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
 class ObserverBatch:
     """Estimates at grid stamps (K,) ns of ROS time."""
 
-    stamps_ns: np.ndarray
+    stamps_ns: IntArray
     estimates: ObserverSamples
     restart: Restart | None = None
 
@@ -49,7 +64,7 @@ class ObserverStepper:
         self.late = {i.sensor: 0 for i in self.inputs}
         self.received = {i.sensor: 0 for i in self.inputs}
 
-    def add_measured(self, sensor: str, stamps_ns: np.ndarray, accel_mps2: np.ndarray) -> None:
+    def add_measured(self, sensor: str, stamps_ns: IntArray, accel_mps2: FloatArray) -> None:
         """A burst of sensor ``sensor``'s samples: stamps (K,) ns, specific force (K, 3) in its frame."""
         spec = next(i for i in self.inputs if i.sensor == sensor)
         stamps = np.asarray(stamps_ns, dtype=np.int64)

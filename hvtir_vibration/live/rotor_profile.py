@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The rotor-speed command source: the MODEL.md §6 landing profile or a profile file, played in time.
 
 A profile file is CSV with a header ``time_s,rotor_a,rotor_b,rotor_c,rotor_d`` (s, rad/s),
@@ -15,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.conversions import NS_PER_S, seconds_to_ns
 from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.model import CommandTrack, SpeedSchedule
@@ -86,9 +101,10 @@ class ProfilePlayer:
             return math.fmod(t, self.duration_s)
         return min(t, self.duration_s)
 
-    def speeds_at(self, now_ns: int) -> np.ndarray:
+    def speeds_at(self, now_ns: int) -> FloatArray:
         t = max(0.0, self.profile_time_s(now_ns))
-        return np.asarray(self.schedule.speeds_at(np.array([t])), dtype=float)[0]
+        speeds: FloatArray = np.asarray(self.schedule.speeds_at(np.array([t])), dtype=float)[0]
+        return speeds
 
     def finished(self, now_ns: int) -> bool:
         return not self.clock.loop and self.profile_time_s(now_ns) >= self.duration_s

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Natural modes and static equilibria of the assembled system (the ``modes`` command)."""
 from __future__ import annotations
 
@@ -7,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.model.config import GRIPPERS, ModelConfig
 from hvtir_vibration.model.elements import dof_index
 from hvtir_vibration.model.equilibrium import static_displacement
@@ -46,7 +61,7 @@ def natural_modes(system: ContinuousSystem) -> list[Mode]:
     return modes
 
 
-def static_state(config: ModelConfig, system: ContinuousSystem, speeds_rads: np.ndarray) -> StaticState:
+def static_state(config: ModelConfig, system: ContinuousSystem, speeds_rads: FloatArray) -> StaticState:
     u = static_input_rows(config.rotors, config.gravity, np.asarray(speeds_rads, float)[None, :])[0]
     x = static_displacement(system, u)
     structure = system.structure

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The model's parameters (MODEL.md sections 1-4) as frozen dataclasses, loaded from YAML.
 
 SI units throughout: kg, m, s, N, rad; the unit of each key is in its comment and in the
@@ -9,7 +23,6 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import yaml
 
@@ -148,7 +161,7 @@ class ModelConfig:
             raise ConfigError("line.contact_positions: gripper e must come before gripper f")
 
 
-def config_from_dict(data: Any) -> ModelConfig:
+def config_from_dict(data: object) -> ModelConfig:
     return build(ModelConfig, data)
 
 
@@ -157,7 +170,7 @@ def load_config(path: str | Path) -> ModelConfig:
     return load_yaml(path, "model config", config_from_dict)
 
 
-def _plain(value: Any) -> Any:
+def _plain(value: object) -> object:
     if isinstance(value, dict):
         return {k: _plain(v) for k, v in value.items()}
     if isinstance(value, (tuple, list)):

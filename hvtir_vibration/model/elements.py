@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Points, spring-damper elements and the assembly of M, C, K from a list of them.
 
 A *point* is a linear combination of degrees of freedom (a body attachment point is
@@ -12,6 +26,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from hvtir_vibration.arrays import FloatArray
 
 
 @dataclass(frozen=True)
@@ -37,7 +53,7 @@ class Point:
     def combine(cls, weighted: Mapping[str, float]) -> Point:
         return cls(tuple((name, float(w)) for name, w in weighted.items() if w != 0.0))
 
-    def row(self, index: Mapping[str, int]) -> np.ndarray:
+    def row(self, index: Mapping[str, int]) -> FloatArray:
         """The point as a row vector over the DOFs of ``index``."""
         row = np.zeros(len(index))
         for name, weight in self.terms:
@@ -63,7 +79,7 @@ class Element:
     damping: float
     switch: str | None = None
 
-    def difference_row(self, index: Mapping[str, int]) -> np.ndarray:
+    def difference_row(self, index: Mapping[str, int]) -> FloatArray:
         return self.p.row(index) - self.p_prime.row(index)
 
 
@@ -72,9 +88,9 @@ class Assembly:
     """Mass, damping and stiffness matrices over ``dofs`` (in that order)."""
 
     dofs: tuple[Dof, ...]
-    mass: np.ndarray = field(repr=False)
-    damping: np.ndarray = field(repr=False)
-    stiffness: np.ndarray = field(repr=False)
+    mass: FloatArray = field(repr=False)
+    damping: FloatArray = field(repr=False)
+    stiffness: FloatArray = field(repr=False)
 
 
 def dof_index(dofs: Sequence[Dof]) -> dict[str, int]:

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Rotor speeds -> the force inputs of the state space (MODEL.md section 4).
 
 Per rotor i: lift F_i = C_F rho n_i^2 D_p^4 with n_i = omega_i / 2 pi, plus the unbalance
@@ -10,41 +24,43 @@ import math
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.model.config import ROTORS, RotorConfig
 
 ROTOR_COUNT = len(ROTORS)
 
 
-def lift(config: RotorConfig, speed_rads: np.ndarray) -> np.ndarray:
+def lift(config: RotorConfig, speed_rads: FloatArray) -> FloatArray:
     """N, lift of rotors turning at ``speed_rads`` (rad/s)."""
     revs = np.asarray(speed_rads) / (2.0 * math.pi)
     return config.lift_per_rev2 * revs**2
 
 
-def unbalance_amplitude(config: RotorConfig, speed_rads: np.ndarray) -> np.ndarray:
+def unbalance_amplitude(config: RotorConfig, speed_rads: FloatArray) -> FloatArray:
     """N, amplitude of the unbalance of rotors turning at ``speed_rads``: it fades with the square of the speed."""
     ratio = np.asarray(speed_rads) / config.hover_speed
     return config.unbalance_amplitude * ratio**2
 
 
-def unbalance(config: RotorConfig, speed_rads: np.ndarray, phase_rad: np.ndarray) -> np.ndarray:
+def unbalance(config: RotorConfig, speed_rads: FloatArray, phase_rad: FloatArray) -> FloatArray:
     """N, vertical unbalance force."""
     return unbalance_amplitude(config, speed_rads) * np.cos(phase_rad)
 
 
-def unbalance_regressor(config: RotorConfig, speed_rads: np.ndarray, phase_rad: np.ndarray) -> np.ndarray:
+def unbalance_regressor(config: RotorConfig, speed_rads: FloatArray, phase_rad: FloatArray) -> FloatArray:
     """N, (..., 4, 2): per rotor, the unbalance in phase and in quadrature, A (omega / omega_hover)^2 [cos, sin].
 
     An error (a, b) in the unbalance's amplitude and phase is a rotor force error of
     ``regressor @ [a, b]``: a true unbalance of (1 + a) times the model's, or one turned
     by atan(b / (1 + a)), is the model's plus that.
     """
-    amplitude = unbalance_amplitude(config, speed_rads)[..., None]
+    amplitude: FloatArray = unbalance_amplitude(config, speed_rads)[..., None]
     phase = np.asarray(phase_rad)[..., None]
-    return amplitude * np.concatenate([np.cos(phase), np.sin(phase)], axis=-1)
+    regressor: FloatArray = amplitude * np.concatenate([np.cos(phase), np.sin(phase)], axis=-1)
+    return regressor
 
 
-def integrate_phase(phase0: np.ndarray, speed0: np.ndarray, speeds: np.ndarray, dt: float) -> np.ndarray:
+def integrate_phase(phase0: FloatArray, speed0: FloatArray, speeds: FloatArray, dt: float) -> FloatArray:
     """rad, rotor phases at each row of ``speeds`` (K, 4), trapezoidal from (phase0, speed0).
 
     Exact when the speed is linear between grid samples, which is how the grid carries it.
@@ -53,16 +69,16 @@ def integrate_phase(phase0: np.ndarray, speed0: np.ndarray, speeds: np.ndarray, 
     return phase0 + (0.5 * dt) * (before + speeds).cumsum(axis=0)
 
 
-def input_rows(config: RotorConfig, gravity: float, speeds: np.ndarray, phases: np.ndarray) -> np.ndarray:
+def input_rows(config: RotorConfig, gravity: float, speeds: FloatArray, phases: FloatArray) -> FloatArray:
     """State-space inputs u (K, 5): rotor forces a..d in N, then g in m/s^2."""
     forces = lift(config, speeds) + unbalance(config, speeds, phases)
     return _with_gravity(forces, gravity)
 
 
-def static_input_rows(config: RotorConfig, gravity: float, speeds: np.ndarray) -> np.ndarray:
+def static_input_rows(config: RotorConfig, gravity: float, speeds: FloatArray) -> FloatArray:
     """Inputs u (K, 5) of lift and gravity alone, for static equilibria."""
     return _with_gravity(lift(config, speeds), gravity)
 
 
-def _with_gravity(forces: np.ndarray, gravity: float) -> np.ndarray:
+def _with_gravity(forces: FloatArray, gravity: float) -> FloatArray:
     return np.column_stack([forces, np.full(forces.shape[0], gravity)])

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The reference landing scenario (MODEL.md section 6, paper Fig. 11).
 
 Hover for ``hold_s``, then the lift falls linearly to zero over ``ramp_s``
@@ -10,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model.inputs import ROTOR_COUNT
 
@@ -35,11 +50,11 @@ class LandingProfile:
     def ramp_window_s(self) -> tuple[float, float]:
         return self.hold_s, self.hold_s + self.ramp_s
 
-    def lift_fraction(self, time_s: np.ndarray) -> np.ndarray:
+    def lift_fraction(self, time_s: FloatArray) -> FloatArray:
         """Lift as a fraction of hover lift: 1, then linearly down to 0, then 0."""
         ramp = np.clip((np.asarray(time_s, dtype=float) - self.hold_s) / self.ramp_s, 0.0, 1.0)
         return 1.0 - ramp
 
-    def speeds_at(self, time_s: np.ndarray) -> np.ndarray:
+    def speeds_at(self, time_s: FloatArray) -> FloatArray:
         speed = self.hover_speed_rads * np.sqrt(self.lift_fraction(time_s))
         return np.repeat(speed[:, None], ROTOR_COUNT, axis=1)

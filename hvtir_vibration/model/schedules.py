@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Rotor speed schedules: what the model is told the rotors do between grid samples.
 
 A schedule maps grid times (s) to rotor speeds (rad/s), shape (K,) -> (K, 4).  Live nodes
@@ -11,17 +25,18 @@ from typing import Literal, Protocol
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model.inputs import ROTOR_COUNT
 
 
 class SpeedSchedule(Protocol):
-    def speeds_at(self, time_s: np.ndarray) -> np.ndarray:
+    def speeds_at(self, time_s: FloatArray) -> FloatArray:
         """rad/s, (K, 4) for grid times (K,)."""
         ...
 
 
-def as_rotor_speeds(speeds: np.ndarray | list[float]) -> np.ndarray:
+def as_rotor_speeds(speeds: FloatArray | list[float]) -> FloatArray:
     """Validate one command of four rotor speeds: finite, not negative."""
     speeds = np.asarray(speeds, dtype=float)
     if speeds.shape != (ROTOR_COUNT,):
@@ -35,12 +50,12 @@ def as_rotor_speeds(speeds: np.ndarray | list[float]) -> np.ndarray:
 class HeldSpeeds:
     """One command held for all time (the live case between two commands)."""
 
-    speeds_rads: np.ndarray
+    speeds_rads: FloatArray
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "speeds_rads", as_rotor_speeds(self.speeds_rads))
 
-    def speeds_at(self, time_s: np.ndarray) -> np.ndarray:
+    def speeds_at(self, time_s: FloatArray) -> FloatArray:
         return np.broadcast_to(self.speeds_rads, (len(time_s), ROTOR_COUNT)).copy()
 
 
@@ -48,8 +63,8 @@ class HeldSpeeds:
 class CommandTrack:
     """Stamped commands (s, rad/s); before the first stamp the first command holds."""
 
-    time_s: np.ndarray
-    speeds_rads: np.ndarray = field(repr=False)
+    time_s: FloatArray
+    speeds_rads: FloatArray = field(repr=False)
     interpolation: Literal["hold", "linear"] = "hold"
 
     def __post_init__(self) -> None:
@@ -66,7 +81,7 @@ class CommandTrack:
         object.__setattr__(self, "time_s", t)
         object.__setattr__(self, "speeds_rads", w)
 
-    def speeds_at(self, time_s: np.ndarray) -> np.ndarray:
+    def speeds_at(self, time_s: FloatArray) -> FloatArray:
         time_s = np.asarray(time_s, dtype=float)
         if self.interpolation == "linear":
             return np.column_stack(

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Continuous state space of a structure for one set of engaged contacts.
 
 M x'' + C x' + K x = B u, state [x, x'], input u = [rotor forces (N) in ROTORS order, g].
@@ -11,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.model.config import ROTORS
 from hvtir_vibration.model.elements import Assembly, Point, assemble, dof_index
 from hvtir_vibration.model.structure import Structure
@@ -26,18 +41,18 @@ class ContinuousSystem:
     structure: Structure
     engaged: frozenset[str]
     assembly: Assembly = field(repr=False)
-    input_matrix: np.ndarray = field(repr=False)  # B over DOFs, (n, m)
-    a: np.ndarray = field(repr=False)  # (2n, 2n)
-    b: np.ndarray = field(repr=False)  # (2n, m)
-    c: np.ndarray = field(repr=False)  # (p, 2n)
-    d: np.ndarray = field(repr=False)  # (p, m)
+    input_matrix: FloatArray = field(repr=False)  # B over DOFs, (n, m)
+    a: FloatArray = field(repr=False)  # (2n, 2n)
+    b: FloatArray = field(repr=False)  # (2n, m)
+    c: FloatArray = field(repr=False)  # (p, 2n)
+    d: FloatArray = field(repr=False)  # (p, m)
 
     @property
     def dof_count(self) -> int:
         return len(self.assembly.dofs)
 
 
-def input_matrix(structure: Structure) -> np.ndarray:
+def input_matrix(structure: Structure) -> FloatArray:
     index = dof_index(structure.dofs)
     columns = [point.row(index) for point in structure.rotor_points]
     columns.append(np.array([-dof.inertia if dof.translational else 0.0 for dof in structure.dofs]))
@@ -66,7 +81,7 @@ def continuous_system(structure: Structure, engaged: frozenset[str]) -> Continuo
     return ContinuousSystem(structure, frozenset(engaged), asm, b_dof, a, b, np.array(c_rows), d)
 
 
-def _input_columns(structure: Structure, asm: Assembly, b_dof: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _input_columns(structure: Structure, asm: Assembly, b_dof: FloatArray) -> tuple[FloatArray, FloatArray]:
     """(B (2n, r), D (p, r)) of generalised input forces ``b_dof`` (n, r): accelerations feel
     them at once, element forces do not."""
     n = len(structure.dofs)
@@ -77,7 +92,7 @@ def _input_columns(structure: Structure, asm: Assembly, b_dof: np.ndarray) -> tu
     return b, np.array(d_rows).reshape(len(d_rows), b.shape[1])
 
 
-def point_force_inputs(system: ContinuousSystem, points: Sequence[Point]) -> tuple[np.ndarray, np.ndarray]:
+def point_force_inputs(system: ContinuousSystem, points: Sequence[Point]) -> tuple[FloatArray, FloatArray]:
     """(B columns (2n, r), D columns (p, r)) of vertical forces (N, up) applied at ``points``.
 
     Extra inputs of ``system`` for forces the model does not know (an observer's

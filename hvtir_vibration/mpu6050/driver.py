@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The MPU6050 driver: init, configuration, burst and FIFO reads, fault recovery.
 
 It follows the register map (RM-MPU-6000A rev 4.2) and the Linux kernel's inv_mpu6050
@@ -18,6 +32,7 @@ from types import TracebackType
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.mpu6050.config import Mpu6050Config
 from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError, Mpu6050Error, NoDataError, WrongDeviceError
 from hvtir_vibration.mpu6050.link import I2cLink, SmbusLike, TransferInterrupted
@@ -314,7 +329,7 @@ class Mpu6050:
         )
         self._pending_lost += increments.get("lost_samples", 0)
 
-    def _batch(self, stamps: np.ndarray, accel: np.ndarray, gyro: np.ndarray | None) -> FifoBatch:
+    def _batch(self, stamps: FloatArray, accel: FloatArray, gyro: FloatArray | None) -> FifoBatch:
         if gyro is None and self._config.fifo_gyro:
             gyro = np.empty((0, 3))
         lost, self._pending_lost = self._pending_lost, 0

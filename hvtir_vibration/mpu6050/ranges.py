@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Full-scale ranges and their sensitivities (register map, registers 27 and 28).
 
 The driver, the emulator and the sensor model all convert with these functions, so the
@@ -10,6 +24,7 @@ import math
 
 import numpy as np
 
+from hvtir_vibration.arrays import CountArray, FloatArray
 from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError
 
 STANDARD_GRAVITY_MPS2 = 9.80665
@@ -56,7 +71,7 @@ def gyro_rads_per_lsb(range_dps: float) -> float:
     return math.radians(1.0) / _GYRO[_select(_GYRO, range_dps, "gyro_range_dps")]
 
 
-def to_counts(values: np.ndarray, unit_per_lsb: float) -> np.ndarray:
+def to_counts(values: FloatArray, unit_per_lsb: float) -> CountArray:
     """Quantise to the nearest LSB and saturate like the 16-bit ADC."""
     counts = np.rint(np.asarray(values, dtype=float) / unit_per_lsb)
     return np.clip(counts, -32768, 32767).astype(np.int16)

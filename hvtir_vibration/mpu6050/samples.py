@@ -1,11 +1,24 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """What the driver returns: one sample, a FIFO batch, and its fault counters."""
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-import numpy as np
-
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.mpu6050.arrays import read_only
 from hvtir_vibration.mpu6050.link import LinkFaults
 
@@ -19,8 +32,8 @@ class ImuSample:
     """
 
     stamp_s: float
-    accel_mps2: np.ndarray
-    gyro_rads: np.ndarray
+    accel_mps2: FloatArray
+    gyro_rads: FloatArray
     temperature_c: float
 
     def __post_init__(self) -> None:
@@ -37,9 +50,9 @@ class FifoBatch:
     is None when the FIFO holds the accelerometer only.
     """
 
-    stamp_s: np.ndarray
-    accel_mps2: np.ndarray
-    gyro_rads: np.ndarray | None
+    stamp_s: FloatArray
+    accel_mps2: FloatArray
+    gyro_rads: FloatArray | None
     lost_samples: int = 0
 
     def __post_init__(self) -> None:

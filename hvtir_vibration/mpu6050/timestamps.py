@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Stamps for FIFO samples on the chip's own sample clock, from polled read times.
 
 The FIFO holds no time, and the chip's oscillator runs up to a few per cent off its
@@ -21,6 +35,7 @@ from collections import deque
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError
 
 
@@ -79,7 +94,7 @@ class SampleClock:
         quiet_s = self.quiet_for_s(now_s)
         return max(0, math.floor(quiet_s / self._period_s)) if math.isfinite(quiet_s) else 0
 
-    def stamp(self, count: int, read_start_s: float, read_end_s: float) -> np.ndarray:
+    def stamp(self, count: int, read_start_s: float, read_end_s: float) -> FloatArray:
         """Stamps (s) of ``count`` samples whose FIFO count latched within [read_start, read_end]."""
         if count <= 0:
             return np.empty(0)

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """comparator_node: predicted against measured vibration per sensor pair, streamed as metrics.
 
 Subscribes (best effort, as sensor data, so any publisher is heard): ``hvtir/model/<point>/imu``
@@ -14,6 +28,8 @@ from __future__ import annotations
 import math
 import threading
 import time
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
@@ -33,6 +49,13 @@ from hvtir_vibration.nodes.runtime import (
     on_dynamic_change, polled_commands, polled_subscription, publisher, spin, take_commands,
 )
 
+if TYPE_CHECKING:
+    from rclpy.publisher import Publisher
+    from typing_extensions import Unpack  # typing's own from Python 3.11
+
+    from hvtir_vibration.messages import Float64MultiArrayLike
+    from hvtir_vibration.nodes.runtime import NodeOptions
+
 NODE_NAME = "comparator_node"
 #: One pair's streams are taken and paired this often (s), the pairs in turn: short runs,
 #: since the sample clock's thread also runs the model tick (5 ms; this is a multiple, so
@@ -45,7 +68,7 @@ _SHOWN = ("max_pred", "max_meas", "max_ratio", "iqr_pred", "iqr_meas", "iqr_rati
 
 class _PairIo:
     def __init__(self, pair: LivePair, compared: MountedSensor, predicted: ImuInput, measured: ImuInput,
-                 metrics, landing):  # noqa: ANN001 - rclpy publishers
+                 metrics: Publisher, landing: Publisher):
         self.pair = pair
         self.compared = compared
         self.predicted = predicted
@@ -57,7 +80,7 @@ class _PairIo:
 
 
 class ComparatorNode(Node):
-    def __init__(self, **node_options):  # noqa: ANN003 - rclpy Node keyword options
+    def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         settings = comparator_node_settings(declare(self, COMPARATOR_NODE))
         self.settings = settings
@@ -165,7 +188,7 @@ class ComparatorNode(Node):
             f"RMSE {m.rmse:.4f} m/s², lag {m.lag_s * 1e3:.1f} ms, {ratios}"
         )
 
-    def _array(self, reports: dict[str, WindowReport | None]):  # noqa: ANN202 - rclpy Float64MultiArray
+    def _array(self, reports: Mapping[str, WindowReport | None]) -> Float64MultiArrayLike:
         return conversions.labelled_array(self._types, self._labels, metric_values(reports))
 
     def _report(self) -> None:

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """imu_node: N MPU6050s (or emulated ones) published as REP 145 ``data_raw`` with FIFO stamps.
 
 Per sensor: ``hvtir/imu/<name>/data_raw`` (Imu) and ``hvtir/imu/<name>/temperature``
@@ -14,6 +28,7 @@ from __future__ import annotations
 import functools
 import time
 from collections.abc import Callable, Generator
+from typing import TYPE_CHECKING
 
 import numpy as np
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
@@ -25,6 +40,7 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from hvtir_vibration import conversions, topics
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.cdr import imu_encoder
 from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.live.bus_reader import BusReader
@@ -42,13 +58,19 @@ from hvtir_vibration.nodes.runtime import (
     polled_commands, publisher, sensor_publisher, spin, take_commands,
 )
 
+if TYPE_CHECKING:
+    from rclpy.publisher import Publisher
+    from typing_extensions import Unpack  # typing's own from Python 3.11
+
+    from hvtir_vibration.nodes.runtime import NodeOptions
+
 NODE_NAME = "imu_node"
 #: Wait for the calibration samples at most this many times their nominal duration (plus 1 s).
 CALIBRATION_PATIENCE = 3.0
 
 
 class _SensorIo:
-    def __init__(self, poller: SensorPoller, data: EncodedStream, temperature):  # noqa: ANN001 - rclpy publisher
+    def __init__(self, poller: SensorPoller, data: EncodedStream, temperature: Publisher):
         self.poller = poller
         self.data = data
         self.temperature = temperature
@@ -68,7 +90,7 @@ class _Until:
 
 
 class ImuNode(Node):
-    def __init__(self, **node_options):  # noqa: ANN003 - rclpy Node keyword options
+    def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         node_values = declare(self, IMU_NODE)
         values = dict(node_values)
@@ -139,7 +161,7 @@ class ImuNode(Node):
     # -- sources -------------------------------------------------------------------------
     def _sources(self, settings: ImuNodeSettings) -> tuple[dict[str, Callable[[], Mpu6050]], Callable]:
         if not settings.simulated:
-            def to_ros_ns(stamp_s: np.ndarray) -> np.ndarray:
+            def to_ros_ns(stamp_s: FloatArray) -> IntArray:
                 # driver stamps are time.monotonic(): shift them by the present ROS-minus-monotonic offset
                 offset_ns = now_ns(self) - time.monotonic_ns()
                 return conversions.seconds_to_ns_array(stamp_s) + offset_ns

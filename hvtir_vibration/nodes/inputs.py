@@ -1,15 +1,34 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """A 1 kHz sensor_msgs/Imu stream taken in bulk, from a polled subscription or handed over in process."""
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.cdr import ImuDecoder
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.handed import HandedSamples
 from hvtir_vibration.live.health import DelayMeter, FreshnessMonitor
 from hvtir_vibration.nodes.runtime import take_all
+
+if TYPE_CHECKING:
+    from rclpy.subscription import Subscription
 
 
 class ImuInput:
@@ -19,7 +38,7 @@ class ImuInput:
     of the same process hands over (``runtime.connect_in_process``).
     """
 
-    def __init__(self, subscription, timeout_s: float):  # noqa: ANN001 - rclpy Subscription
+    def __init__(self, subscription: Subscription, timeout_s: float):
         self.subscription = subscription
         self.handed: HandedSamples | None = None
         self.decoder = ImuDecoder()
@@ -38,7 +57,7 @@ class ImuInput:
     def dropped(self) -> int:
         return 0 if self.handed is None else self.handed.dropped
 
-    def take(self, now: int) -> tuple[np.ndarray, np.ndarray] | None:
+    def take(self, now: int) -> tuple[IntArray, FloatArray] | None:
         """(stamps ns, specific force (K, 3)) of every queued message; bad and non-finite ones are counted, left out."""
         taken = self._take_handed() if self.handed is not None else self._take_polled()
         if taken is None:
@@ -49,7 +68,7 @@ class ImuInput:
         self.rejected += int(np.count_nonzero(~finite))
         return stamps[finite], accel[finite]
 
-    def _take_handed(self) -> tuple[np.ndarray, np.ndarray] | None:
+    def _take_handed(self) -> tuple[IntArray, FloatArray] | None:
         taken = self.handed.take_all()  # type: ignore[union-attr]
         if taken is None:
             return None
@@ -57,7 +76,7 @@ class ImuInput:
         self.delay.add((time.time_ns() - stamps) / NS_PER_S)  # system clock, as the DDS take's
         return stamps, values[:, :3]
 
-    def _take_polled(self) -> tuple[np.ndarray, np.ndarray] | None:
+    def _take_polled(self) -> tuple[IntArray, FloatArray] | None:
         taken = list(take_all(self.subscription))
         if not taken:
             return None

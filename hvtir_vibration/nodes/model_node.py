@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """model_node: the HVTIR-line model stepped to ROS time, publishing virtual IMUs and contact forces.
 
 Subscribes: rotor commands (JointState, reliable, taken at each tick: each counts from its
@@ -10,6 +24,7 @@ from __future__ import annotations
 
 import threading
 import time
+from typing import TYPE_CHECKING
 
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -30,6 +45,11 @@ from hvtir_vibration.nodes.runtime import (
     polled_commands, spin, take_commands,
 )
 
+if TYPE_CHECKING:
+    from typing_extensions import Unpack  # typing's own from Python 3.11
+
+    from hvtir_vibration.nodes.runtime import NodeOptions
+
 NODE_NAME = "model_node"
 
 
@@ -42,7 +62,7 @@ class _Channel:
 
 
 class ModelNode(Node):
-    def __init__(self, **node_options):  # noqa: ANN003 - rclpy Node keyword options
+    def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         settings = model_node_settings(declare(self, MODEL_NODE))
         self.settings = settings

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """observer_node: the gripper–line contact force estimated live from the measured IMUs.
 
 Subscribes: ``hvtir/imu/<sensor>/data_raw`` (taken in bulk, or in ``bringup`` handed over in
@@ -15,6 +29,7 @@ from __future__ import annotations
 import math
 import threading
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 from rclpy.node import Node
@@ -41,11 +56,16 @@ from hvtir_vibration.observe.nis import NisWindow, nis_verdict
 from hvtir_vibration.observe.system import ObservedSensor
 from hvtir_vibration.observe.unbalance import UNBALANCE_ERROR
 
+if TYPE_CHECKING:
+    from typing_extensions import Unpack  # typing's own from Python 3.11
+
+    from hvtir_vibration.nodes.runtime import NodeOptions
+
 NODE_NAME = "observer_node"
 
 
 class ObserverNode(Node):
-    def __init__(self, **node_options):  # noqa: ANN003 - rclpy Node keyword options
+    def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         settings = observer_node_settings(declare(self, OBSERVER_NODE))
         self.settings = settings

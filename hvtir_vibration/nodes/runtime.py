@@ -1,11 +1,24 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The Jazzy boilerplate every node shares: parameters from specs, diagnostics, spin and shutdown."""
 from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Iterator, Sequence
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol, TypedDict
 
-import numpy as np
 import rclpy
 from rclpy.callback_groups import CallbackGroup
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
@@ -20,6 +33,7 @@ from sensor_msgs.msg import JointState
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
 from hvtir_vibration import conversions, qos
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.cdr import StampedEncoder
 from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.live.handed import HandedSamples
@@ -28,6 +42,18 @@ from hvtir_vibration.live.sample_clock import SampleClock, SampleTask
 from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.topics import DIAGNOSTICS, ROTOR_COMMAND, ROTOR_JOINTS
+
+if TYPE_CHECKING:
+    from rclpy.context import Context
+    from rclpy.parameter import Parameter
+
+
+class NodeOptions(TypedDict, total=False):
+    """The rclpy ``Node`` keyword options a node passes on: bringup's and the tests' arguments."""
+
+    context: Context
+    cli_args: list[str]  # bringup's --params-file
+    parameter_overrides: list[Parameter]
 
 
 def qos_profile(spec: qos.QosSpec) -> QoSProfile:
@@ -209,7 +235,7 @@ class EncodedStream:
     def hand_to(self, queue: HandedSamples) -> None:
         self._handed_to.append(queue)
 
-    def publish(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+    def publish(self, stamps_ns: IntArray, values: FloatArray) -> None:
         """One message per stamp (K,) ns with ``values`` (K, the encoder's count)."""
         for queue in self._handed_to:
             queue.put(stamps_ns, values)
@@ -286,7 +312,7 @@ def _taken(subscription: Subscription) -> Iterator[tuple[object, dict]]:
         yield taken
 
 
-def command_speeds(node: Node, msg: JointState) -> np.ndarray | None:
+def command_speeds(node: Node, msg: JointState) -> FloatArray | None:
     """A rotor command's speeds (rad/s, ROTORS order), or None after a throttled warning saying what is wrong."""
     try:
         return conversions.rotor_speeds(msg, ROTOR_JOINTS)

@@ -1,7 +1,23 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Sensor samples on the model's grid: a chip's clock is not the grid, and samples go missing."""
 from __future__ import annotations
 
 import numpy as np
+
+from hvtir_vibration.arrays import FloatArray, IntArray
 
 #: A grid time with no sample this close on both sides (s) is a missing sample: at 1 kHz,
 #: one sample lost leaves a 2 ms gap.
@@ -15,13 +31,13 @@ class SampleBuffer:
         self.stamps = np.zeros(0, dtype=np.int64)
         self.values = np.zeros(0)
 
-    def add(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+    def add(self, stamps_ns: IntArray, values: FloatArray) -> None:
         stamps = np.concatenate([self.stamps, np.asarray(stamps_ns, dtype=np.int64)])
         values = np.concatenate([self.values, np.asarray(values, dtype=float)])
         order = np.argsort(stamps, kind="stable")
         self.stamps, self.values = stamps[order], values[order]
 
-    def on_grid(self, grid_ns: np.ndarray, max_gap_ns: int) -> np.ndarray:
+    def on_grid(self, grid_ns: IntArray, max_gap_ns: int) -> FloatArray:
         """Values at ``grid_ns``, linear between the samples around each; NaN where none is near."""
         if self.stamps.size == 0:
             return np.full(grid_ns.shape, np.nan)

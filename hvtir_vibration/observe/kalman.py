@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """A Kalman filter on the augmented system: contact force, vibration and sensor bias from the IMUs.
 
 One filter per contact state (``system.augmented_system``), sharing one state and
@@ -25,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import solve_discrete_are
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model import ModelSamples, VibrationModel
 from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem
@@ -46,37 +61,43 @@ CONVERGED = 1e-2
 class ObserverSamples:
     """Estimates at grid samples (K,); innovation and NIS are NaN where a sensor had no sample."""
 
-    time_s: np.ndarray  # (K,)
+    time_s: FloatArray  # (K,)
     output_names: tuple[str, ...]  # contact_e, contact_f, then the model points
-    outputs: np.ndarray = field(repr=False)  # (K, o): contact forces N, vertical vibration m/s² (no gravity)
-    output_sigma: np.ndarray = field(repr=False)  # (K, o) 1σ of each
+    outputs: FloatArray = field(repr=False)  # (K, o): contact forces N, vertical vibration m/s² (no gravity)
+    output_sigma: FloatArray = field(repr=False)  # (K, o) 1σ of each
     sensor_names: tuple[str, ...]
-    innovation_mps2: np.ndarray = field(repr=False)  # (K, q)
-    nis: np.ndarray = field(repr=False)  # (K, q): innovation² / its predicted variance
-    innovation_sigma_mps2: np.ndarray = field(repr=False)  # (K, q): that variance's square root
-    bias_mps2: np.ndarray = field(repr=False)  # (K, q)
+    innovation_mps2: FloatArray = field(repr=False)  # (K, q)
+    nis: FloatArray = field(repr=False)  # (K, q): innovation² / its predicted variance
+    innovation_sigma_mps2: FloatArray = field(repr=False)  # (K, q): that variance's square root
+    bias_mps2: FloatArray = field(repr=False)  # (K, q)
     #: (K, 2) the rotors' unbalance error (a, b) (UNBALANCE_ERROR order, relative to the model's
     #: unbalance: in phase, in quadrature) and its 1σ; with the rotors stopped nothing tells it,
     #: and it returns to its prior (0 ± ObserverNoise.unbalance_error) over its memory
-    unbalance_error: np.ndarray = field(repr=False)
-    unbalance_sigma: np.ndarray = field(repr=False)
+    unbalance_error: FloatArray = field(repr=False)
+    unbalance_sigma: FloatArray = field(repr=False)
 
     def __len__(self) -> int:
         return len(self.time_s)
 
-    def output(self, name: str) -> np.ndarray:
+    def output(self, name: str) -> FloatArray:
         return self.outputs[:, self.output_names.index(name)]
 
-    def sigma(self, name: str) -> np.ndarray:
+    def sigma(self, name: str) -> FloatArray:
         return self.output_sigma[:, self.output_names.index(name)]
 
 
-def _output_sigma(outputs: np.ndarray, p: np.ndarray) -> np.ndarray:
+def _output_sigma(outputs: FloatArray, p: FloatArray) -> FloatArray:
     """1σ of each output row's estimate, from the state covariance ``p``."""
-    return np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", outputs, p, outputs), 0.0))
+    variance: FloatArray = np.einsum("ij,jk,ik->i", outputs, p, outputs)
+    return np.sqrt(np.maximum(variance, 0.0))
 
 
-class _Filters(dict):
+#: What the observer estimates at a run of grid samples, each (K, ...): outputs, their sigma, the
+#: innovation, its NIS and sigma, and the sensor biases (ObserverSamples' columns, in its order).
+_Rows = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
+
+
+class _Filters(dict[frozenset[str], "_ContactFilter"]):
     """contact state -> its :class:`_ContactFilter`, made on first use."""
 
     def __init__(self, make: Callable[[frozenset[str]], _ContactFilter]):
@@ -201,14 +222,14 @@ class ContactForceObserver:
             self._steady = False
 
     # -- stepping ------------------------------------------------------------------------
-    def update(self, samples: ModelSamples, measured_mps2: np.ndarray) -> ObserverSamples:
+    def update(self, samples: ModelSamples, measured_mps2: FloatArray) -> ObserverSamples:
         """Estimates at the next K grid samples from the model's samples there and measurements (K, q)."""
         inputs = np.asarray(samples.inputs, dtype=float)
         regressors = unbalance_regressor(self._rotors, samples.rotor_speed_rads, samples.rotor_phase_rad)
         measured = np.asarray(measured_mps2, dtype=float).reshape(len(inputs), len(self.sensors))
         present = np.isfinite(measured)
         self.missing += np.count_nonzero(~present, axis=0)
-        times = self.time_s + self.dt * np.arange(1, len(inputs) + 1)
+        times = self.time_s + self.dt * np.arange(1, len(inputs) + 1, dtype=float)
         parts, k = [], 0
         while k < len(inputs):
             if self._steady and present[k].all():
@@ -234,8 +255,7 @@ class ContactForceObserver:
     def _sensor_names(self) -> tuple[str, ...]:
         return tuple(s.name for s in self.sensors)
 
-    def _run_steady(self, inputs: np.ndarray, regressors: np.ndarray,  # noqa: ANN202 - a tuple of arrays
-                    measured: np.ndarray):
+    def _run_steady(self, inputs: FloatArray, regressors: FloatArray, measured: FloatArray) -> _Rows:
         filt = self._filters[self.engaged].steady
         assert filt is not None  # only stepped in steady state where there is one
         w = np.hstack([np.vstack([self._u, inputs]), np.vstack([np.zeros(measured.shape[1]), measured])])
@@ -254,8 +274,7 @@ class ContactForceObserver:
         return (y[:, :o] + times_beta(dy[:, :o], beta.mean), sigma, innovation, innovation ** 2 / variance,
                 np.sqrt(variance), biases, *_beta_columns(beta))
 
-    def _step(self, u_next: np.ndarray, r_next: np.ndarray,  # noqa: ANN202 - a tuple of arrays
-              measured: np.ndarray):
+    def _step(self, u_next: FloatArray, r_next: FloatArray, measured: FloatArray) -> _Rows:
         steady = self._filters[self.engaged].steady
         a = self._filters[self.engaged].system
         x = a.f @ self._x + a.g0 @ self._u + a.g1 @ u_next
@@ -286,6 +305,7 @@ class ContactForceObserver:
         self._steady = bool(present.all() and steady is not None
                             and np.linalg.norm(p - steady.posterior) <= CONVERGED * np.linalg.norm(steady.posterior))
         if self._steady:
+            assert steady is not None  # as _steady says
             self._p = steady.posterior.copy()
         # the estimates' sensitivity to beta: through the state and the outputs' feedthrough of rotor forces
         dy = (a.outputs @ v + a.output_inputs[:, ROTOR_INPUTS] @ r_next)[None]
@@ -295,6 +315,6 @@ class ContactForceObserver:
         return (outputs, sigma, innovation[None], nis[None], innovation_sigma[None], biases, *_beta_columns(beta))
 
 
-def _beta_columns(beta: UnbalanceBelief) -> tuple[np.ndarray, np.ndarray]:
+def _beta_columns(beta: UnbalanceBelief) -> tuple[FloatArray, FloatArray]:
     """(K, 2) beta's estimate and 1σ after each sample."""
     return beta.mean, beta.sigma

@@ -1,8 +1,24 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The normalised innovation squared: a live test of whether the model still explains a sensor."""
 from __future__ import annotations
 
 import numpy as np
 from scipy.stats import chi2
+
+from hvtir_vibration.arrays import FloatArray
 
 
 def nis_band(samples: int) -> tuple[float, float]:
@@ -35,7 +51,7 @@ class NisWindow:
         self.size = max(int(round(window_s / dt_s)), 1)
         self._values = np.zeros(0)
 
-    def add(self, nis: np.ndarray) -> None:
+    def add(self, nis: FloatArray) -> None:
         values = np.asarray(nis, dtype=float)
         self._values = np.concatenate([self._values, values[np.isfinite(values)]])[-self.size:]
 

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The observer's model: the vibration model's exact discretisation, augmented for estimation.
 
 State X = [x | d | n | z | b] per contact state, on the model's dt grid:
@@ -27,6 +41,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.dlpf import LowPass
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model import GRIPPERS, VibrationModel
@@ -106,11 +121,11 @@ class ObservedSensor:
 class Layout:
     """Where each part of X sits."""
 
-    plant: slice
-    forces: slice
-    noise: slice
-    filters: slice  # 2 per sensor, sensor-major
-    biases: slice
+    plant: slice[int, int, None]
+    forces: slice[int, int, None]
+    noise: slice[int, int, None]
+    filters: slice[int, int, None]  # 2 per sensor, sensor-major
+    biases: slice[int, int, None]
     size: int
 
 
@@ -125,23 +140,23 @@ class AugmentedSystem:
     engaged: frozenset[str]
     dt: float
     layout: Layout
-    f: np.ndarray = field(repr=False)
-    g0: np.ndarray = field(repr=False)
-    g1: np.ndarray = field(repr=False)
-    h: np.ndarray = field(repr=False)
-    j: np.ndarray = field(repr=False)
-    q: np.ndarray = field(repr=False)
-    r: np.ndarray = field(repr=False)
+    f: FloatArray = field(repr=False)
+    g0: FloatArray = field(repr=False)
+    g1: FloatArray = field(repr=False)
+    h: FloatArray = field(repr=False)
+    j: FloatArray = field(repr=False)
+    q: FloatArray = field(repr=False)
+    r: FloatArray = field(repr=False)
     output_names: tuple[str, ...]
-    outputs: np.ndarray = field(repr=False)  # (o, size)
-    output_inputs: np.ndarray = field(repr=False)  # (o, m): the vibration's feedthrough of u
+    outputs: FloatArray = field(repr=False)  # (o, size)
+    output_inputs: FloatArray = field(repr=False)  # (o, m): the vibration's feedthrough of u
     #: each sensor's DLPF input e = a + g + n as rows over X and u, and the DLPF (None: unfiltered)
-    filter_input_x: np.ndarray = field(repr=False)  # (q, size)
-    filter_input_u: np.ndarray = field(repr=False)  # (q, m)
+    filter_input_x: FloatArray = field(repr=False)  # (q, size)
+    filter_input_u: FloatArray = field(repr=False)  # (q, m)
     lowpass: LowPass | None = field(repr=False)
 
-    def initial_state(self, plant_state: np.ndarray, u: np.ndarray,
-                      filter_state: np.ndarray | None = None) -> np.ndarray:
+    def initial_state(self, plant_state: FloatArray, u: FloatArray,
+                      filter_state: FloatArray | None = None) -> FloatArray:
         """X for a model at ``plant_state`` with input ``u``: no unmodelled force, noise or bias.
 
         ``filter_state`` (2, q) is each sensor's DLPF state as the model has it (lfilter's,

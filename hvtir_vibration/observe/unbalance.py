@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The rotors' unbalance error (a, b): a second stage on the bias-free filter (Friedland's two-stage filter).
 
 The unbalance is a force at the rotor frequency whose phase the model knows (integrated from
@@ -43,6 +57,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from hvtir_vibration.arrays import FloatArray
 from scipy.signal import lfilter
 
 from hvtir_vibration.model.config import RotorConfig
@@ -55,7 +71,7 @@ from hvtir_vibration.observe.system import AugmentedSystem
 UNBALANCE_ERROR: tuple[str, ...] = ("in_phase", "quadrature")
 
 
-def sensitivity_system(a: AugmentedSystem, gain: np.ndarray, innovation_from_residual: np.ndarray) -> DiscreteSystem:
+def sensitivity_system(a: AugmentedSystem, gain: FloatArray, innovation_from_residual: FloatArray) -> DiscreteSystem:
     """One column of V as an LTI system of one column of R (4 rotor forces, first-order hold):
     v[k] = (I - K H)(F v[k-1] + G0r r[k-1] + G1r r[k]) - K Jr r[k], with ``gain`` the first
     stage's steady-state K.
@@ -74,8 +90,8 @@ def sensitivity_system(a: AugmentedSystem, gain: np.ndarray, innovation_from_res
     return DiscreteSystem(a.dt, closed @ a.f, closed @ g0, closed @ g1 - gain @ j, c, d)
 
 
-def hover_sensitivity(a: AugmentedSystem, rotors: RotorConfig, speeds_rads: np.ndarray,
-                      phases_rad: np.ndarray) -> np.ndarray:
+def hover_sensitivity(a: AugmentedSystem, rotors: RotorConfig, speeds_rads: FloatArray,
+                      phases_rad: FloatArray) -> FloatArray:
     """V (size, 2) at the start: X's sensitivity to beta of a robot that has turned its rotors at
     ``speeds_rads`` for long, up to ``phases_rad`` now.
 
@@ -99,8 +115,8 @@ def hover_sensitivity(a: AugmentedSystem, rotors: RotorConfig, speeds_rads: np.n
     return np.column_stack([response.real, response.imag])
 
 
-def run_sensitivity(propagator: BlockPropagator, v: np.ndarray,
-                    regressors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def run_sensitivity(propagator: BlockPropagator, v: FloatArray,
+                    regressors: FloatArray) -> tuple[FloatArray, FloatArray]:
     """(outputs (K, p, 2), V[K] (n, 2)) of the sensitivity system from V (n, 2) and R[0..K] (K+1, 4, 2)."""
     columns = [propagator.run(v[:, i], regressors[..., i]) for i in range(v.shape[1])]
     return np.stack([y for y, _ in columns], axis=-1), np.column_stack([x for _, x in columns])
@@ -109,24 +125,24 @@ def run_sensitivity(propagator: BlockPropagator, v: np.ndarray,
 # beta has two components, and every 2 x 2 here is symmetric: the products below are written
 # out over them, with a symmetric matrix packed as (..., 3) = [00, 01, 11] (einsum of three
 # operands, or matmul of a stack of small matrices, costs microseconds per sample here)
-def times_beta(sensitivity: np.ndarray, beta: np.ndarray) -> np.ndarray:
+def times_beta(sensitivity: FloatArray, beta: FloatArray) -> FloatArray:
     """(K, p) sensitivities (K, p, 2) times beta (K, 2)."""
     return sensitivity[..., 0] * beta[:, None, 0] + sensitivity[..., 1] * beta[:, None, 1]
 
 
-def added_variance(sensitivity: np.ndarray, covariance: np.ndarray) -> np.ndarray:
+def added_variance(sensitivity: FloatArray, covariance: FloatArray) -> FloatArray:
     """(K, p) the variance beta's covariance (K, 3 packed) adds through sensitivities (K, p, 2)."""
     s0, s1 = sensitivity[..., 0], sensitivity[..., 1]
     return s0 * s0 * covariance[:, None, 0] + 2.0 * s0 * s1 * covariance[:, None, 1] + s1 * s1 * covariance[:, None, 2]
 
 
-def _inverse(packed: np.ndarray) -> np.ndarray:
+def _inverse(packed: FloatArray) -> FloatArray:
     """(K, 3) inverses of packed symmetric 2 x 2 matrices (K, 3)."""
     det = packed[:, 0] * packed[:, 2] - packed[:, 1] ** 2
     return np.column_stack([packed[:, 2], -packed[:, 1], packed[:, 0]]) / det[:, None]
 
 
-def _times(packed: np.ndarray, vector: np.ndarray) -> np.ndarray:
+def _times(packed: FloatArray, vector: FloatArray) -> FloatArray:
     """(K, 2) packed symmetric matrices (K, 3) times vectors (K, 2)."""
     return np.column_stack([packed[:, 0] * vector[:, 0] + packed[:, 1] * vector[:, 1],
                             packed[:, 1] * vector[:, 0] + packed[:, 2] * vector[:, 1]])
@@ -137,13 +153,13 @@ class UnbalanceBelief:
     """beta at K samples, before each sample's measurement (prior) and after it; covariances
     packed as [00, 01, 11]."""
 
-    prior_mean: np.ndarray  # (K, 2)
-    prior_covariance: np.ndarray  # (K, 3)
-    mean: np.ndarray  # (K, 2)
-    covariance: np.ndarray  # (K, 3)
+    prior_mean: FloatArray  # (K, 2)
+    prior_covariance: FloatArray  # (K, 3)
+    mean: FloatArray  # (K, 2)
+    covariance: FloatArray  # (K, 3)
 
     @property
-    def sigma(self) -> np.ndarray:
+    def sigma(self) -> FloatArray:
         """(K, 2) 1σ of a and b after each sample."""
         return np.sqrt(self.covariance[:, [0, 2]])
 
@@ -166,10 +182,11 @@ class UnbalanceRegression:
         self._sums = self._towards_prior / (1.0 - self.forget)  # the prior: Lambda_0, eta = 0
 
     @property
-    def mean(self) -> np.ndarray:
-        return _times(_inverse(self._sums[None, :3]), self._sums[None, 3:])[0]
+    def mean(self) -> FloatArray:
+        mean: FloatArray = _times(_inverse(self._sums[None, :3]), self._sums[None, 3:])[0]
+        return mean
 
-    def update(self, sensitivity: np.ndarray, weight: np.ndarray, innovation: np.ndarray) -> UnbalanceBelief:
+    def update(self, sensitivity: FloatArray, weight: FloatArray, innovation: FloatArray) -> UnbalanceBelief:
         """Fuse K samples: the first stage's innovations (K, q), their sensitivity S to beta (K, q, 2)
         and their inverse covariance ``weight`` (q, q).  q may be 0 (no measurement: forgetting only)."""
         lam = self.forget

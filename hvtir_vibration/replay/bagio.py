@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Reading recorded topics from, and writing results to, rosbag2 bags (sqlite3 or mcap).
 
 Everything goes through ``rosbags`` with the pinned Jazzy typestore.  Whatever can go
@@ -11,17 +25,30 @@ from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import yaml
 
 from hvtir_vibration import conversions, names
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.qos import QosSpec
 from hvtir_vibration.topics import TF_STATIC
-from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, typestore
+from hvtir_vibration.messages import (
+    IMU,
+    JOINT_STATE,
+    TF_MESSAGE,
+    deserialized_imu,
+    deserialized_joint_state,
+    deserialized_tf_message,
+    typestore,
+)
 from hvtir_vibration.cdr import DESERIALISE_ERRORS, decode_imu
 from hvtir_vibration.replay.errors import BagError
 from hvtir_vibration.replay.salvage import Cut, SalvagedMcap, SalvagedSplit, split_files, storage_file
+
+if TYPE_CHECKING:
+    from rosbags.interfaces import Connection, Qos
 
 #: Messages decoded per batch: bounds the memory of raw bytes held at once.
 _BATCH = 8192
@@ -32,8 +59,8 @@ class ImuRecord:
     """Accelerometer samples of one Imu topic, in bag order, non-finite ones removed."""
 
     topic: str
-    stamp_ns: np.ndarray  # (K,) int64, header stamps
-    accel_mps2: np.ndarray  # (K, 3) linear_acceleration, sensor frame
+    stamp_ns: IntArray  # (K,) int64, header stamps
+    accel_mps2: FloatArray  # (K, 3) linear_acceleration, sensor frame
     skipped: int  # messages left out: linear_acceleration not finite
     frame_id: str = ""  # the sensor frame, as the first message names it
 
@@ -46,8 +73,8 @@ class CommandRecord:
     """Rotor commands of one JointState topic, in bag order, unusable ones removed."""
 
     topic: str
-    stamp_ns: np.ndarray  # (K,) int64, header stamps
-    speeds_rads: np.ndarray  # (K, 4) rad/s, rotor order of ``joints``
+    stamp_ns: IntArray  # (K,) int64, header stamps
+    speeds_rads: FloatArray  # (K, 4) rad/s, rotor order of ``joints``
     skipped: int  # messages left out: a joint missing, velocity not finite or negative
     first_skip_reason: str | None  # why the first skipped message was left out
 
@@ -55,7 +82,7 @@ class CommandRecord:
         return int(self.stamp_ns.size)
 
 
-def _check_order(path: Path, topic: str, stamp_ns: np.ndarray, *, strict: bool) -> None:
+def _check_order(path: Path, topic: str, stamp_ns: IntArray, *, strict: bool) -> None:
     steps = np.diff(stamp_ns)
     bad = steps <= 0 if strict else steps < 0
     if np.any(bad):
@@ -96,7 +123,7 @@ class BagReader:
         if self._reader is not None:
             self.topics: dict[str, str] = {c.topic: c.msgtype for c in self._reader.connections}
         else:
-            self.topics = dict(self._salvaged.topics)  # type: ignore[union-attr]
+            self.topics = dict(self._salvaged.topics)  # type: ignore[union-attr]  # no reader: _salvage's
         self._mounts: dict[str, conversions.SensorMount] | None = None
         if not self.topics or self.message_count == 0:
             self.close()
@@ -140,7 +167,7 @@ class BagReader:
     def message_count(self) -> int:
         if self._salvaged is not None:
             return self._salvaged.message_count
-        return int(self._reader.message_count)  # type: ignore[union-attr]
+        return int(self._reader.message_count)  # type: ignore[union-attr]  # a reader, or else salvaged
 
     def close(self) -> None:
         if self._reader is not None and self._reader.is_open:
@@ -231,14 +258,14 @@ class BagReader:
 
     def _mounts_of(self, raw: bytes) -> dict[str, conversions.SensorMount]:
         try:
-            return conversions.sensor_mounts(typestore().deserialize_cdr(raw, TF_MESSAGE))
+            return conversions.sensor_mounts(deserialized_tf_message(typestore(), raw))
         except DESERIALISE_ERRORS as exc:
             raise BagError(
                 f"{self.path}: a /tf_static message cannot be deserialised, the bag is corrupt ({exc})") from None
         except conversions.MessageError as exc:
             raise BagError(f"{self.path}: /tf_static: {exc}") from None
 
-    def _connections(self) -> list:  # noqa: ANN401 - rosbags Connection objects
+    def _connections(self) -> list[Connection]:
         """The bag's connections (a salvaged stream has one per topic)."""
         if self._reader is None:
             return []
@@ -269,14 +296,14 @@ class _ImuCollector:
         self._path, self._topic = path, topic
         self._merged = merged
         self._pending: list[bytes] = []
-        self._stamps: list[np.ndarray] = []
-        self._accel: list[np.ndarray] = []
+        self._stamps: list[IntArray] = []
+        self._accel: list[FloatArray] = []
         self._frame_id: str | None = None
 
     def add(self, raw: bytes) -> None:
         if self._frame_id is None:
             try:
-                self._frame_id = str(typestore().deserialize_cdr(raw, IMU).header.frame_id)
+                self._frame_id = str(deserialized_imu(typestore(), raw).header.frame_id)
             except DESERIALISE_ERRORS as exc:
                 raise BagError(
                     f"{self._path}: topic {self._topic!r}: an Imu message cannot be deserialised, "
@@ -323,14 +350,14 @@ class _CommandCollector:
         self._path, self._topic = path, topic
         self._joints = tuple(joints)
         self._stamps: list[int] = []
-        self._speeds: list[np.ndarray] = []
+        self._speeds: list[FloatArray] = []
         self._skipped = 0
         self._first_reason: str | None = None
         self._store = typestore()
 
     def add(self, raw: bytes) -> None:
         try:
-            msg = self._store.deserialize_cdr(raw, JOINT_STATE)
+            msg = deserialized_joint_state(self._store, raw)
         except DESERIALISE_ERRORS as exc:  # rosbags' deserialiser on bytes that are not a JointState
             raise BagError(
                 f"{self._path}: topic {self._topic!r}: a JointState message cannot be deserialised, "
@@ -359,7 +386,7 @@ class _CommandCollector:
 _INFINITE = (9223372036, 854775807)
 
 
-def _offered(spec: QosSpec) -> object:
+def _offered(spec: QosSpec) -> Qos:
     from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
     infinite = QosTime(*_INFINITE)
@@ -394,7 +421,7 @@ class BagWriter:
             self._writer.open()
         except (WriterError, OSError) as exc:
             raise BagError(f"cannot write bag {self.path}: {exc}") from None
-        self._connections: dict[str, object] = {}
+        self._connections: dict[str, Connection] = {}
 
     def add_topic(self, topic: str, msgtype: str, offered: QosSpec) -> None:
         self._connections[topic] = self._writer.add_connection(topic, msgtype, typestore=self._store,

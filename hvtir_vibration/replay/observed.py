@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The contact force observer over a replayed landing: the estimate beside the open-loop prediction.
 
 The observer starts from replay's model at the first command and is corrected by every
@@ -12,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.model import GRIPPERS, ModelSamples, VibrationModel
 from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer
@@ -29,7 +44,7 @@ class ObservedLanding:
     """The observer's contact force against the open-loop one; NIS per sensor over the window."""
 
     estimates: ObserverSamples = field(repr=False)
-    open_loop_n: np.ndarray = field(repr=False)  # (K, 2) the prediction's contact forces, GRIPPERS order
+    open_loop_n: FloatArray = field(repr=False)  # (K, 2) the prediction's contact forces, GRIPPERS order
     sensors: tuple[str, ...]
     window_nis: tuple[float, ...]  # mean NIS per sensor over the window
     nis_band: tuple[float, float]  # its 95 % band for that many samples
@@ -76,7 +91,7 @@ def observe(
     counts = np.count_nonzero(np.isfinite(nis), axis=0)
     learned = min(int(np.searchsorted(grid_s, window_s[0])), len(grid_s) - 1)
 
-    def floats(values: np.ndarray) -> tuple[float, ...]:
+    def floats(values: FloatArray) -> tuple[float, ...]:
         return tuple(float(v) for v in values)
 
     return ObservedLanding(

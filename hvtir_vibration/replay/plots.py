@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """PNG figures of a replay, like the paper's Figs. 12-22 (needs the ``plot`` extra: matplotlib).
 
 Per pair: predicted against measured vibration over the record with the compared window
@@ -7,16 +21,23 @@ normal Q-Q plots of each signal in the window.
 from __future__ import annotations
 
 from pathlib import Path
+from types import ModuleType
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import stats
 
+from hvtir_vibration.arrays import BoolArray, FloatArray
 from hvtir_vibration.model import GRIPPERS
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.run import ReplayResult
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
-def pyplot():  # noqa: ANN202 - matplotlib.pyplot
+
+def pyplot() -> ModuleType:
+    """matplotlib.pyplot on the Agg backend, imported here: only the figures need the ``plot`` extra."""
     try:
         import matplotlib
     except ImportError:
@@ -35,7 +56,7 @@ def plots_available() -> bool:
     return True
 
 
-def _windowed(result: ReplayResult) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+def _windowed(result: ReplayResult) -> dict[str, tuple[FloatArray, FloatArray, FloatArray, BoolArray]]:
     """sensor -> (stamps, pred, meas over the record; mask of the finite window samples)."""
     t0, t1 = result.window_s
     out = {}
@@ -90,7 +111,7 @@ def write_plots(result: ReplayResult, out_dir: Path) -> list[Path]:
     return paths
 
 
-def _observer_figure(result: ReplayResult, plt, path: Path) -> Path:  # noqa: ANN001 - pyplot
+def _observer_figure(result: ReplayResult, plt: ModuleType, path: Path) -> Path:
     """Each gripper's estimated contact force with its 1 sigma band beside the open-loop prediction."""
     observed = result.observed
     assert observed is not None
@@ -110,7 +131,7 @@ def _observer_figure(result: ReplayResult, plt, path: Path) -> Path:  # noqa: AN
     return save_figure(fig, plt, path)
 
 
-def save_figure(fig, plt, path: Path) -> Path:  # noqa: ANN001 - matplotlib Figure / pyplot
+def save_figure(fig: Figure, plt: ModuleType, path: Path) -> Path:
     fig.tight_layout()
     try:
         fig.savefig(path, dpi=110)

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The replay's results as a bag: predicted virtual IMUs, contact forces and metrics.
 
 Topics and frames are the live nodes' (``hvtir_vibration.topics``), so the same tools read a
@@ -22,6 +36,8 @@ from hvtir_vibration.messages import (
     FLOAT64_MULTI_ARRAY,
     IMU,
     WRENCH_STAMPED,
+    DiagnosticStatusLike,
+    MessageTypes,
     rosbags_types,
 )
 from hvtir_vibration.model import GRIPPERS
@@ -40,7 +56,7 @@ def _metric_values(pair: PairResult) -> list[float]:
     return [float(getattr(pair.metrics, name)) for name in METRIC_NAMES]
 
 
-def _status(types, pair: PairResult):  # noqa: ANN001, ANN202 - rosbags MessageTypes / DiagnosticStatus
+def _status(types: MessageTypes, pair: PairResult) -> DiagnosticStatusLike:
     m = pair.metrics
     ratio = "n/a" if math.isnan(m.max_ratio) else f"{100 * m.max_ratio:+.1f}%"
     return conversions.diagnostic_status(

@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Replay: the model on a bag's recorded rotor commands, compared with each recorded IMU.
 
 The model is the live node's streaming core: it starts in steady hover at the first
@@ -15,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.compare import (
     AlignedPair,
     Comparator,
@@ -36,6 +51,7 @@ from hvtir_vibration.model import (
     ModelSamples,
     VibrationModel,
 )
+from hvtir_vibration.model.simulator import ModelCheckpoint
 from hvtir_vibration.replay.bagio import BagReader, CommandRecord, ImuRecord
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.observed import ObservedLanding, observe
@@ -128,7 +144,7 @@ class ReplayResult:
         return self.comparator.align(pair.predicted, pair.measured)
 
 
-def relative_s(stamp_ns: np.ndarray, origin_ns: int) -> np.ndarray:
+def relative_s(stamp_ns: IntArray, origin_ns: int) -> FloatArray:
     """Seconds since ``origin_ns``, from integer ns (exact before the conversion to float)."""
     return (np.asarray(stamp_ns, dtype=np.int64) - origin_ns) / NS_PER_S
 
@@ -327,7 +343,7 @@ def windows(landing: Landing, settings: ReplaySettings) -> Windows:
 class Prediction:
     samples: ModelSamples
     model: VibrationModel  # after the last sample
-    start: object  # ``model.checkpoint()`` where it started (the observer starts there too)
+    start: ModelCheckpoint  # the model where it started (the observer starts there too)
 
 
 def predict(landing: Landing, config: ModelConfig, settings: ReplaySettings,

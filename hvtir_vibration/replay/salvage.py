@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Reading what a cut-short mcap bag still holds: the bag left when power fails during a landing.
 
 rosbag2 writes an mcap's summary and footer when it closes; without them (and with the last
@@ -29,6 +43,7 @@ class SalvagedMcap:
 
     def __init__(self, path: Path):
         try:
+            from mcap.records import Channel, Message, Schema
             from mcap.stream_reader import StreamReader
         except ImportError:
             raise BagError(f"{path} is cut short (no summary or footer); reading what it holds needs the "
@@ -42,14 +57,13 @@ class SalvagedMcap:
         try:
             with path.open("rb") as stream:
                 for record in StreamReader(stream, emit_chunks=False, validate_crcs=True).records:
-                    kind = type(record).__name__
-                    if kind == "Schema":
+                    if isinstance(record, Schema):
                         schemas[record.id] = record.name
-                    elif kind == "Channel":
+                    elif isinstance(record, Channel):
                         msgtype = schemas.get(record.schema_id, "")
                         channels[record.id] = (record.topic, msgtype)
                         self.topics[record.topic] = msgtype
-                    elif kind == "Message" and record.channel_id in channels:
+                    elif isinstance(record, Message) and record.channel_id in channels:
                         self._messages.append((channels[record.channel_id][0], record.log_time, bytes(record.data)))
         except Exception as exc:  # noqa: BLE001 - the stream reader's errors on a cut (struct, zstd, EOF, CRC)
             reason = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__

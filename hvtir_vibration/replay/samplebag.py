@@ -1,3 +1,17 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """A synthetic landing bag: what the rig would record if the lab model were slightly wrong.
 
 The "true" robot is the lab model with perturbed stiffness and damping; it lands on the
@@ -18,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from hvtir_vibration import conversions, qos, topics
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, rosbags_types, typestore
 from hvtir_vibration.model import CommandTrack, LandingProfile, VibrationModel, load_config
 from hvtir_vibration.model.offsets import ModelOffset, apply_offsets
@@ -86,11 +101,11 @@ class SampleBagRecipe:
 class SyntheticRecording:
     """What went into the bag, for tests: the truth and each sensor's SI readings."""
 
-    command_time_s: np.ndarray  # (C,) s since the first command
-    command_speeds_rads: np.ndarray  # (C, 4)
-    truth_time_s: np.ndarray  # (K,) s, truth sample times (before the time offset)
-    truth_specific_force: dict[str, np.ndarray]  # point -> (K,) vertical specific force, m/s²
-    readings_mps2: dict[str, np.ndarray]  # sensor -> (K, 3) accelerometer readings, sensor frame
+    command_time_s: FloatArray  # (C,) s since the first command
+    command_speeds_rads: FloatArray  # (C, 4)
+    truth_time_s: FloatArray  # (K,) s, truth sample times (before the time offset)
+    truth_specific_force: dict[str, FloatArray]  # point -> (K,) vertical specific force, m/s²
+    readings_mps2: dict[str, FloatArray]  # sensor -> (K, 3) accelerometer readings, sensor frame
 
 
 def synthesise(recipe: SampleBagRecipe, config_path: Path) -> SyntheticRecording:
@@ -129,15 +144,15 @@ def write_sample_bag(path: Path, recipe: SampleBagRecipe, config_path: Path) -> 
     stamped: list[tuple[int, int, str, bytes]] = []
     for t, speeds in zip(recording.command_time_s, recording.command_speeds_rads):
         ns = recipe.start_ns + conversions.seconds_to_ns(t)
-        msg = conversions.joint_state(types, ns, topics.ROTOR_JOINTS, speeds)
-        stamped.append((ns, 0, topics.ROTOR_COMMAND, bytes(store.serialize_cdr(msg, JOINT_STATE))))
+        command = conversions.joint_state(types, ns, topics.ROTOR_JOINTS, speeds)
+        stamped.append((ns, 0, topics.ROTOR_COMMAND, bytes(store.serialize_cdr(command, JOINT_STATE))))
     offset_ns = recipe.start_ns + conversions.seconds_to_ns(recipe.time_offset_s)
     truth_ns = np.rint(recording.truth_time_s * conversions.NS_PER_S).astype(np.int64) + offset_ns
     for order, sensor in enumerate(recipe.sensors, 1):
         topic, frame = topics.measured_imu(sensor.sensor), topics.imu_frame(sensor.sensor)
         for ns, accel in zip(truth_ns.tolist(), recording.readings_mps2[sensor.sensor]):
-            msg = conversions.imu(types, ns, frame, accel)
-            stamped.append((ns, order, topic, bytes(store.serialize_cdr(msg, IMU))))
+            reading = conversions.imu(types, ns, frame, accel)
+            stamped.append((ns, order, topic, bytes(store.serialize_cdr(reading, IMU))))
     # the mountings, latched before the data as imu_node publishes them: replay reads them from here
     mounts = [conversions.SensorMount(topics.mount_link(s.point), topics.imu_frame(s.sensor), Mounting.up_axis(s.up))
               for s in recipe.sensors]
