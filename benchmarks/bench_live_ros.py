@@ -22,10 +22,8 @@ node, and the comparator's landing summary.  With ``--record`` it also runs ``ro
 record`` on every predicted and measured topic, counts the missing stamps in the
 recording and replays it with ``python -m hvtir_vibration replay`` to compare replay's
 numbers with the live landing summary.  The baseline, measured in the same run: rclpy's
-cost of publishing an Imu object against the same message as bytes, of one executor
-round, of an idle executor wake-up and of an idle sample-clock wake-up (the suite's
-sample-rate work runs on the latter, ``live.sample_clock``).  Synthetic: the sensors are
-emulated chips measuring an offset model.
+cost of publishing an Imu object against the same message as bytes, and of one executor
+round.  Synthetic: the sensors are emulated chips measuring an offset model.
 
     python benchmarks/bench_live_ros.py [--duration 60] [--separate] [--record]
 """
@@ -58,7 +56,6 @@ except ImportError as exc:  # the ROS-free install: nothing to measure here
 
 from hvtir_vibration import topics
 from hvtir_vibration.live.bringup_plan import NODES
-from hvtir_vibration.live.sample_clock import SampleClock, SampleTask
 from hvtir_vibration.nodes.runtime import DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS
 
 TICKS = os.sysconf("SC_CLK_TCK")
@@ -130,18 +127,6 @@ def idle_wakeup_us(node: Node, seconds: float = 3.0) -> float:
     executor.remove_node(node)
     executor.shutdown()
     return per_call
-
-
-def sleep_wakeup_us(seconds: float = 3.0) -> float:
-    """CPU (µs, this process) per wake-up of a 100 Hz sample clock doing nothing (``live.sample_clock``)."""
-    calls = [0]
-    clock = SampleClock([SampleTask("idle", 0.01, lambda: calls.__setitem__(0, calls[0] + 1))],
-                        on_failure=lambda task, exc: None)
-    cpu = time.process_time()
-    clock.start()
-    time.sleep(seconds)
-    clock.stop()
-    return (time.process_time() - cpu) / max(calls[0], 1) * 1e6
 
 
 def start(command: list[str], log: Path) -> subprocess.Popen:
@@ -308,7 +293,6 @@ def main() -> None:
     floor = rclpy_floor(floor_node)
     floor["executor round, busy (us)"] = executor_round_us(floor_node)
     floor["executor wake-up CPU, 100 Hz idle timer (us)"] = idle_wakeup_us(floor_node)
-    floor["sample clock wake-up CPU, 100 Hz idle task (us)"] = sleep_wakeup_us()
     floor_node.destroy_node()
     if args.keep is not None:
         args.keep.mkdir(parents=True, exist_ok=True)

@@ -20,27 +20,12 @@ from __future__ import annotations
 
 import time
 
-from hvtir_vibration.live.sample_clock import SampleClock
-
 
 def spin_until(executor, condition, timeout_s: float = 10.0) -> bool:
-    """Spin ``executor`` until ``condition()`` holds (True) or ``timeout_s`` of wall time passed.
-
-    Its nodes' sample tasks run meanwhile on a sample clock, as ``runtime.spin`` runs them;
-    an exception of one is raised here.
-    """
-    failures: list[BaseException] = []
-    tasks = [task for node in executor.get_nodes() for task in getattr(node, "sample_tasks", ())]
-    clock = SampleClock(tasks, on_failure=lambda task, exc: failures.append(exc))
-    clock.start()
-    try:
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline and not failures:
-            executor.spin_once(timeout_sec=0.05)
-            if condition():
-                return True
-    finally:
-        clock.stop()
-    if failures:
-        raise failures[0]
+    """Spin ``executor`` until ``condition()`` holds (True) or ``timeout_s`` of wall time passed."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+        if condition():
+            return True
     return False

@@ -26,7 +26,6 @@ and the metrics, pairing counters and delays on /diagnostics.  Pairing is
 from __future__ import annotations
 
 import math
-import threading
 import time
 from collections.abc import Mapping
 from typing import TYPE_CHECKING
@@ -39,7 +38,6 @@ from hvtir_vibration.compare import LandingDetector, MeasuredVibration
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.pairing import LivePair, WindowReport, metric_labels, metric_values
-from hvtir_vibration.live.sample_clock import SampleTask
 from hvtir_vibration.live.specs.common import MountedSensor
 from hvtir_vibration.live.specs.comparator_node import COMPARATOR_NODE, comparator_node_settings
 from hvtir_vibration.nodes.inputs import ImuInput
@@ -57,11 +55,13 @@ if TYPE_CHECKING:
     from hvtir_vibration.nodes.runtime import NodeOptions
 
 NODE_NAME = "comparator_node"
-#: One pair's streams are taken and paired this often (s), the pairs in turn: short runs,
-#: since the sample clock's thread also runs the model tick (5 ms; this is a multiple, so
-#: they share wake-ups).  With 3 pairs each stream waits 45 ms: 45 samples, under a
+#: One pair's streams are taken and paired this often (s), the pairs in turn: short callbacks,
+#: since the single executor thread also runs the model tick (5 ms; this is a multiple, so
+#: the wake-ups are shared).  With 3 pairs each stream waits 45 ms: 45 samples, under a
 #: quarter of SENSOR_QOS's depth.
 DRAIN_PERIOD_S = 0.015
+#: A pair's sliding metrics (~1 ms for 10 s at 1 kHz) are refreshed every this many of its turns.
+SLIDING_EVERY = 4
 #: Metrics shown on /diagnostics (all of them go to the numeric topic).
 _SHOWN = ("max_pred", "max_meas", "max_ratio", "iqr_pred", "iqr_meas", "iqr_ratio", "rmse", "pearson_r", "n")
 
@@ -108,12 +108,7 @@ class ComparatorNode(Node):
         self._commands = polled_commands(self, polled)
         self._diagnostics = DiagnosticsPublisher(self)
         self._drain_cost_max_s = 0.0
-        #: a pair's sliding metrics (~1 ms for 10 s at 1 kHz) are computed once per report, in its turn
-        self._sliding_every = max(1, round(settings.report_period_s / (DRAIN_PERIOD_S * len(self.pairs))))
-        #: the drain runs on the process's sample clock (``runtime.spin``), the callbacks on the
-        #: executor: each holds this around the state they share
-        self.lock = threading.Lock()
-        self.sample_tasks = (SampleTask(f"{NODE_NAME} drain", DRAIN_PERIOD_S, self._drain),)
+        self.create_timer(DRAIN_PERIOD_S, self._drain)
         self.create_timer(settings.report_period_s, self._report)
         on_dynamic_change(self, COMPARATOR_NODE, self._on_parameter)
 
@@ -123,13 +118,9 @@ class ComparatorNode(Node):
 
     def _on_parameter(self, name: str, value: object) -> None:
         if name == "input_timeout_s":
-            with self.lock:
-                self._set_input_timeout(float(value))  # type: ignore[arg-type]
-
-    def _set_input_timeout(self, timeout_s: float) -> None:
-        for io in self.pairs:
-            for stream in (io.predicted, io.measured):
-                stream.freshness.timeout_s = timeout_s
+            for io in self.pairs:
+                for stream in (io.predicted, io.measured):
+                    stream.freshness.timeout_s = float(value)  # type: ignore[arg-type]
 
     def _on_command(self, msg: JointState) -> None:
         speeds = command_speeds(self, msg)
@@ -141,10 +132,6 @@ class ComparatorNode(Node):
             self._pending_landing = (int(window[0]), int(window[1]))
 
     def _drain(self) -> None:
-        with self.lock:
-            self._drain_one()
-
-    def _drain_one(self) -> None:
         started = time.perf_counter()
         for command in take_commands(self._commands):
             self._on_command(command)
@@ -156,7 +143,7 @@ class ComparatorNode(Node):
             if taken is not None:
                 add(*taken)
         io.pair.drain()
-        if turn // len(self.pairs) % self._sliding_every == 0:
+        if turn // len(self.pairs) % SLIDING_EVERY == 0:
             io.sliding = io.pair.sliding()
         pending = self._pending_landing
         if pending is not None:
@@ -193,11 +180,11 @@ class ComparatorNode(Node):
 
     def _report(self) -> None:
         now = now_ns(self)
-        with self.lock:
-            reports = [(io, {"sliding": io.sliding, "landing": io.landing}) for io in self.pairs]
-            statuses = [self._status(io, now, r) for io, r in reports]
-        for io, r in reports:
-            io.metrics.publish(self._array(r))
+        statuses = []
+        for io in self.pairs:
+            reports = {"sliding": io.sliding, "landing": io.landing}
+            io.metrics.publish(self._array(reports))
+            statuses.append(self._status(io, now, reports))
         self._diagnostics.publish(now, statuses)
 
     def _status(self, io: _PairIo, now: int, reports: dict[str, WindowReport]) -> Status:

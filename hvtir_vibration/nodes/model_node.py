@@ -22,7 +22,6 @@ All timing, stale and clock-jump logic is :class:`~hvtir_vibration.live.model_st
 """
 from __future__ import annotations
 
-import threading
 import time
 from typing import TYPE_CHECKING
 
@@ -36,7 +35,6 @@ from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.live.health import DelayMeter, Level, RateMeter, Status
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart, StepBatch
-from hvtir_vibration.live.sample_clock import SampleTask
 from hvtir_vibration.live.specs.model_node import MODEL_NODE, model_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.ros_types import rclpy_types
@@ -103,10 +101,7 @@ class ModelNode(Node):
                 Bool, topics.gripper_contact(gripper), lambda msg, g=gripper: self._on_contact(g, msg), CONTACT_QOS
             )
         self._diagnostics = DiagnosticsPublisher(self)
-        #: the tick runs on the process's sample clock (``runtime.spin``), the callbacks on the
-        #: executor: each holds this around the state they share
-        self.lock = threading.Lock()
-        self.sample_tasks = (SampleTask(f"{NODE_NAME} tick", settings.tick_period_s, self._tick),)
+        self.create_timer(settings.tick_period_s, self._tick)
         self.create_timer(settings.diagnostics_period_s, self._publish_diagnostics)
         on_dynamic_change(self, MODEL_NODE, self._on_parameter)
         self.get_logger().info(
@@ -120,8 +115,7 @@ class ModelNode(Node):
 
     def _on_parameter(self, name: str, value: object) -> None:
         if name == "command_timeout_s":
-            with self.lock:
-                self.stepper.commands.timeout_s = float(value)  # type: ignore[arg-type]
+            self.stepper.commands.timeout_s = float(value)  # type: ignore[arg-type]
 
     def _on_command(self, msg: JointState) -> None:
         try:
@@ -134,14 +128,9 @@ class ModelNode(Node):
         self.stepper.on_command(now_ns(self), speeds, conversions.stamp_to_ns(msg.header.stamp))
 
     def _on_contact(self, gripper: str, msg: Bool) -> None:
-        with self.lock:
-            self.stepper.on_contact(now_ns(self), gripper, bool(msg.data))
+        self.stepper.on_contact(now_ns(self), gripper, bool(msg.data))
 
     def _tick(self) -> None:
-        with self.lock:
-            self._step()
-
-    def _step(self) -> None:
         started = time.perf_counter()
         for command in take_commands(self._commands):
             self._on_command(command)
@@ -174,11 +163,6 @@ class ModelNode(Node):
 
     def _publish_diagnostics(self) -> None:
         now = now_ns(self)
-        with self.lock:
-            statuses = self._statuses(now)
-        self._diagnostics.publish(now, statuses)
-
-    def _statuses(self, now: int) -> list[Status]:
         stepper = self.stepper
         restarts = {f"restarts: {r.value}": n for r, n in stepper.restarts.items()}
         if self._step_errors:
@@ -205,7 +189,7 @@ class ModelNode(Node):
                 "last rejection": self._last_rejection or "none",
             },
         )
-        return [timing, stepper.command_status(now, f"{NODE_NAME}: rotor commands")]
+        self._diagnostics.publish(now, [timing, stepper.command_status(now, f"{NODE_NAME}: rotor commands")])
 
 
 def main(args: list[str] | None = None) -> int:

@@ -27,7 +27,6 @@ is :class:`~hvtir_vibration.live.observer_stepper.ObserverStepper`.
 from __future__ import annotations
 
 import math
-import threading
 import time
 from typing import TYPE_CHECKING
 
@@ -42,7 +41,6 @@ from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.live.observer_stepper import ObserverBatch, ObserverStepper
-from hvtir_vibration.live.sample_clock import SampleTask
 from hvtir_vibration.live.specs.observer_node import OBSERVER_NODE, observer_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.inputs import ImuInput
@@ -88,7 +86,7 @@ class ObserverNode(Node):
         for gripper in GRIPPERS:
             self.create_subscription(
                 Bool, topics.gripper_contact(gripper),
-                lambda msg, g=gripper: self._on_contact(g, bool(msg.data)), CONTACT_QOS,
+                lambda msg, g=gripper: stepper.on_contact(now_ns(self), g, bool(msg.data)), CONTACT_QOS,
             )
         self._wrenches = [EncodedStream(self, types.WrenchStamped, topics.observer_wrench(g),
                                         wrench_encoder(topics.contact_frame(g))) for g in GRIPPERS]
@@ -103,10 +101,7 @@ class ObserverNode(Node):
         self._busy_at = (time.monotonic(), 0.0)
         self._step_errors = 0
         self._diagnostics = DiagnosticsPublisher(self)
-        #: the tick runs on the process's sample clock (``runtime.spin``), the callbacks on the
-        #: executor: each holds this around the state they share
-        self.lock = threading.Lock()
-        self.sample_tasks = (SampleTask(f"{NODE_NAME} tick", settings.tick_period_s, self._tick),)
+        self.create_timer(settings.tick_period_s, self._tick)
         self.create_timer(settings.diagnostics_period_s, self._publish_diagnostics)
         self.get_logger().info(
             f"contact force observer on {settings.config_path}, sensors "
@@ -125,15 +120,7 @@ class ObserverNode(Node):
             return
         self.core.stepper.on_command(now_ns(self), speeds, conversions.stamp_to_ns(msg.header.stamp))
 
-    def _on_contact(self, gripper: str, engaged: bool) -> None:
-        with self.lock:
-            self.core.stepper.on_contact(now_ns(self), gripper, engaged)
-
     def _tick(self) -> None:
-        with self.lock:
-            self._step()
-
-    def _step(self) -> None:
         started, cpu = time.perf_counter(), time.thread_time()
         for command in take_commands(self._commands):
             self._on_command(command)
@@ -166,11 +153,6 @@ class ObserverNode(Node):
 
     def _publish_diagnostics(self) -> None:
         now = now_ns(self)
-        with self.lock:
-            statuses = self._statuses()
-        self._diagnostics.publish(now, statuses)
-
-    def _statuses(self) -> list[Status]:
         statuses = [self._sensor_status(i) for i in range(len(self.settings.inputs))]
         last = self._last
         (then, busy_then), wall = self._busy_at, time.monotonic()
@@ -189,7 +171,7 @@ class ObserverNode(Node):
                           (Level.ERROR, f"{self._step_errors} ticks failed") if self._step_errors else
                           (Level.OK, "estimating (the static part is the model's: accelerometers cannot see it)"))
         statuses.insert(0, Status(level, f"{NODE_NAME}: contact force", message, values=values))
-        return statuses
+        self._diagnostics.publish(now, statuses)
 
     def _sensor_status(self, index: int) -> Status:
         spec = self.settings.inputs[index]

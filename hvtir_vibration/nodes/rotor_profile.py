@@ -25,7 +25,6 @@ from rclpy.node import Node
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.live.rotor_profile import ProfilePlayer, load_profile
-from hvtir_vibration.live.sample_clock import SampleTask
 from hvtir_vibration.live.specs.rotor_profile import ROTOR_PROFILE_NODE, rotor_profile_settings
 from hvtir_vibration.model import LandingProfile, SpeedSchedule, load_config
 from hvtir_vibration.nodes.ros_types import rclpy_types
@@ -55,8 +54,7 @@ class RotorProfileNode(Node):
         self._publisher = publisher(self, self._types.JointState, topics.ROTOR_COMMAND, COMMAND_QOS)
         self._announced_end = False
         self._last_ns = 0
-        #: published from the process's sample clock (``runtime.spin``); nothing else touches the player
-        self.sample_tasks = (SampleTask(f"{NODE_NAME} publish", settings.period_s, self._publish),)
+        self.create_timer(settings.period_s, self._publish)
         self.get_logger().info(
             f"playing {settings.profile!r} ({duration:g} s) after {settings.clock.start_delay_s:g} s"
             + (", looped" if settings.clock.loop else "")

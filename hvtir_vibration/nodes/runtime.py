@@ -38,7 +38,6 @@ from hvtir_vibration.cdr import StampedEncoder
 from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.live.handed import HandedSamples
 from hvtir_vibration.live.health import Status
-from hvtir_vibration.live.sample_clock import SampleClock, SampleTask
 from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.topics import DIAGNOSTICS, ROTOR_COMMAND, ROTOR_JOINTS
@@ -337,38 +336,30 @@ def take_all(subscription: Subscription) -> Iterator[tuple[bytes, int]]:
         yield raw, int(info["received_timestamp"])
 
 
-def start_sample_clock(nodes: Sequence[Node]) -> SampleClock:
-    """Run the ``sample_tasks`` of ``nodes`` on one :class:`SampleClock` thread, started now.
+#: Timers faster than this are the sample-rate work that :func:`align_timers` puts in phase.
+ALIGNED_MAX_PERIOD_S = 0.1
 
-    The tasks run in the nodes' order (bringup puts the rotor profile first, so that its
-    command is stamped before the model and the simulated robot look for it).  An exception
-    escaping a task is raised again on the executor's thread, through a guard condition: it
-    ends ``executor.spin`` as an exception in a timer callback would.
+
+def align_timers(nodes: Sequence[Node]) -> None:
+    """Start the sample-rate timers of ``nodes`` now, so that those whose periods divide each other fire together.
+
+    Each executor wake-up costs rclpy 0.3-1 ms of CPU on this two-core VM, whatever it then
+    runs (``benchmarks/bench_live_ros.py`` measures it): the model tick (5 ms), the IMU poll
+    (10 ms), the rotor profile (10 ms) and the comparator's drain (50 ms), started at
+    different moments while the nodes were built, woke the executor separately.  In phase,
+    one wake-up runs every timer then due.  The once-a-second housekeeping (diagnostics,
+    temperatures, reports) keeps the phases it was created with: all of it in the same
+    wake-up as the sample-rate work held the next model tick back by ~10 ms.
     """
-    tasks = [task for node in nodes for task in getattr(node, "sample_tasks", ())]
-    failures: list[BaseException] = []
-
-    def raise_failure() -> None:
-        raise failures[0]
-
-    guard = nodes[0].create_guard_condition(raise_failure) if tasks else None
-
-    def on_failure(task: SampleTask, exc: BaseException) -> None:
-        if not rclpy.ok():
-            return  # shutting down: a publish on the closed context failed, nothing to report
-        exc.add_note(f"raised by {task.name} on the sample clock's thread")
-        failures.append(exc)
-        guard.trigger()  # type: ignore[union-attr]
-
-    clock = SampleClock(tasks, on_failure=on_failure)
-    clock.start()
-    return clock
+    for node in nodes:
+        for timer in node.timers:
+            if timer.timer_period_ns < ALIGNED_MAX_PERIOD_S * 1e9:
+                timer.reset()
 
 
 def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = None) -> int:
     """The Jazzy pattern: init, spin one single-threaded executor, Ctrl-C, shut down, destroy, try_shutdown.
 
-    The nodes' sample-rate work runs beside it on the sample clock (:func:`start_sample_clock`).
     No callback of the suite blocks (imu_node's calibrate service awaits its samples; its
     blocking I2C reads run on a thread per bus, ``live.bus_reader``), so one thread serves
     every node: a multi-threaded executor costs more per callback and buys nothing here.  A
@@ -377,12 +368,11 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     rclpy.init(args=list(args) if args is not None else sys.argv)
     nodes: list[Node] = []
     executor = SingleThreadedExecutor()
-    clock: SampleClock | None = None
     try:
         nodes = list(make_nodes())
         for node in nodes:
             executor.add_node(node)
-        clock = start_sample_clock(nodes)
+        align_timers(nodes)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -397,10 +387,7 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
         return 2
     finally:
         # ros2/examples composed.py's order: stop the executor before its nodes go away, or
-        # a task still holding a destroyed entity fails with "destruction was requested";
-        # the sample clock first, since its tasks publish on the nodes' publishers
-        if clock is not None:
-            clock.stop()
+        # a task still holding a destroyed entity fails with "destruction was requested"
         executor.shutdown()
         for node in nodes:
             node.destroy_node()
