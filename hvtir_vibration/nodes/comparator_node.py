@@ -60,8 +60,6 @@ NODE_NAME = "comparator_node"
 #: the wake-ups are shared).  With 3 pairs each stream waits 45 ms: 45 samples, under a
 #: quarter of SENSOR_QOS's depth.
 DRAIN_PERIOD_S = 0.015
-#: A pair's sliding metrics (~1 ms for 10 s at 1 kHz) are refreshed every this many of its turns.
-SLIDING_EVERY = 4
 #: Metrics shown on /diagnostics (all of them go to the numeric topic).
 _SHOWN = ("max_pred", "max_meas", "max_ratio", "iqr_pred", "iqr_meas", "iqr_ratio", "rmse", "pearson_r", "n")
 
@@ -108,6 +106,9 @@ class ComparatorNode(Node):
         self._commands = polled_commands(self, polled)
         self._diagnostics = DiagnosticsPublisher(self)
         self._drain_cost_max_s = 0.0
+        #: a pair's sliding metrics (~1 ms for 10 s at 1 kHz) are computed once per report, in its
+        #: turn: every fourth turn (5.5 times a second) they were half of the comparator's CPU
+        self._sliding_every = max(1, round(settings.report_period_s / (DRAIN_PERIOD_S * len(self.pairs))))
         self.create_timer(DRAIN_PERIOD_S, self._drain)
         self.create_timer(settings.report_period_s, self._report)
         on_dynamic_change(self, COMPARATOR_NODE, self._on_parameter)
@@ -143,7 +144,7 @@ class ComparatorNode(Node):
             if taken is not None:
                 add(*taken)
         io.pair.drain()
-        if turn // len(self.pairs) % SLIDING_EVERY == 0:
+        if turn // len(self.pairs) % self._sliding_every == 0:
             io.sliding = io.pair.sliding()
         pending = self._pending_landing
         if pending is not None:
