@@ -12,7 +12,7 @@ observer_node:
     max_gap_s: 0.0015           # s; a grid time with no sample this close is a missing sample
     nis_window_s: 1.0           # s, NIS mean and its chi-square band on /diagnostics
     accel_noise_density_g_rthz: 0.0004
-    contact_force_n: 1.0        # N, 1 sigma of each contact force error
+    contact_force_n: 0.025      # N, 1 sigma of each contact force error (a contact stiffness off x2: 0.012-0.024 N RMS)
     line_force_n: 1.0           # N, 1 sigma of each external force on the line
     force_correlation_s: 0.02   # s
     unbalance_error: 1.0        # 1 sigma of the rotors' unbalance error (in phase, quadrature), relative to the model's

@@ -75,8 +75,15 @@ class ObserverNoise:
     #: widest axis) and sensitivity tolerance (at 1 g), each uniform over its range
     initial_bias_mps2: float = math.hypot(float(np.max(ACCEL_ZERO_G_TOLERANCE_MPS2)),
                                           SENSITIVITY_TOLERANCE * STANDARD_GRAVITY_MPS2) / math.sqrt(3.0)
-    #: stationary 1σ of the unmodelled forces (N): contact force errors, line forces
-    contact_force_n: float = 1.0
+    #: stationary 1σ of each contact force error (N): the error of the contact element's force.
+    #: A contact stiffness off by a factor of 2 either way moves the contact force by 0.012-0.024 N
+    #: RMS over the reference landing, its damping by < 1e-5 N (the lab model, MODEL.md section 6
+    #: landing).  It was 1 N, some 50 times that: the filter then took the sensors' noise for
+    #: contact force (the estimate's floor) and its NIS sat below its band.  A force the model
+    #: lacks between gripper and line (a catch impact, slip) is larger and is not covered by this.
+    contact_force_n: float = 0.025
+    #: stationary 1σ of each unmodelled vertical force on the line at a contact point (N): a pulse
+    #: or gust the model knows nothing of
     line_force_n: float = 1.0
     #: their correlation time (s): shorter than a second, longer than the model's fast modes
     force_correlation_s: float = 0.02
