@@ -228,4 +228,4 @@ def test_an_unbalance_mismatch_leaves_the_estimate_as_good_as_on_a_matched_landi
     mismatched = synthetic_landing(lab, MISMATCH, seed=1)
     errors = force_errors(mismatched, *observe_landing(lab, mismatched))
     assert np.all(errors.estimate_dynamic < 1.05 * matched_errors.estimate_dynamic)
-    assert np.all(errors.estimate_dynamic < 0.5 * errors.open_loop_dynamic)
+    assert np.all(errors.estimate_dynamic < errors.open_loop_dynamic / 3)  # issue #10's target (seeds 1-6: 0.24-0.33)
