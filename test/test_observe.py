@@ -23,6 +23,7 @@ from hvtir_vibration.model.statespace import ROTOR_INPUTS
 from hvtir_vibration.observe import kalman
 from hvtir_vibration.observe.kalman import ContactForceObserver
 from hvtir_vibration.observe.system import ObserverNoise
+from hvtir_vibration.observe.unbalance import UnbalanceRegression
 from hvtir_vibration.observe.validation import (
     LAB_SENSORS, MISMATCH, ForcePulse, force_errors, landing_profile, observe_landing, synthetic_landing,
 )
@@ -229,3 +230,14 @@ def test_an_unbalance_mismatch_leaves_the_estimate_as_good_as_on_a_matched_landi
     errors = force_errors(mismatched, *observe_landing(lab, mismatched))
     assert np.all(errors.estimate_dynamic < 1.05 * matched_errors.estimate_dynamic)
     assert np.all(errors.estimate_dynamic < errors.open_loop_dynamic / 3)  # issue #10's target (seeds 1-6: 0.24-0.33)
+
+
+def test_the_unbalance_regression_sample_by_sample_is_the_regression_of_the_block():
+    rng = np.random.default_rng(4)
+    sensitivity, innovation = rng.normal(size=(50, 3, 2)), rng.normal(size=(50, 3))
+    weight = np.diag([2.0, 1.0, 0.5])
+    block = UnbalanceRegression(1.0, 1.0, 1e-3).update(sensitivity, weight, innovation)
+    each = UnbalanceRegression(1.0, 1.0, 1e-3)
+    beliefs = [each.update(sensitivity[k:k + 1], weight, innovation[k:k + 1]) for k in range(50)]
+    for field in ("prior_mean", "prior_covariance", "mean", "covariance"):
+        np.testing.assert_allclose(np.vstack([getattr(b, field) for b in beliefs]), getattr(block, field), rtol=1e-12)

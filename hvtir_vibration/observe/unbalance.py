@@ -193,12 +193,16 @@ class UnbalanceRegression:
         # per sample, S^T W S (packed) and S^T W innovation; W is symmetric
         s0, s1 = sensitivity[..., 0], sensitivity[..., 1]
         w0, w1 = s0 @ weight, s1 @ weight
-        steps = np.column_stack([np.einsum("ki,ki->k", x, y) for x, y in
-                                 ((s0, w0), (s1, w0), (s1, w1), (w0, innovation), (w1, innovation))])
-        steps += self._towards_prior
-        # sums[k] = lam sums[k-1] + step[k]: a first-order recursion, run over the block at once
-        sums = lfilter([1.0], [1.0, -lam], steps, axis=0, zi=lam * self._sums[None])[0]
-        prior = lam * np.vstack([self._sums[None], sums[:-1]]) + self._towards_prior
+        products = ((s0, w0), (s1, w0), (s1, w1), (w0, innovation), (w1, innovation))
+        if len(sensitivity) == 1:  # the textbook filter's one sample: a third of the block path's cost
+            step = np.array([float(x[0] @ y[0]) for x, y in products]) + self._towards_prior
+            prior = (lam * self._sums + self._towards_prior)[None]
+            sums = (lam * self._sums + step)[None]
+        else:
+            steps = np.column_stack([np.einsum("ki,ki->k", x, y) for x, y in products]) + self._towards_prior
+            # sums[k] = lam sums[k-1] + step[k]: a first-order recursion, run over the block at once
+            sums = lfilter([1.0], [1.0, -lam], steps, axis=0, zi=lam * self._sums[None])[0]
+            prior = lam * np.vstack([self._sums[None], sums[:-1]]) + self._towards_prior
         if len(sums):
             self._sums = sums[-1]
         prior_cov, cov = _inverse(prior[:, :3]), _inverse(sums[:, :3])
