@@ -206,6 +206,39 @@ def test_a_bag_cut_short_replays_up_to_the_cut_and_says_so(sample_bag: Path, tmp
     assert set(report["pairs"]) == set(SENSORS)
 
 
+@pytest.mark.parametrize("where", ["zstd frame header", "compressed data"])
+def test_a_damaged_chunk_in_the_middle_is_skipped_and_every_later_chunk_read(
+        sample_bag: Path, tmp_path: Path, where: str, capsys: pytest.CaptureFixture[str]) -> None:
+    """Zeros over a chunk's zstd frame header or inside its compressed data (the chunk's record header
+    intact) in a complete file: rosbags stops there."""
+    from mcap.reader import make_reader
+
+    damaged = tmp_path / "damaged"
+    shutil.copytree(sample_bag, damaged)
+    data = bytearray((damaged / "bag.mcap").read_bytes())
+    with (damaged / "bag.mcap").open("rb") as stream:
+        chunks = make_reader(stream).get_summary().chunk_indexes
+    assert len(chunks) >= 2
+    middle = chunks[-2]  # a chunk with another after it
+    start = middle.chunk_start_offset
+    # zstd frames carry no checksum as rosbags writes them, but the mcap chunk's CRC covers its data
+    at = (data.index(b"\x28\xb5\x2f\xfd", start) if where == "zstd frame header"
+          else start + middle.chunk_length // 2)
+    data[at:at + 64] = bytes(64)
+    (damaged / "bag.mcap").write_bytes(bytes(data))
+    code, out, err = run_cli([str(damaged), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
+    assert (code, err) == (0, "")
+    assert out.count("a damaged chunk was skipped, the chunks after it read") == 1
+    assert "messages lost with the 1 damaged chunk(s)" in out
+    report = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert report["cut"] is None  # the file is whole: only that chunk is lost
+    with BagReader(damaged) as bag:
+        records, _ = bag.read([topics.measured_imu(s) for s in SENSORS], topics.ROTOR_COMMAND, topics.ROTOR_JOINTS)
+        assert bag.messages_lost is not None and bag.messages_lost > 0
+    last_stamp_s = max(float(r.stamp_ns[-1]) for r in records.values()) / 1e9
+    assert last_stamp_s > middle.message_end_time / 1e9  # read past the damaged chunk, to the end
+
+
 @pytest.mark.parametrize("cut_at", [None, 0.6])
 def test_a_split_recording_without_its_metadata_replays_its_files_in_order(
         sample_bag: Path, tmp_path: Path, cut_at: float | None, capsys: pytest.CaptureFixture[str]) -> None:
@@ -267,19 +300,6 @@ def test_damaged_bags_never_crash_replay(kind: str, sample_bag: Path, tmp_path: 
         code, _, err = run_cli([str(bag), "--out", str(tmp_path / f"out{i}"), "--no-bag", "--no-observer"], capsys)
         assert code in (0, 2), err
         assert code == 0 or err.count("\n") == 1, err  # a refusal is one line, no traceback
-
-
-def test_corrupt_chunk_inside_a_complete_file(sample_bag: Path, tmp_path: Path,
-                                              capsys: pytest.CaptureFixture[str]) -> None:
-    data = bytearray((sample_bag / "bag.mcap").read_bytes())
-    # Zstd frames carry no checksum as rosbags writes them, so only a damaged frame header
-    # is sure to be noticed: damage the first chunk's.
-    frame = data.index(b"\x28\xb5\x2f\xfd")
-    data[frame:frame + 64] = bytes(64)
-    bad = tmp_path / "bad.mcap"
-    bad.write_bytes(bytes(data))
-    code, _, err = run_cli([str(bad), "--out", str(tmp_path / "out")], capsys)
-    assert code == 2 and "corrupt" in err
 
 
 def test_figures_with_the_plot_extra(sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

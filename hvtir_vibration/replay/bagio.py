@@ -45,7 +45,7 @@ from hvtir_vibration.messages import (
 )
 from hvtir_vibration.cdr import DESERIALISE_ERRORS, decode_imu
 from hvtir_vibration.replay.errors import BagError
-from hvtir_vibration.replay.salvage import Cut, SalvagedMcap, SalvagedSplit, split_files, storage_file
+from hvtir_vibration.replay.salvage import Cut, SalvagedMcap, SalvagedSplit, SkippedChunk, split_files, storage_file
 
 if TYPE_CHECKING:
     from rosbags.interfaces import Connection, Qos
@@ -111,6 +111,8 @@ class BagReader:
         self._salvaged: SalvagedMcap | SalvagedSplit | None = None
         #: files of a split bag read in order because its metadata.yaml is missing (0: not such a bag)
         self.split_without_metadata = 0
+        #: messages the skipped chunks held, where the bag's summary tells (None: it does not)
+        self.messages_lost: int | None = None
         try:
             self._reader = Reader(self.path)
             self._reader.open()
@@ -161,7 +163,14 @@ class BagReader:
     @property
     def cut(self) -> Cut | None:
         """What a cut-short bag still held (None for a whole bag)."""
-        return None if self._salvaged is None else self._salvaged.cut
+        if self._salvaged is None or (isinstance(self._salvaged, SalvagedMcap) and self._salvaged.complete):
+            return None
+        return self._salvaged.cut
+
+    @property
+    def skipped_chunks(self) -> tuple[SkippedChunk, ...]:
+        """Damaged chunks of an mcap left out, the chunks after them read (none for a bag read whole)."""
+        return tuple(self._salvaged.skipped) if self._salvaged is not None else ()
 
     @property
     def message_count(self) -> int:
@@ -218,6 +227,25 @@ class BagReader:
 
         ``on_message(count)`` is told how many messages have been read so far (progress).
         """
+        try:
+            return self._read(imu_topics, command_topic, joints, on_message)
+        except BagError:
+            # rosbags stops at a damaged chunk of an mcap whose summary is whole: read it again as a
+            # stream, which leaves that chunk out (``skipped_chunks``) and reads every later one
+            file = storage_file(self.path)
+            if self._salvaged is not None or file is None or file.suffix != ".mcap":
+                raise
+            salvaged = SalvagedMcap(file)
+            if not salvaged.skipped:
+                raise
+            self.messages_lost = self.message_count - salvaged.message_count  # the summary's count, then what is left
+            self._salvaged = salvaged
+            return self._read(imu_topics, command_topic, joints, on_message)
+
+    def _read(
+        self, imu_topics: Sequence[str], command_topic: str, joints: Sequence[str],
+        on_message: Callable[[int], None] | None,
+    ) -> tuple[dict[str, ImuRecord], CommandRecord]:
         recorded = {self.require(topic, IMU): topic for topic in imu_topics}
         recorded_command = self.require(command_topic, JOINT_STATE)
         recorded_tf = self._tf_static_topic()

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -55,7 +56,7 @@ from hvtir_vibration.model.simulator import ModelCheckpoint
 from hvtir_vibration.replay.bagio import BagReader, CommandRecord, ImuRecord
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.observed import ObservedLanding, observe
-from hvtir_vibration.replay.salvage import Cut
+from hvtir_vibration.replay.salvage import Cut, SkippedChunk
 from hvtir_vibration.replay.progress import Progress, SilentProgress
 from hvtir_vibration.replay.settings import AUTO, ReplaySettings, SensorPair
 
@@ -295,6 +296,17 @@ class Landing:
         return self.records[self.topic_of[pair.sensor]]
 
 
+def skipped_chunk_notes(bag_path: Path, skipped: Sequence[SkippedChunk], lost: int | None,
+                        origin_ns: int) -> tuple[str, ...]:
+    """One note per damaged chunk left out, with the span of log time it held, and what it cost."""
+    notes = tuple(f"{bag_path}: a damaged chunk was skipped, the chunks after it read: its messages, "
+                  f"logged {(c.start_ns - origin_ns) / 1e9:.3f} to {(c.end_ns - origin_ns) / 1e9:.3f} s after "
+                  f"the first command, are lost ({c.reason})" for c in skipped)
+    if skipped and lost is not None:
+        notes += (f"{bag_path}: {lost} messages lost with the {len(skipped)} damaged chunk(s)",)
+    return notes
+
+
 def read_landing(bag_path: str | Path, settings: ReplaySettings, progress: Progress | None = None) -> Landing:
     """The commands and every IMU topic ``settings`` compares, and the bag's live predictions of their points."""
     progress = progress or SilentProgress()
@@ -309,12 +321,13 @@ def read_landing(bag_path: str | Path, settings: ReplaySettings, progress: Progr
             settings.joints, progress.update,
         )
         mounts = bag.sensor_mounts()
-        cut = bag.cut
+        cut, skipped, lost = bag.cut, bag.skipped_chunks, bag.messages_lost
         alone = (f"its {bag.split_without_metadata} files in order" if bag.split_without_metadata
                  else "its storage file alone")
-        notes = ((f"{bag_path}: its metadata.yaml is missing or unreadable: read {alone}",)
+        notes: tuple[str, ...] = ((f"{bag_path}: its metadata.yaml is missing or unreadable: read {alone}",)
                  if bag.metadata_ignored else ())
     origin_ns = int(commands.stamp_ns[0])
+    notes += skipped_chunk_notes(Path(bag_path), skipped, lost, origin_ns)
     track = CommandTrack(relative_s(commands.stamp_ns, origin_ns), commands.speeds_rads, interpolation="hold")
     end_s = max(float(relative_s(records[t].stamp_ns[-1:], origin_ns)[0]) for t in topic_of.values())
     if not end_s > 0.0:

@@ -38,35 +38,72 @@ class Cut:
     reason: str
 
 
+@dataclass(frozen=True)
+class SkippedChunk:
+    """A damaged mcap chunk left out: the log times (ns) its messages span, and why it was unreadable."""
+
+    start_ns: int
+    end_ns: int
+    reason: str
+
+
+def _reason(exc: Exception) -> str:
+    return f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+
+
 class SalvagedMcap:
-    """An mcap file read as a stream up to where it is cut: its topics, types and messages, in file order."""
+    """An mcap file read as a stream, chunk by chunk, up to where it is cut: its topics, types and
+    messages, in file order.
+
+    A chunk whose data do not decompress or fail their CRC (a damaged block in the middle of
+    the file) is left out and listed in ``skipped``, and the chunks after it are still read;
+    a damaged record header ends the stream there (the cut).  ``complete``: the stream reached
+    the file's footer.
+    """
 
     def __init__(self, path: Path):
         try:
-            from mcap.records import Channel, Message, Schema
-            from mcap.stream_reader import StreamReader
+            from mcap.records import Channel, Chunk, Footer, Message, Schema
+            from mcap.stream_reader import StreamReader, breakup_chunk
         except ImportError:
-            raise BagError(f"{path} is cut short (no summary or footer); reading what it holds needs the "
+            raise BagError(f"{path} is cut short or damaged; reading what it holds needs the "
                            "'mcap' package: pip install mcap") from None
         self.path = path
         self.topics: dict[str, str] = {}
-        self._messages: list[tuple[str, int, bytes]] = []
-        channels: dict[int, tuple[str, str]] = {}
+        self.skipped: list[SkippedChunk] = []
+        self.complete = False
+        messages: list[tuple[int, int, bytes]] = []  # channel id, log time, data
+        channels: dict[int, tuple[str, int]] = {}  # id -> topic, schema id (a later summary may repeat them)
         schemas: dict[int, str] = {}
         reason = "the file ends after its last complete record"
+
+        def take(record: object) -> None:
+            if isinstance(record, Schema):
+                schemas[record.id] = record.name
+            elif isinstance(record, Channel):
+                channels[record.id] = (record.topic, record.schema_id)
+            elif isinstance(record, Message):
+                messages.append((record.channel_id, record.log_time, bytes(record.data)))
+
         try:
             with path.open("rb") as stream:
-                for record in StreamReader(stream, emit_chunks=False, validate_crcs=True).records:
-                    if isinstance(record, Schema):
-                        schemas[record.id] = record.name
-                    elif isinstance(record, Channel):
-                        msgtype = schemas.get(record.schema_id, "")
-                        channels[record.id] = (record.topic, msgtype)
-                        self.topics[record.topic] = msgtype
-                    elif isinstance(record, Message) and record.channel_id in channels:
-                        self._messages.append((channels[record.channel_id][0], record.log_time, bytes(record.data)))
-        except Exception as exc:  # noqa: BLE001 - the stream reader's errors on a cut (struct, zstd, EOF, CRC)
-            reason = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+                for record in StreamReader(stream, emit_chunks=True, validate_crcs=True).records:
+                    if isinstance(record, Chunk):
+                        try:
+                            inner = breakup_chunk(record, validate_crc=True)
+                        except Exception as exc:  # noqa: BLE001 - the chunk's decompressor and CRC check
+                            self.skipped.append(SkippedChunk(record.message_start_time, record.message_end_time,
+                                                             _reason(exc)))
+                            continue
+                        for inner_record in inner:
+                            take(inner_record)
+                    else:
+                        take(record)
+                        self.complete = self.complete or isinstance(record, Footer)
+        except Exception as exc:  # noqa: BLE001 - the stream reader's errors on a cut (struct, EOF, CRC)
+            reason = _reason(exc)
+        self.topics = {topic: schemas.get(schema, "") for topic, schema in channels.values()}
+        self._messages = [(channels[c][0], t, raw) for c, t, raw in messages if c in channels]
         self.cut = Cut(len(self._messages), self._messages[-1][1] if self._messages else None, reason)
 
     @property
@@ -137,6 +174,10 @@ class SalvagedSplit:
     @property
     def message_count(self) -> int:
         return self._counts + (self._stream.message_count if self._stream is not None else 0)
+
+    @property
+    def skipped(self) -> list[SkippedChunk]:
+        return self._stream.skipped if self._stream is not None else []
 
     def messages(self, topics: Sequence[str]) -> Iterator[tuple[str, bytes]]:
         from rosbags.rosbag2 import Reader
