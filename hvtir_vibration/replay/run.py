@@ -324,8 +324,8 @@ def read_landing(bag_path: str | Path, settings: ReplaySettings, progress: Progr
         cut, skipped, lost = bag.cut, bag.skipped_chunks, bag.messages_lost
         alone = (f"its {bag.split_without_metadata} files in order" if bag.split_without_metadata
                  else "its storage file alone")
-        notes: tuple[str, ...] = ((f"{bag_path}: its metadata.yaml is missing or unreadable: read {alone}",)
-                 if bag.metadata_ignored else ())
+        ignored = (f"{bag_path}: its metadata.yaml is missing or unreadable: read {alone}",)
+        notes: tuple[str, ...] = ignored if bag.metadata_ignored else ()
     origin_ns = int(commands.stamp_ns[0])
     notes += skipped_chunk_notes(Path(bag_path), skipped, lost, origin_ns)
     track = CommandTrack(relative_s(commands.stamp_ns, origin_ns), commands.speeds_rads, interpolation="hold")
