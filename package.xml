@@ -30,6 +30,9 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-smbus2</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- the mcap package reads a cut-short or damaged bag as a stream (replay's salvage); rosdistro has
+       no key for it alone, and this pip key depends on it -->
+  <exec_depend>mcap-ros2-support</exec_depend>
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>
