@@ -209,23 +209,10 @@ def test_a_bag_cut_short_replays_up_to_the_cut_and_says_so(sample_bag: Path, tmp
 @pytest.mark.parametrize("where", ["zstd frame header", "compressed data"])
 def test_a_damaged_chunk_in_the_middle_is_skipped_and_every_later_chunk_read(
         sample_bag: Path, tmp_path: Path, where: str, capsys: pytest.CaptureFixture[str]) -> None:
-    """Zeros over a chunk's zstd frame header or inside its compressed data (the chunk's record header
-    intact) in a complete file: rosbags stops there."""
-    from mcap.reader import make_reader
-
+    """Bad bytes inside a chunk of a complete file, its record header intact: rosbags stops there."""
     damaged = tmp_path / "damaged"
     shutil.copytree(sample_bag, damaged)
-    data = bytearray((damaged / "bag.mcap").read_bytes())
-    with (damaged / "bag.mcap").open("rb") as stream:
-        chunks = make_reader(stream).get_summary().chunk_indexes
-    assert len(chunks) >= 2
-    middle = chunks[-2]  # a chunk with another after it
-    start = middle.chunk_start_offset
-    # zstd frames carry no checksum as rosbags writes them, but the mcap chunk's CRC covers its data
-    at = (data.index(b"\x28\xb5\x2f\xfd", start) if where == "zstd frame header"
-          else start + middle.chunk_length // 2)
-    data[at:at + 64] = bytes(64)
-    (damaged / "bag.mcap").write_bytes(bytes(data))
+    _, lost_until_ns = _zero_a_chunk(damaged / "bag.mcap", -2, where)  # a chunk with another after it
     code, out, err = run_cli([str(damaged), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
     assert (code, err) == (0, "")
     assert out.count("a damaged chunk was skipped, the chunks after it read") == 1
@@ -235,8 +222,7 @@ def test_a_damaged_chunk_in_the_middle_is_skipped_and_every_later_chunk_read(
     with BagReader(damaged) as bag:
         records, _ = bag.read([topics.measured_imu(s) for s in SENSORS], topics.ROTOR_COMMAND, topics.ROTOR_JOINTS)
         assert bag.messages_lost is not None and bag.messages_lost > 0
-    last_stamp_s = max(float(r.stamp_ns[-1]) for r in records.values()) / 1e9
-    assert last_stamp_s > middle.message_end_time / 1e9  # read past the damaged chunk, to the end
+    assert max(int(r.stamp_ns[-1]) for r in records.values()) > lost_until_ns  # read past it, to the end
 
 
 @pytest.mark.parametrize("cut_at", [None, 0.6])
@@ -244,14 +230,7 @@ def test_a_split_recording_without_its_metadata_replays_its_files_in_order(
         sample_bag: Path, tmp_path: Path, cut_at: float | None, capsys: pytest.CaptureFixture[str]) -> None:
     """Power failed while ``ros2 bag record --max-bag-duration`` wrote its third file: no metadata.yaml."""
     whole_code, _, _ = run_cli([str(sample_bag), "--out", str(tmp_path / "whole"), "--no-bag"], capsys)
-    first = RECIPE.start_ns
-    bounds = [first + int(f * RECIPE.duration_s * 1e9) for f in (0.0, 0.35, 0.7)] + [2**62]
-    split = tmp_path / "rec"
-    split.mkdir()
-    for index, (low, high) in enumerate(zip(bounds, bounds[1:])):
-        part = _copied_bag(sample_bag, tmp_path / f"part{index}",
-                           keep=lambda topic, stamp, low=low, high=high: stamp is None or low <= stamp < high)
-        (part / f"part{index}.mcap").rename(split / f"rec_{index}.mcap")
+    split = _split_recording(sample_bag, tmp_path)
     last = split / "rec_2.mcap"
     if cut_at is not None:
         last.write_bytes(last.read_bytes()[: int(last.stat().st_size * cut_at)])
@@ -267,6 +246,36 @@ def test_a_split_recording_without_its_metadata_replays_its_files_in_order(
     else:
         assert "rec_2.mcap of 3 files" in report["cut"]["reason"]
         assert 0.6 * RECIPE.duration_s < report["cut"]["at_s"] < RECIPE.duration_s  # the first two files whole
+
+
+def _split_recording(sample_bag: Path, tmp_path: Path) -> Path:
+    """The sample bag as ``ros2 bag record --max-bag-duration`` splits it, rec/rec_0..2.mcap, without
+    the metadata.yaml rosbag2 writes when recording stops."""
+    first = RECIPE.start_ns
+    bounds = [first + int(f * RECIPE.duration_s * 1e9) for f in (0.0, 0.35, 0.7)] + [2**62]
+    split = tmp_path / "rec"
+    split.mkdir()
+    for index, (low, high) in enumerate(zip(bounds, bounds[1:])):
+        part = _copied_bag(sample_bag, tmp_path / f"part{index}",
+                           keep=lambda topic, stamp, low=low, high=high: stamp is None or low <= stamp < high)
+        (part / f"part{index}.mcap").rename(split / f"rec_{index}.mcap")
+    return split
+
+
+def _zero_a_chunk(file: Path, which: int, where: str) -> tuple[int, int]:
+    """64 zero bytes over chunk ``which``'s zstd frame header or inside its compressed data (its record
+    header intact); the log time span (ns) it held."""
+    from mcap.reader import make_reader
+
+    data = bytearray(file.read_bytes())
+    with file.open("rb") as stream:
+        chunk = make_reader(stream).get_summary().chunk_indexes[which]
+    start = chunk.chunk_start_offset
+    # zstd frames carry no checksum as rosbags writes them, but the mcap chunk's CRC covers its data
+    at = data.index(b"\x28\xb5\x2f\xfd", start) if where == "zstd frame header" else start + chunk.chunk_length // 2
+    data[at:at + 64] = bytes(64)
+    file.write_bytes(bytes(data))
+    return chunk.message_start_time, chunk.message_end_time
 
 
 def _damaged(bag: Path, target: Path, rng: np.random.Generator, kind: str) -> Path:
