@@ -57,10 +57,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-
-from hvtir_vibration.arrays import FloatArray
 from scipy.signal import lfilter
 
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.model.config import RotorConfig
 from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem
 from hvtir_vibration.model.inputs import unbalance_amplitude
