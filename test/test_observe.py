@@ -49,6 +49,12 @@ def _noise_free_run(lab, steps=600):
     return model, samples, measured
 
 
+def _textbook_throughout(monkeypatch):
+    """Never steady nor recovering on the steady gain: the textbook filter at every sample."""
+    monkeypatch.setattr(kalman, "CONVERGED", -1.0)
+    monkeypatch.setattr(kalman, "TEXTBOOK_STEPS", 10 ** 9)
+
+
 def test_measurements_the_model_explains_leave_the_model_prediction(lab):
     model = VibrationModel(lab, dlpf_cfg=3)
     observer = ContactForceObserver(model, LAB_SENSORS, ObserverNoise(), dlpf_cfg=3)
@@ -70,7 +76,7 @@ def test_steady_state_blocks_and_the_time_varying_filter_agree(lab, monkeypatch)
     steady = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
     steady._steady = True  # start in steady state, as after the biases were learned
     fast = steady.update(samples, measured)
-    monkeypatch.setattr(kalman, "CONVERGED", -1.0)  # never steady: the textbook filter throughout
+    _textbook_throughout(monkeypatch)
     slow_observer = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
     slow_observer._p = steady._filters[model.engaged].steady.posterior.copy()
     slow = slow_observer.update(samples, measured)
@@ -91,6 +97,50 @@ def test_an_outage_is_counted_and_its_uncertainty_grows_then_shrinks(lab):
     assert sigma[699] > 1.5 * sigma[499]
     assert sigma[-1] < 1.1 * sigma[499]
     assert np.all(np.isnan(estimate.innovation_mps2[500:700]))
+
+
+def test_after_an_outage_the_steady_gain_recovers_as_the_textbook_filter_does(lab, monkeypatch):
+    """Past TEXTBOOK_STEPS the steady gain takes over while P recovers (seconds after a gap of
+    20 ms): its estimates stay within 0.005 N (m/s²) of the textbook filter's (1σ 0.13 N), and its
+    1σ is never below the textbook one (the optimal gain's covariance is the smallest; both are set
+    to the steady state's once within CONVERGED of it) and meets it again."""
+    _, samples, measured = _noise_free_run(lab, steps=2500)
+    measured = measured + np.random.default_rng(8).normal(0.0, 0.01, measured.shape)
+    measured[300:320] = np.nan
+    recovering = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
+    fast = recovering.update(samples, measured)
+    after = slice(320 + kalman.TEXTBOOK_STEPS, None)
+    monkeypatch.setattr(kalman, "TEXTBOOK_STEPS", 10 ** 9)  # the textbook filter until P has converged
+    slow = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3).update(samples, measured)
+    assert not np.array_equal(fast.outputs[after], slow.outputs[after])  # another gain ...
+    np.testing.assert_allclose(fast.outputs, slow.outputs, atol=5e-3)  # ... to the same estimates
+    assert np.all(fast.output_sigma >= slow.output_sigma * (1.0 - kalman.CONVERGED))
+    np.testing.assert_allclose(fast.output_sigma[-1], slow.output_sigma[-1], rtol=1e-3)
+    assert recovering._steady  # and P back at its steady state
+
+
+def test_the_recovering_covariance_is_the_steady_gains_joseph_recursion(lab):
+    """P - P_ss carried in blocks is the per-sample Joseph form of the steady gain, here after an outage."""
+    observer = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
+    steady = observer._filters[observer.engaged].steady
+    a = observer._filters[observer.engaged].system
+    prior = a.f @ steady.posterior @ a.f.T + a.q
+    gain = prior @ a.h.T @ np.linalg.inv(a.h @ prior @ a.h.T + a.r)
+    closed = np.eye(len(a.f)) - gain @ a.h
+    p = steady.posterior
+    for _ in range(20):  # a 20 ms outage: time updates only
+        p = a.f @ p @ a.f.T + a.q
+    deviation = p - steady.posterior
+    output_var, innovation_var = [], []
+    for _ in range(70):  # more than a block of 32, and not a whole number of them
+        p_prior = a.f @ p @ a.f.T + a.q
+        innovation_var.append(np.diag(a.h @ p_prior @ a.h.T + a.r))
+        p = closed @ p_prior @ closed.T + gain @ a.r @ gain.T
+        output_var.append(np.diag(a.outputs @ p @ a.outputs.T))
+    add_output, add_innovation, after = steady.recovery(deviation, 70)
+    np.testing.assert_allclose(steady.output_sigma ** 2 + add_output, output_var, rtol=1e-6, atol=1e-12)
+    np.testing.assert_allclose(np.diag(steady.innovation_variance) + add_innovation, innovation_var, rtol=1e-6)
+    np.testing.assert_allclose(steady.posterior + after, p, rtol=1e-5, atol=1e-6 * np.abs(p).max())
 
 
 def test_a_contact_switch_carries_the_estimate_over(lab):
@@ -181,7 +231,7 @@ def test_the_two_stages_are_the_filter_augmented_with_the_unbalance_error(lab, m
     truth = VibrationModel(apply_offsets(lab, list(UNBALANCE_13)), dlpf_cfg=3)
     model = VibrationModel(lab, dlpf_cfg=3)
     noise = ObserverNoise(unbalance_memory_s=1e9)
-    monkeypatch.setattr(kalman, "CONVERGED", -1.0)  # the textbook first stage throughout: no round-off of blocks
+    _textbook_throughout(monkeypatch)  # the textbook first stage: no round-off of blocks
     observer = ContactForceObserver(model, LAB_SENSORS, noise, dlpf_cfg=3)
     profile = landing_profile(lab)
     truth_samples, samples = truth.advance(150, profile), model.advance(150, profile)

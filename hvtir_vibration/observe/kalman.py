@@ -16,14 +16,21 @@
 
 One filter per contact state (``system.augmented_system``), sharing one state and
 covariance: when a gripper engages or opens, X and P carry over and the new state's
-matrices take over.  Two ways of stepping, which give the same estimates:
+matrices take over.  Three ways of stepping:
 - **steady state**: with every sensor present and P at its steady-state value (a
   discrete Riccati solution), the gain is constant and the filter is a linear
   time-invariant system of the inputs and measurements; it is run in blocks, as the model
   is (``BlockPropagator``), at a few µs per sample;
 - **time-varying**: where a sample is missing (an outage: time updates only, P grows), at
-  a contact switch, or until P has come back to within ``CONVERGED`` of its steady state,
-  the textbook predict/update per sample.
+  a start or a contact switch, and for ``TEXTBOOK_STEPS`` samples after any of these, the
+  textbook predict/update per sample (0.1-0.5 ms each on the lab config);
+- **recovering**: after those, every sensor present but P not yet back within ``CONVERGED``
+  of its steady state, the steady-state gain in blocks as in steady state, with P tracked
+  exactly for that gain: P - P_ss decays as A^k (P - P_ss) A^kᵀ, A the steady filter's
+  posterior transition, so the 1σ and the NIS stay honest.  The textbook filter would
+  take the optimal gain instead; its slow tail (seconds after an 11 ms gap) is where
+  the two differ least and where stepping it sample by sample kept a loaded node from
+  ever catching up.
 
 The rotors' unbalance error (a, b) is a second stage on that filter (``observe.unbalance``):
 the filter above does not see it, its sensitivity to it is stepped beside it (in blocks in
@@ -52,9 +59,14 @@ from hvtir_vibration.observe.unbalance import (
 )
 
 #: P is back at its steady state when ‖P - P_ss‖ ≤ CONVERGED ‖P_ss‖ (Frobenius).  After an outage
-#: the disturbance block takes seconds to settle (at ~130 µs a time-varying step on the lab
-#: config); at 1 % the estimate differs from the textbook filter's by 0.03 N, at 0.1 % by none.
+#: the disturbance block takes seconds to settle; at 1 % the estimate differs from the textbook
+#: filter's by 0.03 N, at 0.1 % by none.
 CONVERGED = 1e-2
+#: Textbook steps, every sensor present, after a start, a contact switch or a missing sample,
+#: before the steady-state gain takes over while P recovers: the large early corrections (the
+#: biases at a start: P 12 % off its steady state converges in 4 steps) are the textbook
+#: filter's; after them what is left decays at the steady filter's own rate.
+TEXTBOOK_STEPS = 50
 
 
 @dataclass(frozen=True)
@@ -150,6 +162,30 @@ class _SteadyState:
         self.output_sigma = _output_sigma(a.outputs, self.posterior)
         #: the estimates' sensitivity to the unbalance error (observe.unbalance), with the same gain
         self.sensitivity = BlockPropagator(sensitivity_system(a, gain, self.residual_to_innovation), block)
+        self._transition = closed @ a.f  # the posterior's under this gain: dP+[k] = A dP+[k-1] A^T
+        self._system = a
+        self._block = block
+        self._powers: FloatArray | None = None  # (block + 1, n, n) A^0..A^block, made at the first recovery
+
+    def recovery(self, deviation: FloatArray, count: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """P - P_ss carried over ``count`` samples of this gain from ``deviation`` (n, n): what it adds to
+        each sample's output variances (count, o) and innovation variances (count, q), and its value after."""
+        if self._powers is None:
+            powers = [np.eye(len(self._transition))]
+            for _ in range(self._block):
+                powers.append(self._transition @ powers[-1])
+            self._powers = np.stack(powers)
+        a = self._system
+        outputs, innovations = [], []
+        for start in range(0, count, self._block):
+            k = min(self._block, count - start)
+            # sample i (1-based) of the chunk: P+ = P_ss + A^i D A^iᵀ, its prior P_ss⁻ + F A^(i-1) D A^(i-1)ᵀ Fᵀ
+            posterior_rows = a.outputs @ self._powers[1:k + 1]  # (k, o, n)
+            prior_rows = (a.h @ a.f) @ self._powers[:k]  # (k, q, n)
+            outputs.append(np.sum((posterior_rows @ deviation) * posterior_rows, axis=2))
+            innovations.append(np.sum((prior_rows @ deviation) * prior_rows, axis=2))
+            deviation = self._powers[k] @ deviation @ self._powers[k].T
+        return np.vstack(outputs), np.vstack(innovations), 0.5 * (deviation + deviation.T)
 
 
 class ContactForceObserver:
@@ -159,6 +195,9 @@ class ContactForceObserver:
     loop on the same commands (their input rows, rotor speeds and phases) and each sensor's
     vertical specific force (m/s², +g at rest; NaN where it has no sample).
     """
+
+    _x: FloatArray  # X+ at time_s
+    _p: FloatArray  # its covariance P+
 
     def __init__(
         self,
@@ -193,9 +232,16 @@ class ContactForceObserver:
         self.missing = np.zeros(len(self.sensors), dtype=np.int64)
 
     # -- state ---------------------------------------------------------------------------
-    def reset_from(self, model: VibrationModel) -> None:
+    def reset_from(self, model: VibrationModel, *, keep_biases: bool = False) -> None:
         """Start at the model's present state and time: no unmodelled force, biases unknown within
-        the datasheet's tolerance."""
+        the datasheet's tolerance, or with ``keep_biases`` as learned so far.
+
+        A bias belongs to its chip, not to the clock: after a clock jump the same chips measure
+        on, and starting them unknown again would step the textbook filter for seconds until it
+        has relearned them (``CONVERGED``), at a cost that keeps a loaded node from catching up.
+        """
+        biases = self.layout.biases
+        learned = (self._x[biases], self._p[biases, biases]) if keep_biases else None
         filt = self._filters[model.engaged]
         self._u = model.input_row
         model_filters = model.imu_filter_state
@@ -208,9 +254,12 @@ class ContactForceObserver:
         self._v = hover_sensitivity(filt.system, self._rotors, speeds, phases)
         self._unbalance.reset()
         self._p = (filt.steady.posterior if filt.steady is not None else self._fallback_posterior).copy()
-        biases = filt.system.layout.biases
-        self._p[biases, biases] += self.noise.initial_bias_mps2 ** 2 * np.eye(len(self.sensors))
-        self._steady = False  # until the biases are learned and P has settled
+        if learned is not None:
+            self._x[biases], self._p[biases, biases] = learned
+        else:
+            self._p[biases, biases] += self.noise.initial_bias_mps2 ** 2 * np.eye(len(self.sensors))
+        self._steady = self._converged(filt.steady)  # else until the biases are learned and P has settled
+        self._textbook_left = TEXTBOOK_STEPS
         self.engaged = model.engaged
         self.time_s = model.time_s
 
@@ -220,6 +269,7 @@ class ContactForceObserver:
         if engaged != self.engaged:
             self.engaged = engaged
             self._steady = False
+            self._textbook_left = TEXTBOOK_STEPS
 
     # -- stepping ------------------------------------------------------------------------
     def update(self, samples: ModelSamples, measured_mps2: FloatArray) -> ObserverSamples:
@@ -232,7 +282,8 @@ class ContactForceObserver:
         times = self.time_s + self.dt * np.arange(1, len(inputs) + 1, dtype=float)
         parts, k = [], 0
         while k < len(inputs):
-            if self._steady and present[k].all():
+            steady_gain = self._steady or (self._textbook_left <= 0 and self._filters[self.engaged].steady is not None)
+            if steady_gain and present[k].all():
                 end = k + int(np.argmin(present[k:].all(axis=1))) if not present[k:].all() else len(inputs)
                 parts.append(self._run_steady(inputs[k:end], regressors[k:end], measured[k:end]))
             else:
@@ -251,13 +302,27 @@ class ContactForceObserver:
         return ObserverSamples(times, self.output_names, outputs, sigma, self._sensor_names, innovation, nis,
                                innovation_sigma, bias, beta, beta_sigma)
 
+    def _converged(self, steady: _SteadyState | None) -> bool:
+        """Whether P is within CONVERGED of ``steady``'s; if so it is set to it, and the filter is the LTI one."""
+        if steady is None or np.linalg.norm(self._p - steady.posterior) > CONVERGED * np.linalg.norm(steady.posterior):
+            return False
+        self._p = steady.posterior.copy()
+        return True
+
     @property
     def _sensor_names(self) -> tuple[str, ...]:
         return tuple(s.name for s in self.sensors)
 
     def _run_steady(self, inputs: FloatArray, regressors: FloatArray, measured: FloatArray) -> _Rows:
+        """The steady-state gain over a run of samples with every sensor present; P tracked while it recovers."""
         filt = self._filters[self.engaged].steady
         assert filt is not None  # only stepped in steady state where there is one
+        if self._steady:
+            extra_output = extra_innovation = np.zeros(1)
+        else:
+            extra_output, extra_innovation, deviation = filt.recovery(self._p - filt.posterior, len(inputs))
+            self._p = filt.posterior + deviation
+            self._steady = self._converged(filt)
         w = np.hstack([np.vstack([self._u, inputs]), np.vstack([np.zeros(measured.shape[1]), measured])])
         y, self._x = filt.propagator.run(self._x, w)
         dy, self._v = run_sensitivity(filt.sensitivity, self._v, np.concatenate([self._regressor[None], regressors]))
@@ -268,8 +333,10 @@ class ContactForceObserver:
         to_beta = dy[:, o:o + q]
         beta = self._unbalance.update(to_beta, filt.innovation_weight, first_innovation)
         innovation = first_innovation - times_beta(to_beta, beta.prior_mean)
-        variance = np.diag(filt.innovation_variance)[None, :] + added_variance(to_beta, beta.prior_covariance)
-        sigma = np.sqrt(filt.output_sigma[None, :] ** 2 + added_variance(dy[:, :o], beta.covariance))
+        variance = (np.diag(filt.innovation_variance)[None, :] + added_variance(to_beta, beta.prior_covariance)
+                    + extra_innovation)
+        sigma = np.sqrt(np.maximum(filt.output_sigma[None, :] ** 2 + added_variance(dy[:, :o], beta.covariance)
+                                   + extra_output, 0.0))
         biases = y[:, o + q:] + times_beta(dy[:, o + q:], beta.mean)
         return (y[:, :o] + times_beta(dy[:, :o], beta.mean), sigma, innovation, innovation ** 2 / variance,
                 np.sqrt(variance), biases, *_beta_columns(beta))
@@ -302,11 +369,8 @@ class ContactForceObserver:
             nis[present] = innovation[present] ** 2 / variance
             innovation_sigma[present] = np.sqrt(variance)
         self._x, self._p, self._u, self._v, self._regressor = x, p, u_next, v, r_next
-        self._steady = bool(present.all() and steady is not None
-                            and np.linalg.norm(p - steady.posterior) <= CONVERGED * np.linalg.norm(steady.posterior))
-        if self._steady:
-            assert steady is not None  # as _steady says
-            self._p = steady.posterior.copy()
+        self._steady = bool(present.all()) and self._converged(steady)
+        self._textbook_left = self._textbook_left - 1 if present.all() else TEXTBOOK_STEPS
         # the estimates' sensitivity to beta: through the state and the outputs' feedthrough of rotor forces
         dy = (a.outputs @ v + a.output_inputs[:, ROTOR_INPUTS] @ r_next)[None]
         outputs = (a.outputs @ x + a.output_inputs @ u_next)[None] + times_beta(dy, beta.mean)
