@@ -16,7 +16,7 @@
 import numpy as np
 import pytest
 
-from hvtir_vibration.live.model_stepper import ModelStepper
+from hvtir_vibration.live.model_stepper import ModelStepper, Restart
 from hvtir_vibration.live.observer_stepper import ObserverStepper
 from hvtir_vibration.live.specs.common import MountedSensor
 from hvtir_vibration.observe.grid import SampleBuffer
@@ -115,3 +115,24 @@ def test_the_nis_of_a_consistent_filter_is_in_its_band_and_a_larger_one_is_not()
     assert low < 1.0 < high and window.in_band() is True
     window.add((1.5 * rng.standard_normal(1000)) ** 2)  # innovations 1.5 times what the filter expects
     assert window.in_band() is False and window.mean() > high
+
+
+def test_a_restart_after_falling_behind_keeps_the_biases_learned(lab):
+    """Falling behind by more than the catch-up restarts the state from the model, not the chips' biases."""
+    rig, truth = _rig(lab)
+    now = T0
+    truth.tick(now)
+    rig.tick(now)
+    for _ in range(100):  # 1 s of a sensor reading 0.2 m/s² high: its bias is learned
+        now += 10 * MS
+        samples = truth.tick(now)
+        for s in LAB_SENSORS:
+            force = samples.samples.specific_force(s.point) + (0.2 if s.name == "gripper" else 0.0)
+            rig.add_measured(s.name, samples.stamps_ns, np.column_stack([0 * force, 0 * force, force]))
+        rig.tick(now)
+    learned = rig.observer._x[rig.observer.layout.biases].copy()
+    assert learned[0] == pytest.approx(0.2, abs=0.02)
+    batch = rig.tick(now + 2 * rig.stepper.max_catch_up_ns)  # the node stalled for longer than the catch-up
+    assert batch.restart is Restart.CLOCK_LEAP
+    np.testing.assert_array_equal(rig.observer._x[rig.observer.layout.biases], learned)
+    assert rig.observer._steady  # nothing to relearn: no textbook steps for seconds

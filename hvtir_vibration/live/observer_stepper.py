@@ -18,7 +18,9 @@ Its inputs come from a :class:`ModelStepper` of the nominal model, so commands, 
 clock jumps and stale commands follow the model node's rules exactly.  It runs ``lag_s``
 behind ROS time: measured samples arrive in FIFO bursts, and a sample stamped inside that
 window is still fused, in stamp order; one stamped before the grid already observed is
-counted and dropped.  Each sensor's samples are interpolated onto the model's grid (its
+counted and dropped.  A restart (a clock jump, or falling behind by more than the
+stepper's catch-up) starts the state again from the model but keeps the sensor biases
+learned so far.  Each sensor's samples are interpolated onto the model's grid (its
 chip clock is not the grid); a grid time with no sample within ``max_gap_s`` on both sides
 is a missing sample (the observer runs a time update only there).
 """
@@ -81,7 +83,7 @@ class ObserverStepper:
         if batch is None:
             return None
         if batch.restart is not None:
-            self.observer.reset_from(self.stepper.model)
+            self.observer.reset_from(self.stepper.model, keep_biases=batch.restart is not Restart.START)
         self.observer.set_contacts(self.stepper.model.engaged)
         measured = np.column_stack([self._buffers[i.sensor].on_grid(batch.stamps_ns, self.max_gap_ns)
                                     for i in self.inputs]) if len(batch) else np.zeros((0, len(self.inputs)))
