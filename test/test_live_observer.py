@@ -37,7 +37,7 @@ def lab():
 
 
 def _rig(lab):
-    model = VibrationModel(lab, dlpf_cfg=3)
+    model = VibrationModel(lab, inputs_only=True)  # as observer_node steps it: the observer carries the state
     stepper = ModelStepper(model, command_timeout_s=1.0)
     observer = ContactForceObserver(model, LAB_SENSORS, dlpf_cfg=3)
     inputs = [MountedSensor(s.name, s.point, Mounting.up_axis("+z")) for s in LAB_SENSORS]

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model import CommandTrack, HeldSpeeds, LandingProfile, ModelSamples, VibrationModel, load_config
 
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "config"
@@ -153,3 +154,20 @@ def test_models_started_apart_on_one_phase_clock_agree_in_hover():
     # ...in the same phase in both (up to the start-up transient of the first-order hold, ~0.5 %
     # of the swing; started on their own clocks the two would be 5.9 rad apart)
     np.testing.assert_allclose(a, b, atol=0.005 * np.ptp(a))
+
+
+def test_a_model_stepping_its_inputs_only_gives_the_same_inputs_and_no_outputs(lab):
+    schedule = landing(lab)
+    full = VibrationModel(lab, dt=DT, start_time_s=START_S).advance(STEPS, schedule)
+    inputs_only = VibrationModel(lab, dt=DT, start_time_s=START_S, inputs_only=True)
+    np.testing.assert_array_equal(inputs_only.state, VibrationModel(lab, dt=DT, start_time_s=START_S).state)
+    many = ModelSamples.concatenate(advance_chunked(inputs_only, schedule, 0, STEPS, np.random.default_rng(5)))
+    np.testing.assert_array_equal(many.time_s, full.time_s)
+    for got, want in ((many.inputs, full.inputs), (many.rotor_speed_rads, full.rotor_speed_rads),
+                      (many.rotor_phase_rad, full.rotor_phase_rad)):
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+    assert np.all(np.isnan(many.outputs)) and np.all(np.isnan(many.specific_force_mps2))
+    with pytest.raises(HvtirError, match="inputs only"):
+        inputs_only.state
+    with pytest.raises(HvtirError, match="dlpf_cfg"):
+        VibrationModel(lab, inputs_only=True, dlpf_cfg=3)

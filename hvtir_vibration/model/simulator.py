@@ -123,6 +123,11 @@ class VibrationModel:
     start time), so two models started at different moments on one clock (the live
     prediction, the simulated robot, replay of their recording) agree on the phase.  ``dlpf_cfg``
     passes the virtual IMU outputs through the MPU6050 low-pass of that setting.
+
+    ``inputs_only`` steps the rotors and the input rows but not the state: the samples' outputs
+    are NaN.  The contact force observer carries the state itself and needs only the inputs,
+    which cost a fifth of a step.  Its state is the model's after a reset (its hover,
+    stepped as usual) and unknown once it has stepped.
     """
 
     # the state, set by reset() (and restore()): [displacements, velocities], the input row
@@ -143,9 +148,13 @@ class VibrationModel:
         dlpf_cfg: int | None = None,
         phase_clock_s: float | None = None,
         block: int = 32,
+        inputs_only: bool = False,
     ):
         if not (math.isfinite(dt) and dt > 0):
             raise HvtirError(f"dt must be a positive number of seconds, got {dt!r}")
+        if inputs_only and dlpf_cfg is not None:
+            raise HvtirError("a model stepping its inputs only has no outputs to low-pass: give no dlpf_cfg")
+        self.inputs_only = inputs_only
         self.config = config
         self.dt = float(dt)
         self.structure = build_structure(config)
@@ -187,6 +196,8 @@ class VibrationModel:
     @property
     def state(self) -> FloatArray:
         """[displacements (m, rad), velocities] over ``structure.dofs``."""
+        if self.inputs_only and self._steps:
+            raise HvtirError("this model steps its inputs only: its state is known at a reset, not after steps")
         return self._x.copy()
 
     @state.setter
@@ -271,7 +282,7 @@ class VibrationModel:
         # as a first-order hold) and the DLPF starts as if its input were constant: both ring in
         # the lightly damped modes for seconds.  A model that has hovered for a while (the live
         # node, a model restarted beside it) has no such ring, so hover unseen first.
-        self.advance(warmup, HeldSpeeds(speeds))
+        self._advance(warmup, HeldSpeeds(speeds), propagate=True)
         self._start_s, self._steps = float(time_s), 0
         self._phases = np.mod(self._phases, 2.0 * np.pi)
         self._engaged = actual
@@ -312,6 +323,9 @@ class VibrationModel:
 
     def advance(self, steps: int, schedule: SpeedSchedule) -> ModelSamples:
         """The next ``steps`` grid samples, rotor speeds taken from ``schedule`` at each."""
+        return self._advance(steps, schedule, propagate=not self.inputs_only)
+
+    def _advance(self, steps: int, schedule: SpeedSchedule, *, propagate: bool) -> ModelSamples:
         k = self._steps + np.arange(1, steps + 1, dtype=float)  # whole numbers: k * dt as with int64 k
         times = self._start_s + k * self.dt
         speeds = np.asarray(schedule.speeds_at(times), dtype=float).reshape(steps, len(self._speeds))
@@ -319,12 +333,16 @@ class VibrationModel:
             raise HvtirError("speed schedule gave non-finite or negative rotor speeds")
         phases = integrate_phase(self._phases, self._speeds, speeds, self.dt)
         u = input_rows(self.config.rotors, self.config.gravity, speeds, phases)
-        outputs, x_end = self._propagators[self._engaged].run(self._x, np.vstack([self._u, u]))
+        if propagate:
+            outputs, self._x = self._propagators[self._engaged].run(self._x, np.vstack([self._u, u]))
+            specific = outputs[:, self._imu_columns] + self.config.gravity
+        else:
+            outputs = np.full((steps, len(self.output_names)), np.nan)
+            specific = np.full((steps, len(self.imu_names)), np.nan)
         if steps:
-            self._x, self._u = x_end, u[-1]
+            self._u = u[-1]
             self._speeds, self._phases = speeds[-1], phases[-1]
             self._steps += steps
-        specific = outputs[:, self._imu_columns] + self.config.gravity
         if self._lowpass is not None:
             specific = self._lowpass.apply(specific)
         return ModelSamples(times, self.output_names, outputs, self.imu_names, specific, speeds, phases, u)

@@ -68,8 +68,8 @@ class ObserverNode(Node):
         settings = observer_node_settings(declare(self, OBSERVER_NODE))
         self.settings = settings
         # the model only gives the observer its inputs and contact state (the observer carries the
-        # DLPF itself), so it is stepped without one: lfilter was a third of its step
-        model = VibrationModel(load_config(settings.config_path))
+        # state and the DLPF itself): stepping its state was half of a steady tick
+        model = VibrationModel(load_config(settings.config_path), inputs_only=True)
         observer = ContactForceObserver(model, [ObservedSensor(i.sensor, i.point) for i in settings.inputs],
                                         settings.noise, dlpf_cfg=settings.dlpf_cfg)
         stepper = ModelStepper(model, command_timeout_s=settings.command_timeout_s,
