@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
+import yaml
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
 from hvtir_vibration import conversions, qos, topics
@@ -248,18 +249,56 @@ def test_a_split_recording_without_its_metadata_replays_its_files_in_order(
         assert 0.6 * RECIPE.duration_s < report["cut"]["at_s"] < RECIPE.duration_s  # the first two files whole
 
 
-def _split_recording(sample_bag: Path, tmp_path: Path) -> Path:
-    """The sample bag as ``ros2 bag record --max-bag-duration`` splits it, rec/rec_0..2.mcap, without
-    the metadata.yaml rosbag2 writes when recording stops."""
+def _split_recording(sample_bag: Path, tmp_path: Path, *, compress: bool = False, finished: bool = False) -> Path:
+    """The sample bag as ``ros2 bag record --max-bag-duration`` splits it, rec/rec_0..2.mcap; with
+    ``finished`` the metadata.yaml rosbag2 writes when recording stops, else none."""
     first = RECIPE.start_ns
     bounds = [first + int(f * RECIPE.duration_s * 1e9) for f in (0.0, 0.35, 0.7)] + [2**62]
     split = tmp_path / "rec"
     split.mkdir()
+    parts = []
     for index, (low, high) in enumerate(zip(bounds, bounds[1:])):
-        part = _copied_bag(sample_bag, tmp_path / f"part{index}",
+        part = _copied_bag(sample_bag, tmp_path / f"part{index}", compress=compress,
                            keep=lambda topic, stamp, low=low, high=high: stamp is None or low <= stamp < high)
         (part / f"part{index}.mcap").rename(split / f"rec_{index}.mcap")
+        parts.append(yaml.safe_load((part / "metadata.yaml").read_text())["rosbag2_bagfile_information"])
+    if finished:
+        (split / "metadata.yaml").write_text(yaml.safe_dump({"rosbag2_bagfile_information": _joined(parts)}))
     return split
+
+
+def _joined(parts: list[dict]) -> dict:
+    """The metadata of one bag of the files of ``parts`` (each a one-file bag's), as rosbag2 writes a split bag's."""
+    names = [f"rec_{i}.mcap" for i in range(len(parts))]
+    start = min(p["starting_time"]["nanoseconds_since_epoch"] for p in parts)
+    end = max(p["starting_time"]["nanoseconds_since_epoch"] + p["duration"]["nanoseconds"] for p in parts)
+    joined = dict(parts[0], relative_file_paths=names, message_count=sum(p["message_count"] for p in parts),
+                  starting_time={"nanoseconds_since_epoch": start}, duration={"nanoseconds": end - start},
+                  files=[dict(f, path=name) for name, p in zip(names, parts) for f in p["files"]])
+    counts: dict[str, int] = {}
+    for part in parts:
+        for topic in part["topics_with_message_count"]:
+            name = topic["topic_metadata"]["name"]
+            counts[name] = counts.get(name, 0) + topic["message_count"]
+    joined["topics_with_message_count"] = [dict(t, message_count=counts[t["topic_metadata"]["name"]])
+                                           for t in parts[0]["topics_with_message_count"]]
+    return joined
+
+
+def test_a_damaged_chunk_in_one_file_of_a_finished_split_recording_is_skipped_and_later_files_read(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``ros2 bag record --max-bag-duration`` finished (metadata.yaml whole), then its middle file damaged."""
+    split = _split_recording(sample_bag, tmp_path, compress=True, finished=True)
+    _, lost_until_ns = _zero_a_chunk(split / "rec_1.mcap", -1, "zstd frame header")
+    code, out, err = run_cli([str(split), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
+    assert (code, err) == (0, "")
+    assert out.count("a damaged chunk was skipped, the chunks after it read") == 1
+    report = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert report["cut"] is None and set(report["pairs"]) == set(SENSORS)
+    with BagReader(split) as bag:
+        records, _ = bag.read([topics.measured_imu(s) for s in SENSORS], topics.ROTOR_COMMAND, topics.ROTOR_JOINTS)
+        assert bag.messages_lost is not None and bag.messages_lost > 0
+    assert max(int(r.stamp_ns[-1]) for r in records.values()) > lost_until_ns  # rec_2 read, to the end
 
 
 def _zero_a_chunk(file: Path, which: int, where: str) -> tuple[int, int]:
@@ -321,10 +360,10 @@ def test_figures_with_the_plot_extra(sample_bag: Path, tmp_path: Path, capsys: p
 
 
 def _copied_bag(source: Path, target: Path, rename: Callable[[str], str] = lambda t: t,
-                keep: Callable[[str, int | None], bool] = lambda topic, stamp: True) -> Path:
+                keep: Callable[[str, int | None], bool] = lambda topic, stamp: True, compress: bool = False) -> Path:
     """A copy of ``source`` with topics renamed and only the messages ``keep`` keeps (a recorder set up otherwise)."""
     with Reader(source) as reader:
-        writer = BagWriter(target)
+        writer = BagWriter(target, compress=compress)
         for connection in reader.connections:
             if keep(connection.topic, None):
                 writer.add_topic(rename(connection.topic), connection.msgtype, qos.SENSOR)  # any QoS will do here

@@ -232,10 +232,17 @@ class BagReader:
         except BagError:
             # rosbags stops at a damaged chunk of an mcap whose summary is whole: read it again as a
             # stream, which leaves that chunk out (``skipped_chunks``) and reads every later one
-            file = storage_file(self.path)
-            if self._salvaged is not None or file is None or file.suffix != ".mcap":
+            # (in a split bag, every later file too)
+            if self._salvaged is not None:
                 raise
-            salvaged = SalvagedMcap(file)
+            file, split = storage_file(self.path), split_files(self.path)
+            salvaged: SalvagedMcap | SalvagedSplit
+            if split:
+                salvaged = SalvagedSplit(split, finished=True)
+            elif file is not None and file.suffix == ".mcap":
+                salvaged = SalvagedMcap(file)
+            else:
+                raise
             if not salvaged.skipped:
                 raise
             self.messages_lost = self.message_count - salvaged.message_count  # the summary's count, then what is left

@@ -140,52 +140,61 @@ def split_files(path: Path) -> list[Path]:
 
 
 class SalvagedSplit:
-    """A split mcap bag whose metadata.yaml is missing (rosbag2 writes it when recording stops): its
-    files in recording order, each read whole, up to the first that is cut short, read as a stream
-    up to its cut.  The recording stopped there: files after it are counted, not read."""
+    """A split mcap bag read file by file in recording order.
 
-    def __init__(self, files: Sequence[Path]):
+    Without its metadata.yaml (rosbag2 writes it when recording stops) the recording stopped at
+    the first file that rosbags cannot open: each file before it is read whole, that one as a
+    stream up to its cut (:class:`SalvagedMcap`), and files after it are counted, not read.
+    With ``finished`` (the metadata is whole, the recording stopped normally, but rosbags
+    stopped at a damaged chunk: it opens a file whose summary is whole and fails only on
+    reading it) every file is read as a stream, which leaves its damaged chunks out.  Streams
+    are read once here for their counts and again, one file at a time, for their messages.
+    """
+
+    def __init__(self, files: Sequence[Path], *, finished: bool = False):
         from rosbags.rosbag2 import Reader
 
         self.topics: dict[str, str] = {}
-        self._whole: list[Path] = []
+        self.skipped: list[SkippedChunk] = []
+        self._parts: list[tuple[Path, bool]] = []  # each file, and whether it is read as a stream
         self._counts = 0
-        self._stream: SalvagedMcap | None = None
         self.cut: Cut | None = None
-        last_ns: int | None = None  # log time of the last message of the whole files
+        last_ns: int | None = None  # log time of the last message read
         for index, file in enumerate(files):
-            try:
-                with Reader(file) as reader:
-                    self.topics.update({c.topic: c.msgtype for c in reader.connections})
-                    self._counts += reader.message_count
-                    last_ns = reader.end_time - 1 if reader.message_count else last_ns
-                self._whole.append(file)
-            except Exception:  # noqa: BLE001 - rosbags refuses a cut file many ways (see BagReader)
-                self._stream = SalvagedMcap(file)
-                self.topics.update(self._stream.topics)
+            if not finished:
+                try:
+                    with Reader(file) as reader:
+                        self.topics.update({c.topic: c.msgtype for c in reader.connections})
+                        self._counts += reader.message_count
+                        last_ns = reader.end_time - 1 if reader.message_count else last_ns
+                    self._parts.append((file, False))
+                    continue
+                except Exception:  # noqa: BLE001 - rosbags refuses a cut file many ways (see BagReader)
+                    pass
+            stream = SalvagedMcap(file)
+            self._parts.append((file, True))
+            self.topics.update(stream.topics)
+            self.skipped.extend(stream.skipped)
+            self._counts += stream.message_count
+            last_ns = stream.cut.last_log_time_ns if stream.cut.last_log_time_ns is not None else last_ns
+            if not stream.complete:
                 later = len(files) - index - 1
                 after = f"; {later} later file(s) not read" if later else ""
-                cut = self._stream.cut
-                self.cut = Cut(self._counts + cut.messages,
-                               cut.last_log_time_ns if cut.last_log_time_ns is not None else last_ns,
-                               f"{file.name} of {len(files)} files: {cut.reason}{after}")
+                self.cut = Cut(self._counts, last_ns, f"{file.name} of {len(files)} files: {stream.cut.reason}{after}")
                 break
 
     @property
     def message_count(self) -> int:
-        return self._counts + (self._stream.message_count if self._stream is not None else 0)
-
-    @property
-    def skipped(self) -> list[SkippedChunk]:
-        return self._stream.skipped if self._stream is not None else []
+        return self._counts
 
     def messages(self, topics: Sequence[str]) -> Iterator[tuple[str, bytes]]:
         from rosbags.rosbag2 import Reader
 
-        for file in self._whole:
+        for file, streamed in self._parts:
+            if streamed:
+                yield from SalvagedMcap(file).messages(topics)
+                continue
             with Reader(file) as reader:
                 wanted = [c for c in reader.connections if c.topic in topics]
                 for connection, _, raw in reader.messages(connections=wanted):
                     yield connection.topic, raw
-        if self._stream is not None:
-            yield from self._stream.messages(topics)
