@@ -36,21 +36,22 @@ def lab():
     return load_config(shipped_config("hvtir_lab.yaml"))
 
 
-def _rig(lab):
+def _rig(lab, lag_s=0.2):
     model = VibrationModel(lab, inputs_only=True)  # as observer_node steps it: the observer carries the state
     stepper = ModelStepper(model, command_timeout_s=1.0)
     observer = ContactForceObserver(model, LAB_SENSORS, dlpf_cfg=3)
     inputs = [MountedSensor(s.name, s.point, Mounting.up_axis("+z")) for s in LAB_SENSORS]
     truth = ModelStepper(VibrationModel(lab, dlpf_cfg=3), command_timeout_s=1.0)
-    return ObserverStepper(stepper, observer, inputs, lag_s=0.05), truth
+    return ObserverStepper(stepper, observer, inputs, lag_s=lag_s), truth
 
 
-def _run(rig, truth, polls, skip=lambda k: False):
+def _run(rig, truth, polls, skip=lambda k: False, delay_polls=None):
     """Poll every 10 ms: the truth's virtual IMUs (on the grid), then an observer tick.
 
+    ``delay_polls``: sensor -> how many polls later its bursts arrive.
     Returns the observer's batches and the truth's contact force by stamp.
     """
-    batches, true_force = [], {}
+    batches, true_force, bursts = [], {}, []
     now = T0
     truth.tick(now)
     rig.tick(now)
@@ -61,7 +62,11 @@ def _run(rig, truth, polls, skip=lambda k: False):
         if not skip(k):
             for s in LAB_SENSORS:
                 force = samples.samples.specific_force(s.point)
-                rig.add_measured(s.name, samples.stamps_ns, np.column_stack([0 * force, 0 * force, force]))
+                arrives = k + (delay_polls or {}).get(s.name, 0)
+                bursts.append((arrives, s.name, samples.stamps_ns, np.column_stack([0 * force, 0 * force, force])))
+        for burst in [b for b in bursts if b[0] <= k]:
+            rig.add_measured(*burst[1:])
+            bursts.remove(burst)
         batch = rig.tick(now)
         if batch is not None and len(batch):
             batches.append(batch)
@@ -74,7 +79,7 @@ def test_bursts_are_fused_on_the_grid_and_the_estimate_follows_the_model(lab):
     forces = np.concatenate([b.estimates.output("contact_e") for b in batches])
     stamps = np.concatenate([b.stamps_ns for b in batches])
     assert np.all(np.diff(stamps) == MS)  # every grid sample once
-    assert T0 + 100 * 10 * MS - stamps[-1] == rig.lag_ns  # lag_s behind now
+    assert stamps[-1] == T0 + 100 * 10 * MS  # as far as every sensor's samples reach: here, now
     # only the grid before the sensors' first sample went without a measurement
     assert np.all(rig.observer.missing <= rig.lag_ns // MS + 1)
     assert all(n == 0 for n in rig.late.values())
@@ -82,6 +87,24 @@ def test_bursts_are_fused_on_the_grid_and_the_estimate_follows_the_model(lab):
     later = stamps > T0 + 200 * MS
     truth = np.array([true_force[t] for t in stamps[later].tolist()])
     assert np.max(np.abs(forces[later] - truth)) < 1e-3
+
+
+def test_the_observer_waits_for_a_late_sensor_up_to_its_lag(lab):
+    """One sensor's bursts arrive 120 ms late: none is dropped, the estimates wait for them."""
+    rig, truth = _rig(lab)
+    batches, _ = _run(rig, truth, 100, delay_polls={"line_f": 12})
+    stamps = np.concatenate([b.stamps_ns for b in batches])
+    assert np.all(np.diff(stamps) == MS)
+    assert T0 + 100 * 10 * MS - stamps[-1] == 120 * MS
+    assert all(n == 0 for n in rig.late.values())  # a fixed 50 ms lag dropped every line_f sample
+    assert np.all(rig.observer.missing <= rig.lag_ns // MS + 1)  # the grid before the first samples only
+
+
+def test_a_silent_sensor_is_waited_for_only_up_to_the_lag(lab):
+    rig, truth = _rig(lab)
+    _run(rig, truth, 100, delay_polls={"line_f": 1000})  # its bursts never arrive
+    assert T0 + 100 * 10 * MS - rig.stepper.grid_ns == rig.lag_ns
+    assert rig.observer.missing[LAB_SENSORS.index(next(s for s in LAB_SENSORS if s.name == "line_f"))] > 700
 
 
 def test_samples_off_the_grid_are_interpolated_onto_it_and_gaps_are_missing():

@@ -8,7 +8,7 @@ observer_node:
     sensors: ["gripper:gripper_e", "line_e:line_e", "line_f:line_f"]   # measured sensor : model point
     mountings: ["+z", "+z", "+z"]
     tick_rate_hz: 25.0          # Hz; its period a multiple of the model tick's, so it shares their wake-ups
-    lag_s: 0.05                 # s behind ROS time: FIFO bursts stamped inside it are still fused
+    lag_s: 0.2                  # s behind ROS time at most, waiting for a sensor's late FIFO burst
     max_gap_s: 0.0015           # s; a grid time with no sample this close is a missing sample
     nis_window_s: 1.0           # s, NIS mean and its chi-square band on /diagnostics
     accel_noise_density_g_rthz: 0.0004

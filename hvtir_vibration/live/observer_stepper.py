@@ -15,10 +15,13 @@
 """The observer node's logic without rclpy: the contact force observer stepped to ROS time.
 
 Its inputs come from a :class:`ModelStepper` of the nominal model, so commands, contacts,
-clock jumps and stale commands follow the model node's rules exactly.  It runs ``lag_s``
-behind ROS time: measured samples arrive in FIFO bursts, and a sample stamped inside that
-window is still fused, in stamp order; one stamped before the grid already observed is
-counted and dropped.  A restart (a clock jump, or falling behind by more than the
+clock jumps and stale commands follow the model node's rules exactly.  Measured samples
+arrive in FIFO bursts, each sensor's with its own delay: the observer steps up to the
+newest time every sensor has a sample for, and waits for a late one up to ``lag_s``
+behind ROS time, no longer (a silent sensor is then missing).  A sample stamped before
+the grid already observed is counted and dropped.  A fixed lag of 50 ms dropped
+thousands of samples a minute on a loaded VM, where bursts arrived up to 100 ms late, and
+each one dropped cost textbook filter steps.  A restart (a clock jump, or falling behind by more than the
 stepper's catch-up) starts the state again from the model but keeps the sensor biases
 learned so far.  Each sensor's samples are interpolated onto the model's grid (its
 chip clock is not the grid); a grid time with no sample within ``max_gap_s`` on both sides
@@ -55,7 +58,7 @@ class ObserverStepper:
     """Steps ``observer`` on the grid of ``stepper`` (the nominal model's) up to ``lag_s`` before now."""
 
     def __init__(self, stepper: ModelStepper, observer: ContactForceObserver, inputs: Sequence[MountedSensor],
-                 *, lag_s: float = 0.05, max_gap_s: float = MAX_GAP_S):
+                 *, lag_s: float = 0.2, max_gap_s: float = MAX_GAP_S):
         self.stepper = stepper
         self.observer = observer
         self.inputs = tuple(inputs)
@@ -77,9 +80,19 @@ class ObserverStepper:
         self.received[sensor] += int(stamps.size)
         self._buffers[sensor].add(stamps[fresh], vertical[fresh])
 
+    def horizon_ns(self, now_ns: int) -> int:
+        """How far to step at ``now_ns``: to the newest time every sensor has reached, but not past now
+        nor further behind it than the lag; not back before the grid already stepped (a clock that
+        jumped back is the exception: the stepper restarts)."""
+        floor = now_ns - self.lag_ns
+        newest = [buffer.newest_ns for buffer in self._buffers.values()]
+        target = floor if None in newest else max(floor, min(min(n for n in newest if n is not None), now_ns))
+        grid = self.stepper.grid_ns
+        return grid if grid is not None and target < grid <= now_ns else target
+
     def tick(self, now_ns: int) -> ObserverBatch | None:
-        """Estimates at every grid sample up to ``now_ns - lag``; None before time starts."""
-        batch = self.stepper.tick(int(now_ns) - self.lag_ns)
+        """Estimates at every grid sample up to :meth:`horizon_ns`; None before time starts."""
+        batch = self.stepper.tick(self.horizon_ns(int(now_ns)))
         if batch is None:
             return None
         if batch.restart is not None:

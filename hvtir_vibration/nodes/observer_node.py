@@ -16,9 +16,10 @@
 
 Subscribes: ``hvtir/imu/<sensor>/data_raw`` (taken in bulk, or in ``bringup`` handed over in
 process), rotor commands (reliable, taken at each tick), gripper contact (transient local).
-Publishes per grid sample, ``lag_s`` behind ROS time, as pre-serialised CDR:
-``hvtir/observer/contact_<e|f>/wrench`` (WrenchStamped, force.z N, positive when the line
-carries the robot: the model's convention and frames) and ``hvtir/observer/<sensor>/innovation``
+Publishes per grid sample, as far as every sensor's samples reach (at most ``lag_s`` behind
+ROS time), as pre-serialised CDR: ``hvtir/observer/contact_<e|f>/wrench`` (WrenchStamped,
+force.z N, positive when the line carries the robot: the model's convention and frames) and
+``hvtir/observer/<sensor>/innovation``
 (Vector3Stamped: x innovation m/s², y NIS, z its predicted 1σ m/s²); /diagnostics with
 each sensor's NIS against its chi-square band, bias, missing and late samples, and the
 rotors' unbalance error the observer has learned.  The logic
@@ -106,7 +107,7 @@ class ObserverNode(Node):
         self.get_logger().info(
             f"contact force observer on {settings.config_path}, sensors "
             + ", ".join(f"{i.sensor} at {i.point}" for i in settings.inputs)
-            + f", {settings.lag_s * 1e3:g} ms behind ROS time"
+            + f", waiting up to {settings.lag_s * 1e3:g} ms for late samples"
         )
 
     @property
@@ -159,7 +160,11 @@ class ObserverNode(Node):
         self._busy_at = (wall, self._busy_s)
         values: dict[str, object] = {"CPU of its ticks (cores)": (self._busy_s - busy_then) / max(wall - then, 1e-9),
                                      "max tick cost (s)": self._tick_cost_max_s, "failed ticks": self._step_errors,
-                                     "rejected commands": self.rejected_commands, "lag (s)": self.settings.lag_s}
+                                     "rejected commands": self.rejected_commands,
+                                     "longest wait for samples (s)": self.settings.lag_s}
+        grid = self.core.stepper.grid_ns
+        if grid is not None:
+            values["estimates behind ROS time (s)"] = (now - grid) / 1e9
         if last is not None:
             for g in GRIPPERS:
                 values[f"contact_{g} force (N)"] = float(last.estimates.output(f"contact_{g}")[-1])

@@ -37,6 +37,11 @@ class SampleBuffer:
         order = np.argsort(stamps, kind="stable")
         self.stamps, self.values = stamps[order], values[order]
 
+    @property
+    def newest_ns(self) -> int | None:
+        """Stamp (ns) of the latest sample, None before the first."""
+        return int(self.stamps[-1]) if self.stamps.size else None
+
     def on_grid(self, grid_ns: IntArray, max_gap_ns: int) -> FloatArray:
         """Values at ``grid_ns``, linear between the samples around each; NaN where none is near."""
         if self.stamps.size == 0:

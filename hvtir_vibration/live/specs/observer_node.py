@@ -39,8 +39,8 @@ OBSERVER_NODE = ParamSpecs(
         ParamSpec("mountings", ("+z",) * len(DEFAULT_PAIRS), "sensor axis pointing up, per sensor",
                   check=mounting_reason),
         ParamSpec("tick_rate_hz", 25.0, "rate (Hz) at which the observer catches up", bounds=(1.0, 1000.0)),
-        ParamSpec("lag_s", 0.05, "the observer runs this far behind ROS time, so that a FIFO burst stamped "
-                  "inside it is still fused in stamp order (s)", bounds=(0.0, 1.0)),
+        ParamSpec("lag_s", 0.2, "the longest the observer waits for a sensor's samples (s behind ROS time); "
+                  "it steps as far as every sensor's samples reach", bounds=(0.0, 1.0)),
         ParamSpec("max_gap_s", MAX_GAP_S, "a grid time with no sample this close on both sides is a missing sample (s)",
                   bounds=(1e-4, 0.1)),
         ParamSpec("nis_window_s", 1.0, "window of the normalised innovation squared and its chi-square band (s)",
