@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart
-from hvtir_vibration.live.observer_stepper import ObserverStepper
+from hvtir_vibration.live.observer_stepper import START_WARMUP_S, ObserverStepper
 from hvtir_vibration.live.specs.common import MountedSensor
 from hvtir_vibration.observe.grid import SampleBuffer
 from hvtir_vibration.model import VibrationModel, load_config
@@ -80,8 +80,8 @@ def test_bursts_are_fused_on_the_grid_and_the_estimate_follows_the_model(lab):
     stamps = np.concatenate([b.stamps_ns for b in batches])
     assert np.all(np.diff(stamps) == MS)  # every grid sample once
     assert stamps[-1] == T0 + 100 * 10 * MS  # as far as every sensor's samples reach: here, now
-    # only the grid before the sensors' first sample went without a measurement
-    assert np.all(rig.observer.missing <= rig.lag_ns // MS + 1)
+    # only the warm-up before the sensors' first samples went without a measurement
+    assert np.all(rig.observer.missing <= START_WARMUP_S * 1e3)
     assert all(n == 0 for n in rig.late.values())
     # the truth is the nominal model: the estimate is its contact force
     later = stamps > T0 + 200 * MS
@@ -97,7 +97,7 @@ def test_the_observer_waits_for_a_late_sensor_up_to_its_lag(lab):
     assert np.all(np.diff(stamps) == MS)
     assert T0 + 100 * 10 * MS - stamps[-1] == 120 * MS
     assert all(n == 0 for n in rig.late.values())  # a fixed 50 ms lag dropped every line_f sample
-    assert np.all(rig.observer.missing <= rig.lag_ns // MS + 1)  # the grid before the first samples only
+    assert np.all(rig.observer.missing <= START_WARMUP_S * 1e3)  # the warm-up before the first samples only
 
 
 def test_a_silent_sensor_is_waited_for_only_up_to_the_lag(lab):
@@ -122,7 +122,7 @@ def test_samples_off_the_grid_are_interpolated_onto_it_and_gaps_are_missing():
 def test_a_late_burst_is_counted_and_an_outage_is_a_time_update(lab):
     rig, truth = _rig(lab)
     _run(rig, truth, 50, skip=lambda k: 20 <= k < 30)  # 100 ms without samples
-    assert np.all(rig.observer.missing >= rig.lag_ns // MS + 90)
+    assert np.all(rig.observer.missing >= 90)
     stamps = np.arange(5) * MS + T0  # stamped long before the grid observed
     rig.add_measured("gripper", stamps, np.zeros((5, 3)))
     assert rig.late["gripper"] == 5

@@ -42,6 +42,13 @@ from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer
 from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
 
 
+#: Time starts this long (s) before the first samples it fuses: the observer's DLPF states
+#: start settled on a constant input, the chips' are in the hover's vibration; time updates
+#: over 50 ms let its own filters ring into that first (started on the first sample, they
+#: read the difference as a 12 % unbalance error).
+START_WARMUP_S = 0.05
+
+
 @dataclass(frozen=True)
 class ObserverBatch:
     """Estimates at grid stamps (K,) ns of ROS time."""
@@ -68,6 +75,7 @@ class ObserverStepper:
         #: samples stamped before the grid already observed: too late to fuse
         self.late = {i.sensor: 0 for i in self.inputs}
         self.received = {i.sensor: 0 for i in self.inputs}
+        self._first_tick_ns: int | None = None
 
     def add_measured(self, sensor: str, stamps_ns: IntArray, accel_mps2: FloatArray) -> None:
         """A burst of sensor ``sensor``'s samples: stamps (K,) ns, specific force (K, 3) in its frame."""
@@ -91,8 +99,23 @@ class ObserverStepper:
         return grid if grid is not None and target < grid <= now_ns else target
 
     def tick(self, now_ns: int) -> ObserverBatch | None:
-        """Estimates at every grid sample up to :meth:`horizon_ns`; None before time starts."""
-        batch = self.stepper.tick(self.horizon_ns(int(now_ns)))
+        """Estimates at every grid sample up to :meth:`horizon_ns`; None before time starts.
+
+        Time starts ``START_WARMUP_S`` before where every sensor's samples reach once each has
+        sent one (or ``lag`` after the first tick): started at the first tick, the observer
+        stepped ``lag`` of grid before the first samples as an outage, sample by sample, and
+        its first ticks held the executor for a second on a slow VM.
+        """
+        now_ns = int(now_ns)
+        if self.stepper.grid_ns is None:
+            self._first_tick_ns = now_ns if self._first_tick_ns is None else self._first_tick_ns
+            silent = any(b.newest_ns is None for b in self._buffers.values())
+            if silent and now_ns - self._first_tick_ns < self.lag_ns:
+                return None
+            started = self.stepper.tick(self.horizon_ns(now_ns) - int(START_WARMUP_S * NS_PER_S))
+            if started is not None and started.restart is not None:
+                self.observer.reset_from(self.stepper.model)
+        batch = self.stepper.tick(self.horizon_ns(now_ns))
         if batch is None:
             return None
         if batch.restart is not None:

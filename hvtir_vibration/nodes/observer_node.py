@@ -187,6 +187,7 @@ class ObserverNode(Node):
             "NIS mean": window.mean(), "NIS band low": low, "NIS band high": high, "NIS samples": window.count,
             "missing samples": int(self.core.observer.missing[index]),
             "late samples dropped": self.core.late[spec.sensor], "received": self.core.received[spec.sensor],
+            "dropped in process (queue full)": self._measured[index].dropped,
             "bias (m/s^2)": math.nan if last is None else float(last.estimates.bias_mps2[-1, index]),
             **self._measured[index].delay.report("measurement stamp-to-take"),
         }
