@@ -25,7 +25,7 @@ numbers with the live landing summary.  The baseline, measured in the same run: 
 cost of publishing an Imu object against the same message as bytes, and of one executor
 round.  Synthetic: the sensors are emulated chips measuring an offset model.
 
-    python benchmarks/bench_live_ros.py [--duration 60] [--separate] [--record]
+    python benchmarks/bench_live_ros.py [--duration 60] [--separate] [--record] [--no-probe]
 """
 from __future__ import annotations
 
@@ -214,8 +214,9 @@ def run(args: argparse.Namespace, work: Path) -> dict:
         extra += ["--no-observer"] if args.no_observer else []
         processes = [start([py, "-m", "hvtir_vibration", "bringup", "--simulated", *extra], work / "bringup.log")]
     node = Node("bench_live_probe")
-    arrivals: dict[str, list[tuple[int, int]]] = {t: [] for t in PROBED}
-    for topic in PROBED:
+    # the probe is a Python subscriber, one callback per message: ~0.4 of a core on a slow VM
+    arrivals: dict[str, list[tuple[int, int]]] = {t: [] for t in ([] if args.no_probe else PROBED)}
+    for topic in arrivals:
         kind = WrenchStamped if topic.endswith("wrench") else Imu
         node.create_subscription(kind, topic, lambda raw, t=topic: arrivals[t].append((time.time_ns(), stamp_ns(raw))),
                                  SENSOR_QOS, raw=True)
@@ -282,6 +283,9 @@ def main() -> None:
     parser.add_argument("--over-dds", action="store_true",
                         help="bringup's --over-dds: the comparator takes its streams over DDS, not in process")
     parser.add_argument("--record", action="store_true", help="also ros2 bag record, then replay the recording")
+    parser.add_argument("--no-probe", action="store_true",
+                        help="no subscriber on the streams here (diagnostics and landing summaries only): "
+                        "a recorder beside the suite as on a robot")
     parser.add_argument("--params-dir", type=Path, help="bringup's --params-dir (default: the shipped params)")
     parser.add_argument("--json", type=Path, help="write the figures here too")
     parser.add_argument("--keep", type=Path, help="keep the logs (and the recording) in this new folder")
@@ -323,8 +327,9 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
     if emulation is not None:
         print(f"  of which the emulated chips make their samples (silicon on a robot): {float(emulation):.3f} cores;"
               f" the suite without them: {report['cpu_cores'] - float(emulation):.3f} cores")
-    print("as a Python subscriber in another process sees the streams (arrival - stamp):")
-    print(f"{'stream':34} {'msgs':>7} {'missing':>7} {'dup':>4} {'p50 ms':>7} {'p99 ms':>7} {'max ms':>7}")
+    if report["streams"]:
+        print("as a Python subscriber in another process sees the streams (arrival - stamp):")
+        print(f"{'stream':34} {'msgs':>7} {'missing':>7} {'dup':>4} {'p50 ms':>7} {'p99 ms':>7} {'max ms':>7}")
     for topic, f in report["streams"].items():
         print(f"{topic:34} {f.get('messages', 0):7.0f} {f.get('missing', 0):7.0f} {f.get('duplicate', 0):4.0f} "
               f"{f.get('delay p50 (ms)', np.nan):7.2f} {f.get('delay p99 (ms)', np.nan):7.2f} "
