@@ -251,6 +251,13 @@ class InProcessInput(Protocol):
     def take_in_process(self, queue: HandedSamples) -> None: ...
 
 
+#: Samples a stream handed over in process holds for its consumer: a second at 1 kHz, the
+#: stepping's catch-up limit.  With SENSOR_QOS's 200 (a DDS reader's history) the comparator
+#: lost 226-542 samples per pair to the start-up's 0.2 s stall on 2026-12-18's slow VM; in
+#: process the memory is ours, a few hundred kB for the suite.
+IN_PROCESS_DEPTH = 1000
+
+
 def connect_in_process(nodes: Sequence[Node]) -> list[str]:
     """Hand each same-process stream straight to the polled inputs that subscribe to it; the topics handed.
 
@@ -274,7 +281,7 @@ def connect_in_process(nodes: Sequence[Node]) -> list[str]:
             if stream is None:
                 continue
             node.destroy_subscription(subscription)
-            queue = HandedSamples(SENSOR_QOS.depth)
+            queue = HandedSamples(IN_PROCESS_DEPTH)
             stream.hand_to(queue)
             polled.take_in_process(queue)
             handed.append(stream.topic)
