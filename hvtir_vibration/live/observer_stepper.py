@@ -15,17 +15,20 @@
 """The observer node's logic without rclpy: the contact force observer stepped to ROS time.
 
 Its inputs come from a :class:`ModelStepper` of the nominal model, so commands, contacts,
-clock jumps and stale commands follow the model node's rules exactly.  Measured samples
-arrive in FIFO bursts, each sensor's with its own delay: the observer steps up to the
-newest time every sensor has a sample for, and waits for a late one up to ``lag_s``
-behind ROS time, no longer (a silent sensor is then missing).  A sample stamped before
-the grid already observed is counted and dropped.  A fixed lag of 50 ms dropped
+clock jumps and stale commands follow the model node's rules exactly.
+
+Measured samples arrive in FIFO bursts, each sensor's with its own delay: the observer
+steps up to the newest time every sensor has a sample for, and waits for a late one up to
+``lag_s`` behind ROS time, no longer (a silent sensor is then missing).  A sample stamped
+before the grid already observed is counted and dropped.  A fixed lag of 50 ms dropped
 thousands of samples a minute on a loaded VM, where bursts arrived up to 100 ms late, and
-each one dropped cost textbook filter steps.  A restart (a clock jump, or falling behind by more than the
-stepper's catch-up) starts the state again from the model but keeps the sensor biases
-learned so far.  Each sensor's samples are interpolated onto the model's grid (its
-chip clock is not the grid); a grid time with no sample within ``max_gap_s`` on both sides
-is a missing sample (the observer runs a time update only there).
+each one dropped cost textbook filter steps.
+
+A restart (a clock jump, or falling behind by more than the stepper's catch-up) starts
+the state again from the model but keeps the sensor biases learned so far.  Each sensor's
+samples are interpolated onto the model's grid (its chip clock is not the grid); a grid
+time with no sample within ``max_gap_s`` on both sides is a missing sample (the observer
+runs a time update only there).
 """
 from __future__ import annotations
 
@@ -36,7 +39,7 @@ import numpy as np
 
 from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.conversions import NS_PER_S
-from hvtir_vibration.live.model_stepper import ModelStepper, Restart
+from hvtir_vibration.live.model_stepper import ModelStepper, Restart, StepBatch
 from hvtir_vibration.live.specs.common import MountedSensor
 from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer
 from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
@@ -62,7 +65,7 @@ class ObserverBatch:
 
 
 class ObserverStepper:
-    """Steps ``observer`` on the grid of ``stepper`` (the nominal model's) up to ``lag_s`` before now."""
+    """Steps ``observer`` on the grid of ``stepper`` (the nominal model's) as far as its sensors' samples reach."""
 
     def __init__(self, stepper: ModelStepper, observer: ContactForceObserver, inputs: Sequence[MountedSensor],
                  *, lag_s: float = 0.2, max_gap_s: float = MAX_GAP_S):
@@ -94,7 +97,8 @@ class ObserverStepper:
         jumped back is the exception: the stepper restarts)."""
         floor = now_ns - self.lag_ns
         newest = [buffer.newest_ns for buffer in self._buffers.values()]
-        target = floor if None in newest else max(floor, min(min(n for n in newest if n is not None), now_ns))
+        reached = None if None in newest else min(n for n in newest if n is not None)
+        target = floor if reached is None else max(floor, min(reached, now_ns))
         grid = self.stepper.grid_ns
         return grid if grid is not None and target < grid <= now_ns else target
 
@@ -112,14 +116,11 @@ class ObserverStepper:
             silent = any(b.newest_ns is None for b in self._buffers.values())
             if silent and now_ns - self._first_tick_ns < self.lag_ns:
                 return None
-            started = self.stepper.tick(self.horizon_ns(now_ns) - int(START_WARMUP_S * NS_PER_S))
-            if started is not None and started.restart is not None:
-                self.observer.reset_from(self.stepper.model)
+            self._follow_restart(self.stepper.tick(self.horizon_ns(now_ns) - int(START_WARMUP_S * NS_PER_S)))
         batch = self.stepper.tick(self.horizon_ns(now_ns))
         if batch is None:
             return None
-        if batch.restart is not None:
-            self.observer.reset_from(self.stepper.model, keep_biases=batch.restart is not Restart.START)
+        self._follow_restart(batch)
         self.observer.set_contacts(self.stepper.model.engaged)
         measured = np.column_stack([self._buffers[i.sensor].on_grid(batch.stamps_ns, self.max_gap_ns)
                                     for i in self.inputs]) if len(batch) else np.zeros((0, len(self.inputs)))
@@ -128,3 +129,8 @@ class ObserverStepper:
             for buffer in self._buffers.values():
                 buffer.forget_before(int(batch.stamps_ns[-1]))
         return ObserverBatch(batch.stamps_ns, estimates, batch.restart)
+
+    def _follow_restart(self, batch: StepBatch | None) -> None:
+        """Start the observer again from the model where the stepper restarted (the biases kept but at the start)."""
+        if batch is not None and batch.restart is not None:
+            self.observer.reset_from(self.stepper.model, keep_biases=batch.restart is not Restart.START)

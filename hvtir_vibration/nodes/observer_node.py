@@ -19,10 +19,9 @@ process), rotor commands (reliable, taken at each tick), gripper contact (transi
 Publishes per grid sample, as far as every sensor's samples reach (at most ``lag_s`` behind
 ROS time), as pre-serialised CDR: ``hvtir/observer/contact_<e|f>/wrench`` (WrenchStamped,
 force.z N, positive when the line carries the robot: the model's convention and frames) and
-``hvtir/observer/<sensor>/innovation``
-(Vector3Stamped: x innovation m/s², y NIS, z its predicted 1σ m/s²); /diagnostics with
-each sensor's NIS against its chi-square band, bias, missing and late samples, and the
-rotors' unbalance error the observer has learned.  The logic
+``hvtir/observer/<sensor>/innovation`` (Vector3Stamped: x innovation m/s², y NIS, z its
+predicted 1σ m/s²); /diagnostics with each sensor's NIS against its chi-square band, bias,
+missing and late samples, and the rotors' unbalance error the observer has learned.  The logic
 is :class:`~hvtir_vibration.live.observer_stepper.ObserverStepper`.
 """
 from __future__ import annotations
