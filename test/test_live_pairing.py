@@ -19,8 +19,8 @@ import math
 import numpy as np
 import pytest
 
-from hvtir_vibration.compare import Comparator, MeasuredVibration, Series
-from hvtir_vibration.live.pairing import LivePair, PairSettings, metric_labels, metric_values
+from hvtir_vibration.compare import Comparator, MeasuredVibration, Series, steady_hover
+from hvtir_vibration.live.pairing import CommandHistory, LivePair, PairSettings, metric_labels, metric_values
 from hvtir_vibration.mounting import Mounting
 
 G = 9.81
@@ -131,7 +131,7 @@ def test_still_bias_is_measured_then_removed():
 
 
 def reports(pair, window_ns=(T0, T0 + 99 * MS)):
-    return {"sliding": pair.sliding(), "landing": pair.summarise(window_ns)}
+    return {"sliding": pair.sliding(), "landing": pair.summarise(window_ns, None)}
 
 
 def test_metric_values_follow_the_labels():
@@ -172,19 +172,20 @@ def test_the_landing_summary_is_replays_comparison_of_the_kept_streams():
     pred_ns = grid(3000)
     meas_ns = grid(2990) + 250_000
     t_pred, t_meas = (pred_ns - T0) / 1e9, (meas_ns - T0) / 1e9
-    pair = make_pair(still_interval_s=(0.0, 0.5), max_lag_s=0.02, history_s=10.0)
+    pair = make_pair(still_interval_s=(0.0, 0.2), max_lag_s=0.02, history_s=10.0)  # the sliding window's
     pair.add_predicted(pred_ns, as_accel(vibration(t_pred)))
     for chunk in np.array_split(np.arange(meas_ns.size), 37):  # bursts, as a FIFO delivers them
         pair.add_measured(meas_ns[chunk], as_accel(vibration(t_meas[chunk] - lag_ns / 1e9) + 0.2))
         pair.drain()
     window_ns = (T0 + 1000 * MS, T0 + 2500 * MS)
     assert pair.covers(window_ns[1]) and not pair.covers(T0 + 2990 * MS)
-    summary = pair.summarise(window_ns).metrics
-    # replay's computation on the same samples, in the pair's time base (s since its first measured stamp)
     epoch_ns = meas_ns[0]
+    hover_ns = (epoch_ns + 100 * MS, epoch_ns + 900 * MS)  # the steady hover the commands show
+    summary = pair.summarise(window_ns, hover_ns).metrics
+    # replay's computation on the same samples, in the pair's time base (s since its first measured stamp)
     t_p, t_m = (pred_ns - epoch_ns) / 1e9, (meas_ns - epoch_ns) / 1e9
     measured = vibration(t_meas - lag_ns / 1e9) + 0.2
-    bias = measured[(t_m >= 0.0) & (t_m <= 0.5)].mean()
+    bias = measured[(t_m >= 0.1) & (t_m <= 0.9)].mean()
     window_s = tuple((np.array(window_ns) - epoch_ns) / 1e9)
     expected = Comparator(window_s=window_s, max_lag_s=0.02).compare_pair(
         Series(t_p, vibration(t_pred)), Series(t_m, measured - bias))
@@ -197,5 +198,21 @@ def test_a_landing_older_than_the_history_is_not_summarised():
     pair = make_pair(history_s=1.0)
     pair.add_predicted(grid(3000), as_accel(np.zeros(3000)))
     pair.add_measured(grid(3000), as_accel(np.zeros(3000)))
-    report = pair.summarise((T0, T0 + 500 * MS))
+    report = pair.summarise((T0, T0 + 500 * MS), None)
     assert report.metrics is None and "history_s = 1 s" in report.reason
+
+
+def test_the_landing_bias_is_taken_over_the_hover_replay_finds_in_the_commands():
+    """Commands at 100 Hz: a speed change at 1 s, hover from there, the deceleration from 4 s."""
+    k = np.arange(500)
+    speeds = np.repeat(np.where(k < 100, 150.0, np.where(k < 400, 170.0, 170.0 - (k - 400))), 4).reshape(500, 4)
+    history = CommandHistory(history_s=60.0)
+    for i in k:
+        history.add(T0 + int(i) * 10 * MS, speeds[i])
+    still = history.hover_before_ns(T0 + 399 * 10 * MS)  # from the last command at hover
+    expected = steady_hover(k * 0.01, speeds, 3.99)  # as replay calls it: s since the first command
+    assert still == (T0 + round(expected[0] * 1e9), T0 + round(expected[1] * 1e9))
+    assert still[0] == T0 + 1100 * MS  # from the change at 1 s, settled 0.1 s
+    assert history.hover_before_ns(T0 + 1150 * MS) is None  # too short a hover before it: no bias
+    history.add(T0, np.full(4, 170.0))  # the clock jumped back: the old commands are no hover of the new run
+    assert history.hover_before_ns(T0 + 10 * MS) is None

@@ -37,6 +37,7 @@ from hvtir_vibration.compare.vibration import (
     MeasuredVibration,
     StillBias,
     low_pass,
+    mean_in_interval,
     predicted_vibration,
 )
 
@@ -60,6 +61,7 @@ __all__ = [
     "steady_hover",
     "interpolate",
     "low_pass",
+    "mean_in_interval",
     "pair_metrics",
     "predicted_vibration",
     "without_ratios",

@@ -44,7 +44,8 @@ def predicted_vibration(specific_force_mps2: FloatArray, gravity_mps2: float = G
     return np.asarray(specific_force_mps2, dtype=float) - gravity_mps2
 
 
-def _mean_in_interval(stamp_s: FloatArray, vibration: FloatArray, interval_s: tuple[float, float]) -> float:
+def mean_in_interval(stamp_s: FloatArray, vibration: FloatArray, interval_s: tuple[float, float]) -> float:
+    """The bias of ``vibration`` (m/s²): its mean over the finite samples stamped inside ``interval_s``."""
     values = vibration[window_mask(stamp_s, interval_s) & np.isfinite(vibration)]
     if values.size == 0:
         raise CompareError(
@@ -85,7 +86,7 @@ class MeasuredVibration:
         if self.still_interval_s is None:
             return 0.0
         t = checked_stamps(stamp_s)
-        return _mean_in_interval(t, self._uncorrected_at(t, accel_mps2), self.still_interval_s)
+        return mean_in_interval(t, self._uncorrected_at(t, accel_mps2), self.still_interval_s)
 
     def __call__(self, stamp_s: FloatArray, accel_mps2: FloatArray) -> FloatArray:
         """Vertical vibration (K,) m/s² of samples ``accel_mps2`` (K, 3) at ``stamp_s`` (K,) s."""
@@ -93,7 +94,7 @@ class MeasuredVibration:
         v = self._uncorrected_at(t, accel_mps2)
         if self.still_interval_s is None:
             return v
-        return v - _mean_in_interval(t, v, self.still_interval_s)
+        return v - mean_in_interval(t, v, self.still_interval_s)
 
     def _uncorrected_at(self, stamp_s: FloatArray, accel_mps2: FloatArray) -> FloatArray:
         v = self.uncorrected(accel_mps2)

@@ -25,13 +25,16 @@ Both signals are reduced to vertical vibration the same way (``MeasuredVibration
 measured sensor's mounting, minus g), since the model publishes its virtual IMU in the
 real sensor's frame.  Both are also kept, as received, for ``history_s``: a landing's
 summary is computed from them by replay's own :class:`~hvtir_vibration.compare.Comparator`
-(lag search, low-pass, window), so the live summary and replay of a recording agree.
+(lag search, low-pass, window) with the bias replay takes by default, over the steady
+hover before the landing in the commands (:class:`CommandHistory`), so the live summary
+and replay of a recording agree.
 Times inside the comparator are seconds since the pair's *epoch*, the stamp of its first
 measured sample; the still interval is given in that time base.
 """
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -47,6 +50,8 @@ from hvtir_vibration.compare import (
     StillBias,
     StreamingComparator,
     interpolate,
+    mean_in_interval,
+    steady_hover,
     without_ratios,
 )
 from hvtir_vibration.conversions import NS_PER_S, seconds_to_ns
@@ -302,17 +307,22 @@ class LivePair:
         margin = seconds_to_ns(self.settings.max_lag_s or 0.0) + abs(self._lag_ns)
         return all(len(h) and int(h.stamps_ns[-1]) >= t_end_ns + margin for h in (self._predicted, self._measured))
 
-    def summarise(self, window_ns: tuple[int, int]) -> WindowReport:
-        """Metrics over ``window_ns`` (ROS time) from the kept history, computed as replay computes them."""
+    def summarise(self, window_ns: tuple[int, int], still_ns: tuple[int, int] | None) -> WindowReport:
+        """Metrics over ``window_ns`` (ROS time) from the kept history, computed as replay computes them:
+        the bias is the measured mean over ``still_ns`` (``CommandHistory.hover_before_ns``; None: none removed)."""
         if self.epoch_ns is None or len(self._predicted) == 0:
             return WindowReport(None, reason="no samples")
         if self._measured.stamps_ns[0] > window_ns[0] or self._predicted.stamps_ns[0] > window_ns[0]:
             return WindowReport(None, reason=f"the window starts before the kept history (history_s = "
                                              f"{self.settings.history_s:g} s)")
         try:
-            bias = self._still.bias_mps2 if self._still is not None else 0.0
+            bias = 0.0
+            if still_ns is not None:
+                s0, s1 = self._seconds(np.array(still_ns, dtype=np.int64))
+                bias = mean_in_interval(self._seconds(self._measured.stamps_ns), self._measured.values,
+                                        (float(s0), float(s1)))
         except CompareError as exc:
-            return WindowReport(None, reason=str(exc))
+            return WindowReport(None, reason=f"the steady hover before the landing: {exc}")
         t0, t1 = self._seconds(np.array(window_ns, dtype=np.int64))
         comparator = Comparator(
             window_s=(float(t0), float(t1)), max_lag_s=self.settings.max_lag_s, lowpass_hz=self.settings.lowpass_hz,
@@ -323,6 +333,43 @@ class LivePair:
             return self._gated(comparator.compare_pair(predicted, measured))
         except CompareError as exc:
             return WindowReport(None, reason=str(exc))
+
+
+@dataclass(frozen=True)
+class LandingSpan:
+    """A landing's window and the steady hover before it (ROS time, ns; None: no hover, no bias removed)."""
+
+    window_ns: tuple[int, int]
+    still_ns: tuple[int, int] | None
+
+
+class CommandHistory:
+    """The rotor commands of the last ``history_s`` (ROS time, ns; rad/s), for the still interval of a landing."""
+
+    def __init__(self, history_s: float):
+        self.history_ns = seconds_to_ns(history_s)
+        self._stamps: deque[int] = deque()
+        self._speeds: deque[FloatArray] = deque()
+
+    def add(self, stamp_ns: int, speeds_rads: FloatArray) -> None:
+        if self._stamps and stamp_ns < self._stamps[-1]:  # a clock jump back: what came before is no hover of this
+            self._stamps.clear()
+            self._speeds.clear()
+        self._stamps.append(int(stamp_ns))
+        self._speeds.append(np.asarray(speeds_rads, dtype=float))
+        while self._stamps[0] < self._stamps[-1] - self.history_ns:
+            self._stamps.popleft()
+            self._speeds.popleft()
+
+    def hover_before_ns(self, before_ns: int) -> tuple[int, int] | None:
+        """The steady hover (ns) that ends at ``before_ns``, found as replay finds its still interval
+        (``compare.steady_hover``); None if the commands hold none."""
+        if not self._stamps:
+            return None
+        origin = self._stamps[0]
+        stamps = (np.array(self._stamps, dtype=np.int64) - origin) / NS_PER_S
+        hover = steady_hover(stamps, np.vstack(self._speeds), (int(before_ns) - origin) / NS_PER_S)
+        return None if hover is None else (origin + seconds_to_ns(hover[0]), origin + seconds_to_ns(hover[1]))
 
 
 #: The interquartile range of a normal distribution, in standard deviations.

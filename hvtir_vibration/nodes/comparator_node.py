@@ -37,7 +37,9 @@ from hvtir_vibration import conversions, topics
 from hvtir_vibration.compare import LandingDetector, MeasuredVibration
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.health import Level, Status
-from hvtir_vibration.live.pairing import LivePair, WindowReport, metric_labels, metric_values
+from hvtir_vibration.live.pairing import (
+    CommandHistory, LandingSpan, LivePair, WindowReport, metric_labels, metric_values,
+)
 from hvtir_vibration.live.specs.common import MountedSensor
 from hvtir_vibration.live.specs.comparator_node import COMPARATOR_NODE, comparator_node_settings
 from hvtir_vibration.nodes.inputs import ImuInput
@@ -99,8 +101,9 @@ class ComparatorNode(Node):
             ))
         self._turn = 0  # drains so far: whose turn it is
         self._landings = LandingDetector()
-        self._pending_landing: tuple[int, int] | None = None
-        self._summaries_due: list[tuple[_PairIo, tuple[int, int]]] = []
+        self._command_history = CommandHistory(settings.history_s)
+        self._pending_landing: LandingSpan | None = None  # waiting for every stream to pass its end
+        self._summaries_due: list[tuple[_PairIo, LandingSpan]] = []
         self.landings = 0
         self.rejected_commands = 0
         self._commands = polled_commands(self, polled)
@@ -128,9 +131,13 @@ class ComparatorNode(Node):
         if speeds is None:
             self.rejected_commands += 1
             return
-        window = self._landings.on_command(conversions.stamp_to_ns(msg.header.stamp), speeds)
+        stamp_ns = conversions.stamp_to_ns(msg.header.stamp)
+        self._command_history.add(stamp_ns, speeds)
+        window = self._landings.on_command(stamp_ns, speeds)
         if window is not None:
-            self._pending_landing = (int(window[0]), int(window[1]))
+            start_ns = int(window[0])
+            self._pending_landing = LandingSpan((start_ns, int(window[1])),
+                                                self._command_history.hover_before_ns(start_ns))
 
     def _drain(self) -> None:
         started = time.perf_counter()
@@ -149,8 +156,8 @@ class ComparatorNode(Node):
         pending = self._pending_landing
         if pending is not None:
             # every stream past the landing's end, or one of them silent: summarise what there is
-            overdue = now - pending[1] > self.settings.input_timeout_s * NS_PER_S
-            if overdue or all(io.pair.covers(pending[1]) for io in self.pairs):
+            overdue = now - pending.window_ns[1] > self.settings.input_timeout_s * NS_PER_S
+            if overdue or all(io.pair.covers(pending.window_ns[1]) for io in self.pairs):
                 self.landings += 1
                 self._summaries_due = [(io, pending) for io in self.pairs]
                 self._pending_landing = None
@@ -158,10 +165,10 @@ class ComparatorNode(Node):
             self._summarise(*self._summaries_due.pop(0))
         self._drain_cost_max_s = max(self._drain_cost_max_s, time.perf_counter() - started)
 
-    def _summarise(self, io: _PairIo, window_ns: tuple[int, int]) -> None:
-        """One pair's summary of the landing in ``window_ns``: published, and logged on one line."""
-        duration_s = (window_ns[1] - window_ns[0]) / NS_PER_S
-        io.landing = io.pair.summarise(window_ns)
+    def _summarise(self, io: _PairIo, landing: LandingSpan) -> None:
+        """One pair's summary of a landing (the bias over the hover before it): published, and logged on one line."""
+        duration_s = (landing.window_ns[1] - landing.window_ns[0]) / NS_PER_S
+        io.landing = io.pair.summarise(landing.window_ns, landing.still_ns)
         io.landing_publisher.publish(self._array({"sliding": None, "landing": io.landing}))
         m = io.landing.metrics
         if m is None:
