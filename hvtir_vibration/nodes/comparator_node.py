@@ -101,7 +101,7 @@ class ComparatorNode(Node):
             ))
         self._turn = 0  # drains so far: whose turn it is
         self._landings = LandingDetector()
-        self._command_history = CommandHistory(settings.history_s)
+        self._command_history = CommandHistory(settings.pair.history_s)
         self._pending_landing: LandingSpan | None = None  # waiting for every stream to pass its end
         self._summaries_due: list[tuple[_PairIo, LandingSpan]] = []
         self.landings = 0
@@ -136,8 +136,9 @@ class ComparatorNode(Node):
         window = self._landings.on_command(stamp_ns, speeds)
         if window is not None:
             start_ns = int(window[0])
-            self._pending_landing = LandingSpan((start_ns, int(window[1])),
-                                                self._command_history.hover_before_ns(start_ns))
+            removes_bias = self.settings.pair.still_interval_s is not None  # remove_still_bias
+            still = self._command_history.hover_before_ns(start_ns) if removes_bias else None
+            self._pending_landing = LandingSpan((start_ns, int(window[1])), still)
 
     def _drain(self) -> None:
         started = time.perf_counter()
