@@ -259,18 +259,15 @@ def run(args: argparse.Namespace, work: Path) -> dict:
 def record_check(bag: Path, landings: dict[str, dict[str, float]], work: Path) -> dict:
     """Missing stamps per recorded stream, and replay of the recording against the live landing summary.
 
-    Replay finds the topics (fully qualified in the recording) and the mountings (its /tf_static)
-    itself; it is given only the live comparator's still interval, 0–1.5 s after the first
-    measured sample (replay counts from the first command), so that both remove the same bias.
+    Replay is given no options, as a user runs it: it finds the topics (fully qualified in the
+    recording), the mountings (its /tf_static) and the still interval (the steady hover in the
+    commands, as the live landing summary takes it) itself.
     """
     stamps = recorded_stamps(bag)
     missing = {t: missing_stamps(s) for t, s in stamps.items() if "imu" in t or "wrench" in t}
-    first_measured = min(int(stamps[f"/{topics.measured_imu(s)}"][0]) for s in topics.MEASURED_SENSORS)
-    still_from = (first_measured - int(stamps[f"/{topics.ROTOR_COMMAND}"][0])) / 1e9
     out = work / "replay"
     subprocess.run([sys.executable, "-m", "hvtir_vibration", "replay", str(bag), "--out", str(out), "--overwrite",
-                    "--no-plots", "--no-bag", "--still", f"{still_from:.9f}", f"{still_from + 1.5:.9f}"],
-                   check=True, capture_output=True)
+                    "--no-plots", "--no-bag"], check=True, capture_output=True)
     replayed = json.loads((out / "metrics.json").read_text())
     return {"missing stamps": missing, "replay": replayed, "live": landings}
 
