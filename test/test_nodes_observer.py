@@ -57,15 +57,19 @@ def test_the_observer_estimates_the_contact_force_from_simulated_sensors(context
     probing = threading.Thread(target=probe_executor.spin, daemon=True)
     probing.start()
     try:
-        assert spin_until(executor, lambda: len(wrenches) > 500 and len(innovations) > 500, timeout_s=20.0)
+        def estimating() -> bool:  # a stall of this machine can silence the emulated sensors for a while
+            finite = sum(math.isfinite(i.vector.z) for i in innovations[-200:])
+            return len(wrenches) > 500 and len(innovations) > 500 and finite > 100
+
+        assert spin_until(executor, estimating, timeout_s=30.0)
         # hovering on the line: each contact carries part of the weight the rotors do not lift
         forces = [w.wrench.force.z for w in wrenches[-200:]]
         assert all(abs(f) < 200.0 for f in forces)
         assert wrenches[-1].header.frame_id == topics.contact_frame("e")
         # z: the predicted 1 sigma of the innovation; nan at a grid time whose sample was missing
-        # or came later than the observer's lag (a stall of this machine can do that)
+        # or came later than the observer waits (a stall of this machine can do that)
         sigmas = [i.vector.z for i in innovations[-200:] if math.isfinite(i.vector.z)]
-        assert len(sigmas) > 100 and all(s > 0.0 for s in sigmas)
+        assert all(s > 0.0 for s in sigmas)
 
         def reported():
             names = {s.name for d in diagnostics for s in d.status}
