@@ -91,7 +91,7 @@ def polls_on_this_thread(bus_hz: float, seconds: float, folder: Path) -> tuple[n
         if tick % round(POLL_S / TICK_S) == 0:
             start = time.perf_counter()
             for poller in sensors:
-                batch = poller.poll(time.monotonic_ns(), to_ros_ns)
+                batch = poller.poll(time.monotonic_ns, to_ros_ns)
                 samples[0] += 0 if batch is None else len(batch)
             held.append(time.perf_counter() - start)
 

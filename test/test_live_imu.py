@@ -26,7 +26,7 @@ from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.live.simulated_imu import TruthModel, emulated_drivers
 from hvtir_vibration.live.specs.imu_node import imu_node_settings
 from hvtir_vibration.model import VibrationModel, load_config
-from hvtir_vibration.mpu6050 import CalibrationError, Mpu6050Error, load_calibration
+from hvtir_vibration.mpu6050 import CalibrationError, FifoBatch, Mpu6050Error, load_calibration
 
 T0 = 1_700_000_000_000_000_000
 POLL_NS = 10_000_000
@@ -60,7 +60,7 @@ class Rig:
         for _ in range(polls):
             self.now += POLL_NS
             for i, poller in enumerate(self.pollers):
-                batch = poller.poll(self.now, self.to_ros_ns)
+                batch = poller.poll(lambda: self.now, self.to_ros_ns)
                 if batch is not None and i == poller_index:
                     batches.append(batch)
                     truth.append(self.truth.vertical_specific_force(point, (batch.stamps_ns - T0) / 1e9))
@@ -112,15 +112,46 @@ def test_a_failing_sensor_is_reported_and_reopened_without_stopping(tmp_path):
     rig = Rig(tmp_path)
     flaky = FlakyDriver()
     poller = SensorPoller(rig.sensors[0], flaky, reopen_interval_s=0.5)
-    assert poller.poll(T0, rig.to_ros_ns) is None
+    assert poller.poll(lambda: T0, rig.to_ros_ns) is None
     status = poller.status(T0)
     assert status.level is Level.ERROR and "cannot open" in status.message
-    poller.poll(T0 + 100_000_000, rig.to_ros_ns)
+    poller.poll(lambda: T0 + 100_000_000, rig.to_ros_ns)
     assert flaky.opens == 1  # waits for the reopen interval
-    poller.poll(T0 + 600_000_000, rig.to_ros_ns)
-    poller.poll(T0 + 1_200_000_000, rig.to_ros_ns)
+    poller.poll(lambda: T0 + 600_000_000, rig.to_ros_ns)
+    poller.poll(lambda: T0 + 1_200_000_000, rig.to_ros_ns)
     assert flaky.opens == 3 and poller.errors == 3  # opened, then the read failed
     assert "read failed" in poller.status(T0 + 1_200_000_000).message
+
+
+class HeldUpDriver:
+    """A FIFO read that takes 20 ms (a loaded machine: the bus, the interpreter) and delivers the
+    ten samples the chip took up to its end, as a real read does."""
+
+    def __init__(self, clock):
+        self.clock = clock
+
+    def __call__(self):
+        return self
+
+    def restart_fifo(self):
+        pass
+
+    def read_fifo(self):
+        self.clock.now += 20_000_000
+        end_s = (self.clock.now - T0) / 1e9
+        stamps = end_s - 1e-3 * np.arange(9, -1, -1) - 5e-4
+        return FifoBatch(stamps, np.zeros((10, 3)), None)
+
+
+def test_sample_age_counts_from_when_a_held_up_read_hands_its_samples_on(tmp_path):
+    """Measured from the poll's start, the age of samples taken during a slow read came out negative
+    (-17 ms at p50 in bringup on a loaded VM): the delay the node sees is from stamp to publish."""
+    rig = Rig(tmp_path)
+    poller = SensorPoller(rig.sensors[0], HeldUpDriver(rig))
+    batch = poller.poll(lambda: rig.now, rig.to_ros_ns)
+    assert batch is not None and len(batch) == 10
+    ages = poller.delay.report("age")
+    assert ages["age max (ms)"] == pytest.approx(9.5) and ages["age p50 (ms)"] == pytest.approx(5.0)
 
 
 def test_calibration_from_the_stream_is_applied_and_saved(tmp_path):

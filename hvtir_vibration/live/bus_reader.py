@@ -97,7 +97,7 @@ class BusReader:
             self._before_poll()
         for poller in self.pollers:
             with poller.lock:
-                batch = poller.poll(self._now_ns(), self._to_ros_ns)
+                batch = poller.poll(self._now_ns, self._to_ros_ns)
             if batch is not None:
                 self._on_batch(poller, batch)
 

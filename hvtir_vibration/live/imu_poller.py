@@ -169,8 +169,14 @@ class SensorPoller:
                 pass  # the bus is already gone; the reopen will tell
         self.driver = None
 
-    def poll(self, now_ns: int, to_ros_ns: Callable[[FloatArray], IntArray]) -> SensorBatch | None:
-        """Every new FIFO sample, calibrated and stamped in ROS time; None when none or on a fault."""
+    def poll(self, clock_ns: Callable[[], int], to_ros_ns: Callable[[FloatArray], IntArray]) -> SensorBatch | None:
+        """Every new FIFO sample, calibrated and stamped in ROS time; None when none or on a fault.
+
+        ``clock_ns`` is read before the read (is a reopen due?) and after it: a read held up on a
+        loaded machine, behind the bus or the interpreter, delivers samples taken after it began,
+        and their age at publish counts from when they are handed on.
+        """
+        now_ns = clock_ns()
         driver = self.open(now_ns)
         if driver is None:
             return None
@@ -192,9 +198,10 @@ class SensorPoller:
             accel = self.calibration.correct_accel(accel)
             gyro = None if gyro is None else self.calibration.correct_gyro(gyro)
         stamps = np.asarray(to_ros_ns(np.asarray(batch.stamp_s)), dtype=np.int64)
+        handed_ns = clock_ns()
         self.published += len(stamps)
-        self.rate.add(now_ns, len(stamps))
-        self.delay.add((now_ns - stamps) / NS_PER_S)
+        self.rate.add(handed_ns, len(stamps))
+        self.delay.add((handed_ns - stamps) / NS_PER_S)
         self.last_stamp_ns = int(stamps[-1])
         return SensorBatch(stamps, accel, gyro)
 
