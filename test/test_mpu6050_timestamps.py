@@ -29,15 +29,16 @@ def read_times(rng, duration_s=6.0):
     return np.cumsum(gaps)
 
 
-def check_stamps(stamps, truth, true_period_s):
+def check_stamps(stamps, truth, true_period_s, max_error_periods=0.6, drift=True):
     spacing = np.diff(stamps)
     assert np.all(spacing > 0.0)
     assert np.all(np.abs(spacing / PERIOD_S - 1.0) < 0.021 + 0.011)  # within tolerance of the estimate
     error = stamps - truth
     settled = truth > truth[0] + 1.0
-    assert np.max(np.abs(error[settled])) < 0.6 * true_period_s
-    first, last = error[settled][:1000], error[settled][-1000:]
-    assert abs(np.mean(last) - np.mean(first)) < 0.2 * true_period_s  # no drift
+    assert np.max(np.abs(error[settled])) < max_error_periods * true_period_s
+    if drift:
+        first, last = error[settled][:1000], error[settled][-1000:]
+        assert abs(np.mean(last) - np.mean(first)) < 0.2 * true_period_s  # no drift
 
 
 @pytest.mark.parametrize("rate_error", [-0.01, -0.003, 0.0, 0.005, 0.01])
@@ -72,7 +73,13 @@ def test_driver_stamps_against_an_emulator_whose_clock_is_one_percent_off(rate_e
 
 
 def test_a_count_read_stalled_on_the_bus_does_not_pull_the_stamps():
-    """A FIFO_COUNT read that takes 4 ms says little of when it latched: it is not trusted."""
+    """A FIFO_COUNT read that takes 4 ms says little of when it latched: it only bounds the stamps.
+
+    Here the stalls come in runs (every read stalls for a while, then none): during a run the
+    stamps sit where the bound of the stalled reads leaves them, after it the short reads pull
+    them half a period before their reads.  So the error moves by 0.2 period between the two,
+    within 0.3 period of the truth throughout (0.44 when the stalled reads bounded nothing).
+    """
     clock = ManualClock()
     chip = Mpu6050Emulator(at_rest(), clock=clock, seed=5)
 
@@ -92,7 +99,43 @@ def test_a_count_read_stalled_on_the_bus_does_not_pull_the_stamps():
         clock.advance(0.010)
         stamps.append(driver.read_fifo().stamp_s)
     stamps = np.concatenate(stamps)
-    check_stamps(stamps, chip.fifo_sample_times_s(len(stamps)), chip.sample_period_s)
+    check_stamps(stamps, chip.fifo_sample_times_s(len(stamps)), chip.sample_period_s, max_error_periods=0.3,
+                 drift=False)
+
+
+@pytest.mark.parametrize("rate_error", [-0.01, 0.01])
+def test_stamps_stay_within_their_reads_when_every_count_read_is_held_up(rate_error):
+    """On a loaded machine every FIFO_COUNT read can take longer than a period (the bus, then the
+    interpreter): none says where in it the count latched, but each bounds the newest sample to
+    (start - period, end].  Trusting none of them, the stamps drifted with the chip's rate error
+    (60 ms in these 6 s) and ran ahead of the reads that delivered them."""
+    clock = ManualClock()
+    chip = Mpu6050Emulator(at_rest(), clock=clock, rate_error=rate_error, seed=5)
+
+    class HeldUpBus:
+        def __getattr__(self, name):
+            return getattr(chip, name)
+
+        def read_i2c_block_data(self, address, register, length, force=None):
+            data = chip.read_i2c_block_data(address, register, length)  # latched at the read's start
+            if register == 0x72:
+                clock.advance(0.003)
+            return data
+
+    driver = Mpu6050(HeldUpBus(), clock=clock, sleep=clock.sleep)
+    stamps, ends = [], []
+    for _ in range(600):
+        clock.advance(0.010)
+        batch = driver.read_fifo()
+        stamps.append(batch.stamp_s)
+        ends.append(np.full(len(batch), clock()))
+    stamps, ends = np.concatenate(stamps), np.concatenate(ends)
+    # the spacing stays within tolerance: a read bringing a sample more than the stamps expect
+    # runs them ahead for a read or two, by less than a period
+    assert np.all(stamps <= ends + PERIOD_S)
+    assert np.all(np.diff(stamps) > 0.0)
+    error = stamps - chip.fifo_sample_times_s(len(stamps))
+    assert np.max(np.abs(error[len(error) // 2:])) < 0.003 + PERIOD_S  # within the reads' own length
 
 
 def test_losses_are_counted_from_the_last_stamp():

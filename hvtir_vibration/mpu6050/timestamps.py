@@ -23,7 +23,8 @@ towards the read times by a correction that is bounded per read.
 
 Polling without the INT pin, all that is known of the newest sample is that it was taken
 in the period before the FIFO count latched, somewhere in ``[read_start, read_end]``;
-the estimator aims it at the middle of that interval, half a period before the read.
+the estimator aims it at the middle of that interval, half a period before the read, when
+the read was short, and pulls it within ``(read_start - period, read_end]`` when it was long.
 The spacing of stamps is held within ``period * (1 ± tolerance)``, so stamps never go
 backwards, never jump, and follow a clock that is off by less than ``tolerance``.
 """
@@ -107,11 +108,20 @@ class SampleClock:
             first = max(target_newest - period * (count - 1), lower)
             stamps = first + period * (steps - 1.0)
         else:
-            # A read that took longer than a period says little about when the count latched.
+            # A read that took longer than a period says little about when the count latched ...
+            predicted = self._last_stamp_s + period * count
             informative = read_end_s - read_start_s <= period
-            error = target_newest - (self._last_stamp_s + period * count) if informative else 0.0
+            if informative:
+                error = self.gain * (target_newest - predicted)
+            else:
+                # ... but it bounds it: the newest sample was in the FIFO when the count latched,
+                # before the read ended, and the next one was not, a period after it began.  On a
+                # loaded machine most reads are held up; trusting none, the stamps drifted with
+                # the period's error until they ran ahead of the reads that delivered them.
+                earliest = read_start_s - period * (1.0 + self.tolerance)
+                error = min(0.0, read_end_s - predicted) + max(0.0, earliest - predicted)
             bound = self.tolerance * period * count
-            correction = min(bound, max(-bound, self.gain * error))
+            correction = min(bound, max(-bound, error))
             stamps = self._last_stamp_s + (period + correction / count) * steps
         self._last_stamp_s = float(stamps[-1])
         self._floor_s = self._last_stamp_s
