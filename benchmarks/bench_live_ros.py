@@ -77,6 +77,14 @@ def cpu_s(pids: list[int]) -> float:
     return total
 
 
+def children(pid: int) -> list[int]:
+    """The processes ``pid`` started (imu_node's simulated robot)."""
+    try:
+        return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+    except OSError:
+        return []
+
+
 def rclpy_floor(node: Node, count: int = 20000) -> dict[str, float]:
     """µs per publish of an Imu object and of the same message as bytes (the baseline)."""
     from rclpy.serialization import serialize_message
@@ -235,12 +243,15 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     for a in arrivals.values():
         a.clear()
     pids = [p.pid for p in processes]
+    # the simulated robot (imu_node's child) may start after the window does: its CPU then counts from 0
+    robot0 = {child: cpu_s([child]) for pid in pids for child in children(pid)}
     cpu0, wall0 = [cpu_s([pid]) for pid in pids], time.monotonic()
     while time.monotonic() < wall0 + args.duration:
         executor.spin_once(timeout_sec=0.05)
     wall = time.monotonic() - wall0
     per_process = [(cpu_s([pid]) - c) / wall for pid, c in zip(pids, cpu0)]
     cpu = sum(per_process)
+    robot_cpu = sum(cpu_s([child]) - robot0.get(child, 0.0) for pid in pids for child in children(pid)) / wall
     if recorder is not None:
         stop(recorder)
     for p in processes:
@@ -248,7 +259,7 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     executor.shutdown()
     node.destroy_node()
     names = separate_nodes(args) if args.separate else ("bringup",)
-    report = {"cpu_cores": cpu, "cpu_per_process": dict(zip(names, per_process)),
+    report = {"cpu_cores": cpu, "cpu_per_process": dict(zip(names, per_process)), "robot_cpu_cores": robot_cpu,
               "streams": {t: stream_figures(a) for t, a in arrivals.items()},
               "diagnostics": diagnostics, "landings": landings}
     if recorder is not None:
@@ -320,10 +331,8 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
     print("rclpy floor (baseline, this run): " + ", ".join(f"{k} {v:.1f}" for k, v in floor.items()))
     print(f"CPU of the suite: {report['cpu_cores']:.3f} cores ("
           + ", ".join(f"{n} {c:.3f}" for n, c in report["cpu_per_process"].items()) + ")")
-    emulation = report["diagnostics"].get("imu_node: simulated source", {}).get("emulated sampling CPU (cores)")
-    if emulation is not None:
-        print(f"  of which the emulated chips make their samples (silicon on a robot): {float(emulation):.3f} cores;"
-              f" the suite without them: {report['cpu_cores'] - float(emulation):.3f} cores")
+    print(f"  besides: the simulated robot, emulated chips and their model in imu_node's child process (silicon on a"
+          f" robot): {report['robot_cpu_cores']:.3f} cores")
     if report["streams"]:
         print("as a Python subscriber in another process sees the streams (arrival - stamp):")
         print(f"{'stream':34} {'msgs':>7} {'missing':>7} {'dup':>4} {'p50 ms':>7} {'p99 ms':>7} {'max ms':>7}")

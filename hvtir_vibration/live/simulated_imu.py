@@ -27,7 +27,7 @@ keep sub-microsecond resolution there, not at 1.7e9 s).
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -36,6 +36,7 @@ from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.imu_poller import SensorSettings
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.mpu6050 import EmulatedBus, Mpu6050, Mpu6050Emulator, SensorModel
+from hvtir_vibration.mpu6050.link import SmbusLike
 
 #: Truth samples kept for the emulators' lazy reads (s); they ask for at most a poll's worth.
 TRUTH_HISTORY_S = 1.0
@@ -97,21 +98,20 @@ class TruthModel:
             return np.interp(t_s, self._times, self._forces[:, self._columns[point]])
 
 
-def emulated_drivers(
-    sensors: list[SensorSettings],
+def emulated_buses(
+    sensors: Sequence[SensorSettings],
     truth: TruthModel,
     clock_s: Callable[[], float],
     sleep: Callable[[float], None],
     seed: int,
     bus_hz: float = 0.0,
-) -> tuple[dict[str, Callable[[], Mpu6050]], dict[str, Mpu6050Emulator]]:
-    """For each sensor, a factory of a configured driver reading its emulated chip, and the chips.
+) -> tuple[dict[int, EmulatedBus], dict[str, Mpu6050Emulator]]:
+    """Each bus with its emulated chips, and the chips by sensor name.
 
-    ``clock_s`` and ``sleep`` are shared by the chips and the drivers (the emulated reset
-    settles on that clock): ROS time and ``time.sleep`` in the node, a manual clock in tests.
-    ``bus_hz`` > 0: each bus's transfers take their time at that I2C clock (``EmulatedBus``).
+    ``clock_s`` is the chips' clock; ``bus_hz`` > 0: each bus's transfers take their time at
+    that I2C clock, slept with ``sleep`` (``EmulatedBus``).
     """
-    buses: dict[int, list[Mpu6050Emulator]] = {}
+    members: dict[int, list[Mpu6050Emulator]] = {}
     chips: dict[str, Mpu6050Emulator] = {}
     rng = np.random.default_rng(seed)
     for sensor in sensors:
@@ -127,16 +127,43 @@ def emulated_drivers(
             sensor_model=SensorModel.typical(rng), seed=rng,
         )
         chips[sensor.name] = chip
-        buses.setdefault(sensor.bus, []).append(chip)
-    shared = {bus: EmulatedBus(members, bus_hz=bus_hz, sleep=sleep) for bus, members in buses.items()}
+        members.setdefault(sensor.bus, []).append(chip)
+    buses = {bus: EmulatedBus(on_bus, bus_hz=bus_hz, sleep=sleep) for bus, on_bus in members.items()}
+    return buses, chips
 
+
+def driver_factories(
+    sensors: Sequence[SensorSettings],
+    buses: Mapping[int, SmbusLike],
+    clock_s: Callable[[], float],
+    sleep: Callable[[float], None],
+) -> dict[str, Callable[[], Mpu6050]]:
+    """For each sensor, a factory of a driver configured as the sensor's settings say, on its bus."""
     def factory(sensor: SensorSettings) -> Callable[[], Mpu6050]:
         def open_driver() -> Mpu6050:
-            driver = Mpu6050(shared[sensor.bus], sensor.address, clock=clock_s, sleep=sleep)
+            driver = Mpu6050(buses[sensor.bus], sensor.address, clock=clock_s, sleep=sleep)
             c = sensor.chip
             driver.configure(c.accel_range_g, c.gyro_range_dps, c.dlpf_cfg, c.sample_rate_hz, c.fifo, c.fifo_gyro)
             return driver
 
         return open_driver
 
-    return {sensor.name: factory(sensor) for sensor in sensors}, chips
+    return {sensor.name: factory(sensor) for sensor in sensors}
+
+
+def emulated_drivers(
+    sensors: Sequence[SensorSettings],
+    truth: TruthModel,
+    clock_s: Callable[[], float],
+    sleep: Callable[[float], None],
+    seed: int,
+    bus_hz: float = 0.0,
+) -> tuple[dict[str, Callable[[], Mpu6050]], dict[str, Mpu6050Emulator]]:
+    """The chips in this process, and a driver factory per sensor reading them.
+
+    ``clock_s`` and ``sleep`` are shared by the chips and the drivers (the emulated reset
+    settles on that clock): a manual clock in tests.  ``imu_node`` runs the chips in a process
+    of their own instead (``live.simulated_robot``).
+    """
+    buses, chips = emulated_buses(sensors, truth, clock_s, sleep, seed, bus_hz)
+    return driver_factories(sensors, buses, clock_s, sleep), chips

@@ -20,7 +20,9 @@ CDR, published by each I2C bus's reader thread as soon as they are read
 (:class:`~hvtir_vibration.live.bus_reader.BusReader`); service ``hvtir/imu/<name>/calibrate``
 (Trigger, a coroutine: it awaits the samples the reader gathers); health on /diagnostics.
 ``source: simulated`` replaces the I2C buses by emulated chips that measure a second,
-offset model driven by the rotor commands (a dry run), their transfers taking their wire time.
+offset model driven by the rotor commands (a dry run), their transfers taking their wire time;
+the chips and their model run in a child process (``live.simulated_robot``), as silicon
+beside the node's interpreter rather than on it.
 Polling, faults and calibration are :class:`~hvtir_vibration.live.imu_poller.SensorPoller`.
 """
 from __future__ import annotations
@@ -35,7 +37,6 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.subscription import Subscription
-from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
@@ -46,12 +47,12 @@ from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.live.bus_reader import BusReader
 from hvtir_vibration.live.imu_poller import CalibrationRun, SensorBatch, SensorPoller, SensorSettings
 from hvtir_vibration.model.offsets import apply_offsets
-from hvtir_vibration.live.model_stepper import ModelStepper
-from hvtir_vibration.live.simulated_imu import TruthModel, emulated_drivers
+from hvtir_vibration.live.simulated_imu import driver_factories
+from hvtir_vibration.live.simulated_robot import RobotSpec, SimulatedRobot
 from hvtir_vibration.live.specs.imu_node import IMU_NODE, ImuNodeSettings, imu_node_settings, sensor_specs
-from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
+from hvtir_vibration.model import GRIPPERS, load_config
 from hvtir_vibration.live.health import Level, Status
-from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Emulator, Mpu6050Error
+from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Error
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
     CONTACT_QOS, STATIC_TRANSFORM_QOS, DiagnosticsPublisher, EncodedStream, PolledGroup, declare, now_ns,
@@ -98,9 +99,7 @@ class ImuNode(Node):
             values.update(declare(self, sensor_specs(str(name), index)))
         settings = imu_node_settings(values)
         self.settings = settings
-        self._truth_commands: tuple[TruthModel, Subscription] | None = None  # the simulated source's
-        self._chips: dict[str, Mpu6050Emulator] = {}
-        self._sampling = (time.monotonic(), 0.0)  # (when, chips' CPU then) at the last report
+        self._robot: tuple[SimulatedRobot, Subscription] | None = None  # the simulated source's, its commands
         factories, self._to_ros_ns = self._sources(settings)
         types = rclpy_types()
         self._types = types
@@ -139,7 +138,7 @@ class ImuNode(Node):
                       # the simulated robot takes its commands just before its chips are read: taken
                       # on the executor's thread, most came after it had stepped past their stamps
                       # (every command rewound it, doubling the emulation's CPU)
-                      None if self._truth_commands is None else self._take_truth_commands)
+                      None if self._robot is None else functools.partial(self._hand_robot_inputs, bus))
             for bus in dict.fromkeys(s.bus for s in settings.sensors)
         ]
         self._diagnostics = DiagnosticsPublisher(self)
@@ -169,30 +168,19 @@ class ImuNode(Node):
             return {s.name: _hardware_driver(s) for s in settings.sensors}, to_ros_ns
         config = apply_offsets(load_config(settings.model_config_path), settings.simulated_offsets)
         epoch_ns = now_ns(self)
-        truth = TruthModel(ModelStepper(VibrationModel(config, dt=1e-3), command_timeout_s=1.0), epoch_ns)
-        self._truth_commands = (truth, polled_commands(self, PolledGroup()))
+        robot = SimulatedRobot(
+            RobotSpec(config, settings.sensors, settings.simulated_seed, settings.simulated_bus_hz, epoch_ns),
+            lambda: now_ns(self))
+        self._robot = (robot, polled_commands(self, PolledGroup()))
         for gripper in GRIPPERS:
             self.create_subscription(
-                Bool, topics.gripper_contact(gripper),
-                lambda m, g=gripper: self._on_contact(truth, g, m), CONTACT_QOS,
+                Bool, topics.gripper_contact(gripper), lambda m, g=gripper: robot.contact(g, bool(m.data)),
+                CONTACT_QOS,
             )
         self.get_logger().info("simulated truth model offsets: " + ", ".join(settings.simulated_offsets))
-        factories, self._chips = emulated_drivers(
-            list(settings.sensors), truth, lambda: truth.clock_s(now_ns(self)), time.sleep, settings.simulated_seed,
-            settings.simulated_bus_hz,
-        )
+        factories = driver_factories(settings.sensors, {bus: robot.bus(bus) for bus in robot.buses},
+                                     robot.clock_s, time.sleep)
         return factories, lambda stamp_s: epoch_ns + conversions.seconds_to_ns_array(stamp_s)
-
-    def _on_command(self, truth: TruthModel, msg: JointState) -> None:
-        try:
-            speeds = conversions.rotor_speeds(msg, topics.ROTOR_JOINTS)
-            truth.stepper.on_command(now_ns(self), speeds, conversions.stamp_to_ns(msg.header.stamp))
-        except MessageError as exc:
-            self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
-
-    def _on_contact(self, truth: TruthModel, gripper: str, msg: Bool) -> None:
-        with truth.lock:
-            truth.stepper.on_contact(now_ns(self), gripper, bool(msg.data))
 
     def _start_readers(self) -> None:
         self.destroy_timer(self._start_timer)
@@ -200,19 +188,25 @@ class ImuNode(Node):
             reader.start()
 
     def destroy_node(self) -> None:
-        """Stop the bus readers first: they publish on this node's publishers."""
+        """Stop the bus readers first: they publish on this node's publishers (then the robot they read)."""
         for reader in self.readers:
             reader.stop()
+        if self._robot is not None:
+            self._robot[0].close()
         super().destroy_node()
 
     # -- publishing ----------------------------------------------------------------------
-    def _take_truth_commands(self) -> None:
-        """The simulated robot's commands, handed to its model under its lock (on a bus reader's thread)."""
-        assert self._truth_commands is not None
-        truth, subscription = self._truth_commands
-        with truth.lock:
-            for command in take_commands(subscription):
-                self._on_command(truth, command)
+    def _hand_robot_inputs(self, bus: int) -> None:
+        """The commands and contacts since the last poll to the simulated robot (on ``bus``'s reader)."""
+        assert self._robot is not None
+        robot, subscription = self._robot
+        for msg in take_commands(subscription):
+            try:
+                robot.command(conversions.rotor_speeds(msg, topics.ROTOR_JOINTS),
+                              conversions.stamp_to_ns(msg.header.stamp))
+            except MessageError as exc:
+                self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
+        robot.send_inputs(bus)
 
     def _publish(self, io: _SensorIo, batch: SensorBatch) -> None:
         """On the bus reader's thread, as soon as a batch is read (rclpy publishers may be used from any thread)."""
@@ -244,21 +238,22 @@ class ImuNode(Node):
             with io.poller.lock:
                 statuses.append(io.poller.status(now))
         statuses += [reader.status(NODE_NAME) for reader in self.readers]
-        if self._chips:
-            statuses.append(self._simulation_status())
+        if self._robot is not None:
+            statuses.append(self._simulation_status(self._robot[0]))
         self._diagnostics.publish(now, statuses)
 
-    def _simulation_status(self) -> Status:
-        """What the emulated chips cost (the part of this node's CPU a robot does not pay)."""
-        wall, cpu = time.monotonic(), sum(chip.sampling_cpu_s for chip in self._chips.values())
-        share = (cpu - self._sampling[1]) / max(wall - self._sampling[0], 1e-9)
-        self._sampling = (wall, cpu)
-        assert self._truth_commands is not None
-        stepper = self._truth_commands[0].stepper
-        return Status(Level.OK, f"{NODE_NAME}: simulated source", "emulated chips measuring the offset model",
-                      values={"emulated sampling CPU (cores)": share, "emulated sampling CPU total (s)": cpu,
-                              "simulated robot: late commands rewound": stepper.rewinds,
-                              "simulated robot: commands too late to rewind": stepper.late_inputs})
+    def _simulation_status(self, robot: SimulatedRobot) -> Status:
+        """What the simulated robot's process costs (none of it on this node's interpreter)."""
+        name = f"{NODE_NAME}: simulated source"
+        try:
+            stats = robot.stats()
+        except OSError as exc:
+            return Status(Level.ERROR, name, f"simulated robot process down: {exc}")
+        return Status(Level.OK, name, "emulated chips measuring the offset model, in a process of their own",
+                      values={"simulated robot process CPU (cores)": robot.cpu_share(stats),
+                              "emulated sampling CPU total (s)": stats.sampling_cpu_s,
+                              "simulated robot: late commands rewound": stats.rewinds,
+                              "simulated robot: commands too late to rewind": stats.late_inputs})
 
     # -- calibration service ---------------------------------------------------------------
     async def _calibrate(self, io: _SensorIo, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
