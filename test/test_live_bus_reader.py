@@ -15,14 +15,17 @@
 """Bus readers: each I2C bus's sensors polled on a thread of their own, handing batches on as they come."""
 from __future__ import annotations
 
+import threading
 import time
 
+import numpy as np
 import pytest
 from test_live_imu import Rig
 
 from hvtir_vibration.live.bus_reader import BusReader
 from hvtir_vibration.live.health import Level
 from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
+from hvtir_vibration.mpu6050 import FifoBatch, Mpu6050Diagnostics
 
 
 def _reader(rig: Rig, batches: list, bus: int = 1, period_s: float = 0.01) -> BusReader:
@@ -80,3 +83,50 @@ def test_the_thread_stops_when_asked_and_reports_a_bug_that_ended_it(tmp_path) -
     assert failing.failure == "RuntimeError: a bug"
     status = failing.status("imu_node")
     assert status.level == Level.ERROR and status.message == "bus reader stopped: RuntimeError: a bug"
+
+
+class _HeldRead:
+    """A sensor whose FIFO read blocks until released: a transfer held up on the bus."""
+
+    def __init__(self):
+        self.reading = threading.Event()
+        self.release = threading.Event()
+
+    def __call__(self):
+        return self
+
+    def restart_fifo(self):
+        pass
+
+    @property
+    def diagnostics(self):
+        return Mpu6050Diagnostics()
+
+    def read_fifo(self):
+        self.reading.set()
+        self.release.wait(5.0)
+        return FifoBatch(np.array([0.001]), np.zeros((1, 3)), None)
+
+
+def test_the_nodes_status_read_does_not_wait_for_a_transfer_in_progress(tmp_path) -> None:
+    """The poller's lock guards its bookkeeping only: held across the transfers, every report of
+    /diagnostics waited on the executor's thread for a whole poll (4 % of it in bringup)."""
+    rig = Rig(tmp_path)
+    held = _HeldRead()
+    poller = SensorPoller(rig.sensors[0], held)
+    poller.open(rig.now)
+    poller._opened_unread = False
+    reader = BusReader("i2c-1", [poller], 0.01, lambda: rig.now, rig.to_ros_ns, lambda p, b: None, 1.0)
+    polling = threading.Thread(target=reader.poll_once, daemon=True)
+    polling.start()
+    try:
+        assert held.reading.wait(5.0)
+        assert poller.lock.acquire(timeout=0.5)  # the node's thread, while the read is held up
+        try:
+            assert poller.status(rig.now).level is Level.STALE  # nothing published yet
+        finally:
+            poller.lock.release()
+    finally:
+        held.release.set()
+        polling.join(5.0)
+    assert poller.published == 1

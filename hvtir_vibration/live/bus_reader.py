@@ -23,7 +23,7 @@ reads its FIFO in a threaded interrupt handler rather than in the caller of ``re
 
 Everything that touches a bus runs on its reader: opening and reopening the sensors, the
 FIFO reads and the temperature reads.  Each poller's lock keeps its statistics whole for
-the diagnostics read from the node's thread.
+the diagnostics read from the node's thread, and is held only while they change.
 """
 from __future__ import annotations
 
@@ -96,15 +96,13 @@ class BusReader:
         if self._before_poll is not None:
             self._before_poll()
         for poller in self.pollers:
-            with poller.lock:
-                batch = poller.poll(self._now_ns, self._to_ros_ns)
+            batch = poller.poll(self._now_ns, self._to_ros_ns)
             if batch is not None:
                 self._on_batch(poller, batch)
 
     def read_temperatures(self) -> None:
         for poller in self.pollers:
-            with poller.lock:
-                celsius = poller.read_temperature_c()
+            celsius = poller.read_temperature_c()
             if celsius is not None:
                 self._temperatures[poller.settings.name] = (poller.last_stamp_ns or self._now_ns(), celsius)
 

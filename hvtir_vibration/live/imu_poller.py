@@ -128,7 +128,8 @@ class SensorPoller:
         self.delay = DelayMeter()
         self.last_stamp_ns: int | None = None
         self.calibration_run: CalibrationRun | None = None
-        #: held by whoever uses the sensor: its bus reader polls it, the node reads its status
+        #: its bookkeeping's: the bus reader updates it after each transfer, the node reads the status
+        #: (held across the transfers, it held the node's thread for a whole poll on every report)
         self.lock = threading.Lock()
         self._load_calibration()
 
@@ -151,23 +152,25 @@ class SensorPoller:
         """
         if self.driver is None and now_ns >= self._next_open_ns:
             try:
-                self.driver = self._open_driver()
-                self.last_error = ""
-                self._opened_unread = True
+                driver = self._open_driver()
             except (Mpu6050Error, OSError) as exc:
                 self._fail(now_ns, f"cannot open: {exc}")
+            else:
+                with self.lock:
+                    self.driver, self.last_error, self._opened_unread = driver, "", True
         return self.driver
 
     def _fail(self, now_ns: int, message: str) -> None:
-        self.errors += 1
-        self.last_error = message
-        self._next_open_ns = now_ns + seconds_to_ns(self._reopen_interval_s)
-        if self.driver is not None:
+        with self.lock:
+            self.errors += 1
+            self.last_error = message
+            self._next_open_ns = now_ns + seconds_to_ns(self._reopen_interval_s)
+            driver, self.driver = self.driver, None
+        if driver is not None:
             try:
-                self.driver.close()
+                driver.close()
             except (Mpu6050Error, OSError):
                 pass  # the bus is already gone; the reopen will tell
-        self.driver = None
 
     def poll(self, clock_ns: Callable[[], int], to_ros_ns: Callable[[FloatArray], IntArray]) -> SensorBatch | None:
         """Every new FIFO sample, calibrated and stamped in ROS time; None when none or on a fault.
@@ -188,31 +191,34 @@ class SensorPoller:
         except (Mpu6050Error, OSError) as exc:
             self._fail(now_ns, f"read failed: {exc}")
             return None
-        self.lost_samples += batch.lost_samples
-        if len(batch) == 0:
-            return None
-        accel, gyro = np.asarray(batch.accel_mps2), batch.gyro_rads
-        if self.calibration_run is not None:
-            self.calibration_run.add(accel, gyro)
-        if self.calibration is not None:
-            accel = self.calibration.correct_accel(accel)
-            gyro = None if gyro is None else self.calibration.correct_gyro(gyro)
-        stamps = np.asarray(to_ros_ns(np.asarray(batch.stamp_s)), dtype=np.int64)
-        handed_ns = clock_ns()
-        self.published += len(stamps)
-        self.rate.add(handed_ns, len(stamps))
-        self.delay.add((handed_ns - stamps) / NS_PER_S)
-        self.last_stamp_ns = int(stamps[-1])
+        with self.lock:  # the bookkeeping the node's thread reads; the transfers above need no lock
+            self.lost_samples += batch.lost_samples
+            if len(batch) == 0:
+                return None
+            accel, gyro = np.asarray(batch.accel_mps2), batch.gyro_rads
+            if self.calibration_run is not None:
+                self.calibration_run.add(accel, gyro)
+            if self.calibration is not None:
+                accel = self.calibration.correct_accel(accel)
+                gyro = None if gyro is None else self.calibration.correct_gyro(gyro)
+            stamps = np.asarray(to_ros_ns(np.asarray(batch.stamp_s)), dtype=np.int64)
+            handed_ns = clock_ns()
+            self.published += len(stamps)
+            self.rate.add(handed_ns, len(stamps))
+            self.delay.add((handed_ns - stamps) / NS_PER_S)
+            self.last_stamp_ns = int(stamps[-1])
         return SensorBatch(stamps, accel, gyro)
 
     def read_temperature_c(self) -> float | None:
         """The die temperature (°C) from one data-register read; None if the sensor is down."""
-        if self.driver is None:
+        driver = self.driver
+        if driver is None:
             return None
         try:
-            return self.driver.read_sample().temperature_c
+            return driver.read_sample().temperature_c
         except (Mpu6050Error, OSError) as exc:
-            self.last_error = f"temperature read failed: {exc}"
+            with self.lock:
+                self.last_error = f"temperature read failed: {exc}"
             return None
 
     # -- calibration ---------------------------------------------------------------------
@@ -242,13 +248,14 @@ class SensorPoller:
             "calibration": self.calibration_note,
             **self.delay.report("sample age at publish"),
         }
-        if self.driver is not None:
-            values.update(asdict(self.driver.diagnostics))
+        driver = self.driver
+        if driver is not None:
+            values.update(asdict(driver.diagnostics))
         name = f"imu_node: {s.name}"
         hardware_id = f"mpu6050 i2c-{s.bus} 0x{s.address:02x}"
         lost_now = self.lost_samples - self._lost_at_last_status
         self._lost_at_last_status = self.lost_samples
-        if self.driver is None:
+        if driver is None:
             return Status(Level.ERROR, name, f"sensor down: {self.last_error}", hardware_id, values)
         if self.published == 0:
             return Status(Level.STALE, name, "no samples yet", hardware_id, values)
