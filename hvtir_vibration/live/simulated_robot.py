@@ -175,6 +175,14 @@ class _Channel:
             raise OSError(errno.EIO, f"simulated robot answered {type(reply.value).__name__}, not {kind.__name__}")
         return reply.value
 
+    def tell(self, message: _Request) -> None:
+        """Send ``message``, which has no answer (EIO if the child is gone)."""
+        with self._lock:
+            try:
+                self._connection.send(message)
+            except OSError as exc:
+                raise OSError(errno.EIO, f"simulated robot gone ({type(exc).__name__}: {exc})") from None
+
     def close(self) -> None:
         with self._lock:
             self._connection.close()
@@ -253,8 +261,8 @@ class SimulatedRobot:
         with self._inputs_lock:
             commands, self._commands = tuple(self._commands), []
             contacts, self._contacts = tuple(self._contacts), []
-        if commands or contacts:
-            self._channels[bus].call(_Inputs(commands, contacts), type(None))
+        if commands or contacts:  # no answer to wait for: one round trip less per poll
+            self._channels[bus].tell(_Inputs(commands, contacts))
 
     def stats(self) -> RobotStats:
         return self._channels[next(iter(self._channels))].call(_StatsRequest(), RobotStats)
@@ -297,14 +305,14 @@ class _Robot:
     def _clock_s(self) -> float:
         return float(getattr(self._now, "s", 0.0))
 
-    def answer(self, bus: EmulatedBus, request: _Request) -> object:
-        if isinstance(request, _Inputs):
-            with self.truth.lock:
-                for change in request.contacts:
-                    self.truth.stepper.on_contact(change.received_ns, change.gripper, change.engaged)
-                for command in request.commands:
-                    self.truth.stepper.on_command(command.received_ns, command.speeds_rads, command.stamp_ns)
-            return None
+    def take_inputs(self, inputs: _Inputs) -> None:
+        with self.truth.lock:
+            for change in inputs.contacts:
+                self.truth.stepper.on_contact(change.received_ns, change.gripper, change.engaged)
+            for command in inputs.commands:
+                self.truth.stepper.on_command(command.received_ns, command.speeds_rads, command.stamp_ns)
+
+    def answer(self, bus: EmulatedBus, request: _Read | _Write | _Transfer | _StatsRequest) -> object:
         if isinstance(request, _StatsRequest):
             stepper = self.truth.stepper
             return RobotStats(time.process_time(), sum(chip.sampling_cpu_s for chip in self.chips.values()),
@@ -328,6 +336,12 @@ def _serve(robot: _Robot, bus: EmulatedBus, connection: Connection[_Reply, _Requ
     with contextlib.suppress(EOFError, OSError):
         while True:
             request = connection.recv()
+            if isinstance(request, _Inputs):  # told, not asked: nothing to answer, nor to fail
+                try:
+                    robot.take_inputs(request)
+                except Exception as exc:  # noqa: BLE001 - the robot runs on with the inputs it had
+                    print(f"simulated robot: inputs ignored: {type(exc).__name__}: {exc}", file=sys.stderr)
+                continue
             try:
                 reply = _Reply(robot.answer(bus, request))
             except OSError as exc:
