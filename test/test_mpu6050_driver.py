@@ -237,6 +237,39 @@ def test_a_slow_reader_overflows_the_fifo_which_is_reset_and_its_losses_counted(
     assert lost == pytest.approx(350 + 168, abs=5)
 
 
+def test_a_fifo_that_fills_up_while_its_count_and_data_are_in_flight_is_reset_not_read():
+    """The count said 100 packets, but the data read came 150 ms later (a reader held up on a
+    loaded machine): the FIFO had filled and overwritten its oldest bytes, and the packets read
+    straddled two samples, axes swapped (a line sensor read -9.2 m/s² of vibration live)."""
+    clock, chip, driver = rig()
+
+    class HeldUpDataRead:
+        armed = False
+
+        def __getattr__(self, name):
+            return getattr(chip, name)
+
+        def i2c_rdwr(self, *messages):
+            if self.armed and bytes(messages[0]) == bytes([Register.FIFO_R_W]):
+                self.armed = False
+                clock.advance(0.150)
+            return chip.i2c_rdwr(*messages)
+
+    bus = HeldUpDataRead()
+    driver = Mpu6050(bus, clock=clock, sleep=clock.sleep)
+    clock.advance(0.010)
+    driver.read_fifo()
+    clock.advance(0.100)
+    bus.armed = True
+    held_up = driver.read_fifo()
+    assert len(held_up) == 0 and held_up.lost_samples >= 100
+    assert (driver.diagnostics.fifo_overflows, driver.diagnostics.fifo_resyncs) == (1, 1)
+    clock.advance(0.010)
+    after = driver.read_fifo()
+    assert len(after) == 10
+    np.testing.assert_allclose(after.accel_mps2, np.tile([0, 0, G], (10, 1)), atol=1e-3)  # aligned again
+
+
 def test_an_overflow_from_before_a_reconfiguration_is_not_reported_after_it():
     clock, chip, driver = rig()
     clock.advance(0.3)  # the FIFO overflows, INT_STATUS latches FIFO_OFLOW

@@ -25,6 +25,7 @@ stale or torn one labelled as new.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import replace
@@ -203,6 +204,9 @@ class Mpu6050:
         except TransferInterrupted:
             self._resync_fifo(overflow=False)
             return self._batch(np.empty(0), np.empty((0, 3)), None)
+        if self._filled_in_flight(count, latch_start_s):
+            self._resync_fifo(overflow=True)
+            return self._batch(np.empty(0), np.empty((0, 3)), None)
         words = np.frombuffer(data, dtype=">i2").reshape(packets, packet // 2)
         stamps = self._stamps.stamp(packets, latch_start_s, latch_end_s)
         gyro = words[:, 3:6] * self._gyro_scale if config.fifo_gyro else None
@@ -287,6 +291,18 @@ class Mpu6050:
         return dropped
 
     # -- recovery -------------------------------------------------------------------------
+
+    def _filled_in_flight(self, count: int, latch_start_s: float) -> bool:
+        """Whether the FIFO may have filled up between its count's latch and the end of the data read.
+
+        The chip goes on writing meanwhile; full, it overwrites its oldest bytes, and the packets
+        read then straddle two samples.  INT_STATUS would tell only at the next read, so the
+        samples the chip can have taken since the latch, at the fastest rate within tolerance,
+        decide: a read held up that long (on a loaded machine) is thrown away, not mislabelled.
+        """
+        fastest_period_s = self._stamps.period_s * (1.0 - self._stamps.tolerance)
+        taken = math.ceil((self._clock() - latch_start_s) / fastest_period_s)
+        return count + taken * self._config.fifo_packet_bytes > FIFO_SIZE_BYTES
 
     def _resync_fifo(self, *, overflow: bool) -> None:
         lost = self._reset_fifo()
