@@ -23,7 +23,7 @@ from hvtir_vibration.live.health import Level
 from hvtir_vibration.live.imu_poller import CalibrationRun, SensorPoller
 from hvtir_vibration.model.offsets import apply_offsets
 from hvtir_vibration.live.model_stepper import ModelStepper
-from hvtir_vibration.live.simulated_imu import TruthModel, emulated_drivers
+from hvtir_vibration.live.simulated_imu import TruthModel, driver_factories, emulated_buses
 from hvtir_vibration.live.specs.imu_node import imu_node_settings
 from hvtir_vibration.model import VibrationModel, load_config
 from hvtir_vibration.mpu6050 import CalibrationError, FifoBatch, Mpu6050Error, load_calibration
@@ -41,7 +41,8 @@ class Rig:
         config = apply_offsets(load_config(settings.model_config_path), offsets)
         self.now = T0
         self.truth = TruthModel(ModelStepper(VibrationModel(config, dt=1e-3), command_timeout_s=1.0), T0)
-        factories, self.chips = emulated_drivers(self.sensors, self.truth, self.clock_s, self.sleep, seed=3)
+        buses, self.chips = emulated_buses(self.sensors, self.truth, self.clock_s, self.sleep, seed=3)
+        factories = driver_factories(self.sensors, buses, self.clock_s, self.sleep)
         self.pollers = [SensorPoller(s, factories[s.name], reopen_interval_s=0.5) for s in self.sensors]
 
     def clock_s(self):

@@ -22,7 +22,7 @@ import pytest
 from hvtir_vibration.live.health import Level
 from hvtir_vibration.live.imu_poller import SensorPoller
 from hvtir_vibration.live.model_stepper import ModelStepper
-from hvtir_vibration.live.simulated_imu import TruthModel, driver_factories, emulated_drivers
+from hvtir_vibration.live.simulated_imu import TruthModel, driver_factories, emulated_buses
 from hvtir_vibration.live.simulated_robot import RobotSpec, SimulatedRobot
 from hvtir_vibration.live.specs.imu_node import imu_node_settings
 from hvtir_vibration.model import VibrationModel, load_config
@@ -87,7 +87,8 @@ def _speeds(poll):
 def test_the_child_process_gives_the_samples_the_chips_give_in_process(spec, robot):
     clock = Clock()
     truth = TruthModel(ModelStepper(VibrationModel(spec.config, dt=1e-3), command_timeout_s=1.0), T0)
-    factories, _ = emulated_drivers(list(spec.sensors), truth, clock.s, clock.sleep, seed=SEED)
+    buses, _ = emulated_buses(spec.sensors, truth, clock.s, clock.sleep, seed=SEED)
+    factories = driver_factories(spec.sensors, buses, clock.s, clock.sleep)
     local = [SensorPoller(s, factories[s.name]) for s in spec.sensors]
     for poller in local:
         poller.open(clock.now)

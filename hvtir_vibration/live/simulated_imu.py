@@ -150,20 +150,3 @@ def driver_factories(
 
     return {sensor.name: factory(sensor) for sensor in sensors}
 
-
-def emulated_drivers(
-    sensors: Sequence[SensorSettings],
-    truth: TruthModel,
-    clock_s: Callable[[], float],
-    sleep: Callable[[float], None],
-    seed: int,
-    bus_hz: float = 0.0,
-) -> tuple[dict[str, Callable[[], Mpu6050]], dict[str, Mpu6050Emulator]]:
-    """The chips in this process, and a driver factory per sensor reading them.
-
-    ``clock_s`` and ``sleep`` are shared by the chips and the drivers (the emulated reset
-    settles on that clock): a manual clock in tests.  ``imu_node`` runs the chips in a process
-    of their own instead (``live.simulated_robot``).
-    """
-    buses, chips = emulated_buses(sensors, truth, clock_s, sleep, seed, bus_hz)
-    return driver_factories(sensors, buses, clock_s, sleep), chips
