@@ -149,4 +149,3 @@ def driver_factories(
         return open_driver
 
     return {sensor.name: factory(sensor) for sensor in sensors}
-

@@ -52,6 +52,7 @@ import numpy as np
 
 from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.conversions import NS_PER_S
+from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.live.imu_poller import SensorSettings
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.live.simulated_imu import TruthModel, emulated_buses
@@ -225,8 +226,13 @@ class SimulatedRobot:
             stdin=subprocess.PIPE, pass_fds=[theirs.fileno() for _, theirs in pairs], env=env,
         )
         assert self._process.stdin is not None
-        with self._process.stdin:
-            pickle.dump(spec, self._process.stdin)
+        try:
+            with self._process.stdin:
+                pickle.dump(spec, self._process.stdin)
+        except BrokenPipeError:
+            code = self._process.wait()
+            raise HvtirError(f"the simulated robot's process ended as it started (exit code {code}; "
+                             "its traceback is above)") from None
         self._channels: dict[int, _Channel] = {}
         for bus, (ours, theirs) in zip(spec.buses, pairs):
             theirs.close()
