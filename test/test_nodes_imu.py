@@ -91,3 +91,51 @@ def test_each_sensor_frame_is_latched_on_tf_static_on_its_link(context, tmp_path
         executor.shutdown()
         node.destroy_node()
         probe.destroy_node()
+
+
+def test_a_simulated_robot_that_dies_is_a_sensor_down_and_the_node_runs_on(context, tmp_path):
+    """The child process gone: every transfer fails, the bus reader polls on, /diagnostics says why."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    from sensor_msgs.msg import JointState
+
+    from hvtir_vibration.nodes.runtime import COMMAND_QOS, DIAGNOSTICS_QOS
+
+    node = ImuNode(context=context, parameter_overrides=[
+        Parameter("source", value="simulated"), Parameter("sensors", value=["gripper"]),
+        Parameter("gripper.calibration_file", value=str(tmp_path / "gripper.yaml")),
+        Parameter("diagnostics_period_s", value=0.2),
+    ])
+    probe = Node("probe", context=context)
+    received, statuses = [], {}
+    probe.create_subscription(Imu, topics.measured_imu("gripper"), received.append, SENSOR_QOS)
+    probe.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, lambda d: statuses.update(
+        {s.name: s for s in d.status}), DIAGNOSTICS_QOS)
+    commands = probe.create_publisher(JointState, topics.ROTOR_COMMAND, COMMAND_QOS)
+
+    def command():  # rotor commands keep coming: the robot's inputs are sent with every poll
+        msg = JointState(name=list(topics.ROTOR_JOINTS), velocity=[600.0] * len(topics.ROTOR_JOINTS))
+        msg.header.stamp = probe.get_clock().now().to_msg()
+        commands.publish(msg)
+
+    probe.create_timer(0.01, command)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    executor.add_node(probe)
+    try:
+        assert spin_until(executor, lambda: len(received) >= 100)
+        robot = node._robot[0]
+        robot._process.kill()
+        robot._process.wait()
+
+        def reported_down():
+            sensor, source = statuses.get("imu_node: gripper"), statuses.get("imu_node: simulated source")
+            return (sensor is not None and sensor.level == DiagnosticStatus.ERROR
+                    and source is not None and source.level == DiagnosticStatus.ERROR)
+
+        assert spin_until(executor, reported_down)
+        assert "simulated robot gone" in statuses["imu_node: gripper"].message
+        assert all(reader.alive for reader in node.readers)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        probe.destroy_node()

@@ -206,7 +206,10 @@ class ImuNode(Node):
                               conversions.stamp_to_ns(msg.header.stamp))
             except MessageError as exc:
                 self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
-        robot.send_inputs(bus)
+        try:
+            robot.send_inputs(bus)
+        except OSError:
+            pass  # the robot is gone: its transfers fail next and say so, the reader must go on
 
     def _publish(self, io: _SensorIo, batch: SensorBatch) -> None:
         """On the bus reader's thread, as soon as a batch is read (rclpy publishers may be used from any thread)."""
