@@ -130,6 +130,34 @@ def test_still_bias_is_measured_then_removed():
     assert m.n == 799 and m.rmse < 1e-9
 
 
+def test_the_still_bias_is_the_measurements_even_before_the_prediction_covers_it():
+    """The bias belongs to the sensor: taken only from paired samples, a prediction that began
+    after the still interval left it empty, and the bias raised out of the comparator's timer
+    (it stopped bringup under colcon test on a loaded VM)."""
+    pair = make_pair(still_interval_s=(0.0, 0.2), history_s=2.0, max_wait_s=2.0)
+    meas_ns = grid(1000)
+    truth = vibration((meas_ns - T0) / 1e9)
+    pair.add_measured(meas_ns, as_accel(np.where(meas_ns - T0 >= 300 * MS, truth, 0.0) + 0.35))
+    assert pair.drain() == 0  # no prediction yet
+    pred_ns = grid(700, start=300)  # from 0.3 s on: after the still interval
+    pair.add_predicted(pred_ns, as_accel(vibration((pred_ns - T0) / 1e9)))
+    assert pair.drain() == 700
+    assert pair.bias_mps2 == pytest.approx(0.35)
+    assert pair.counters.before_prediction == 300
+    assert pair.comparator.sliding_metrics().rmse < 1e-9
+
+
+def test_a_still_interval_without_finite_samples_removes_no_bias_and_raises_nothing():
+    pair = make_pair(still_interval_s=(0.0, 0.2))
+    meas_ns = grid(500)
+    accel = as_accel(np.zeros(500))
+    accel[:250] = np.nan  # the sensor gave nothing usable in the interval
+    pair.add_measured(meas_ns, accel)
+    pair.add_predicted(grid(501), as_accel(np.zeros(501)))
+    pair.drain()
+    assert pair.bias_mps2 == 0.0 and pair.still_samples == 0
+
+
 def reports(pair, window_ns=(T0, T0 + 99 * MS)):
     return {"sliding": pair.sliding(), "landing": pair.summarise(window_ns, None)}
 

@@ -133,6 +133,11 @@ class StillBias:
         return self._closed
 
     @property
+    def samples(self) -> int:
+        """The finite samples inside the interval so far."""
+        return self._count
+
+    @property
     def bias_mps2(self) -> float:
         if not self._closed:
             raise CompareError(f"the still interval ends at {self.still_interval_s[1]!r} s and has not ended yet")

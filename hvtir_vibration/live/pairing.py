@@ -252,6 +252,8 @@ class LivePair:
         self._next_unpaired += covered
         if covered < stamps.size:
             self._expire(stamps[covered:])
+        if self._still is not None:  # the bias is the sensor's: every measured sample counts, paired or not
+            self._still.push(self._seconds(stamps[:covered]), values[:covered])
         ready_t, ready_v = stamps[before:covered], values[before:covered]
         if ready_t.size == 0:
             return 0
@@ -273,12 +275,11 @@ class LivePair:
 
     def _push(self, t_s: FloatArray, pred: FloatArray, meas: FloatArray) -> int:
         if self._still is not None:
-            self._still.push(t_s, meas)
             after = t_s > self._still.still_interval_s[1]
             self.counters.calibrating += int(np.count_nonzero(~after))
             if not self._still.ready:
                 return 0
-            t_s, pred, meas = t_s[after], pred[after], meas[after] - self._still.bias_mps2
+            t_s, pred, meas = t_s[after], pred[after], meas[after] - self.bias_mps2
         if t_s.size:
             self.comparator.push(t_s, pred, meas)
         self.counters.paired += int(t_s.size)
@@ -287,7 +288,13 @@ class LivePair:
     # -- output --------------------------------------------------------------------------
     @property
     def bias_mps2(self) -> float:
-        return self._still.bias_mps2 if self._still is not None and self._still.ready else 0.0
+        """The still interval's mean once it is over; 0 (none removed) if it held no finite sample."""
+        return self._still.bias_mps2 if self._still is not None and self._still.ready and self.still_samples else 0.0
+
+    @property
+    def still_samples(self) -> int:
+        """The finite measured samples the still interval held (so far)."""
+        return self._still.samples if self._still is not None else 0
 
     def _gated(self, metrics: PairMetrics) -> WindowReport:
         noise_iqr = NORMAL_IQR_PER_SIGMA * self.settings.noise_stddev_mps2

@@ -209,7 +209,8 @@ class ComparatorNode(Node):
             "taken": " and ".join(f"{kind} {stream.source}" for kind, stream in
                                   (("prediction", io.predicted), ("measurement", io.measured))),
             "dropped in process (queue full)": io.predicted.dropped + io.measured.dropped,
-            "still bias (m/s^2)": io.pair.bias_mps2, "landings": self.landings,
+            "still bias (m/s^2)": io.pair.bias_mps2, "still interval samples": io.pair.still_samples,
+            "landings": self.landings,
             "max drain cost (s)": self._drain_cost_max_s,
             **io.predicted.delay.report("prediction stamp-to-take"),
             **io.measured.delay.report("measurement stamp-to-take"),
