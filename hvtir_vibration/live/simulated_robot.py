@@ -155,6 +155,11 @@ class _Reply:
     error: tuple[int, str] | None = None  # (errno, text) of the OSError the transfer raised
 
 
+def _gone(exc: BaseException) -> OSError:
+    """What a transfer raises once the child's socket has failed: EIO, as a bus fault."""
+    return OSError(errno.EIO, f"simulated robot gone ({type(exc).__name__}: {exc})")
+
+
 class _Channel:
     """One socket to the child, used by one thread at a time (its bus reader, or a status request)."""
 
@@ -169,7 +174,7 @@ class _Channel:
                 self._connection.send(request)
                 reply = self._connection.recv()
             except (OSError, EOFError) as exc:
-                raise OSError(errno.EIO, f"simulated robot gone ({type(exc).__name__}: {exc})") from None
+                raise _gone(exc) from None
         if reply.error is not None:
             raise OSError(*reply.error)
         if not isinstance(reply.value, kind):
@@ -182,7 +187,7 @@ class _Channel:
             try:
                 self._connection.send(message)
             except OSError as exc:
-                raise OSError(errno.EIO, f"simulated robot gone ({type(exc).__name__}: {exc})") from None
+                raise _gone(exc) from None
 
     def close(self) -> None:
         with self._lock:
