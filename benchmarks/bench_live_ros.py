@@ -16,11 +16,11 @@
 
 Runs ``bringup --simulated`` (one process, or ``--separate``: each node as its own
 process) for ``--duration`` s including the landing the rotor profile plays, and
-watches it from this process: a probe takes the predicted and measured streams (one
-callback per message on a few topics, stamped on arrival), the last /diagnostics of every
-node, and the comparator's landing summary.  With ``--record`` it also runs ``ros2 bag
-record`` on every predicted and measured topic, counts the missing stamps in the
-recording and replays it with ``python -m hvtir_vibration replay`` to compare replay's
+watches it from this process: a probe takes a predicted, a wrench and a measured stream
+in bulk every 10 ms and reads each message's publish time (DDS's source timestamp) and
+header stamp, the last /diagnostics of every node, and the comparator's landing summary.
+With ``--record`` it also runs ``ros2 bag record`` on every predicted and measured topic,
+counts the missing stamps in the recording and replays it with ``python -m hvtir_vibration replay`` to compare replay's
 numbers with the live landing summary.  The baseline, measured in the same run: rclpy's
 cost of publishing an Imu object against the same message as bytes, and of one executor
 round.  Synthetic: the sensors are emulated chips measuring an offset model.
@@ -56,7 +56,9 @@ except ImportError as exc:  # the ROS-free install: nothing to measure here
 
 from hvtir_vibration import topics
 from hvtir_vibration.live.bringup_plan import NODES
-from hvtir_vibration.nodes.runtime import DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS
+from hvtir_vibration.nodes.runtime import (
+    DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS, PolledGroup, polled_subscription, take_with_info,
+)
 
 TICKS = os.sysconf("SC_CLK_TCK")
 CONFIG = Path(__file__).resolve().parents[1] / "config"
@@ -64,6 +66,8 @@ PREDICTED = [topics.predicted_imu(p) for p in ("gripper_e", "gripper_f", "line_e
     topics.contact_wrench(g) for g in ("e", "f")]
 MEASURED = [topics.measured_imu(s) for s in topics.MEASURED_SENSORS]
 PROBED = [topics.predicted_imu("gripper_e"), topics.contact_wrench("e"), topics.measured_imu("gripper")]
+#: s between the probe's takes: its DDS readers (SENSOR_QOS) hold 0.2 s of a 1 kHz stream
+PROBE_PERIOD_S = 0.01
 
 
 def cpu_s(pids: list[int]) -> float:
@@ -168,8 +172,9 @@ def missing_stamps(unique_ns: np.ndarray) -> int:
     return int(np.sum(np.round(long / period) - 1))
 
 
-def stream_figures(arrivals: list[tuple[int, int]]) -> dict[str, float]:
-    arr = np.array(arrivals, dtype=np.int64).reshape(-1, 2)
+def stream_figures(published: list[tuple[int, int]]) -> dict[str, float]:
+    """Counts and delays of a stream's (publish time, header stamp) pairs (ns, system clock)."""
+    arr = np.array(published, dtype=np.int64).reshape(-1, 2)
     if len(arr) < 2:
         return {"messages": float(len(arr))}
     stamps = np.sort(arr[:, 1])
@@ -222,12 +227,20 @@ def run(args: argparse.Namespace, work: Path) -> dict:
         extra += ["--no-observer"] if args.no_observer else []
         processes = [start([py, "-m", "hvtir_vibration", "bringup", "--simulated", *extra], work / "bringup.log")]
     node = Node("bench_live_probe")
-    # the probe is a Python subscriber, one callback per message: ~0.4 of a core on a slow VM
-    arrivals: dict[str, list[tuple[int, int]]] = {t: [] for t in ([] if args.no_probe else PROBED)}
-    for topic in arrivals:
-        kind = WrenchStamped if topic.endswith("wrench") else Imu
-        node.create_subscription(kind, topic, lambda raw, t=topic: arrivals[t].append((time.time_ns(), stamp_ns(raw))),
-                                 SENSOR_QOS, raw=True)
+    # (publish time, header stamp) of every message on the probed streams, taken in bulk: one
+    # callback per message cost this process a whole core of the VM's two, and the suite was
+    # measured starved of it
+    published: dict[str, list[tuple[int, int]]] = {t: [] for t in ([] if args.no_probe else PROBED)}
+    polled = PolledGroup()
+    probes = {t: polled_subscription(node, WrenchStamped if t.endswith("wrench") else Imu, t, polled)
+              for t in published}
+
+    def take_probed() -> None:
+        for topic, subscription in probes.items():
+            published[topic].extend((int(info["source_timestamp"]), stamp_ns(raw))
+                                    for raw, info in take_with_info(subscription))
+
+    node.create_timer(PROBE_PERIOD_S, take_probed)
     diagnostics: dict[str, dict[str, str]] = {}
     node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, lambda d: diagnostics.update(
         {s.name: {"message": s.message, **{kv.key: kv.value for kv in s.values}} for s in d.status}), DIAGNOSTICS_QOS)
@@ -240,15 +253,17 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     warm_up_end = time.monotonic() + 1.5  # discovery; the landing starts 2 s after the suite
     while time.monotonic() < warm_up_end:
         executor.spin_once(timeout_sec=0.05)
-    for a in arrivals.values():
+    take_probed()
+    for a in published.values():
         a.clear()
     pids = [p.pid for p in processes]
     # the simulated robot (imu_node's child) may start after the window does: its CPU then counts from 0
     robot0 = {child: cpu_s([child]) for pid in pids for child in children(pid)}
-    cpu0, wall0 = [cpu_s([pid]) for pid in pids], time.monotonic()
+    cpu0, wall0, probe0 = [cpu_s([pid]) for pid in pids], time.monotonic(), time.process_time()
     while time.monotonic() < wall0 + args.duration:
         executor.spin_once(timeout_sec=0.05)
     wall = time.monotonic() - wall0
+    probe_cpu = (time.process_time() - probe0) / wall
     per_process = [(cpu_s([pid]) - c) / wall for pid, c in zip(pids, cpu0)]
     cpu = sum(per_process)
     robot_cpu = sum(cpu_s([child]) - robot0.get(child, 0.0) for pid in pids for child in children(pid)) / wall
@@ -260,7 +275,7 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     node.destroy_node()
     names = separate_nodes(args) if args.separate else ("bringup",)
     report = {"cpu_cores": cpu, "cpu_per_process": dict(zip(names, per_process)), "robot_cpu_cores": robot_cpu,
-              "streams": {t: stream_figures(a) for t, a in arrivals.items()},
+              "probe_cpu_cores": probe_cpu, "streams": {t: stream_figures(a) for t, a in published.items()},
               "diagnostics": diagnostics, "landings": landings}
     if recorder is not None:
         report["recording"] = record_check(work / "rec", landings, work)
@@ -334,7 +349,8 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
     print(f"  besides: the simulated robot, emulated chips and their model in imu_node's child process (silicon on a"
           f" robot): {report['robot_cpu_cores']:.3f} cores")
     if report["streams"]:
-        print("as a Python subscriber in another process sees the streams (arrival - stamp):")
+        print(f"the streams as a probe in another process takes them (delay: publish - stamp, the publish time "
+              f"DDS's source timestamp; the probe's CPU {report['probe_cpu_cores']:.3f} cores):")
         print(f"{'stream':34} {'msgs':>7} {'missing':>7} {'dup':>4} {'p50 ms':>7} {'p99 ms':>7} {'max ms':>7}")
     for topic, f in report["streams"].items():
         print(f"{topic:34} {f.get('messages', 0):7.0f} {f.get('missing', 0):7.0f} {f.get('duplicate', 0):4.0f} "

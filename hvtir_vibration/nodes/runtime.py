@@ -307,8 +307,12 @@ def polled_commands(node: Node, group: PolledGroup) -> Subscription:
                                     callback_group=group)
 
 
-def _taken(subscription: Subscription) -> Iterator[tuple[object, dict]]:
-    """(message, message info) of every queued message, oldest first, as the executor takes them."""
+def take_with_info(subscription: Subscription) -> Iterator[tuple[object, dict]]:
+    """(message, message info) of every queued message, oldest first, as the executor takes them.
+
+    The info's ``source_timestamp`` is the system clock (ns) when the publisher wrote the
+    message; its ``received_timestamp`` is when it was taken (see :func:`take_all`).
+    """
     handle = subscription.handle
     while True:
         with handle:
@@ -329,7 +333,7 @@ def command_speeds(node: Node, msg: JointState) -> FloatArray | None:
 
 def take_commands(subscription: Subscription) -> Iterator[JointState]:
     """Every queued rotor command, oldest first."""
-    for message, _ in _taken(subscription):
+    for message, _ in take_with_info(subscription):
         yield message
 
 
@@ -339,7 +343,7 @@ def take_all(subscription: Subscription) -> Iterator[tuple[bytes, int]]:
     The time is the message info's ``received_timestamp``, which rmw_cyclonedds fills at
     the take, not at the arrival: a delay computed from it is what the node itself sees.
     """
-    for raw, info in _taken(subscription):
+    for raw, info in take_with_info(subscription):
         yield raw, int(info["received_timestamp"])
 
 
