@@ -20,8 +20,8 @@ watches it from this process: a probe takes a predicted, a wrench and a measured
 in bulk every 10 ms and reads each message's publish time (DDS's source timestamp) and
 header stamp, the last /diagnostics of every node, and the comparator's landing summary.
 With ``--record`` it also runs ``ros2 bag record`` on every predicted and measured topic,
-counts the missing stamps in the recording and replays it with ``python -m hvtir_vibration replay`` to compare replay's
-numbers with the live landing summary.  The baseline, measured in the same run: rclpy's
+counts the missing stamps in the recording and replays it with ``python -m
+hvtir_vibration replay`` to compare replay's numbers with the live landing summary.  The baseline, measured in the same run: rclpy's
 cost of publishing an Imu object against the same message as bytes, and of one executor
 round.  Synthetic: the sensors are emulated chips measuring an offset model.
 
