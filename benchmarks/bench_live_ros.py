@@ -21,9 +21,10 @@ in bulk every 10 ms and reads each message's publish time (DDS's source timestam
 header stamp, the last /diagnostics of every node, and the comparator's landing summary.
 With ``--record`` it also runs ``ros2 bag record`` on every predicted and measured topic,
 counts the missing stamps in the recording and replays it with ``python -m
-hvtir_vibration replay`` to compare replay's numbers with the live landing summary.  The baseline, measured in the same run: rclpy's
-cost of publishing an Imu object against the same message as bytes, and of one executor
-round.  Synthetic: the sensors are emulated chips measuring an offset model.
+hvtir_vibration replay`` to compare replay's numbers with the live landing summary.
+The baseline, measured in the same run: rclpy's cost of publishing an Imu object against
+the same message as bytes, and of one executor round.  Synthetic: the sensors are
+emulated chips measuring an offset model.
 
     python benchmarks/bench_live_ros.py [--duration 60] [--separate] [--record] [--no-probe]
 """
