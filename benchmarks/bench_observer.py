@@ -23,8 +23,9 @@ Prints, in one run:
   its 95 % band for one sample (the chi-square with 1 degree of freedom: mean 1), and how
   soon after the pulse each sensor's NIS over a trailing 0.1 s leaves its band, and the
   rotors' unbalance error (a, b) the observer has learned by the end of the hover;
-- the cost per sample of the observer in steady state beside the open-loop model's
-  (``VibrationModel.advance``), on the lab and the field configs, in blocks of 1 s.
+- the cost per sample of the observer in steady state, and with one sensor out (the
+  textbook filter at every sample), beside the open-loop model's (``VibrationModel.advance``),
+  on the lab and the field configs, in blocks of 1 s.
 
 With ``--sweep`` it prints instead how the disturbance forces' assumed 1 sigma trades the
 matched landing's error and NIS against following the mismatch and the pulse.
@@ -153,10 +154,18 @@ def cost(config_name: str, seconds: float = 1.0, repeats: int = 5) -> None:
         t = time.perf_counter()
         observer.update(samples, measured)
         observer_s.append(time.perf_counter() - t)
+    out_s = []
+    for _ in range(repeats):  # the first sensor out: the textbook filter at every sample
+        samples = model.advance(steps, held)
+        measured = np.column_stack([samples.specific_force(s.point) for s in LAB_SENSORS])
+        measured[:, 0] = np.nan
+        t = time.perf_counter()
+        observer.update(samples, measured)
+        out_s.append(time.perf_counter() - t)
     size = observer.layout.size
     print(f"{config_name}: {size} observer states, built in {made:.1f} s; per sample, best of {repeats} x {steps}: "
-          f"observer {min(observer_s) / steps * 1e6:.2f} us | open-loop model (baseline) "
-          f"{min(model_s) / steps * 1e6:.2f} us")
+          f"observer {min(observer_s) / steps * 1e6:.2f} us, with a sensor out {min(out_s) / steps * 1e6:.1f} us"
+          f" | open-loop model (baseline) {min(model_s) / steps * 1e6:.2f} us")
 
 
 def main() -> None:

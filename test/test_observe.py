@@ -99,6 +99,36 @@ def test_an_outage_is_counted_and_its_uncertainty_grows_then_shrinks(lab):
     assert np.all(np.isnan(estimate.innovation_mps2[500:700]))
 
 
+def test_estimates_do_not_depend_on_how_the_samples_are_batched(lab):
+    """The textbook filter runs over a run of samples with the same sensors present, stopping where
+    P converges or its steps run out: batches cut anywhere give the same estimates."""
+    _, samples, measured = _noise_free_run(lab, steps=1200)
+    measured = measured + np.random.default_rng(3).normal(0.0, 0.03, measured.shape)
+    measured[100:103] = np.nan  # every sensor, briefly
+    measured[300:520, 0] = np.nan  # one sensor out for 0.22 s
+    measured[700:760, :2] = np.nan  # two
+    measured[900, 2] = np.nan
+    whole = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3).update(samples, measured)
+    model = VibrationModel(lab, dlpf_cfg=3)
+    observer = ContactForceObserver(model, LAB_SENSORS, dlpf_cfg=3)
+    profile = landing_profile(lab)
+    parts, done = [], 0
+    for size in np.resize([1, 7, 40, 3, 113], 100):
+        size = min(int(size), len(measured) - done)
+        if size == 0:
+            break
+        parts.append(observer.update(model.advance(size, profile), measured[done:done + size]))
+        done += size
+    # P exactly; the rest within the round-off the steady filter's S R^-1 (~1e4) amplifies (see
+    # the first test): a model stepped in other batches has other rounding
+    tolerances = {"output_sigma": (1e-7, 0.0), "nis": (1e-2, 0.0), "outputs": (0.0, 1e-4),
+                  "innovation_mps2": (0.0, 1e-5), "bias_mps2": (0.0, 1e-5), "unbalance_error": (0.0, 1e-4)}
+    for field, (rtol, atol) in tolerances.items():
+        batched = np.vstack([getattr(part, field) for part in parts])
+        np.testing.assert_allclose(batched, getattr(whole, field), rtol=rtol, atol=atol, err_msg=field)
+    assert list(observer.missing) == [283, 63, 4]
+
+
 def test_after_an_outage_the_steady_gain_recovers_as_the_textbook_filter_does(lab, monkeypatch):
     """Past TEXTBOOK_STEPS the steady gain takes over while P recovers (seconds after a gap of
     20 ms): its estimates stay within 0.005 N (m/s²) of the textbook filter's (1σ 0.13 N), and its

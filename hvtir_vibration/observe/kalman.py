@@ -291,8 +291,9 @@ class ContactForceObserver:
                 end = k + int(np.argmin(present[k:].all(axis=1))) if not present[k:].all() else len(inputs)
                 parts.append(self._run_steady(inputs[k:end], regressors[k:end], measured[k:end]))
             else:
-                end = k + 1
-                parts.append(self._step(inputs[k], regressors[k], measured[k]))
+                rows, count = self._run_textbook(inputs[k:], regressors[k:], measured[k:])
+                parts.append(rows)
+                end = k + count
             k = end
         self.time_s = float(times[-1]) if len(times) else self.time_s
         if not parts:
@@ -345,42 +346,81 @@ class ContactForceObserver:
         return (y[:, :o] + times_beta(dy[:, :o], beta.mean), sigma, innovation, innovation ** 2 / variance,
                 np.sqrt(variance), biases, *_beta_columns(beta))
 
-    def _step(self, u_next: FloatArray, r_next: FloatArray, measured: FloatArray) -> _Rows:
-        steady = self._filters[self.engaged].steady
-        a = self._filters[self.engaged].system
-        x = a.f @ self._x + a.g0 @ self._u + a.g1 @ u_next
-        p = a.f @ self._p @ a.f.T + a.q
-        # the prior's sensitivity to the unbalance error: beta enters as rotor forces R beta
-        v = a.f @ self._v + a.g0[:, ROTOR_INPUTS] @ self._regressor + a.g1[:, ROTOR_INPUTS] @ r_next
-        present = np.isfinite(measured)
-        innovation = np.full(len(self.sensors), np.nan)
-        nis = np.full(len(self.sensors), np.nan)
-        innovation_sigma = np.full(len(self.sensors), np.nan)
-        h, j = a.h[present], a.j[present]
-        to_beta = h @ v + j[:, ROTOR_INPUTS] @ r_next  # the first stage's innovation's sensitivity
-        nu = measured[present] - h @ x - j @ u_next
-        s = h @ p @ h.T + a.r[np.ix_(present, present)]
-        if present.any():
-            gain = np.linalg.solve(s, h @ p).T
-            x = x + gain @ nu
-            v = v - gain @ to_beta
-            p = p - gain @ s @ gain.T
-            p = 0.5 * (p + p.T)
-        beta = self._unbalance.update(to_beta[None], np.linalg.inv(s) if present.any() else s, nu[None])
-        if present.any():
-            innovation[present] = nu - to_beta @ beta.prior_mean[0]
-            variance = np.diag(s) + added_variance(to_beta[None], beta.prior_covariance)[0]
-            nis[present] = innovation[present] ** 2 / variance
-            innovation_sigma[present] = np.sqrt(variance)
-        self._x, self._p, self._u, self._v, self._regressor = x, p, u_next, v, r_next
-        self._steady = bool(present.all()) and self._converged(steady)
-        self._textbook_left = self._textbook_left - 1 if present.all() else TEXTBOOK_STEPS
+    def _run_textbook(self, inputs: FloatArray, regressors: FloatArray, measured: FloatArray) -> tuple[_Rows, int]:
+        """The textbook predict/update over the leading samples that have the first one's sensors
+        present, up to where P has converged or (every sensor present) the textbook steps run
+        out: their estimates, and how many samples that was.
+
+        Only X, P and V are stepped sample by sample; the unbalance stage and the estimates
+        follow for the whole run at once.  One sample at a time, as it was, a step took 0.59 ms on
+        the lab config, and an outage of one sensor costs one per sample.
+        """
+        filt = self._filters[self.engaged]
+        a, steady = filt.system, filt.steady
+        present = np.isfinite(measured[0])
+        run = (np.isfinite(measured) == present).all(axis=1)
+        count = int(np.argmin(run)) if not run.all() else len(run)
+        everyone = bool(present.all())
+        h, j, r = a.h[present], a.j[present], a.r[np.ix_(present, present)]
+        rotor_j = j[:, ROTOR_INPUTS]
+        before = np.vstack([self._u, inputs[:count - 1]])
+        drive = before @ a.g0.T + inputs[:count] @ a.g1.T  # (count, n)
+        r_before = np.concatenate([self._regressor[None], regressors[:count - 1]])
+        v_drive = (np.einsum("nr,krc->knc", a.g0[:, ROTOR_INPUTS], r_before)
+                   + np.einsum("nr,krc->knc", a.g1[:, ROTOR_INPUTS], regressors[:count]))
+        expected = inputs[:count] @ j.T  # J u of the present sensors
+        x, p, v = self._x, self._p, self._v
+        size, q = len(x), int(present.sum())
+        states, sensitivities = np.empty((count, size)), np.empty((count, size, 2))
+        output_variance = np.empty((count, len(self.output_names)))
+        innovations, to_beta, covariances = np.empty((count, q)), np.empty((count, q, 2)), np.empty((count, q, q))
+        converged, left = False, self._textbook_left
+        for i in range(count):
+            x = a.f @ x + drive[i]
+            p = a.f @ p @ a.f.T + a.q
+            # the prior's sensitivity to the unbalance error: beta enters as rotor forces R beta
+            v = a.f @ v + v_drive[i]
+            s = h @ p @ h.T + r
+            to_beta[i] = h @ v + rotor_j @ regressors[i]  # the first stage's innovation's sensitivity
+            innovations[i] = measured[i, present] - h @ x - expected[i]
+            covariances[i] = s
+            if q:
+                gain = np.linalg.solve(s, h @ p).T
+                x = x + gain @ innovations[i]
+                v = v - gain @ to_beta[i]
+                p = p - gain @ s @ gain.T
+                p = 0.5 * (p + p.T)
+            states[i], sensitivities[i] = x, v
+            output_variance[i] = _output_variance(a.outputs, p)
+            left = left - 1 if everyone else TEXTBOOK_STEPS
+            if everyone and steady is not None:
+                converged = bool(np.linalg.norm(p - steady.posterior) <= CONVERGED * np.linalg.norm(steady.posterior))
+                if converged or left <= 0:
+                    count = i + 1
+                    break
+        states, sensitivities, output_variance = states[:count], sensitivities[:count], output_variance[:count]
+        innovations, to_beta, covariances = innovations[:count], to_beta[:count], covariances[:count]
+        self._x, self._p, self._v = x, steady.posterior.copy() if converged and steady is not None else p, v
+        self._u, self._regressor = inputs[count - 1], regressors[count - 1]
+        self._steady, self._textbook_left = converged, left
+        weights = np.linalg.inv(covariances).astype(float, copy=False) if q else covariances
+        beta = self._unbalance.update(to_beta, weights, innovations)
+        n_sensors = len(self.sensors)
+        innovation = np.full((count, n_sensors), np.nan)
+        nis, innovation_sigma = innovation.copy(), innovation.copy()
+        if q:
+            innovation[:, present] = innovations - times_beta(to_beta, beta.prior_mean)
+            variance = (np.diagonal(covariances, axis1=1, axis2=2)
+                        + added_variance(to_beta, beta.prior_covariance))
+            nis[:, present] = innovation[:, present] ** 2 / variance
+            innovation_sigma[:, present] = np.sqrt(variance)
         # the estimates' sensitivity to beta: through the state and the outputs' feedthrough of rotor forces
-        dy = (a.outputs @ v + a.output_inputs[:, ROTOR_INPUTS] @ r_next)[None]
-        outputs = (a.outputs @ x + a.output_inputs @ u_next)[None] + times_beta(dy, beta.mean)
-        sigma = np.sqrt(np.maximum(_output_variance(a.outputs, p)[None] + added_variance(dy, beta.covariance), 0.0))
-        biases = x[a.layout.biases][None] + times_beta(v[a.layout.biases][None], beta.mean)
-        return (outputs, sigma, innovation[None], nis[None], innovation_sigma[None], biases, *_beta_columns(beta))
+        dy = (np.einsum("on,knc->koc", a.outputs, sensitivities)
+              + np.einsum("or,krc->koc", a.output_inputs[:, ROTOR_INPUTS], regressors[:count]))
+        outputs = states @ a.outputs.T + inputs[:count] @ a.output_inputs.T + times_beta(dy, beta.mean)
+        sigma = np.sqrt(np.maximum(output_variance + added_variance(dy, beta.covariance), 0.0))
+        biases = states[:, a.layout.biases] + times_beta(sensitivities[:, a.layout.biases], beta.mean)
+        return (outputs, sigma, innovation, nis, innovation_sigma, biases, *_beta_columns(beta)), count
 
 
 def _beta_columns(beta: UnbalanceBelief) -> tuple[FloatArray, FloatArray]:

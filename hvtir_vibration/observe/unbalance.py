@@ -187,11 +187,12 @@ class UnbalanceRegression:
 
     def update(self, sensitivity: FloatArray, weight: FloatArray, innovation: FloatArray) -> UnbalanceBelief:
         """Fuse K samples: the first stage's innovations (K, q), their sensitivity S to beta (K, q, 2)
-        and their inverse covariance ``weight`` (q, q).  q may be 0 (no measurement: forgetting only)."""
+        and their inverse covariance ``weight``, (q, q) or per sample (K, q, q).  q may be 0 (no
+        measurement: forgetting only)."""
         lam = self.forget
         # per sample, S^T W S (packed) and S^T W innovation; W is symmetric
         s0, s1 = sensitivity[..., 0], sensitivity[..., 1]
-        w0, w1 = s0 @ weight, s1 @ weight
+        w0, w1 = (s @ weight if weight.ndim == 2 else np.einsum("ki,kij->kj", s, weight) for s in (s0, s1))
         products = ((s0, w0), (s1, w0), (s1, w1), (w0, innovation), (w1, innovation))
         if len(sensitivity) == 1:  # the textbook filter's one sample: a third of the block path's cost
             step = np.array([float(x[0] @ y[0]) for x, y in products]) + self._towards_prior
