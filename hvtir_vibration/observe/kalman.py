@@ -23,7 +23,9 @@ matrices take over.  Three ways of stepping:
   is (``BlockPropagator``), at a few µs per sample;
 - **time-varying**: where a sample is missing (an outage: time updates only, P grows), at
   a start or a contact switch, and for ``TEXTBOOK_STEPS`` samples after any of these, the
-  textbook predict/update per sample (0.1-0.5 ms each on the lab config);
+  textbook predict/update: X, P and V sample by sample over a run with the same sensors
+  present, the rest for the run at once (0.16 ms per sample on the lab config, 2.5 ms on
+  the field one: ``bench_observer.py``'s "with a sensor out");
 - **recovering**: after those, every sensor present but P not yet back within ``CONVERGED``
   of its steady state, the steady-state gain in blocks as in steady state, with P tracked
   exactly for that gain: P - P_ss decays as A^k (P - P_ss) A^kᵀ, A the steady filter's
