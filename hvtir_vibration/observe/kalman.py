@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import solve_discrete_are
 
-from hvtir_vibration.arrays import FloatArray
+from hvtir_vibration.arrays import BoolArray, FloatArray
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model import ModelSamples, VibrationModel
 from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem
@@ -353,76 +353,94 @@ class ContactForceObserver:
         present, up to where P has converged or (every sensor present) the textbook steps run
         out: their estimates, and how many samples that was.
 
-        Only X, P and V are stepped sample by sample; the unbalance stage and the estimates
-        follow for the whole run at once.  One sample at a time, as it was, a step took 0.59 ms on
-        the lab config, and an outage of one sensor costs one per sample.
+        Only X, P and V are stepped sample by sample (:meth:`_textbook_steps`); the unbalance
+        stage and the estimates follow for the whole run at once.  Everything stepped a sample
+        at a time cost 0.59 ms a sample on the lab config, 0.16 ms so: with a sensor out, every
+        sample is a textbook step.
         """
+        a = self._filters[self.engaged].system
+        run = self._textbook_steps(inputs, regressors, measured)
+        count, present = len(run.states), run.present
+        self._u, self._regressor = inputs[count - 1], regressors[count - 1]
+        weights = np.linalg.inv(run.covariances).astype(float, copy=False) if present.any() else run.covariances
+        beta = self._unbalance.update(run.to_beta, weights, run.innovations)
+        innovation = np.full((count, len(self.sensors)), np.nan)
+        nis, innovation_sigma = innovation.copy(), innovation.copy()
+        if present.any():
+            innovation[:, present] = run.innovations - times_beta(run.to_beta, beta.prior_mean)
+            variance = (np.diagonal(run.covariances, axis1=1, axis2=2)
+                        + added_variance(run.to_beta, beta.prior_covariance))
+            nis[:, present] = innovation[:, present] ** 2 / variance
+            innovation_sigma[:, present] = np.sqrt(variance)
+        # the estimates' sensitivity to beta: through the state and the outputs' feedthrough of rotor forces
+        dy = (np.einsum("on,knc->koc", a.outputs, run.sensitivities)
+              + np.einsum("or,krc->koc", a.output_inputs[:, ROTOR_INPUTS], regressors[:count]))
+        outputs = run.states @ a.outputs.T + inputs[:count] @ a.output_inputs.T + times_beta(dy, beta.mean)
+        sigma = np.sqrt(np.maximum(run.output_variance + added_variance(dy, beta.covariance), 0.0))
+        biases = run.states[:, a.layout.biases] + times_beta(run.sensitivities[:, a.layout.biases], beta.mean)
+        return (outputs, sigma, innovation, nis, innovation_sigma, biases, *_beta_columns(beta)), count
+
+    def _textbook_steps(self, inputs: FloatArray, regressors: FloatArray, measured: FloatArray) -> _TextbookRun:
+        """X, P and V stepped over the run :meth:`_run_textbook` takes; they, the steadiness and the
+        textbook steps left are the observer's from the run's end on."""
         filt = self._filters[self.engaged]
         a, steady = filt.system, filt.steady
         present = np.isfinite(measured[0])
-        run = (np.isfinite(measured) == present).all(axis=1)
-        count = int(np.argmin(run)) if not run.all() else len(run)
+        same = (np.isfinite(measured) == present).all(axis=1)
+        count = int(np.argmin(same)) if not same.all() else len(same)
         everyone = bool(present.all())
         h, j, r = a.h[present], a.j[present], a.r[np.ix_(present, present)]
-        rotor_j = j[:, ROTOR_INPUTS]
-        before = np.vstack([self._u, inputs[:count - 1]])
-        drive = before @ a.g0.T + inputs[:count] @ a.g1.T  # (count, n)
+        drive = np.vstack([self._u, inputs[:count - 1]]) @ a.g0.T + inputs[:count] @ a.g1.T
+        # the prior's sensitivity to the unbalance error: beta enters as rotor forces R beta
         r_before = np.concatenate([self._regressor[None], regressors[:count - 1]])
         v_drive = (np.einsum("nr,krc->knc", a.g0[:, ROTOR_INPUTS], r_before)
                    + np.einsum("nr,krc->knc", a.g1[:, ROTOR_INPUTS], regressors[:count]))
-        expected = inputs[:count] @ j.T  # J u of the present sensors
+        expected = inputs[:count] @ j.T
+        to_beta_drive = np.einsum("qr,krc->kqc", j[:, ROTOR_INPUTS], regressors[:count])
         x, p, v = self._x, self._p, self._v
-        size, q = len(x), int(present.sum())
-        states, sensitivities = np.empty((count, size)), np.empty((count, size, 2))
-        output_variance = np.empty((count, len(self.output_names)))
-        innovations, to_beta, covariances = np.empty((count, q)), np.empty((count, q, 2)), np.empty((count, q, q))
+        q = int(present.sum())
+        out = _TextbookRun(present, np.empty((count, len(x))), np.empty((count, len(x), 2)),
+                           np.empty((count, len(self.output_names))), np.empty((count, q)),
+                           np.empty((count, q, 2)), np.empty((count, q, q)))
         converged, left = False, self._textbook_left
         for i in range(count):
-            x = a.f @ x + drive[i]
-            p = a.f @ p @ a.f.T + a.q
-            # the prior's sensitivity to the unbalance error: beta enters as rotor forces R beta
-            v = a.f @ v + v_drive[i]
+            x, p, v = a.f @ x + drive[i], a.f @ p @ a.f.T + a.q, a.f @ v + v_drive[i]
             s = h @ p @ h.T + r
-            to_beta[i] = h @ v + rotor_j @ regressors[i]  # the first stage's innovation's sensitivity
-            innovations[i] = measured[i, present] - h @ x - expected[i]
-            covariances[i] = s
+            out.to_beta[i] = h @ v + to_beta_drive[i]  # the first stage's innovation's sensitivity
+            out.innovations[i] = measured[i, present] - h @ x - expected[i]
+            out.covariances[i] = s
             if q:
                 gain = np.linalg.solve(s, h @ p).T
-                x = x + gain @ innovations[i]
-                v = v - gain @ to_beta[i]
+                x, v = x + gain @ out.innovations[i], v - gain @ out.to_beta[i]
                 p = p - gain @ s @ gain.T
                 p = 0.5 * (p + p.T)
-            states[i], sensitivities[i] = x, v
-            output_variance[i] = _output_variance(a.outputs, p)
+            out.states[i], out.sensitivities[i], out.output_variance[i] = x, v, _output_variance(a.outputs, p)
             left = left - 1 if everyone else TEXTBOOK_STEPS
             if everyone and steady is not None:
                 converged = bool(np.linalg.norm(p - steady.posterior) <= CONVERGED * np.linalg.norm(steady.posterior))
                 if converged or left <= 0:
-                    count = i + 1
+                    out = out.first(i + 1)
                     break
-        states, sensitivities, output_variance = states[:count], sensitivities[:count], output_variance[:count]
-        innovations, to_beta, covariances = innovations[:count], to_beta[:count], covariances[:count]
         self._x, self._p, self._v = x, steady.posterior.copy() if converged and steady is not None else p, v
-        self._u, self._regressor = inputs[count - 1], regressors[count - 1]
         self._steady, self._textbook_left = converged, left
-        weights = np.linalg.inv(covariances).astype(float, copy=False) if q else covariances
-        beta = self._unbalance.update(to_beta, weights, innovations)
-        n_sensors = len(self.sensors)
-        innovation = np.full((count, n_sensors), np.nan)
-        nis, innovation_sigma = innovation.copy(), innovation.copy()
-        if q:
-            innovation[:, present] = innovations - times_beta(to_beta, beta.prior_mean)
-            variance = (np.diagonal(covariances, axis1=1, axis2=2)
-                        + added_variance(to_beta, beta.prior_covariance))
-            nis[:, present] = innovation[:, present] ** 2 / variance
-            innovation_sigma[:, present] = np.sqrt(variance)
-        # the estimates' sensitivity to beta: through the state and the outputs' feedthrough of rotor forces
-        dy = (np.einsum("on,knc->koc", a.outputs, sensitivities)
-              + np.einsum("or,krc->koc", a.output_inputs[:, ROTOR_INPUTS], regressors[:count]))
-        outputs = states @ a.outputs.T + inputs[:count] @ a.output_inputs.T + times_beta(dy, beta.mean)
-        sigma = np.sqrt(np.maximum(output_variance + added_variance(dy, beta.covariance), 0.0))
-        biases = states[:, a.layout.biases] + times_beta(sensitivities[:, a.layout.biases], beta.mean)
-        return (outputs, sigma, innovation, nis, innovation_sigma, biases, *_beta_columns(beta)), count
+        return out
+
+
+@dataclass(frozen=True)
+class _TextbookRun:
+    """The textbook filter over a run of K samples with the sensors ``present`` (q of them)."""
+
+    present: BoolArray  # (sensors,)
+    states: FloatArray  # (K, n) X+
+    sensitivities: FloatArray  # (K, n, 2) V+
+    output_variance: FloatArray  # (K, o) from P+
+    innovations: FloatArray  # (K, q) the first stage's
+    to_beta: FloatArray  # (K, q, 2) their sensitivity to beta
+    covariances: FloatArray  # (K, q, q) their covariance S
+
+    def first(self, count: int) -> _TextbookRun:
+        return _TextbookRun(self.present, *(getattr(self, f)[:count] for f in (
+            "states", "sensitivities", "output_variance", "innovations", "to_beta", "covariances")))
 
 
 def _beta_columns(beta: UnbalanceBelief) -> tuple[FloatArray, FloatArray]:
