@@ -73,8 +73,12 @@ def test_the_thread_stops_when_asked_and_reports_a_bug_that_ended_it(tmp_path) -
     def broken(poller: SensorPoller, batch: SensorBatch) -> None:  # a bug in whoever takes the batches
         raise RuntimeError("a bug")
 
+    def chip_time_passes() -> None:  # a sample per poll, for a batch to hand on
+        rig.now += 1_000_000
+
     rig.pollers[0].open(rig.now)
-    failing = BusReader("i2c-1", [rig.pollers[0]], 0.005, lambda: rig.now + 50_000_000, rig.to_ros_ns, broken, 1.0)
+    failing = BusReader("i2c-1", [rig.pollers[0]], 0.005, lambda: rig.now + 50_000_000, rig.to_ros_ns, broken, 1.0,
+                        before_poll=chip_time_passes)
     failing.start()
     deadline = time.monotonic() + 2.0
     while failing.alive and time.monotonic() < deadline:

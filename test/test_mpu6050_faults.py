@@ -105,7 +105,7 @@ def test_a_bus_that_stays_down_raises_naming_device_and_errno():
 def test_a_fault_during_the_fifo_drain_resynchronises_instead_of_guessing():
     rig = Rig()
     rig.read(times=3)
-    rig.chip.inject_fault(errno.EREMOTEIO, after=2)  # INT_STATUS and FIFO_COUNT pass, the drain fails
+    rig.chip.inject_fault(errno.EREMOTEIO, after=1)  # FIFO_COUNT passes, the drain fails
     rig.read(times=5)
     diagnostics = rig.driver.diagnostics
     assert (diagnostics.nacks, diagnostics.fifo_resyncs, diagnostics.fifo_overflows) == (1, 1, 0)

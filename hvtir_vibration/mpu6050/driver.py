@@ -186,13 +186,14 @@ class Mpu6050:
             raise Mpu6050ConfigError("read_fifo needs the FIFO: call configure(fifo=True)")
         if self._check_after_faults():
             return self._batch(np.empty(0), np.empty((0, 3)), None)
-        status = self._link.read(Register.INT_STATUS, 1)[0]
+        # No INT_STATUS read: the kernel learns of an overflow from it in its interrupt, but a
+        # polled count says it too (the chip holds it at 1024 once full), and a data read that
+        # may have let the FIFO fill is dropped below; a transfer less a poll, a third of them.
         latch_start_s = self._clock()
         count = int.from_bytes(self._link.read(Register.FIFO_COUNT_H, 2), "big")
         latch_end_s = self._clock()
         packet = config.fifo_packet_bytes
-        overflowed = bool(status & Interrupt.FIFO_OFLOW) or self._pending_overflow
-        if overflowed or count >= FIFO_SIZE_BYTES - _FIFO_MARGIN_PACKETS * packet:
+        if self._pending_overflow or count >= FIFO_SIZE_BYTES - _FIFO_MARGIN_PACKETS * packet:
             self._resync_fifo(overflow=True)
             return self._batch(np.empty(0), np.empty((0, 3)), None)
         packets = count // packet
