@@ -173,6 +173,10 @@ class _SteadyState:
         self._block = block
         self._powers: FloatArray | None = None  # (block + 1, n, n) A^0..A^block, made at the first recovery
 
+    def holds(self, p: FloatArray) -> bool:
+        """Whether ``p`` is within ``CONVERGED`` of this steady-state posterior (Frobenius norms)."""
+        return bool(np.linalg.norm(p - self.posterior) <= CONVERGED * np.linalg.norm(self.posterior))
+
     def recovery(self, deviation: FloatArray, count: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         """P - P_ss carried over ``count`` samples of this gain from ``deviation`` (n, n): what it adds to
         each sample's output variances (count, o) and innovation variances (count, q), and its value after."""
@@ -311,7 +315,7 @@ class ContactForceObserver:
 
     def _converged(self, steady: _SteadyState | None) -> bool:
         """Whether P is within CONVERGED of ``steady``'s; if so it is set to it, and the filter is the LTI one."""
-        if steady is None or np.linalg.norm(self._p - steady.posterior) > CONVERGED * np.linalg.norm(steady.posterior):
+        if steady is None or not steady.holds(self._p):
             return False
         self._p = steady.posterior.copy()
         return True
@@ -361,7 +365,6 @@ class ContactForceObserver:
         a = self._filters[self.engaged].system
         run = self._textbook_steps(inputs, regressors, measured)
         count, present = len(run.states), run.present
-        self._u, self._regressor = inputs[count - 1], regressors[count - 1]
         weights = np.linalg.inv(run.covariances).astype(float, copy=False) if present.any() else run.covariances
         beta = self._unbalance.update(run.to_beta, weights, run.innovations)
         innovation = np.full((count, len(self.sensors)), np.nan)
@@ -381,8 +384,8 @@ class ContactForceObserver:
         return (outputs, sigma, innovation, nis, innovation_sigma, biases, *_beta_columns(beta)), count
 
     def _textbook_steps(self, inputs: FloatArray, regressors: FloatArray, measured: FloatArray) -> _TextbookRun:
-        """X, P and V stepped over the run :meth:`_run_textbook` takes; they, the steadiness and the
-        textbook steps left are the observer's from the run's end on."""
+        """X, P and V stepped over the run :meth:`_run_textbook` takes; they, the inputs, the
+        steadiness and the textbook steps left are the observer's from the run's end on."""
         filt = self._filters[self.engaged]
         a, steady = filt.system, filt.steady
         present = np.isfinite(measured[0])
@@ -417,11 +420,13 @@ class ContactForceObserver:
             out.states[i], out.sensitivities[i], out.output_variance[i] = x, v, _output_variance(a.outputs, p)
             left = left - 1 if everyone else TEXTBOOK_STEPS
             if everyone and steady is not None:
-                converged = bool(np.linalg.norm(p - steady.posterior) <= CONVERGED * np.linalg.norm(steady.posterior))
+                converged = steady.holds(p)
                 if converged or left <= 0:
                     out = out.first(i + 1)
                     break
         self._x, self._p, self._v = x, steady.posterior.copy() if converged and steady is not None else p, v
+        count = len(out.states)
+        self._u, self._regressor = inputs[count - 1], regressors[count - 1]
         self._steady, self._textbook_left = converged, left
         return out
 
