@@ -185,7 +185,7 @@ class Mpu6050:
         if not config.fifo:
             raise Mpu6050ConfigError("read_fifo needs the FIFO: call configure(fifo=True)")
         if self._check_after_faults():
-            return self._batch(np.empty(0), np.empty((0, 3)), None)
+            return self._no_samples()
         # No INT_STATUS read: the kernel learns of an overflow from it in its interrupt, but a
         # polled count says it too (the chip holds it at 1024 once full), and a data read that
         # may have let the FIFO fill is dropped below; a transfer less a poll, a third of them.
@@ -195,19 +195,19 @@ class Mpu6050:
         packet = config.fifo_packet_bytes
         if self._pending_overflow or count >= FIFO_SIZE_BYTES - _FIFO_MARGIN_PACKETS * packet:
             self._resync_fifo(overflow=True)
-            return self._batch(np.empty(0), np.empty((0, 3)), None)
+            return self._no_samples()
         packets = count // packet
         if packets == 0:
             self._watch_for_stall(latch_end_s)
-            return self._batch(np.empty(0), np.empty((0, 3)), None)
+            return self._no_samples()
         try:
             data = self._link.read_once(Register.FIFO_R_W, packets * packet)
         except TransferInterrupted:
             self._resync_fifo(overflow=False)
-            return self._batch(np.empty(0), np.empty((0, 3)), None)
+            return self._no_samples()
         if self._filled_in_flight(count, latch_start_s):
             self._resync_fifo(overflow=True)
-            return self._batch(np.empty(0), np.empty((0, 3)), None)
+            return self._no_samples()
         words = np.frombuffer(data, dtype=">i2").reshape(packets, packet // 2)
         stamps = self._stamps.stamp(packets, latch_start_s, latch_end_s)
         gyro = words[:, 3:6] * self._gyro_scale if config.fifo_gyro else None
@@ -297,9 +297,10 @@ class Mpu6050:
         """Whether the FIFO may have filled up between its count's latch and the end of the data read.
 
         The chip goes on writing meanwhile; full, it overwrites its oldest bytes, and the packets
-        read then straddle two samples.  INT_STATUS would tell only at the next read, so the
-        samples the chip can have taken since the latch, at the fastest rate within tolerance,
-        decide: a read held up that long (on a loaded machine) is thrown away, not mislabelled.
+        read then straddle two samples.  A poll reads no INT_STATUS, and it would tell only after
+        the read anyway, so the samples the chip can have taken since the latch, at the fastest
+        rate within tolerance, decide: a read held up that long (on a loaded machine) is thrown
+        away, not mislabelled.
         """
         fastest_period_s = self._stamps.period_s * (1.0 - self._stamps.tolerance)
         taken = math.ceil((self._clock() - latch_start_s) / fastest_period_s)
@@ -345,6 +346,10 @@ class Mpu6050:
             self._events, **{k: getattr(self._events, k) + v for k, v in increments.items()}
         )
         self._pending_lost += increments.get("lost_samples", 0)
+
+    def _no_samples(self) -> FifoBatch:
+        """A batch of no samples (with the samples lost, if any, since the last batch)."""
+        return self._batch(np.empty(0), np.empty((0, 3)), None)
 
     def _batch(self, stamps: FloatArray, accel: FloatArray, gyro: FloatArray | None) -> FifoBatch:
         if gyro is None and self._config.fifo_gyro:
