@@ -46,3 +46,18 @@ LATCHED = QosSpec(1, reliable=True, transient_local=True)
 SENSOR = QosSpec(200, reliable=False)
 #: /diagnostics as diagnostic_aggregator subscribes to it (reliable, depth 10).
 DIAGNOSTICS = COMMAND
+
+
+def unheard(requested: QosSpec, offered: QosSpec) -> str | None:
+    """Why a subscription requesting ``requested`` never hears a publisher offering ``offered``; None if it does.
+
+    A subscription that asks for reliable delivery matches only reliable publishers, and
+    one that asks for transient local (a latched state) only transient-local ones; DDS
+    drops any other pair without a word, so the subscriber hears nothing at all.
+    """
+    reasons = []
+    if requested.reliable and not offered.reliable:
+        reasons.append("it is best effort, the subscription reliable")
+    if requested.transient_local and not offered.transient_local:
+        reasons.append("it is volatile, the subscription transient local")
+    return "; ".join(reasons) or None

@@ -21,13 +21,15 @@ rclpy = pytest.importorskip("rclpy")
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import QoSProfile, QoSReliabilityPolicy  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
+from std_msgs.msg import Bool  # noqa: E402
 
 from hvtir_vibration import conversions, topics  # noqa: E402
 from hvtir_vibration.errors import ConfigError  # noqa: E402
 from hvtir_vibration.nodes.model_node import ModelNode  # noqa: E402
 from hvtir_vibration.nodes.ros_types import rclpy_types  # noqa: E402
-from hvtir_vibration.nodes.runtime import COMMAND_QOS, SENSOR_QOS  # noqa: E402
+from hvtir_vibration.nodes.runtime import COMMAND_QOS, CONTACT_QOS, DIAGNOSTICS_QOS, SENSOR_QOS  # noqa: E402
 from rclpy_harness import spin_until  # noqa: E402
 
 
@@ -96,3 +98,46 @@ def test_parameters_are_validated_on_set(context):
 def test_a_bad_override_stops_the_node_with_the_reason(context):
     with pytest.raises(ConfigError, match="imu_mountings"):
         ModelNode(context=context, parameter_overrides=[Parameter("imu_mountings", value=["up"] * 5)])
+
+
+def _subscription_statuses(context, publish) -> list:
+    """model_node's "subscriptions" statuses on /diagnostics while ``publish(probe)`` has made its publishers."""
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    node = ModelNode(context=context, parameter_overrides=[Parameter("diagnostics_period_s", value=0.2)])
+    probe = Node("probe", context=context)
+    arrays: list = []
+    probe.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, arrays.append, DIAGNOSTICS_QOS)
+    publish(probe)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    executor.add_node(probe)
+    try:
+        # discovery takes a moment: the last of several reports counts
+        assert spin_until(executor, lambda: len(arrays) >= 8)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        probe.destroy_node()
+    return [s for s in arrays[-1].status if s.name == "model_node: subscriptions"]
+
+
+def test_publishers_the_node_cannot_hear_are_named_in_its_diagnostics(context):
+    def incompatible(probe):
+        probe.create_publisher(JointState, topics.ROTOR_COMMAND,
+                               QoSProfile(depth=10, reliability=QoSReliabilityPolicy.BEST_EFFORT))
+        probe.create_publisher(Bool, topics.gripper_contact("e"), COMMAND_QOS)  # volatile: no latched state
+
+    (status,) = _subscription_statuses(context, incompatible)
+    assert status.level == status.WARN
+    assert "/probe on /hvtir/rotors/command: it is best effort, the subscription reliable" in status.message
+    assert "/probe on /hvtir/gripper_e/engaged: it is volatile, the subscription transient local" in status.message
+    assert [(v.key, v.value) for v in status.values] == [("unheard publishers", "2")]
+
+
+def test_compatible_publishers_add_no_status(context):
+    def compatible(probe):
+        probe.create_publisher(JointState, topics.ROTOR_COMMAND, COMMAND_QOS)
+        probe.create_publisher(Bool, topics.gripper_contact("e"), CONTACT_QOS)
+
+    assert _subscription_statuses(context, compatible) == []

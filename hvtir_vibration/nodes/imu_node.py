@@ -37,7 +37,6 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.subscription import Subscription
-from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from hvtir_vibration import conversions, topics
@@ -55,7 +54,7 @@ from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Error
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    CONTACT_QOS, STATIC_TRANSFORM_QOS, DiagnosticsPublisher, EncodedStream, PolledGroup, declare, now_ns,
+    STATIC_TRANSFORM_QOS, DiagnosticsPublisher, EncodedStream, PolledGroup, contact_subscription, declare, now_ns,
     polled_commands, publisher, sensor_publisher, spin, take_commands,
 )
 
@@ -173,10 +172,7 @@ class ImuNode(Node):
             lambda: now_ns(self))
         self._robot = (robot, polled_commands(self, PolledGroup()))
         for gripper in GRIPPERS:
-            self.create_subscription(
-                Bool, topics.gripper_contact(gripper), lambda m, g=gripper: robot.contact(g, bool(m.data)),
-                CONTACT_QOS,
-            )
+            contact_subscription(self, gripper, functools.partial(robot.contact, gripper))
         self.get_logger().info("simulated truth model offsets: " + ", ".join(settings.simulated_offsets))
         factories = driver_factories(settings.sensors, {bus: robot.bus(bus) for bus in robot.buses},
                                      robot.clock_s, time.sleep)

@@ -22,12 +22,12 @@ All timing, stale and clock-jump logic is :class:`~hvtir_vibration.live.model_st
 """
 from __future__ import annotations
 
+import functools
 import time
 from typing import TYPE_CHECKING
 
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.cdr import imu_encoder, wrench_encoder
@@ -39,7 +39,7 @@ from hvtir_vibration.live.specs.model_node import MODEL_NODE, model_node_setting
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    CONTACT_QOS, DiagnosticsPublisher, EncodedStream, PolledGroup, declare, now_ns, on_dynamic_change,
+    DiagnosticsPublisher, EncodedStream, PolledGroup, contact_subscription, declare, now_ns, on_dynamic_change,
     polled_commands, spin, take_commands,
 )
 
@@ -97,9 +97,7 @@ class ModelNode(Node):
         self._delay = DelayMeter()
         self._commands = polled_commands(self, PolledGroup())
         for gripper in GRIPPERS:
-            self.create_subscription(
-                Bool, topics.gripper_contact(gripper), lambda msg, g=gripper: self._on_contact(g, msg), CONTACT_QOS
-            )
+            contact_subscription(self, gripper, functools.partial(self._on_contact, gripper))
         self._diagnostics = DiagnosticsPublisher(self)
         self.create_timer(settings.tick_period_s, self._tick)
         self.create_timer(settings.diagnostics_period_s, self._publish_diagnostics)
@@ -127,8 +125,8 @@ class ModelNode(Node):
             return
         self.stepper.on_command(now_ns(self), speeds, conversions.stamp_to_ns(msg.header.stamp))
 
-    def _on_contact(self, gripper: str, msg: Bool) -> None:
-        self.stepper.on_contact(now_ns(self), gripper, bool(msg.data))
+    def _on_contact(self, gripper: str, engaged: bool) -> None:
+        self.stepper.on_contact(now_ns(self), gripper, engaged)
 
     def _tick(self) -> None:
         started = time.perf_counter()

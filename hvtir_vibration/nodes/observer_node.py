@@ -33,7 +33,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Bool
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.cdr import vector3_encoder, wrench_encoder
@@ -46,8 +45,8 @@ from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.inputs import ImuInput
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
-    CONTACT_QOS, DiagnosticsPublisher, EncodedStream, PolledGroup, command_speeds, declare, now_ns, polled_commands,
-    polled_subscription, spin, take_commands,
+    DiagnosticsPublisher, EncodedStream, PolledGroup, command_speeds, contact_subscription, declare, now_ns,
+    polled_commands, polled_subscription, spin, take_commands,
 )
 from hvtir_vibration.observe.kalman import ContactForceObserver
 from hvtir_vibration.observe.nis import NisWindow, nis_verdict
@@ -84,10 +83,7 @@ class ObserverNode(Node):
         ]
         self._commands = polled_commands(self, polled)
         for gripper in GRIPPERS:
-            self.create_subscription(
-                Bool, topics.gripper_contact(gripper),
-                lambda msg, g=gripper: stepper.on_contact(now_ns(self), g, bool(msg.data)), CONTACT_QOS,
-            )
+            contact_subscription(self, gripper, lambda engaged, g=gripper: stepper.on_contact(now_ns(self), g, engaged))
         self._wrenches = [EncodedStream(self, types.WrenchStamped, topics.observer_wrench(g),
                                         wrench_encoder(topics.contact_frame(g))) for g in GRIPPERS]
         self._innovations = [EncodedStream(self, types.Vector3Stamped, topics.observer_innovation(i.sensor),

@@ -30,6 +30,7 @@ from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
 from hvtir_vibration import conversions, qos
@@ -37,10 +38,10 @@ from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.cdr import StampedEncoder
 from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.live.handed import HandedSamples
-from hvtir_vibration.live.health import Status
+from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
 from hvtir_vibration.nodes.ros_types import rclpy_types
-from hvtir_vibration.topics import DIAGNOSTICS, ROTOR_COMMAND, ROTOR_JOINTS
+from hvtir_vibration.topics import DIAGNOSTICS, ROTOR_COMMAND, ROTOR_JOINTS, gripper_contact
 
 if TYPE_CHECKING:
     from rclpy.context import Context
@@ -149,21 +150,69 @@ def on_dynamic_change(node: Node, specs: ParamSpecs, apply: Callable[[str, Value
 
 
 class DiagnosticsPublisher:
-    """Publishes a node's :class:`Status` list on /diagnostics."""
+    """Publishes a node's :class:`Status` list on /diagnostics, and what its subscriptions cannot hear."""
 
     def __init__(self, node: Node):
         self._node = node
         self._types = rclpy_types()
         self._publisher = publisher(node, self._types.DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
+        self._unheard = UnheardPublishers(node)
 
     def publish(self, now_ns: int, statuses: Sequence[Status]) -> None:
         t = self._types
         hardware = self._node.get_fully_qualified_name()
         msgs = [
             conversions.diagnostic_status(t, int(s.level), s.name, s.message, s.hardware_id or hardware, s.values)
-            for s in statuses
+            for s in [*statuses, *self._unheard.statuses()]
         ]
         self._publisher.publish(conversions.diagnostic_array(t, now_ns, msgs))
+
+
+def qos_spec(profile: QoSProfile) -> qos.QosSpec:
+    """The suite's QoS terms (``hvtir_vibration.qos``) of an rclpy profile: :func:`qos_profile` the other way."""
+    return qos.QosSpec(
+        profile.depth, reliable=profile.reliability == QoSReliabilityPolicy.RELIABLE,
+        transient_local=profile.durability == QoSDurabilityPolicy.TRANSIENT_LOCAL,
+    )
+
+
+class UnheardPublishers:
+    """Publishers the node's subscriptions cannot hear (``qos.unheard``), read off the ROS graph.
+
+    rclpy would log them from QoS-event handlers, but each handler is a waitable that every
+    executor wake-up walks (bringup's 22 cost about 0.6 ms a wake-up on 2026-12-18's VM),
+    and those of a polled subscription, in its :class:`PolledGroup`, were never waited on at
+    all: a best-effort rotor-command publisher went unheard in silence.  So no entity of the
+    suite has QoS-event handlers; the diagnostics ask the graph instead, once a period,
+    and each unheard publisher is logged once as well.  Subscriptions that request best
+    effort and volatile hear every publisher and are not asked about.
+    """
+
+    def __init__(self, node: Node):
+        self._node = node
+        self._logged: set[str] = set()
+
+    def statuses(self) -> list[Status]:
+        """Nothing while every publisher is heard; else one WARN naming each that is not."""
+        unheard = []
+        for subscription in self._node.subscriptions:
+            requested = qos_spec(subscription.qos_profile)
+            if not (requested.reliable or requested.transient_local):
+                continue
+            topic = subscription.topic_name
+            for info in self._node.get_publishers_info_by_topic(topic):
+                reason = qos.unheard(requested, qos_spec(info.qos_profile))
+                if reason is not None:
+                    unheard.append(f"{info.node_namespace.rstrip('/')}/{info.node_name} on {topic}: {reason}")
+        for line in unheard:
+            if line not in self._logged:
+                self._logged.add(line)
+                self._node.get_logger().warning(f"a publisher this node cannot hear (QoS): {line}")
+        if not unheard:
+            return []
+        return [Status(Level.WARN, f"{self._node.get_name()}: subscriptions",
+                       f"{len(unheard)} publishers offer QoS this node cannot hear: " + "; ".join(unheard),
+                       values={"unheard publishers": len(unheard)})]
 
 
 def now_ns(node: Node) -> int:
@@ -193,12 +242,10 @@ def _never_called(message: object) -> None:
     raise AssertionError("a polled subscription's callback ran: the executor took its message")
 
 
-#: Our publishers and polled subscriptions get no QoS-event handlers: rclpy gives each two
-#: by default (incompatible QoS, incompatible type), each a waitable that every executor
-#: round walks, and in bringup a round cost 240 µs with them.  A mismatch is still logged:
-#: by the peer's subscription, and by our reliable subscriptions, which keep their handlers
-#: (a best-effort command publisher would otherwise go unheard in silence).  The polled
-#: subscriptions are best effort and volatile, which every publisher is compatible with.
+#: No entity of the suite gets QoS-event handlers: rclpy gives each two by default
+#: (incompatible QoS, incompatible type), each a waitable that every executor wake-up walks.
+#: A subscription's unheard publishers are in its node's diagnostics (:class:`UnheardPublishers`);
+#: a subscriber our publishers cannot reach is told by its own handlers.
 _NO_PUBLISHER_EVENTS = PublisherEventCallbacks(use_default_callbacks=False)
 _NO_SUBSCRIPTION_EVENTS = SubscriptionEventCallbacks(use_default_callbacks=False)
 
@@ -238,9 +285,12 @@ class EncodedStream:
         """One message per stamp (K,) ns with ``values`` (K, the encoder's count)."""
         for queue in self._handed_to:
             queue.put(stamps_ns, values)
-        publish = self._publisher.publish
-        for raw in self._encoder.encode(stamps_ns, values):
-            publish(raw)
+        # rclpy's Publisher.publish takes and checks its handle for every message: 4.8 against
+        # 2.4 µs on 2026-12-18's VM, at the suite's 15 000 messages a second
+        handle = self._publisher.handle
+        with handle:
+            for raw in self._encoder.encode(stamps_ns, values):
+                handle.publish_raw(raw)
 
 
 class InProcessInput(Protocol):
@@ -299,12 +349,17 @@ def polled_commands(node: Node, group: PolledGroup) -> Subscription:
 
     Three nodes hear every 100 Hz command; as callbacks that was 300 executor rounds a
     second.  A command counts from its stamp, so taking it a tick later changes nothing
-    (``ModelStepper`` rewinds for it).  Reliable, with the default QoS-event handlers (a
-    best-effort publisher would not connect, and should be told), and deep enough for a
-    second of commands.
+    (``ModelStepper`` rewinds for it).  Reliable (a best-effort publisher does not connect:
+    the diagnostics say so, :class:`UnheardPublishers`), and deep enough for a second of commands.
     """
     return node.create_subscription(JointState, ROTOR_COMMAND, _never_called, POLLED_COMMAND_QOS,
-                                    callback_group=group)
+                                    callback_group=group, event_callbacks=_NO_SUBSCRIPTION_EVENTS)
+
+
+def contact_subscription(node: Node, gripper: str, callback: Callable[[bool], None]) -> Subscription:
+    """``gripper``'s contact state (latched: CONTACT_QOS), ``callback(engaged)`` on each message."""
+    return node.create_subscription(Bool, gripper_contact(gripper), lambda msg: callback(bool(msg.data)),
+                                    CONTACT_QOS, event_callbacks=_NO_SUBSCRIPTION_EVENTS)
 
 
 def take_with_info(subscription: Subscription) -> Iterator[tuple[object, dict]]:
@@ -347,6 +402,15 @@ def take_all(subscription: Subscription) -> Iterator[tuple[bytes, int]]:
         yield raw, int(info["received_timestamp"])
 
 
+def _drop_qos_event_handlers(node: Node) -> None:
+    """Take rclpy's own QoS-event handlers (its /parameter_events publisher's) out of the wait set, as ours are."""
+    for entity in [*node.publishers, *node.subscriptions]:
+        for handler in entity.event_handlers:
+            node.remove_waitable(handler)
+            handler.destroy()
+        entity.event_handlers = []  # destroyed once: the entity's own destroy() would do it again
+
+
 #: Timers faster than this are the sample-rate work that :func:`align_timers` puts in phase.
 ALIGNED_MAX_PERIOD_S = 0.1
 
@@ -382,6 +446,7 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     try:
         nodes = list(make_nodes())
         for node in nodes:
+            _drop_qos_event_handlers(node)
             executor.add_node(node)
         align_timers(nodes)
         executor.spin()
