@@ -23,9 +23,11 @@ Prints, in one run:
   its 95 % band for one sample (the chi-square with 1 degree of freedom: mean 1), and how
   soon after the pulse each sensor's NIS over a trailing 0.1 s leaves its band, and the
   rotors' unbalance error (a, b) the observer has learned by the end of the hover;
-- the cost per sample of the observer in steady state, and with one sensor out (the
-  textbook filter at every sample), beside the open-loop model's (``VibrationModel.advance``),
-  on the lab and the field configs, in blocks of 1 s.
+- the cost per sample of the observer in steady state, and with one sensor out (its first
+  second: the textbook steps and the Riccati solution of the sensors left; then their
+  constant gain; and, as before that gain, the textbook filter at every sample), beside the
+  open-loop model's (``VibrationModel.advance``), on the lab and the field configs, in
+  blocks of 1 s.
 
 With ``--sweep`` it prints instead how the disturbance forces' assumed 1 sigma trades the
 matched landing's error and NIS against following the mismatch and the pulse.
@@ -43,6 +45,7 @@ import time
 import numpy as np
 
 from hvtir_vibration.model import HeldSpeeds, VibrationModel, load_config
+from hvtir_vibration.observe import kalman
 from hvtir_vibration.observe.kalman import ContactForceObserver
 from hvtir_vibration.observe.nis import nis_band
 from hvtir_vibration.observe.system import ObserverNoise
@@ -52,8 +55,11 @@ from hvtir_vibration.observe.validation import (
 from hvtir_vibration.paths import shipped_config
 
 PULSE = ForcePulse("line_e", start_s=2.0, end_s=2.05, force_n=10.0)
-LANDINGS = (("matched", (), None, None), ("mismatch", MISMATCH, None, None),
-            ("mismatch, 0.2 s outage", MISMATCH, (1.6, 1.8), None), ("matched, 10 N line pulse", (), None, PULSE))
+#: (name, model offsets, outage (s), sensors it silences (None: every one), pulse)
+LANDINGS = (("matched", (), None, None, None), ("mismatch", MISMATCH, None, None, None),
+            ("mismatch, 0.2 s outage", MISMATCH, (1.6, 1.8), None, None),
+            ("mismatch, line_e out 1 s", MISMATCH, (1.5, 2.5), ("line_e",), None),
+            ("matched, 10 N line pulse", (), None, None, PULSE))
 #: NIS averaged over this trailing window (s) for its reaction to the pulse.
 NIS_WINDOW_S = 0.1
 
@@ -64,8 +70,8 @@ def accuracy() -> None:
     print(f"{'landing':24s} {'whole':>25s} {'dynamic part':>25s} {'1 sigma':>12s}   mean NIS per sensor"
           "                (a, b) learned")
     reactions = []
-    for name, offsets, outage, pulse in LANDINGS:
-        landing = synthetic_landing(lab, offsets, seed=1, outage_s=outage, pulse=pulse)
+    for name, offsets, outage, silent, pulse in LANDINGS:
+        landing = synthetic_landing(lab, offsets, seed=1, outage_s=outage, pulse=pulse, silent=silent)
         estimate, open_loop = observe_landing(lab, landing)
         e = force_errors(landing, estimate, open_loop)
         inside = (landing.time_s >= landing.window_s[0]) & (landing.time_s <= landing.window_s[1])
@@ -97,7 +103,7 @@ def sweep() -> None:
     """The disturbance forces' 1 sigma against the matched, mismatched and pulse landings (seed 1)."""
     lab = load_config(shipped_config("hvtir_lab.yaml"))
     landings = {name: synthetic_landing(lab, offsets, seed=1, outage_s=outage, pulse=pulse)
-                for name, offsets, outage, pulse in LANDINGS if outage is None}
+                for name, offsets, outage, _, pulse in LANDINGS if outage is None}
     print("disturbance 1 sigma (N) against the landings' dynamic-part error, RMS N (e, f), and NIS   [synthetic]")
     print(f"{'contact, line':>13s} {'matched':>12s} {'mean NIS matched':>18s} {'mismatch / open loop':>22s} "
           f"{'pulse / open loop':>20s}   pulse NIS above band after")
@@ -154,18 +160,32 @@ def cost(config_name: str, seconds: float = 1.0, repeats: int = 5) -> None:
         t = time.perf_counter()
         observer.update(samples, measured)
         observer_s.append(time.perf_counter() - t)
-    out_s = []
-    for _ in range(repeats):  # the first sensor out: the textbook filter at every sample
+    out_s = _sensor_out(observer, model, held, steps, repeats + 1)
+    textbook_steps, kalman.TEXTBOOK_STEPS = kalman.TEXTBOOK_STEPS, 10 ** 9  # as before the outage's constant gain
+    try:
+        textbook_s = _sensor_out(ContactForceObserver(model, LAB_SENSORS, dlpf_cfg=3), model, held, steps, repeats)
+    finally:
+        kalman.TEXTBOOK_STEPS = textbook_steps
+    size = observer.layout.size
+    print(f"{config_name}: {size} observer states, built in {made:.1f} s; per sample, best of {repeats} x {steps}: "
+          f"observer {min(observer_s) / steps * 1e6:.2f} us; with a sensor out {min(out_s[1:]) / steps * 1e6:.1f} us "
+          f"(its first second {out_s[0] / steps * 1e6:.1f} us: textbook steps, the gain of the sensors left made), "
+          f"the textbook filter throughout {min(textbook_s) / steps * 1e6:.1f} us"
+          f" | open-loop model (baseline) {min(model_s) / steps * 1e6:.2f} us")
+
+
+def _sensor_out(observer: ContactForceObserver, model: VibrationModel, held: HeldSpeeds, steps: int,
+                repeats: int) -> list[float]:
+    """Seconds per block of ``steps`` samples with the first sensor out, from its first block on."""
+    seconds = []
+    for _ in range(repeats):
         samples = model.advance(steps, held)
         measured = np.column_stack([samples.specific_force(s.point) for s in LAB_SENSORS])
         measured[:, 0] = np.nan
         t = time.perf_counter()
         observer.update(samples, measured)
-        out_s.append(time.perf_counter() - t)
-    size = observer.layout.size
-    print(f"{config_name}: {size} observer states, built in {made:.1f} s; per sample, best of {repeats} x {steps}: "
-          f"observer {min(observer_s) / steps * 1e6:.2f} us, with a sensor out {min(out_s) / steps * 1e6:.1f} us"
-          f" | open-loop model (baseline) {min(model_s) / steps * 1e6:.2f} us")
+        seconds.append(time.perf_counter() - t)
+    return seconds
 
 
 def main() -> None:

@@ -149,28 +149,82 @@ def test_after_an_outage_the_steady_gain_recovers_as_the_textbook_filter_does(la
     assert recovering._steady  # and P back at its steady state
 
 
-def test_the_recovering_covariance_is_the_steady_gains_joseph_recursion(lab):
-    """P - P_ss carried in blocks is the per-sample Joseph form of the steady gain, here after an outage."""
+def test_with_a_sensor_out_the_gain_of_those_left_follows_the_textbook_filter(lab, monkeypatch):
+    """Past TEXTBOOK_STEPS of a sensor out, the steady gain of the sensors left takes over, in blocks:
+    its estimates stay within 0.005 N (m/s²) of the textbook filter's, 0.03 N (a tenth of the 1σ)
+    in its first 50 ms while P still moves to the fewer sensors' level, and its 1σ is never below
+    the textbook one (the optimal gain's covariance is the smallest); the missing sensor has no
+    innovation.  (When it is back the two start it from other covariances of its own states, the
+    constant gain having predicted them only: on bench_observer's mismatched landing their
+    estimates parted by up to 0.08 N, 0.4σ, for 0.1 s.)"""
+    _, samples, measured = _noise_free_run(lab, steps=1500)
+    measured = measured + np.random.default_rng(5).normal(0.0, 0.01, measured.shape)
+    measured[300:1100, 1] = np.nan
+    blocks = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
+    fast = blocks.update(samples, measured)
+    during = slice(300 + kalman.TEXTBOOK_STEPS, 1100)
+    monkeypatch.setattr(kalman, "TEXTBOOK_STEPS", 10 ** 9)
+    slow = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3).update(samples, measured)
+    assert not np.array_equal(fast.outputs[during], slow.outputs[during])  # another gain ...
+    settling = slice(during.start, during.start + 50)
+    np.testing.assert_allclose(fast.outputs[settling], slow.outputs[settling], atol=3e-2)  # ... to the same
+    for part in (slice(0, settling.start), slice(settling.stop, 1100)):  # estimates
+        np.testing.assert_allclose(fast.outputs[part], slow.outputs[part], atol=5e-3)
+    # (within 1e-4: the unbalance stage weighs the innovations by the gain's steady S^-1, not each sample's)
+    assert np.all(fast.output_sigma[:1100] >= slow.output_sigma[:1100] * (1.0 - 1e-4))
+    np.testing.assert_allclose(fast.output_sigma[during], slow.output_sigma[during], rtol=0.05)
+    assert np.all(np.isnan(fast.innovation_mps2[300:1100, 1])) and np.all(np.isnan(fast.nis[300:1100, 1]))
+    assert np.all(np.isfinite(fast.nis[:, [0, 2]]))
+    assert list(blocks.missing) == [0, 800, 0]
+
+
+@pytest.mark.parametrize("out", [None, 0, 2])
+def test_the_carried_covariance_is_the_constant_gains_joseph_recursion(lab, out):
+    """P carried in blocks is the per-sample Joseph form of the filter's constant gain, here after an
+    outage: with every sensor present the steady-state gain; with one out the steady-state gain of
+    those left, and none on the missing sensor's own states."""
     observer = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
-    steady = observer._filters[observer.engaged].steady
-    a = observer._filters[observer.engaged].system
-    prior = a.f @ steady.posterior @ a.f.T + a.q
-    gain = prior @ a.h.T @ np.linalg.inv(a.h @ prior @ a.h.T + a.r)
-    closed = np.eye(len(a.f)) - gain @ a.h
-    p = steady.posterior
+    contact = observer._filters[observer.engaged]
+    a = contact.system
+    present = np.ones(len(LAB_SENSORS), dtype=bool)
+    if out is not None:
+        present[out] = False
+    filt = contact.for_presence(present)
+    gain, h, r = filt.gain, a.h[present], a.r[np.ix_(present, present)]
+    if out is not None:
+        own = a.layout.sensor_states(out)
+        assert not filt.gain[:, out].any() and not filt.gain[own].any()
+        # the gain is the steady state of the states the sensors left see: P- = F (P- - K H P-) F^T + Q there
+        seen = np.setdiff1d(np.arange(a.layout.size), own)
+        f, q, k, hs = a.f[np.ix_(seen, seen)], a.q[np.ix_(seen, seen)], gain[np.ix_(seen, present)], h[:, seen]
+        prior = _steady_prior(f, hs, q, r)
+        np.testing.assert_allclose(k, prior @ hs.T @ np.linalg.inv(hs @ prior @ hs.T + r), rtol=1e-6,
+                                   atol=1e-9 * np.abs(k).max())
+    closed = np.eye(len(a.f)) - gain[:, present] @ h
+    p = contact.steady.posterior
     for _ in range(20):  # a 20 ms outage: time updates only
         p = a.f @ p @ a.f.T + a.q
-    deviation = p - steady.posterior
+    start = p
     output_var, innovation_var = [], []
     for _ in range(70):  # more than a block of 32, and not a whole number of them
         p_prior = a.f @ p @ a.f.T + a.q
         innovation_var.append(np.diag(a.h @ p_prior @ a.h.T + a.r))
-        p = closed @ p_prior @ closed.T + gain @ a.r @ gain.T
+        p = closed @ p_prior @ closed.T + gain[:, present] @ r @ gain[:, present].T
         output_var.append(np.diag(a.outputs @ p @ a.outputs.T))
-    add_output, add_innovation, after = steady.recovery(deviation, 70)
-    np.testing.assert_allclose(steady.output_sigma ** 2 + add_output, output_var, rtol=1e-6, atol=1e-12)
-    np.testing.assert_allclose(np.diag(steady.innovation_variance) + add_innovation, innovation_var, rtol=1e-6)
-    np.testing.assert_allclose(steady.posterior + after, p, rtol=1e-5, atol=1e-6 * np.abs(p).max())
+    carried_output, carried_innovation, after = filt.carry(start, 70)
+    np.testing.assert_allclose(carried_output, output_var, rtol=1e-6, atol=1e-12)
+    np.testing.assert_allclose(carried_innovation, innovation_var, rtol=1e-6)
+    np.testing.assert_allclose(after, p, rtol=1e-5, atol=1e-6 * np.abs(p).max())
+
+
+def _steady_prior(f, h, q, r, steps=20_000):
+    """The steady-state prior covariance by iterating the Riccati recursion (no Riccati solver)."""
+    p = q.copy()
+    for _ in range(steps):
+        gain = p @ h.T @ np.linalg.inv(h @ p @ h.T + r)
+        p = f @ (p - gain @ h @ p) @ f.T + q
+        p = 0.5 * (p + p.T)
+    return p
 
 
 def test_a_contact_switch_carries_the_estimate_over(lab):

@@ -21,18 +21,23 @@ matrices take over.  Three ways of stepping:
   discrete Riccati solution), the gain is constant and the filter is a linear
   time-invariant system of the inputs and measurements; it is run in blocks, as the model
   is (``BlockPropagator``), at a few µs per sample;
-- **time-varying**: where a sample is missing (an outage: time updates only, P grows), at
-  a start or a contact switch, and for ``TEXTBOOK_STEPS`` samples after any of these, the
-  textbook predict/update: X, P and V sample by sample over a run with the same sensors
-  present, the rest for the run at once (0.16 ms per sample on the lab config, 2.5 ms on
-  the field one: ``bench_observer.py``'s "with a sensor out");
-- **recovering**: after those, every sensor present but P not yet back within ``CONVERGED``
-  of its steady state, the steady-state gain in blocks as in steady state, with P tracked
-  exactly for that gain: P - P_ss decays as A^k (P - P_ss) A^kᵀ, A the steady filter's
-  posterior transition, so the 1σ and the NIS stay honest.  The textbook filter would
-  take the optimal gain instead; its slow tail (seconds after an 11 ms gap) is where
-  the two differ least and where stepping it sample by sample kept a loaded node from
-  ever catching up.
+- **time-varying**: at a start, a contact switch or a change in which sensors are present,
+  for ``TEXTBOOK_STEPS`` samples, the textbook predict/update: X, P and V sample by sample
+  over a run with the same sensors present, the rest for the run at once (0.16 ms per
+  sample on the lab config, 2.5 ms on the field one);
+- **a constant gain, P carried**: after those, a constant gain in blocks as in steady state,
+  with P carried exactly for that gain, P+[k] = A P+[k-1] Aᵀ + W (A the filter's posterior
+  transition, W its Joseph-form noise), in blocks, so the 1σ and the NIS stay honest.  Every
+  sensor present, it is the steady-state gain while P recovers, until P is within
+  ``CONVERGED`` of P_ss.  With sensors out it is the steady-state gain of those left (the
+  time update alone with none left), and P never settles: a missing bias walks.  The
+  textbook filter would take the optimal gain instead; stepping it sample by sample over
+  the slow tail after an 11 ms gap kept a loaded node from ever catching up, and with a
+  sensor out it kept the field config's observer 2.5 times slower than real time
+  (``bench_observer.py``'s "with a sensor out": 10-15 µs a sample on the lab config, 0.14 ms on
+  the field one, against 0.16 and 2.8 ms for the textbook filter throughout).  Each set of
+  sensors present solves its own Riccati equation when its gain is first needed (0.1 s on
+  the lab config, about 2 s on the field one).
 
 The rotors' unbalance error (a, b) is a second stage on that filter (``observe.unbalance``):
 the filter above does not see it, its sensitivity to it is stepped beside it (in blocks in
@@ -64,10 +69,10 @@ from hvtir_vibration.observe.unbalance import (
 #: the disturbance block takes seconds to settle; at 1 % the estimate differs from the textbook
 #: filter's by 0.03 N, at 0.1 % by none.
 CONVERGED = 1e-2
-#: Textbook steps, every sensor present, after a start, a contact switch or a missing sample,
-#: before the steady-state gain takes over while P recovers: the large early corrections (the
+#: Textbook steps after a start, a contact switch or a change in the sensors present, before
+#: the constant gain of the sensors present takes over: the large early corrections (the
 #: biases at a start: P 12 % off its steady state converges in 4 steps) are the textbook
-#: filter's; after them what is left decays at the steady filter's own rate.
+#: filter's; after them what is left decays at the constant-gain filter's own rate.
 TEXTBOOK_STEPS = 50
 
 
@@ -128,32 +133,67 @@ class _Filters(dict[frozenset[str], "_ContactFilter"]):
 
 
 class _ContactFilter:
-    """One contact state's filter: its system and, where the Riccati equation has a solution,
-    its steady-state covariances and gain and the filter as an LTI system.
+    """One contact state's filter: its system and, per set of sensors present, its constant-gain
+    filter (:class:`_SteadyState`), made on first use.
 
     A state with no steady state (both grippers open: the robot flies free, and its height
-    is not observable from accelerometers) is stepped time-varying throughout.
+    is not observable from accelerometers) is stepped time-varying throughout, an outage of
+    every sensor excepted (its gain is none, whatever the state).
     """
 
     def __init__(self, system: AugmentedSystem, block: int):
         self.system = system
-        self.steady: _SteadyState | None
-        try:
-            self.steady = _SteadyState(system, block)
-        except (np.linalg.LinAlgError, ValueError):
-            self.steady = None
+        self._block = block
+        self._by_presence: dict[bytes, _SteadyState | None] = {}
+        self.steady = self.for_presence(np.ones(len(system.h), dtype=bool))
+
+    def for_presence(self, present: BoolArray) -> _SteadyState | None:
+        """The constant-gain filter with the sensors ``present`` (a Riccati solution: 0.1 s on the
+        lab config, 1-2 s on the field one), or None where there is no steady state."""
+        key = np.asarray(present, dtype=bool).tobytes()
+        if key not in self._by_presence:
+            try:
+                self._by_presence[key] = _SteadyState(self.system, self._block, np.asarray(present, dtype=bool))
+            except (np.linalg.LinAlgError, ValueError):
+                self._by_presence[key] = None
+        return self._by_presence[key]
 
 
 class _SteadyState:
-    def __init__(self, a: AugmentedSystem, block: int):
-        prior = solve_discrete_are(a.f.T, a.h.T, a.q, a.r)
-        s = a.h @ prior @ a.h.T + a.r
-        gain = np.linalg.solve(s, a.h @ prior).T  # P H^T S^-1
-        self.posterior = prior - gain @ s @ gain.T
+    """The filter with a constant gain, as an LTI system of the inputs and measurements, and P
+    carried exactly for that gain in blocks.
+
+    Every sensor present: the steady-state (Riccati) gain, and P_ss its fixed point.  With
+    sensors out, the steady-state gain of those left, found on the states they see (a missing
+    sensor's noise, DLPF and bias states drive nothing else, and its bias, which no sensor
+    sees, would leave the Riccati equation without a solution), and no gain on the missing
+    sensors' own states: they take the time update only, and as a missing bias walks, P has
+    no fixed point.  With every sensor out the gain is none: the time update, in blocks.
+    """
+
+    def __init__(self, a: AugmentedSystem, block: int, present: BoolArray):
+        size, q = a.layout.size, len(a.h)
+        self.present = present
+        self.complete = bool(present.all())
+        unseen = [k for i in np.flatnonzero(~present) for k in a.layout.sensor_states(int(i))]
+        seen = np.setdiff1d(np.arange(size), unseen)
+        gain = np.zeros((size, q))
+        s = np.zeros((q, q))
+        self.residual_to_innovation = np.zeros((q, q))
+        self.innovation_weight = np.zeros((q, q))
+        rows, kept = np.ix_(present, present), np.ix_(seen, present)
+        if present.any():
+            h, r = a.h[np.ix_(present, seen)], a.r[rows]
+            prior = solve_discrete_are(a.f[np.ix_(seen, seen)].T, h.T, a.q[np.ix_(seen, seen)], r)
+            s[rows] = h @ prior @ h.T + r
+            gain[kept] = np.linalg.solve(s[rows], h @ prior).T  # P H^T S^-1
+            self.residual_to_innovation[rows] = s[rows] @ np.linalg.inv(r)
+            self.innovation_weight[rows] = np.linalg.inv(s[rows])
+            if self.complete:
+                self.posterior = prior - gain @ s @ gain.T
         self.innovation_variance = s
         # X+[k] = (I - L H)(F X+[k-1] + G0 u[k-1] + G1 u[k]) + L (m[k] - J u[k]), inputs w = [u, m]
-        size, m = a.g0.shape
-        q = a.h.shape[0]
+        m = a.g0.shape[1]
         closed = np.eye(size) - gain @ a.h
         e0 = np.hstack([closed @ a.g0, np.zeros((size, q))])
         e1 = np.hstack([closed @ a.g1 - gain @ a.j, gain])
@@ -162,40 +202,62 @@ class _SteadyState:
         d = np.vstack([np.hstack([a.output_inputs, np.zeros((a.outputs.shape[0], q))]),
                        np.hstack([-a.j, np.eye(q)]),
                        np.zeros((q, m + q))])
+        self.gain = gain
         self.propagator = BlockPropagator(DiscreteSystem(a.dt, closed @ a.f, e0, e1, c, d), block)
-        self.residual_to_innovation = s @ np.linalg.inv(a.r)
-        self.innovation_weight = np.linalg.inv(s)
-        self.output_sigma = np.sqrt(np.maximum(_output_variance(a.outputs, self.posterior), 0.0))
+        if self.complete:
+            self.output_sigma = np.sqrt(np.maximum(_output_variance(a.outputs, self.posterior), 0.0))
         #: the estimates' sensitivity to the unbalance error (observe.unbalance), with the same gain
         self.sensitivity = BlockPropagator(sensitivity_system(a, gain, self.residual_to_innovation), block)
-        self._transition = closed @ a.f  # the posterior's under this gain: dP+[k] = A dP+[k-1] A^T
+        self._transition = closed @ a.f  # the posterior's under this gain: P+[k] = A P+[k-1] A^T + W
+        self._noise = closed @ a.q @ closed.T + gain @ a.r @ gain.T  # W, the Joseph form's
         self._system = a
         self._block = block
-        self._powers: FloatArray | None = None  # (block + 1, n, n) A^0..A^block, made at the first recovery
+        self._carried: _CarryTables | None = None  # made at the first P carried
 
     def holds(self, p: FloatArray) -> bool:
-        """Whether ``p`` is within ``CONVERGED`` of this steady-state posterior (Frobenius norms)."""
-        return bool(np.linalg.norm(p - self.posterior) <= CONVERGED * np.linalg.norm(self.posterior))
+        """Whether ``p`` is within ``CONVERGED`` of this steady-state posterior (Frobenius norms);
+        never with sensors out, where P has no steady state."""
+        return self.complete and bool(
+            np.linalg.norm(p - self.posterior) <= CONVERGED * np.linalg.norm(self.posterior))
 
-    def recovery(self, deviation: FloatArray, count: int) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """P - P_ss carried over ``count`` samples of this gain from ``deviation`` (n, n): what it adds to
-        each sample's output variances (count, o) and innovation variances (count, q), and its value after."""
-        if self._powers is None:
-            powers = [np.eye(len(self._transition))]
-            for _ in range(self._block):
-                powers.append(self._transition @ powers[-1])
-            self._powers = np.stack(powers)
-        a = self._system
+    def carry(self, p: FloatArray, count: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """P+ carried over ``count`` samples of this gain from ``p`` (n, n): each sample's output
+        variances (count, o) and innovation variances (count, q), and P+ after."""
+        if self._carried is None:
+            self._carried = _CarryTables(self._system, self._transition, self._noise, self._block)
+        tables = self._carried
         outputs, innovations = [], []
         for start in range(0, count, self._block):
             k = min(self._block, count - start)
-            # sample i (1-based) of the chunk: P+ = P_ss + A^i D A^iᵀ, its prior P_ss⁻ + F A^(i-1) D A^(i-1)ᵀ Fᵀ
-            posterior_rows = a.outputs @ self._powers[1:k + 1]  # (k, o, n)
-            prior_rows = (a.h @ a.f) @ self._powers[:k]  # (k, q, n)
-            outputs.append(np.sum((posterior_rows @ deviation) * posterior_rows, axis=2))
-            innovations.append(np.sum((prior_rows @ deviation) * prior_rows, axis=2))
-            deviation = self._powers[k] @ deviation @ self._powers[k].T
-        return np.vstack(outputs), np.vstack(innovations), 0.5 * (deviation + deviation.T)
+            outputs.append(np.sum((tables.posterior_rows[:k] @ p) * tables.posterior_rows[:k], axis=2)
+                           + tables.posterior_noise[:k])
+            innovations.append(np.sum((tables.prior_rows[:k] @ p) * tables.prior_rows[:k], axis=2)
+                               + tables.prior_noise[:k])
+            p = tables.powers[k] @ p @ tables.powers[k].T + tables.noise_sums[k]
+            p = 0.5 * (p + p.T)
+        return np.vstack(outputs), np.vstack(innovations), p
+
+
+class _CarryTables:
+    """What P+[i] = A^i P+[0] A^iᵀ + N_i needs over a block (N_i = sum over j < i of A^j W A^jᵀ):
+    A^i and N_i for i = 0..block, and each sample's output and innovation rows and noise variances.
+
+    Two (block + 1, n, n) tables: 31 MB per contact state and set of sensors present on the
+    field config (n = 244), 1.3 MB on the lab one.
+    """
+
+    def __init__(self, a: AugmentedSystem, transition: FloatArray, noise: FloatArray, block: int):
+        powers, sums = [np.eye(len(transition))], [np.zeros_like(transition)]
+        for _ in range(block):
+            powers.append(transition @ powers[-1])
+            sums.append(transition @ sums[-1] @ transition.T + noise)
+        self.powers, self.noise_sums = np.stack(powers), np.stack(sums)
+        # sample i (1-based) of a block: P+ as above, its prior F P+[i-1] Fᵀ + Q
+        self.posterior_rows = a.outputs @ self.powers[1:]  # (block, o, n)
+        self.prior_rows = (a.h @ a.f) @ self.powers[:-1]  # (block, q, n)
+        self.posterior_noise = np.stack([_output_variance(a.outputs, n) for n in self.noise_sums[1:]])
+        prior_floor = np.diag(a.h @ a.q @ a.h.T + a.r)
+        self.prior_noise = np.stack([_output_variance(a.h @ a.f, n) + prior_floor for n in self.noise_sums[:-1]])
 
 
 class ContactForceObserver:
@@ -270,6 +332,7 @@ class ContactForceObserver:
             self._p[biases, biases] += self.noise.initial_bias_mps2 ** 2 * np.eye(len(self.sensors))
         self._steady = self._converged(filt.steady)  # else until the biases are learned and P has settled
         self._textbook_left = TEXTBOOK_STEPS
+        self._presence = np.ones(len(self.sensors), dtype=bool)  # the sensors the textbook steps count for
         self.engaged = model.engaged
         self.time_s = model.time_s
 
@@ -292,10 +355,13 @@ class ContactForceObserver:
         times = self.time_s + self.dt * np.arange(1, len(inputs) + 1, dtype=float)
         parts, k = [], 0
         while k < len(inputs):
-            steady_gain = self._steady or (self._textbook_left <= 0 and self._filters[self.engaged].steady is not None)
-            if steady_gain and present[k].all():
-                end = k + int(np.argmin(present[k:].all(axis=1))) if not present[k:].all() else len(inputs)
-                parts.append(self._run_steady(inputs[k:end], regressors[k:end], measured[k:end]))
+            filt = None
+            if (self._steady or self._textbook_left <= 0) and np.array_equal(present[k], self._presence):
+                filt = self._filters[self.engaged].for_presence(present[k])
+            if filt is not None:
+                same = (present[k:] == present[k]).all(axis=1)
+                end = k + int(np.argmin(same)) if not same.all() else len(inputs)
+                parts.append(self._run_steady(filt, inputs[k:end], regressors[k:end], measured[k:end]))
             else:
                 rows, count = self._run_textbook(inputs[k:], regressors[k:], measured[k:])
                 parts.append(rows)
@@ -324,16 +390,16 @@ class ContactForceObserver:
     def _sensor_names(self) -> tuple[str, ...]:
         return tuple(s.name for s in self.sensors)
 
-    def _run_steady(self, inputs: FloatArray, regressors: FloatArray, measured: FloatArray) -> _Rows:
-        """The steady-state gain over a run of samples with every sensor present; P tracked while it recovers."""
-        filt = self._filters[self.engaged].steady
-        assert filt is not None  # only stepped in steady state where there is one
+    def _run_steady(self, filt: _SteadyState, inputs: FloatArray, regressors: FloatArray,
+                    measured: FloatArray) -> _Rows:
+        """``filt``'s constant gain over a run of samples with its sensors present; P carried unless steady."""
         if self._steady:
-            extra_output = extra_innovation = np.zeros(1)
+            output_variance = filt.output_sigma[None, :] ** 2
+            innovation_variance = np.diag(filt.innovation_variance)[None, :]
         else:
-            extra_output, extra_innovation, deviation = filt.recovery(self._p - filt.posterior, len(inputs))
-            self._p = filt.posterior + deviation
+            output_variance, innovation_variance, self._p = filt.carry(self._p, len(inputs))
             self._steady = self._converged(filt)
+        measured = np.where(filt.present, measured, 0.0)  # a missing sensor has no gain: any number will do
         w = np.hstack([np.vstack([self._u, inputs]), np.vstack([np.zeros(measured.shape[1]), measured])])
         y, self._x = filt.propagator.run(self._x, w)
         dy, self._v = run_sensitivity(filt.sensitivity, self._v, np.concatenate([self._regressor[None], regressors]))
@@ -344,10 +410,9 @@ class ContactForceObserver:
         to_beta = dy[:, o:o + q]
         beta = self._unbalance.update(to_beta, filt.innovation_weight, first_innovation)
         innovation = first_innovation - times_beta(to_beta, beta.prior_mean)
-        variance = (np.diag(filt.innovation_variance)[None, :] + added_variance(to_beta, beta.prior_covariance)
-                    + extra_innovation)
-        sigma = np.sqrt(np.maximum(filt.output_sigma[None, :] ** 2 + added_variance(dy[:, :o], beta.covariance)
-                                   + extra_output, 0.0))
+        variance = innovation_variance + added_variance(to_beta, beta.prior_covariance)
+        innovation[:, ~filt.present] = variance[:, ~filt.present] = np.nan
+        sigma = np.sqrt(np.maximum(output_variance + added_variance(dy[:, :o], beta.covariance), 0.0))
         biases = y[:, o + q:] + times_beta(dy[:, o + q:], beta.mean)
         return (y[:, :o] + times_beta(dy[:, :o], beta.mean), sigma, innovation, innovation ** 2 / variance,
                 np.sqrt(variance), biases, *_beta_columns(beta))
@@ -392,6 +457,7 @@ class ContactForceObserver:
         same = (np.isfinite(measured) == present).all(axis=1)
         count = int(np.argmin(same)) if not same.all() else len(same)
         everyone = bool(present.all())
+        left = self._textbook_left if np.array_equal(present, self._presence) else TEXTBOOK_STEPS
         h, j, r = a.h[present], a.j[present], a.r[np.ix_(present, present)]
         drive = np.vstack([self._u, inputs[:count - 1]]) @ a.g0.T + inputs[:count] @ a.g1.T
         # the prior's sensitivity to the unbalance error: beta enters as rotor forces R beta
@@ -405,7 +471,7 @@ class ContactForceObserver:
         out = _TextbookRun(present, np.empty((count, len(x))), np.empty((count, len(x), 2)),
                            np.empty((count, len(self.output_names))), np.empty((count, q)),
                            np.empty((count, q, 2)), np.empty((count, q, q)))
-        converged, left = False, self._textbook_left
+        converged = False
         for i in range(count):
             x, p, v = a.f @ x + drive[i], a.f @ p @ a.f.T + a.q, a.f @ v + v_drive[i]
             s = h @ p @ h.T + r
@@ -418,16 +484,16 @@ class ContactForceObserver:
                 p = p - gain @ s @ gain.T
                 p = 0.5 * (p + p.T)
             out.states[i], out.sensitivities[i], out.output_variance[i] = x, v, _output_variance(a.outputs, p)
-            left = left - 1 if everyone else TEXTBOOK_STEPS
-            if everyone and steady is not None:
-                converged = steady.holds(p)
-                if converged or left <= 0:
-                    out = out.first(i + 1)
-                    break
+            left -= 1
+            converged = everyone and steady is not None and steady.holds(p)
+            # past its textbook steps a set of sensors present takes its constant gain, if it has one
+            if converged or (left == 0 and filt.for_presence(present) is not None):
+                out = out.first(i + 1)
+                break
         self._x, self._p, self._v = x, steady.posterior.copy() if converged and steady is not None else p, v
         count = len(out.states)
         self._u, self._regressor = inputs[count - 1], regressors[count - 1]
-        self._steady, self._textbook_left = converged, left
+        self._steady, self._textbook_left, self._presence = converged, left, present
         return out
 
 

@@ -101,10 +101,10 @@ class SyntheticLanding:
 def synthetic_landing(
     config: ModelConfig, offsets: Sequence[str], seed: int, *, dlpf_cfg: int = 3,
     sensors: Sequence[ObservedSensor] = LAB_SENSORS, outage_s: tuple[float, float] | None = None,
-    pulse: ForcePulse | None = None,
+    pulse: ForcePulse | None = None, silent: Sequence[str] | None = None,
 ) -> SyntheticLanding:
-    """The offset robot's landing as its sensors read it; every sensor silent (NaN) over ``outage_s``;
-    ``pulse`` a force on the line the model knows nothing of."""
+    """The offset robot's landing as its sensors read it; the ``silent`` sensors (by name; None:
+    every one) silent (NaN) over ``outage_s``; ``pulse`` a force on the line the model knows nothing of."""
     profile = landing_profile(config)
     truth = VibrationModel(apply_offsets(config, list(offsets)) if offsets else config, start_time_s=-PRE_ROLL_S)
     u_before, x_before = truth.input_row, truth.state
@@ -126,7 +126,8 @@ def synthetic_landing(
     measured = np.column_stack(columns)
     time_s = everything.time_s[recorded]
     if outage_s is not None:
-        measured[(time_s >= outage_s[0]) & (time_s < outage_s[1])] = np.nan
+        out = np.array([silent is None or s.name in silent for s in sensors])
+        measured[np.ix_((time_s >= outage_s[0]) & (time_s < outage_s[1]), out)] = np.nan
     return SyntheticLanding(time_s, measured, forces[recorded], profile.ramp_window_s)
 
 
