@@ -129,6 +129,18 @@ def test_estimates_do_not_depend_on_how_the_samples_are_batched(lab):
     assert list(observer.missing) == [283, 63, 4]
 
 
+def test_the_block_size_changes_the_cost_not_the_estimates(lab):
+    """The live node steps in blocks of half its tick (``block_for_batches``), replay in 32s."""
+    _, samples, measured = _noise_free_run(lab, steps=1200)
+    measured = measured + np.random.default_rng(4).normal(0.0, 0.03, measured.shape)
+    measured[300:500, 2] = np.nan
+    assert kalman.block_for_batches(40) == 20 and kalman.block_for_batches(5) == 8
+    estimates = [ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3, block=block)
+                 .update(samples, measured) for block in (32, 20)]
+    np.testing.assert_allclose(estimates[1].outputs, estimates[0].outputs, atol=1e-4)
+    np.testing.assert_allclose(estimates[1].output_sigma, estimates[0].output_sigma, rtol=1e-7)
+
+
 def test_after_an_outage_the_steady_gain_recovers_as_the_textbook_filter_does(lab, monkeypatch):
     """Past TEXTBOOK_STEPS the steady gain takes over while P recovers (seconds after a gap of
     20 ms): its estimates stay within 0.005 N (m/s²) of the textbook filter's (1σ 0.13 N), and its

@@ -48,7 +48,7 @@ from hvtir_vibration.nodes.runtime import (
     DiagnosticsPublisher, EncodedStream, PolledGroup, command_speeds, contact_subscription, declare, now_ns,
     polled_commands, polled_subscription, spin, take_commands,
 )
-from hvtir_vibration.observe.kalman import ContactForceObserver
+from hvtir_vibration.observe.kalman import ContactForceObserver, block_for_batches
 from hvtir_vibration.observe.nis import NisWindow, nis_verdict
 from hvtir_vibration.observe.system import ObservedSensor
 from hvtir_vibration.observe.unbalance import UNBALANCE_ERROR
@@ -70,7 +70,8 @@ class ObserverNode(Node):
         # state and the DLPF itself): stepping its state was half of a steady tick
         model = VibrationModel(load_config(settings.config_path), inputs_only=True)
         observer = ContactForceObserver(model, [ObservedSensor(i.sensor, i.point) for i in settings.inputs],
-                                        settings.noise, dlpf_cfg=settings.dlpf_cfg)
+                                        settings.noise, dlpf_cfg=settings.dlpf_cfg,
+                                        block=block_for_batches(round(settings.tick_period_s / model.dt)))
         stepper = ModelStepper(model, command_timeout_s=settings.command_timeout_s,
                                max_catch_up_s=settings.max_catch_up_s)
         self.core = ObserverStepper(stepper, observer, settings.inputs, lag_s=settings.lag_s,
