@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from hvtir_vibration.arrays import FloatArray, IntArray
+from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.compare.errors import CompareError
 from hvtir_vibration.compare.metrics import PairMetrics, pair_metrics
 from hvtir_vibration.compare.series import checked_stamps, checked_values
@@ -45,11 +45,18 @@ class _Ring:
         self._start = 0
         self._size = 0
 
-    def _order(self) -> IntArray:
-        return (self._start + np.arange(self._size)) % self._data.shape[1]
+    def _runs(self) -> tuple[FloatArray, FloatArray]:
+        """The samples (3, ·) in order as the ring's two contiguous runs, without a copy."""
+        capacity = self._data.shape[1]
+        end = self._start + self._size
+        return self._data[:, self._start:min(end, capacity)], self._data[:, :max(0, end - capacity)]
 
     def drop_before(self, t_min_s: float) -> None:
-        dropped = int(np.searchsorted(self._data[0, self._order()], t_min_s, side="left"))
+        # searched in place: gathering the ring in order first cost a push 12 001-sample copies
+        first, second = self._runs()
+        dropped = int(np.searchsorted(first[0], t_min_s, side="left"))
+        if dropped == first.shape[1]:
+            dropped += int(np.searchsorted(second[0], t_min_s, side="left"))
         self._start = (self._start + dropped) % self._data.shape[1]
         self._size -= dropped
 
@@ -66,7 +73,7 @@ class _Ring:
         return too_many + overwritten
 
     def samples(self) -> _Samples:
-        t, p, m = self._data[:, self._order()]
+        t, p, m = np.concatenate(self._runs(), axis=1)
         return t, p, m
 
 
