@@ -40,8 +40,12 @@ class HandedSamples:
         self._count = 0
 
     def put(self, stamps_ns: IntArray, values: FloatArray) -> None:
+        # numpy's work outside the lock: a thread that blocks on a held lock gives up the
+        # interpreter and waits for it again behind the busy threads (py-spy: 4 % of bringup's
+        # executor thread on take_all's lock, with the copies and concatenations inside it)
+        stamps, values = np.array(stamps_ns, dtype=np.int64), np.array(values, dtype=float)
         with self._lock:
-            self._put(np.array(stamps_ns, dtype=np.int64), np.array(values, dtype=float))
+            self._put(stamps, values)
 
     def _put(self, stamps_ns: IntArray, values: FloatArray) -> None:
         self._stamps.append(stamps_ns)
@@ -66,8 +70,6 @@ class HandedSamples:
         with self._lock:
             if not self._stamps:
                 return None
-            stamps, values = np.concatenate(self._stamps), np.concatenate(self._values)
-            self._stamps.clear()
-            self._values.clear()
-            self._count = 0
-        return stamps, values
+            stamps, values = self._stamps, self._values
+            self._stamps, self._values, self._count = deque(), deque(), 0
+        return np.concatenate(stamps), np.concatenate(values)
