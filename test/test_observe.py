@@ -166,9 +166,7 @@ def test_with_a_sensor_out_the_gain_of_those_left_follows_the_textbook_filter(la
     its estimates stay within 0.005 N (m/s²) of the textbook filter's, 0.03 N (a tenth of the 1σ)
     in its first 50 ms while P still moves to the fewer sensors' level, and its 1σ is never below
     the textbook one (the optimal gain's covariance is the smallest); the missing sensor has no
-    innovation.  (When it is back the two start it from other covariances of its own states, the
-    constant gain having predicted them only: on bench_observer's mismatched landing their
-    estimates parted by up to 0.08 N, 0.4σ, for 0.1 s.)"""
+    innovation; and when it is back, the two meet again within as much."""
     _, samples, measured = _noise_free_run(lab, steps=1500)
     measured = measured + np.random.default_rng(5).normal(0.0, 0.01, measured.shape)
     measured[300:1100, 1] = np.nan
@@ -180,7 +178,7 @@ def test_with_a_sensor_out_the_gain_of_those_left_follows_the_textbook_filter(la
     assert not np.array_equal(fast.outputs[during], slow.outputs[during])  # another gain ...
     settling = slice(during.start, during.start + 50)
     np.testing.assert_allclose(fast.outputs[settling], slow.outputs[settling], atol=3e-2)  # ... to the same
-    for part in (slice(0, settling.start), slice(settling.stop, 1100)):  # estimates
+    for part in (slice(0, settling.start), slice(settling.stop, None)):  # estimates
         np.testing.assert_allclose(fast.outputs[part], slow.outputs[part], atol=5e-3)
     # (within 1e-4: the unbalance stage weighs the innovations by the gain's steady S^-1, not each sample's)
     assert np.all(fast.output_sigma[:1100] >= slow.output_sigma[:1100] * (1.0 - 1e-4))
@@ -194,7 +192,7 @@ def test_with_a_sensor_out_the_gain_of_those_left_follows_the_textbook_filter(la
 def test_the_carried_covariance_is_the_constant_gains_joseph_recursion(lab, out):
     """P carried in blocks is the per-sample Joseph form of the filter's constant gain, here after an
     outage: with every sensor present the steady-state gain; with one out the steady-state gain of
-    those left, and none on the missing sensor's own states."""
+    those left, and none on the missing sensor's bias."""
     observer = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
     contact = observer._filters[observer.engaged]
     a = contact.system
@@ -204,10 +202,10 @@ def test_the_carried_covariance_is_the_constant_gains_joseph_recursion(lab, out)
     filt = contact.for_presence(present)
     gain, h, r = filt.gain, a.h[present], a.r[np.ix_(present, present)]
     if out is not None:
-        own = a.layout.sensor_states(out)
-        assert not filt.gain[:, out].any() and not filt.gain[own].any()
-        # the gain is the steady state of the states the sensors left see: P- = F (P- - K H P-) F^T + Q there
-        seen = np.setdiff1d(np.arange(a.layout.size), own)
+        bias = a.layout.biases.start + out
+        assert not filt.gain[:, out].any() and not filt.gain[bias].any()
+        # the gain is the steady state of every state but that bias: P- = F (P- - K H P-) F^T + Q there
+        seen = np.setdiff1d(np.arange(a.layout.size), [bias])
         f, q, k, hs = a.f[np.ix_(seen, seen)], a.q[np.ix_(seen, seen)], gain[np.ix_(seen, present)], h[:, seen]
         prior = _steady_prior(f, hs, q, r)
         np.testing.assert_allclose(k, prior @ hs.T @ np.linalg.inv(hs @ prior @ hs.T + r), rtol=1e-6,

@@ -29,13 +29,15 @@ matrices take over.  Three ways of stepping:
   with P carried exactly for that gain, P+[k] = A P+[k-1] Aᵀ + W (A the filter's posterior
   transition, W its Joseph-form noise), in blocks, so the 1σ and the NIS stay honest.  Every
   sensor present, it is the steady-state gain while P recovers, until P is within
-  ``CONVERGED`` of P_ss.  With sensors out it is the steady-state gain of those left (the
-  time update alone with none left), and P never settles: a missing bias walks.  The
+  ``CONVERGED`` of P_ss.  With sensors out it is the steady-state gain of those left, but
+  on the missing biases (the time update alone with none left), and P never settles: a
+  missing bias walks.  The
   textbook filter would take the optimal gain instead; stepping it sample by sample over
   the slow tail after an 11 ms gap kept a loaded node from ever catching up, and with a
   sensor out it kept the field config's observer 2.5 times slower than real time
-  (``bench_observer.py``'s "with a sensor out": 10-15 µs a sample on the lab config, 0.14 ms on
-  the field one, against 0.16 and 2.8 ms for the textbook filter throughout).  Each set of
+  (``bench_observer.py``'s "with a sensor out": 11-16 µs a sample on the lab config, 0.16-0.21
+  ms on the field one, against 0.19-0.28 and 2.9-4.4 ms for the textbook filter throughout, in
+  the same runs).  Each set of
   sensors present solves its own Riccati equation when its gain is first needed (0.1 s on
   the lab config, about 2 s on the field one).
 
@@ -145,7 +147,7 @@ class _Filters(dict[frozenset[str], "_ContactFilter"]):
 
 class _ContactFilter:
     """One contact state's filter: its system and, per set of sensors present, its constant-gain
-    filter (:class:`_SteadyState`), made on first use.
+    filter (:class:`_ConstantGain`), made on first use.
 
     A state with no steady state (both grippers open: the robot flies free, and its height
     is not observable from accelerometers) is stepped time-varying throughout, an outage of
@@ -155,39 +157,41 @@ class _ContactFilter:
     def __init__(self, system: AugmentedSystem, block: int):
         self.system = system
         self._block = block
-        self._by_presence: dict[bytes, _SteadyState | None] = {}
+        self._by_presence: dict[bytes, _ConstantGain | None] = {}
         self.steady = self.for_presence(np.ones(len(system.h), dtype=bool))
 
-    def for_presence(self, present: BoolArray) -> _SteadyState | None:
+    def for_presence(self, present: BoolArray) -> _ConstantGain | None:
         """The constant-gain filter with the sensors ``present`` (a Riccati solution: 0.1 s on the
         lab config, 1-2 s on the field one), or None where there is no steady state."""
         key = np.asarray(present, dtype=bool).tobytes()
         if key not in self._by_presence:
             try:
-                self._by_presence[key] = _SteadyState(self.system, self._block, np.asarray(present, dtype=bool))
+                self._by_presence[key] = _ConstantGain(self.system, self._block, np.asarray(present, dtype=bool))
             except (np.linalg.LinAlgError, ValueError):
                 self._by_presence[key] = None
         return self._by_presence[key]
 
 
-class _SteadyState:
+class _ConstantGain:
     """The filter with a constant gain, as an LTI system of the inputs and measurements, and P
     carried exactly for that gain in blocks.
 
     Every sensor present: the steady-state (Riccati) gain, and P_ss its fixed point.  With
-    sensors out, the steady-state gain of those left, found on the states they see (a missing
-    sensor's noise, DLPF and bias states drive nothing else, and its bias, which no sensor
-    sees, would leave the Riccati equation without a solution), and no gain on the missing
-    sensors' own states: they take the time update only, and as a missing bias walks, P has
-    no fixed point.  With every sensor out the gain is none: the time update, in blocks.
+    sensors out, the steady-state gain of those left on every state but the missing sensors'
+    biases: a bias no sensor sees walks without bound, which leaves the Riccati equation
+    without a solution, and drives nothing else.  They take the time update only (no gain:
+    with nothing to couple them to what is seen, their cross-covariance decays, so none is
+    what the optimal gain tends to), and as they walk P has no fixed point.  A missing
+    sensor's noise and DLPF states, unseen but stable, keep their optimal gain: what the
+    sensor will read when it is back stays estimated from the others.  With every sensor
+    out the gain is none: the time update, in blocks.
     """
 
     def __init__(self, a: AugmentedSystem, block: int, present: BoolArray):
         size, q = a.layout.size, len(a.h)
         self.present = present
         self.complete = bool(present.all())
-        unseen = [k for i in np.flatnonzero(~present) for k in a.layout.sensor_states(int(i))]
-        seen = np.setdiff1d(np.arange(size), unseen)
+        seen = np.setdiff1d(np.arange(size), a.layout.biases.start + np.flatnonzero(~present))
         gain = np.zeros((size, q))
         s = np.zeros((q, q))
         self.residual_to_innovation = np.zeros((q, q))
@@ -200,7 +204,7 @@ class _SteadyState:
             gain[kept] = np.linalg.solve(s[rows], h @ prior).T  # P H^T S^-1
             self.residual_to_innovation[rows] = s[rows] @ np.linalg.inv(r)
             self.innovation_weight[rows] = np.linalg.inv(s[rows])
-            if self.complete:
+            if self.complete:  # P_ss, and below the 1σ it gives: only a complete set of sensors has them
                 self.posterior = prior - gain @ s @ gain.T
         self.innovation_variance = s
         # X+[k] = (I - L H)(F X+[k-1] + G0 u[k-1] + G1 u[k]) + L (m[k] - J u[k]), inputs w = [u, m]
@@ -390,7 +394,7 @@ class ContactForceObserver:
         return ObserverSamples(times, self.output_names, outputs, sigma, self._sensor_names, innovation, nis,
                                innovation_sigma, bias, beta, beta_sigma)
 
-    def _converged(self, steady: _SteadyState | None) -> bool:
+    def _converged(self, steady: _ConstantGain | None) -> bool:
         """Whether P is within CONVERGED of ``steady``'s; if so it is set to it, and the filter is the LTI one."""
         if steady is None or not steady.holds(self._p):
             return False
@@ -401,7 +405,7 @@ class ContactForceObserver:
     def _sensor_names(self) -> tuple[str, ...]:
         return tuple(s.name for s in self.sensors)
 
-    def _run_steady(self, filt: _SteadyState, inputs: FloatArray, regressors: FloatArray,
+    def _run_steady(self, filt: _ConstantGain, inputs: FloatArray, regressors: FloatArray,
                     measured: FloatArray) -> _Rows:
         """``filt``'s constant gain over a run of samples with its sensors present; P carried unless steady."""
         if self._steady:

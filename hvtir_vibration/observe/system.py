@@ -135,12 +135,6 @@ class Layout:
     biases: slice[int, int, None]
     size: int
 
-    def sensor_states(self, sensor: int) -> list[int]:
-        """The states of X only sensor number ``sensor`` sees: its noise, DLPF and bias."""
-        filters = [] if self.filters.start == self.filters.stop else [self.filters.start + 2 * sensor + k
-                                                                      for k in range(2)]
-        return [self.noise.start + sensor, *filters, self.biases.start + sensor]
-
 
 @dataclass(frozen=True)
 class AugmentedSystem:
