@@ -29,3 +29,19 @@ def spin_until(executor, condition, timeout_s: float = 10.0) -> bool:
         if condition():
             return True
     return False
+
+
+def spin_nodes_until(context, nodes, condition, timeout_s: float = 10.0) -> bool:
+    """Spin ``nodes`` on one executor until ``condition()`` holds (True) or ``timeout_s`` passed;
+    the executor is shut down and the nodes destroyed either way."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    executor = SingleThreadedExecutor(context=context)
+    for node in nodes:
+        executor.add_node(node)
+    try:
+        return spin_until(executor, condition, timeout_s)
+    finally:
+        executor.shutdown()
+        for node in nodes:
+            node.destroy_node()

@@ -30,7 +30,7 @@ from hvtir_vibration.errors import ConfigError  # noqa: E402
 from hvtir_vibration.nodes.model_node import ModelNode  # noqa: E402
 from hvtir_vibration.nodes.ros_types import rclpy_types  # noqa: E402
 from hvtir_vibration.nodes.runtime import COMMAND_QOS, CONTACT_QOS, DIAGNOSTICS_QOS, SENSOR_QOS  # noqa: E402
-from rclpy_harness import spin_until  # noqa: E402
+from rclpy_harness import spin_nodes_until, spin_until  # noqa: E402
 
 
 def test_every_grid_sample_is_published_once_with_its_stamp(context):
@@ -38,15 +38,7 @@ def test_every_grid_sample_is_published_once_with_its_stamp(context):
     probe = Node("probe", context=context)
     received = []
     probe.create_subscription(Imu, topics.predicted_imu("gripper_e"), received.append, SENSOR_QOS)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    executor.add_node(probe)
-    try:
-        assert spin_until(executor, lambda: len(received) >= 300)
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        probe.destroy_node()
+    assert spin_nodes_until(context, [node, probe], lambda: len(received) >= 300)
     stamps = np.array([conversions.stamp_to_ns(m.header.stamp) for m in received])
     assert np.all(stamps % 1_000_000 == 0)
     # grid samples once each, in order, 20 per 50 Hz tick. Whether any is lost is for the probe's
@@ -109,16 +101,8 @@ def _subscription_statuses(context, publish) -> list:
     arrays: list = []
     probe.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, arrays.append, DIAGNOSTICS_QOS)
     publish(probe)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    executor.add_node(probe)
-    try:
-        # discovery takes a moment: the last of several reports counts
-        assert spin_until(executor, lambda: len(arrays) >= 8)
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        probe.destroy_node()
+    # discovery takes a moment: the last of several reports counts
+    assert spin_nodes_until(context, [node, probe], lambda: len(arrays) >= 8)
     return [s for s in arrays[-1].status if s.name == "model_node: subscriptions"]
 
 
