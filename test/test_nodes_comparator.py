@@ -91,8 +91,11 @@ def test_streams_are_paired_and_each_landing_is_summarised(context):
     sliding = labelled(next(m for m in metrics if labelled(m)["sliding.n"] >= 100))
     assert sliding["sliding.pearson_r"] > 0.99 and sliding["sliding.rmse"] < 0.01
     landing = labelled(landings[0])
-    # the deceleration: from the last command at hover (0.3 s) to the first with the rotors stopped (0.7 s)
-    assert landing["landing.t1_s"] - landing["landing.t0_s"] == pytest.approx(0.4, abs=2e-3)
+    # the deceleration: from the last command at hover (0.3 s) to the first with the rotors stopped (0.7 s);
+    # the summary spans the samples in it, and best effort may lose some on a loaded machine (once
+    # under colcon test: 0.328 s)
+    assert node.landing_duration_s == pytest.approx(0.4, abs=1e-9)
+    assert 0.3 < landing["landing.t1_s"] - landing["landing.t0_s"] <= 0.4 + 2e-3
     assert landing["landing.pearson_r"] > 0.99 and math.isnan(landing["sliding.n"])
     pair = node.pairs[0].pair.counters
     assert pair.paired + pair.calibrating >= 0.99 * pair.measured and pair.timed_out == 0

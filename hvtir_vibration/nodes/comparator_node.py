@@ -105,6 +105,8 @@ class ComparatorNode(Node):
         self._pending_landing: LandingSpan | None = None  # waiting for every stream to pass its end
         self._summaries_due: list[tuple[_PairIo, LandingSpan]] = []
         self.landings = 0
+        #: the last landing's deceleration as the commands gave it (s): its summary spans the samples in it
+        self.landing_duration_s = math.nan
         self.rejected_commands = 0
         self._commands = polled_commands(self, polled)
         self._diagnostics = DiagnosticsPublisher(self)
@@ -160,6 +162,7 @@ class ComparatorNode(Node):
             overdue = now - pending.window_ns[1] > self.settings.input_timeout_s * NS_PER_S
             if overdue or all(io.pair.covers(pending.window_ns[1]) for io in self.pairs):
                 self.landings += 1
+                self.landing_duration_s = (pending.window_ns[1] - pending.window_ns[0]) / NS_PER_S
                 self._summaries_due = [(io, pending) for io in self.pairs]
                 self._pending_landing = None
         if self._summaries_due:  # one pair per drain too: a lag search over a landing takes milliseconds
@@ -210,7 +213,7 @@ class ComparatorNode(Node):
                                   (("prediction", io.predicted), ("measurement", io.measured))),
             "dropped in process (queue full)": io.predicted.dropped + io.measured.dropped,
             "still bias (m/s^2)": io.pair.bias_mps2, "still interval samples": io.pair.still_samples,
-            "landings": self.landings,
+            "landings": self.landings, "last landing (s)": self.landing_duration_s,
             "max drain cost (s)": self._drain_cost_max_s,
             **io.predicted.delay.report("prediction stamp-to-take"),
             **io.measured.delay.report("measurement stamp-to-take"),
