@@ -38,8 +38,9 @@ matrices take over.  Three ways of stepping:
   (``bench_observer.py``'s "with a sensor out": 11-16 µs a sample on the lab config, 0.16-0.21
   ms on the field one, against 0.19-0.28 and 2.9-4.4 ms for the textbook filter throughout, in
   the same runs).  Each set of
-  sensors present solves its own Riccati equation when its gain is first needed (0.1 s on
-  the lab config, about 2 s on the field one).
+  sensors present solves its own Riccati equation when its gain is first needed
+  (``observe.riccati``: 0.01 s on the lab config, 0.5 s on the field one, letting the other
+  threads run).
 
 The rotors' unbalance error (a, b) is a second stage on that filter (``observe.unbalance``):
 the filter above does not see it, its sensitivity to it is stepped beside it (in blocks in
@@ -53,7 +54,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.linalg import solve_discrete_are
 
 from hvtir_vibration.arrays import BoolArray, FloatArray
 from hvtir_vibration.errors import HvtirError
@@ -61,6 +61,7 @@ from hvtir_vibration.model import ModelSamples, VibrationModel
 from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem
 from hvtir_vibration.model.inputs import unbalance_regressor
 from hvtir_vibration.model.statespace import ROTOR_INPUTS
+from hvtir_vibration.observe.riccati import steady_prior
 from hvtir_vibration.observe.system import AugmentedSystem, ObservedSensor, ObserverNoise, augmented_system
 from hvtir_vibration.observe.unbalance import (
     UNBALANCE_ERROR, UnbalanceBelief, UnbalanceRegression, added_variance, hover_sensitivity, run_sensitivity,
@@ -161,8 +162,8 @@ class _ContactFilter:
         self.steady = self.for_presence(np.ones(len(system.h), dtype=bool))
 
     def for_presence(self, present: BoolArray) -> _ConstantGain | None:
-        """The constant-gain filter with the sensors ``present`` (a Riccati solution: 0.1 s on the
-        lab config, 1-2 s on the field one), or None where there is no steady state."""
+        """The constant-gain filter with the sensors ``present`` (a Riccati solution, ``observe.riccati``),
+        or None where there is no steady state."""
         key = np.asarray(present, dtype=bool).tobytes()
         if key not in self._by_presence:
             try:
@@ -199,7 +200,7 @@ class _ConstantGain:
         rows, kept = np.ix_(present, present), np.ix_(seen, present)
         if present.any():
             h, r = a.h[np.ix_(present, seen)], a.r[rows]
-            prior = solve_discrete_are(a.f[np.ix_(seen, seen)].T, h.T, a.q[np.ix_(seen, seen)], r)
+            prior = steady_prior(a.f[np.ix_(seen, seen)], h, a.q[np.ix_(seen, seen)], r)
             s[rows] = h @ prior @ h.T + r
             gain[kept] = np.linalg.solve(s[rows], h @ prior).T  # P H^T S^-1
             self.residual_to_innovation[rows] = s[rows] @ np.linalg.inv(r)
@@ -299,8 +300,8 @@ class ContactForceObserver:
         self.dt = model.dt
         self._rotors = model.config.rotors
         self._unbalance = UnbalanceRegression(noise.unbalance_error, noise.unbalance_memory_s, model.dt)
-        # each contact state's filter is made when first needed: a Riccati solution takes 0.1 s
-        # on the lab config and 1 s on the field one, and most runs stay in one state
+        # each contact state's filter is made when first needed: a Riccati solution takes 0.01 s
+        # on the lab config and 0.5 s on the field one, and most runs stay in one state
         self._filters = _Filters(lambda state: _ContactFilter(
             augmented_system(model, state, self.sensors, noise, dlpf_cfg), block))
         #: P to start from where a state has no steady state of its own: the all-engaged one's

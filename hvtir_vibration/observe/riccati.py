@@ -1,0 +1,81 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The Kalman filter's steady-state prior covariance, by doubling, refined by one Newton step.
+
+P = F P Fᵀ − F P Hᵀ (H P Hᵀ + R)⁻¹ H P Fᵀ + Q, the discrete algebraic Riccati equation of
+x[k+1] = F x[k] + w, m[k] = H x[k] + v.  The structure-preserving doubling algorithm (Chu,
+Fan, Lin and Wang 2004) takes the Riccati recursion 2^k steps at a time,
+
+    W = I + G Hk,  A' = A W⁻¹ A,  G' = G + A W⁻¹ G Aᵀ,  Hk' = Hk + Aᵀ Hk W⁻¹ A,
+
+from A = Fᵀ, G = Hᵀ R⁻¹ H and Hk = Q: Hk tends to P quadratically (the error as the closed
+loop's spectral radius to the power 2^k), so the slowest mode, a bias walk of time constant
+seconds at 1 kHz, takes some 20 iterations.  One Newton step (Hewer's) then solves
+P = Ac P Acᵀ + K R Kᵀ + Q for the closed loop Ac = F − K H of P's gain K, a Stein equation,
+by Smith's doubling (X += B X Bᵀ, B = B²): it takes the relative residual from 1e-8 to
+1e-10 on the lab config, from 1e-6 to 2e-8 on the field one.
+
+Why not ``scipy.linalg.solve_discrete_are``: its QZ decomposition holds the interpreter for
+the whole solve (2.3 s on the field config), so in a node it stopped every other thread, the
+bus readers among them, whose FIFOs overflow after 170 ms; every step here is a numpy
+product or solve, which lets the other threads run (a busy thread beside a solve went at
+most 9-19 ms without the interpreter, against 0.8-1.1 s beside scipy's).  It is faster
+as well (0.011 against 0.030 s on the lab config, 0.54 against 2.7 s on the field one;
+2026-12-18's VM), and within 2e-10 (lab) and 5e-7 (field) of scipy's solution.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from hvtir_vibration.arrays import FloatArray
+
+#: Doubling stops once an iteration moves P by less than this share of it (Frobenius norms) ...
+TOLERANCE = 1e-13
+#: ... or gives up after 2^40 steps of the recursion (35 years at 1 kHz): no steady state.
+MAX_ITERATIONS = 40
+
+
+def steady_prior(f: FloatArray, h: FloatArray, q: FloatArray, r: FloatArray) -> FloatArray:
+    """P (n, n) of ``f`` (n, n), ``h`` (p, n), ``q`` (n, n) and ``r`` (p, p), as above.
+
+    Raises ``np.linalg.LinAlgError`` where the recursion does not settle: a mode that is
+    neither observed nor stable (a random walk no measurement sees) has no steady state.
+    """
+    eye = np.eye(f.shape[0])
+    a, g, p = f.T.copy(), h.T @ np.linalg.solve(r, h), q.copy()
+    for _ in range(MAX_ITERATIONS):
+        w = eye + g @ p
+        wa, wg = np.linalg.solve(w, a), np.linalg.solve(w, g)
+        g, moved = g + a @ wg @ a.T, a.T @ p @ wa
+        p, a = p + moved, a @ wa
+        g, p = 0.5 * (g + g.T), 0.5 * (p + p.T)
+        if not np.all(np.isfinite(p)):
+            break
+        if np.linalg.norm(moved) <= TOLERANCE * np.linalg.norm(p):
+            return _newton_step(p, f, h, q, r)
+    raise np.linalg.LinAlgError("the Riccati recursion has no steady state (doubling did not settle)")
+
+
+def _newton_step(p: FloatArray, f: FloatArray, h: FloatArray, q: FloatArray, r: FloatArray) -> FloatArray:
+    """P = Ac P Acᵀ + K R Kᵀ + Q for the closed loop of ``p``'s gain, by Smith's doubling."""
+    gain = f @ np.linalg.solve(h @ p @ h.T + r, h @ p).T  # F P Hᵀ S⁻¹
+    closed = f - gain @ h
+    x = gain @ r @ gain.T + q
+    for _ in range(MAX_ITERATIONS):
+        moved = closed @ x @ closed.T
+        x, closed = x + moved, closed @ closed
+        if np.linalg.norm(moved) <= TOLERANCE * np.linalg.norm(x):
+            break
+    return 0.5 * (x + x.T)
