@@ -119,9 +119,10 @@ def test_publishers_the_node_cannot_hear_are_named_in_its_diagnostics(context):
     assert [(v.key, v.value) for v in status.values] == [("unheard publishers", "2")]
 
 
-def test_compatible_publishers_add_no_status(context):
+def test_with_compatible_publishers_the_status_is_ok(context):
     def compatible(probe):
         probe.create_publisher(JointState, topics.ROTOR_COMMAND, COMMAND_QOS)
         probe.create_publisher(Bool, topics.gripper_contact("e"), CONTACT_QOS)
 
-    assert _subscription_statuses(context, compatible) == []
+    (status,) = _subscription_statuses(context, compatible)
+    assert status.level == status.OK and [(v.key, v.value) for v in status.values] == [("unheard publishers", "0")]

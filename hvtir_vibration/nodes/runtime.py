@@ -180,12 +180,13 @@ class UnheardPublishers:
     """Publishers the node's subscriptions cannot hear (``qos.unheard``), read off the ROS graph.
 
     rclpy would log them from QoS-event handlers, but each handler is a waitable that every
-    executor wake-up walks (bringup's 22 cost about 0.6 ms a wake-up on 2026-12-18's VM),
-    and those of a polled subscription, in its :class:`PolledGroup`, were never waited on at
-    all: a best-effort rotor-command publisher went unheard in silence.  So no entity of the
-    suite has QoS-event handlers; the diagnostics ask the graph instead, once a period,
-    and each unheard publisher is logged once as well.  Subscriptions that request best
-    effort and volatile hear every publisher and are not asked about.
+    executor wake-up walks (five idle nodes with 40 of them cost 2.7 ms of CPU a wake-up,
+    with none 1.5 ms, on 2026-12-18's VM; bringup had 22), and those of a polled
+    subscription, in its :class:`PolledGroup`, were never waited on at all: a best-effort
+    rotor-command publisher went unheard in silence.  So no entity of the suite has
+    QoS-event handlers; the diagnostics ask the graph instead, once a period, and each
+    unheard publisher is logged once as well.  Subscriptions that request best effort and
+    volatile hear every publisher and are not asked about.
     """
 
     def __init__(self, node: Node):
@@ -193,12 +194,16 @@ class UnheardPublishers:
         self._logged: set[str] = set()
 
     def statuses(self) -> list[Status]:
-        """Nothing while every publisher is heard; else one WARN naming each that is not."""
-        unheard = []
+        """One status, WARN naming each publisher not heard, OK while all are (none without such subscriptions).
+
+        OK is published too, so that a monitor sees the warning end.
+        """
+        unheard, asked = [], 0
         for subscription in self._node.subscriptions:
             requested = qos_spec(subscription.qos_profile)
             if not (requested.reliable or requested.transient_local):
                 continue
+            asked += 1
             topic = subscription.topic_name
             for info in self._node.get_publishers_info_by_topic(topic):
                 reason = qos.unheard(requested, qos_spec(info.qos_profile))
@@ -208,11 +213,14 @@ class UnheardPublishers:
             if line not in self._logged:
                 self._logged.add(line)
                 self._node.get_logger().warning(f"a publisher this node cannot hear (QoS): {line}")
-        if not unheard:
+        if not asked:
             return []
-        return [Status(Level.WARN, f"{self._node.get_name()}: subscriptions",
-                       f"{len(unheard)} publishers offer QoS this node cannot hear: " + "; ".join(unheard),
-                       values={"unheard publishers": len(unheard)})]
+        name, values = f"{self._node.get_name()}: subscriptions", {"unheard publishers": len(unheard)}
+        if not unheard:
+            return [Status(Level.OK, name, "every publisher of its reliable and latched topics reaches it",
+                           values=values)]
+        return [Status(Level.WARN, name, f"{len(unheard)} publishers offer QoS this node cannot hear: "
+                       + "; ".join(unheard), values=values)]
 
 
 def now_ns(node: Node) -> int:
