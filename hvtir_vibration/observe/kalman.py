@@ -377,7 +377,7 @@ class ContactForceObserver:
             if filt is not None:
                 same = (present[k:] == present[k]).all(axis=1)
                 end = k + int(np.argmin(same)) if not same.all() else len(inputs)
-                parts.append(self._run_steady(filt, inputs[k:end], regressors[k:end], measured[k:end]))
+                parts.append(self._run_constant_gain(filt, inputs[k:end], regressors[k:end], measured[k:end]))
             else:
                 rows, count = self._run_textbook(inputs[k:], regressors[k:], measured[k:])
                 parts.append(rows)
@@ -406,7 +406,7 @@ class ContactForceObserver:
     def _sensor_names(self) -> tuple[str, ...]:
         return tuple(s.name for s in self.sensors)
 
-    def _run_steady(self, filt: _ConstantGain, inputs: FloatArray, regressors: FloatArray,
+    def _run_constant_gain(self, filt: _ConstantGain, inputs: FloatArray, regressors: FloatArray,
                     measured: FloatArray) -> _Rows:
         """``filt``'s constant gain over a run of samples with its sensors present; P carried unless steady."""
         if self._steady:
