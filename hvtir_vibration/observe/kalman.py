@@ -407,7 +407,7 @@ class ContactForceObserver:
         return tuple(s.name for s in self.sensors)
 
     def _run_constant_gain(self, filt: _ConstantGain, inputs: FloatArray, regressors: FloatArray,
-                    measured: FloatArray) -> _Rows:
+                           measured: FloatArray) -> _Rows:
         """``filt``'s constant gain over a run of samples with its sensors present; P carried unless steady."""
         if self._steady:
             output_variance = filt.output_sigma[None, :] ** 2
