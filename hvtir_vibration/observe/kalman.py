@@ -375,8 +375,7 @@ class ContactForceObserver:
             if (self._steady or self._textbook_left <= 0) and np.array_equal(present[k], self._presence):
                 filt = self._filters[self.engaged].for_presence(present[k])
             if filt is not None:
-                same = (present[k:] == present[k]).all(axis=1)
-                end = k + int(np.argmin(same)) if not same.all() else len(inputs)
+                end = k + _leading_run(present[k:])
                 parts.append(self._run_constant_gain(filt, inputs[k:end], regressors[k:end], measured[k:end]))
             else:
                 rows, count = self._run_textbook(inputs[k:], regressors[k:], measured[k:])
@@ -435,13 +434,12 @@ class ContactForceObserver:
 
     def _run_textbook(self, inputs: FloatArray, regressors: FloatArray, measured: FloatArray) -> tuple[_Rows, int]:
         """The textbook predict/update over the leading samples that have the first one's sensors
-        present, up to where P has converged or (every sensor present) the textbook steps run
-        out: their estimates, and how many samples that was.
+        present, up to where P has converged or the textbook steps run out (where those sensors
+        have a constant gain): their estimates, and how many samples that was.
 
         Only X, P and V are stepped sample by sample (:meth:`_textbook_steps`); the unbalance
         stage and the estimates follow for the whole run at once.  Everything stepped a sample
-        at a time cost 0.59 ms a sample on the lab config, 0.16 ms so: with a sensor out, every
-        sample is a textbook step.
+        at a time cost 0.59 ms a sample on the lab config, 0.16 ms so.
         """
         a = self._filters[self.engaged].system
         run = self._textbook_steps(inputs, regressors, measured)
@@ -470,8 +468,7 @@ class ContactForceObserver:
         filt = self._filters[self.engaged]
         a, steady = filt.system, filt.steady
         present = np.isfinite(measured[0])
-        same = (np.isfinite(measured) == present).all(axis=1)
-        count = int(np.argmin(same)) if not same.all() else len(same)
+        count = _leading_run(np.isfinite(measured))
         everyone = bool(present.all())
         left = self._textbook_left if np.array_equal(present, self._presence) else TEXTBOOK_STEPS
         h, j, r = a.h[present], a.j[present], a.r[np.ix_(present, present)]
@@ -528,6 +525,12 @@ class _TextbookRun:
     def first(self, count: int) -> _TextbookRun:
         return _TextbookRun(self.present, *(getattr(self, f)[:count] for f in (
             "states", "sensitivities", "output_variance", "innovations", "to_beta", "covariances")))
+
+
+def _leading_run(present: BoolArray) -> int:
+    """How many of the leading rows of ``present`` (K, q) have the first row's sensors present."""
+    same = (present == present[0]).all(axis=1)
+    return int(np.argmin(same)) if not same.all() else len(same)
 
 
 def _beta_columns(beta: UnbalanceBelief) -> tuple[FloatArray, FloatArray]:
