@@ -194,7 +194,7 @@ class UnbalanceRegression:
         s0, s1 = sensitivity[..., 0], sensitivity[..., 1]
         w0, w1 = (s @ weight if weight.ndim == 2 else np.einsum("ki,kij->kj", s, weight) for s in (s0, s1))
         products = ((s0, w0), (s1, w0), (s1, w1), (w0, innovation), (w1, innovation))
-        if len(sensitivity) == 1:  # the textbook filter's one sample: a third of the block path's cost
+        if len(sensitivity) == 1:  # a run of one sample (a lone missing one): a third of the block path's cost
             step = np.array([float(x[0] @ y[0]) for x, y in products]) + self._towards_prior
             prior = (lam * self._sums + self._towards_prior)[None]
             sums = (lam * self._sums + step)[None]
