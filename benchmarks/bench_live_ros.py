@@ -339,6 +339,17 @@ def _value(diag: dict[str, dict[str, str]], name: str, key: str) -> str:
     return diag.get(name, {}).get(key, "?")
 
 
+def _fifo_headroom(status: dict) -> str:
+    """How full the polls found the sensor's FIFO, and what the fullest left before an overflow."""
+    try:
+        p99, worst = float(status["FIFO fill at read p99 (%)"]), float(status["FIFO fill at read max (%)"])
+        ever, span_ms = float(status["FIFO fill at read max since start (%)"]), float(status["FIFO span (ms)"])
+    except (KeyError, ValueError):
+        return "FIFO fill not reported"
+    return (f"FIFO fill at read p99 {p99:.0f} %, max {worst:.0f} % (last period), max since start {ever:.0f} %: "
+            f"{(1 - worst / 100) * span_ms:.0f} of its {span_ms:.0f} ms left at the fullest read of the period")
+
+
 def print_report(report: dict, args: argparse.Namespace) -> None:
     flags = "".join(f" {f}" for f, on in (("--over-dds", args.over_dds), ("--no-observer", args.no_observer)) if on)
     mode = "separate processes" if args.separate else f"one process (bringup{flags})"
@@ -360,6 +371,7 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
     d = report["diagnostics"]
     for sensor in topics.MEASURED_SENSORS:
         print(f"imu_node {sensor}: lost samples {_value(d, f'imu_node: {sensor}', 'lost samples')}; "
+              f"{_fifo_headroom(d.get(f'imu_node: {sensor}', {}))}; "
               f"comparator: paired share {_value(d, f'comparator_node: {sensor}', 'paired share')}, "
               f"timed out {_value(d, f'comparator_node: {sensor}', 'timed out')}")
     print(f"model_node: {_value(d, 'model_node: stepping', 'message')}, "

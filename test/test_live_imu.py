@@ -155,6 +155,25 @@ def test_sample_age_counts_from_when_a_held_up_read_hands_its_samples_on(tmp_pat
     assert ages["age max (ms)"] == pytest.approx(9.5) and ages["age p50 (ms)"] == pytest.approx(5.0)
 
 
+def test_status_says_how_full_the_polls_found_the_fifo_and_how_long_it_holds(tmp_path):
+    """How near an overflow the polls come is the headroom a robot's operator needs to see
+    before samples are lost, not after."""
+    rig = Rig(tmp_path)
+    poller = rig.pollers[0]
+    rig.run(50)
+    poller.status(rig.now)  # a report starts a new period
+    rig.run(20)  # polls every 10 ms: 10 or 11 packets of 6 bytes each (the chip's clock is its own)
+    values = poller.status(rig.now).values
+    assert values["FIFO span (ms)"] == pytest.approx(170.0)
+    assert values["FIFO fill at read max (%)"] == pytest.approx(100 * 63 / 1024, abs=100 * 6 / 1024)
+    rig.now += 100_000_000  # the next poll held up 100 ms: 100 or 101 packets
+    poller.poll(lambda: rig.now, rig.to_ros_ns)
+    values = poller.status(rig.now).values
+    assert values["FIFO fill at read max (%)"] == pytest.approx(100 * 603 / 1024, abs=100 * 6 / 1024)
+    assert values["FIFO fill at read max since start (%)"] >= values["FIFO fill at read max (%)"]
+    assert poller.status(rig.now).values["FIFO fill at read (%)"] == "none"  # no read since the last report
+
+
 def test_calibration_from_the_stream_is_applied_and_saved(tmp_path):
     rig = Rig(tmp_path, offsets=("rotors.unbalance_amplitude*=0.0",))  # a robot without vibration
     rig.run(50)

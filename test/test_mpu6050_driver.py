@@ -23,6 +23,7 @@ from hvtir_vibration.mpu6050 import (
     EmulatedBus,
     ManualClock,
     Mpu6050,
+    Mpu6050Config,
     Mpu6050ConfigError,
     Mpu6050Emulator,
     Mpu6050Error,
@@ -235,6 +236,19 @@ def test_a_slow_reader_overflows_the_fifo_which_is_reset_and_its_losses_counted(
     # 350 ms overflowed the chip; 168 ms (1008 bytes) left under 3 packets free.
     assert (diagnostics.fifo_overflows, diagnostics.lost_samples) == (2, lost)
     assert lost == pytest.approx(350 + 168, abs=5)
+
+
+def test_each_read_says_how_full_it_found_the_fifo_and_the_config_how_long_the_fifo_holds():
+    clock, chip, driver = rig()  # accelerometer only: 6-byte packets at 1 kHz
+    assert driver.config.fifo_span_s == pytest.approx(0.170)  # 1024 // 6 packets, 1 ms each
+    assert Mpu6050Config(fifo_gyro=True).fifo_span_s == pytest.approx(0.085)
+    clock.advance(0.0205)
+    batch = driver.read_fifo()
+    assert batch.fifo_bytes == 6 * len(batch) == 6 * 20
+    clock.advance(0.250)  # past the FIFO's span: found full, reset, nothing delivered
+    full = driver.read_fifo()
+    assert (len(full), full.fifo_bytes) == (0, 1024)
+    assert full.lost_samples > 0
 
 
 def test_a_fifo_that_fills_up_while_its_count_and_data_are_in_flight_is_reset_not_read():

@@ -111,32 +111,36 @@ class RateMeter:
             self._count -= self._events.popleft()[1]
 
 
-class DelayMeter:
-    """Delays (s) seen since the last report: p50, p99 and max, for /diagnostics.
+class SpreadMeter:
+    """Values seen since the last report: p50, p99 and max, for /diagnostics.
 
-    A node adds, per batch it publishes or takes, the age of its samples at that moment; the
-    report shows what the node itself saw over the last diagnostics period (and the worst
-    delay since start), so a stall shows up in the next report.
+    A node adds, per batch it publishes or takes, the age of its samples at that moment (s,
+    reported in ms: the default), or per read how full the FIFO was (a fraction, reported in
+    %); the report shows what the node itself saw over the last diagnostics period (and the
+    worst since start), so a stall shows up in the next report.
     """
 
-    def __init__(self) -> None:
-        self._delays: list[FloatArray] = []
-        self.max_ever_s = 0.0
+    def __init__(self, unit: str = "ms", scale: float = 1e3) -> None:
+        self._unit = unit
+        self._scale = float(scale)
+        self._values: list[FloatArray] = []
+        self.max_ever = 0.0  # in the values' own unit (s for delays)
 
-    def add(self, delays_s: FloatArray | float) -> None:
-        delays = np.atleast_1d(np.asarray(delays_s, dtype=float))
-        if delays.size:
-            self._delays.append(delays)
-            self.max_ever_s = max(self.max_ever_s, float(delays.max()))
+    def add(self, values: FloatArray | float) -> None:
+        values = np.atleast_1d(np.asarray(values, dtype=float))
+        if values.size:
+            self._values.append(values)
+            self.max_ever = max(self.max_ever, float(values.max()))
 
     def report(self, label: str) -> dict[str, object]:
-        """``label`` p50/p99/max (ms) since the previous report ("none" if nothing came), then reset."""
-        if not self._delays:
-            return {f"{label} (ms)": "none", f"{label} max since start (ms)": self.max_ever_s * 1e3}
-        delays = np.concatenate(self._delays) * 1e3
-        self._delays = []
-        p50, p99 = np.percentile(delays, [50, 99])
+        """``label`` p50/p99/max since the previous report ("none" if nothing came), then reset."""
+        unit, worst = self._unit, self.max_ever * self._scale
+        if not self._values:
+            return {f"{label} ({unit})": "none", f"{label} max since start ({unit})": worst}
+        values = np.concatenate(self._values) * self._scale
+        self._values = []
+        p50, p99 = np.percentile(values, [50, 99])
         return {
-            f"{label} p50 (ms)": float(p50), f"{label} p99 (ms)": float(p99), f"{label} max (ms)": float(delays.max()),
-            f"{label} max since start (ms)": self.max_ever_s * 1e3,
+            f"{label} p50 ({unit})": float(p50), f"{label} p99 ({unit})": float(p99),
+            f"{label} max ({unit})": float(values.max()), f"{label} max since start ({unit})": worst,
         }

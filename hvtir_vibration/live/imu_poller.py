@@ -33,7 +33,7 @@ import numpy as np
 from hvtir_vibration import topics
 from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.conversions import NS_PER_S, SensorMount, seconds_to_ns
-from hvtir_vibration.live.health import DelayMeter, Level, RateMeter, Status
+from hvtir_vibration.live.health import Level, RateMeter, SpreadMeter, Status
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050 import (
     Calibration,
@@ -44,6 +44,7 @@ from hvtir_vibration.mpu6050 import (
     load_calibration,
     save_calibration,
 )
+from hvtir_vibration.mpu6050.registers import FIFO_SIZE_BYTES
 
 
 @dataclass(frozen=True)
@@ -125,7 +126,11 @@ class SensorPoller:
         self._opened_unread = False  # a driver opened since the last poll: its FIFO holds a backlog
         self.rate = RateMeter()
         #: age of each sample (s of ROS time) when its poll hands it on: what the FIFO adds
-        self.delay = DelayMeter()
+        self.delay = SpreadMeter()
+        #: how full (a fraction of its 1024 bytes) each read found the FIFO: how near an overflow
+        #: the polls come, on a robot whatever holds the bus reader up (the bus, the interpreter)
+        self.fifo_fill = SpreadMeter("%", 100.0)
+        self.fifo_span_s: float | None = None  # how long the open chip's FIFO holds samples
         self.last_stamp_ns: int | None = None
         self.calibration_run: CalibrationRun | None = None
         #: its bookkeeping's: the bus reader updates it after each transfer, the node reads the status
@@ -193,6 +198,9 @@ class SensorPoller:
             return None
         with self.lock:  # the bookkeeping the node's thread reads; the transfers above need no lock
             self.lost_samples += batch.lost_samples
+            if batch.fifo_bytes is not None:
+                self.fifo_fill.add(batch.fifo_bytes / FIFO_SIZE_BYTES)
+                self.fifo_span_s = driver.config.fifo_span_s
             if len(batch) == 0:
                 return None
             accel, gyro = np.asarray(batch.accel_mps2), batch.gyro_rads
@@ -247,6 +255,8 @@ class SensorPoller:
             "errors": self.errors,
             "calibration": self.calibration_note,
             **self.delay.report("sample age at publish"),
+            **self.fifo_fill.report("FIFO fill at read"),
+            "FIFO span (ms)": "none" if self.fifo_span_s is None else self.fifo_span_s * 1e3,
         }
         driver = self.driver
         if driver is not None:

@@ -24,6 +24,7 @@ from hvtir_vibration.mpu6050.ranges import accel_range_bits, gyro_range_bits
 from hvtir_vibration.mpu6050.registers import (
     ACCEL_OUTPUT_RATE_HZ,
     BYTES_PER_AXIS_TRIPLE,
+    FIFO_SIZE_BYTES,
     GYRO_OUTPUT_RATE_UNFILTERED_HZ,
     FifoEnable,
 )
@@ -73,6 +74,11 @@ class Mpu6050Config:
     @property
     def fifo_packet_bytes(self) -> int:
         return BYTES_PER_AXIS_TRIPLE * (2 if self.fifo_gyro else 1)
+
+    @property
+    def fifo_span_s(self) -> float:
+        """How long the FIFO holds samples before it overflows (s): a poll held up longer loses some."""
+        return FIFO_SIZE_BYTES // self.fifo_packet_bytes * self.sample_period_s
 
 
 def _divider_for(sample_rate_hz: float, base_hz: float, dlpf_cfg: int) -> int:

@@ -195,23 +195,23 @@ class Mpu6050:
         packet = config.fifo_packet_bytes
         if self._pending_overflow or count >= FIFO_SIZE_BYTES - _FIFO_MARGIN_PACKETS * packet:
             self._resync_fifo(overflow=True)
-            return self._no_samples()
+            return self._no_samples(count)
         packets = count // packet
         if packets == 0:
             self._watch_for_stall(latch_end_s)
-            return self._no_samples()
+            return self._no_samples(count)
         try:
             data = self._link.read_once(Register.FIFO_R_W, packets * packet)
         except TransferInterrupted:
             self._resync_fifo(overflow=False)
-            return self._no_samples()
+            return self._no_samples(count)
         if self._filled_in_flight(count, latch_start_s):
             self._resync_fifo(overflow=True)
-            return self._no_samples()
+            return self._no_samples(count)
         words = np.frombuffer(data, dtype=">i2").reshape(packets, packet // 2)
         stamps = self._stamps.stamp(packets, latch_start_s, latch_end_s)
         gyro = words[:, 3:6] * self._gyro_scale if config.fifo_gyro else None
-        return self._batch(stamps, words[:, :3] * self._accel_scale, gyro)
+        return self._batch(stamps, words[:, :3] * self._accel_scale, gyro, count)
 
     def close(self) -> None:
         """Release the bus if the driver opened it; later reads raise."""
@@ -347,15 +347,16 @@ class Mpu6050:
         )
         self._pending_lost += increments.get("lost_samples", 0)
 
-    def _no_samples(self) -> FifoBatch:
+    def _no_samples(self, fifo_bytes: int | None = None) -> FifoBatch:
         """A batch of no samples (with the samples lost, if any, since the last batch)."""
-        return self._batch(np.empty(0), np.empty((0, 3)), None)
+        return self._batch(np.empty(0), np.empty((0, 3)), None, fifo_bytes)
 
-    def _batch(self, stamps: FloatArray, accel: FloatArray, gyro: FloatArray | None) -> FifoBatch:
+    def _batch(self, stamps: FloatArray, accel: FloatArray, gyro: FloatArray | None,
+               fifo_bytes: int | None) -> FifoBatch:
         if gyro is None and self._config.fifo_gyro:
             gyro = np.empty((0, 3))
         lost, self._pending_lost = self._pending_lost, 0
-        return FifoBatch(stamp_s=stamps, accel_mps2=accel, gyro_rads=gyro, lost_samples=lost)
+        return FifoBatch(stamp_s=stamps, accel_mps2=accel, gyro_rads=gyro, lost_samples=lost, fifo_bytes=fifo_bytes)
 
     def _parse_sample(self, stamp_s: float, data: bytes) -> ImuSample:
         words = np.frombuffer(data, dtype=">i2")

@@ -47,13 +47,16 @@ class FifoBatch:
 
     ``lost_samples`` counts the samples the chip took since the previous batch that are not
     in this one (FIFO overflow, a FIFO read cut by a bus fault, a chip reset).  ``gyro_rads``
-    is None when the FIFO holds the accelerometer only.
+    is None when the FIFO holds the accelerometer only.  ``fifo_bytes`` is what the FIFO held
+    when the read latched its count (None if the read stopped before it): how near an
+    overflow the poll came.
     """
 
     stamp_s: FloatArray
     accel_mps2: FloatArray
     gyro_rads: FloatArray | None
     lost_samples: int = 0
+    fifo_bytes: int | None = None
 
     def __post_init__(self) -> None:
         read_only(self.stamp_s)

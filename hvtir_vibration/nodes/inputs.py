@@ -24,7 +24,7 @@ from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.cdr import ImuDecoder
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.handed import HandedSamples
-from hvtir_vibration.live.health import DelayMeter, FreshnessMonitor
+from hvtir_vibration.live.health import FreshnessMonitor, SpreadMeter
 from hvtir_vibration.nodes.runtime import take_all
 
 if TYPE_CHECKING:
@@ -43,7 +43,7 @@ class ImuInput:
         self.handed: HandedSamples | None = None
         self.decoder = ImuDecoder()
         self.freshness = FreshnessMonitor(timeout_s)
-        self.delay = DelayMeter()
+        self.delay = SpreadMeter()
         self.rejected = 0
 
     def take_in_process(self, queue: HandedSamples) -> None:

@@ -33,7 +33,7 @@ from hvtir_vibration import conversions, topics
 from hvtir_vibration.cdr import imu_encoder, wrench_encoder
 from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.errors import HvtirError
-from hvtir_vibration.live.health import DelayMeter, Level, RateMeter, Status
+from hvtir_vibration.live.health import Level, RateMeter, SpreadMeter, Status
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart, StepBatch
 from hvtir_vibration.live.specs.model_node import MODEL_NODE, model_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
@@ -94,7 +94,7 @@ class ModelNode(Node):
         self._step_errors = 0
         self._last_step_error = ""
         self._rate = RateMeter()
-        self._delay = DelayMeter()
+        self._delay = SpreadMeter()
         self._commands = polled_commands(self, PolledGroup())
         for gripper in GRIPPERS:
             contact_subscription(self, gripper, functools.partial(self._on_contact, gripper))
