@@ -38,13 +38,13 @@ import os
 import pickle
 import signal
 import socket
+import struct
 import subprocess
 import sys
 import threading
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
@@ -160,21 +160,61 @@ def _gone(exc: BaseException) -> OSError:
     return OSError(errno.EIO, f"simulated robot gone ({type(exc).__name__}: {exc})")
 
 
+class _Messages:
+    """Pickled objects over a stream socket, each behind its length.
+
+    A message that has arrived whole is taken in one read, as a transfer on a robot returns
+    from one ioctl: multiprocessing's ``Connection`` reads a header and then the body, and each
+    read gives up Python's GIL, so a bus reader on a busy interpreter queued for it once more
+    per transfer than it would on silicon.
+    """
+
+    _LENGTH = struct.Struct("<I")
+
+    def __init__(self, sock: socket.socket):
+        self._socket = sock
+        self._buffer = bytearray()
+
+    def send(self, message: object) -> None:
+        data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
+        self._socket.sendall(self._LENGTH.pack(len(data)) + data)
+
+    def recv(self) -> object:
+        """The next message; EOFError once the other end has closed."""
+        while True:
+            if len(self._buffer) >= self._LENGTH.size:
+                (size,) = self._LENGTH.unpack_from(self._buffer)
+                end = self._LENGTH.size + size
+                if len(self._buffer) >= end:
+                    message = pickle.loads(self._buffer[self._LENGTH.size:end])
+                    del self._buffer[:end]
+                    return message
+            chunk = self._socket.recv(1 << 16)
+            if not chunk:
+                raise EOFError("the other end closed the socket")
+            self._buffer += chunk
+
+    def close(self) -> None:
+        self._socket.close()
+
+
 class _Channel:
     """One socket to the child, used by one thread at a time (its bus reader, or a status request)."""
 
-    def __init__(self, connection: Connection[_Request, _Reply]):
-        self._connection = connection
+    def __init__(self, messages: _Messages):
+        self._messages = messages
         self._lock = threading.Lock()
 
     def call(self, request: _Request, kind: type[T]) -> T:
         """The child's answer to ``request``; its ``OSError`` raised here, and EIO if the child is gone."""
         with self._lock:
             try:
-                self._connection.send(request)
-                reply = self._connection.recv()
+                self._messages.send(request)
+                reply = self._messages.recv()
             except (OSError, EOFError) as exc:
                 raise _gone(exc) from None
+        if not isinstance(reply, _Reply):
+            raise OSError(errno.EIO, f"simulated robot sent a {type(reply).__name__}, not a reply")
         if reply.error is not None:
             raise OSError(*reply.error)
         if not isinstance(reply.value, kind):
@@ -185,13 +225,13 @@ class _Channel:
         """Send ``message``, which has no answer (EIO if the child is gone)."""
         with self._lock:
             try:
-                self._connection.send(message)
+                self._messages.send(message)
             except OSError as exc:
                 raise _gone(exc) from None
 
     def close(self) -> None:
         with self._lock:
-            self._connection.close()
+            self._messages.close()
 
 
 class RemoteBus:
@@ -241,7 +281,7 @@ class SimulatedRobot:
         self._channels: dict[int, _Channel] = {}
         for bus, (ours, theirs) in zip(spec.buses, pairs):
             theirs.close()
-            self._channels[bus] = _Channel(Connection(ours.detach()))
+            self._channels[bus] = _Channel(_Messages(ours))
         self._commands: list[RotorCommand] = []
         self._contacts: list[ContactChange] = []
         self._inputs_lock = threading.Lock()
@@ -342,16 +382,19 @@ class _Robot:
         return [bytes(m) for m in messages if m.flags & I2C_M_RD]
 
 
-def _serve(robot: _Robot, bus: EmulatedBus, connection: Connection[_Reply, _Request]) -> None:
+def _serve(robot: _Robot, bus: EmulatedBus, messages: _Messages) -> None:
     """Answer one bus's requests until the node closes its socket."""
     with contextlib.suppress(EOFError, OSError):
         while True:
-            request = connection.recv()
+            request = messages.recv()
             if isinstance(request, _Inputs):  # told, not asked: nothing to answer, nor to fail
                 try:
                     robot.take_inputs(request)
                 except Exception as exc:  # noqa: BLE001 - the robot runs on with the inputs it had
                     print(f"simulated robot: inputs ignored: {type(exc).__name__}: {exc}", file=sys.stderr)
+                continue
+            if not isinstance(request, (_Read, _Write, _Transfer, _StatsRequest)):
+                messages.send(_Reply(error=(errno.EIO, f"simulated robot: no such request {type(request).__name__}")))
                 continue
             try:
                 reply = _Reply(robot.answer(bus, request))
@@ -359,7 +402,7 @@ def _serve(robot: _Robot, bus: EmulatedBus, connection: Connection[_Reply, _Requ
                 reply = _Reply(error=(exc.errno or errno.EIO, exc.strerror or str(exc)))
             except Exception as exc:  # noqa: BLE001 - the node sees it as a bus fault and goes on
                 reply = _Reply(error=(errno.EIO, f"simulated robot: {type(exc).__name__}: {exc}"))
-            connection.send(reply)
+            messages.send(reply)
 
 
 def main(fds: Sequence[str]) -> None:
@@ -369,7 +412,8 @@ def main(fds: Sequence[str]) -> None:
     if not isinstance(spec, RobotSpec):
         raise SystemExit(f"simulated robot: expected a RobotSpec on stdin, got {type(spec).__name__}")
     robot = _Robot(spec)
-    threads = [threading.Thread(target=_serve, args=(robot, robot.buses[bus], Connection(int(fd))), daemon=True)
+    threads = [threading.Thread(target=_serve, args=(robot, robot.buses[bus], _Messages(socket.socket(fileno=int(fd)))),
+                                daemon=True)
                for bus, fd in zip(spec.buses, fds)]
     for thread in threads:
         thread.start()
