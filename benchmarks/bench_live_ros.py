@@ -82,6 +82,14 @@ def cpu_s(pids: list[int]) -> float:
     return total
 
 
+def machine_ticks() -> tuple[int, int, int]:
+    """(busy, steal, total) clock ticks of every CPU since boot, from /proc/stat's first line."""
+    fields = Path("/proc/stat").read_text().split()[1:9]
+    user, nice, system, idle, iowait, irq, softirq, steal = (int(v) for v in fields)
+    busy = user + nice + system + irq + softirq
+    return busy, steal, busy + idle + iowait + steal
+
+
 def children(pid: int) -> list[int]:
     """The processes ``pid`` started (imu_node's simulated robot)."""
     try:
@@ -261,9 +269,12 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     # the simulated robot (imu_node's child) may start after the window does: its CPU then counts from 0
     robot0 = {child: cpu_s([child]) for pid in pids for child in children(pid)}
     cpu0, wall0, probe0 = [cpu_s([pid]) for pid in pids], time.monotonic(), time.process_time()
+    machine0 = machine_ticks()
     while time.monotonic() < wall0 + args.duration:
         executor.spin_once(timeout_sec=0.05)
     wall = time.monotonic() - wall0
+    busy, steal, total = (b - a for a, b in zip(machine0, machine_ticks()))
+    cores = os.cpu_count() or 1
     probe_cpu = (time.process_time() - probe0) / wall
     per_process = [(cpu_s([pid]) - c) / wall for pid, c in zip(pids, cpu0)]
     cpu = sum(per_process)
@@ -277,7 +288,10 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     names = separate_nodes(args) if args.separate else ("bringup",)
     report = {"cpu_cores": cpu, "cpu_per_process": dict(zip(names, per_process)), "robot_cpu_cores": robot_cpu,
               "probe_cpu_cores": probe_cpu, "streams": {t: stream_figures(a) for t, a in published.items()},
-              "diagnostics": diagnostics, "landings": landings}
+              "diagnostics": diagnostics, "landings": landings,
+              # a virtual machine's CPUs run only while its host lets them: stolen time slows everything alike
+              "machine": {"cores": cores, "busy_cores": cores * busy / max(total, 1),
+                          "stolen_cores": cores * steal / max(total, 1)}}
     if recorder is not None:
         report["recording"] = record_check(work / "rec", landings, work)
     return report
@@ -360,6 +374,9 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
           + ", ".join(f"{n} {c:.3f}" for n, c in report["cpu_per_process"].items()) + ")")
     print(f"  besides: the simulated robot, emulated chips and their model in imu_node's child process (silicon on a"
           f" robot): {report['robot_cpu_cores']:.3f} cores")
+    machine = report["machine"]
+    print(f"the machine meanwhile: {machine['busy_cores']:.2f} of its {machine['cores']} cores busy, "
+          f"{machine['stolen_cores']:.2f} taken by the hypervisor (steal: the VM's CPUs stood still that long)")
     if report["streams"]:
         print(f"the streams as a probe in another process takes them (delay: publish - stamp, the publish time "
               f"DDS's source timestamp; the probe's CPU {report['probe_cpu_cores']:.3f} cores):")
