@@ -91,11 +91,28 @@ def machine_ticks() -> tuple[int, int, int]:
 
 
 def children(pid: int) -> list[int]:
-    """The processes ``pid`` started (imu_node's simulated robot)."""
+    """The processes ``pid`` started, and theirs (bringup's imu_node with --imu-process, imu_node's simulated robot)."""
     try:
-        return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+        direct = [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
     except OSError:
         return []
+    return [p for child in direct for p in (child, *children(child))]
+
+
+def is_simulated_robot(pid: int) -> bool:
+    try:
+        return b"simulated_robot" in Path(f"/proc/{pid}/cmdline").read_bytes()
+    except OSError:
+        return False
+
+
+def suite_cpu_s(pid: int) -> float:
+    """CPU of ``pid`` and of what it started, the simulated robot left out (it is silicon on a robot)."""
+    return cpu_s([pid, *(c for c in children(pid) if not is_simulated_robot(c))])
+
+
+def robot_cpu_s(pids: list[int]) -> dict[int, float]:
+    return {c: cpu_s([c]) for pid in pids for c in children(pid) if is_simulated_robot(c)}
 
 
 def rclpy_floor(node: Node, count: int = 20000) -> dict[str, float]:
@@ -234,6 +251,7 @@ def run(args: argparse.Namespace, work: Path) -> dict:
         extra = ["--params-dir", str(args.params_dir)] if args.params_dir else []
         extra += ["--over-dds"] if args.over_dds else []
         extra += ["--no-observer"] if args.no_observer else []
+        extra += ["--imu-process"] if args.imu_process else []
         processes = [start([py, "-m", "hvtir_vibration", "bringup", "--simulated", *extra], work / "bringup.log")]
     node = Node("bench_live_probe")
     # (publish time, header stamp) of every message on the probed streams, taken in bulk: one
@@ -267,8 +285,9 @@ def run(args: argparse.Namespace, work: Path) -> dict:
         a.clear()
     pids = [p.pid for p in processes]
     # the simulated robot (imu_node's child) may start after the window does: its CPU then counts from 0
-    robot0 = {child: cpu_s([child]) for pid in pids for child in children(pid)}
-    cpu0, wall0, probe0 = [cpu_s([pid]) for pid in pids], time.monotonic(), time.process_time()
+    robot0 = robot_cpu_s(pids)
+    cpu0, wall0, probe0 = [suite_cpu_s(pid) for pid in pids], time.monotonic(), time.process_time()
+    own0 = [cpu_s([pid]) for pid in pids]
     machine0 = machine_ticks()
     while time.monotonic() < wall0 + args.duration:
         executor.spin_once(timeout_sec=0.05)
@@ -276,9 +295,10 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     busy, steal, total = (b - a for a, b in zip(machine0, machine_ticks()))
     cores = os.cpu_count() or 1
     probe_cpu = (time.process_time() - probe0) / wall
-    per_process = [(cpu_s([pid]) - c) / wall for pid, c in zip(pids, cpu0)]
+    per_process = [(suite_cpu_s(pid) - c) / wall for pid, c in zip(pids, cpu0)]
+    own = [(cpu_s([pid]) - c) / wall for pid, c in zip(pids, own0)]
     cpu = sum(per_process)
-    robot_cpu = sum(cpu_s([child]) - robot0.get(child, 0.0) for pid in pids for child in children(pid)) / wall
+    robot_cpu = sum(c - robot0.get(pid, 0.0) for pid, c in robot_cpu_s(pids).items()) / wall
     if recorder is not None:
         stop(recorder)
     for p in processes:
@@ -286,7 +306,10 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     executor.shutdown()
     node.destroy_node()
     names = separate_nodes(args) if args.separate else ("bringup",)
-    report = {"cpu_cores": cpu, "cpu_per_process": dict(zip(names, per_process)), "robot_cpu_cores": robot_cpu,
+    cpu_per_process = dict(zip(names, own))
+    # a node bringup runs as a process of its own (--imu-process), beside bringup's
+    cpu_per_process.update({f"{n}'s child": t - o for n, t, o in zip(names, per_process, own) if t - o > 1e-3})
+    report = {"cpu_cores": cpu, "cpu_per_process": cpu_per_process, "robot_cpu_cores": robot_cpu,
               "probe_cpu_cores": probe_cpu, "streams": {t: stream_figures(a) for t, a in published.items()},
               "diagnostics": diagnostics, "landings": landings,
               # a virtual machine's CPUs run only while its host lets them: stolen time slows everything alike
@@ -320,6 +343,8 @@ def main() -> None:
     parser.add_argument("--no-observer", action="store_true", help="bringup's --no-observer")
     parser.add_argument("--over-dds", action="store_true",
                         help="bringup's --over-dds: the comparator takes its streams over DDS, not in process")
+    parser.add_argument("--imu-process", action="store_true",
+                        help="bringup's --imu-process: imu_node in a process of its own (its CPU counted as bringup's)")
     parser.add_argument("--record", action="store_true", help="also ros2 bag record, then replay the recording")
     parser.add_argument("--no-probe", action="store_true",
                         help="no subscriber on the streams here (diagnostics and landing summaries only): "
@@ -365,7 +390,8 @@ def _fifo_headroom(status: dict) -> str:
 
 
 def print_report(report: dict, args: argparse.Namespace) -> None:
-    flags = "".join(f" {f}" for f, on in (("--over-dds", args.over_dds), ("--no-observer", args.no_observer)) if on)
+    flags = "".join(f" {f}" for f, on in (("--over-dds", args.over_dds), ("--no-observer", args.no_observer),
+                                          ("--imu-process", args.imu_process)) if on)
     mode = "separate processes" if args.separate else f"one process (bringup{flags})"
     print(f"bringup --simulated, {mode}, {args.duration:g} s incl. the landing, synthetic (emulated chips)")
     floor = report["rclpy floor"]

@@ -17,11 +17,12 @@ import argparse
 import importlib.util
 
 import pytest
+import yaml
 
 from hvtir_vibration.cli import main
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.commands.bringup import add_options, split_ros_args
-from hvtir_vibration.live.bringup_plan import BringupOptions, plan
+from hvtir_vibration.live.bringup_plan import BringupOptions, plan, process_arguments
 
 
 def parse(argv):
@@ -44,6 +45,22 @@ def test_simulated_plan_adds_the_command_source_and_switches_the_sensors():
     assert list(nodes) == ["rotor_profile", "model_node", "imu_node", "comparator_node", "observer_node"]
     assert dict(nodes["imu_node"].overrides) == {"source": "simulated", "simulated_offsets": ["contact.stiffness*=0.8"]}
     assert dict(nodes["rotor_profile"].overrides) == {"profile": "p.csv"}
+
+
+def test_imu_process_runs_imu_node_on_its_own_given_what_it_is_given_in_process():
+    assert plan(parse(["--simulated"])).own_process == frozenset()
+    p = plan(parse(["--simulated", "--imu-process", "--offset", "contact.stiffness*=0.8", "--offset", "a.b+=1"]),
+             ["--ros-args", "-r", "__ns:=/robot1"])
+    assert p.own_process == {"imu_node"}
+    imu = next(n for n in p.nodes if n.name == "imu_node")
+    args = process_arguments(imu, p.ros_args)
+    assert args[:3] == ["--ros-args", "--params-file", str(imu.params_file)]
+    assert args[-3:] == ["--ros-args", "-r", "__ns:=/robot1"]  # bringup's own ROS arguments last
+    overrides = dict(a.split(":=", 1) for a in args[4:-3:2])
+    assert args[3:-3:2] == ["-p"] * len(overrides)
+    # each value as YAML, as rcl reads a -p value
+    assert {k: yaml.safe_load(v) for k, v in overrides.items()} == dict(imu.overrides)
+    assert overrides["source"] == "simulated"
 
 
 def test_bad_options_are_refused_before_anything_starts(tmp_path):

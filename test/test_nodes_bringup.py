@@ -13,6 +13,11 @@
 # limitations under the License.
 
 """bringup --simulated on rclpy: commands, prediction, "measurement" and metrics on one desk."""
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
@@ -64,3 +69,36 @@ def test_the_simulated_chain_produces_metrics(over_dds):
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+def _children(pid):
+    return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+
+
+def test_imu_process_runs_imu_node_beside_bringup_and_ends_with_it(tmp_path):
+    """``--imu-process``: imu_node streams from a process of bringup's, and Ctrl-C ends both."""
+    log = tmp_path / "bringup.log"  # a file, not a pipe: nothing blocks on a full pipe meanwhile
+    bringup = subprocess.Popen(
+        [sys.executable, "-m", "hvtir_vibration", "bringup", "--simulated", "--imu-process", "--no-observer"],
+        stdout=log.open("w"), stderr=subprocess.STDOUT, start_new_session=True)
+    rclpy.init(args=[])
+    probe = Node("probe_imu_process")
+    measured = []
+    probe.create_subscription(Imu, topics.measured_imu("gripper"), measured.append, SENSOR_QOS)
+    executor = SingleThreadedExecutor()
+    executor.add_node(probe)
+    try:
+        assert spin_until(executor, lambda: len(measured) > 100, timeout_s=60.0)
+        (child,) = _children(bringup.pid)
+        assert b"own_process_main" in Path(f"/proc/{child}/cmdline").read_bytes()
+        assert {"imu_node", "model_node", "comparator_node"} <= set(probe.get_node_names())
+    finally:
+        executor.shutdown()
+        probe.destroy_node()
+        rclpy.try_shutdown()
+        bringup.send_signal(signal.SIGINT)
+        bringup.wait(timeout=30.0)
+    output = log.read_text(errors="replace")
+    assert bringup.returncode == 0, output
+    assert not Path(f"/proc/{child}").exists()  # ended and reaped by bringup
+    assert "Traceback" not in output, output

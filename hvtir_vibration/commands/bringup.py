@@ -38,6 +38,9 @@ def add_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--over-dds", action="store_true",
                         help="the comparator takes the IMU streams over DDS, as a separate process would, "
                              "rather than being handed them in process (they are published either way)")
+    parser.add_argument("--imu-process", action="store_true",
+                        help="imu_node in a process of its own, started and stopped by bringup: its bus readers "
+                             "never wait for Python's GIL behind the other nodes (its streams go over DDS)")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -26,6 +26,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import yaml
+
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model.offsets import ModelOffset
 from hvtir_vibration.paths import shipped_config
@@ -57,12 +59,16 @@ class BringupOptions:
     observer: bool = True
     #: hand the 1 kHz streams to their consumers in process rather than over DDS (one process only)
     in_process: bool = True
+    #: imu_node in a process of its own, which bringup starts and stops: its bus readers then never
+    #: queue for Python's GIL behind the other nodes' callbacks (the measured streams go over DDS)
+    imu_process: bool = False
 
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> BringupOptions:
         """From the options ``commands.bringup.add_options`` declares."""
         return cls(simulated=args.simulated, params_dir=args.params_dir, offsets=tuple(args.offset),
-                   profile=args.profile, observer=not args.no_observer, in_process=not args.over_dds)
+                   profile=args.profile, observer=not args.no_observer, in_process=not args.over_dds,
+                   imu_process=args.imu_process)
 
 
 @dataclass(frozen=True)
@@ -71,6 +77,21 @@ class BringupPlan:
     ros_args: tuple[str, ...]
     #: hand the 1 kHz streams to the comparator in process rather than over DDS
     in_process: bool = True
+    #: the nodes bringup runs as processes of their own (the rest share its process)
+    own_process: frozenset[str] = frozenset()
+
+
+def process_arguments(node: NodePlan, ros_args: Sequence[str] = ()) -> list[str]:
+    """The command-line arguments that give ``node`` run as a process of its own what bringup gives
+    it in process: its params file, then its overrides (which win over it), then ``ros_args``."""
+    overrides = [arg for name, value in node.overrides for arg in ("-p", f"{name}:={_yaml_value(value)}")]
+    return ["--ros-args", "--params-file", str(node.params_file), *overrides, *ros_args]
+
+
+def _yaml_value(value: object) -> str:
+    """``value`` as a ``-p name:=value`` argument takes it (YAML on one line)."""
+    text: str = yaml.safe_dump(value, default_flow_style=True).strip()
+    return text.removesuffix("\n...")  # the document end marker safe_dump puts after a lone scalar
 
 
 def params_file(params_dir: Path | None, node: str) -> Path:
@@ -103,4 +124,5 @@ def plan(options: BringupOptions, ros_args: Sequence[str] = ()) -> BringupPlan:
     nodes.append(NodePlan("comparator_node", params_file(options.params_dir, "comparator_node")))
     if options.observer:
         nodes.append(NodePlan("observer_node", params_file(options.params_dir, "observer_node")))
-    return BringupPlan(tuple(nodes), tuple(ros_args), in_process=options.in_process)
+    own_process = frozenset({"imu_node"} if options.imu_process else ())
+    return BringupPlan(tuple(nodes), tuple(ros_args), in_process=options.in_process, own_process=own_process)

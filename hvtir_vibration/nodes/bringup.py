@@ -19,19 +19,27 @@ overrides through ``parameter_overrides`` (which win over the file), and all spi
 single-threaded executor; Ctrl-C stops them cleanly (``runtime.spin``).  The comparator is
 handed the 1 kHz streams it compares (and the observer those it fuses) in process
 (``runtime.connect_in_process``) unless ``--over-dds``; they are published on their topics either way.
+With ``--imu-process`` imu_node runs as a child process instead (:func:`start_own_process`), its
+streams over DDS.
 """
 from __future__ import annotations
 
 import argparse
+import ctypes
+import importlib
+import os
+import signal
+import subprocess
 import sys
+import time
 from collections.abc import Sequence
 
-from rclpy.node import Node
+from rclpy.node import Node, NodeNameNonExistentError
 from rclpy.parameter import Parameter
 
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.commands.bringup import add_options, split_ros_args
-from hvtir_vibration.live.bringup_plan import BringupOptions, BringupPlan, plan
+from hvtir_vibration.live.bringup_plan import BringupOptions, BringupPlan, NodePlan, plan, process_arguments
 from hvtir_vibration.nodes.comparator_node import ComparatorNode
 from hvtir_vibration.nodes.imu_node import ImuNode
 from hvtir_vibration.nodes.model_node import ModelNode
@@ -43,9 +51,17 @@ _CLASSES = {"model_node": ModelNode, "imu_node": ImuNode, "comparator_node": Com
             "observer_node": ObserverNode, "rotor_profile": RotorProfileNode}
 
 
+#: How long a node's own process has to end on SIGINT before it is killed (s).
+STOP_TIMEOUT_S = 5.0
+#: How long bringup waits for a node's own process to come up before it goes on without (s).
+OWN_PROCESS_START_TIMEOUT_S = 30.0
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
 def make_nodes(bringup: BringupPlan) -> list[Node]:
+    """The nodes that share bringup's process (those of ``own_process`` left out)."""
     nodes: list[Node] = []
-    for node in bringup.nodes:
+    for node in (n for n in bringup.nodes if n.name not in bringup.own_process):
         nodes.append(_CLASSES[node.name](
             cli_args=["--ros-args", "--params-file", str(node.params_file)],
             parameter_overrides=[Parameter(name, value=value) for name, value in node.overrides],
@@ -59,7 +75,72 @@ def make_nodes(bringup: BringupPlan) -> list[Node]:
 
 
 def run(bringup: BringupPlan) -> int:
-    return spin(lambda: make_nodes(bringup), [sys.argv[0], *bringup.ros_args])
+    children = [(node.name, start_own_process(node, bringup.ros_args)) for node in bringup.nodes
+                if node.name in bringup.own_process]
+
+    def make() -> list[Node]:
+        nodes = make_nodes(bringup)
+        for name, child in children:
+            wait_for_own_process(nodes[0], name, child)
+        return nodes
+
+    try:
+        return spin(make, [sys.argv[0], *bringup.ros_args])
+    finally:
+        for name, child in children:
+            stop_own_process(name, child)
+
+
+def start_own_process(node: NodePlan, ros_args: Sequence[str]) -> subprocess.Popen[bytes]:
+    """``node`` as a child process, given what it would be given in process.
+
+    In a session of its own, so Ctrl-C reaches bringup alone, which ends it (once); and told
+    to end with bringup however that ends (``own_process_main``), so no sensor node outlives it.
+    """
+    program = f"from hvtir_vibration.nodes.bringup import own_process_main; own_process_main({os.getpid()})"
+    return subprocess.Popen([sys.executable, "-c", program, node.name, *process_arguments(node, ros_args)],
+                            start_new_session=True)
+
+
+def wait_for_own_process(node: Node, name: str, child: subprocess.Popen[bytes]) -> None:
+    """Until node ``name`` (``child``) publishes /diagnostics, which every node of the suite sets up
+    last: before the rest spin and the landing's hover starts.  Its process imports and builds
+    while this one does; the comparator found no measured samples in a landing that started first.
+    """
+    deadline = time.monotonic() + OWN_PROCESS_START_TIMEOUT_S
+    while child.poll() is None and time.monotonic() < deadline:
+        try:
+            published = node.get_publisher_names_and_types_by_node(name, node.get_namespace())
+        except NodeNameNonExistentError:
+            published = []
+        if any(topic.endswith("/diagnostics") for topic, _ in published):
+            return
+        time.sleep(0.1)
+    if child.poll() is not None:
+        raise HvtirError(f"{name}'s process ended as it started (exit code {child.returncode}; its error is above)")
+    node.get_logger().warning(f"{name}'s process is not up after {OWN_PROCESS_START_TIMEOUT_S:g} s: going on")
+
+
+def stop_own_process(name: str, child: subprocess.Popen[bytes]) -> None:
+    """SIGINT (the node shuts down as on Ctrl-C), and a kill if it has not ended within STOP_TIMEOUT_S."""
+    if child.poll() is None:
+        child.send_signal(signal.SIGINT)
+        try:
+            child.wait(STOP_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            child.kill()
+            child.wait()
+    if child.returncode not in (0, -signal.SIGINT):
+        print(f"bringup: {name}'s process ended with exit code {child.returncode}", file=sys.stderr)
+
+
+def own_process_main(parent_pid: int) -> None:
+    """A child's program: SIGINT when bringup dies (Linux's parent-death signal), then the node's main."""
+    ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGINT)
+    if os.getppid() != parent_pid:  # bringup died before the signal was set
+        sys.exit(1)
+    name, *args = sys.argv[1:]
+    sys.exit(importlib.import_module(f"hvtir_vibration.nodes.{name}").main([sys.argv[0], *args]))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
