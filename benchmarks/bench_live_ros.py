@@ -14,8 +14,8 @@
 
 """The live suite on real rclpy: CPU, lost samples, delays and the comparator, beside rclpy's own floor.
 
-Runs ``bringup --simulated`` (one process, or ``--separate``: each node as its own
-process) for ``--duration`` s including the landing the rotor profile plays, and
+Runs ``bringup --simulated`` (one process, ``--imu-process``: imu_node apart, or
+``--separate``: each node as its own process) for ``--duration`` s including the landing the rotor profile plays, and
 watches it from this process: a probe takes a predicted, a wrench and a measured stream
 in bulk every 10 ms and reads each message's publish time (DDS's source timestamp) and
 header stamp, the last /diagnostics of every node, and the comparator's landing summary.
@@ -26,7 +26,7 @@ The baseline, measured in the same run: rclpy's cost of publishing an Imu object
 the same message as bytes, and of one executor round.  Synthetic: the sensors are
 emulated chips measuring an offset model.
 
-    python benchmarks/bench_live_ros.py [--duration 60] [--separate] [--record] [--no-probe]
+    python benchmarks/bench_live_ros.py [--duration 60] [--separate | --imu-process] [--record] [--no-probe]
 """
 from __future__ import annotations
 
