@@ -25,7 +25,7 @@ from test_live_imu import Rig
 from hvtir_vibration.live.bus_reader import BusReader
 from hvtir_vibration.live.health import Level
 from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
-from hvtir_vibration.mpu6050 import FifoBatch, Mpu6050Diagnostics
+from hvtir_vibration.mpu6050 import FifoBatch, Mpu6050Config, Mpu6050Diagnostics
 
 
 def _reader(rig: Rig, batches: list, bus: int = 1, period_s: float = 0.01) -> BusReader:
@@ -105,6 +105,10 @@ class _HeldRead:
     @property
     def diagnostics(self):
         return Mpu6050Diagnostics()
+
+    @property
+    def config(self):
+        return Mpu6050Config()
 
     def read_fifo(self):
         self.reading.set()

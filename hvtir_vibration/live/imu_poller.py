@@ -130,7 +130,6 @@ class SensorPoller:
         #: how full (a fraction of its 1024 bytes) each read found the FIFO: how near an overflow
         #: the polls come, on a robot whatever holds the bus reader up (the bus, the interpreter)
         self.fifo_fill = SpreadMeter("%", 100.0)
-        self.fifo_span_s: float | None = None  # how long the open chip's FIFO holds samples
         self.last_stamp_ns: int | None = None
         self.calibration_run: CalibrationRun | None = None
         #: its bookkeeping's: the bus reader updates it after each transfer, the node reads the status
@@ -200,7 +199,6 @@ class SensorPoller:
             self.lost_samples += batch.lost_samples
             if batch.fifo_bytes is not None:
                 self.fifo_fill.add(batch.fifo_bytes / FIFO_SIZE_BYTES)
-                self.fifo_span_s = driver.config.fifo_span_s
             if len(batch) == 0:
                 return None
             accel, gyro = np.asarray(batch.accel_mps2), batch.gyro_rads
@@ -256,9 +254,10 @@ class SensorPoller:
             "calibration": self.calibration_note,
             **self.delay.report("sample age at publish"),
             **self.fifo_fill.report("FIFO fill at read"),
-            "FIFO span (ms)": "none" if self.fifo_span_s is None else self.fifo_span_s * 1e3,
         }
         driver = self.driver
+        # how long the open chip's FIFO holds samples at its settings
+        values["FIFO span (ms)"] = "none" if driver is None else driver.config.fifo_span_s * 1e3
         if driver is not None:
             values.update(asdict(driver.diagnostics))
         name = f"imu_node: {s.name}"
