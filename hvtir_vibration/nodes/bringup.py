@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import argparse
 import ctypes
-import importlib
 import os
 import signal
 import subprocess
@@ -140,7 +139,7 @@ def own_process_main(parent_pid: int) -> None:
     if os.getppid() != parent_pid:  # bringup died before the signal was set
         sys.exit(1)
     name, *args = sys.argv[1:]
-    sys.exit(importlib.import_module(f"hvtir_vibration.nodes.{name}").main([sys.argv[0], *args]))
+    sys.exit(spin(lambda: [_CLASSES[name]()], [sys.argv[0], *args]))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
