@@ -24,7 +24,8 @@ matrices take over.  Three ways of stepping:
 - **time-varying**: at a start, a contact switch or a change in which sensors are present,
   for ``TEXTBOOK_STEPS`` samples, the textbook predict/update: X, P and V sample by sample
   over a run with the same sensors present, the rest for the run at once (0.16 ms per
-  sample on the lab config, 2.5 ms on the field one);
+  sample on the lab config, 2.5 ms on the field one); with no sensor present it is the
+  time update, which the gain of none below is exactly, from the first sample;
 - **a constant gain, P carried**: after those, a constant gain in blocks as in steady state,
   with P carried exactly for that gain, P+[k] = A P+[k-1] Aᵀ + W (A the filter's posterior
   transition, W its Joseph-form noise), in blocks, so the 1σ and the NIS stay honest.  Every
@@ -160,6 +161,8 @@ class _ContactFilter:
         self._block = block
         self._by_presence: dict[bytes, _ConstantGain | None] = {}
         self.steady = self.for_presence(np.ones(len(system.h), dtype=bool))
+        # every start's warm-up and every outage steps it: made here, not in a live node's first tick
+        self.for_presence(np.zeros(len(system.h), dtype=bool))
 
     def for_presence(self, present: BoolArray) -> _ConstantGain | None:
         """The constant-gain filter with the sensors ``present`` (a Riccati solution, ``observe.riccati``),
@@ -224,11 +227,10 @@ class _ConstantGain:
             self.output_sigma = np.sqrt(np.maximum(_output_variance(a.outputs, self.posterior), 0.0))
         #: the estimates' sensitivity to the unbalance error (observe.unbalance), with the same gain
         self.sensitivity = BlockPropagator(sensitivity_system(a, gain, self.residual_to_innovation), block)
-        self._transition = closed @ a.f  # the posterior's under this gain: P+[k] = A P+[k-1] A^T + W
-        self._noise = closed @ a.q @ closed.T + gain @ a.r @ gain.T  # W, the Joseph form's
-        self._system = a
+        # P+[k] = A P+[k-1] A^T + W under this gain (A the posterior's transition, W the Joseph
+        # form's noise): every gain used carries P (the steady one after a start or a switch)
+        self._carried = _CarryTables(a, closed @ a.f, closed @ a.q @ closed.T + gain @ a.r @ gain.T, block)
         self._block = block
-        self._carried: _CarryTables | None = None  # made at the first P carried
 
     def holds(self, p: FloatArray) -> bool:
         """Whether ``p`` is within ``CONVERGED`` of this steady-state posterior (Frobenius norms);
@@ -239,8 +241,6 @@ class _ConstantGain:
     def carry(self, p: FloatArray, count: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         """P+ carried over ``count`` samples of this gain from ``p`` (n, n): each sample's output
         variances (count, o) and innovation variances (count, q), and P+ after."""
-        if self._carried is None:
-            self._carried = _CarryTables(self._system, self._transition, self._noise, self._block)
         tables = self._carried
         outputs, innovations = [], []
         for start in range(0, count, self._block):
@@ -259,7 +259,8 @@ class _CarryTables:
     A^i and N_i for i = 0..block, and each sample's output and innovation rows and noise variances.
 
     Two (block + 1, n, n) tables: 31 MB per contact state and set of sensors present on the
-    field config (n = 244), 1.3 MB on the lab one.
+    field config (n = 244), 1.3 MB on the lab one; made with the gain (a contact state's
+    steady one and the gain of none at once), not in a live node's tick.
     """
 
     def __init__(self, a: AugmentedSystem, transition: FloatArray, noise: FloatArray, block: int):
@@ -372,7 +373,9 @@ class ContactForceObserver:
         parts, k = [], 0
         while k < len(inputs):
             filt = None
-            if (self._steady or self._textbook_left <= 0) and np.array_equal(present[k], self._presence):
+            if not present[k].any():
+                filt = self._time_update_only(present[k])
+            elif (self._steady or self._textbook_left <= 0) and np.array_equal(present[k], self._presence):
                 filt = self._filters[self.engaged].for_presence(present[k])
             if filt is not None:
                 end = k + _leading_run(present[k:])
@@ -393,6 +396,17 @@ class ContactForceObserver:
             np.vstack(x) for x in zip(*parts))
         return ObserverSamples(times, self.output_names, outputs, sigma, self._sensor_names, innovation, nis,
                                innovation_sigma, bias, beta, beta_sigma)
+
+    def _time_update_only(self, nothing: BoolArray) -> _ConstantGain | None:
+        """With no sensor present the textbook filter is the time update, which the gain of none is
+        exactly, in blocks: the outage's start (the textbook steps restart when sensors are back).
+
+        A warm-up at a start and every outage stepped it sample by sample before: 50 samples at
+        0.2 ms each on the lab config, in a live node's first tick, while the bus readers waited.
+        """
+        if not np.array_equal(nothing, self._presence):
+            self._steady, self._textbook_left, self._presence = False, TEXTBOOK_STEPS, nothing
+        return self._filters[self.engaged].for_presence(nothing)
 
     def _converged(self, steady: _ConstantGain | None) -> bool:
         """Whether P is within CONVERGED of ``steady``'s; if so it is set to it, and the filter is the LTI one."""
