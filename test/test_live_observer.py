@@ -22,6 +22,7 @@ from hvtir_vibration.live.specs.common import MountedSensor
 from hvtir_vibration.observe.grid import SampleBuffer
 from hvtir_vibration.model import VibrationModel, load_config
 from hvtir_vibration.mounting import Mounting
+from hvtir_vibration.observe import kalman
 from hvtir_vibration.observe.kalman import ContactForceObserver
 from hvtir_vibration.observe.nis import NisWindow
 from hvtir_vibration.observe.validation import LAB_SENSORS
@@ -45,10 +46,11 @@ def _rig(lab, lag_s=0.2):
     return ObserverStepper(stepper, observer, inputs, lag_s=lag_s), truth
 
 
-def _run(rig, truth, polls, skip=lambda k: False, delay_polls=None):
+def _run(rig, truth, polls, skip=lambda k: False, delay_polls=None, first_poll=None):
     """Poll every 10 ms: the truth's virtual IMUs (on the grid), then an observer tick.
 
-    ``delay_polls``: sensor -> how many polls later its bursts arrive.
+    ``delay_polls``: sensor -> how many polls later its bursts arrive; ``first_poll``: sensor ->
+    the poll its first burst is read at (a sensor that starts later).
     Returns the observer's batches and the truth's contact force by stamp.
     """
     batches, true_force, bursts = [], {}, []
@@ -60,7 +62,7 @@ def _run(rig, truth, polls, skip=lambda k: False, delay_polls=None):
         samples = truth.tick(now)
         true_force.update(zip(samples.stamps_ns.tolist(), samples.samples.output("contact_e")))
         if not skip(k):
-            for s in LAB_SENSORS:
+            for s in [s for s in LAB_SENSORS if k >= (first_poll or {}).get(s.name, 0)]:
                 force = samples.samples.specific_force(s.point)
                 arrives = k + (delay_polls or {}).get(s.name, 0)
                 bursts.append((arrives, s.name, samples.stamps_ns, np.column_stack([0 * force, 0 * force, force])))
@@ -98,6 +100,25 @@ def test_the_observer_waits_for_a_late_sensor_up_to_its_lag(lab):
     assert T0 + 100 * 10 * MS - stamps[-1] == 120 * MS
     assert all(n == 0 for n in rig.late.values())  # a fixed 50 ms lag dropped every line_f sample
     assert np.all(rig.observer.missing <= START_WARMUP_S * 1e3)  # the warm-up before the first samples only
+
+
+def test_sensors_that_start_one_after_another_are_fused_from_where_all_have_samples(lab, monkeypatch):
+    """The warm-up fuses nothing, then every sensor is present: one set of textbook steps, not one
+    for each set of sensors present as they start (each held a live node's first ticks)."""
+    stepped = []
+    textbook = kalman.ContactForceObserver._textbook_steps
+    monkeypatch.setattr(kalman.ContactForceObserver, "_textbook_steps",
+                        lambda self, *a: stepped.append(textbook(self, *a)) or stepped[-1])
+    rig, truth = _rig(lab)
+    batches, _ = _run(rig, truth, 60, first_poll={"gripper": 0, "line_e": 3, "line_f": 6})
+    stamps = np.concatenate([b.stamps_ns for b in batches])
+    assert np.all(np.diff(stamps) == MS)
+    fused = np.isfinite(np.concatenate([b.estimates.innovation_mps2 for b in batches]))
+    assert np.array_equal(fused.all(axis=1), fused.any(axis=1))  # every sensor or none, at each stamp
+    missing = set(rig.observer.missing.tolist())  # the warm-up's, the same for all
+    assert len(missing) == 1 and 0 < missing.pop() <= START_WARMUP_S * 1e3
+    assert all(run.present.all() for run in stepped)  # a tick's worth each
+    assert sum(len(run.states) for run in stepped) == kalman.TEXTBOOK_STEPS
 
 
 def test_a_silent_sensor_is_waited_for_only_up_to_the_lag(lab):

@@ -45,10 +45,10 @@ from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer
 from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
 
 
-#: Time starts this long (s) before the first samples it fuses: the observer's DLPF states
-#: start settled on a constant input, the chips' are in the hover's vibration; time updates
-#: over 50 ms let its own filters ring into that first (started on the first sample, they
-#: read the difference as a 12 % unbalance error).
+#: Time starts this long (s) before the first samples it fuses, and fuses none over it: the
+#: observer's DLPF states start settled on a constant input, the chips' are in the hover's
+#: vibration; time updates over 50 ms let its own filters ring into that first (started on the
+#: first sample, they read the difference as a 12 % unbalance error).
 START_WARMUP_S = 0.05
 
 
@@ -79,6 +79,8 @@ class ObserverStepper:
         self.late = {i.sensor: 0 for i in self.inputs}
         self.received = {i.sensor: 0 for i in self.inputs}
         self._first_tick_ns: int | None = None
+        #: grid samples before this (ns) fuse nothing: the warm-up
+        self._fuse_from_ns = 0
 
     def add_measured(self, sensor: str, stamps_ns: IntArray, accel_mps2: FloatArray) -> None:
         """A burst of sensor ``sensor``'s samples: stamps (K,) ns, specific force (K, 3) in its frame."""
@@ -105,18 +107,22 @@ class ObserverStepper:
     def tick(self, now_ns: int) -> ObserverBatch | None:
         """Estimates at every grid sample up to :meth:`horizon_ns`; None before time starts.
 
-        Time starts ``START_WARMUP_S`` before where every sensor's samples reach once each has
-        sent one (or ``lag`` after the first tick): started at the first tick, the observer
-        stepped ``lag`` of grid before the first samples as an outage, sample by sample, and
-        its first ticks held the executor for a second on a slow VM.
+        Time starts once each sensor has sent a sample (or ``lag`` after the first tick),
+        ``START_WARMUP_S`` before the first time every sensor has samples for: the sensors
+        start one after another, and the textbook filter stepped each set of them present
+        anew, in the first ticks of a live node, while the bus readers waited.  Started at the
+        first tick, the observer stepped ``lag`` of grid before the first samples as an outage,
+        sample by sample, and its first ticks held the executor for a second on a slow VM.
         """
         now_ns = int(now_ns)
         if self.stepper.grid_ns is None:
             self._first_tick_ns = now_ns if self._first_tick_ns is None else self._first_tick_ns
-            silent = any(b.newest_ns is None for b in self._buffers.values())
-            if silent and now_ns - self._first_tick_ns < self.lag_ns:
+            firsts = [b.oldest_ns for b in self._buffers.values()]
+            if None in firsts and now_ns - self._first_tick_ns < self.lag_ns:
                 return None
-            self._follow_restart(self.stepper.tick(self.horizon_ns(now_ns) - int(START_WARMUP_S * NS_PER_S)))
+            heard = [t for t in firsts if t is not None]
+            self._fuse_from_ns = max(heard) if heard else self.horizon_ns(now_ns)
+            self._follow_restart(self.stepper.tick(self._fuse_from_ns - int(START_WARMUP_S * NS_PER_S)))
         batch = self.stepper.tick(self.horizon_ns(now_ns))
         if batch is None:
             return None
@@ -124,6 +130,7 @@ class ObserverStepper:
         self.observer.set_contacts(self.stepper.model.engaged)
         measured = np.column_stack([self._buffers[i.sensor].on_grid(batch.stamps_ns, self.max_gap_ns)
                                     for i in self.inputs]) if len(batch) else np.zeros((0, len(self.inputs)))
+        measured[batch.stamps_ns < self._fuse_from_ns] = np.nan
         estimates = self.observer.update(batch.samples, measured)
         if len(batch):
             for buffer in self._buffers.values():

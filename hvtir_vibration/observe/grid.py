@@ -38,6 +38,11 @@ class SampleBuffer:
         self.stamps, self.values = stamps[order], values[order]
 
     @property
+    def oldest_ns(self) -> int | None:
+        """Stamp (ns) of the earliest sample kept, None before the first."""
+        return int(self.stamps[0]) if self.stamps.size else None
+
+    @property
     def newest_ns(self) -> int | None:
         """Stamp (ns) of the latest sample, None before the first."""
         return int(self.stamps[-1]) if self.stamps.size else None
