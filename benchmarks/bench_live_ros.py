@@ -289,11 +289,17 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     cpu0, wall0, probe0 = [suite_cpu_s(pid) for pid in pids], time.monotonic(), time.process_time()
     own0 = [cpu_s([pid]) for pid in pids]
     machine0 = machine_ticks()
+    cores = os.cpu_count() or 1
+    # the most steal in one pass of this loop (~50 ms), per CPU: how long the VM stood still at
+    # once; one stop longer than a FIFO's span overflows it, whatever the suite does
+    longest_stall_s, steal_before = 0.0, machine0[1]
     while time.monotonic() < wall0 + args.duration:
         executor.spin_once(timeout_sec=0.05)
+        steal_now = machine_ticks()[1]
+        longest_stall_s = max(longest_stall_s, (steal_now - steal_before) / TICKS / cores)
+        steal_before = steal_now
     wall = time.monotonic() - wall0
     busy, steal, total = (b - a for a, b in zip(machine0, machine_ticks()))
-    cores = os.cpu_count() or 1
     probe_cpu = (time.process_time() - probe0) / wall
     per_process = [(suite_cpu_s(pid) - c) / wall for pid, c in zip(pids, cpu0)]
     own = [(cpu_s([pid]) - c) / wall for pid, c in zip(pids, own0)]
@@ -314,7 +320,7 @@ def run(args: argparse.Namespace, work: Path) -> dict:
               "diagnostics": diagnostics, "landings": landings,
               # a virtual machine's CPUs run only while its host lets them: stolen time slows everything alike
               "machine": {"cores": cores, "busy_cores": cores * busy / max(total, 1),
-                          "stolen_cores": cores * steal / max(total, 1)}}
+                          "stolen_cores": cores * steal / max(total, 1), "longest_stall_s": longest_stall_s}}
     if recorder is not None:
         report["recording"] = record_check(work / "rec", landings, work)
     return report
@@ -402,7 +408,8 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
           f" robot): {report['robot_cpu_cores']:.3f} cores")
     machine = report["machine"]
     print(f"the machine meanwhile: {machine['busy_cores']:.2f} of its {machine['cores']} cores busy, "
-          f"{machine['stolen_cores']:.2f} taken by the hypervisor (steal: the VM's CPUs stood still that long)")
+          f"{machine['stolen_cores']:.2f} taken by the hypervisor (steal: the VM's CPUs stood still that long), "
+          f"at most {machine['longest_stall_s'] * 1e3:.0f} ms at once (in one ~50 ms pass of the bench's loop)")
     if report["streams"]:
         print(f"the streams as a probe in another process takes them (delay: publish - stamp, the publish time "
               f"DDS's source timestamp; the probe's CPU {report['probe_cpu_cores']:.3f} cores):")
