@@ -180,3 +180,22 @@ def test_a_restart_after_falling_behind_keeps_the_biases_learned(lab):
     assert batch.restart is Restart.CLOCK_LEAP
     np.testing.assert_array_equal(rig.observer._x[rig.observer.layout.biases], learned)
     assert rig.observer._steady  # nothing to relearn: no textbook steps for seconds
+
+
+def test_after_the_clock_goes_back_the_samples_are_fused_at_once(lab):
+    """A bag played in a loop: the start's warm-up does not hold the earlier times back."""
+    rig, truth = _rig(lab)
+    _run(rig, truth, 30)
+    now = T0 - 10_000 * MS
+    truth.tick(now)
+    batches = []
+    for _ in range(10):
+        now += 10 * MS
+        samples = truth.tick(now)
+        for s in LAB_SENSORS:
+            force = samples.samples.specific_force(s.point)
+            rig.add_measured(s.name, samples.stamps_ns, np.column_stack([0 * force, 0 * force, force]))
+        batches.append(rig.tick(now))
+    assert batches[0].restart is Restart.CLOCK_BACK
+    fused = np.isfinite(np.concatenate([b.estimates.innovation_mps2 for b in batches[1:]]))
+    assert fused.all()

@@ -141,3 +141,5 @@ class ObserverStepper:
         """Start the observer again from the model where the stepper restarted (the biases kept but at the start)."""
         if batch is not None and batch.restart is not None:
             self.observer.reset_from(self.stepper.model, keep_biases=batch.restart is not Restart.START)
+            if batch.restart is not Restart.START:  # the warm-up is the start's: a clock sent back fuses at once
+                self._fuse_from_ns = 0
