@@ -398,11 +398,11 @@ class ContactForceObserver:
                                innovation_sigma, bias, beta, beta_sigma)
 
     def _time_update_only(self, nothing: BoolArray) -> _ConstantGain | None:
-        """With no sensor present the textbook filter is the time update, which the gain of none is
-        exactly, in blocks: the outage's start (the textbook steps restart when sensors are back).
-
-        A warm-up at a start and every outage stepped it sample by sample before: 50 samples at
-        0.2 ms each on the lab config, in a live node's first tick, while the bus readers waited.
+        """The filter with no sensor present: the gain of none, in blocks.  With nothing to fuse the
+        textbook filter is the time update, which that is exactly, so an outage of every sensor
+        (a start's warm-up too) takes it from its first sample; the textbook steps start again
+        when sensors are back.  Stepped by the textbook filter, a warm-up cost 50 samples at
+        0.2 ms each on the lab config in a live node's first tick, while the bus readers waited.
         """
         if not np.array_equal(nothing, self._presence):
             self._steady, self._textbook_left, self._presence = False, TEXTBOOK_STEPS, nothing
