@@ -239,12 +239,12 @@ def test_the_carried_covariance_is_the_constant_gains_joseph_recursion(lab, out)
         p = a.f @ p @ a.f.T + a.q
     start = p
     output_var, innovation_var = [], []
-    for _ in range(70):  # more than a block of 32, and not a whole number of them
+    for _ in range(71):  # more than a block of 32, and a rest of three powers of two
         p_prior = a.f @ p @ a.f.T + a.q
         innovation_var.append(np.diag(a.h @ p_prior @ a.h.T + a.r))
         p = closed @ p_prior @ closed.T + gain[:, present] @ r @ gain[:, present].T
         output_var.append(np.diag(a.outputs @ p @ a.outputs.T))
-    carried_output, carried_innovation, after = filt.carry(start, 70)
+    carried_output, carried_innovation, after = filt.carry(start, 71)
     np.testing.assert_allclose(carried_output, output_var, rtol=1e-6, atol=1e-12)
     np.testing.assert_allclose(carried_innovation, innovation_var, rtol=1e-6)
     np.testing.assert_allclose(after, p, rtol=1e-5, atol=1e-6 * np.abs(p).max())

@@ -230,7 +230,6 @@ class _ConstantGain:
         # P+[k] = A P+[k-1] A^T + W under this gain (A the posterior's transition, W the Joseph
         # form's noise): every gain used carries P (the steady one after a start or a switch)
         self._carried = _CarryTables(a, closed @ a.f, closed @ a.q @ closed.T + gain @ a.r @ gain.T, block)
-        self._block = block
 
     def holds(self, p: FloatArray) -> bool:
         """Whether ``p`` is within ``CONVERGED`` of this steady-state posterior (Frobenius norms);
@@ -243,38 +242,54 @@ class _ConstantGain:
         variances (count, o) and innovation variances (count, q), and P+ after."""
         tables = self._carried
         outputs, innovations = [], []
-        for start in range(0, count, self._block):
-            k = min(self._block, count - start)
+        for start in range(0, count, tables.block):
+            k = min(tables.block, count - start)
             outputs.append(np.sum((tables.posterior_rows[:k] @ p) * tables.posterior_rows[:k], axis=2)
                            + tables.posterior_noise[:k])
             innovations.append(np.sum((tables.prior_rows[:k] @ p) * tables.prior_rows[:k], axis=2)
                                + tables.prior_noise[:k])
-            p = tables.powers[k] @ p @ tables.powers[k].T + tables.noise_sums[k]
-            p = 0.5 * (p + p.T)
+            p = tables.advance(p, k)
         return np.vstack(outputs), np.vstack(innovations), p
 
 
 class _CarryTables:
     """What P+[i] = A^i P+[0] A^iᵀ + N_i needs over a block (N_i = sum over j < i of A^j W A^jᵀ):
-    A^i and N_i for i = 0..block, and each sample's output and innovation rows and noise variances.
+    each sample's output and innovation rows and noise variances, and (A^i, N_i) for the whole
+    block and for the powers of two below it, of which any shorter run is made:
+    N_{a+b} = A^b N_a A^bᵀ + N_b.
 
-    Two (block + 1, n, n) tables: 31 MB per contact state and set of sensors present on the
-    field config (n = 244), 1.3 MB on the lab one; made with the gain (a contact state's
-    steady one and the gain of none at once), not in a live node's tick.
+    Twelve n × n matrices for blocks of 20 or 32: 5.7 MB per contact state and set of sensors
+    present on the field config (n = 244), 0.24 MB on the lab one, where every A^i and N_i of
+    a block of 32 took 31 and 1.3 MB; made with the gain (a contact state's steady one and the
+    gain of none at once), not in a live node's tick.
     """
 
     def __init__(self, a: AugmentedSystem, transition: FloatArray, noise: FloatArray, block: int):
-        powers, sums = [np.eye(len(transition))], [np.zeros_like(transition)]
-        for _ in range(block):
-            powers.append(transition @ powers[-1])
-            sums.append(transition @ sums[-1] @ transition.T + noise)
-        self.powers, self.noise_sums = np.stack(powers), np.stack(sums)
-        # sample i (1-based) of a block: P+ as above, its prior F P+[i-1] Fᵀ + Q
-        self.posterior_rows = a.outputs @ self.powers[1:]  # (block, o, n)
-        self.prior_rows = (a.h @ a.f) @ self.powers[:-1]  # (block, q, n)
-        self.posterior_noise = np.stack([_output_variance(a.outputs, n) for n in self.noise_sums[1:]])
+        self.block = block
+        power, total = np.eye(len(transition)), np.zeros_like(transition)
+        to_prior = a.h @ a.f
         prior_floor = np.diag(a.h @ a.q @ a.h.T + a.r)
-        self.prior_noise = np.stack([_output_variance(a.h @ a.f, n) + prior_floor for n in self.noise_sums[:-1]])
+        posterior_rows, posterior_noise, prior_rows, prior_noise = [], [], [], []
+        self._steps: dict[int, tuple[FloatArray, FloatArray]] = {}
+        for i in range(1, block + 1):
+            # sample i of a block: its prior F P+[i-1] Fᵀ + Q, then P+[i]
+            prior_rows.append(to_prior @ power)
+            prior_noise.append(_output_variance(to_prior, total) + prior_floor)
+            power, total = transition @ power, transition @ total @ transition.T + noise
+            posterior_rows.append(a.outputs @ power)
+            posterior_noise.append(_output_variance(a.outputs, total))
+            if i == block or i & (i - 1) == 0:
+                self._steps[i] = (power, total)
+        self.posterior_rows, self.prior_rows = np.stack(posterior_rows), np.stack(prior_rows)  # (block, o | q, n)
+        self.posterior_noise, self.prior_noise = np.stack(posterior_noise), np.stack(prior_noise)
+
+    def advance(self, p: FloatArray, count: int) -> FloatArray:
+        """P+ ``count`` (1..block) samples after ``p``: a whole block at once, a shorter run by its binary digits."""
+        parts = [count] if count in self._steps else [1 << b for b in range(count.bit_length()) if count >> b & 1]
+        for k in parts:
+            power, total = self._steps[k]
+            p = power @ p @ power.T + total
+        return 0.5 * (p + p.T)
 
 
 class ContactForceObserver:
