@@ -14,7 +14,7 @@
 
 """The live suite on real rclpy: CPU, lost samples, delays and the comparator, beside rclpy's own floor.
 
-Runs ``bringup --simulated`` (one process, ``--imu-process``: imu_node apart, or
+Runs ``bringup --simulated`` (one process, ``--own-process NODE``: a node apart, or
 ``--separate``: each node as its own process) for ``--duration`` s including the landing the rotor profile plays, and
 watches it from this process: a probe takes a predicted, a wrench and a measured stream
 in bulk every 10 ms and reads each message's publish time (DDS's source timestamp) and
@@ -26,7 +26,8 @@ The baseline, measured in the same run: rclpy's cost of publishing an Imu object
 the same message as bytes, and of one executor round.  Synthetic: the sensors are
 emulated chips measuring an offset model.
 
-    python benchmarks/bench_live_ros.py [--duration 60] [--separate | --imu-process] [--record] [--no-probe]
+    python benchmarks/bench_live_ros.py [--duration 60] [--separate | --own-process NODE | --imu-process]
+        [--record] [--no-probe]
 """
 from __future__ import annotations
 
@@ -91,7 +92,7 @@ def machine_ticks() -> tuple[int, int, int]:
 
 
 def children(pid: int) -> list[int]:
-    """The processes ``pid`` started, and theirs (bringup's imu_node with --imu-process, imu_node's simulated robot)."""
+    """The processes ``pid`` started, and theirs (bringup's nodes with --own-process, imu_node's simulated robot)."""
     try:
         direct = [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
     except OSError:
@@ -252,6 +253,7 @@ def run(args: argparse.Namespace, work: Path) -> dict:
         extra += ["--over-dds"] if args.over_dds else []
         extra += ["--no-observer"] if args.no_observer else []
         extra += ["--imu-process"] if args.imu_process else []
+        extra += [f"--own-process={name}" for name in args.own_process]
         processes = [start([py, "-m", "hvtir_vibration", "bringup", "--simulated", *extra], work / "bringup.log")]
     node = Node("bench_live_probe")
     # (publish time, header stamp) of every message on the probed streams, taken in bulk: one
@@ -313,8 +315,8 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     node.destroy_node()
     names = separate_nodes(args) if args.separate else ("bringup",)
     cpu_per_process = dict(zip(names, own))
-    # a node bringup runs as a process of its own (--imu-process), beside bringup's
-    cpu_per_process.update({f"{n}'s child": t - o for n, t, o in zip(names, per_process, own) if t - o > 1e-3})
+    # the nodes bringup runs as processes of their own (--own-process), beside bringup's
+    cpu_per_process.update({f"{n}'s children": t - o for n, t, o in zip(names, per_process, own) if t - o > 1e-3})
     report = {"cpu_cores": cpu, "cpu_per_process": cpu_per_process, "robot_cpu_cores": robot_cpu,
               "probe_cpu_cores": probe_cpu, "streams": {t: stream_figures(a) for t, a in published.items()},
               "diagnostics": diagnostics, "landings": landings,
@@ -349,8 +351,9 @@ def main() -> None:
     parser.add_argument("--no-observer", action="store_true", help="bringup's --no-observer")
     parser.add_argument("--over-dds", action="store_true",
                         help="bringup's --over-dds: the comparator takes its streams over DDS, not in process")
-    parser.add_argument("--imu-process", action="store_true",
-                        help="bringup's --imu-process: imu_node in a process of its own (its CPU counted as bringup's)")
+    parser.add_argument("--own-process", action="append", default=[], metavar="NODE",
+                        help="bringup's --own-process: NODE in a process of its own (its CPU counted as bringup's)")
+    parser.add_argument("--imu-process", action="store_true", help="short for --own-process imu_node")
     parser.add_argument("--record", action="store_true", help="also ros2 bag record, then replay the recording")
     parser.add_argument("--no-probe", action="store_true",
                         help="no subscriber on the streams here (diagnostics and landing summaries only): "
@@ -398,6 +401,7 @@ def _fifo_headroom(status: dict) -> str:
 def print_report(report: dict, args: argparse.Namespace) -> None:
     flags = "".join(f" {f}" for f, on in (("--over-dds", args.over_dds), ("--no-observer", args.no_observer),
                                           ("--imu-process", args.imu_process)) if on)
+    flags += "".join(f" --own-process {name}" for name in args.own_process)
     mode = "separate processes" if args.separate else f"one process (bringup{flags})"
     print(f"bringup --simulated, {mode}, {args.duration:g} s incl. the landing, synthetic (emulated chips)")
     floor = report["rclpy floor"]

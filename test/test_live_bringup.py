@@ -47,8 +47,10 @@ def test_simulated_plan_adds_the_command_source_and_switches_the_sensors():
     assert dict(nodes["rotor_profile"].overrides) == {"profile": "p.csv"}
 
 
-def test_imu_process_runs_imu_node_on_its_own_given_what_it_is_given_in_process():
+def test_own_process_runs_a_node_on_its_own_given_what_it_is_given_in_process():
     assert plan(parse(["--simulated"])).own_process == frozenset()
+    assert plan(parse(["--simulated", "--own-process", "observer_node", "--imu-process"])).own_process == {
+        "observer_node", "imu_node"}
     p = plan(parse(["--simulated", "--imu-process", "--offset", "contact.stiffness*=0.8", "--offset", "a.b+=1"]),
              ["--ros-args", "-r", "__ns:=/robot1"])
     assert p.own_process == {"imu_node"}
@@ -81,3 +83,19 @@ def test_ros_args_are_split_off():
 def test_cli_bringup_without_rclpy_says_so(capsys):
     assert main(["bringup", "--simulated"]) == 2
     assert "needs ROS 2 Jazzy's rclpy" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--no-observer", "--own-process", "observer_node"], "observer_node: not in this bringup"),
+    (["--own-process", "model_node", "--own-process", "imu_node", "--own-process", "comparator_node",
+      "--own-process", "observer_node"], "every node would be apart"),
+])
+def test_own_process_of_a_node_left_out_or_of_every_node_is_refused(args, message):
+    with pytest.raises(ConfigError, match=message):
+        plan(parse(args))
+
+
+def test_own_process_takes_only_nodes_that_tell_when_they_are_up(capsys):
+    with pytest.raises(SystemExit):
+        parse(["--own-process", "rotor_profile"])
+    assert "invalid choice: 'rotor_profile'" in capsys.readouterr().err

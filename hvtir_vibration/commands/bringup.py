@@ -23,6 +23,10 @@ from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.live.bringup_plan import BringupOptions, plan
 
 
+#: The nodes bringup can run apart: those that publish /diagnostics, which tells it they are up.
+OWN_PROCESS_NODES = ("model_node", "imu_node", "comparator_node", "observer_node")
+
+
 def add_options(parser: argparse.ArgumentParser) -> None:
     """bringup's own options, shared with ``ros2 run hvtir_vibration bringup`` (``nodes.bringup``)."""
     parser.add_argument("--simulated", action="store_true",
@@ -38,9 +42,11 @@ def add_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--over-dds", action="store_true",
                         help="the comparator takes the IMU streams over DDS, as a separate process would, "
                              "rather than being handed them in process (they are published either way)")
-    parser.add_argument("--imu-process", action="store_true",
-                        help="imu_node in a process of its own, started and stopped by bringup: its bus readers "
-                             "never wait for Python's GIL behind the other nodes (its streams go over DDS)")
+    parser.add_argument("--own-process", action="append", default=[], choices=OWN_PROCESS_NODES, metavar="NODE",
+                        help="run NODE (" + ", ".join(OWN_PROCESS_NODES) + ") in a process of its own, started "
+                             "and stopped by bringup (repeatable): it never waits for Python's GIL behind the "
+                             "other nodes' callbacks, nor they behind it; its streams go over DDS")
+    parser.add_argument("--imu-process", action="store_true", help="short for --own-process imu_node")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -59,16 +59,18 @@ class BringupOptions:
     observer: bool = True
     #: hand the 1 kHz streams to their consumers in process rather than over DDS (one process only)
     in_process: bool = True
-    #: imu_node in a process of its own, which bringup starts and stops: its bus readers then never
-    #: queue for Python's GIL behind the other nodes' callbacks (the measured streams go over DDS)
-    imu_process: bool = False
+    #: nodes in processes of their own, which bringup starts and stops: imu_node's bus readers
+    #: then never queue for Python's GIL behind the other nodes' callbacks, nor model_node's
+    #: ticks behind the observer's (the streams between processes go over DDS)
+    own_process: tuple[str, ...] = ()
 
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> BringupOptions:
         """From the options ``commands.bringup.add_options`` declares."""
+        own = (*args.own_process, *(["imu_node"] if args.imu_process else []))
         return cls(simulated=args.simulated, params_dir=args.params_dir, offsets=tuple(args.offset),
                    profile=args.profile, observer=not args.no_observer, in_process=not args.over_dds,
-                   imu_process=args.imu_process)
+                   own_process=tuple(dict.fromkeys(own)))
 
 
 @dataclass(frozen=True)
@@ -124,5 +126,11 @@ def plan(options: BringupOptions, ros_args: Sequence[str] = ()) -> BringupPlan:
     nodes.append(NodePlan("comparator_node", params_file(options.params_dir, "comparator_node")))
     if options.observer:
         nodes.append(NodePlan("observer_node", params_file(options.params_dir, "observer_node")))
-    own_process = frozenset({"imu_node"} if options.imu_process else ())
+    own_process = frozenset(options.own_process)
+    planned = {n.name for n in nodes}
+    if own_process - planned:
+        raise ConfigError(f"--own-process {', '.join(sorted(own_process - planned))}: not in this bringup"
+                          f" (it runs {', '.join(n.name for n in nodes)})")
+    if own_process == planned:
+        raise ConfigError("--own-process: every node would be apart; the launch file runs a process per node")
     return BringupPlan(tuple(nodes), tuple(ros_args), in_process=options.in_process, own_process=own_process)

@@ -19,8 +19,8 @@ overrides through ``parameter_overrides`` (which win over the file), and all spi
 single-threaded executor; Ctrl-C stops them cleanly (``runtime.spin``).  The comparator is
 handed the 1 kHz streams it compares (and the observer those it fuses) in process
 (``runtime.connect_in_process``) unless ``--over-dds``; they are published on their topics either way.
-With ``--imu-process`` imu_node runs as a child process instead (:func:`start_own_process`), its
-streams over DDS.
+With ``--own-process NODE`` (``--imu-process`` for imu_node) a node runs as a child process
+instead (:func:`start_own_process`), its streams over DDS.
 """
 from __future__ import annotations
 
