@@ -271,8 +271,22 @@ def run(args: argparse.Namespace, work: Path) -> dict:
 
     node.create_timer(PROBE_PERIOD_S, take_probed)
     diagnostics: dict[str, dict[str, str]] = {}
-    node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, lambda d: diagnostics.update(
-        {s.name: {"message": s.message, **{kv.key: kv.value for kv in s.values}} for s in d.status}), DIAGNOSTICS_QOS)
+    # (s since the suite started, samples lost) per sensor, from each report that counts more:
+    # a start, a landing or the host's steal lose samples at different times
+    losses: dict[str, list[tuple[float, int]]] = {s: [] for s in topics.MEASURED_SENSORS}
+    suite_started = time.monotonic()
+
+    def on_diagnostics(d: DiagnosticArray) -> None:
+        for status in d.status:
+            values = {kv.key: kv.value for kv in status.values}
+            sensor = status.name.removeprefix("imu_node: ")
+            if sensor in losses and "lost samples" in values:
+                before = int(diagnostics.get(status.name, {}).get("lost samples", 0))
+                if int(values["lost samples"]) > before:
+                    losses[sensor].append((time.monotonic() - suite_started, int(values["lost samples"]) - before))
+            diagnostics[status.name] = {"message": status.message, **values}
+
+    node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, on_diagnostics, DIAGNOSTICS_QOS)
     landings: dict[str, dict[str, float]] = {}
     for sensor in topics.MEASURED_SENSORS:
         node.create_subscription(Float64MultiArray, topics.landing_metrics(sensor), lambda m, s=sensor: landings.update(
@@ -319,7 +333,7 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     cpu_per_process.update({f"{n}'s children": t - o for n, t, o in zip(names, per_process, own) if t - o > 1e-3})
     report = {"cpu_cores": cpu, "cpu_per_process": cpu_per_process, "robot_cpu_cores": robot_cpu,
               "probe_cpu_cores": probe_cpu, "streams": {t: stream_figures(a) for t, a in published.items()},
-              "diagnostics": diagnostics, "landings": landings,
+              "diagnostics": diagnostics, "losses": losses, "landings": landings,
               # a virtual machine's CPUs run only while its host lets them: stolen time slows everything alike
               "machine": {"cores": cores, "busy_cores": cores * busy / max(total, 1),
                           "stolen_cores": cores * steal / max(total, 1), "longest_stall_s": longest_stall_s}}
@@ -424,7 +438,9 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
               f"{f.get('delay max (ms)', np.nan):7.2f}")
     d = report["diagnostics"]
     for sensor in topics.MEASURED_SENSORS:
-        print(f"imu_node {sensor}: lost samples {_value(d, f'imu_node: {sensor}', 'lost samples')}; "
+        when = ", ".join(f"{n} at {t:.0f} s" for t, n in report["losses"][sensor])
+        print(f"imu_node {sensor}: lost samples {_value(d, f'imu_node: {sensor}', 'lost samples')}"
+              f"{f' ({when} after the suite started)' if when else ''}; "
               f"{_fifo_headroom(d.get(f'imu_node: {sensor}', {}))}; "
               f"comparator: paired share {_value(d, f'comparator_node: {sensor}', 'paired share')}, "
               f"timed out {_value(d, f'comparator_node: {sensor}', 'timed out')}")
