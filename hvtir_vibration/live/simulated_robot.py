@@ -53,6 +53,7 @@ import numpy as np
 from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.errors import HvtirError
+from hvtir_vibration.live.gc_pauses import freeze_startup
 from hvtir_vibration.live.imu_poller import SensorSettings
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.live.simulated_imu import TruthModel, emulated_buses
@@ -412,6 +413,7 @@ def main(fds: Sequence[str]) -> None:
     if not isinstance(spec, RobotSpec):
         raise SystemExit(f"simulated robot: expected a RobotSpec on stdin, got {type(spec).__name__}")
     robot = _Robot(spec)
+    freeze_startup()  # the emulated silicon must not stand still for a collection
     threads = [threading.Thread(target=_serve, args=(robot, robot.buses[bus], _Messages(socket.socket(fileno=int(fd)))),
                                 daemon=True)
                for bus, fd in zip(spec.buses, fds)]

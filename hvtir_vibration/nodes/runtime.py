@@ -37,6 +37,7 @@ from hvtir_vibration import conversions, qos
 from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.cdr import StampedEncoder
 from hvtir_vibration.errors import ConfigError, HvtirError
+from hvtir_vibration.live.gc_pauses import freeze_startup
 from hvtir_vibration.live.handed import HandedSamples
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
@@ -446,7 +447,9 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     No callback of the suite blocks (imu_node's calibrate service awaits its samples; its
     blocking I2C reads run on a thread per bus, ``live.bus_reader``), so one thread serves
     every node: a multi-threaded executor costs more per callback and buys nothing here.  A
-    configuration error while the nodes are built is printed on one line (exit 2).
+    configuration error while the nodes are built is printed on one line (exit 2).  What the
+    nodes' construction made is kept out of the garbage collector's later full collections
+    (``live.gc_pauses``), which otherwise held the process for 0.1 s at a time.
     """
     rclpy.init(args=list(args) if args is not None else sys.argv)
     nodes: list[Node] = []
@@ -457,6 +460,7 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
             _drop_qos_event_handlers(node)
             executor.add_node(node)
         align_timers(nodes)
+        freeze_startup()
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
