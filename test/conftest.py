@@ -28,3 +28,15 @@ def context():
     rclpy.init(context=ctx)
     yield ctx
     rclpy.try_shutdown(context=ctx)
+
+
+@pytest.fixture
+def textbook_runs(monkeypatch):
+    """Every run of the observer's textbook filter (``_TextbookRun``), in order, as the test steps it."""
+    from hvtir_vibration.observe.kalman import ContactForceObserver
+
+    runs = []
+    textbook = ContactForceObserver._textbook_steps
+    monkeypatch.setattr(ContactForceObserver, "_textbook_steps", lambda self, *a: runs.append(textbook(self, *a))
+                        or runs[-1])
+    return runs

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The observer stepped to ROS time: samples off the grid, bursts, late samples and outages."""
+"""The observer textbook_runs to ROS time: samples off the grid, bursts, late samples and outages."""
 import numpy as np
 import pytest
 
@@ -102,13 +102,9 @@ def test_the_observer_waits_for_a_late_sensor_up_to_its_lag(lab):
     assert np.all(rig.observer.missing <= START_WARMUP_S * 1e3)  # the warm-up before the first samples only
 
 
-def test_sensors_that_start_one_after_another_are_fused_from_where_all_have_samples(lab, monkeypatch):
+def test_sensors_that_start_one_after_another_are_fused_from_where_all_have_samples(lab, textbook_runs):
     """The warm-up fuses nothing, then every sensor is present: one set of textbook steps, not one
     for each set of sensors present as they start (each held a live node's first ticks)."""
-    stepped = []
-    textbook = kalman.ContactForceObserver._textbook_steps
-    monkeypatch.setattr(kalman.ContactForceObserver, "_textbook_steps",
-                        lambda self, *a: stepped.append(textbook(self, *a)) or stepped[-1])
     rig, truth = _rig(lab)
     batches, _ = _run(rig, truth, 60, first_poll={"gripper": 0, "line_e": 3, "line_f": 6})
     stamps = np.concatenate([b.stamps_ns for b in batches])
@@ -117,8 +113,8 @@ def test_sensors_that_start_one_after_another_are_fused_from_where_all_have_samp
     assert np.array_equal(fused.all(axis=1), fused.any(axis=1))  # every sensor or none, at each stamp
     missing = set(rig.observer.missing.tolist())  # the warm-up's, the same for all
     assert len(missing) == 1 and 0 < missing.pop() <= START_WARMUP_S * 1e3
-    assert all(run.present.all() for run in stepped)  # a tick's worth each
-    assert sum(len(run.states) for run in stepped) == kalman.TEXTBOOK_STEPS
+    assert all(run.present.all() for run in textbook_runs)  # a tick's worth each
+    assert sum(len(run.states) for run in textbook_runs) == kalman.TEXTBOOK_STEPS
 
 
 def test_a_silent_sensor_is_waited_for_only_up_to_the_lag(lab):

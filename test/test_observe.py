@@ -120,7 +120,7 @@ def test_estimates_do_not_depend_on_how_the_samples_are_batched(lab):
         parts.append(observer.update(model.advance(size, profile), measured[done:done + size]))
         done += size
     # P exactly; the rest within the round-off the steady filter's S R^-1 (~1e4) amplifies (see
-    # the first test): a model stepped in other batches has other rounding
+    # the first test): a model textbook_runs in other batches has other rounding
     tolerances = {"output_sigma": (1e-7, 0.0), "nis": (1e-2, 0.0), "outputs": (0.0, 1e-4),
                   "innovation_mps2": (0.0, 1e-5), "bias_mps2": (0.0, 1e-5), "unbalance_error": (0.0, 1e-4)}
     for field, (rtol, atol) in tolerances.items():
@@ -188,23 +188,19 @@ def test_with_a_sensor_out_the_gain_of_those_left_follows_the_textbook_filter(la
     assert list(blocks.missing) == [0, 800, 0]
 
 
-def test_with_every_sensor_out_the_gain_of_none_is_the_textbook_time_update(lab, monkeypatch):
+def test_with_every_sensor_out_the_gain_of_none_is_the_textbook_time_update(lab, textbook_runs):
     """An outage of every sensor (a start's warm-up too) is the time update in blocks from its first
     sample, not textbook steps: the same estimates and 1σ as the textbook filter's over it, and after."""
     _, samples, measured = _noise_free_run(lab, steps=700)
     measured = measured + np.random.default_rng(6).normal(0.0, 0.01, measured.shape)
     measured[400:440] = np.nan  # shorter than TEXTBOOK_STEPS: the textbook filter steps all of it
-    stepped = []
-    textbook = kalman.ContactForceObserver._textbook_steps
-    monkeypatch.setattr(kalman.ContactForceObserver, "_textbook_steps",
-                        lambda self, *a: stepped.append(textbook(self, *a)) or stepped[-1])
     blocks = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
     fast = blocks.update(samples, measured)
-    assert not any(not run.present.any() for run in stepped)
+    assert not any(not run.present.any() for run in textbook_runs)
     slow_observer = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
     slow_observer._time_update_only = lambda nothing: None  # the textbook filter over the outage
     slow = slow_observer.update(samples, measured)
-    assert any(not run.present.any() for run in stepped)
+    assert any(not run.present.any() for run in textbook_runs)
     np.testing.assert_allclose(fast.output_sigma, slow.output_sigma, rtol=1e-7)
     np.testing.assert_allclose(fast.outputs, slow.outputs, atol=1e-4)
     np.testing.assert_allclose(fast.innovation_mps2, slow.innovation_mps2, atol=1e-5, equal_nan=True)
