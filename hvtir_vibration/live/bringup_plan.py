@@ -67,10 +67,9 @@ class BringupOptions:
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> BringupOptions:
         """From the options ``commands.bringup.add_options`` declares."""
-        own = (*args.own_process, *(["imu_node"] if args.imu_process else []))
         return cls(simulated=args.simulated, params_dir=args.params_dir, offsets=tuple(args.offset),
                    profile=args.profile, observer=not args.no_observer, in_process=not args.over_dds,
-                   own_process=tuple(dict.fromkeys(own)))
+                   own_process=(*args.own_process, *(["imu_node"] if args.imu_process else [])))
 
 
 @dataclass(frozen=True)
