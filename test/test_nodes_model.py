@@ -29,7 +29,9 @@ from hvtir_vibration import conversions, topics  # noqa: E402
 from hvtir_vibration.errors import ConfigError  # noqa: E402
 from hvtir_vibration.nodes.model_node import ModelNode  # noqa: E402
 from hvtir_vibration.nodes.ros_types import rclpy_types  # noqa: E402
-from hvtir_vibration.nodes.runtime import COMMAND_QOS, CONTACT_QOS, DIAGNOSTICS_QOS, SENSOR_QOS  # noqa: E402
+from hvtir_vibration.nodes.runtime import (  # noqa: E402
+    COMMAND_QOS, CONTACT_QOS, DIAGNOSTICS_QOS, SENSOR_QOS, streams_status,
+)
 from rclpy_harness import spin_nodes_until, spin_until  # noqa: E402
 
 
@@ -51,6 +53,33 @@ def test_every_grid_sample_is_published_once_with_its_stamp(context):
     assert first.header.frame_id == "gripper_imu_link"
     assert first.orientation_covariance[0] == -1.0 and first.angular_velocity_covariance[0] == -1.0
     assert abs(first.linear_acceleration.z - 9.81) < 2.0
+
+
+def test_a_stream_nobody_subscribes_to_is_not_serialised(context):
+    node = ModelNode(context=context, parameter_overrides=[Parameter("tick_rate_hz", value=50.0)])
+    probe = Node("probe", context=context)
+    received = []
+    probe.create_subscription(Imu, topics.predicted_imu("gripper_e"), received.append, SENSOR_QOS)
+    seen = {}
+
+    def enough() -> bool:  # read while the node lives: spin_nodes_until destroys it
+        if len(received) < 300:
+            return False
+        streams = {stream.topic: stream for stream in node.encoded_streams}
+        heard, unheard = streams["/hvtir/model/gripper_e/imu"], streams["/hvtir/model/line_e/imu"]
+        seen.update(subscribers=(heard.subscribers, unheard.subscribers), unsent=(heard.unsent, unheard.unsent),
+                    published=node.stepper.published, received=len(received),
+                    status=streams_status("model_node", node.encoded_streams), streams=len(streams))
+        return True
+
+    assert spin_nodes_until(context, [node, probe], enough)
+    assert seen["subscribers"] == (1, 0)
+    heard_unsent, unheard_unsent = seen["unsent"]
+    assert unheard_unsent == seen["published"]  # every sample, counted
+    assert heard_unsent <= seen["published"] - seen["received"]  # only those before the probe matched
+    status = seen["status"]
+    assert status.message == f"1 of {seen['streams']} streams subscribed"
+    assert status.values["/hvtir/model/line_e/imu: samples not sent (no subscriber)"] == unheard_unsent
 
 
 def test_commands_reach_the_model(context):

@@ -55,7 +55,7 @@ from hvtir_vibration.mpu6050 import Mpu6050, Mpu6050Error
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
     STATIC_TRANSFORM_QOS, DiagnosticsPublisher, EncodedStream, PolledGroup, contact_subscription, declare, now_ns,
-    polled_commands, publisher, sensor_publisher, spin, take_commands,
+    polled_commands, publisher, sensor_publisher, spin, streams_status, take_commands,
 )
 
 if TYPE_CHECKING:
@@ -237,6 +237,7 @@ class ImuNode(Node):
             with io.poller.lock:
                 statuses.append(io.poller.status(now))
         statuses += [reader.status(NODE_NAME) for reader in self.readers]
+        statuses.append(streams_status(NODE_NAME, self.encoded_streams))
         if self._robot is not None:
             statuses.append(self._simulation_status(self._robot[0]))
         self._diagnostics.publish(now, statuses)

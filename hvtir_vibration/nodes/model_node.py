@@ -40,7 +40,7 @@ from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
     DiagnosticsPublisher, EncodedStream, PolledGroup, contact_subscription, declare, now_ns, on_dynamic_change,
-    polled_commands, spin, take_commands,
+    polled_commands, spin, streams_status, take_commands,
 )
 
 if TYPE_CHECKING:
@@ -187,7 +187,8 @@ class ModelNode(Node):
                 "last rejection": self._last_rejection or "none",
             },
         )
-        self._diagnostics.publish(now, [timing, stepper.command_status(now, f"{NODE_NAME}: rotor commands")])
+        self._diagnostics.publish(now, [timing, stepper.command_status(now, f"{NODE_NAME}: rotor commands"),
+                                        streams_status(NODE_NAME, self.encoded_streams)])
 
 
 def main(args: list[str] | None = None) -> int:

@@ -46,7 +46,7 @@ from hvtir_vibration.nodes.inputs import ImuInput
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
     DiagnosticsPublisher, EncodedStream, PolledGroup, command_speeds, contact_subscription, declare, now_ns,
-    polled_commands, polled_subscription, spin, take_commands,
+    polled_commands, polled_subscription, spin, streams_status, take_commands,
 )
 from hvtir_vibration.observe.kalman import ContactForceObserver, block_for_batches
 from hvtir_vibration.observe.nis import NisWindow, nis_verdict
@@ -172,6 +172,7 @@ class ObserverNode(Node):
                           (Level.ERROR, f"{self._step_errors} ticks failed") if self._step_errors else
                           (Level.OK, "estimating (the static part is the model's: accelerometers cannot see it)"))
         statuses.insert(0, Status(level, f"{NODE_NAME}: contact force", message, values=values))
+        statuses.append(streams_status(NODE_NAME, self._wrenches + self._innovations))
         self._diagnostics.publish(now, statuses)
 
     def _sensor_status(self, index: int) -> Status:

@@ -274,18 +274,28 @@ class EncodedStream:
 
     rclpy publishes bytes for about a tenth of a message object's cost, and the messages
     stay ordinary ones for any subscriber.  A consumer in the same process can be handed
-    the arrays as well (:func:`connect_in_process`).
+    the arrays as well (:func:`connect_in_process`).  While no subscriber is matched the
+    messages are not made at all: a best-effort, volatile message nobody is matched to when
+    it is written reaches no one, not even a subscriber that matches later, so nothing is
+    lost; :attr:`unsent` counts them for the diagnostics.
     """
 
     def __init__(self, node: Node, msg_type: type, topic: str, encoder: StampedEncoder):
         self._publisher = sensor_publisher(node, msg_type, topic)
         self._encoder = encoder
         self._handed_to: list[HandedSamples] = []
+        #: samples not serialised because no subscriber was matched when they were published
+        self.unsent = 0
 
     @property
     def topic(self) -> str:
         """The fully qualified name, after namespace and remapping."""
         return self._publisher.topic_name
+
+    @property
+    def subscribers(self) -> int:
+        """DDS subscriptions matched now (a consumer handed the samples in process is not one)."""
+        return self._publisher.get_subscription_count()
 
     def hand_to(self, queue: HandedSamples) -> None:
         self._handed_to.append(queue)
@@ -298,8 +308,21 @@ class EncodedStream:
         # 2.4 µs on 2026-12-18's VM, at the suite's 15 000 messages a second
         handle = self._publisher.handle
         with handle:
+            if not handle.get_subscription_count():
+                self.unsent += len(stamps_ns)
+                return
             for raw in self._encoder.encode(stamps_ns, values):
                 handle.publish_raw(raw)
+
+
+def streams_status(node_name: str, streams: Sequence[EncodedStream]) -> Status:
+    """How many subscribers each stream has, and the samples not sent for want of one (always OK)."""
+    values: dict[str, object] = {}
+    for stream in streams:
+        values[f"{stream.topic}: subscribers"] = stream.subscribers
+        values[f"{stream.topic}: samples not sent (no subscriber)"] = stream.unsent
+    heard = sum(1 for stream in streams if stream.subscribers)
+    return Status(Level.OK, f"{node_name}: streams", f"{heard} of {len(streams)} streams subscribed", values=values)
 
 
 class InProcessInput(Protocol):
