@@ -59,7 +59,7 @@ except ImportError as exc:  # the ROS-free install: nothing to measure here
 from hvtir_vibration import topics
 from hvtir_vibration.live.bringup_plan import NODES
 from hvtir_vibration.nodes.runtime import (
-    DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS, PolledGroup, polled_subscription, take_with_info,
+    DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS, PolledGroup, SuiteExecutor, polled_subscription, take_with_info,
 )
 
 TICKS = os.sysconf("SC_CLK_TCK")
@@ -152,18 +152,19 @@ def executor_round_us(node: Node, seconds: float = 2.0) -> float:
     return (time.perf_counter() - start) / rounds * 1e6
 
 
-def idle_wakeup_us(node: Node, seconds: float = 3.0) -> float:
-    """CPU (µs, this process) per executor wake-up of a 100 Hz timer doing nothing."""
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
+def idle_wakeup_us(nodes: list[Node], executor: SingleThreadedExecutor, seconds: float = 3.0) -> float:
+    """CPU (µs, this process) per wake-up of ``executor`` spinning ``nodes``, a 100 Hz timer doing nothing."""
+    for node in nodes:
+        executor.add_node(node)
     calls = [0]
-    timer = node.create_timer(0.01, lambda: calls.__setitem__(0, calls[0] + 1))
+    timer = nodes[0].create_timer(0.01, lambda: calls.__setitem__(0, calls[0] + 1))
     cpu, start = time.process_time(), time.monotonic()
     while time.monotonic() - start < seconds:
         executor.spin_once()
     per_call = (time.process_time() - cpu) / max(calls[0], 1) * 1e6
-    node.destroy_timer(timer)
-    executor.remove_node(node)
+    nodes[0].destroy_timer(timer)
+    for node in nodes:
+        executor.remove_node(node)
     executor.shutdown()
     return per_call
 
@@ -382,8 +383,14 @@ def main() -> None:
     floor_node = Node("bench_live_floor")
     floor = rclpy_floor(floor_node)
     floor["executor round, busy (us)"] = executor_round_us(floor_node)
-    floor["executor wake-up CPU, 100 Hz idle timer (us)"] = idle_wakeup_us(floor_node)
-    floor_node.destroy_node()
+    floor["executor wake-up CPU, 100 Hz idle timer (us)"] = idle_wakeup_us([floor_node], SingleThreadedExecutor())
+    # bringup's five nodes bring 35 services to every wake-up of rclpy's executor; the suite's
+    # executor waits on each once every SERVICE_WAIT_PERIOD_S
+    idle = [Node(f"bench_live_idle_{i}") for i in range(5)]
+    floor["... five idle nodes, rclpy's executor (us)"] = idle_wakeup_us(idle, SingleThreadedExecutor())
+    floor["... five idle nodes, the suite's executor (us)"] = idle_wakeup_us(idle, SuiteExecutor())
+    for node in [floor_node, *idle]:
+        node.destroy_node()
     if args.keep is not None:
         args.keep.mkdir(parents=True, exist_ok=True)
         report = run(args, args.keep)

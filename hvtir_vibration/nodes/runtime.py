@@ -15,7 +15,9 @@
 """The Jazzy boilerplate every node shares: parameters from specs, diagnostics, spin and shutdown."""
 from __future__ import annotations
 
+import math
 import sys
+import time
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Protocol, TypedDict
 
@@ -28,6 +30,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.publisher import Publisher
+from rclpy.service import Service
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
@@ -464,6 +467,38 @@ def align_timers(nodes: Sequence[Node]) -> None:
                 timer.reset()
 
 
+#: How often (s) the executor puts each service in its wait set: a request waits at most this
+#: long plus a wake-up, which ``ros2 param`` and a calibration can afford.
+SERVICE_WAIT_PERIOD_S = 0.05
+
+
+class SuiteExecutor(SingleThreadedExecutor):
+    """rclpy's single-threaded executor, waiting on each service at most every SERVICE_WAIT_PERIOD_S.
+
+    rclpy rebuilds its wait set in Python at every wake-up, and every node brings seven
+    services (six for parameters, one for type descriptions), called a few times a run: in
+    ``bringup --simulated`` 38 of the wait set's 56 entities, 0.6 ms of CPU a wake-up on
+    2026-12-18's VM at 120-180 wake-ups a second.  A request to a service left out stays
+    queued in its reader until the service's next turn; a ready service is then run as
+    always (rclpy's dispatch asks the callback group, not this method).
+    """
+
+    def __init__(self, *, context: Context | None = None) -> None:
+        super().__init__(context=context)
+        self._service_waited_at: dict[Service, float] = {}
+
+    def can_execute(self, entity: object) -> bool:
+        if not super().can_execute(entity):
+            return False
+        if not isinstance(entity, Service):
+            return True
+        now = time.monotonic()
+        if now - self._service_waited_at.get(entity, -math.inf) < SERVICE_WAIT_PERIOD_S:
+            return False
+        self._service_waited_at[entity] = now
+        return True
+
+
 def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = None) -> int:
     """The Jazzy pattern: init, spin one single-threaded executor, Ctrl-C, shut down, destroy, try_shutdown.
 
@@ -476,7 +511,7 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     """
     rclpy.init(args=list(args) if args is not None else sys.argv)
     nodes: list[Node] = []
-    executor = SingleThreadedExecutor()
+    executor = SuiteExecutor()
     try:
         nodes = list(make_nodes())
         for node in nodes:
