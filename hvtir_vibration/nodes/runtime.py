@@ -321,10 +321,12 @@ class EncodedStream:
 def streams_status(node_name: str, streams: Sequence[EncodedStream]) -> Status:
     """How many subscribers each stream has, and the samples not sent for want of one (always OK)."""
     values: dict[str, object] = {}
+    heard = 0
     for stream in streams:
-        values[f"{stream.topic}: subscribers"] = stream.subscribers
+        subscribers = stream.subscribers
+        heard += subscribers > 0
+        values[f"{stream.topic}: subscribers"] = subscribers
         values[f"{stream.topic}: samples not sent (no subscriber)"] = stream.unsent
-    heard = sum(1 for stream in streams if stream.subscribers)
     return Status(Level.OK, f"{node_name}: streams", f"{heard} of {len(streams)} streams subscribed", values=values)
 
 
@@ -477,8 +479,9 @@ class SuiteExecutor(SingleThreadedExecutor):
 
     rclpy rebuilds its wait set in Python at every wake-up, and every node brings seven
     services (six for parameters, one for type descriptions), called a few times a run: in
-    ``bringup --simulated`` 38 of the wait set's 56 entities, 0.6 ms of CPU a wake-up on
-    2026-12-18's VM at 120-180 wake-ups a second.  A request to a service left out stays
+    ``bringup --simulated`` 38 of the wait set's 56 entities.  On 2026-12-18's VM a wake-up of
+    five idle nodes cost 1.6-2.0 ms of CPU with rclpy's executor, 1.2-1.5 with this one, and
+    bringup's executor wakes 120-180 times a second.  A request to a service left out stays
     queued in its reader until the service's next turn; a ready service is then run as
     always (rclpy's dispatch asks the callback group, not this method).
     """
