@@ -20,7 +20,7 @@ from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.health import Level
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart, grid_step_ns
-from hvtir_vibration.model import HeldSpeeds, VibrationModel, load_config
+from hvtir_vibration.model import HeldSpeeds, ModelSamples, VibrationModel, load_config
 from hvtir_vibration.paths import shipped_config
 
 DT_NS = 1_000_000
@@ -136,6 +136,39 @@ def test_opening_a_gripper_removes_its_contact_force(config):
     batch = s.tick(origin + 5 * DT_NS)
     assert np.all(batch.samples.output("contact_e") == 0.0)
     assert np.all(batch.samples.output("contact_f") != 0.0)  # the other gripper still holds
+
+
+def test_the_inputs_of_one_tick_give_the_samples_of_a_tick_per_input(config):
+    """Commands between contact switches are stepped in one call of the model: nothing moves."""
+    def run(tick_per_input: bool):
+        s = stepper(config)
+        s.tick(T0)
+        origin = s.grid_ns
+        inputs = [(origin + k * 7 * DT_NS + 300_000, 174.4 - 10.0 * k) for k in range(6)]
+        batches = []
+        for k, (stamp, w) in enumerate(inputs):
+            s.on_command(stamp, np.full(4, w), stamp)
+            if k == 3:
+                s.on_contact(stamp + 2 * DT_NS, "e", False)
+            if k == 4:
+                s.on_command(stamp, np.full(4, w + 1.0), stamp)  # two on one stamp: the later holds
+            if tick_per_input:
+                batches.append(s.tick(stamp + 3 * DT_NS))
+        batches.append(s.tick(origin + 60 * DT_NS))
+        return origin, np.concatenate([b.stamps_ns for b in batches]), ModelSamples.concatenate(
+            [b.samples for b in batches])
+
+    origin, stamps, apart = run(tick_per_input=True)
+    _, stamps_at_once, at_once = run(tick_per_input=False)
+    np.testing.assert_array_equal(stamps_at_once, stamps)
+    speeds = at_once.rotor_speed_rads[:, 0]
+    np.testing.assert_array_equal(speeds, apart.rotor_speed_rads[:, 0])
+    # each command from the grid sample after its stamp's (batch index 7 k), the later of two on one stamp
+    np.testing.assert_array_equal(speeds[[6, 7, 13, 14, 27, 28, 35]],
+                                  [174.4, 164.4, 164.4, 154.4, 144.4, 135.4, 124.4])
+    np.testing.assert_allclose(at_once.specific_force("gripper_e"), apart.specific_force("gripper_e"),
+                               rtol=0, atol=1e-9)
+    assert np.all(at_once.output("contact_e")[23:] == 0.0) and np.all(at_once.output("contact_e")[:23] != 0.0)
 
 
 def test_dt_must_be_whole_nanoseconds():

@@ -53,7 +53,7 @@ from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.health import FreshnessMonitor, Level, Status
-from hvtir_vibration.model import HeldSpeeds, ModelSamples, VibrationModel
+from hvtir_vibration.model import CommandTrack, HeldSpeeds, ModelSamples, SpeedSchedule, VibrationModel
 from hvtir_vibration.model.simulator import ModelCheckpoint
 
 
@@ -159,30 +159,60 @@ class ModelStepper:
             return self._restart(now_ns, Restart.CLOCK_BACK, self.model.hover_speeds)
         if now_ns - grid > self.max_catch_up_ns:
             return self._restart(now_ns, Restart.CLOCK_LEAP, self._apply_all_pending(now_ns))
-        parts: list[ModelSamples] = []
         due = [e for e in self._pending if e.at_ns <= now_ns]
         self._pending = [e for e in self._pending if e.at_ns > now_ns]
         late = [e for e in due if e.at_ns < grid]
         if late:
             self._rewind(late, grid)
-        for event in sorted((e for e in due if e.at_ns >= grid), key=lambda e: e.at_ns):
-            parts.append(self._advance_to(event.at_ns))
-            self._apply(event)
-        parts.append(self._advance_to(now_ns))
+        samples = ModelSamples.concatenate(self._step_through([e for e in due if e.at_ns >= grid], now_ns))
         self._keep_checkpoint()
-        samples = ModelSamples.concatenate(parts)
         first = self._steps - len(samples) + 1
         assert self._origin_ns is not None  # grid_ns is not None
         stamps = self._origin_ns + (first + np.arange(len(samples), dtype=np.int64)) * self.dt_ns
         self.published += len(samples)
         return StepBatch(stamps, samples)
 
-    def _advance_to(self, t_ns: int) -> ModelSamples:
-        assert self._origin_ns is not None  # set by the first _restart, before any step
-        steps = max(0, (t_ns - self._origin_ns) // self.dt_ns - self._steps)
-        samples = self.model.advance(steps, self._held)
+    def _step_through(self, events: list[_Command | _Contact], t_ns: int) -> list[ModelSamples]:
+        """Step to ``t_ns``, applying ``events`` (none later than it) in stamp order on the way.
+
+        The commands between two contact switches are stepped in one call of the model, each
+        taking over after the grid sample at or before its stamp: a call per command cost the
+        observer's model five calls of ~0.1 ms in each of its 40 ms ticks.
+        """
+        parts: list[ModelSamples] = []
+        commands: list[_Command] = []
+        for event in sorted(events, key=lambda e: e.at_ns):
+            if isinstance(event, _Command):
+                commands.append(event)
+                continue
+            parts.append(self._advance_to(event.at_ns, commands))
+            commands = []
+            self._apply(event)  # a contact changes the model's system: between two calls
+        parts.append(self._advance_to(t_ns, commands))
+        return parts
+
+    def _advance_to(self, t_ns: int, commands: list[_Command]) -> ModelSamples:
+        """The grid samples up to ``t_ns``, with ``commands`` (in stamp order, none later) applied on the way."""
+        steps = self._steps_to(t_ns)
+        if commands:
+            # a command counts from the grid sample after its stamp's: its time in the track sits
+            # half a step past the grid sample at or before its stamp, clear of float rounding
+            dt, start_s = self.model.dt, self.model.time_s
+            after_s = [start_s + (self._steps_to(c.at_ns) + 0.5) * dt for c in commands]
+            schedule: SpeedSchedule = CommandTrack(
+                np.array([start_s, *after_s]), np.vstack([self._held.speeds_rads, *(c.speeds_rads for c in commands)]))
+        else:
+            schedule = self._held
+        samples = self.model.advance(steps, schedule)
         self._steps += steps
+        for command in commands:
+            self._apply(command)
         return samples
+
+    def _steps_to(self, t_ns: int) -> int:
+        """Whole grid steps from the present sample to the one at or before ``t_ns`` (0 if none ahead)."""
+        assert self._origin_ns is not None  # set by the first _restart, before any step
+        return max(0, (t_ns - self._origin_ns) // self.dt_ns - self._steps)
 
     def _keep_checkpoint(self) -> None:
         grid = self.grid_ns
@@ -207,10 +237,7 @@ class ModelStepper:
         self._steps, self._held = checkpoint.steps, held
         replayed = [e for e in self._applied if e.at_ns > cp_grid] + late
         self._applied = [e for e in self._applied if e.at_ns <= cp_grid]
-        for event in sorted(replayed, key=lambda e: e.at_ns):
-            self._advance_to(event.at_ns)
-            self._apply(event)
-        self._advance_to(grid_ns)
+        self._step_through(replayed, grid_ns)
         while self._checkpoints and self._checkpoints[-1][0] > cp_grid:
             self._checkpoints.pop()  # they hold the old, wrong history
         self.rewinds += 1
