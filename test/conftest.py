@@ -20,12 +20,13 @@ import pytest
 
 @pytest.fixture
 def context():
-    """An rclpy context of the test's own, shut down after it (the node tests; skips without rclpy)."""
+    """An rclpy context of the test's own, in a DDS domain of its own, shut down after it (skips without rclpy)."""
     rclpy = pytest.importorskip("rclpy")
     from rclpy.context import Context
+    from rclpy_harness import own_domain_id
 
     ctx = Context()
-    rclpy.init(context=ctx)
+    rclpy.init(context=ctx, domain_id=own_domain_id())
     yield ctx
     rclpy.try_shutdown(context=ctx)
 

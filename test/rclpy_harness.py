@@ -18,7 +18,25 @@ The ``context`` fixture they use is in conftest.py.
 """
 from __future__ import annotations
 
+import itertools
+import os
 import time
+
+_DOMAINS = itertools.count()
+
+
+def own_domain_id() -> int:
+    """A DDS domain for one test, away from ROS_DOMAIN_ID's and from the tests before it.
+
+    On the shared domain a test hears every other participant: a suite a developer runs on
+    this machine made two node tests fail (a second model_node's samples, another
+    comparator's diagnostics).  1-101: the domains whose ports Linux leaves alone.
+    """
+    shared = int(os.environ.get("ROS_DOMAIN_ID") or 0)
+    while True:
+        domain = 1 + (os.getpid() + next(_DOMAINS)) % 101
+        if domain != shared:
+            return domain
 
 
 def spin_until(executor, condition, timeout_s: float = 10.0) -> bool:

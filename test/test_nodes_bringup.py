@@ -13,6 +13,7 @@
 # limitations under the License.
 
 """bringup --simulated on rclpy: commands, prediction, "measurement" and metrics on one desk."""
+import os
 import re
 import signal
 import subprocess
@@ -32,12 +33,12 @@ from hvtir_vibration import topics  # noqa: E402
 from hvtir_vibration.live.bringup_plan import BringupOptions, plan  # noqa: E402
 from hvtir_vibration.nodes.bringup import make_nodes  # noqa: E402
 from hvtir_vibration.nodes.runtime import COMMAND_QOS, SENSOR_QOS  # noqa: E402
-from rclpy_harness import spin_until  # noqa: E402
+from rclpy_harness import own_domain_id, spin_until  # noqa: E402
 
 
 @pytest.mark.parametrize("over_dds", [False, True], ids=["in process", "over DDS"])
 def test_the_simulated_chain_produces_metrics(over_dds):
-    rclpy.init(args=[])
+    rclpy.init(args=[], domain_id=own_domain_id())
     nodes = []
     try:
         nodes = make_nodes(plan(BringupOptions(simulated=True, in_process=not over_dds)))
@@ -79,10 +80,12 @@ def _children(pid):
 def test_imu_process_runs_imu_node_beside_bringup_and_ends_with_it(tmp_path):
     """``--imu-process``: imu_node streams from a process of bringup's, and Ctrl-C ends both."""
     log = tmp_path / "bringup.log"  # a file, not a pipe: nothing blocks on a full pipe meanwhile
+    domain = own_domain_id()
     bringup = subprocess.Popen(
         [sys.executable, "-m", "hvtir_vibration", "bringup", "--simulated", "--imu-process", "--no-observer"],
-        stdout=log.open("w"), stderr=subprocess.STDOUT, start_new_session=True)
-    rclpy.init(args=[])
+        stdout=log.open("w"), stderr=subprocess.STDOUT, start_new_session=True,
+        env={**os.environ, "ROS_DOMAIN_ID": str(domain)})
+    rclpy.init(args=[], domain_id=domain)
     probe = Node("probe_imu_process")
     measured = []
     probe.create_subscription(Imu, topics.measured_imu("gripper"), measured.append, SENSOR_QOS)
