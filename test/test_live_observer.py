@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The observer textbook_runs to ROS time: samples off the grid, bursts, late samples and outages."""
+"""The observer stepped to ROS time: samples off the grid, bursts, late samples and outages."""
 import numpy as np
 import pytest
 

@@ -120,7 +120,7 @@ def test_estimates_do_not_depend_on_how_the_samples_are_batched(lab):
         parts.append(observer.update(model.advance(size, profile), measured[done:done + size]))
         done += size
     # P exactly; the rest within the round-off the steady filter's S R^-1 (~1e4) amplifies (see
-    # the first test): a model textbook_runs in other batches has other rounding
+    # the first test): a model stepped in other batches has other rounding
     tolerances = {"output_sigma": (1e-7, 0.0), "nis": (1e-2, 0.0), "outputs": (0.0, 1e-4),
                   "innovation_mps2": (0.0, 1e-5), "bias_mps2": (0.0, 1e-5), "unbalance_error": (0.0, 1e-4)}
     for field, (rtol, atol) in tolerances.items():
