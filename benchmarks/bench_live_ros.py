@@ -58,8 +58,9 @@ except ImportError as exc:  # the ROS-free install: nothing to measure here
 
 from hvtir_vibration import topics
 from hvtir_vibration.live.bringup_plan import NODES
+from hvtir_vibration.nodes.executor import SuiteExecutor
 from hvtir_vibration.nodes.runtime import (
-    DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS, PolledGroup, SuiteExecutor, polled_subscription, take_with_info,
+    DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS, PolledGroup, polled_subscription, take_with_info,
 )
 
 TICKS = os.sysconf("SC_CLK_TCK")

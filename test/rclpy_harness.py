@@ -52,11 +52,9 @@ def spin_until(executor, condition, timeout_s: float = 10.0) -> bool:
 def spin_nodes_until(context, nodes, condition, timeout_s: float = 10.0) -> bool:
     """Spin ``nodes`` on one executor until ``condition()`` holds (True) or ``timeout_s`` passed;
     the executor is shut down and the nodes destroyed either way."""
-    from rclpy.executors import SingleThreadedExecutor
+    from hvtir_vibration.nodes.runtime import suite_executor
 
-    executor = SingleThreadedExecutor(context=context)
-    for node in nodes:
-        executor.add_node(node)
+    executor = suite_executor(nodes, context)
     try:
         return spin_until(executor, condition, timeout_s)
     finally:

@@ -32,7 +32,7 @@ from std_msgs.msg import Float64MultiArray  # noqa: E402
 from hvtir_vibration import topics  # noqa: E402
 from hvtir_vibration.live.bringup_plan import BringupOptions, plan  # noqa: E402
 from hvtir_vibration.nodes.bringup import make_nodes  # noqa: E402
-from hvtir_vibration.nodes.runtime import COMMAND_QOS, SENSOR_QOS  # noqa: E402
+from hvtir_vibration.nodes.runtime import COMMAND_QOS, SENSOR_QOS, suite_executor  # noqa: E402
 from rclpy_harness import own_domain_id, spin_until  # noqa: E402
 
 
@@ -54,9 +54,7 @@ def test_the_simulated_chain_produces_metrics(over_dds):
         probe.create_subscription(Float64MultiArray, topics.comparison_metrics("gripper"), metrics.append, COMMAND_QOS)
         # the streams handed over in process are still published for everyone else
         probe.create_subscription(Imu, topics.measured_imu("gripper"), measured.append, SENSOR_QOS)
-        executor = SingleThreadedExecutor()  # as runtime.spin runs them
-        for node in nodes:
-            executor.add_node(node)
+        executor = suite_executor(nodes)  # as runtime.spin runs them
 
         def compared():
             if not metrics:

@@ -21,7 +21,6 @@ import pytest
 rclpy = pytest.importorskip("rclpy")
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
@@ -31,7 +30,7 @@ from hvtir_vibration import conversions, topics  # noqa: E402
 from hvtir_vibration.model import LandingProfile  # noqa: E402
 from hvtir_vibration.nodes.comparator_node import ComparatorNode  # noqa: E402
 from hvtir_vibration.nodes.ros_types import rclpy_types  # noqa: E402
-from hvtir_vibration.nodes.runtime import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS  # noqa: E402
+from hvtir_vibration.nodes.runtime import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS, suite_executor  # noqa: E402,E501
 from rclpy_harness import spin_until  # noqa: E402
 
 MS = 1_000_000
@@ -54,9 +53,7 @@ def test_streams_are_paired_and_each_landing_is_summarised(context):
     probe.create_subscription(Float64MultiArray, topics.comparison_metrics("gripper"), metrics.append, COMMAND_QOS)
     probe.create_subscription(Float64MultiArray, topics.landing_metrics("gripper"), landings.append, SUMMARY_QOS)
     probe.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, diagnostics.append, DIAGNOSTICS_QOS)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    executor.add_node(probe)
+    executor = suite_executor([node, probe], context)
     types = rclpy_types()
     profile = LandingProfile(174.4, hold_s=0.3, ramp_s=0.4, stopped_s=0.5)
     t0_ns = node.get_clock().now().nanoseconds

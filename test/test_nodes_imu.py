@@ -13,6 +13,8 @@
 # limitations under the License.
 
 """imu_node on rclpy with the simulated source: data_raw on the chip clock, and the calibrate service."""
+import threading
+
 import numpy as np
 import pytest
 
@@ -27,7 +29,7 @@ from std_srvs.srv import Trigger  # noqa: E402
 from hvtir_vibration import conversions, topics  # noqa: E402
 from hvtir_vibration.nodes.imu_node import ImuNode  # noqa: E402
 from hvtir_vibration.topics import calibration_service  # noqa: E402
-from hvtir_vibration.nodes.runtime import SENSOR_QOS  # noqa: E402
+from hvtir_vibration.nodes.runtime import SENSOR_QOS, suite_executor  # noqa: E402
 from rclpy_harness import spin_until  # noqa: E402
 
 
@@ -42,24 +44,29 @@ def test_simulated_sensor_streams_and_calibrates(context, tmp_path):
     received = []
     probe.create_subscription(Imu, topics.measured_imu("gripper"), received.append, SENSOR_QOS)
     client = probe.create_client(Trigger, calibration_service("gripper"))
-    # one thread, as the nodes spin: the calibrate service awaits its samples while the poll timer gathers them
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    executor.add_node(probe)
+    # the node on one thread, as it spins (runtime.spin): its calibrate service, a coroutine,
+    # awaits its samples while the poll timer gathers them; the probe, a client, on rclpy's executor
+    executor = suite_executor([node], context)
+    spinning = threading.Thread(target=executor.spin, daemon=True)
+    spinning.start()
+    probe_executor = SingleThreadedExecutor(context=context)
+    probe_executor.add_node(probe)
     try:
-        assert spin_until(executor, lambda: len(received) >= 500)
+        assert spin_until(probe_executor, lambda: len(received) >= 500)
         stamps = np.array([conversions.stamp_to_ns(m.header.stamp) for m in received[100:]])
         assert np.all(np.diff(stamps) > 0)
         assert abs(np.median(np.diff(stamps)) - 1_000_000) < 50_000
         assert received[-1].header.frame_id == "gripper_imu_link"
         assert client.wait_for_service(timeout_sec=5.0)
         future = client.call_async(Trigger.Request())
-        executor.spin_until_future_complete(future, timeout_sec=15.0)
+        probe_executor.spin_until_future_complete(future, timeout_sec=15.0)
         response = future.result()
         assert response is not None and response.success, response
         assert (tmp_path / "gripper.yaml").is_file()
     finally:
         executor.shutdown()
+        spinning.join(timeout=5.0)
+        probe_executor.shutdown()
         node.destroy_node()
         probe.destroy_node()
 
@@ -77,9 +84,7 @@ def test_each_sensor_frame_is_latched_on_tf_static_on_its_link(context, tmp_path
     probe = Node("probe", context=context)  # made after the node published: transient local still delivers
     received = []
     probe.create_subscription(TFMessage, topics.TF_STATIC, received.append, STATIC_TRANSFORM_QOS)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    executor.add_node(probe)
+    executor = suite_executor([node, probe], context)
     try:
         assert spin_until(executor, lambda: bool(received))
         mounts = conversions.sensor_mounts(received[0])
@@ -118,9 +123,7 @@ def test_a_simulated_robot_that_dies_is_a_sensor_down_and_the_node_runs_on(conte
         commands.publish(msg)
 
     probe.create_timer(0.01, command)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    executor.add_node(probe)
+    executor = suite_executor([node, probe], context)
     try:
         assert spin_until(executor, lambda: len(received) >= 100)
         robot = node._robot[0]

@@ -18,7 +18,6 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import QoSProfile, QoSReliabilityPolicy  # noqa: E402
@@ -30,7 +29,7 @@ from hvtir_vibration.errors import ConfigError  # noqa: E402
 from hvtir_vibration.nodes.model_node import ModelNode  # noqa: E402
 from hvtir_vibration.nodes.ros_types import rclpy_types  # noqa: E402
 from hvtir_vibration.nodes.runtime import (  # noqa: E402
-    COMMAND_QOS, CONTACT_QOS, DIAGNOSTICS_QOS, SENSOR_QOS, streams_status,
+    COMMAND_QOS, CONTACT_QOS, DIAGNOSTICS_QOS, SENSOR_QOS, streams_status, suite_executor,
 )
 from rclpy_harness import spin_nodes_until, spin_until  # noqa: E402
 
@@ -86,9 +85,7 @@ def test_commands_reach_the_model(context):
     node = ModelNode(context=context)
     probe = Node("probe", context=context)
     publisher = probe.create_publisher(JointState, topics.ROTOR_COMMAND, COMMAND_QOS)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    executor.add_node(probe)
+    executor = suite_executor([node, probe], context)
     msg = conversions.joint_state(rclpy_types(), 0, topics.ROTOR_JOINTS, [150.0, 151.0, 152.0, 153.0])
     try:
         def delivered():

@@ -29,7 +29,7 @@ from rclpy.parameter import Parameter  # noqa: E402
 from hvtir_vibration import topics  # noqa: E402
 from hvtir_vibration.nodes.imu_node import ImuNode  # noqa: E402
 from hvtir_vibration.nodes.observer_node import ObserverNode  # noqa: E402
-from hvtir_vibration.nodes.runtime import COMMAND_QOS, SENSOR_QOS, connect_in_process  # noqa: E402
+from hvtir_vibration.nodes.runtime import COMMAND_QOS, SENSOR_QOS, connect_in_process, suite_executor  # noqa: E402
 from rclpy_harness import spin_until  # noqa: E402
 
 
@@ -47,9 +47,7 @@ def test_the_observer_estimates_the_contact_force_from_simulated_sensors(context
     probe.create_subscription(WrenchStamped, topics.observer_wrench("e"), wrenches.append, SENSOR_QOS)
     probe.create_subscription(Vector3Stamped, topics.observer_innovation("gripper"), innovations.append, SENSOR_QOS)
     probe.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, diagnostics.append, COMMAND_QOS)
-    executor = SingleThreadedExecutor(context=context)
-    for node in (imu, observer):
-        executor.add_node(node)
+    executor = suite_executor([imu, observer], context)
     # the probe takes its 2 kHz of messages one callback each: on the nodes' executor that starved
     # the observer's tick past its lag, as another process's subscriber never does
     probe_executor = SingleThreadedExecutor(context=context)

@@ -15,9 +15,7 @@
 """The Jazzy boilerplate every node shares: parameters from specs, diagnostics, spin and shutdown."""
 from __future__ import annotations
 
-import math
 import sys
-import time
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Protocol, TypedDict
 
@@ -26,11 +24,10 @@ from rclpy.callback_groups import CallbackGroup
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.exceptions import ParameterException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.publisher import Publisher
-from rclpy.service import Service
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
@@ -44,6 +41,7 @@ from hvtir_vibration.live.gc_pauses import freeze_startup
 from hvtir_vibration.live.handed import HandedSamples
 from hvtir_vibration.live.health import Level, Status
 from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
+from hvtir_vibration.nodes.executor import SuiteExecutor
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.topics import DIAGNOSTICS, ROTOR_COMMAND, ROTOR_JOINTS, gripper_contact
 
@@ -439,7 +437,7 @@ def take_all(subscription: Subscription) -> Iterator[tuple[bytes, int]]:
         yield raw, int(info["received_timestamp"])
 
 
-def _drop_qos_event_handlers(node: Node) -> None:
+def drop_qos_event_handlers(node: Node) -> None:
     """Take rclpy's own QoS-event handlers (its /parameter_events publisher's) out of the wait set, as ours are."""
     for entity in [*node.publishers, *node.subscriptions]:
         for handler in entity.event_handlers:
@@ -469,37 +467,16 @@ def align_timers(nodes: Sequence[Node]) -> None:
                 timer.reset()
 
 
-#: How often (s) the executor puts each service in its wait set: a request waits at most this
-#: long plus a wake-up, which ``ros2 param`` and a calibration can afford.
-SERVICE_WAIT_PERIOD_S = 0.05
+def suite_executor(nodes: Sequence[Node], context: Context | None = None) -> SuiteExecutor:
+    """The executor every node of the suite spins on, ``nodes`` added, their rclpy QoS-event handlers removed.
 
-
-class SuiteExecutor(SingleThreadedExecutor):
-    """rclpy's single-threaded executor, waiting on each service at most every SERVICE_WAIT_PERIOD_S.
-
-    rclpy rebuilds its wait set in Python at every wake-up, and every node brings seven
-    services (six for parameters, one for type descriptions), called a few times a run: in
-    ``bringup --simulated`` 38 of the wait set's 56 entities.  On 2026-12-18's VM a wake-up of
-    five idle nodes cost 1.6-2.0 ms of CPU with rclpy's executor, 1.2-1.5 with this one, and
-    bringup's executor wakes 120-180 times a second.  A request to a service left out stays
-    queued in its reader until the service's next turn; a ready service is then run as
-    always (rclpy's dispatch asks the callback group, not this method).
+    Without those waitables (``drop_qos_event_handlers``) the executor runs its lean round.
     """
-
-    def __init__(self, *, context: Context | None = None) -> None:
-        super().__init__(context=context)
-        self._service_waited_at: dict[Service, float] = {}
-
-    def can_execute(self, entity: object) -> bool:
-        if not super().can_execute(entity):
-            return False
-        if not isinstance(entity, Service):
-            return True
-        now = time.monotonic()
-        if now - self._service_waited_at.get(entity, -math.inf) < SERVICE_WAIT_PERIOD_S:
-            return False
-        self._service_waited_at[entity] = now
-        return True
+    executor = SuiteExecutor(context=context)
+    for node in nodes:
+        drop_qos_event_handlers(node)
+        executor.add_node(node)
+    return executor
 
 
 def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = None) -> int:
@@ -514,12 +491,10 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     """
     rclpy.init(args=list(args) if args is not None else sys.argv)
     nodes: list[Node] = []
-    executor = SuiteExecutor()
+    executor: SuiteExecutor | None = None
     try:
         nodes = list(make_nodes())
-        for node in nodes:
-            _drop_qos_event_handlers(node)
-            executor.add_node(node)
+        executor = suite_executor(nodes)
         align_timers(nodes)
         freeze_startup()
         executor.spin()
@@ -537,7 +512,8 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     finally:
         # ros2/examples composed.py's order: stop the executor before its nodes go away, or
         # a task still holding a destroyed entity fails with "destruction was requested"
-        executor.shutdown()
+        if executor is not None:
+            executor.shutdown()
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
