@@ -60,7 +60,8 @@ from hvtir_vibration import topics
 from hvtir_vibration.live.bringup_plan import NODES
 from hvtir_vibration.nodes.executor import SuiteExecutor
 from hvtir_vibration.nodes.runtime import (
-    DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS, PolledGroup, polled_subscription, take_with_info,
+    DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS, PolledGroup, drop_qos_event_handlers, polled_subscription,
+    take_with_info,
 )
 
 TICKS = os.sysconf("SC_CLK_TCK")
@@ -154,7 +155,10 @@ def executor_round_us(node: Node, seconds: float = 2.0) -> float:
 
 
 def idle_wakeup_us(nodes: list[Node], executor: SingleThreadedExecutor, seconds: float = 3.0) -> float:
-    """CPU (µs, this process) per wake-up of ``executor`` spinning ``nodes``, a 100 Hz timer doing nothing."""
+    """CPU (µs, this process) per call of a 100 Hz timer doing nothing, ``executor`` spinning ``nodes``.
+
+    That is the wake-ups a call takes: two with rclpy's round, which wakes again after every callback.
+    """
     for node in nodes:
         executor.add_node(node)
     calls = [0]
@@ -386,9 +390,12 @@ def main() -> None:
     floor["executor round, busy (us)"] = executor_round_us(floor_node)
     floor["executor wake-up CPU, 100 Hz idle timer (us)"] = idle_wakeup_us([floor_node], SingleThreadedExecutor())
     # bringup's five nodes bring 35 services to every wake-up of rclpy's executor; the suite's
-    # executor waits on each once every SERVICE_WAIT_PERIOD_S
+    # executor waits on them once every SERVICE_WAIT_PERIOD_S, in its own round (nodes.executor),
+    # which the nodes get as runtime.spin runs them: without rclpy's QoS-event handlers
     idle = [Node(f"bench_live_idle_{i}") for i in range(5)]
     floor["... five idle nodes, rclpy's executor (us)"] = idle_wakeup_us(idle, SingleThreadedExecutor())
+    for node in idle:
+        drop_qos_event_handlers(node)
     floor["... five idle nodes, the suite's executor (us)"] = idle_wakeup_us(idle, SuiteExecutor())
     for node in [floor_node, *idle]:
         node.destroy_node()
