@@ -467,6 +467,14 @@ def align_timers(nodes: Sequence[Node]) -> None:
                 timer.reset()
 
 
+#: How long (s) a thread holding the GIL runs before one waiting for it gets it.  With
+#: Python's default 5 ms a model tick due waited that long behind a bus reader's decoding:
+#: on 2026-12-18's VM (four pairs alternated, ``bench_live_ros.py``) model_node's own sample
+#: age p99 10.7-12.6 ms against 17.9-25.4, the probe's prediction p99 15.8-16.9 against
+#: 19.8-23.5; the CPU and the measured delay did not change.
+GIL_SWITCH_INTERVAL_S = 0.001
+
+
 def suite_executor(nodes: Sequence[Node], context: Context | None = None) -> SuiteExecutor:
     """The executor every node of the suite spins on, ``nodes`` added, their rclpy QoS-event handlers removed.
 
@@ -487,8 +495,10 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     every node: a multi-threaded executor costs more per callback and buys nothing here.  A
     configuration error while the nodes are built is printed on one line (exit 2).  What the
     nodes' construction made is kept out of the garbage collector's later full collections
-    (``live.gc_pauses``), which otherwise held the process for 0.1 s at a time.
+    (``live.gc_pauses``), which otherwise held the process for 0.1 s at a time.  The GIL
+    changes hands every GIL_SWITCH_INTERVAL_S.
     """
+    sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
     rclpy.init(args=list(args) if args is not None else sys.argv)
     nodes: list[Node] = []
     executor: SuiteExecutor | None = None
