@@ -172,7 +172,7 @@ class SuiteExecutor(SingleThreadedExecutor):
 
     def _wait(self, timers: Sequence[Timer], subscriptions: Sequence[Subscription], services: Sequence[Service],
               timeout_ns: int) -> bool:
-        """Wait for one of the entities (True), or the timeout, shutdown or a wake() (False)."""
+        """Wait until one of the entities is ready, a wake() or the timeout; False if shut down meanwhile."""
         needed = (len(timers), len(subscriptions), len(services))
         if any(n > c for n, c in zip(needed, self._wait_set_capacity)):
             self._wait_set_capacity = tuple(map(max, needed, self._wait_set_capacity))
