@@ -20,7 +20,10 @@ from __future__ import annotations
 
 import itertools
 import os
+import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 _DOMAINS = itertools.count()
 
@@ -61,3 +64,27 @@ def spin_nodes_until(context, nodes, condition, timeout_s: float = 10.0) -> bool
         executor.shutdown()
         for node in nodes:
             node.destroy_node()
+
+
+@contextmanager
+def spun_apart(context, node, probe) -> Iterator[object]:
+    """``node`` spinning on the suite's executor on a thread of its own, as ``runtime.spin`` spins
+    it; ``probe`` on an rclpy executor the test spins (yielded).  Both are shut down and their
+    nodes destroyed after: a probe with a client would put the suite's executor on rclpy's round."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    from hvtir_vibration.nodes.runtime import suite_executor
+
+    executor = suite_executor([node], context)
+    spinning = threading.Thread(target=executor.spin, daemon=True)
+    spinning.start()
+    probe_executor = SingleThreadedExecutor(context=context)
+    probe_executor.add_node(probe)
+    try:
+        yield probe_executor
+    finally:
+        executor.shutdown()
+        spinning.join(timeout=5.0)
+        probe_executor.shutdown()
+        probe.destroy_node()
+        node.destroy_node()

@@ -13,7 +13,6 @@
 # limitations under the License.
 
 """nodes.executor.SuiteExecutor on rclpy: its lean round runs what rclpy's would, services once a period."""
-import threading
 import time
 from types import SimpleNamespace
 
@@ -24,14 +23,13 @@ rclpy = pytest.importorskip("rclpy")
 from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue  # noqa: E402
 from rcl_interfaces.srv import SetParameters  # noqa: E402
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from std_msgs.msg import Bool  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 
 from hvtir_vibration.nodes import executor as suite_executor_module  # noqa: E402
 from hvtir_vibration.nodes.runtime import COMMAND_QOS, suite_executor  # noqa: E402
-from rclpy_harness import spin_until  # noqa: E402
+from rclpy_harness import spin_until, spun_apart  # noqa: E402
 
 
 class _CountingWaitSet:
@@ -78,10 +76,9 @@ def _set_gain(client, value: float):
     return client.call_async(SetParameters.Request(parameters=[ParameterMsg(name="gain", value=value_msg)]))
 
 
-def _spinning(executor) -> threading.Thread:
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
-    return thread
+def _caller(context, srv_type, service: str):
+    caller = Node("caller", context=context)
+    return caller, caller.create_client(srv_type, service)
 
 
 def test_services_are_waited_on_together_once_a_period_timers_at_every_wait(context, counted_waits):
@@ -103,52 +100,30 @@ def test_services_are_waited_on_together_once_a_period_timers_at_every_wait(cont
     assert 0.5 / suite_executor_module.SERVICE_WAIT_PERIOD_S - 2 <= len(with_services) <= 0.5 / 0.05 + 2
 
 
-def test_a_parameter_set_from_another_process_side_is_answered_beside_a_busy_timer(context):
+def test_a_parameter_set_from_another_node_is_answered_beside_a_busy_timer(context):
     node = Node("answering", context=context)
     node.declare_parameter("gain", 1.0)
     node.create_timer(0.002, lambda: None)  # wakes the executor 500 times a second
-    executor = suite_executor([node], context)
-    spinning = _spinning(executor)
-    caller = Node("caller", context=context)
-    caller_executor = SingleThreadedExecutor(context=context)
-    caller_executor.add_node(caller)
-    client = caller.create_client(SetParameters, "/answering/set_parameters")
-    try:
+    caller, client = _caller(context, SetParameters, "/answering/set_parameters")
+    with spun_apart(context, node, caller) as caller_executor:
         assert spin_until(caller_executor, client.service_is_ready, timeout_s=5.0)
         future = _set_gain(client, 2.5)
         assert spin_until(caller_executor, future.done, timeout_s=5.0)
         assert future.result().results[0].successful
         assert node.get_parameter("gain").value == 2.5
-    finally:
-        executor.shutdown()
-        spinning.join(timeout=5.0)
-        caller_executor.shutdown()
-        caller.destroy_node()
-        node.destroy_node()
 
 
 def test_an_idle_node_still_answers_its_services(context):
     """No timer wakes the executor: its wait ends for the services' next turn."""
     node = Node("idle", context=context)
     node.declare_parameter("gain", 1.0)
-    executor = suite_executor([node], context)
-    spinning = _spinning(executor)
-    caller = Node("caller", context=context)
-    caller_executor = SingleThreadedExecutor(context=context)
-    caller_executor.add_node(caller)
-    client = caller.create_client(SetParameters, "/idle/set_parameters")
-    try:
+    caller, client = _caller(context, SetParameters, "/idle/set_parameters")
+    with spun_apart(context, node, caller) as caller_executor:
         assert spin_until(caller_executor, client.service_is_ready, timeout_s=5.0)
         time.sleep(0.3)  # the executor is deep in a wait with the services left out, if it ever is
         future = _set_gain(client, 4.0)
         assert spin_until(caller_executor, future.done, timeout_s=5.0)
         assert node.get_parameter("gain").value == 4.0
-    finally:
-        executor.shutdown()
-        spinning.join(timeout=5.0)
-        caller_executor.shutdown()
-        caller.destroy_node()
-        node.destroy_node()
 
 
 def test_a_coroutine_service_holds_its_group_while_the_nodes_timers_run(context):
@@ -171,23 +146,12 @@ def test_a_coroutine_service_holds_its_group_while_the_nodes_timers_run(context)
         return response
 
     node.create_service(Trigger, "slow", answer_after_ten_ticks, callback_group=group)
-    executor = suite_executor([node], context)
-    spinning = _spinning(executor)
-    caller = Node("caller", context=context)
-    caller_executor = SingleThreadedExecutor(context=context)
-    caller_executor.add_node(caller)
-    client = caller.create_client(Trigger, "/slow")
-    try:
+    caller, client = _caller(context, Trigger, "/slow")
+    with spun_apart(context, node, caller) as caller_executor:
         assert spin_until(caller_executor, client.service_is_ready, timeout_s=5.0)
         future = client.call_async(Trigger.Request())
         assert spin_until(caller_executor, future.done, timeout_s=5.0)
         assert spin_until(caller_executor, lambda: calls_in_group[-1] > held[-1], timeout_s=2.0)  # freed
-    finally:
-        executor.shutdown()
-        spinning.join(timeout=5.0)
-        caller_executor.shutdown()
-        caller.destroy_node()
-        node.destroy_node()
     assert future.result().success
     began, ended = held
     assert sum(began < t < ended for t in ticks) >= 10  # the default group's timer ran meanwhile

@@ -13,14 +13,11 @@
 # limitations under the License.
 
 """imu_node on rclpy with the simulated source: data_raw on the chip clock, and the calibrate service."""
-import threading
-
 import numpy as np
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
@@ -30,7 +27,7 @@ from hvtir_vibration import conversions, topics  # noqa: E402
 from hvtir_vibration.nodes.imu_node import ImuNode  # noqa: E402
 from hvtir_vibration.topics import calibration_service  # noqa: E402
 from hvtir_vibration.nodes.runtime import SENSOR_QOS, suite_executor  # noqa: E402
-from rclpy_harness import spin_until  # noqa: E402
+from rclpy_harness import spin_until, spun_apart  # noqa: E402
 
 
 def test_simulated_sensor_streams_and_calibrates(context, tmp_path):
@@ -46,12 +43,7 @@ def test_simulated_sensor_streams_and_calibrates(context, tmp_path):
     client = probe.create_client(Trigger, calibration_service("gripper"))
     # the node on one thread, as it spins (runtime.spin): its calibrate service, a coroutine,
     # awaits its samples while the poll timer gathers them; the probe, a client, on rclpy's executor
-    executor = suite_executor([node], context)
-    spinning = threading.Thread(target=executor.spin, daemon=True)
-    spinning.start()
-    probe_executor = SingleThreadedExecutor(context=context)
-    probe_executor.add_node(probe)
-    try:
+    with spun_apart(context, node, probe) as probe_executor:
         assert spin_until(probe_executor, lambda: len(received) >= 500)
         stamps = np.array([conversions.stamp_to_ns(m.header.stamp) for m in received[100:]])
         assert np.all(np.diff(stamps) > 0)
@@ -63,12 +55,6 @@ def test_simulated_sensor_streams_and_calibrates(context, tmp_path):
         response = future.result()
         assert response is not None and response.success, response
         assert (tmp_path / "gripper.yaml").is_file()
-    finally:
-        executor.shutdown()
-        spinning.join(timeout=5.0)
-        probe_executor.shutdown()
-        node.destroy_node()
-        probe.destroy_node()
 
 
 def test_each_sensor_frame_is_latched_on_tf_static_on_its_link(context, tmp_path):
