@@ -15,14 +15,21 @@
 """The normalised innovation squared: a live test of whether the model still explains a sensor."""
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.stats import chi2
 
 from hvtir_vibration.arrays import FloatArray
 
 
+@functools.lru_cache(maxsize=256)
 def nis_band(samples: int) -> tuple[float, float]:
-    """The 95 % band of the mean of ``samples`` one-degree-of-freedom NIS values of a consistent filter."""
+    """The 95 % band of the mean of ``samples`` one-degree-of-freedom NIS values of a consistent filter.
+
+    Cached: a window's count is its size once full, and scipy's chi2.ppf costs ~0.13 ms a
+    call, which observer_node's diagnostics paid twelve times a period on the executor's thread.
+    """
     n = max(int(samples), 1)
     return float(chi2.ppf(0.025, n) / n), float(chi2.ppf(0.975, n) / n)
 
