@@ -118,6 +118,16 @@ def test_the_child_process_gives_the_samples_the_chips_give_in_process(spec, rob
     assert np.std(expected["gripper"][:, 2][-200:]) != np.std(expected["gripper"][:, 2][:200])
     stats = robot.stats()
     assert stats.cpu_s > 0.0 and 0.0 < stats.sampling_cpu_s <= stats.cpu_s
+    # what the diagnostics read: kept by a bus reader between its polls, once a period
+    assert robot.latest_stats is None and robot.cpu_share() == 0.0
+    robot.keep_stats(spec.buses[0], period_s=60.0)
+    first = robot.latest_stats
+    robot.keep_stats(spec.buses[-1], period_s=60.0)  # within the period: not asked again
+    assert first is not None and robot.latest_stats is first and robot.cpu_share() == 0.0
+    robot.keep_stats(spec.buses[-1], period_s=0.0)
+    latest = robot.latest_stats
+    assert latest is not None and latest is not first and latest.cpu_s >= first.cpu_s
+    assert robot.cpu_share() >= 0.0
 
 
 def test_ctrl_c_is_the_nodes_and_a_dead_robot_is_a_sensor_down(spec, robot):

@@ -112,6 +112,13 @@ def test_a_simulated_robot_that_dies_is_a_sensor_down_and_the_node_runs_on(conte
     executor = suite_executor([node, probe], context)
     try:
         assert spin_until(executor, lambda: len(received) >= 100)
+
+        def robot_cpu() -> float:  # the child's stats, kept by the bus reader between its polls
+            source = statuses.get("imu_node: simulated source")
+            values = {} if source is None else {v.key: v.value for v in source.values}
+            return float(values.get("simulated robot process CPU (cores)", 0.0))
+
+        assert spin_until(executor, lambda: robot_cpu() > 0.0)
         robot = node._robot[0]
         robot._process.kill()
         robot._process.wait()

@@ -286,7 +286,9 @@ class SimulatedRobot:
         self._commands: list[RotorCommand] = []
         self._contacts: list[ContactChange] = []
         self._inputs_lock = threading.Lock()
-        self._stats_at: tuple[float, float] | None = None  # (wall s, child CPU s) at the last cpu_share
+        self._stats_lock = threading.Lock()
+        #: (monotonic s, stats) of the child's last two answers to :meth:`keep_stats`, newest last
+        self._kept_stats: list[tuple[float, RobotStats]] = []
 
     @property
     def buses(self) -> list[int]:
@@ -316,15 +318,37 @@ class SimulatedRobot:
         if commands or contacts:  # no answer to wait for: one round trip less per poll
             self._channels[bus].tell(_Inputs(commands, contacts))
 
-    def stats(self) -> RobotStats:
-        return self._channels[next(iter(self._channels))].call(_StatsRequest(), RobotStats)
+    def stats(self, bus: int | None = None) -> RobotStats:
+        """The child's answer now, on ``bus``'s channel (default: the first bus's); blocks for its round trip."""
+        channel = self._channels[next(iter(self._channels)) if bus is None else bus]
+        return channel.call(_StatsRequest(), RobotStats)
 
-    def cpu_share(self, stats: RobotStats) -> float:
-        """The child's CPU (cores) since the previous call (0 at the first)."""
-        now = time.monotonic()
-        then, cpu_then = self._stats_at if self._stats_at is not None else (now, stats.cpu_s)
-        self._stats_at = (now, stats.cpu_s)
-        return (stats.cpu_s - cpu_then) / (now - then) if now > then else 0.0
+    def keep_stats(self, bus: int, period_s: float) -> None:
+        """Ask the child for its stats on ``bus``'s reader thread, if the last kept are ``period_s`` old.
+
+        The node's diagnostics read :attr:`latest_stats` rather than ask: asked from the
+        executor's thread, the request waited for the channel behind the bus reader's
+        transfers and held every callback 5-10 ms (2026-12-18's VM).
+        """
+        with self._stats_lock:
+            now = time.monotonic()
+            if self._kept_stats and now - self._kept_stats[-1][0] < period_s:
+                return
+            self._kept_stats = [*self._kept_stats[-1:], (now, self.stats(bus))]
+
+    @property
+    def latest_stats(self) -> RobotStats | None:
+        """The child's last answer to :meth:`keep_stats` (None before one)."""
+        with self._stats_lock:
+            return self._kept_stats[-1][1] if self._kept_stats else None
+
+    def cpu_share(self) -> float:
+        """The child's CPU (cores) between its last two answers to :meth:`keep_stats` (0 before two)."""
+        with self._stats_lock:
+            if len(self._kept_stats) < 2:
+                return 0.0
+            (then, before), (now, after) = self._kept_stats
+        return (after.cpu_s - before.cpu_s) / (now - then) if now > then else 0.0
 
     @property
     def alive(self) -> bool:

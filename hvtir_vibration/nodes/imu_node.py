@@ -204,6 +204,7 @@ class ImuNode(Node):
                 self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
         try:
             robot.send_inputs(bus)
+            robot.keep_stats(bus, self.settings.diagnostics_period_s)
         except OSError:
             pass  # the robot is gone: its transfers fail next and say so, the reader must go on
 
@@ -245,12 +246,13 @@ class ImuNode(Node):
     def _simulation_status(self, robot: SimulatedRobot) -> Status:
         """What the simulated robot's process costs (none of it on this node's interpreter)."""
         name = f"{NODE_NAME}: simulated source"
-        try:
-            stats = robot.stats()
-        except OSError as exc:
-            return Status(Level.ERROR, name, f"simulated robot process down: {exc}")
+        if not robot.alive:
+            return Status(Level.ERROR, name, "simulated robot process down: its sensors fail with EIO")
+        stats = robot.latest_stats  # kept by the bus readers: asking here would wait for a bus
+        if stats is None:
+            return Status(Level.OK, name, "emulated chips measuring the offset model: no figures yet")
         return Status(Level.OK, name, "emulated chips measuring the offset model, in a process of their own",
-                      values={"simulated robot process CPU (cores)": robot.cpu_share(stats),
+                      values={"simulated robot process CPU (cores)": robot.cpu_share(),
                               "emulated sampling CPU total (s)": stats.sampling_cpu_s,
                               "simulated robot: late commands rewound": stats.rewinds,
                               "simulated robot: commands too late to rewind": stats.late_inputs})
