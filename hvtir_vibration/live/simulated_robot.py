@@ -34,6 +34,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import errno
+import math
 import os
 import pickle
 import signal
@@ -287,6 +288,7 @@ class SimulatedRobot:
         self._contacts: list[ContactChange] = []
         self._inputs_lock = threading.Lock()
         self._stats_lock = threading.Lock()
+        self._stats_asked_at = -math.inf  # monotonic s
         #: (monotonic s, stats) of the child's last two answers to :meth:`keep_stats`, newest last
         self._kept_stats: list[tuple[float, RobotStats]] = []
 
@@ -330,11 +332,13 @@ class SimulatedRobot:
         executor's thread, the request waited for the channel behind the bus reader's
         transfers and held every callback 5-10 ms (2026-12-18's VM).
         """
-        with self._stats_lock:
-            now = time.monotonic()
-            if self._kept_stats and now - self._kept_stats[-1][0] < period_s:
+        with self._stats_lock:  # not held over the round trip, which the diagnostics would wait for
+            if time.monotonic() - self._stats_asked_at < period_s:
                 return
-            self._kept_stats = [*self._kept_stats[-1:], (now, self.stats(bus))]
+            self._stats_asked_at = time.monotonic()
+        stats = self.stats(bus)
+        with self._stats_lock:
+            self._kept_stats = [*self._kept_stats[-1:], (time.monotonic(), stats)]
 
     @property
     def latest_stats(self) -> RobotStats | None:
