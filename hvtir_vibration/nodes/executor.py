@@ -82,7 +82,6 @@ class SuiteExecutor(SingleThreadedExecutor):
     def __init__(self, *, context: Context | None = None) -> None:
         super().__init__(context=context)
         self._services_waited_at = -math.inf
-        self._services_turn = True
         self._entities: _Entities | None = None  # gathered again after every wake()
         self._wakes = 0
         self._held_groups: set[CallbackGroup] = set()  # by coroutine callbacks not yet done
@@ -104,30 +103,25 @@ class SuiteExecutor(SingleThreadedExecutor):
         super().remove_node(node)
         self.wake()
 
-    def can_execute(self, entity: object) -> bool:
-        """rclpy's answer, and for a service whether this round is the services' turn."""
-        return super().can_execute(entity) and (self._services_turn or not isinstance(entity, Service))
-
     def _spin_once_impl(self, timeout_sec: float | TimeoutObject | None = None,
                         wait_condition: Callable[[], bool] = lambda: False) -> None:
         entities = self._entities or self._gather()
-        if entities.needs_rclpy_round:
-            self._services_turn = True  # rclpy's round may wait several times before it returns
+        if entities.needs_rclpy_round:  # it waits on every service, every time
             super()._spin_once_impl(timeout_sec, wait_condition)
             return
         now = time.monotonic()
-        self._services_turn = now - self._services_waited_at >= SERVICE_WAIT_PERIOD_S
-        if self._services_turn:
+        services_turn = now - self._services_waited_at >= SERVICE_WAIT_PERIOD_S
+        if services_turn:
             self._services_waited_at = now
         self._run_tasks()
         if self._is_shutdown or wait_condition():
             return
         timeout = timeout_sec.timeout if isinstance(timeout_sec, TimeoutObject) else timeout_sec
         timeout_ns = timeout_sec_to_nsec(timeout)
-        if entities.services and not self._services_turn:  # back before the services' turn is missed
+        if entities.services and not services_turn:  # back before the services' turn is missed
             turn_ns = max(0, int((self._services_waited_at + SERVICE_WAIT_PERIOD_S - now) * 1e9))
             timeout_ns = turn_ns if timeout_ns < 0 else min(timeout_ns, turn_ns)
-        services = entities.services if self._services_turn else []
+        services = entities.services if services_turn else []
         with _entered(self._not_held(entities.timers), self._not_held(entities.subscriptions),
                       self._not_held(services)) as (timers, subscriptions, services):
             if not self._wait(timers, subscriptions, services, timeout_ns):
@@ -157,8 +151,7 @@ class SuiteExecutor(SingleThreadedExecutor):
         wakes, nodes = self._wakes, self.get_nodes()
 
         def runnable(entities: Iterator[Any]) -> list[Any]:  # a PolledGroup's never are
-            group_allows = super(SuiteExecutor, self).can_execute
-            return [e for e in entities if e.callback_group in self._held_groups or group_allows(e)]
+            return [e for e in entities if e.callback_group in self._held_groups or self.can_execute(e)]
 
         entities = _Entities(
             timers=runnable(t for node in nodes for t in node.timers),
