@@ -69,7 +69,7 @@ def seconds_to_ns(seconds: float) -> int:
 
 def seconds_to_ns_array(seconds: FloatArray) -> IntArray:
     """int64 ns of float seconds, rounded like :func:`seconds_to_ns`."""
-    return np.round(np.asarray(seconds, dtype=float) * NS_PER_S).astype(np.int64)
+    return np.round(np.asarray(seconds, dtype=np.float64) * NS_PER_S).astype(np.int64)
 
 
 def header(types: MessageTypes, ns: int, frame_id: str) -> HeaderLike:

@@ -115,11 +115,11 @@ class Mounting:
 
     def vertical(self, sensor_vectors: FloatArray) -> FloatArray:
         """World-vertical component of sensor-frame vectors, shape (..., 3) -> (...)."""
-        return np.asarray(sensor_vectors, dtype=float) @ self.up_in_sensor
+        return np.asarray(sensor_vectors, dtype=np.float64) @ self.up_in_sensor
 
     def to_sensor(self, world_vectors: FloatArray) -> FloatArray:
         """World-frame vectors (..., 3) expressed in the sensor frame."""
-        return np.asarray(world_vectors, dtype=float) @ self.rotation
+        return np.asarray(world_vectors, dtype=np.float64) @ self.rotation
 
     def to_world(self, sensor_vectors: FloatArray) -> FloatArray:
-        return np.asarray(sensor_vectors, dtype=float) @ self.rotation.T
+        return np.asarray(sensor_vectors, dtype=np.float64) @ self.rotation.T

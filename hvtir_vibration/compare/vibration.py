@@ -41,7 +41,7 @@ GRAVITY_MPS2 = 9.81
 
 def predicted_vibration(specific_force_mps2: FloatArray, gravity_mps2: float = GRAVITY_MPS2) -> FloatArray:
     """A virtual IMU's vertical specific force (m/s², +g at rest) as vibration (m/s²)."""
-    return np.asarray(specific_force_mps2, dtype=float) - gravity_mps2
+    return np.asarray(specific_force_mps2, dtype=np.float64) - gravity_mps2
 
 
 def mean_in_interval(stamp_s: FloatArray, vibration: FloatArray, interval_s: tuple[float, float]) -> float:

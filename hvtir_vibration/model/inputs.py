@@ -66,7 +66,8 @@ def integrate_phase(phase0: FloatArray, speed0: FloatArray, speeds: FloatArray, 
     Exact when the speed is linear between grid samples, which is how the grid carries it.
     """
     before = np.concatenate([speed0[None, :], speeds[:-1]])
-    return phase0 + (0.5 * dt) * (before + speeds).cumsum(axis=0)
+    phases: FloatArray = phase0 + (0.5 * dt) * (before + speeds).cumsum(axis=0)
+    return phases
 
 
 def input_rows(config: RotorConfig, gravity: float, speeds: FloatArray, phases: FloatArray) -> FloatArray:

@@ -52,7 +52,7 @@ class LandingProfile:
 
     def lift_fraction(self, time_s: FloatArray) -> FloatArray:
         """Lift as a fraction of hover lift: 1, then linearly down to 0, then 0."""
-        ramp = np.clip((np.asarray(time_s, dtype=float) - self.hold_s) / self.ramp_s, 0.0, 1.0)
+        ramp = np.clip((np.asarray(time_s, dtype=np.float64) - self.hold_s) / self.ramp_s, 0.0, 1.0)
         return 1.0 - ramp
 
     def speeds_at(self, time_s: FloatArray) -> FloatArray:

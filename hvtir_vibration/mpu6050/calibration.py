@@ -73,10 +73,10 @@ class Calibration:
             )
 
     def correct_accel(self, accel_mps2: FloatArray) -> FloatArray:
-        return np.asarray(accel_mps2, dtype=float) - self.accel_bias_mps2
+        return np.asarray(accel_mps2, dtype=np.float64) - self.accel_bias_mps2
 
     def correct_gyro(self, gyro_rads: FloatArray) -> FloatArray:
-        return np.asarray(gyro_rads, dtype=float) - self.gyro_bias_rads
+        return np.asarray(gyro_rads, dtype=np.float64) - self.gyro_bias_rads
 
 
 def estimate_bias(

@@ -73,5 +73,5 @@ def gyro_rads_per_lsb(range_dps: float) -> float:
 
 def to_counts(values: FloatArray, unit_per_lsb: float) -> CountArray:
     """Quantise to the nearest LSB and saturate like the 16-bit ADC."""
-    counts = np.rint(np.asarray(values, dtype=float) / unit_per_lsb)
+    counts = np.rint(np.asarray(values, dtype=np.float64) / unit_per_lsb)
     return np.clip(counts, -32768, 32767).astype(np.int16)

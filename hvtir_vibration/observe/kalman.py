@@ -200,7 +200,8 @@ class _ConstantGain:
         s = np.zeros((q, q))
         self.residual_to_innovation = np.zeros((q, q))
         self.innovation_weight = np.zeros((q, q))
-        rows, kept = np.ix_(present, present), np.ix_(seen, present)
+        # indices, not the mask: mypy 2.5 types np.ix_ of an int and a bool array as no valid index
+        rows, kept = np.ix_(present, present), np.ix_(seen, np.flatnonzero(present))
         if present.any():
             h, r = a.h[np.ix_(present, seen)], a.r[rows]
             prior = steady_prior(a.f[np.ix_(seen, seen)], h, a.q[np.ix_(seen, seen)], r)
