@@ -48,7 +48,7 @@ setup(
         "mcap>=1.1",
     ],
     extras_require={
-        # mypy checks the core as pyproject.toml configures it on 1.17.1 and 2.4.1 (1.16 misses a type)
+        # mypy checks the core as pyproject.toml configures it on 1.17.1, 2.4.1 and 2.5.0 (1.16 misses a type)
         "test": ["pytest>=7", "ruff>=0.4", "mypy>=1.17", "types-PyYAML>=6.0"],
         "plot": ["matplotlib>=3.6"],
         # fleet runs on Dask (replay --workers / --scheduler); the fleet tests pass on 2024.1.1 and 2026.11.0
