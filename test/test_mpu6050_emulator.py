@@ -28,7 +28,6 @@ from hvtir_vibration.mpu6050 import (
     SensorModel,
     at_rest,
 )
-from hvtir_vibration.mpu6050.ranges import STANDARD_GRAVITY_MPS2
 from hvtir_vibration.mpu6050.registers import FifoEnable, Interrupt, PwrMgmt1, Register, UserCtrl
 
 ADDR = 0x68
@@ -222,64 +221,3 @@ def test_a_bus_with_a_clock_holds_each_transfer_for_its_wire_time():
     assert clock() - start == pytest.approx((2 + 61) * 9 / 400e3)  # ten accel samples: 1.4 ms at 400 kHz
     with pytest.raises(Mpu6050ConfigError, match="bus clock"):
         EmulatedBus([chip], bus_hz=-1.0)
-
-
-def _vibrating(calls):
-    """A truth that is a fixed function of time (a 37 Hz shake on 1 g), counting its calls."""
-    def truth(t):
-        calls.append(len(t))
-        force = np.zeros((len(t), 3))
-        force[:, 2] = 9.81 + 2.0 * np.sin(2 * np.pi * 37.0 * t)
-        return force, np.zeros((len(t), 3))
-    return truth
-
-
-def _fifo_stream(block_s, gaps_s):
-    """Every FIFO byte of a noisy chip polled after each of ``gaps_s``, and the truth's calls."""
-    calls = []
-    clock, chip = awake_chip(_vibrating(calls), block_s=block_s, seed=9)
-    chip.sensor_model = SensorModel.typical(np.random.default_rng(5))
-    chip.write_byte_data(ADDR, Register.CONFIG, 3)  # the chain made again with the noisy model
-    start_fifo(chip)
-    read = []
-    for gap_s in gaps_s:
-        clock.advance(gap_s)
-        count = fifo_count(chip)
-        clock.advance(0.0004)  # the count read's wire time: the data read finds more due
-        pointer, data = i2c_msg.write(ADDR, [Register.FIFO_R_W]), i2c_msg.read(ADDR, count)
-        if count:
-            chip.i2c_rdwr(pointer, data)
-            read += list(data)
-    return bytes(read), calls
-
-
-def test_samples_made_a_block_ahead_are_the_lazy_chips_samples_bit_for_bit():
-    gaps_s = np.random.default_rng(2).uniform(0.0002, 0.004, 300)  # polls at uneven times, 0.7 s in all
-    lazy, lazy_calls = _fifo_stream(0.0, gaps_s)
-    ahead, ahead_calls = _fifo_stream(0.005, gaps_s)
-    assert len(lazy) > 3000 and ahead == lazy
-    # the truth called at each transaction that found samples due, against once per 5 ms block
-    blocks = (gaps_s.sum() + 0.0004 * len(gaps_s)) / 0.005
-    assert len(ahead_calls) <= blocks + 2 < len(lazy_calls) / 2
-
-
-def test_a_block_made_before_the_truth_changed_keeps_the_old_truth():
-    changed_at = []
-
-    def truth(t):
-        force = np.zeros((len(t), 3))
-        force[:, 2] = STANDARD_GRAVITY_MPS2 * (2 if changed_at else 1)
-        return force, np.zeros((len(t), 3))
-
-    clock, chip = awake_chip(truth, block_s=0.005)
-    start_fifo(chip)
-    clock.advance(0.0011)
-    fifo_count(chip)  # the first block made: up to 5 ms
-    changed_at.append(clock())
-    clock.advance(0.0070)
-    pointer, data = i2c_msg.write(ADDR, [Register.FIFO_R_W]), i2c_msg.read(ADDR, 6 * 8)
-    chip.i2c_rdwr(pointer, data)
-    z = np.frombuffer(bytes(data), ">i2")[2::3]
-    assert list(z) == [16384] * 5 + [32767] * 3  # 1 g until the block's end at 5 ms, then 2 g (saturated)
-    with pytest.raises(Mpu6050ConfigError, match="block_s"):
-        Mpu6050Emulator(at_rest(), block_s=-0.001)

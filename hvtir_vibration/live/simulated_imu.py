@@ -40,19 +40,13 @@ from hvtir_vibration.mpu6050.link import SmbusLike
 
 #: Truth samples kept for the emulators' lazy reads (s); they ask for at most a poll's worth.
 TRUTH_HISTORY_S = 1.0
-#: The truth is stepped this far past the latest time a chip asks for (s): the chips' blocks
-#: end on the same multiples of CHIP_BLOCK_S, their last ticks just before, so the first chip's
-#: step covers the others'.  A rotor command stamped inside the stepped span rewinds the truth
-#: (``ModelStepper``); only samples a chip has already made keep the old command.
+#: The truth is stepped this far past the latest time a chip asks for (s).  Each chip asks
+#: for new times at every transaction; stepping the model a sample at a time for each cost
+#: more than the chips themselves.  A rotor command stamped inside the stepped span rewinds
+#: the truth (``ModelStepper``); only samples a chip has already taken keep the old command.
+#: With a reader thread per bus each stepping it at its own phase, 5 ms rewound 80 % of the
+#: 100 Hz commands and 1 ms 40 %, for the same emulation CPU (imu_node's diagnostics).
 TRUTH_LOOKAHEAD_S = 0.001
-#: The chips make their samples this far ahead, in blocks ending on whole multiples of it
-#: (``Mpu6050Emulator``'s ``block_s``): all ask the truth for the same span, stepped once, and
-#: a transaction that finds samples due mostly just puts them out.  Made at each
-#: transaction, in the simulated robot's process on 2026-12-21's VM, they cost 0.25 of a core
-#: and held a count read for 2 ms, and the bus with two chips was polled 43 times a second, not
-#: 100; in 5 ms blocks 0.14, 80 polls a second.  The price: a rotor command reaches the chips'
-#: samples up to one block later than it reaches the truth (its rewind keeps the truth's phase).
-CHIP_BLOCK_S = 0.005
 
 
 class TruthModel:
@@ -130,7 +124,7 @@ def emulated_buses(
 
         chip = Mpu6050Emulator(
             chip_truth, address=sensor.address, clock=clock_s,
-            sensor_model=SensorModel.typical(rng), seed=rng, block_s=CHIP_BLOCK_S,
+            sensor_model=SensorModel.typical(rng), seed=rng,
         )
         chips[sensor.name] = chip
         members.setdefault(sensor.bus, []).append(chip)

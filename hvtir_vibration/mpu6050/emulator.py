@@ -27,11 +27,7 @@ internal rate (1 kHz, 8 kHz for the gyro with DLPF_CFG 0) and decimated by SMPLR
 Simplification: with DLPF_CFG 0 the accelerometer is modelled at 8 kHz too rather than held
 at its 1 kHz output rate.  Samples are produced lazily, up to the clock's time at each bus
 transaction, so an injected :class:`~hvtir_vibration.mpu6050.clock.ManualClock` makes
-every run exact and instant.  With ``block_s`` > 0 the chip makes them a block at a time
-instead, up to the next whole multiple of ``block_s`` of its clock, and each enters the
-registers and the FIFO only when its time comes: the same samples for a truth that is a
-fixed function of time, for one call of the truth and the signal chain per block rather
-than per transaction (see :class:`Mpu6050Emulator`).
+every run exact and instant.
 
 Faults are injected per transaction: :meth:`Mpu6050Emulator.inject_fault` makes the next
 transactions fail with an ``OSError`` (121 NACK, 5 I/O error, 110 timeout) before they
@@ -55,7 +51,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hvtir_vibration.arrays import CountArray, FloatArray, IntArray
+from hvtir_vibration.arrays import CountArray, FloatArray
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError
 from hvtir_vibration.mpu6050.link import I2C_M_RD, I2C_SMBUS_BLOCK_MAX
@@ -199,16 +195,7 @@ class _SmbusMethods(abc.ABC):
 
 
 class Mpu6050Emulator(_SmbusMethods):
-    """One emulated chip; also usable directly as the bus it sits on.
-
-    ``block_s`` > 0: samples made a block ahead (module docstring).  Each transaction that
-    found new samples due called the truth and the signal chain for the one or two made
-    since the one before, and in the simulated robot's process that cost 0.7 ms of CPU per
-    transaction (2026-12-21's VM), longer than the wire time of the count read it answered.
-    The price: the truth is read up to a block before its time, so a truth that changes
-    after it was read (the simulated robot's, on a rotor command that arrives late) reaches
-    the samples up to a block later than it would lazily.
-    """
+    """One emulated chip; also usable directly as the bus it sits on."""
 
     def __init__(
         self,
@@ -220,17 +207,13 @@ class Mpu6050Emulator(_SmbusMethods):
         sensor_model: SensorModel | None = None,
         seed: int | np.random.Generator | None = None,
         who_am_i: int = MPU6050_WHO_AM_I,
-        block_s: float = 0.0,
     ):
         if not -0.1 < rate_error < 0.1:
             raise Mpu6050ConfigError(
                 f"emulator rate_error must be a fraction within ±0.1, got {rate_error!r}"
             )
-        if not (math.isfinite(block_s) and block_s >= 0.0):
-            raise Mpu6050ConfigError(f"emulator block_s must be >= 0 s, got {block_s!r}")
         self.address = int(address)
         self.rate_error = float(rate_error)
-        self.block_s = float(block_s)
         self.sensor_model = sensor_model or SensorModel()
         self._truth = truth
         self._clock = clock
@@ -380,25 +363,21 @@ class Mpu6050Emulator(_SmbusMethods):
         # The DLPF runs on the chip's own ticks, so it is designed at the nominal rate.
         self._chain = SignalChain(self.sensor_model, settings, self._internal_rate_hz(), self._rng)
         self._origin_s = now_s
-        self._ticks = 0  # the ticks whose samples are in the registers and the FIFO
-        self._made = _MadeSamples()
+        self._ticks = 0
 
     def _advance(self, now_s: float) -> None:
         if self._asleep:
             self._origin_s, self._ticks = now_s, 0  # the sample clock stands still
-            self._made = _MadeSamples()
             return
         rate = self._true_internal_rate_hz()
         due = math.floor((now_s - self._origin_s) * rate)
         if due <= self._ticks:
             return
-        if due > self._made.last_tick:
-            # block ends on the clock, not on each chip's origin: the chips sharing one truth
-            # ask it for the same span, which it then steps once
-            until_s = (math.floor(now_s / self.block_s) + 1) * self.block_s if self.block_s > 0.0 else now_s
-            self._make(max(due, math.floor((until_s - self._origin_s) * rate)), rate)
-        ticks, t, accel, gyro = self._made.take(due - self._ticks)
+        ticks = np.arange(self._ticks + 1, due + 1)
         self._ticks = due
+        t = self._origin_s + ticks / rate
+        force, angular_rate = self._truth(t)
+        accel, gyro = self._chain.counts(force, angular_rate)
         kept = ticks % (self._regs[Register.SMPLRT_DIV] + 1) == 0
         if not kept.any():
             return
@@ -410,14 +389,6 @@ class Mpu6050Emulator(_SmbusMethods):
             self._regs[Register.INT_STATUS] |= Interrupt.DATA_RDY
         if self._regs[Register.USER_CTRL] & UserCtrl.FIFO_EN:
             self._push_fifo(accel, temperature, gyro, t[0])
-
-    def _make(self, last_tick: int, rate_hz: float) -> None:
-        """The samples of the ticks after the last made, up to ``last_tick``, through the signal chain."""
-        ticks = np.arange(self._made.last_tick + 1, last_tick + 1)
-        t = self._origin_s + ticks / rate_hz
-        force, angular_rate = self._truth(t)
-        accel, gyro = self._chain.counts(force, angular_rate)
-        self._made.add(ticks, t, accel, gyro)
 
     # -- the FIFO -------------------------------------------------------------------------
 
@@ -449,31 +420,6 @@ class Mpu6050Emulator(_SmbusMethods):
             self._fifo_last_byte = taken[-1]
         # Reading an empty FIFO repeats the last byte read (register map, FIFO_R_W).
         return taken + bytes([self._fifo_last_byte]) * (length - len(taken))
-
-
-class _MadeSamples:
-    """Samples a chip has made and not yet put out, oldest first: tick numbers, times (s), counts."""
-
-    def __init__(self) -> None:
-        self.ticks: IntArray = np.empty(0, dtype=np.int64)
-        self.t_s: FloatArray = np.empty(0)
-        self.accel: CountArray = np.empty((0, 3), dtype=np.int16)
-        self.gyro: CountArray = np.empty((0, 3), dtype=np.int16)
-        self.last_tick = 0
-
-    def add(self, ticks: IntArray, t_s: FloatArray, accel: CountArray, gyro: CountArray) -> None:
-        self.ticks = np.concatenate([self.ticks, ticks])
-        self.t_s = np.concatenate([self.t_s, t_s])
-        self.accel = np.vstack([self.accel, accel])
-        self.gyro = np.vstack([self.gyro, gyro])
-        self.last_tick = int(ticks[-1])
-
-    def take(self, count: int) -> tuple[IntArray, FloatArray, CountArray, CountArray]:
-        """The oldest ``count`` samples, no longer kept."""
-        taken = self.ticks[:count], self.t_s[:count], self.accel[:count], self.gyro[:count]
-        self.ticks, self.t_s = self.ticks[count:], self.t_s[count:]
-        self.accel, self.gyro = self.accel[count:], self.gyro[count:]
-        return taken
 
 
 class EmulatedBus(_SmbusMethods):
