@@ -138,3 +138,12 @@ def test_the_nodes_status_read_does_not_wait_for_a_transfer_in_progress(tmp_path
         held.release.set()
         polling.join(5.0)
     assert poller.published == 1
+
+
+def test_a_round_that_outlasts_its_period_is_followed_by_the_next_at_once() -> None:
+    from hvtir_vibration.live.bus_reader import next_poll_s
+
+    assert next_poll_s(1.00, 1.004, 0.01) == (1.01, False)  # on time: in phase
+    # 11 ms for a 10 ms round: the next now, not at 1.02 with 9 ms of samples more to read
+    assert next_poll_s(1.00, 1.011, 0.01) == (1.011, True)
+    assert next_poll_s(1.00, 1.050, 0.01) == (1.050, True)  # held up for five periods: one round, no burst

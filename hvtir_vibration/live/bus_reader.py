@@ -39,6 +39,18 @@ from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
 OnBatch = Callable[[SensorPoller, SensorBatch], None]
 
 
+def next_poll_s(due_s: float, now_s: float, period_s: float) -> tuple[float, bool]:
+    """When the round after one due at ``due_s`` starts, the last ending at ``now_s``; and whether late.
+
+    On time, a period after the last was due.  Late (the round outlasted its period), at once:
+    skipping to the next period in phase left a bus of two emulated chips whose round took
+    11 ms idle for 9 more, so each read carried 20 ms of samples, took longer on the wire, and
+    kept every round late (bus 1 polled 50 times a second, not 100, on 2026-12-21's VM).
+    """
+    following_s = due_s + period_s
+    return (following_s, False) if following_s > now_s else (now_s, True)
+
+
 class BusReader:
     """Polls ``pollers`` (sensors of one bus) every ``period_s`` on its own thread.
 
@@ -62,7 +74,7 @@ class BusReader:
         self._temperatures: dict[str, tuple[int, float]] = {}
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name=f"imu bus {name}", daemon=True)
-        #: polls that started a period or more late (the thread was held up)
+        #: polls that started late: the round before them outlasted the period
         self.late_polls = 0
         self.failure = ""  # what ended the thread, if anything did
 
@@ -81,7 +93,7 @@ class BusReader:
 
     def status(self, node: str) -> Status:
         """ERROR once the thread has ended (what ended it), else OK; with the polls it started late."""
-        values = {"polls started a period or more late": self.late_polls}
+        values = {"polls started late (the round before outlasted the period)": self.late_polls}
         if not self.alive:
             return Status(Level.ERROR, f"{node}: {self.name}", f"bus reader stopped: {self.failure or 'unknown'}",
                           values=values)
@@ -116,10 +128,8 @@ class BusReader:
                 if now >= next_temperature:
                     self.read_temperatures()
                     next_temperature = now + self._temperature_period_s
-                next_poll += self._period_s
-                if next_poll <= now:  # held up a period or more: skip to the next one in phase
-                    self.late_polls += 1
-                    next_poll += self._period_s * (1 + (now - next_poll) // self._period_s)
+                next_poll, late = next_poll_s(next_poll, now, self._period_s)
+                self.late_polls += late
         except Exception as exc:  # noqa: BLE001 - reported on /diagnostics; the node goes on without this bus
             self.failure = f"{type(exc).__name__}: {exc}"
             raise
