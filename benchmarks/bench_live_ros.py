@@ -416,6 +416,14 @@ def _value(diag: dict[str, dict[str, str]], name: str, key: str) -> str:
     return diag.get(name, {}).get(key, "?")
 
 
+def _number(diag: dict[str, dict[str, str]], name: str, key: str) -> float:
+    """A diagnostics value as a number; NaN if it is missing or is not one."""
+    try:
+        return float(diag.get(name, {}).get(key, "nan"))
+    except ValueError:
+        return float("nan")
+
+
 def _fifo_headroom(status: dict) -> str:
     """How full the polls found the sensor's FIFO, and what the fullest left before an overflow."""
     try:
@@ -459,6 +467,13 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
               f"{_fifo_headroom(d.get(f'imu_node: {sensor}', {}))}; "
               f"comparator: paired share {_value(d, f'comparator_node: {sensor}', 'paired share')}, "
               f"timed out {_value(d, f'comparator_node: {sensor}', 'timed out')}")
+    buses = sorted(name for name in d if name.startswith("imu_node: i2c-"))
+    print("imu_node's bus readers (last diagnostics period): " + ("; ".join(
+        f"{name.split(': ')[1]} {_number(d, name, 'rounds (Hz)'):.0f} rounds a second (period "
+        f"{_number(d, name, 'period (s)') * 1e3:.0f} ms), round time p50 {_number(d, name, 'round time p50 (ms)'):.1f}"
+        f" max {_number(d, name, 'round time max (ms)'):.1f} ms, "
+        f"{_value(d, name, 'polls started late (the round before outlasted the period)')} started late"
+        for name in buses) or "none reported"))
     print(f"model_node: {_value(d, 'model_node: stepping', 'message')}, "
           f"max tick cost {_value(d, 'model_node: stepping', 'max tick cost (s)')} s, "
           f"commands rewound {_value(d, 'model_node: stepping', 'late commands rewound')}")

@@ -47,6 +47,10 @@ def test_a_round_polls_only_the_sensors_of_its_bus_and_hands_every_batch_on(tmp_
     names = {name for name, _ in batches}
     assert names == {s.name for s in rig.sensors if s.bus == 1} and len(names) == 2
     assert all(count > 0 for _, count in batches)
+    values = reader.status("imu_node").values
+    assert values["rounds (Hz)"] == pytest.approx(1.0)  # two rounds in the meter's 2 s window
+    assert 0.0 < values["round time max (ms)"] < 1000.0 and values["period (s)"] == 0.01
+    assert reader.status("imu_node").values["round time (ms)"] == "none"  # since the last status: none
 
 
 def test_temperatures_are_read_on_the_reader_and_kept_for_the_node(tmp_path) -> None:

@@ -32,7 +32,7 @@ import time
 from collections.abc import Callable, Sequence
 
 from hvtir_vibration.arrays import FloatArray, IntArray
-from hvtir_vibration.live.health import Level, Status
+from hvtir_vibration.live.health import Level, RateMeter, SpreadMeter, Status
 from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
 
 #: (poller, its new samples): called on the reader's thread, once per batch read.
@@ -77,6 +77,11 @@ class BusReader:
         #: polls that started late: the round before them outlasted the period
         self.late_polls = 0
         self.failure = ""  # what ended the thread, if anything did
+        # rounds a second and how long each took, for the node's thread to read: a bus read at
+        # half its rate was invisible on /diagnostics until its samples were late
+        self._rounds_lock = threading.Lock()
+        self._rounds = RateMeter()
+        self._round_s = SpreadMeter()
 
     def start(self) -> None:
         self._thread.start()
@@ -92,8 +97,15 @@ class BusReader:
         return self._thread.is_alive()
 
     def status(self, node: str) -> Status:
-        """ERROR once the thread has ended (what ended it), else OK; with the polls it started late."""
-        values = {"polls started late (the round before outlasted the period)": self.late_polls}
+        """ERROR once the thread has ended (what ended it), else OK; with its rounds a second, how long
+        they took since the last status, and the polls it started late."""
+        with self._rounds_lock:
+            values: dict[str, object] = {
+                "rounds (Hz)": self._rounds.rate_hz(time.monotonic_ns()),
+                "period (s)": self._period_s,
+                **self._round_s.report("round time"),
+                "polls started late (the round before outlasted the period)": self.late_polls,
+            }
         if not self.alive:
             return Status(Level.ERROR, f"{node}: {self.name}", f"bus reader stopped: {self.failure or 'unknown'}",
                           values=values)
@@ -105,12 +117,17 @@ class BusReader:
 
     def poll_once(self) -> None:
         """One round over the bus's sensors (the thread's body; tests call it directly)."""
+        started_ns = time.monotonic_ns()
         if self._before_poll is not None:
             self._before_poll()
         for poller in self.pollers:
             batch = poller.poll(self._now_ns, self._to_ros_ns)
             if batch is not None:
                 self._on_batch(poller, batch)
+        ended_ns = time.monotonic_ns()
+        with self._rounds_lock:
+            self._rounds.add(ended_ns)
+            self._round_s.add((ended_ns - started_ns) / 1e9)
 
     def read_temperatures(self) -> None:
         for poller in self.pollers:
