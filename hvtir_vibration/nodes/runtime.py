@@ -23,7 +23,6 @@ import rclpy
 from rclpy.callback_groups import CallbackGroup
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.exceptions import ParameterException
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
@@ -510,10 +509,12 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except _rclpy.RCLError:
-        # Ctrl-C shuts the context down from rclpy's signal handler; landing between the
-        # executor's check of the context and its making a wait set, that surfaces as
-        # "failed to initialize wait set: the given context is not valid" (seen on Jazzy)
+    except RuntimeError:  # rclpy's RCLError is one, as is what pybind11 raises
+        # Ctrl-C shuts the context down from rclpy's signal handler, which can land inside a call
+        # into rclpy: between the executor's check of the context and its making a wait set it
+        # surfaced as RCLError "failed to initialize wait set: the given context is not valid",
+        # inside a polled subscription's take as pybind11's "Unable to convert call argument '0'
+        # to Python object" (both seen on Jazzy, the second in colcon test on 2026-12-21)
         if rclpy.ok():
             raise
     except HvtirError as exc:
