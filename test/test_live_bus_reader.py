@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 from test_live_imu import Rig
 
-from hvtir_vibration.live.bus_reader import BusReader
+from hvtir_vibration.live.bus_reader import BusReader, next_poll_s
 from hvtir_vibration.live.health import Level
 from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
 from hvtir_vibration.mpu6050 import FifoBatch, Mpu6050Config, Mpu6050Diagnostics
@@ -145,8 +145,6 @@ def test_the_nodes_status_read_does_not_wait_for_a_transfer_in_progress(tmp_path
 
 
 def test_a_round_that_outlasts_its_period_is_followed_by_the_next_at_once() -> None:
-    from hvtir_vibration.live.bus_reader import next_poll_s
-
     assert next_poll_s(1.00, 1.004, 0.01) == (1.01, False)  # on time: in phase
     # 11 ms for a 10 ms round: the next now, not at 1.02 with 9 ms of samples more to read
     assert next_poll_s(1.00, 1.011, 0.01) == (1.011, True)
