@@ -19,7 +19,10 @@ every 1 ms grid sample on 5 virtual IMU and 2 wrench topics.  This script runs t
 ``ModelStepper`` through the MODEL.md section 6 landing on a jittery tick sequence and
 prints, side by side in one run:
 
-- ``ModelStepper.tick``: the node's stepping (block stepping of the whole tick at once);
+- ``ModelStepper.tick``: the node's stepping (block stepping of the whole tick at once),
+  back to back and then each tick after sleeping a tick period, as the node's thread waits
+  for its timer: on these VMs the same work costs several times more after a few ms away
+  (the caches the interpreter and numpy need refilled), which is what a live tick pays;
 - the per-sample baseline: the same samples advanced one grid step per call;
 - the node's serialisation: the bulk CDR encoders (``cdr.py``) making the tick's 7 x K
   messages as bytes, beside rosbags serialising them one message at a time (the baseline);
@@ -55,12 +58,16 @@ def jittery_ticks(period_ns: int, duration_s: float, rng: np.random.Generator) -
     return NS_PER_S + np.arange(1, count + 1) * period_ns + jitter.astype(np.int64)
 
 
-def stepper_ticks(config: ModelConfig, ticks_ns: np.ndarray, profile: LandingProfile) -> list[float]:
+def stepper_ticks(config: ModelConfig, ticks_ns: np.ndarray, profile: LandingProfile,
+                  pause_s: float = 0.0) -> list[float]:
+    """Each tick's cost; with ``pause_s``, each after sleeping that long, as the node's thread waits for its timer."""
     stepper = ModelStepper(VibrationModel(config, dlpf_cfg=3), command_timeout_s=1.0)
     costs = []
     for now in ticks_ns:
         t = (now - ticks_ns[0]) / NS_PER_S
         stepper.on_command(int(now), profile.speeds_at(np.array([t]))[0])
+        if pause_s:
+            time.sleep(pause_s)
         start = time.perf_counter()
         stepper.tick(int(now))
         costs.append(time.perf_counter() - start)
@@ -135,6 +142,7 @@ def main() -> None:
           f"{period_s * 1e3:g} ms period, 5 IMU + 2 wrench topics")
     print(f"  {'per tick':<44} {'mean ms':>7} {'p99 ms':>7} {'max ms':>7} {'mean':>8} {'p99':>8}  (of the period)")
     print(row("ModelStepper.tick (the node's stepping)", stepper_ticks(config, ticks, profile), period_s))
+    print(row("... each after sleeping a period (as live)", stepper_ticks(config, ticks, profile, period_s), period_s))
     print(row("baseline: one advance(1) per grid sample", per_sample_ticks(config, ticks, profile, dt_ns), period_s))
     samples_per_tick = int(round(period_ns / dt_ns))
     print(row(f"bulk CDR encoders, 7 x {samples_per_tick} messages", encode_ticks(samples_per_tick, 200), period_s))
