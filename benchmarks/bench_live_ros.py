@@ -57,7 +57,7 @@ except ImportError as exc:  # the ROS-free install: nothing to measure here
     sys.exit(0)
 
 from hvtir_vibration import topics
-from hvtir_vibration.live.bringup_plan import NODES
+from hvtir_vibration.live.bringup_plan import BringupOptions, NodePlan, plan, process_arguments
 from hvtir_vibration.nodes.executor import SuiteExecutor
 from hvtir_vibration.nodes.runtime import (
     DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS, PolledGroup, drop_qos_event_handlers, polled_subscription,
@@ -232,8 +232,11 @@ def recorded_stamps(bag: Path) -> dict[str, np.ndarray]:
     return {t: np.unique(np.array(s, dtype=np.int64)) for t, s in stamps.items()}
 
 
-def separate_nodes(args: argparse.Namespace) -> list[str]:
-    return [n for n in NODES if not (args.no_observer and n == "observer_node")]
+def separate_plan(args: argparse.Namespace) -> list[NodePlan]:
+    """The nodes bringup --simulated starts, as the launch file runs them: each a process of its own."""
+    options = BringupOptions(simulated=True, params_dir=args.params_dir, observer=not args.no_observer,
+                             in_process=False)
+    return list(plan(options).nodes)
 
 
 def run(args: argparse.Namespace, work: Path) -> dict:
@@ -246,13 +249,10 @@ def run(args: argparse.Namespace, work: Path) -> dict:
                          work / "record.log")
         time.sleep(3.0)
     if args.separate:
-        params = CONFIG / "params"
-        overrides = {"imu_node": ["-p", "source:=simulated"]}
         processes = [
-            start([py, "-c", f"from hvtir_vibration.nodes.{n} import main; main()",
-                   "--ros-args", "--params-file", str(params / f"{n}.yaml"), *overrides.get(n, [])],
-                  work / f"{n}.log")
-            for n in separate_nodes(args)
+            start([py, "-c", f"from hvtir_vibration.nodes.{n.name} import main; main()", *process_arguments(n)],
+                  work / f"{n.name}.log")
+            for n in separate_plan(args)
         ]
     else:
         extra = ["--params-dir", str(args.params_dir)] if args.params_dir else []
@@ -333,7 +333,7 @@ def run(args: argparse.Namespace, work: Path) -> dict:
         stop(p)
     executor.shutdown()
     node.destroy_node()
-    names = separate_nodes(args) if args.separate else ("bringup",)
+    names = [n.name for n in separate_plan(args)] if args.separate else ("bringup",)
     cpu_per_process = dict(zip(names, own))
     # the nodes bringup runs as processes of their own (--own-process), beside bringup's
     cpu_per_process.update({f"{n}'s children": t - o for n, t, o in zip(names, per_process, own) if t - o > 1e-3})

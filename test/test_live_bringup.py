@@ -44,7 +44,10 @@ def test_simulated_plan_adds_the_command_source_and_switches_the_sensors():
     nodes = {n.name: n for n in p.nodes}
     assert list(nodes) == ["rotor_profile", "model_node", "imu_node", "comparator_node", "observer_node"]
     assert dict(nodes["imu_node"].overrides) == {"source": "simulated", "simulated_offsets": ["contact.stiffness*=0.8"]}
-    assert dict(nodes["rotor_profile"].overrides) == {"profile": "p.csv"}
+    # the landing waits for the four nodes that take its commands
+    assert dict(nodes["rotor_profile"].overrides) == {"profile": "p.csv", "wait_for_subscribers": 4}
+    without_observer = plan(parse(["--simulated", "--no-observer"])).nodes
+    assert dict(without_observer[0].overrides) == {"wait_for_subscribers": 3}
 
 
 def test_own_process_runs_a_node_on_its_own_given_what_it_is_given_in_process():

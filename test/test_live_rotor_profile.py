@@ -54,7 +54,21 @@ def test_restart_after_a_clock_jump_waits_the_delay_again():
     p.speeds_at(T0)
     assert p.profile_time_s(T0 + 3 * S) == pytest.approx(2.0)
     p.restart()
+    assert p.profile_time_s(T0) == -math.inf  # not begun: the next call begins the delay
+    p.speeds_at(T0)
     assert p.profile_time_s(T0) == pytest.approx(-1.0)
+
+
+def test_the_delay_begins_only_once_the_consumers_are_ready():
+    p = player(delay=2.0)
+    for waited_s in (0, 5, 30):  # processes of their own still finding each other: hover meanwhile
+        np.testing.assert_allclose(p.speeds_at(T0 + waited_s * S, consumers_ready=False), HOVER)
+        assert p.profile_time_s(T0 + waited_s * S) == -math.inf and not p.finished(T0 + waited_s * S)
+    ready = T0 + 31 * S
+    np.testing.assert_allclose(p.speeds_at(ready), HOVER)
+    np.testing.assert_allclose(p.speeds_at(ready + int(3.5 * S)), HOVER * math.sqrt(0.5))  # 2 s + 0.5 s + 1 s
+    # once begun it plays on, whatever the consumers do later
+    np.testing.assert_allclose(p.speeds_at(ready + int(3.5 * S), consumers_ready=False), HOVER * math.sqrt(0.5))
 
 
 def test_profile_file_is_interpolated(tmp_path):

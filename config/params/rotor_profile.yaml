@@ -5,6 +5,7 @@ rotor_profile:
     model_config: ""            # for the hover speed (empty: shipped lab config)
     rate_hz: 100.0
     start_delay_s: 2.0          # s of hover first (the comparator's still interval)
+    wait_for_subscribers: 0     # the delay begins once this many subscribe to the commands (bringup --simulated: its nodes)
     loop: false
     hold_s: 0.5
     ramp_s: 2.0

@@ -34,6 +34,8 @@ from hvtir_vibration.paths import shipped_config
 
 #: Every node bringup can start, in the order it starts them (each has config/params/<node>.yaml).
 NODES = ("rotor_profile", "model_node", "imu_node", "comparator_node", "observer_node")
+#: The nodes that subscribe to the rotor commands when simulated (imu_node for its simulated robot).
+COMMAND_CONSUMERS = frozenset({"model_node", "imu_node", "comparator_node", "observer_node"})
 
 
 @dataclass(frozen=True)
@@ -108,14 +110,7 @@ def plan(options: BringupOptions, ros_args: Sequence[str] = ()) -> BringupPlan:
         raise ConfigError("--offset and --profile only apply with --simulated")
     for offset in options.offsets:
         ModelOffset.parse(offset)  # refuse a typo before anything starts
-    nodes: list[NodePlan] = []
-    if options.simulated:
-        # the command source first: in a shared wake-up its timer runs before the others', so
-        # the model and the simulated robot take a command the moment it is stamped instead of
-        # a wake-up later (the simulated robot, already stepped past the stamp, would rewind)
-        profile = (("profile", options.profile),) if options.profile else ()
-        nodes.append(NodePlan("rotor_profile", params_file(options.params_dir, "rotor_profile"), profile))
-    nodes.append(NodePlan("model_node", params_file(options.params_dir, "model_node")))
+    nodes: list[NodePlan] = [NodePlan("model_node", params_file(options.params_dir, "model_node"))]
     imu_overrides: list[tuple[str, object]] = []
     if options.simulated:
         imu_overrides.append(("source", "simulated"))
@@ -125,6 +120,16 @@ def plan(options: BringupOptions, ros_args: Sequence[str] = ()) -> BringupPlan:
     nodes.append(NodePlan("comparator_node", params_file(options.params_dir, "comparator_node")))
     if options.observer:
         nodes.append(NodePlan("observer_node", params_file(options.params_dir, "observer_node")))
+    if options.simulated:
+        profile = (("profile", options.profile),) if options.profile else ()
+        # the landing waits for every node to take its commands (imu_node's simulated robot too),
+        # which processes of their own take seconds to find
+        consumers = (("wait_for_subscribers", sum(n.name in COMMAND_CONSUMERS for n in nodes)),)
+        # the command source first: in a shared wake-up its timer runs before the others', so
+        # the model and the simulated robot take a command the moment it is stamped instead of
+        # a wake-up later (the simulated robot, already stepped past the stamp, would rewind)
+        nodes.insert(0, NodePlan("rotor_profile", params_file(options.params_dir, "rotor_profile"),
+                                 profile + consumers))
     own_process = frozenset(options.own_process)
     planned = {n.name for n in nodes}
     if own_process - planned:

@@ -19,6 +19,9 @@ times increasing from 0; speeds are interpolated linearly between rows.  Playbac
 ``start_delay_s`` after the first call (so the model has settled in hover and the
 comparator has its still interval); before it the first command holds, after the end the
 last one holds (a model fed no commands would flag them stale), unless ``loop`` restarts it.
+Until its consumers are there (``speeds_at``'s ``consumers_ready``) the delay does not begin:
+nodes started as processes of their own find each other over seconds, and a landing played
+meanwhile was half missed by them.
 """
 from __future__ import annotations
 
@@ -91,9 +94,9 @@ class ProfilePlayer:
         self._start_ns = None
 
     def profile_time_s(self, now_ns: int) -> float:
-        """s into the profile: < 0 before playback, held at the end unless looping."""
+        """s into the profile: < 0 before playback (-inf before the delay began), held at the end unless looping."""
         if self._start_ns is None:
-            self._start_ns = int(now_ns) + seconds_to_ns(self.clock.start_delay_s)
+            return -math.inf
         t = (int(now_ns) - self._start_ns) / NS_PER_S
         if t < 0.0:
             return t
@@ -101,7 +104,10 @@ class ProfilePlayer:
             return math.fmod(t, self.duration_s)
         return min(t, self.duration_s)
 
-    def speeds_at(self, now_ns: int) -> FloatArray:
+    def speeds_at(self, now_ns: int, *, consumers_ready: bool = True) -> FloatArray:
+        """rad/s at ``now_ns``; the first call with ``consumers_ready`` begins the start delay."""
+        if self._start_ns is None and consumers_ready:
+            self._start_ns = int(now_ns) + seconds_to_ns(self.clock.start_delay_s)
         t = max(0.0, self.profile_time_s(now_ns))
         speeds: FloatArray = np.asarray(self.schedule.speeds_at(np.array([t])), dtype=float)[0]
         return speeds

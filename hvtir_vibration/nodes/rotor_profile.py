@@ -15,7 +15,8 @@
 """rotor_profile: plays the MODEL.md §6 landing profile (or a profile file) as rotor commands.
 
 Publishes ``hvtir/rotors/command`` (JointState, one joint per rotor, rad/s; reliable depth 10)
-at ``rate_hz``; playback is :class:`~hvtir_vibration.live.rotor_profile.ProfilePlayer`.
+at ``rate_hz``; playback is :class:`~hvtir_vibration.live.rotor_profile.ProfilePlayer`, its
+start delay begun once ``wait_for_subscribers`` subscriptions to the topic are matched.
 """
 from __future__ import annotations
 
@@ -53,10 +54,13 @@ class RotorProfileNode(Node):
         self._types = rclpy_types()
         self._publisher = publisher(self, self._types.JointState, topics.ROTOR_COMMAND, COMMAND_QOS)
         self._announced_end = False
+        self._wait_for = settings.wait_for_subscribers
+        self._consumers_ready = self._wait_for == 0
         self._last_ns = 0
         self.create_timer(settings.period_s, self._publish)
+        waits = f"{self._wait_for} subscribers to {topics.ROTOR_COMMAND} and " if self._wait_for else ""
         self.get_logger().info(
-            f"playing {settings.profile!r} ({duration:g} s) after {settings.clock.start_delay_s:g} s"
+            f"playing {settings.profile!r} ({duration:g} s) after {waits}{settings.clock.start_delay_s:g} s"
             + (", looped" if settings.clock.loop else "")
         )
 
@@ -67,7 +71,10 @@ class RotorProfileNode(Node):
         if now < self._last_ns:
             self.player.restart()  # the clock jumped back: play again from the start
         self._last_ns = now
-        speeds = self.player.speeds_at(now)
+        if not self._consumers_ready and self._publisher.get_subscription_count() >= self._wait_for:
+            self._consumers_ready = True
+            self.get_logger().info(f"{self._wait_for} subscribers to {topics.ROTOR_COMMAND}: the start delay begins")
+        speeds = self.player.speeds_at(now, consumers_ready=self._consumers_ready)
         self._publisher.publish(conversions.joint_state(self._types, now, topics.ROTOR_JOINTS, speeds))
         if not self._announced_end and self.player.finished(now):
             self._announced_end = True
