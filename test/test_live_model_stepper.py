@@ -19,7 +19,7 @@ import pytest
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.health import Level
-from hvtir_vibration.live.model_stepper import ModelStepper, Restart, grid_step_ns, until_grid_phase_ns
+from hvtir_vibration.live.model_stepper import ModelStepper, Restart, grid_step_ns
 from hvtir_vibration.model import HeldSpeeds, ModelSamples, VibrationModel, load_config
 from hvtir_vibration.paths import shipped_config
 
@@ -232,12 +232,3 @@ def test_a_command_taken_after_the_grid_passed_its_stamp_rewinds_the_model(confi
     assert late.rewinds > 10 and late.late_inputs == 0
     np.testing.assert_allclose(late.model.state, on_time.model.state, rtol=0, atol=1e-12)
     assert np.all(np.diff(published) == DT_NS)  # rewinding publishes nothing twice and skips nothing
-
-
-def test_timers_start_just_after_the_next_grid_sample():
-    ms = 1_000_000
-    t = 1_700_000_000 * 10**9
-    assert until_grid_phase_ns(t + 300_000, ms, 50_000) == 750_000  # to the next sample, and 50 us on
-    assert until_grid_phase_ns(t + 20_000, ms, 50_000) == 30_000  # this step's phase is still ahead
-    assert until_grid_phase_ns(t + 50_000, ms, 50_000) == 0
-    assert until_grid_phase_ns(t + 60_000, ms, 50_000) == 990_000  # just missed: the next step's

@@ -96,11 +96,6 @@ def grid_step_ns(dt_s: float) -> int:
     return step
 
 
-def until_grid_phase_ns(now_ns: int, step_ns: int, phase_ns: int) -> int:
-    """ns from ``now_ns`` until ``phase_ns`` after the next grid sample (a whole multiple of ``step_ns``)."""
-    return (int(phase_ns) - int(now_ns)) % int(step_ns)
-
-
 class ModelStepper:
     """Drives a :class:`VibrationModel` from a (possibly jittery, possibly jumping) clock."""
 

@@ -16,7 +16,6 @@
 from __future__ import annotations
 
 import sys
-import time
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Protocol, TypedDict
 
@@ -40,7 +39,6 @@ from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.live.gc_pauses import freeze_startup
 from hvtir_vibration.live.handed import HandedSamples
 from hvtir_vibration.live.health import Level, Status
-from hvtir_vibration.live.model_stepper import until_grid_phase_ns
 from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
 from hvtir_vibration.nodes.executor import SuiteExecutor
 from hvtir_vibration.nodes.ros_types import rclpy_types
@@ -449,19 +447,10 @@ def drop_qos_event_handlers(node: Node) -> None:
 
 #: Timers faster than this are the sample-rate work that :func:`align_timers` puts in phase.
 ALIGNED_MAX_PERIOD_S = 0.1
-#: The model's default grid step (ns of ROS time) and where in it the sample-rate timers fire:
-#: just after a grid sample is due, so that a model tick publishes its newest sample at once
-#: and its oldest a tick period old.  Started wherever the start-up ended, the timers fired
-#: anywhere in the step, and every sample a run published was older by that much, up to
-#: 1 ms: model_node's own median sample age was 2.2-2.7 ms over 2026-12-21's runs at 5 ms
-#: ticks (2 ms, plus the phase, plus the wake-up).
-GRID_STEP_NS = 1_000_000
-TIMER_PHASE_NS = 50_000
 
 
 def align_timers(nodes: Sequence[Node]) -> None:
-    """Start the sample-rate timers of ``nodes`` just after a grid sample, so that those whose periods
-    divide each other fire together, each just after the samples it serves are due.
+    """Start the sample-rate timers of ``nodes`` now, so that those whose periods divide each other fire together.
 
     Each executor wake-up costs rclpy 0.3-1 ms of CPU on this two-core VM, whatever it then
     runs (``benchmarks/bench_live_ros.py`` measures it): the model tick (5 ms), the IMU poll
@@ -469,12 +458,8 @@ def align_timers(nodes: Sequence[Node]) -> None:
     different moments while the nodes were built, woke the executor separately.  In phase,
     one wake-up runs every timer then due.  The once-a-second housekeeping (diagnostics,
     temperatures, reports) keeps the phases it was created with: all of it in the same
-    wake-up as the sample-rate work held the next model tick back by ~10 ms.  A simulated
-    clock not yet started (0) has no grid to follow: they start at once then.
+    wake-up as the sample-rate work held the next model tick back by ~10 ms.
     """
-    now_ns = nodes[0].get_clock().now().nanoseconds if nodes else 0
-    if now_ns > 0:
-        time.sleep(until_grid_phase_ns(now_ns, GRID_STEP_NS, TIMER_PHASE_NS) / 1e9)
     for node in nodes:
         for timer in node.timers:
             if timer.timer_period_ns < ALIGNED_MAX_PERIOD_S * 1e9:
