@@ -109,9 +109,13 @@ def test_a_simulated_robot_that_dies_is_a_sensor_down_and_the_node_runs_on(conte
         commands.publish(msg)
 
     probe.create_timer(0.01, command)
+    # no subscriber to the commands until the chips are read: a landing waiting for its subscribers
+    # (rotor_profile's wait_for_subscribers) would otherwise start while the node still opens them
+    assert node._robot_commands is None
     executor = suite_executor([node, probe], context)
     try:
         assert spin_until(executor, lambda: len(received) >= 100)
+        assert node._robot_commands is not None
 
         def robot_cpu() -> float:  # the child's stats, kept by the bus reader between its polls
             source = statuses.get("imu_node: simulated source")
@@ -119,7 +123,7 @@ def test_a_simulated_robot_that_dies_is_a_sensor_down_and_the_node_runs_on(conte
             return float(values.get("simulated robot process CPU (cores)", 0.0))
 
         assert spin_until(executor, lambda: robot_cpu() > 0.0)
-        robot = node._robot[0]
+        robot = node._robot
         robot._process.kill()
         robot._process.wait()
 

@@ -98,7 +98,9 @@ class ImuNode(Node):
             values.update(declare(self, sensor_specs(str(name), index)))
         settings = imu_node_settings(values)
         self.settings = settings
-        self._robot: tuple[SimulatedRobot, Subscription] | None = None  # the simulated source's, its commands
+        self._robot: SimulatedRobot | None = None  # the simulated source's
+        #: the simulated robot's rotor commands, subscribed once its chips are read (``_start_readers``)
+        self._robot_commands: Subscription | None = None
         factories, self._to_ros_ns = self._sources(settings)
         types = rclpy_types()
         self._types = types
@@ -170,7 +172,7 @@ class ImuNode(Node):
         robot = SimulatedRobot(
             RobotSpec(config, settings.sensors, settings.simulated_seed, settings.simulated_bus_hz, epoch_ns),
             lambda: now_ns(self))
-        self._robot = (robot, polled_commands(self, PolledGroup()))
+        self._robot = robot
         for gripper in GRIPPERS:
             contact_subscription(self, gripper, functools.partial(robot.contact, gripper))
         self.get_logger().info("simulated truth model offsets: " + ", ".join(settings.simulated_offsets))
@@ -180,6 +182,12 @@ class ImuNode(Node):
 
     def _start_readers(self) -> None:
         self.destroy_timer(self._start_timer)
+        if self._robot is not None:
+            # only now: a rotor profile waits for its subscribers (wait_for_subscribers) before it
+            # plays the landing, and one made with the robot counted imu_node as ready while it
+            # still opened its chips, 1.9 s on a loaded VM: the comparator's still interval
+            # after the first sample then ran into the landing
+            self._robot_commands = polled_commands(self, PolledGroup())
         for reader in self.readers:
             reader.start()
 
@@ -188,14 +196,14 @@ class ImuNode(Node):
         for reader in self.readers:
             reader.stop()
         if self._robot is not None:
-            self._robot[0].close()
+            self._robot.close()
         super().destroy_node()
 
     # -- publishing ----------------------------------------------------------------------
     def _hand_robot_inputs(self, bus: int) -> None:
         """The commands and contacts since the last poll to the simulated robot (on ``bus``'s reader)."""
-        assert self._robot is not None
-        robot, subscription = self._robot
+        robot, subscription = self._robot, self._robot_commands
+        assert robot is not None and subscription is not None
         for msg in take_commands(subscription):
             try:
                 robot.command(conversions.rotor_speeds(msg, topics.ROTOR_JOINTS),
@@ -240,7 +248,7 @@ class ImuNode(Node):
         statuses += [reader.status(NODE_NAME) for reader in self.readers]
         statuses.append(streams_status(NODE_NAME, self.encoded_streams))
         if self._robot is not None:
-            statuses.append(self._simulation_status(self._robot[0]))
+            statuses.append(self._simulation_status(self._robot))
         self._diagnostics.publish(now, statuses)
 
     def _simulation_status(self, robot: SimulatedRobot) -> Status:
