@@ -29,7 +29,7 @@ from hvtir_vibration.live.params import (
 )
 from hvtir_vibration.live.specs.common import MODEL_POINTS
 from hvtir_vibration.live.specs.comparator_node import COMPARATOR_NODE, comparator_node_settings
-from hvtir_vibration.live.specs.imu_node import IMU_NODE, imu_node_settings, sensor_specs
+from hvtir_vibration.live.specs.imu_node import IMU_NODE, imu_node_settings, imu_node_settings_from_file, sensor_specs
 from hvtir_vibration.live.specs.model_node import MODEL_NODE, model_node_settings
 from hvtir_vibration.live.specs.rotor_profile import ROTOR_PROFILE_NODE, rotor_profile_settings
 from hvtir_vibration.model import load_config
@@ -150,7 +150,8 @@ def test_imu_sensors_get_distinct_default_addresses_and_collisions_are_refused()
 )
 def test_example_params_files_are_valid(node, specs, settings):
     document = yaml.safe_load((PARAMS_DIR / f"{node}.yaml").read_text())
-    values = {k: tuple(v) if isinstance(v, list) else v for k, v in document[node]["ros__parameters"].items()}
+    # keyed /**, so that a node in a namespace (/robot1/model_node) gets them too
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in document["/**"]["ros__parameters"].items()}
     assert set(values) == set(specs.specs)  # the file shows every parameter
     settings(values)
 
@@ -168,7 +169,7 @@ def _flatten(prefix: str, tree: dict) -> dict:
 
 def test_example_imu_params_file_is_valid():
     document = yaml.safe_load((PARAMS_DIR / "imu_node.yaml").read_text())
-    values = _flatten("", document["imu_node"]["ros__parameters"])
+    values = _flatten("", document["/**"]["ros__parameters"])
     expected = set(IMU_NODE.specs)
     for index, name in enumerate(values["sensors"]):
         expected |= set(sensor_specs(name, index).specs)
@@ -179,3 +180,18 @@ def test_example_imu_params_file_is_valid():
 def test_the_virtual_imu_choices_are_the_models_acceleration_sites():
     structure = build_structure(load_config(shipped_config("hvtir_lab.yaml")))
     assert MODEL_POINTS == tuple(probe.name for probe in structure.accelerations)
+
+
+@pytest.mark.parametrize("key", ["/**", "imu_node", "/imu_node", "/robot1/imu_node"])
+def test_an_imu_params_file_is_read_under_any_key_rcl_gives_the_node(tmp_path, key):
+    path = tmp_path / "imu_node.yaml"
+    path.write_text(yaml.safe_dump({key: {"ros__parameters": {"poll_rate_hz": 50.0}}}))
+    assert imu_node_settings_from_file(path).poll_period_s == pytest.approx(0.02)
+
+
+@pytest.mark.parametrize("document", [{"model_node": {"ros__parameters": {}}}, {"/**": {"parameters": {}}}, [1]])
+def test_an_imu_params_file_without_its_block_is_one_clear_error(tmp_path, document):
+    path = tmp_path / "imu_node.yaml"
+    path.write_text(yaml.safe_dump(document))
+    with pytest.raises(ConfigError, match="ros__parameters"):
+        imu_node_settings_from_file(path)

@@ -1,7 +1,7 @@
 # comparator_node parameters (ros2 run hvtir_vibration comparator_node --ros-args --params-file THIS).
 # The still interval is in s after each pair's first measured sample; each landing (the
 # deceleration in hvtir/rotors/command) is summarised once, as replay summarises it.
-comparator_node:
+/**:  # whichever node is given this file, in any namespace: a key comparator_node misses /robot1/comparator_node
   ros__parameters:
     pairs: ["gripper:gripper_e", "line_e:line_e", "line_f:line_f"]   # measured sensor : model point
     mountings: ["+z", "+z", "+z"]

@@ -1,6 +1,6 @@
 # imu_node parameters (ros2 run hvtir_vibration imu_node --ros-args --params-file THIS).
 # One block per name in `sensors`; two chips share a bus at 104 (0x68) and 105 (0x69).
-imu_node:
+/**:  # whichever node is given this file, in any namespace: a key imu_node misses /robot1/imu_node
   ros__parameters:
     source: hardware            # hardware | simulated (emulated chips measuring an offset model)
     sensors: [gripper, line_e, line_f]

@@ -1,6 +1,6 @@
 # model_node parameters (ros2 run hvtir_vibration model_node --ros-args --params-file THIS).
 # Doubles must be written with a decimal point: rclpy refuses 1 for a double parameter.
-model_node:
+/**:  # whichever node is given this file, in any namespace: a key model_node misses /robot1/model_node
   ros__parameters:
     model_config: ""            # empty: the shipped config/hvtir_lab.yaml
     dt_s: 0.001                 # s, model grid step; every grid sample is published

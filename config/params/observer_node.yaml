@@ -1,7 +1,7 @@
 # observer_node parameters (ros2 run hvtir_vibration observer_node --ros-args --params-file THIS).
 # The contact force observer: a Kalman filter on the model's own discretisation, corrected by
 # the measured IMUs (hvtir_vibration/observe). Noise figures are the MPU6050 datasheet's.
-observer_node:
+/**:  # whichever node is given this file, in any namespace: a key observer_node misses /robot1/observer_node
   ros__parameters:
     model_config: ""            # model YAML (empty: the shipped lab config)
     dlpf_cfg: 3                 # the sensors' DLPF_CFG, as the observer models their filter (-1: none)

@@ -1,5 +1,5 @@
 # rotor_profile parameters (ros2 run hvtir_vibration rotor_profile --ros-args --params-file THIS).
-rotor_profile:
+/**:  # whichever node is given this file, in any namespace: a key rotor_profile misses /robot1/rotor_profile
   ros__parameters:
     profile: landing            # landing (MODEL.md section 6) or a CSV file time_s,rotor_a..rotor_d
     model_config: ""            # for the hover speed (empty: shipped lab config)

@@ -172,17 +172,29 @@ def _flattened(parameters: Mapping[str, object], prefix: str = "") -> dict[str, 
     return flat
 
 
-#: The node name a params file keys imu_node's parameters by.
+#: The node name a params file may key imu_node's parameters by, beside ``/**`` (any node, as
+#: the shipped files do, so that they apply in a namespace too) and ``/<namespace>/imu_node``.
 IMU_NODE_NAME = "imu_node"
+
+
+def _node_parameters(data: object, node: str) -> Mapping[str, object]:
+    """The ``ros__parameters`` a params file gives ``node``: under ``/**``, ``node`` or ``/.../node``."""
+    if isinstance(data, dict):
+        for key, entry in data.items():
+            if key == "/**" or str(key).removeprefix("/") == node or str(key).endswith(f"/{node}"):
+                parameters = entry["ros__parameters"] if isinstance(entry, dict) else None
+                if isinstance(parameters, dict):
+                    return parameters
+    raise KeyError(node)
 
 
 def imu_node_settings_from_file(path: str | Path) -> ImuNodeSettings:
     """imu_node's settings from a ROS 2 params file, as the node would declare them (its defaults filled in)."""
     def build(data: object) -> ImuNodeSettings:
         try:
-            parameters = data[IMU_NODE_NAME]["ros__parameters"]  # type: ignore[index]  # else TypeError, below
-        except (KeyError, TypeError):
-            raise ConfigError(f"expected {IMU_NODE_NAME}: ros__parameters: ...") from None
+            parameters = _node_parameters(data, IMU_NODE_NAME)
+        except KeyError:
+            raise ConfigError(f"expected /**: (or {IMU_NODE_NAME}:) ros__parameters: ...") from None
         return imu_node_settings(_flattened(parameters))
 
     return load_yaml(path, "imu_node params file", build)
