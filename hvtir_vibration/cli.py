@@ -54,9 +54,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    if list(sys.argv[1:] if argv is None else argv)[:1] == ["bringup"]:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    ros_args: list[str] = []
+    if argv[:1] == ["bringup"]:
         import hvtir_vibration.nodes  # noqa: F401 - its BLAS limit must come before the commands load numpy
+        from hvtir_vibration.commands.bringup import split_ros_args
+
+        # argparse takes "--ros-args" for an option of its own, not the start of bringup's remainder
+        argv, ros_args = split_ros_args(argv)
     args = build_parser().parse_args(argv)
+    if ros_args:
+        args.ros_args = ros_args
     try:
         return int(args._module.run(args) or 0)
     except HvtirError as exc:

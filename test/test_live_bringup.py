@@ -83,8 +83,9 @@ def test_ros_args_are_split_off():
 
 
 @pytest.mark.skipif(importlib.util.find_spec("rclpy") is not None, reason="rclpy is installed here")
-def test_cli_bringup_without_rclpy_says_so(capsys):
-    assert main(["bringup", "--simulated"]) == 2
+@pytest.mark.parametrize("ros_args", [[], ["--ros-args", "-p", "use_sim_time:=true", "-r", "__ns:=/robot1"]])
+def test_cli_bringup_without_rclpy_says_so(capsys, ros_args):
+    assert main(["bringup", "--simulated", *ros_args]) == 2  # the ROS arguments are bringup's, not argparse's
     assert "needs ROS 2 Jazzy's rclpy" in capsys.readouterr().err
 
 
