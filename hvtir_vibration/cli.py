@@ -60,8 +60,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         import hvtir_vibration.nodes  # noqa: F401 - its BLAS limit must come before the commands load numpy
         from hvtir_vibration.commands.bringup import split_ros_args
 
-        # argparse takes "--ros-args" for an option of its own, not the start of bringup's remainder
-        argv, ros_args = split_ros_args(argv)
+        argv, ros_args = split_ros_args(argv)  # what argparse would take for options of its own
     args = build_parser().parse_args(argv)
     if ros_args:
         args.ros_args = ros_args

@@ -51,8 +51,10 @@ def add_options(parser: argparse.ArgumentParser) -> None:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_options(parser)
-    parser.add_argument("ros_args", nargs=argparse.REMAINDER,
-                        help="--ros-args ... passed to ROS (e.g. --ros-args -p use_sim_time:=true)")
+    # argparse takes "--ros-args" for an option of its own, so it cannot collect them as a
+    # remainder: the CLI splits them off first (split_ros_args) and hands them over here
+    parser.set_defaults(ros_args=[])
+    parser.epilog = "--ros-args ... at the end go to ROS (e.g. --ros-args -p use_sim_time:=true)"
 
 
 def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
@@ -65,8 +67,7 @@ def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
 
 
 def run(args: argparse.Namespace) -> int:
-    _, ros_args = split_ros_args(args.ros_args)
-    bringup = plan(BringupOptions.from_args(args), ros_args)
+    bringup = plan(BringupOptions.from_args(args), args.ros_args)
     try:
         from hvtir_vibration.nodes.bringup import run as run_nodes
     except ImportError as exc:
