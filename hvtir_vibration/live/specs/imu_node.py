@@ -181,7 +181,7 @@ def _node_parameters(data: object, node: str) -> Mapping[str, object]:
     """The ``ros__parameters`` a params file gives ``node``: under ``/**``, ``node`` or ``/.../node``."""
     if isinstance(data, dict):
         for key, entry in data.items():
-            if key == "/**" or str(key).removeprefix("/") == node or str(key).endswith(f"/{node}"):
+            if key == "/**" or str(key) == node or str(key).endswith(f"/{node}"):
                 parameters = entry["ros__parameters"] if isinstance(entry, dict) else None
                 if isinstance(parameters, dict):
                     return parameters
