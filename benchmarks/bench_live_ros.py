@@ -248,11 +248,12 @@ def run(args: argparse.Namespace, work: Path) -> dict:
                           topics.TF_STATIC, *(f"/{t}" for t in PREDICTED + MEASURED + [topics.ROTOR_COMMAND])],
                          work / "record.log")
         time.sleep(3.0)
-    if args.separate:
+    separate = separate_plan(args) if args.separate else []
+    if separate:
         processes = [
             start([py, "-c", f"from hvtir_vibration.nodes.{n.name} import main; main()", *process_arguments(n)],
                   work / f"{n.name}.log")
-            for n in separate_plan(args)
+            for n in separate
         ]
     else:
         extra = ["--params-dir", str(args.params_dir)] if args.params_dir else []
@@ -333,7 +334,7 @@ def run(args: argparse.Namespace, work: Path) -> dict:
         stop(p)
     executor.shutdown()
     node.destroy_node()
-    names = [n.name for n in separate_plan(args)] if args.separate else ("bringup",)
+    names = [n.name for n in separate] if separate else ("bringup",)
     cpu_per_process = dict(zip(names, own))
     # the nodes bringup runs as processes of their own (--own-process), beside bringup's
     cpu_per_process.update({f"{n}'s children": t - o for n, t, o in zip(names, per_process, own) if t - o > 1e-3})
