@@ -50,6 +50,7 @@ def test_a_round_polls_only_the_sensors_of_its_bus_and_hands_every_batch_on(tmp_
     values = reader.status("imu_node").values
     assert values["rounds (Hz)"] == pytest.approx(1.0)  # two rounds in the meter's 2 s window
     assert 0.0 < values["round time max (ms)"] < 1000.0 and values["period (s)"] == 0.01
+    assert values["FIFO transfers"] == "shared by the bus's chips" and values["shared transfers failed"] == 0
     assert reader.status("imu_node").values["round time (ms)"] == "none"  # since the last status: none
 
 
@@ -114,10 +115,11 @@ class _HeldRead:
     def config(self):
         return Mpu6050Config()
 
-    def read_fifo(self):
+    def fifo_drain(self):
         self.reading.set()
         self.release.wait(5.0)
         return FifoBatch(np.array([0.001]), np.zeros((1, 3)), None)
+        yield  # a generator, as a real drain is; this one needs no bus read
 
 
 def test_the_nodes_status_read_does_not_wait_for_a_transfer_in_progress(tmp_path) -> None:

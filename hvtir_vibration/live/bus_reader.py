@@ -21,6 +21,10 @@ kernel's ioctl releases Python's GIL while it waits, so a reader per bus overlap
 buses and leaves the executor's thread to the rest, as the kernel's inv_mpu6050 driver
 reads its FIFO in a threaded interrupt handler rather than in the caller of ``read()``.
 
+A round drains the bus's FIFOs together (:class:`~hvtir_vibration.mpu6050.bus_round.FifoRound`):
+every chip's count in one I2C transfer, then every chip's data in another, so two chips cost
+the thread two waits a round, not four.
+
 Everything that touches a bus runs on its reader: opening and reopening the sensors, the
 FIFO reads and the temperature reads.  Each poller's lock keeps its statistics whole for
 the diagnostics read from the node's thread, and is held only while they change.
@@ -34,6 +38,7 @@ from collections.abc import Callable, Sequence
 from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.live.health import Level, RateMeter, SpreadMeter, Status
 from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
+from hvtir_vibration.mpu6050.bus_round import FifoRound
 
 #: (poller, its new samples): called on the reader's thread, once per batch read.
 OnBatch = Callable[[SensorPoller, SensorBatch], None]
@@ -82,6 +87,7 @@ class BusReader:
         self._rounds_lock = threading.Lock()
         self._rounds = RateMeter()
         self._round_s = SpreadMeter()
+        self._fifos = FifoRound()
 
     def start(self) -> None:
         self._thread.start()
@@ -105,6 +111,8 @@ class BusReader:
                 "period (s)": self._period_s,
                 **self._round_s.report("round time"),
                 "polls started late (the round before outlasted the period)": self.late_polls,
+                "FIFO transfers": "shared by the bus's chips" if self._fifos.combining else self._fifos.refusal,
+                "shared transfers failed": self._fifos.failures,
             }
         if not self.alive:
             return Status(Level.ERROR, f"{node}: {self.name}", f"bus reader stopped: {self.failure or 'unknown'}",
@@ -120,8 +128,11 @@ class BusReader:
         started_ns = time.monotonic_ns()
         if self._before_poll is not None:
             self._before_poll()
-        for poller in self.pollers:
-            batch = poller.poll(self._now_ns, self._to_ros_ns)
+        now_ns = self._now_ns()
+        ready = [(poller, driver) for poller in self.pollers if (driver := poller.ready_driver(now_ns)) is not None]
+        outcomes = self._fifos.read([driver for _, driver in ready])
+        for (poller, _), outcome in zip(ready, outcomes):
+            batch = poller.take(outcome, now_ns, self._now_ns, self._to_ros_ns)
             if batch is not None:
                 self._on_batch(poller, batch)
         ended_ns = time.monotonic_ns()

@@ -37,6 +37,7 @@ from hvtir_vibration.live.health import Level, RateMeter, SpreadMeter, Status
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050 import (
     Calibration,
+    FifoBatch,
     Mpu6050,
     Mpu6050Config,
     Mpu6050Error,
@@ -179,23 +180,45 @@ class SensorPoller:
     def poll(self, clock_ns: Callable[[], int], to_ros_ns: Callable[[FloatArray], IntArray]) -> SensorBatch | None:
         """Every new FIFO sample, calibrated and stamped in ROS time; None when none or on a fault.
 
-        ``clock_ns`` is read before the read (is a reopen due?) and after it: a read held up on a
-        loaded machine, behind the bus or the interpreter, delivers samples taken after it began,
-        and their age at publish counts from when they are handed on.
+        One sensor on its own; a :class:`~hvtir_vibration.live.bus_reader.BusReader` reads the
+        sensors of a bus together, with :meth:`ready_driver` and :meth:`take` around the read.
         """
         now_ns = clock_ns()
-        driver = self.open(now_ns)
+        driver = self.ready_driver(now_ns)
         if driver is None:
             return None
         try:
-            if self._opened_unread:
-                self._opened_unread = False
-                driver.restart_fifo()
-            batch = driver.read_fifo()
+            outcome: FifoBatch | Exception = driver.read_fifo()
+        except (Mpu6050Error, OSError) as exc:
+            outcome = exc
+        return self.take(outcome, now_ns, clock_ns, to_ros_ns)
+
+    def ready_driver(self, now_ns: int) -> Mpu6050 | None:
+        """The driver to read at ``now_ns`` (ns), its FIFO restarted if just opened; None while down."""
+        driver = self.open(now_ns)
+        if driver is None or not self._opened_unread:
+            return driver
+        self._opened_unread = False
+        try:
+            driver.restart_fifo()
         except (Mpu6050Error, OSError) as exc:
             self._fail(now_ns, f"read failed: {exc}")
             return None
-        with self.lock:  # the bookkeeping the node's thread reads; the transfers above need no lock
+        return driver
+
+    def take(self, outcome: FifoBatch | Exception, now_ns: int, clock_ns: Callable[[], int],
+             to_ros_ns: Callable[[FloatArray], IntArray]) -> SensorBatch | None:
+        """The samples of a read that began at ``now_ns`` (ns), or None; a read's error closes the driver.
+
+        ``clock_ns`` is read again here: a read held up on a loaded machine, behind the bus or
+        the interpreter, delivers samples taken after it began, and their age at publish
+        counts from when they are handed on.
+        """
+        if isinstance(outcome, Exception):
+            self._fail(now_ns, f"read failed: {outcome}")
+            return None
+        batch = outcome
+        with self.lock:  # the bookkeeping the node's thread reads; the transfers need no lock
             self.lost_samples += batch.lost_samples
             if batch.fifo_bytes is not None:
                 self.fifo_fill.add(batch.fifo_bytes / FIFO_SIZE_BYTES)

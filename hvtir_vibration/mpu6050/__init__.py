@@ -19,6 +19,7 @@ ROS-free: the IMU node wraps :class:`Mpu6050`; tests and dry runs put an
 goes; the synthetic bag generator calls :func:`simulate_readings` directly.
 """
 
+from hvtir_vibration.mpu6050.bus_round import FifoRound
 from hvtir_vibration.mpu6050.calibration import (
     Calibration,
     StillnessLimits,
@@ -56,6 +57,7 @@ __all__ = [
     "ChipSettings",
     "EmulatedBus",
     "FifoBatch",
+    "FifoRound",
     "ImuSample",
     "LinkFaults",
     "ManualClock",

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 from dataclasses import replace
 from types import TracebackType
 
@@ -35,8 +35,14 @@ import numpy as np
 
 from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.mpu6050.config import Mpu6050Config
-from hvtir_vibration.mpu6050.errors import Mpu6050ConfigError, Mpu6050Error, NoDataError, WrongDeviceError
-from hvtir_vibration.mpu6050.link import I2cLink, SmbusLike, TransferInterrupted
+from hvtir_vibration.mpu6050.errors import (
+    Mpu6050BusError,
+    Mpu6050ConfigError,
+    Mpu6050Error,
+    NoDataError,
+    WrongDeviceError,
+)
+from hvtir_vibration.mpu6050.link import BusRead, I2cLink, SmbusLike, TransferInterrupted
 from hvtir_vibration.mpu6050.ranges import (
     accel_mps2_per_lsb,
     accel_range_bits,
@@ -60,12 +66,35 @@ from hvtir_vibration.mpu6050.samples import DriverEvents, FifoBatch, ImuSample, 
 from hvtir_vibration.mpu6050.timestamps import SampleClock
 
 ADDRESSES = (0x68, 0x69)  # AD0 low / high
+
 #: Reset the FIFO once fewer than this many packets are free: the count and the drain are
 #: two transfers, and a FIFO that overflows between them hands out misaligned bytes.
 _FIFO_MARGIN_PACKETS = 3
 #: Without new data for this many sample periods (and at least the floor), look for a reset.
 _STALL_PERIODS = 5
 _STALL_FLOOR_S = 0.05
+
+
+#: A FIFO drain in steps (:meth:`Mpu6050.fifo_drain`): yields reads, is sent bytes, returns the batch.
+FifoDrain = Generator[BusRead, bytes, FifoBatch]
+
+
+def resume_drain(drain: FifoDrain, reply: bytes | Mpu6050BusError | None) -> BusRead | FifoBatch | Exception:
+    """Run ``drain`` on to its next read, given the last one's bytes or error (None: start it).
+
+    Returns that read, or what the drain ended with: its batch, or the error it raised.
+    """
+    try:
+        if reply is None:
+            return next(drain)
+        if isinstance(reply, Mpu6050BusError):
+            return drain.throw(reply)
+        return drain.send(reply)
+    except StopIteration as done:
+        batch: FifoBatch = done.value
+        return batch
+    except (Mpu6050Error, OSError) as error:
+        return error
 
 
 class Mpu6050:
@@ -180,6 +209,22 @@ class Mpu6050:
 
     def read_fifo(self) -> FifoBatch:
         """All complete FIFO packets since the last call, with sample-clock stamps (s)."""
+        drain = self.fifo_drain()
+        outcome = resume_drain(drain, None)
+        while isinstance(outcome, BusRead):
+            outcome = resume_drain(drain, self._link.perform(outcome))
+        if isinstance(outcome, Exception):
+            raise outcome
+        return outcome
+
+    def fifo_drain(self) -> FifoDrain:
+        """:meth:`read_fifo` as steps: it yields each bus read, is sent the bytes, returns the batch.
+
+        Whoever drives it does the reads: :meth:`read_fifo` one by one on the chip's own link,
+        :class:`~hvtir_vibration.mpu6050.bus_round.FifoRound` together with the other chips on
+        the bus.  A failed read is thrown in (``Mpu6050BusError``; ``TransferInterrupted`` for
+        the data, which the drain survives by resynchronising).
+        """
         self._ensure_open()
         config = self._config
         if not config.fifo:
@@ -190,7 +235,7 @@ class Mpu6050:
         # polled count says it too (the chip holds it at 1024 once full), and a data read that
         # may have let the FIFO fill is dropped below; a transfer less a poll, a third of them.
         latch_start_s = self._clock()
-        count = int.from_bytes(self._link.read(Register.FIFO_COUNT_H, 2), "big")
+        count = int.from_bytes((yield BusRead(Register.FIFO_COUNT_H, 2)), "big")
         latch_end_s = self._clock()
         packet = config.fifo_packet_bytes
         if self._pending_overflow or count >= FIFO_SIZE_BYTES - _FIFO_MARGIN_PACKETS * packet:
@@ -201,7 +246,7 @@ class Mpu6050:
             self._watch_for_stall(latch_end_s)
             return self._no_samples(count)
         try:
-            data = self._link.read_once(Register.FIFO_R_W, packets * packet)
+            data = yield BusRead(Register.FIFO_R_W, packets * packet, repeatable=False)
         except TransferInterrupted:
             self._resync_fifo(overflow=False)
             return self._no_samples(count)
@@ -212,6 +257,11 @@ class Mpu6050:
         stamps = self._stamps.stamp(packets, latch_start_s, latch_end_s)
         gyro = words[:, 3:6] * self._gyro_scale if config.fifo_gyro else None
         return self._batch(stamps, words[:, :3] * self._accel_scale, gyro, count)
+
+    @property
+    def link(self) -> I2cLink:
+        """The chip's I2C link: its bus, and the faults counted on it."""
+        return self._link
 
     def close(self) -> None:
         """Release the bus if the driver opened it; later reads raise."""

@@ -65,6 +65,19 @@ class TransferInterrupted(Mpu6050BusError):
 
 
 @dataclass(frozen=True)
+class BusRead:
+    """A burst of ``length`` bytes from ``register`` that a driver asks of its bus.
+
+    ``repeatable`` is False for a read that changes the chip as it goes (draining the FIFO):
+    it is never retried, and a failure reaches the driver as :class:`TransferInterrupted`.
+    """
+
+    register: int
+    length: int
+    repeatable: bool = True
+
+
+@dataclass(frozen=True)
 class LinkFaults:
     """Counts of I2C failures seen and how they were handled."""
 
@@ -123,6 +136,38 @@ class I2cLink:
             raise TransferInterrupted(
                 f"I2C device 0x{self.address:02x}: read of {length} bytes at 0x{register:02x} failed: {error}"
             ) from error
+
+    def perform(self, request: BusRead) -> bytes | Mpu6050BusError:
+        """The bytes ``request`` read, or the error that ended it (retried first if repeatable)."""
+        try:
+            if request.repeatable:
+                return self.read(request.register, request.length)
+            return self.read_once(request.register, request.length)
+        except Mpu6050BusError as error:
+            return error
+
+    def combined(self, requests: Sequence[tuple[I2cLink, BusRead]]) -> list[bytes]:
+        """Each link's read in one I2C_RDWR transfer on this link's bus: repeated starts, one ioctl.
+
+        Linux's i2c-dev takes messages to several addresses in one transfer, so chips sharing a
+        bus are read in one wake-up of the reading thread instead of one each.  Not retried: an
+        ``OSError`` is counted on every link in the transfer, as which chip failed is unknown,
+        and raised for the caller to read them one by one (``EOPNOTSUPP``: the adapter takes no
+        transfer this long).
+        """
+        from smbus2 import i2c_msg  # as in _burst: only where a bus is used
+
+        reads = [i2c_msg.read(link.address, request.length) for link, request in requests]
+        messages = []
+        for (link, request), read in zip(requests, reads):
+            messages += [i2c_msg.write(link.address, [request.register]), read]
+        try:
+            self._bus.i2c_rdwr(*messages)
+        except OSError as error:
+            for link, _ in requests:
+                link._count(error)
+            raise
+        return [bytes(read) for read in reads]
 
     def write(self, register: int, value: int) -> None:
         self._with_retries(
