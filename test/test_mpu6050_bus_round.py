@@ -100,6 +100,15 @@ def test_a_round_reads_both_chips_in_two_transfers_with_what_each_would_read_alo
     assert alone.bus.transfers == 4 and [_samples(b) for b in batches] == [10, 10]  # one by one: four
 
 
+def test_a_round_asked_not_to_share_reads_chip_by_chip() -> None:
+    rig = Rig()
+    rig.round = FifoRound(shared=False)
+    rig.read()
+    outcomes = rig.read()
+    assert rig.bus.transfers == 4 and [_samples(o) for o in outcomes] == [10, 10]
+    assert not rig.round.combining and rig.round.refusal == "one transfer per chip, as asked"
+
+
 def test_one_chip_on_a_bus_is_read_as_read_fifo_reads_it() -> None:
     rig = Rig()
     fifo_round = FifoRound()

@@ -5,6 +5,7 @@
     source: hardware            # hardware | simulated (emulated chips measuring an offset model)
     sensors: [gripper, line_e, line_f]
     poll_rate_hz: 100.0         # Hz; the FIFO holds 170 accel samples (0.17 s at 1 kHz)
+    shared_transfers: true      # a bus's chips drained in one I2C transfer per step (false: one per chip)
     publish_gyro: false
     reopen_interval_s: 1.0      # s, retry period of a failed sensor
     calibration_samples: 500

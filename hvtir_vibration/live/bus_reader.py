@@ -62,12 +62,13 @@ class BusReader:
     ``now_ns`` is the node's clock; ``to_ros_ns`` maps driver stamps to it.  Every
     ``temperature_period_s`` the die temperatures are read too, kept for :meth:`temperature`.
     ``before_poll`` runs on the reader's thread before each round (the simulated robot takes
-    its rotor commands there, just before its chips are read).
+    its rotor commands there, just before its chips are read).  ``shared_transfers``: the chips'
+    reads of each step in one I2C transfer (:class:`~hvtir_vibration.mpu6050.bus_round.FifoRound`).
     """
 
     def __init__(self, name: str, pollers: Sequence[SensorPoller], period_s: float, now_ns: Callable[[], int],
                  to_ros_ns: Callable[[FloatArray], IntArray], on_batch: OnBatch, temperature_period_s: float,
-                 before_poll: Callable[[], None] | None = None):
+                 before_poll: Callable[[], None] | None = None, shared_transfers: bool = True):
         self.name = name
         self._before_poll = before_poll
         self.pollers = list(pollers)
@@ -87,7 +88,7 @@ class BusReader:
         self._rounds_lock = threading.Lock()
         self._rounds = RateMeter()
         self._round_s = SpreadMeter()
-        self._fifos = FifoRound()
+        self._fifos = FifoRound(shared_transfers)
 
     def start(self) -> None:
         self._thread.start()

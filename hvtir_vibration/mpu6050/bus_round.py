@@ -45,11 +45,11 @@ MAX_CHIPS_PER_TRANSFER = 42 // 2
 class FifoRound:
     """Drains the FIFOs of chips sharing one bus, their reads of each step in one transfer."""
 
-    def __init__(self) -> None:
-        #: False once the adapter refused a shared transfer: every chip is then read on its own
-        self.combining = True
+    def __init__(self, shared: bool = True) -> None:
+        #: False when asked, or once the adapter refused a shared transfer: every chip is then read on its own
+        self.combining = shared
         #: why the chips are read one by one, if they are
-        self.refusal = ""
+        self.refusal = "" if shared else "one transfer per chip, as asked"
         #: shared transfers that failed (the chips were then read one by one, or resynchronised)
         self.failures = 0
 

@@ -139,7 +139,8 @@ class ImuNode(Node):
                       # the simulated robot takes its commands just before its chips are read: taken
                       # on the executor's thread, most came after it had stepped past their stamps
                       # (every command rewound it, doubling the emulation's CPU)
-                      None if self._robot is None else functools.partial(self._hand_robot_inputs, bus))
+                      None if self._robot is None else functools.partial(self._hand_robot_inputs, bus),
+                      shared_transfers=settings.shared_transfers)
             for bus in dict.fromkeys(s.bus for s in settings.sensors)
         ]
         self._diagnostics = DiagnosticsPublisher(self)

@@ -41,6 +41,9 @@ IMU_NODE = ParamSpecs(
                   check=distinct_name_tokens),
         ParamSpec("poll_rate_hz", 100.0, "FIFO poll rate (Hz); the 1 kB FIFO holds 170 accel samples",
                   bounds=(10.0, 1000.0)),
+        ParamSpec("shared_transfers", True,
+                  "drain the FIFOs of a bus's chips in one I2C transfer per step: half the transfers of two "
+                  "chips, each chip's samples later by the others' data"),
         ParamSpec("publish_gyro", False, "put the gyro in the FIFO and publish angular velocity"),
         ParamSpec("reopen_interval_s", 1.0, "retry period for a sensor that failed (s)", bounds=(0.1, 60.0)),
         ParamSpec("calibration_samples", 500, "still samples averaged by the calibrate service",
@@ -102,6 +105,7 @@ class ImuNodeSettings:
     simulated: bool
     sensors: tuple[SensorSettings, ...]
     poll_period_s: float
+    shared_transfers: bool
     reopen_interval_s: float
     calibration_samples: int
     temperature_period_s: float
@@ -129,6 +133,7 @@ def imu_node_settings(values: Mapping[str, object]) -> ImuNodeSettings:
         simulated=v["source"] == "simulated",
         sensors=tuple(sensors),
         poll_period_s=1.0 / number(v["poll_rate_hz"]),
+        shared_transfers=bool(v["shared_transfers"]),
         reopen_interval_s=number(v["reopen_interval_s"]),
         calibration_samples=integer(v["calibration_samples"]),
         temperature_period_s=number(v["temperature_period_s"]),
