@@ -17,7 +17,8 @@
 Prints, in one run:
 - per landing (matched, issue #10's parameter mismatch, the mismatch with a 0.2 s outage
   of every sensor inside the deceleration, a 10 N force on the line for 50 ms that the
-  model knows nothing of), the RMS error of the estimated contact force
+  model knows nothing of, the line forces the observer assumes, and a landing drawn from
+  the observer's own model, its consistency check), the RMS error of the estimated contact force
   against the truth beside that of the open-loop prediction, whole and dynamic part
   (less its 50 ms moving mean), the observer's mean 1σ, and the mean NIS per sensor with
   its 95 % band for one sample (the chi-square with 1 degree of freedom: mean 1), and how
@@ -41,25 +42,40 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
+from functools import partial
 
 import numpy as np
 
-from hvtir_vibration.model import HeldSpeeds, VibrationModel, load_config
+from hvtir_vibration.model import HeldSpeeds, ModelConfig, VibrationModel, load_config
 from hvtir_vibration.observe import kalman
 from hvtir_vibration.observe.kalman import ContactForceObserver
 from hvtir_vibration.observe.nis import nis_band
 from hvtir_vibration.observe.system import ObserverNoise
 from hvtir_vibration.observe.validation import (
-    LAB_SENSORS, MISMATCH, ForcePulse, force_errors, observe_landing, synthetic_landing,
+    LAB_SENSORS, MISMATCH, ForcePulse, SyntheticLanding, force_errors, observe_landing, own_model_landing,
+    synthetic_landing,
 )
 from hvtir_vibration.paths import shipped_config
 
 PULSE = ForcePulse("line_e", start_s=2.0, end_s=2.05, force_n=10.0)
-#: (name, model offsets, outage (s), sensors it silences (None: every one), pulse)
-LANDINGS = (("matched", (), None, None, None), ("mismatch", MISMATCH, None, None, None),
-            ("mismatch, 0.2 s outage", MISMATCH, (1.6, 1.8), None, None),
-            ("mismatch, line_e out 1 s", MISMATCH, (1.5, 2.5), ("line_e",), None),
-            ("matched, 10 N line pulse", (), None, None, PULSE))
+PULSED = "matched, 10 N line pulse"
+#: (name, how it is made from the lab config: synthetic_landing's offsets, outage (s), the sensors it
+#: silences, pulse, gusts; or own_model_landing)
+LANDINGS: tuple[tuple[str, Callable[[ModelConfig], SyntheticLanding]], ...] = (
+    ("matched", partial(synthetic_landing, seed=1)),
+    ("mismatch", partial(synthetic_landing, offsets=MISMATCH, seed=1)),
+    ("mismatch, 0.2 s outage", partial(synthetic_landing, offsets=MISMATCH, seed=1, outage_s=(1.6, 1.8))),
+    ("mismatch, line_e out 1 s", partial(synthetic_landing, offsets=MISMATCH, seed=1, outage_s=(1.5, 2.5),
+                                         silent=("line_e",))),
+    (PULSED, partial(synthetic_landing, seed=1, pulse=PULSE)),
+    # the line forces the observer assumes, on the robot (between samples as the model takes its inputs)
+    ("matched, its line gusts", partial(synthetic_landing, seed=1, gusts_like=ObserverNoise())),
+    # everything as the observer assumes: its own augmented system, its own noise
+    ("drawn from its own model", partial(own_model_landing, seed=1)),
+)
+#: the landings ``--sweep`` runs, each with the observer's noise it tries
+SWEPT = ("matched", "mismatch", PULSED)
 #: NIS averaged over this trailing window (s) for its reaction to the pulse.
 NIS_WINDOW_S = 0.1
 
@@ -70,8 +86,8 @@ def accuracy() -> None:
     print(f"{'landing':24s} {'whole':>25s} {'dynamic part':>25s} {'1 sigma':>12s}   mean NIS per sensor"
           "                (a, b) learned")
     reactions = []
-    for name, offsets, outage, silent, pulse in LANDINGS:
-        landing = synthetic_landing(lab, offsets, seed=1, outage_s=outage, pulse=pulse, silent=silent)
+    for name, make in LANDINGS:
+        landing = make(lab)
         estimate, open_loop = observe_landing(lab, landing)
         e = force_errors(landing, estimate, open_loop)
         inside = (landing.time_s >= landing.window_s[0]) & (landing.time_s <= landing.window_s[1])
@@ -83,8 +99,8 @@ def accuracy() -> None:
               + " ".join(f"{s.name} {v:.2f}" for s, v in zip(LAB_SENSORS, nis))
               + f"   {estimate.unbalance_error[learned, 0]:+.2f} {estimate.unbalance_error[learned, 1]:+.2f}"
               f" +- {estimate.unbalance_sigma[learned].max():.2f}")
-        if pulse is not None:
-            reactions = nis_reaction(landing.time_s, estimate.nis, pulse.start_s)
+        if name == PULSED:
+            reactions = nis_reaction(landing.time_s, estimate.nis, PULSE.start_s)
     high = nis_band(round(NIS_WINDOW_S / 1e-3))[1]
     print(f"NIS over a trailing {NIS_WINDOW_S:g} s above its band ({high:.2f}) after the pulse starts: "
           + ", ".join(f"{s.name} {'never' if r is None else f'{1e3 * r:.0f} ms'}"
@@ -102,8 +118,7 @@ SWEEP_FORCES_N = ((1.0, 1.0), (0.3, 0.3), (0.1, 0.1), (0.02, 1.0))
 def sweep() -> None:
     """The disturbance forces' 1 sigma against the matched, mismatched and pulse landings (seed 1)."""
     lab = load_config(shipped_config("hvtir_lab.yaml"))
-    landings = {name: synthetic_landing(lab, offsets, seed=1, outage_s=outage, pulse=pulse)
-                for name, offsets, outage, _, pulse in LANDINGS if outage is None}
+    landings = {name: make(lab) for name, make in LANDINGS if name in SWEPT}
     print("disturbance 1 sigma (N) against the landings' dynamic-part error, RMS N (e, f), and NIS   [synthetic]")
     print(f"{'contact, line':>13s} {'matched':>12s} {'mean NIS matched':>18s} {'mismatch / open loop':>22s} "
           f"{'pulse / open loop':>20s}   pulse NIS above band after")
@@ -117,8 +132,8 @@ def sweep() -> None:
                          estimate)
         matched, nis, _ = row["matched"]
         mismatch = row["mismatch"][0]
-        pulse, _, pulsed = row["matched, 10 N line pulse"]
-        reactions = nis_reaction(landings["matched, 10 N line pulse"].time_s, pulsed.nis, PULSE.start_s)
+        pulse, _, pulsed = row[PULSED]
+        reactions = nis_reaction(landings[PULSED].time_s, pulsed.nis, PULSE.start_s)
         print(f"{contact_n:>5.2f}, {line_n:<5.2f}  {pair(matched.estimate_dynamic):>12s} "
               f"{' '.join(f'{v:.2f}' for v in nis):>18s} "
               f"{pair(mismatch.estimate_dynamic / mismatch.open_loop_dynamic):>22s} "

@@ -15,6 +15,7 @@
 """The contact force observer: exact where the model is, consistent paths, outages, mismatch (synthetic landings)."""
 import numpy as np
 import pytest
+from scipy.stats import chi2
 
 from hvtir_vibration.model import HeldSpeeds, VibrationModel, load_config
 from hvtir_vibration.model.inputs import input_rows, unbalance_regressor
@@ -25,7 +26,8 @@ from hvtir_vibration.observe.kalman import ContactForceObserver
 from hvtir_vibration.observe.system import ObserverNoise
 from hvtir_vibration.observe.unbalance import UnbalanceRegression
 from hvtir_vibration.observe.validation import (
-    LAB_SENSORS, MISMATCH, ForcePulse, force_errors, landing_profile, observe_landing, synthetic_landing,
+    LAB_SENSORS, MISMATCH, ForcePulse, force_errors, gusts, landing_profile, observe_landing, own_model_landing,
+    synthetic_landing,
 )
 
 from hvtir_vibration.paths import shipped_config
@@ -285,6 +287,33 @@ def test_an_unmodelled_force_on_the_line_is_followed_to_within_a_third_of_the_op
     estimate, open_loop = observe_landing(lab, landing)
     errors = force_errors(landing, estimate, open_loop)
     assert np.all(errors.estimate_dynamic < errors.open_loop_dynamic / 3.0)
+
+
+def test_on_a_landing_drawn_from_its_own_model_the_observer_is_consistent(lab):
+    """The Monte-Carlo check of the filter itself (synthetic: its own augmented system and noise): each
+    sensor's mean NIS over the deceleration within the 99.9 % band of the mean of that many chi-square(1),
+    the contact force's error its own 1σ, and no unbalance error learned (the truth has the model's).
+    Seeds 1-4 gave NIS 0.96-1.07 and error / 1σ 0.94-1.01; the 0.3-0.4 of the line sensors on the
+    matched landing is its 1 N of line force that the matched landing does not hold."""
+    landing = own_model_landing(lab, seed=1)
+    estimate, open_loop = observe_landing(lab, landing)
+    inside = (landing.time_s >= landing.window_s[0]) & (landing.time_s <= landing.window_s[1])
+    count = int(inside.sum())
+    low, high = chi2.ppf([0.0005, 0.9995], count) / count
+    nis = np.mean(estimate.nis[inside], axis=0)
+    assert np.all((nis > low) & (nis < high)), nis
+    errors = force_errors(landing, estimate, open_loop)
+    np.testing.assert_allclose(errors.estimate_whole / errors.estimate_sigma, 1.0, atol=0.15)
+    assert np.all(np.abs(estimate.unbalance_error[inside]) < 3.0 * estimate.unbalance_sigma[inside] + 0.02)
+
+
+def test_gusts_are_the_observers_line_forces_in_size_and_memory():
+    time_s = np.arange(200_000) * 1e-3
+    noise = ObserverNoise(line_force_n=0.5, force_correlation_s=0.02)
+    [force] = gusts(time_s, ["line_e"], noise, np.random.default_rng(3)).values()
+    assert np.std(force) == pytest.approx(0.5, rel=0.05)
+    lag = 20  # samples: one correlation time
+    assert np.corrcoef(force[:-lag], force[lag:])[0, 1] == pytest.approx(np.exp(-1.0), abs=0.03)
 
 
 def test_a_zero_pulse_changes_nothing(lab):

@@ -337,6 +337,11 @@ class ContactForceObserver:
         self.missing = np.zeros(len(self.sensors), dtype=np.int64)
 
     # -- state ---------------------------------------------------------------------------
+    @property
+    def belief(self) -> tuple[FloatArray, FloatArray]:
+        """(X, P) now: the augmented state's estimate and its covariance (copies; the unbalance error apart)."""
+        return self._x.copy(), self._p.copy()
+
     def reset_from(self, model: VibrationModel, *, keep_biases: bool = False) -> None:
         """Start at the model's present state and time: no unmodelled force, biases unknown within
         the datasheet's tolerance, or with ``keep_biases`` as learned so far.

@@ -25,10 +25,12 @@ accelerometers, a robot at rest reads g whatever it weighs).
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.signal import lfilter
 
 from hvtir_vibration.arrays import BoolArray, FloatArray
 from hvtir_vibration.model import GRIPPERS, LandingProfile, ModelConfig, ModelSamples, VibrationModel
@@ -37,7 +39,7 @@ from hvtir_vibration.model.statespace import point_force_inputs
 from hvtir_vibration.model.offsets import apply_offsets
 from hvtir_vibration.mpu6050.sensor_model import ChipSettings, SensorModel, simulate_readings
 from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
-from hvtir_vibration.observe.system import ObservedSensor, ObserverNoise
+from hvtir_vibration.observe.system import ObservedSensor, ObserverNoise, augmented_system
 
 #: The rig's three sensors (config/replay.yaml), read here on their vertical axis.
 LAB_SENSORS = (ObservedSensor("gripper", "gripper_e"), ObservedSensor("line_e", "line_e"),
@@ -69,18 +71,37 @@ class ForcePulse:
     force_n: float
 
 
-def _with_pulse(truth: VibrationModel, samples: ModelSamples, u_before: FloatArray, x_before: FloatArray,
-                pulse: ForcePulse) -> tuple[FloatArray, FloatArray]:
-    """(accelerations (K, q), contact forces (K, 2)) of ``truth`` over ``samples``' inputs plus ``pulse``:
-    the model's own discretisation with the pulse as one more input, held over each step."""
+def gusts(time_s: FloatArray, points: Sequence[str], noise: ObserverNoise, rng: np.random.Generator,
+          ) -> dict[str, FloatArray]:
+    """Vertical forces (N) on the line at ``points``, drawn from the observer's own model of them:
+    first-order Gauss-Markov, stationary 1σ ``noise.line_force_n``, correlation ``noise.force_correlation_s``.
+
+    A landing with them is matched to the observer in its noise too, as a Kalman filter's
+    consistency check wants: its NIS should then sit in its band at every sensor.
+    """
+    dt = float(time_s[1] - time_s[0])
+    alpha = math.exp(-dt / noise.force_correlation_s)
+    drive = noise.line_force_n * math.sqrt(1.0 - alpha ** 2)
+    forces = {}
+    for point in points:
+        steps = drive * rng.standard_normal(len(time_s))
+        steps[0] = 0.0  # the first value is the stationary draw, put in as the filter's state
+        forces[point], _ = lfilter([1.0], [1.0, -alpha], steps, zi=[noise.line_force_n * rng.standard_normal()])
+    return forces
+
+
+def _with_line_forces(truth: VibrationModel, samples: ModelSamples, u_before: FloatArray, x_before: FloatArray,
+                      line_forces: dict[str, FloatArray]) -> tuple[FloatArray, FloatArray]:
+    """(accelerations (K, q), contact forces (K, 2)) of ``truth`` over ``samples``' inputs plus a vertical
+    force (N, up; K values) at each model point of ``line_forces``: the model's own discretisation with
+    the forces as more inputs, each held over its step."""
     continuous = truth.continuous_system(truth.engaged)
     probes = {p.name: p.point for p in continuous.structure.accelerations}
-    b, d = point_force_inputs(continuous, [probes[pulse.point]])
+    b, d = point_force_inputs(continuous, [probes[point] for point in line_forces])
     extended = discretise(replace(continuous, b=np.hstack([continuous.b, b]), d=np.hstack([continuous.d, d])),
                           truth.dt)
-    inside = (samples.time_s >= pulse.start_s) & (samples.time_s < pulse.end_s)
-    force = np.where(inside, pulse.force_n, 0.0)
-    inputs = np.column_stack([np.vstack([u_before, samples.inputs]), np.concatenate([[0.0], force])])
+    forces = np.column_stack(list(line_forces.values()))
+    inputs = np.hstack([np.vstack([u_before, samples.inputs]), np.vstack([np.zeros(forces.shape[1]), forces])])
     outputs, _ = BlockPropagator(extended).run(x_before, inputs)
     names = continuous.structure.output_names
     imus = [names.index(n) for n in samples.imu_names]
@@ -99,23 +120,29 @@ class SyntheticLanding:
 
 
 def synthetic_landing(
-    config: ModelConfig, offsets: Sequence[str], seed: int, *, dlpf_cfg: int = 3,
+    config: ModelConfig, offsets: Sequence[str] = (), *, seed: int, dlpf_cfg: int = 3,
     sensors: Sequence[ObservedSensor] = LAB_SENSORS, outage_s: tuple[float, float] | None = None,
-    pulse: ForcePulse | None = None, silent: Sequence[str] | None = None,
+    pulse: ForcePulse | None = None, silent: Sequence[str] | None = None, gusts_like: ObserverNoise | None = None,
 ) -> SyntheticLanding:
     """The offset robot's landing as its sensors read it; the ``silent`` sensors (by name; None:
-    every one) silent (NaN) over ``outage_s``; ``pulse`` a force on the line the model knows nothing of."""
+    every one) silent (NaN) over ``outage_s``; ``pulse`` a force on the line the model knows nothing of;
+    ``gusts_like`` the line forces at the contact points that observer noise assumes (:func:`gusts`)."""
     profile = landing_profile(config)
     truth = VibrationModel(apply_offsets(config, list(offsets)) if offsets else config, start_time_s=-PRE_ROLL_S)
     u_before, x_before = truth.input_row, truth.state
     everything = truth.advance_to(profile.duration_s, profile)
     specific = everything.specific_force_mps2
     forces = contact_forces(everything.output)
+    rng = np.random.default_rng(seed)
+    line_forces = {} if gusts_like is None else gusts(
+        everything.time_s, [f"line_{g}" for g in GRIPPERS], gusts_like, np.random.default_rng([seed, 1]))
     if pulse is not None:
-        accelerations, forces = _with_pulse(truth, everything, u_before, x_before, pulse)
+        inside = (everything.time_s >= pulse.start_s) & (everything.time_s < pulse.end_s)
+        line_forces[pulse.point] = line_forces.get(pulse.point, 0.0) + np.where(inside, pulse.force_n, 0.0)
+    if line_forces:
+        accelerations, forces = _with_line_forces(truth, everything, u_before, x_before, line_forces)
         specific = accelerations + config.gravity
     recorded = everything.time_s > 1e-9
-    rng = np.random.default_rng(seed)
     columns = []
     for sensor in sensors:
         vertical = np.zeros((len(everything), 3))
@@ -129,6 +156,43 @@ def synthetic_landing(
         out = np.array([silent is None or s.name in silent for s in sensors])
         measured[np.ix_((time_s >= outage_s[0]) & (time_s < outage_s[1]), out)] = np.nan
     return SyntheticLanding(time_s, measured, forces[recorded], profile.ramp_window_s)
+
+
+def own_model_landing(config: ModelConfig, noise: ObserverNoise = ObserverNoise(), *, seed: int,
+                      dlpf_cfg: int = 3, sensors: Sequence[ObservedSensor] = LAB_SENSORS) -> SyntheticLanding:
+    """A landing drawn from the observer's own model: the Monte-Carlo check of the filter itself.
+
+    **Synthetic**: the nominal model's augmented system (``observe.system``) on the reference
+    landing, stepped with process and measurement noise drawn from its own Q and R, from a
+    state drawn about the observer's start with its covariance (the unbalance the model's).
+    Here, and only here, the filter's assumptions all hold: its NIS should average 1 at every
+    sensor and its errors match its 1σ.  On the other landings a gap is what they hold that the
+    filter does not assume (no force on the line, a force held otherwise), not a filter error.
+    """
+    profile = landing_profile(config)
+    model = VibrationModel(config, dlpf_cfg=dlpf_cfg)
+    a = augmented_system(model, model.engaged, sensors, noise, dlpf_cfg)
+    x, p = ContactForceObserver(model, sensors, noise, dlpf_cfg=dlpf_cfg).belief
+    start_input = model.input_row
+    samples = model.advance_to(profile.duration_s, profile)
+    inputs = np.vstack([start_input, samples.inputs])
+    rng = np.random.default_rng(seed)
+    x = x + _gaussian(p, rng, 1)[0]
+    process, noise_of_reading = _gaussian(a.q, rng, len(samples)), _gaussian(a.r, rng, len(samples))
+    states = np.empty((len(samples), len(x)))
+    for k in range(len(samples)):
+        x = a.f @ x + a.g0 @ inputs[k] + a.g1 @ inputs[k + 1] + process[k]
+        states[k] = x
+    measured = states @ a.h.T + inputs[1:] @ a.j.T + noise_of_reading
+    forces = (states @ a.outputs.T + inputs[1:] @ a.output_inputs.T)[:, :len(GRIPPERS)]
+    return SyntheticLanding(samples.time_s, measured, forces, profile.ramp_window_s)
+
+
+def _gaussian(covariance: FloatArray, rng: np.random.Generator, count: int) -> FloatArray:
+    """(count, n) draws of N(0, ``covariance``), which may be singular (a noise that drives some states only)."""
+    variances, axes = np.linalg.eigh(covariance)
+    draws: FloatArray = (rng.standard_normal((count, len(variances))) * np.sqrt(np.clip(variances, 0.0, None))) @ axes.T
+    return draws
 
 
 @dataclass(frozen=True)
