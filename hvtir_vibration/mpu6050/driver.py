@@ -66,7 +66,6 @@ from hvtir_vibration.mpu6050.samples import DriverEvents, FifoBatch, ImuSample, 
 from hvtir_vibration.mpu6050.timestamps import SampleClock
 
 ADDRESSES = (0x68, 0x69)  # AD0 low / high
-
 #: Reset the FIFO once fewer than this many packets are free: the count and the drain are
 #: two transfers, and a FIFO that overflows between them hands out misaligned bytes.
 _FIFO_MARGIN_PACKETS = 3
