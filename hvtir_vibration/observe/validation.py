@@ -76,8 +76,9 @@ def gusts(time_s: FloatArray, points: Sequence[str], noise: ObserverNoise, rng: 
     """Vertical forces (N) on the line at ``points``, drawn from the observer's own model of them:
     first-order Gauss-Markov, stationary 1σ ``noise.line_force_n``, correlation ``noise.force_correlation_s``.
 
-    A landing with them is matched to the observer in its noise too, as a Kalman filter's
-    consistency check wants: its NIS should then sit in its band at every sensor.
+    The robot model's landing with them still holds two things the observer does not assume:
+    the forces ramp between samples, as the model takes its inputs, where the observer holds
+    them, and they ran before its start (README, "Contact force observer").
     """
     dt = float(time_s[1] - time_s[0])
     alpha = math.exp(-dt / noise.force_correlation_s)
@@ -94,7 +95,7 @@ def _with_line_forces(truth: VibrationModel, samples: ModelSamples, u_before: Fl
                       line_forces: dict[str, FloatArray]) -> tuple[FloatArray, FloatArray]:
     """(accelerations (K, q), contact forces (K, 2)) of ``truth`` over ``samples``' inputs plus a vertical
     force (N, up; K values) at each model point of ``line_forces``: the model's own discretisation with
-    the forces as more inputs, each held over its step."""
+    the forces as more inputs, taken between samples as it takes the others (a first-order hold)."""
     continuous = truth.continuous_system(truth.engaged)
     probes = {p.name: p.point for p in continuous.structure.accelerations}
     b, d = point_force_inputs(continuous, [probes[point] for point in line_forces])
@@ -167,7 +168,8 @@ def own_model_landing(config: ModelConfig, noise: ObserverNoise = ObserverNoise(
     state drawn about the observer's start with its covariance (the unbalance the model's).
     Here, and only here, the filter's assumptions all hold: its NIS should average 1 at every
     sensor and its errors match its 1σ.  On the other landings a gap is what they hold that the
-    filter does not assume (no force on the line, a force held otherwise), not a filter error.
+    filter does not assume (no force on the line, a force that ramps between samples, one that
+    ran before the start), not a filter error.
     """
     profile = landing_profile(config)
     model = VibrationModel(config, dlpf_cfg=dlpf_cfg)
