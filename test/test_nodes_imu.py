@@ -84,6 +84,20 @@ def test_each_sensor_frame_is_latched_on_tf_static_on_its_link(context, tmp_path
         probe.destroy_node()
 
 
+def test_shared_transfers_false_reads_a_bus_chip_by_chip(context, tmp_path):
+    node = ImuNode(context=context, parameter_overrides=[
+        Parameter("source", value="simulated"), Parameter("sensors", value=["gripper", "line_e"]),
+        Parameter("shared_transfers", value=False),
+        *(Parameter(f"{s}.calibration_file", value=str(tmp_path / f"{s}.yaml")) for s in ("gripper", "line_e")),
+    ])
+    try:
+        [reader] = node.readers  # both on bus 1
+        assert len(reader.pollers) == 2
+        assert reader.status("imu_node").values["FIFO transfers"] == "one transfer per chip, as asked"
+    finally:
+        node.destroy_node()
+
+
 def test_a_simulated_robot_that_dies_is_a_sensor_down_and_the_node_runs_on(context, tmp_path):
     """The child process gone: every transfer fails, the bus reader polls on, /diagnostics says why."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
