@@ -13,19 +13,21 @@
 # limitations under the License.
 
 """The observer stepped to ROS time: samples off the grid, bursts, late samples and outages."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart
 from hvtir_vibration.live.observer_stepper import START_WARMUP_S, ObserverStepper
 from hvtir_vibration.live.specs.common import MountedSensor
-from hvtir_vibration.observe.grid import SampleBuffer
+from hvtir_vibration.observe.grid import SampleBuffer, as_interpolated
 from hvtir_vibration.model import VibrationModel, load_config
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.observe import kalman
 from hvtir_vibration.observe.kalman import ContactForceObserver
 from hvtir_vibration.observe.nis import NisWindow
-from hvtir_vibration.observe.validation import LAB_SENSORS
+from hvtir_vibration.observe.validation import LAB_SENSORS, observe_landing, own_model_landing
 from hvtir_vibration.paths import shipped_config
 
 T0 = 1_700_000_000_000_000_000
@@ -130,10 +132,28 @@ def test_samples_off_the_grid_are_interpolated_onto_it_and_gaps_are_missing():
     buffer.add(stamps[2:], 2.0 * stamps[2:])  # out of order: bursts need not come in order
     buffer.add(stamps[:2], 2.0 * stamps[:2])
     grid = T0 + np.arange(1, 7) * MS
-    values = buffer.on_grid(grid, max_gap_ns=1_500_000)
+    readings = buffer.on_grid(grid, max_gap_ns=1_500_000)
+    values = readings.values
     np.testing.assert_allclose(values[:2], 2.0 * grid[:2])  # linear data, linear interpolation: exact
     assert np.all(np.isnan(values[2:5]))  # more than 1.5 ms from a sample on one side
     assert np.isnan(values[5])  # after the last sample: not yet known
+    # 0.7 of a step from the sample before: 0.3² + 0.7² of a sample's own noise
+    np.testing.assert_allclose(readings.noise_share[:2], 0.3 ** 2 + 0.7 ** 2)
+
+
+def test_the_nis_of_readings_interpolated_onto_the_grid_counts_the_noise_they_lost(lab):
+    """On a landing drawn from the observer's own model (synthetic) the mean NIS is 1; readings
+    interpolated half a step off the grid keep half of each sample's own noise, and their NIS,
+    0.5 uncorrected, is 1 again with their share."""
+    landing = own_model_landing(lab, seed=1)
+    inside = (landing.time_s >= landing.window_s[0]) & (landing.time_s <= landing.window_s[1])
+    shifted = landing.measured_mps2.copy()
+    shifted[1:] = 0.5 * (landing.measured_mps2[1:] + landing.measured_mps2[:-1])
+    estimates, _ = observe_landing(lab, replace(landing, measured_mps2=shifted))
+    raw = np.mean(estimates.nis[inside], axis=0)
+    corrected = np.mean(as_interpolated(estimates, np.full(estimates.nis.shape, 0.5)).nis[inside], axis=0)
+    np.testing.assert_allclose(raw, 0.5, atol=0.04)
+    np.testing.assert_allclose(corrected, 1.0, atol=0.08)
 
 
 def test_a_late_burst_is_counted_and_an_outage_is_a_time_update(lab):
