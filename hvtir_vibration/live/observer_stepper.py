@@ -41,7 +41,7 @@ from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart, StepBatch
 from hvtir_vibration.live.specs.common import MountedSensor
-from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer, as_interpolated
+from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer, as_interpolated, side_by_side
 from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
 
 
@@ -128,12 +128,10 @@ class ObserverStepper:
             return None
         self._follow_restart(batch)
         self.observer.set_contacts(self.stepper.model.engaged)
-        readings = [self._buffers[i.sensor].on_grid(batch.stamps_ns, self.max_gap_ns) for i in self.inputs]
-        shape = (len(batch), len(self.inputs))
-        measured = np.column_stack([r.values for r in readings]).reshape(shape)
-        share = np.column_stack([r.noise_share for r in readings]).reshape(shape)
-        measured[batch.stamps_ns < self._fuse_from_ns] = np.nan
-        estimates = as_interpolated(self.observer.update(batch.samples, measured), share)
+        readings = side_by_side([self._buffers[i.sensor].on_grid(batch.stamps_ns, self.max_gap_ns)
+                                 for i in self.inputs], len(batch))
+        readings.values[batch.stamps_ns < self._fuse_from_ns] = np.nan
+        estimates = as_interpolated(self.observer.update(batch.samples, readings.values), readings.noise_share)
         if len(batch):
             for buffer in self._buffers.values():
                 buffer.forget_before(int(batch.stamps_ns[-1]))

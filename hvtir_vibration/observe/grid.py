@@ -19,11 +19,12 @@ of a sample's own new noise it keeps (1 - w)² + w², ½ midway.  That new noise
 of the observer's innovation (1σ 0.002 m/s² of the reading's 0.033 on the lab config: the
 rest the filter predicts), so its NIS read that share of its true value: 0.51 for readings a
 half step off the grid on a landing drawn from its own model, against 1.01 on it, and
-0.50-0.72 at the gripper live.  :func:`as_interpolated` puts the share into the NIS and the
+0.50-0.87 at the gripper live.  :func:`as_interpolated` puts the share into the NIS and the
 innovation's 1σ; the filter still weighs the smoothed value as a sample.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -43,6 +44,13 @@ class GridReadings:
 
     values: FloatArray
     noise_share: FloatArray
+
+
+def side_by_side(readings: Sequence[GridReadings], count: int) -> GridReadings:
+    """Each sensor's readings at the same ``count`` grid times as columns: values and shares (count, q)."""
+    shape = (count, len(readings))
+    return GridReadings(np.column_stack([r.values for r in readings]).reshape(shape),
+                        np.column_stack([r.noise_share for r in readings]).reshape(shape))
 
 
 def as_interpolated(estimates: ObserverSamples, noise_share: FloatArray) -> ObserverSamples:

@@ -29,7 +29,7 @@ import numpy as np
 from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.model import GRIPPERS, ModelSamples, VibrationModel
-from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer, as_interpolated
+from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer, as_interpolated, side_by_side
 from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
 from hvtir_vibration.observe.nis import nis_band
 from hvtir_vibration.observe.system import ObservedSensor, ObserverNoise
@@ -78,13 +78,14 @@ def observe(
     observer = ContactForceObserver(model, [ObservedSensor(p.sensor, p.point) for p in pairs], noise,
                                     dlpf_cfg=dlpf_cfg)
     grid_s = prediction.time_s
-    readings = []
+    grid_ns = np.rint(grid_s * NS_PER_S).astype(np.int64)
+    columns = []
     for pair, record in zip(pairs, records):
         buffer = SampleBuffer()
         buffer.add(record.stamp_ns - origin_ns, pair.mounting.vertical(record.accel_mps2))
-        readings.append(buffer.on_grid(np.rint(grid_s * NS_PER_S).astype(np.int64), int(MAX_GAP_S * NS_PER_S)))
-    estimates = as_interpolated(observer.update(prediction, np.column_stack([r.values for r in readings])),
-                                np.column_stack([r.noise_share for r in readings]))
+        columns.append(buffer.on_grid(grid_ns, int(MAX_GAP_S * NS_PER_S)))
+    readings = side_by_side(columns, len(grid_s))
+    estimates = as_interpolated(observer.update(prediction, readings.values), readings.noise_share)
     open_loop = contact_forces(prediction.output)
     inside = (grid_s >= window_s[0]) & (grid_s <= window_s[1])
     whole, dynamic = rms_errors(contact_forces(estimates.output), open_loop, inside, model.dt)
