@@ -173,21 +173,23 @@ class StampedEncoder:
     ``build(stamp_ns, values)`` makes one message the ordinary way; it is serialised once
     by rosbags as a template, and each message is that template with its stamp and
     ``values`` patched in: ``fields`` lists (byte offset after the 8-aligned end of
-    header.frame_id, number of doubles) and ``values`` fills them in that order.  The
+    header.frame_id, the names of the doubles there) and ``values`` fills them in that
+    order; :attr:`names` are the names of a sample's values.  The
     encoder checks itself against rosbags when it is made, so a wrong offset fails at once
     instead of writing wrong numbers.
     """
 
     def __init__(
-        self, msgtype: str, build: Callable[[int, FloatArray], object], fields: Sequence[tuple[int, int]],
+        self, msgtype: str, build: Callable[[int, FloatArray], object], fields: Sequence[tuple[int, Sequence[str]]],
     ):
         store = typestore()
-        self.count = sum(n for _, n in fields)
+        self.names = tuple(name for _, names in fields for name in names)
+        self.count = len(self.names)
         template = bytes(store.serialize_cdr(build(0, np.zeros(self.count)), msgtype))
         (frame_id_bytes,) = struct.unpack_from("<I", template, _HEADER + 8)
         body = _HEADER + _aligned_body(frame_id_bytes)
-        self._spans = [(body + offset, body + offset + 8 * n) for offset, n in fields]
-        self._splits = np.cumsum([0] + [n for _, n in fields])
+        self._spans = [(body + offset, body + offset + 8 * len(names)) for offset, names in fields]
+        self._splits = np.cumsum([0] + [len(names) for _, names in fields])
         self._template = np.frombuffer(template, dtype=np.uint8)
         self.size = self._template.size
         probe_ns, probe = 1_234_567_890_987_654_321, np.arange(1.0, self.count + 1.0) * -1.125
@@ -215,6 +217,10 @@ _GYRO_OFFSET = 8 * (4 + 9)
 _ACCEL_OFFSET = 8 * _DOUBLES_BEFORE_ACCEL
 
 
+def _xyz(field: str) -> tuple[str, ...]:
+    return tuple(f"{field}.{axis}" for axis in "xyz")
+
+
 def imu_encoder(
     frame_id: str, *, gyro: bool = False, accel_stddev_mps2: float = 0.0, gyro_stddev_rads: float = 0.0,
 ) -> StampedEncoder:
@@ -228,10 +234,11 @@ def imu_encoder(
         return StampedEncoder(
             IMU,
             lambda ns, v: conversions.imu(types, ns, frame_id, v[:3], v[3:], accel_stddev_mps2, gyro_stddev_rads),
-            [(_ACCEL_OFFSET, 3), (_GYRO_OFFSET, 3)],
+            [(_ACCEL_OFFSET, _xyz("linear_acceleration")), (_GYRO_OFFSET, _xyz("angular_velocity"))],
         )
     return StampedEncoder(
-        IMU, lambda ns, v: conversions.imu(types, ns, frame_id, v, None, accel_stddev_mps2), [(_ACCEL_OFFSET, 3)]
+        IMU, lambda ns, v: conversions.imu(types, ns, frame_id, v, None, accel_stddev_mps2),
+        [(_ACCEL_OFFSET, _xyz("linear_acceleration"))],
     )
 
 
@@ -240,7 +247,8 @@ def wrench_encoder(frame_id: str) -> StampedEncoder:
     types = rosbags_types()
     # force.x and force.y come first; the patched value is force.z.
     return StampedEncoder(
-        WRENCH_STAMPED, lambda ns, v: conversions.contact_wrench(types, ns, frame_id, v[0]), [(2 * 8, 1)]
+        WRENCH_STAMPED, lambda ns, v: conversions.contact_wrench(types, ns, frame_id, v[0]),
+        [(2 * 8, ("force.z",))],
     )
 
 
@@ -248,5 +256,5 @@ def vector3_encoder(frame_id: str) -> StampedEncoder:
     """Vector3Stamped messages of ``frame_id``: three values per message (K, 3)."""
     types = rosbags_types()
     return StampedEncoder(
-        VECTOR3_STAMPED, lambda ns, v: conversions.vector3_stamped(types, ns, frame_id, v), [(0, 3)]
+        VECTOR3_STAMPED, lambda ns, v: conversions.vector3_stamped(types, ns, frame_id, v), [(0, _xyz("vector"))]
     )

@@ -291,3 +291,7 @@ def deserialized_joint_state(store: Typestore, raw: bytes | memoryview) -> Joint
 
 def deserialized_tf_message(store: Typestore, raw: bytes | memoryview) -> TFMessageLike:
     return cast("TFMessageLike", store.deserialize_cdr(raw, TF_MESSAGE))
+
+
+def deserialized_float64_multi_array(store: Typestore, raw: bytes | memoryview) -> Float64MultiArrayLike:
+    return cast("Float64MultiArrayLike", store.deserialize_cdr(raw, FLOAT64_MULTI_ARRAY))
