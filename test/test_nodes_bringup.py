@@ -45,9 +45,10 @@ def test_the_simulated_chain_produces_metrics(over_dds):
         assert [n.get_name() for n in nodes] == [
             "rotor_profile", "model_node", "imu_node", "comparator_node", "observer_node"]
         comparator = nodes[3]
-        assert {i.source for i in comparator.in_process_inputs} == {"over DDS" if over_dds else "in process"}
-        imu_subscriptions = [s for s in comparator.subscriptions if s.msg_type is Imu]
-        assert len(imu_subscriptions) == (6 if over_dds else 0)  # nothing heard twice
+        assert {i.source for i in comparator.in_process_inputs} == {"over DDS in batches" if over_dds else "in process"}
+        batch_subscriptions = [s for s in comparator.subscriptions if s.topic_name.endswith("/batch")]
+        assert len(batch_subscriptions) == (6 if over_dds else 0)  # nothing heard twice
+        assert not [s for s in comparator.subscriptions if s.msg_type is Imu]
         probe = Node("probe")
         nodes.append(probe)
         metrics, measured = [], []

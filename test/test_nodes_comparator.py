@@ -27,6 +27,8 @@ from sensor_msgs.msg import Imu, JointState  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 
 from hvtir_vibration import conversions, topics  # noqa: E402
+from hvtir_vibration.batches import BatchEncoder  # noqa: E402
+from hvtir_vibration.cdr import imu_encoder  # noqa: E402
 from hvtir_vibration.model import LandingProfile  # noqa: E402
 from hvtir_vibration.nodes.comparator_node import ComparatorNode  # noqa: E402
 from hvtir_vibration.nodes.ros_types import rclpy_types  # noqa: E402
@@ -40,14 +42,18 @@ def labelled(msg):
     return dict(zip(msg.layout.dim[0].label.split(","), msg.data))
 
 
-def test_streams_are_paired_and_each_landing_is_summarised(context):
+@pytest.mark.parametrize("batches", [True, False], ids=["batches", "Imu messages"])
+def test_streams_are_paired_and_each_landing_is_summarised(context, batches):
     node = ComparatorNode(context=context, parameter_overrides=[
         Parameter("pairs", value=["gripper:gripper_e"]), Parameter("mountings", value=["+z"]),
         Parameter("report_period_s", value=0.2), Parameter("max_lag_s", value=0.0),
+        Parameter("take_batches", value=batches),
     ])
     probe = Node("probe", context=context)
-    pred = probe.create_publisher(Imu, topics.predicted_imu("gripper_e"), SENSOR_QOS)
-    meas = probe.create_publisher(Imu, topics.measured_imu("gripper"), SENSOR_QOS)
+    msg_type, suffix = (Float64MultiArray, "/batch") if batches else (Imu, "")
+    pred = probe.create_publisher(msg_type, topics.predicted_imu("gripper_e") + suffix, SENSOR_QOS)
+    meas = probe.create_publisher(msg_type, topics.measured_imu("gripper") + suffix, SENSOR_QOS)
+    encoder = BatchEncoder(imu_encoder("gripper_imu_link").names)
     command = probe.create_publisher(JointState, topics.ROTOR_COMMAND, COMMAND_QOS)
     metrics, landings, diagnostics = [], [], []
     probe.create_subscription(Float64MultiArray, topics.comparison_metrics("gripper"), metrics.append, COMMAND_QOS)
@@ -59,20 +65,30 @@ def test_streams_are_paired_and_each_landing_is_summarised(context):
     t0_ns = node.get_clock().now().nanoseconds
     sent = [0]
 
+    def publish(publisher, stamps, z):
+        if batches:
+            publisher.publish(encoder.encode(np.array(stamps), np.column_stack([np.zeros((len(z), 2)), z])))
+            return
+        for stamp, value in zip(stamps, z):
+            publisher.publish(conversions.imu(types, stamp, "gripper_imu_link", (0.0, 0.0, value)))
+
     def publish_some():
         # ahead of the node clock by no more than the streams' depth allows (the node drains every 20 ms)
+        stamps, z = [], []
         while sent[0] < 1300 and t0_ns + sent[0] * MS <= node.get_clock().now().nanoseconds + 50 * MS:
             k = sent[0]
-            stamp = t0_ns + k * MS
-            z = 9.81 + 0.3 * np.sin(2 * np.pi * 10 * k / 1000) * profile.speeds_at(np.array([k / 1000]))[0, 0] / 174.4
-            pred.publish(conversions.imu(types, stamp, "gripper_imu_link", (0.0, 0.0, z)))
-            meas.publish(conversions.imu(types, stamp + 200_000, "gripper_imu_link", (0.0, 0.0, z)))
+            stamps.append(t0_ns + k * MS)
+            z.append(9.81 + 0.3 * np.sin(2 * np.pi * 10 * k / 1000) * profile.speeds_at(np.array([k / 1000]))[0, 0]
+                     / 174.4)
             if k == 100:
-                pred.publish(b"\x00\x01\x00\x00not an Imu")  # bad input: counted, and the node goes on
+                pred.publish(b"\x00\x01\x00\x00not a message")  # bad input: counted, and the node goes on
             if k % 10 == 0:
                 speeds = profile.speeds_at(np.array([k / 1000]))[0]
-                command.publish(conversions.joint_state(types, stamp, topics.ROTOR_JOINTS, speeds))
+                command.publish(conversions.joint_state(types, stamps[-1], topics.ROTOR_JOINTS, speeds))
             sent[0] += 1
+        if stamps:
+            publish(pred, stamps, z)
+            publish(meas, [stamp + 200_000 for stamp in stamps], z)
         statuses = [s for d in diagnostics for s in d.status if s.name == "comparator_node: gripper"]
         return bool(landings) and bool(statuses) and any(labelled(m)["sliding.n"] >= 100 for m in metrics)
 
@@ -101,3 +117,6 @@ def test_streams_are_paired_and_each_landing_is_summarised(context):
     values = {kv.key: kv.value for kv in statuses[-1].values}
     assert math.isfinite(float(values["measurement stamp-to-take p99 (ms)"]))
     assert values["rejected messages"] == "1"  # stamps here run ahead of the clock
+    assert values["last rejected"].startswith("batch: not a Float64MultiArray" if batches else "1 of ")
+    assert values["taken"] == ("prediction over DDS in batches and measurement over DDS in batches" if batches else
+                               "prediction over DDS and measurement over DDS")

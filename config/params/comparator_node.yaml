@@ -18,3 +18,4 @@
     gravity_mps2: 9.81
     input_timeout_s: 1.0
     report_period_s: 1.0
+    take_batches: true          # the IMU streams as their <topic>/batch companions (false: as sensor_msgs/Imu)

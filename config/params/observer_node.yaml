@@ -20,3 +20,4 @@
     command_timeout_s: 0.5
     max_catch_up_s: 1.0
     diagnostics_period_s: 1.0
+    take_batches: true          # the measured IMUs as their <topic>/batch companions (false: as sensor_msgs/Imu)

@@ -31,7 +31,7 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 from rclpy.node import Node
-from sensor_msgs.msg import Imu, JointState
+from sensor_msgs.msg import JointState
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.compare import LandingDetector, MeasuredVibration
@@ -42,11 +42,11 @@ from hvtir_vibration.live.pairing import (
 )
 from hvtir_vibration.live.specs.common import MountedSensor
 from hvtir_vibration.live.specs.comparator_node import COMPARATOR_NODE, comparator_node_settings
-from hvtir_vibration.nodes.inputs import ImuInput
+from hvtir_vibration.nodes.inputs import ImuInput, imu_input
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
     COMMAND_QOS, SUMMARY_QOS, DiagnosticsPublisher, PolledGroup, command_speeds, declare, now_ns,
-    on_dynamic_change, polled_commands, polled_subscription, publisher, spin, take_commands,
+    on_dynamic_change, polled_commands, publisher, spin, take_commands,
 )
 
 if TYPE_CHECKING:
@@ -94,8 +94,8 @@ class ComparatorNode(Node):
             timeout = settings.input_timeout_s
             self.pairs.append(_PairIo(
                 LivePair(compared.name, vibration, settings.pair), compared,
-                ImuInput(polled_subscription(self, Imu, topics.predicted_imu(compared.point), polled), timeout),
-                ImuInput(polled_subscription(self, Imu, topics.measured_imu(compared.sensor), polled), timeout),
+                imu_input(self, topics.predicted_imu(compared.point), polled, timeout, batched=settings.take_batches),
+                imu_input(self, topics.measured_imu(compared.sensor), polled, timeout, batched=settings.take_batches),
                 publisher(self, types.Float64MultiArray, topics.comparison_metrics(compared.name), COMMAND_QOS),
                 publisher(self, types.Float64MultiArray, topics.landing_metrics(compared.name), SUMMARY_QOS),
             ))
@@ -209,6 +209,7 @@ class ComparatorNode(Node):
             "before prediction": c.before_prediction,
             "timed out": c.timed_out, "out of order": c.out_of_order, "calibrating": c.calibrating,
             "restarts": c.restarts, "rejected messages": io.predicted.rejected + io.measured.rejected,
+            "last rejected": io.predicted.last_rejection or io.measured.last_rejection,
             "taken": " and ".join(f"{kind} {stream.source}" for kind, stream in
                                   (("prediction", io.predicted), ("measurement", io.measured))),
             "dropped in process (queue full)": io.predicted.dropped + io.measured.dropped,

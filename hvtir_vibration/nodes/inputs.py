@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""A 1 kHz sensor_msgs/Imu stream taken in bulk, from a polled subscription or handed over in process."""
+"""A 1 kHz IMU stream taken in bulk: its batches or its sensor_msgs/Imu over DDS, or handed over in process."""
 from __future__ import annotations
 
 import time
@@ -20,38 +20,60 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from sensor_msgs.msg import Imu
+from std_msgs.msg import Float64MultiArray
+
 from hvtir_vibration.arrays import FloatArray, IntArray
+from hvtir_vibration.batches import batch_topic, decode_batch
 from hvtir_vibration.cdr import ImuDecoder
-from hvtir_vibration.conversions import NS_PER_S
+from hvtir_vibration.conversions import NS_PER_S, MessageError
 from hvtir_vibration.live.handed import HandedSamples
 from hvtir_vibration.live.health import FreshnessMonitor, SpreadMeter
-from hvtir_vibration.nodes.runtime import take_all
+from hvtir_vibration.nodes.runtime import PolledGroup, polled_subscription, take_all
 
 if TYPE_CHECKING:
+    from rclpy.node import Node
     from rclpy.subscription import Subscription
+
+#: The columns of an IMU batch a consumer takes: the specific force.
+ACCEL_FIELDS = tuple(f"linear_acceleration.{axis}" for axis in "xyz")
+
+
+def imu_input(node: Node, topic: str, group: PolledGroup, timeout_s: float, *, batched: bool) -> ImuInput:
+    """The IMU stream ``topic``, taken as its batches (``<topic>/batch``) or, not ``batched``, message by message."""
+    if batched:  # the resolved name, as the publisher's batches follow a remapped stream
+        return ImuInput(polled_subscription(node, Float64MultiArray, batch_topic(node.resolve_topic_name(topic)),
+                                            group), timeout_s, batched=True)
+    return ImuInput(polled_subscription(node, Imu, topic, group), timeout_s, batched=False)
 
 
 class ImuInput:
     """One 1 kHz IMU stream a node takes in bulk: its source, decoder, freshness and delays.
 
-    The source is a polled subscription, or in ``bringup`` the arrays the publishing node
-    of the same process hands over (``runtime.connect_in_process``).
+    The source is a polled subscription to the stream's batches or to its messages, or in
+    ``bringup`` the arrays the publishing node of the same process hands over
+    (``runtime.connect_in_process``).  A message that cannot be used is counted in
+    :attr:`rejected` and :attr:`last_rejection` says why.
     """
 
-    def __init__(self, subscription: Subscription, timeout_s: float):
+    def __init__(self, subscription: Subscription, timeout_s: float, *, batched: bool):
         self.subscription = subscription
+        self.batched = batched
         self.handed: HandedSamples | None = None
         self.decoder = ImuDecoder()
         self.freshness = FreshnessMonitor(timeout_s)
         self.delay = SpreadMeter()
         self.rejected = 0
+        self.last_rejection = ""
 
     def take_in_process(self, queue: HandedSamples) -> None:
         self.subscription, self.handed = None, queue
 
     @property
     def source(self) -> str:
-        return "over DDS" if self.handed is None else "in process"
+        if self.handed is not None:
+            return "in process"
+        return "over DDS in batches" if self.batched else "over DDS"
 
     @property
     def dropped(self) -> int:
@@ -59,7 +81,10 @@ class ImuInput:
 
     def take(self, now: int) -> tuple[IntArray, FloatArray] | None:
         """(stamps ns, specific force (K, 3)) of every queued message; bad and non-finite ones are counted, left out."""
-        taken = self._take_handed() if self.handed is not None else self._take_polled()
+        if self.handed is not None:
+            taken = self._take_handed()
+        else:
+            taken = self._take_batches() if self.batched else self._take_polled()
         if taken is None:
             return None
         self.freshness.mark(now)
@@ -83,5 +108,23 @@ class ImuInput:
         stamps, accel, undecodable = self.decoder.decode_valid([raw for raw, _ in taken])
         if not undecodable:  # else the take times no longer line up with the stamps: this batch goes unmeasured
             self.delay.add((np.array([ns for _, ns in taken], dtype=np.int64) - stamps) / NS_PER_S)
+        else:
+            self.last_rejection = f"{undecodable} of {len(taken)} messages not a sensor_msgs/Imu"
         self.rejected += undecodable
         return stamps, accel
+
+    def _take_batches(self) -> tuple[IntArray, FloatArray] | None:
+        stamps, accel = [], []
+        for raw, taken_ns in take_all(self.subscription):
+            try:
+                batch_stamps, batch_accel = decode_batch(raw, ACCEL_FIELDS)
+            except MessageError as exc:
+                self.rejected += 1
+                self.last_rejection = str(exc)
+                continue
+            self.delay.add((taken_ns - batch_stamps) / NS_PER_S)
+            stamps.append(batch_stamps)
+            accel.append(batch_accel)
+        if not stamps:
+            return None
+        return np.concatenate(stamps), np.concatenate(accel)

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from rclpy.node import Node
-from sensor_msgs.msg import Imu, JointState
+from sensor_msgs.msg import JointState
 
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.cdr import vector3_encoder, wrench_encoder
@@ -42,11 +42,11 @@ from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.live.observer_stepper import ObserverBatch, ObserverStepper
 from hvtir_vibration.live.specs.observer_node import OBSERVER_NODE, observer_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
-from hvtir_vibration.nodes.inputs import ImuInput
+from hvtir_vibration.nodes.inputs import ImuInput, imu_input
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
     DiagnosticsPublisher, EncodedStream, PolledGroup, command_speeds, contact_subscription, declare, now_ns,
-    polled_commands, polled_subscription, spin, streams_status, take_commands,
+    polled_commands, spin, streams_status, take_commands,
 )
 from hvtir_vibration.observe.kalman import ContactForceObserver, block_for_batches
 from hvtir_vibration.observe.nis import NisWindow, nis_verdict
@@ -79,7 +79,7 @@ class ObserverNode(Node):
         types = rclpy_types()
         polled = PolledGroup()
         self._measured = [
-            ImuInput(polled_subscription(self, Imu, topics.measured_imu(i.sensor), polled), 1.0)
+            imu_input(self, topics.measured_imu(i.sensor), polled, 1.0, batched=settings.take_batches)
             for i in settings.inputs
         ]
         self._commands = polled_commands(self, polled)
@@ -185,6 +185,8 @@ class ObserverNode(Node):
             "missing samples": int(self.core.observer.missing[index]),
             "late samples dropped": self.core.late[spec.sensor], "received": self.core.received[spec.sensor],
             "dropped in process (queue full)": self._measured[index].dropped,
+            "rejected messages": self._measured[index].rejected, "last rejected": self._measured[index].last_rejection,
+            "taken": self._measured[index].source,
             "bias (m/s^2)": math.nan if last is None else float(last.estimates.bias_mps2[-1, index]),
             **self._measured[index].delay.report("measurement stamp-to-take"),
         }

@@ -29,11 +29,12 @@ from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool
+from std_msgs.msg import Bool, Float64MultiArray
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
 from hvtir_vibration import conversions, qos
 from hvtir_vibration.arrays import FloatArray, IntArray
+from hvtir_vibration.batches import BatchEncoder, batch_topic
 from hvtir_vibration.cdr import StampedEncoder
 from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.live.gc_pauses import freeze_startup
@@ -270,19 +271,24 @@ def sensor_publisher(node: Node, msg_type: type, topic: str) -> Publisher:
 
 
 class EncodedStream:
-    """A SENSOR_QOS stream published as pre-serialised CDR, made in bulk by ``encoder``.
+    """A SENSOR_QOS stream published as pre-serialised CDR, made in bulk by ``encoder``, and its batches.
 
     rclpy publishes bytes for about a tenth of a message object's cost, and the messages
-    stay ordinary ones for any subscriber.  A consumer in the same process can be handed
-    the arrays as well (:func:`connect_in_process`).  While no subscriber is matched the
-    messages are not made at all: a best-effort, volatile message nobody is matched to when
-    it is written reaches no one, not even a subscriber that matches later, so nothing is
-    lost; :attr:`unsent` counts them for the diagnostics.
+    stay ordinary ones for any subscriber.  Each publish also goes out as one batch on
+    ``<topic>/batch`` (:mod:`hvtir_vibration.batches`) for the suite's consumers in other
+    processes, and a consumer in the same process can be handed the arrays
+    (:func:`connect_in_process`).  While no subscriber of a topic is matched its messages
+    are not made at all: a best-effort, volatile message nobody is matched to when it is
+    written reaches no one, not even a subscriber that matches later, so nothing is lost;
+    :attr:`unsent` counts the per-sample ones for the diagnostics.
     """
 
     def __init__(self, node: Node, msg_type: type, topic: str, encoder: StampedEncoder):
         self._publisher = sensor_publisher(node, msg_type, topic)
+        # the resolved name, so that a remapped stream's batches follow it
+        self._batch_publisher = sensor_publisher(node, Float64MultiArray, batch_topic(self.topic))
         self._encoder = encoder
+        self._batches = BatchEncoder(encoder.names)
         self._handed_to: list[HandedSamples] = []
         #: samples not serialised because no subscriber was matched when they were published
         self.unsent = 0
@@ -294,8 +300,12 @@ class EncodedStream:
 
     @property
     def subscribers(self) -> int:
-        """DDS subscriptions matched now (a consumer handed the samples in process is not one)."""
+        """DDS subscriptions matched now to the per-sample topic (not counting batches or one handed in process)."""
         return self._publisher.get_subscription_count()
+
+    @property
+    def batch_subscribers(self) -> int:
+        return self._batch_publisher.get_subscription_count()
 
     def hand_to(self, queue: HandedSamples) -> None:
         self._handed_to.append(queue)
@@ -304,6 +314,10 @@ class EncodedStream:
         """One message per stamp (K,) ns with ``values`` (K, the encoder's count)."""
         for queue in self._handed_to:
             queue.put(stamps_ns, values)
+        batches = self._batch_publisher.handle
+        with batches:
+            if batches.get_subscription_count():
+                batches.publish_raw(self._batches.encode(stamps_ns, values))
         # rclpy's Publisher.publish takes and checks its handle for every message: 4.8 against
         # 2.4 µs on 2026-12-18's VM, at the suite's 15 000 messages a second
         handle = self._publisher.handle
@@ -323,6 +337,7 @@ def streams_status(node_name: str, streams: Sequence[EncodedStream]) -> Status:
         subscribers = stream.subscribers
         heard += subscribers > 0
         values[f"{stream.topic}: subscribers"] = subscribers
+        values[f"{stream.topic}: batch subscribers"] = stream.batch_subscribers
         values[f"{stream.topic}: samples not sent (no subscriber)"] = stream.unsent
     return Status(Level.OK, f"{node_name}: streams", f"{heard} of {len(streams)} streams subscribed", values=values)
 
@@ -355,7 +370,7 @@ def connect_in_process(nodes: Sequence[Node]) -> list[str]:
     streams: dict[str, EncodedStream] = {}
     for node in nodes:
         for stream in getattr(node, "encoded_streams", ()):
-            streams[stream.topic] = stream
+            streams[stream.topic] = streams[batch_topic(stream.topic)] = stream
     handed = []
     for node in nodes:
         inputs: Sequence[InProcessInput] = getattr(node, "in_process_inputs", ())

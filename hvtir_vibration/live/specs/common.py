@@ -63,6 +63,12 @@ def model_config_path(value: str) -> Path:
 
 
 MODEL_CONFIG = ParamSpec("model_config", "", "model config YAML; empty: the shipped config/hvtir_lab.yaml")
+#: A consumer of the 1 kHz IMU streams in a process of its own takes their batches: a message per
+#: publish instead of per sample (hvtir_vibration.batches).
+TAKE_BATCHES = ParamSpec(
+    "take_batches", True, "take the IMU streams as their '<topic>/batch' Float64MultiArray companions, a message "
+    "per publish; false: as sensor_msgs/Imu, for a source that publishes only those (ros2 bag play of a recording)",
+)
 
 
 def parse_pair(text: str) -> tuple[str, str]:

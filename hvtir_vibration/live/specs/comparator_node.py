@@ -22,7 +22,7 @@ from hvtir_vibration.compare import GRAVITY_MPS2
 from hvtir_vibration.live.pairing import PairSettings
 from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, elements, number, same_length, texts
 from hvtir_vibration.live.specs.common import (
-    MountedSensor, mounted_sensors, mounting_reason, pairs_reason, window_reason,
+    TAKE_BATCHES, MountedSensor, mounted_sensors, mounting_reason, pairs_reason, window_reason,
 )
 from hvtir_vibration.topics import DEFAULT_PAIRS
 
@@ -59,6 +59,7 @@ COMPARATOR_NODE = ParamSpecs(
         ParamSpec("input_timeout_s", 1.0, "an input silent for this long is reported stale (s)",
                   bounds=(0.05, 60.0), read_only=False),
         ParamSpec("report_period_s", 1.0, "period of metrics and /diagnostics (s)", bounds=(0.1, 60.0)),
+        TAKE_BATCHES,
     ],
     [same_length("pairs", "mountings")],
 )
@@ -71,6 +72,7 @@ class ComparatorNodeSettings:
     gravity_mps2: float
     input_timeout_s: float
     report_period_s: float
+    take_batches: bool
 
 
 def comparator_node_settings(values: Mapping[str, Value]) -> ComparatorNodeSettings:
@@ -93,4 +95,5 @@ def comparator_node_settings(values: Mapping[str, Value]) -> ComparatorNodeSetti
         gravity_mps2=number(v["gravity_mps2"]),
         input_timeout_s=number(v["input_timeout_s"]),
         report_period_s=number(v["report_period_s"]),
+        take_batches=bool(v["take_batches"]),
     )

@@ -21,7 +21,8 @@ from pathlib import Path
 
 from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, number, same_length, texts
 from hvtir_vibration.live.specs.common import (
-    MODEL_CONFIG, MountedSensor, model_config_path, mounted_sensors, mounting_reason, optional_dlpf, pairs_reason,
+    MODEL_CONFIG, TAKE_BATCHES, MountedSensor, model_config_path, mounted_sensors, mounting_reason, optional_dlpf,
+    pairs_reason,
 )
 from hvtir_vibration.observe.grid import MAX_GAP_S
 from hvtir_vibration.observe.system import ObserverNoise
@@ -58,6 +59,7 @@ OBSERVER_NODE = ParamSpecs(
         ParamSpec("unbalance_memory_s", _NOISE.unbalance_memory_s, "memory of the unbalance error's estimate (s)",
                   bounds=(1e-2, 3600.0)),
         ParamSpec("command_timeout_s", 0.5, "rotor commands older than this are stale (s)", bounds=(0.01, 60.0)),
+        TAKE_BATCHES,
         ParamSpec("max_catch_up_s", 1.0, "a clock leap longer than this restarts the observer (s)",
                   bounds=(0.01, 60.0)),
         ParamSpec("diagnostics_period_s", 1.0, "period of /diagnostics (s)", bounds=(0.1, 60.0)),
@@ -79,6 +81,7 @@ class ObserverNodeSettings:
     command_timeout_s: float
     max_catch_up_s: float
     diagnostics_period_s: float
+    take_batches: bool
 
 
 def observer_node_settings(values: Mapping[str, Value]) -> ObserverNodeSettings:
@@ -100,4 +103,5 @@ def observer_node_settings(values: Mapping[str, Value]) -> ObserverNodeSettings:
         command_timeout_s=number(v["command_timeout_s"]),
         max_catch_up_s=number(v["max_catch_up_s"]),
         diagnostics_period_s=number(v["diagnostics_period_s"]),
+        take_batches=bool(v["take_batches"]),
     )
