@@ -128,9 +128,13 @@ def decode_batch(raw: bytes | memoryview, fields: Sequence[str]) -> tuple[IntArr
         raise MessageError(f"batch: {data.size} values for {rows} samples of {len(columns)} columns")
     matrix = data.reshape(rows, len(columns))
     sec, nanosec = matrix[:, columns.index(STAMP_COLUMNS[0])], matrix[:, columns.index(STAMP_COLUMNS[1])]
-    if not (np.all(np.isfinite(sec)) and np.all((nanosec >= 0) & (nanosec < NS_PER_S))):
+    # sec - sec is 0, or NaN where sec is not finite: few numpy calls, which are most of a decode's cost
+    if not ((sec - sec + nanosec) >= 0).all() or not (nanosec < NS_PER_S).all():
         raise MessageError("batch: a stamp is not a time (not finite, or nanosec outside [0, 1e9))")
     stamps = sec.astype(np.int64) * NS_PER_S + nanosec.astype(np.int64)
+    first = columns.index(fields[0]) if fields else 0
+    if columns[first:first + len(fields)] == list(fields):  # a view, as the streams' fields come in order
+        return stamps, matrix[:, first:first + len(fields)]
     return stamps, matrix[:, [columns.index(f) for f in fields]]
 
 
