@@ -32,7 +32,9 @@ from hvtir_vibration.cdr import imu_encoder  # noqa: E402
 from hvtir_vibration.model import LandingProfile  # noqa: E402
 from hvtir_vibration.nodes.comparator_node import ComparatorNode  # noqa: E402
 from hvtir_vibration.nodes.ros_types import rclpy_types  # noqa: E402
-from hvtir_vibration.nodes.runtime import COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS, suite_executor  # noqa: E402,E501
+from hvtir_vibration.nodes.runtime import (  # noqa: E402
+    COMMAND_QOS, DIAGNOSTICS_QOS, SENSOR_QOS, SUMMARY_QOS, EncodedStream, suite_executor,
+)
 from rclpy_harness import spin_until  # noqa: E402
 
 MS = 1_000_000
@@ -120,3 +122,27 @@ def test_streams_are_paired_and_each_landing_is_summarised(context, batches):
     assert values["last rejected"].startswith("batch: not a Float64MultiArray" if batches else "1 of ")
     assert values["taken"] == ("prediction over DDS in batches and measurement over DDS in batches" if batches else
                                "prediction over DDS and measurement over DDS")
+
+
+def test_a_remapped_streams_batches_follow_it(context):
+    remap = ["--ros-args", "-r", f"{topics.predicted_imu('gripper_e')}:=remapped/imu"]
+    node = ComparatorNode(context=context, cli_args=remap, parameter_overrides=[
+        Parameter("pairs", value=["gripper:gripper_e"]), Parameter("mountings", value=["+z"])])
+    producer = Node("producer", context=context, cli_args=remap)
+    stream = EncodedStream(producer, Imu, topics.predicted_imu("gripper_e"), imu_encoder("gripper_imu_link"))
+    executor = suite_executor([producer], context)  # not the comparator's: its drains would take the batch
+    predicted = node.pairs[0].predicted
+    try:
+        assert stream.topic == "/remapped/imu" and predicted.subscription.topic_name == "/remapped/imu/batch"
+        assert spin_until(executor, lambda: stream.batch_subscribers == 1)
+        stream.publish(np.array([5 * MS, 6 * MS]), np.array([[0.0, 0.0, 9.8], [0.0, 0.0, 9.9]]))
+        taken = []
+        assert spin_until(executor, lambda: taken.append(predicted.take(0)) or taken[-1] is not None)
+        stamps, accel = taken[-1]
+        np.testing.assert_array_equal(stamps, [5 * MS, 6 * MS])
+        np.testing.assert_array_equal(accel[:, 2], [9.8, 9.9])
+        assert stream.unsent == 2  # nobody took the per-sample messages: they were never made
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        producer.destroy_node()
