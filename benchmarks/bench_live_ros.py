@@ -359,10 +359,11 @@ def record_check(bag: Path, landings: dict[str, dict[str, float]], work: Path) -
     stamps = recorded_stamps(bag)
     missing = {t: missing_stamps(s) for t, s in stamps.items() if "imu" in t or "wrench" in t}
     out = work / "replay"
-    subprocess.run([sys.executable, "-m", "hvtir_vibration", "replay", str(bag), "--out", str(out), "--overwrite",
-                    "--no-plots", "--no-bag"], check=True, capture_output=True)
-    replayed = json.loads((out / "metrics.json").read_text())
-    return {"missing stamps": missing, "replay": replayed, "live": landings}
+    replay = subprocess.run([sys.executable, "-m", "hvtir_vibration", "replay", str(bag), "--out", str(out),
+                             "--overwrite", "--no-plots", "--no-bag"], capture_output=True, text=True)
+    if replay.returncode:  # the figures above stand; say why the comparison is missing
+        return {"missing stamps": missing, "replay failed": replay.stderr.strip(), "live": landings}
+    return {"missing stamps": missing, "replay": json.loads((out / "metrics.json").read_text()), "live": landings}
 
 
 def main() -> None:
@@ -499,6 +500,9 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
         rec = report["recording"]
         missing = sorted(rec["missing stamps"].items())
         print("ros2 bag record, missing stamps: " + ", ".join(f"{t} {n}" for t, n in missing))
+        if "replay failed" in rec:
+            print(f"replay of the recording failed: {rec['replay failed']}")
+            return
         replayed = {sensor: p["metrics"] for sensor, p in rec["replay"]["pairs"].items()}
         print("replay of the recording vs the live landing summary (relative difference):")
         for sensor, live in rec["live"].items():
