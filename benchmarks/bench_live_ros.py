@@ -361,9 +361,12 @@ def record_check(bag: Path, landings: dict[str, dict[str, float]], work: Path) -
     out = work / "replay"
     replay = subprocess.run([sys.executable, "-m", "hvtir_vibration", "replay", str(bag), "--out", str(out),
                              "--overwrite", "--no-plots", "--no-bag"], capture_output=True, text=True)
-    if replay.returncode:  # the figures above stand; say why the comparison is missing
-        return {"missing stamps": missing, "replay failed": replay.stderr.strip(), "live": landings}
-    return {"missing stamps": missing, "replay": json.loads((out / "metrics.json").read_text()), "live": landings}
+    checked: dict = {"missing stamps": missing, "live": landings}
+    if replay.returncode:  # a pair it could not compare (exit 2), or no report at all: say why
+        checked["replay failed"] = replay.stderr.strip()
+    if (out / "metrics.json").exists():
+        checked["replay"] = json.loads((out / "metrics.json").read_text())
+    return checked
 
 
 def main() -> None:
@@ -502,6 +505,7 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
         print("ros2 bag record, missing stamps: " + ", ".join(f"{t} {n}" for t, n in missing))
         if "replay failed" in rec:
             print(f"replay of the recording failed: {rec['replay failed']}")
+        if "replay" not in rec:
             return
         replayed = {sensor: p["metrics"] for sensor, p in rec["replay"]["pairs"].items()}
         print("replay of the recording vs the live landing summary (relative difference):")
