@@ -142,7 +142,7 @@ def _parse_le(raw: bytes) -> tuple[list[str], int, FloatArray]:
     """Labels, rows and the data after data_offset of little-endian CDR, read in place."""
     (ndim,), offset = struct.unpack_from("<I", raw, _ENCAPSULATION), _ENCAPSULATION + 4
     labels, sizes = [], []
-    for _ in range(min(ndim, 8)):
+    for _ in range(min(ndim, 8)):  # a batch has two; the bound keeps a garbage count from looping long
         (length,) = struct.unpack_from("<I", raw, offset)
         labels.append(raw[offset + 4:offset + 3 + length].decode())
         offset += 4 + length + (-length % 4)

@@ -59,10 +59,10 @@ OBSERVER_NODE = ParamSpecs(
         ParamSpec("unbalance_memory_s", _NOISE.unbalance_memory_s, "memory of the unbalance error's estimate (s)",
                   bounds=(1e-2, 3600.0)),
         ParamSpec("command_timeout_s", 0.5, "rotor commands older than this are stale (s)", bounds=(0.01, 60.0)),
-        TAKE_BATCHES,
         ParamSpec("max_catch_up_s", 1.0, "a clock leap longer than this restarts the observer (s)",
                   bounds=(0.01, 60.0)),
         ParamSpec("diagnostics_period_s", 1.0, "period of /diagnostics (s)", bounds=(0.1, 60.0)),
+        TAKE_BATCHES,
     ],
     [same_length("sensors", "mountings")],
 )
