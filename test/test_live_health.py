@@ -15,7 +15,7 @@
 """Health building blocks: freshness, rates, severity."""
 import pytest
 
-from hvtir_vibration.live.health import FreshnessMonitor, Level, RateMeter, worst
+from hvtir_vibration.live.health import FreshnessMonitor, Level, RateMeter, Status, StatusLog, worst
 
 S = 1_000_000_000
 
@@ -42,3 +42,28 @@ def test_worst_level():
     assert worst([Level.OK, Level.WARN]) is Level.WARN
     assert worst([Level.ERROR, Level.STALE]) is Level.STALE
     assert worst([]) is Level.OK
+
+
+def test_a_status_is_logged_when_it_turns_bad_and_when_it_recovers_not_every_period():
+    log = StatusLog(grace_s=5.0, min_interval_s=10.0)
+    s = 1_000_000_000
+
+    def at(t_s, level, message="m", name="imu_node: gripper"):
+        return [(line.level, line.text) for line in log.lines(t_s * s, [Status(level, name, message)])]
+
+    assert at(0, Level.STALE, "no samples yet") == []  # the start-up's
+    assert at(4, Level.WARN, "the sliding window has no samples yet") == []
+    assert at(5, Level.OK, "streaming") == []  # first seen after the start-up, and no news
+    assert at(6, Level.WARN, "260 samples lost") == [(Level.WARN, "imu_node: gripper: 260 samples lost")]
+    assert at(7, Level.WARN, "198 samples lost") == []  # the same level: /diagnostics has the count
+    assert at(8, Level.OK, "streaming") == [(Level.OK, "imu_node: gripper: streaming")]
+    assert at(9, Level.WARN, "12 samples lost") == []  # within 10 s of the last problem logged
+    assert at(10, Level.OK, "streaming") == []  # nor its recovery
+    assert at(11, Level.ERROR, "sensor down: EIO") == [(Level.ERROR, "imu_node: gripper: sensor down: EIO")]
+    assert at(12, Level.OK, "streaming") == [(Level.OK, "imu_node: gripper: streaming")]
+    assert at(13, Level.STALE, "no samples for 1 s") == []  # 2 s after the ERROR's line
+    assert at(6, Level.OK, "streaming") == []  # the clock jumped back; the stale was not logged
+    assert at(7, Level.STALE, "no samples for 1 s") == [  # a clock that jumped back: time enough
+        (Level.STALE, "imu_node: gripper: no samples for 1 s")]
+    assert at(30, Level.WARN, "uncalibrated", name="imu_node: line_e") == [
+        (Level.WARN, "imu_node: line_e: uncalibrated")]  # first seen after the start-up, and bad

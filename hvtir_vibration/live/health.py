@@ -56,6 +56,61 @@ def worst(levels: Iterable[Level]) -> Level:
     return max(levels, default=Level.OK)
 
 
+@dataclass(frozen=True)
+class LogLine:
+    """A console line for a status whose level changed: ``level`` says how loud (OK: info, STALE: warning)."""
+
+    level: Level
+    text: str
+
+
+class StatusLog:
+    """Which statuses a node also logs, so that a console shows a sensor going down, samples lost
+    or an input going silent, and the recovery, without reading /diagnostics.
+
+    The first ``grace_s`` are the start-up's (inputs not yet heard, windows filling) and are not
+    logged; the first status after it is logged if it is bad (an uncalibrated sensor).  Then a
+    status is logged when it turns WARN, ERROR or STALE, and when it is OK again after such a
+    line.  A name that keeps turning bad is logged at most once per ``min_interval_s`` (an
+    ERROR always), and a recovery only after a logged problem: /diagnostics keeps every
+    period's figures, the console the news.
+    """
+
+    def __init__(self, grace_s: float = 5.0, min_interval_s: float = 10.0):
+        self.grace_ns = round(grace_s * NS_PER_S)
+        self.min_interval_ns = round(min_interval_s * NS_PER_S)
+        self._started_ns: int | None = None
+        self._levels: dict[str, Level] = {}
+        self._problem_logged_ns: dict[str, int] = {}  # when each name's last problem was logged
+        self._unresolved: set[str] = set()  # names whose logged problem has not been logged resolved
+
+    def lines(self, now_ns: int, statuses: Iterable[Status]) -> list[LogLine]:
+        if self._started_ns is None:
+            self._started_ns = now_ns
+        if 0 <= now_ns - self._started_ns < self.grace_ns:
+            return []
+        out = []
+        for status in statuses:
+            name, level = status.name, status.level
+            before = self._levels.get(name)
+            self._levels[name] = level
+            if level == before:
+                continue
+            if level == Level.OK:
+                if name in self._unresolved:
+                    self._unresolved.discard(name)
+                    out.append(LogLine(level, f"{name}: {status.message}"))
+                continue
+            last = self._problem_logged_ns.get(name)
+            # a clock that jumped back (a bag looped) counts as time enough
+            if level != Level.ERROR and last is not None and 0 <= now_ns - last < self.min_interval_ns:
+                continue
+            self._problem_logged_ns[name] = now_ns
+            self._unresolved.add(name)
+            out.append(LogLine(level, f"{name}: {status.message}"))
+        return out
+
+
 class FreshnessMonitor:
     """When an input last arrived (ns of the node clock) and whether it is too old.
 

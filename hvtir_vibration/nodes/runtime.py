@@ -39,7 +39,7 @@ from hvtir_vibration.cdr import StampedEncoder
 from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.live.gc_pauses import freeze_startup
 from hvtir_vibration.live.handed import HandedSamples
-from hvtir_vibration.live.health import Level, Status
+from hvtir_vibration.live.health import Level, Status, StatusLog
 from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
 from hvtir_vibration.nodes.executor import SuiteExecutor
 from hvtir_vibration.nodes.ros_types import rclpy_types
@@ -152,13 +152,18 @@ def on_dynamic_change(node: Node, specs: ParamSpecs, apply: Callable[[str, Value
 
 
 class DiagnosticsPublisher:
-    """Publishes a node's :class:`Status` list on /diagnostics, and what its subscriptions cannot hear."""
+    """Publishes a node's :class:`Status` list on /diagnostics, and what its subscriptions cannot hear.
+
+    A status whose level changes is logged as well (:class:`StatusLog`): a sensor down, samples
+    lost or an input gone silent reach the console of ``ros2 run``, not only /diagnostics.
+    """
 
     def __init__(self, node: Node):
         self._node = node
         self._types = rclpy_types()
         self._publisher = publisher(node, self._types.DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._unheard = UnheardPublishers(node)
+        self._log = StatusLog()
 
     def publish(self, now_ns: int, statuses: Sequence[Status]) -> None:
         t = self._types
@@ -168,6 +173,15 @@ class DiagnosticsPublisher:
             for s in [*statuses, *self._unheard.statuses()]
         ]
         self._publisher.publish(conversions.diagnostic_array(t, now_ns, msgs))
+        logger, own = self._node.get_logger(), f"{self._node.get_name()}: "  # the logger names the node
+        for line in self._log.lines(now_ns, statuses):  # rclpy refuses two severities from one call site
+            text = line.text.removeprefix(own)
+            if line.level == Level.OK:
+                logger.info(text)
+            elif line.level == Level.ERROR:
+                logger.error(text)
+            else:
+                logger.warning(text)
 
 
 def qos_spec(profile: QoSProfile) -> qos.QosSpec:
