@@ -141,13 +141,14 @@ def decode_batch(raw: bytes | memoryview, fields: Sequence[str]) -> tuple[IntArr
 def _parse_le(raw: bytes) -> tuple[list[str], int, FloatArray]:
     """Labels, rows and the data after data_offset of little-endian CDR, read in place."""
     (ndim,), offset = struct.unpack_from("<I", raw, _ENCAPSULATION), _ENCAPSULATION + 4
-    labels, sizes = [], []
+    labels: list[str] = []
+    rows = 0  # the first dimension's size
     for _ in range(min(ndim, 8)):  # a batch has two; the bound keeps a garbage count from looping long
         (length,) = struct.unpack_from("<I", raw, offset)
         labels.append(raw[offset + 4:offset + 3 + length].decode())
         offset += 4 + length + (-length % 4)
-        size, _stride = struct.unpack_from("<II", raw, offset)
-        sizes.append(size)
+        if len(labels) == 1:
+            (rows,) = struct.unpack_from("<I", raw, offset)
         offset += 8
     data_offset, count = struct.unpack_from("<II", raw, offset)
     offset += 8
@@ -155,7 +156,7 @@ def _parse_le(raw: bytes) -> tuple[list[str], int, FloatArray]:
     if len(raw) != offset + 8 * count or data_offset > count:
         raise ValueError(f"{len(raw)} bytes where the sizes give {offset + 8 * count}")
     data = np.frombuffer(raw, dtype="<f8", count=count, offset=offset)[data_offset:]
-    return labels, sizes[0] if sizes else 0, data
+    return labels, rows, data
 
 
 def _parse_generic(raw: bytes) -> tuple[list[str], int, FloatArray]:

@@ -221,6 +221,11 @@ def _xyz(field: str) -> tuple[str, ...]:
     return tuple(f"{field}.{axis}" for axis in "xyz")
 
 
+#: The names of an Imu's specific force and angular rate values, as its encoder and its batches name them.
+ACCEL_FIELDS = _xyz("linear_acceleration")
+GYRO_FIELDS = _xyz("angular_velocity")
+
+
 def imu_encoder(
     frame_id: str, *, gyro: bool = False, accel_stddev_mps2: float = 0.0, gyro_stddev_rads: float = 0.0,
 ) -> StampedEncoder:
@@ -234,11 +239,11 @@ def imu_encoder(
         return StampedEncoder(
             IMU,
             lambda ns, v: conversions.imu(types, ns, frame_id, v[:3], v[3:], accel_stddev_mps2, gyro_stddev_rads),
-            [(_ACCEL_OFFSET, _xyz("linear_acceleration")), (_GYRO_OFFSET, _xyz("angular_velocity"))],
+            [(_ACCEL_OFFSET, ACCEL_FIELDS), (_GYRO_OFFSET, GYRO_FIELDS)],
         )
     return StampedEncoder(
         IMU, lambda ns, v: conversions.imu(types, ns, frame_id, v, None, accel_stddev_mps2),
-        [(_ACCEL_OFFSET, _xyz("linear_acceleration"))],
+        [(_ACCEL_OFFSET, ACCEL_FIELDS)],
     )
 
 

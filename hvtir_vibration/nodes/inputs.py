@@ -25,7 +25,7 @@ from std_msgs.msg import Float64MultiArray
 
 from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.batches import batch_topic, decode_batch
-from hvtir_vibration.cdr import ImuDecoder
+from hvtir_vibration.cdr import ACCEL_FIELDS, ImuDecoder
 from hvtir_vibration.conversions import NS_PER_S, MessageError
 from hvtir_vibration.live.handed import HandedSamples
 from hvtir_vibration.live.health import FreshnessMonitor, SpreadMeter
@@ -34,9 +34,6 @@ from hvtir_vibration.nodes.runtime import PolledGroup, polled_subscription, take
 if TYPE_CHECKING:
     from rclpy.node import Node
     from rclpy.subscription import Subscription
-
-#: The columns of an IMU batch a consumer takes: the specific force.
-ACCEL_FIELDS = tuple(f"linear_acceleration.{axis}" for axis in "xyz")
 
 
 def imu_input(node: Node, topic: str, group: PolledGroup, timeout_s: float, *, batched: bool) -> ImuInput:
