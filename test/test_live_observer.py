@@ -27,6 +27,7 @@ from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.observe import kalman
 from hvtir_vibration.observe.kalman import ContactForceObserver
 from hvtir_vibration.observe.nis import NisWindow
+from hvtir_vibration.observe.system import ObserverNoise
 from hvtir_vibration.observe.validation import LAB_SENSORS, observe_landing, own_model_landing
 from hvtir_vibration.paths import shipped_config
 
@@ -195,7 +196,10 @@ def test_a_restart_after_falling_behind_keeps_the_biases_learned(lab):
     batch = rig.tick(now + 2 * rig.stepper.max_catch_up_ns)  # the node stalled for longer than the catch-up
     assert batch.restart is Restart.CLOCK_LEAP
     np.testing.assert_array_equal(rig.observer._x[rig.observer.layout.biases], learned)
-    assert rig.observer._steady  # nothing to relearn: no textbook steps for seconds
+    biases = rig.observer.layout.biases
+    assert np.all(np.diag(rig.observer._p)[biases] < 0.01 * ObserverNoise().initial_bias_mps2 ** 2)  # known
+    # the rest starts wide, as at a start (the robot went on while the node stalled): its textbook steps
+    assert 0 < rig.observer._textbook_left <= rig.observer._filters[rig.observer.engaged].start_steps
 
 
 def test_after_the_clock_goes_back_the_samples_are_fused_at_once(lab):

@@ -51,6 +51,13 @@ def _noise_free_run(lab, steps=600):
     return model, samples, measured
 
 
+def _settled(observer):
+    """``observer`` as if it had followed the robot for ever: P at its steady state, no start to settle."""
+    observer._p = observer._filters[observer.engaged].steady.posterior.copy()
+    observer._steady = True
+    return observer
+
+
 def _textbook_throughout(monkeypatch):
     """Never steady nor recovering on the steady gain: the textbook filter at every sample."""
     monkeypatch.setattr(kalman, "CONVERGED", -1.0)
@@ -143,6 +150,41 @@ def test_the_block_size_changes_the_cost_not_the_estimates(lab):
     np.testing.assert_allclose(estimates[1].output_sigma, estimates[0].output_sigma, rtol=1e-7)
 
 
+def test_a_start_is_the_stationary_covariance_of_the_unmodelled_forces_and_noise(lab):
+    """What the line forces and the noise hold after running for ever (X = F X Fᵀ + Q), not the
+    steady posterior; the biases unknown within the datasheet's tolerance."""
+    observer = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
+    a = observer._filters[observer.engaged].system
+    _, p = observer.belief
+    biases = a.layout.biases
+    rest = np.setdiff1d(np.arange(a.layout.size), np.arange(a.layout.size)[biases])
+    stepped = a.f @ p @ a.f.T + a.q
+    np.testing.assert_allclose(stepped[np.ix_(rest, rest)], p[np.ix_(rest, rest)], atol=1e-9 * np.abs(p).max())
+    np.testing.assert_allclose(p[biases, biases], ObserverNoise().initial_bias_mps2 ** 2 * np.eye(len(LAB_SENSORS)))
+    forces, steady = a.outputs[:2], observer._filters[observer.engaged].steady
+    assert np.all(np.sqrt(np.diag(forces @ p @ forces.T)) > 10 * steady.output_sigma[:2])  # 4.7 N against 0.14
+
+
+def test_a_start_hands_over_to_the_steady_gain_once_the_gains_are_close(lab, monkeypatch):
+    """From the start's wide covariance P takes seconds to settle: its textbook steps run until the
+    gain is within START_GAIN_CONVERGED of the steady one (267 on the lab config), and the constant
+    gain's estimates then stay within 0.1 of the textbook filter's 1σ (1.2 of it handed over after
+    TEXTBOOK_STEPS), its 1σ never below the textbook one."""
+    _, samples, measured = _noise_free_run(lab, steps=2500)
+    measured = measured + np.random.default_rng(8).normal(0.0, 0.01, measured.shape)
+    observer = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
+    steps = observer._filters[observer.engaged].start_steps
+    assert kalman.TEXTBOOK_STEPS < steps < 1000
+    fast = observer.update(samples, measured)
+    monkeypatch.setattr(kalman, "TEXTBOOK_STEPS", 10 ** 9)  # the textbook filter until P has converged
+    slow = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3).update(samples, measured)
+    after = slice(steps, None)
+    assert not np.array_equal(fast.outputs[after], slow.outputs[after])  # another gain ...
+    np.testing.assert_allclose(fast.outputs[:steps], slow.outputs[:steps], atol=1e-9)  # the same textbook steps
+    assert np.max(np.abs(fast.outputs - slow.outputs) / slow.output_sigma) < 0.1  # ... to nearly the same estimates
+    assert np.all(fast.output_sigma >= slow.output_sigma * (1.0 - kalman.CONVERGED))
+
+
 def test_after_an_outage_the_steady_gain_recovers_as_the_textbook_filter_does(lab, monkeypatch):
     """Past TEXTBOOK_STEPS the steady gain takes over while P recovers (seconds after a gap of
     20 ms): its estimates stay within 0.005 N (m/s²) of the textbook filter's (1σ 0.13 N), and its
@@ -151,11 +193,12 @@ def test_after_an_outage_the_steady_gain_recovers_as_the_textbook_filter_does(la
     _, samples, measured = _noise_free_run(lab, steps=2500)
     measured = measured + np.random.default_rng(8).normal(0.0, 0.01, measured.shape)
     measured[300:320] = np.nan
-    recovering = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
+    recovering = _settled(ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3))
     fast = recovering.update(samples, measured)
     after = slice(320 + kalman.TEXTBOOK_STEPS, None)
     monkeypatch.setattr(kalman, "TEXTBOOK_STEPS", 10 ** 9)  # the textbook filter until P has converged
-    slow = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3).update(samples, measured)
+    slow = _settled(ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)).update(
+        samples, measured)
     assert not np.array_equal(fast.outputs[after], slow.outputs[after])  # another gain ...
     np.testing.assert_allclose(fast.outputs, slow.outputs, atol=5e-3)  # ... to the same estimates
     assert np.all(fast.output_sigma >= slow.output_sigma * (1.0 - kalman.CONVERGED))
@@ -172,11 +215,12 @@ def test_with_a_sensor_out_the_gain_of_those_left_follows_the_textbook_filter(la
     _, samples, measured = _noise_free_run(lab, steps=1500)
     measured = measured + np.random.default_rng(5).normal(0.0, 0.01, measured.shape)
     measured[300:1100, 1] = np.nan
-    blocks = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)
+    blocks = _settled(ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3))
     fast = blocks.update(samples, measured)
     during = slice(300 + kalman.TEXTBOOK_STEPS, 1100)
     monkeypatch.setattr(kalman, "TEXTBOOK_STEPS", 10 ** 9)
-    slow = ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3).update(samples, measured)
+    slow = _settled(ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)).update(
+        samples, measured)
     assert not np.array_equal(fast.outputs[during], slow.outputs[during])  # another gain ...
     settling = slice(during.start, during.start + 50)
     np.testing.assert_allclose(fast.outputs[settling], slow.outputs[settling], atol=3e-2)  # ... to the same
@@ -381,7 +425,8 @@ def test_the_two_stages_are_the_filter_augmented_with_the_unbalance_error(lab, m
     measured += np.random.default_rng(5).normal(0.0, 0.003, measured.shape)
     forces, betas = _augmented_filter(observer, samples, measured, noise.unbalance_error)
     estimate = observer.update(samples, measured)
-    np.testing.assert_allclose(estimate.unbalance_error, betas, atol=1e-7)
+    # (round-off: 1e-7 of the unbalance from a start's steady covariance, 1.2e-7 from its stationary one)
+    np.testing.assert_allclose(estimate.unbalance_error, betas, atol=3e-7)
     np.testing.assert_allclose(np.column_stack([estimate.output("contact_e"), estimate.output("contact_f")]), forces,
                                atol=1e-6)
 

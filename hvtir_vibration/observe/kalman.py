@@ -21,8 +21,10 @@ matrices take over.  Three ways of stepping:
   discrete Riccati solution), the gain is constant and the filter is a linear
   time-invariant system of the inputs and measurements; it is run in blocks, as the model
   is (``BlockPropagator``), at a few µs per sample;
-- **time-varying**: at a start, a contact switch or a change in which sensors are present,
-  for ``TEXTBOOK_STEPS`` samples, the textbook predict/update: X, P and V sample by sample
+- **time-varying**: at a contact switch or a change in which sensors are present, for
+  ``TEXTBOOK_STEPS`` samples, and at a start, whose covariance is wide (``_start_covariance``),
+  until the gain is within ``START_GAIN_CONVERGED`` of the steady one (267 samples on the lab
+  config), the textbook predict/update: X, P and V sample by sample
   over a run with the same sensors present, the rest for the run at once (0.16 ms per
   sample on the lab config, 2.5 ms on the field one); with no sensor present it is the
   time update, which the gain of none below is exactly, from the first sample;
@@ -53,6 +55,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -62,7 +65,7 @@ from hvtir_vibration.model import ModelSamples, VibrationModel
 from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem
 from hvtir_vibration.model.inputs import unbalance_regressor
 from hvtir_vibration.model.statespace import ROTOR_INPUTS
-from hvtir_vibration.observe.riccati import steady_prior
+from hvtir_vibration.observe.riccati import stein, steady_prior
 from hvtir_vibration.observe.system import AugmentedSystem, ObservedSensor, ObserverNoise, augmented_system
 from hvtir_vibration.observe.unbalance import (
     UNBALANCE_ERROR, UnbalanceBelief, UnbalanceRegression, added_variance, hover_sensitivity, run_sensitivity,
@@ -78,6 +81,12 @@ CONVERGED = 1e-2
 #: biases at a start: P 12 % off its steady state converges in 4 steps) are the textbook
 #: filter's; after them what is left decays at the constant-gain filter's own rate.
 TEXTBOOK_STEPS = 50
+#: A start's textbook steps go on until the gain is within this share of the steady one
+#: (Frobenius norms): from the start's covariance (``_start_covariance``) P takes seconds to
+#: settle, and handed over at TEXTBOOK_STEPS the constant gain's estimate left the textbook
+#: filter's by up to 1.2 of its 1σ (the lab config, a hover); at 10 % (270 steps there, 420 on
+#: the field config) by 0.07 of it.
+START_GAIN_CONVERGED = 0.1
 
 
 def block_for_batches(samples: int) -> int:
@@ -156,13 +165,22 @@ class _ContactFilter:
     every sensor excepted (its gain is none, whatever the state).
     """
 
-    def __init__(self, system: AugmentedSystem, block: int):
+    def __init__(self, system: AugmentedSystem, block: int, initial_bias_mps2: float):
         self.system = system
         self._block = block
         self._by_presence: dict[bytes, _ConstantGain | None] = {}
         self.steady = self.for_presence(np.ones(len(system.h), dtype=bool))
+        self.start = _start_covariance(system, initial_bias_mps2)
         # every start's warm-up and every outage steps it: made here, not in a live node's first tick
         self.for_presence(np.zeros(len(system.h), dtype=bool))
+
+    @cached_property
+    def start_steps(self) -> int:
+        """Textbook steps a start in this state takes, every sensor present: a covariance recursion,
+        made at the first start here (0.7 s on the field config), not at a contact switch."""
+        if self.start is None or self.steady is None:
+            return 0
+        return _steps_to_steady_gain(self.system, self.start, self.steady.gain)
 
     def for_presence(self, present: BoolArray) -> _ConstantGain | None:
         """The constant-gain filter with the sensors ``present`` (a Riccati solution, ``observe.riccati``),
@@ -174,6 +192,46 @@ class _ContactFilter:
             except (np.linalg.LinAlgError, ValueError):
                 self._by_presence[key] = None
         return self._by_presence[key]
+
+
+def _start_covariance(a: AugmentedSystem, initial_bias_mps2: float) -> FloatArray | None:
+    """P to start from: the biases unknown, each ``initial_bias_mps2`` (1σ) and uncorrelated; the
+    rest the stationary covariance of what the unmodelled forces and the noise hold after running
+    for ever (X = F X Fᵀ + Q on those states), or None where it has none (a robot flying free).
+
+    The model's state at a start is what the robot would do without them, but they ran before
+    the start too: the line's lightly damped modes carry their ringing into it.  Started at the
+    steady posterior instead, as if it had followed the robot all along, the filter took that
+    ringing for bias and unbalance error, its NIS 3-4 for the first seconds, on a landing with
+    the 1 N line forces it assumes (README, "Contact force observer").
+    """
+    n = a.layout.size
+    rest = np.setdiff1d(np.arange(n), np.arange(n)[a.layout.biases])
+    p = np.zeros((n, n))
+    try:
+        p[np.ix_(rest, rest)] = stein(a.f[np.ix_(rest, rest)], a.q[np.ix_(rest, rest)])
+    except np.linalg.LinAlgError:
+        return None
+    p[a.layout.biases, a.layout.biases] = initial_bias_mps2 ** 2 * np.eye(len(a.h))
+    return p
+
+
+def _steps_to_steady_gain(a: AugmentedSystem, p: FloatArray, steady_gain: FloatArray) -> int:
+    """Textbook steps from the posterior ``p``, every sensor present, until the gain is within
+    START_GAIN_CONVERGED of ``steady_gain``: P's recursion does not depend on the measurements,
+    so it is run here, once."""
+    limit = START_GAIN_CONVERGED * np.linalg.norm(steady_gain)
+    # the recursion tends to the steady state, whose gain that is; the cap only bounds round-off
+    cap = round(10.0 / a.dt)
+    for step in range(1, cap):
+        p = a.f @ p @ a.f.T + a.q
+        s = a.h @ p @ a.h.T + a.r
+        gain = np.linalg.solve(s, a.h @ p).T
+        if np.linalg.norm(gain - steady_gain) <= limit:
+            return step
+        p = p - gain @ s @ gain.T
+        p = 0.5 * (p + p.T)
+    return cap
 
 
 class _ConstantGain:
@@ -320,13 +378,13 @@ class ContactForceObserver:
         # each contact state's filter is made when first needed: a Riccati solution takes 0.01 s
         # on the lab config and 0.5 s on the field one, and most runs stay in one state
         self._filters = _Filters(lambda state: _ContactFilter(
-            augmented_system(model, state, self.sensors, noise, dlpf_cfg), block))
-        #: P to start from where a state has no steady state of its own: the all-engaged one's
-        held = self._filters[frozenset(model.structure.switches)].steady
-        if held is None:
+            augmented_system(model, state, self.sensors, noise, dlpf_cfg), block, noise.initial_bias_mps2))
+        held = self._filters[frozenset(model.structure.switches)]
+        if held.steady is None or held.start is None:
             raise HvtirError("observer: the robot held by both grippers has no steady-state filter: "
                              "are the sensors on the robot?")
-        self._fallback_posterior = held.posterior
+        #: P to start from where a state has none of its own (a robot flying free): the all-engaged one's
+        self._fallback_start = held.start
         first = self._filters[model.engaged].system
         self.output_names = first.output_names
         self.layout = first.layout
@@ -343,12 +401,13 @@ class ContactForceObserver:
         return self._x.copy(), self._p.copy()
 
     def reset_from(self, model: VibrationModel, *, keep_biases: bool = False) -> None:
-        """Start at the model's present state and time: no unmodelled force, biases unknown within
-        the datasheet's tolerance, or with ``keep_biases`` as learned so far.
+        """Start at the model's present state and time: no unmodelled force known, within what
+        they hold in steady state (``_start_covariance``); biases unknown within the datasheet's
+        tolerance, or with ``keep_biases`` as learned so far.
 
         A bias belongs to its chip, not to the clock: after a clock jump the same chips measure
-        on, and starting them unknown again would step the textbook filter for seconds until it
-        has relearned them (``CONVERGED``), at a cost that keeps a loaded node from catching up.
+        on, and starting them unknown again would have the filter relearn them for seconds, its
+        estimates off by their error meanwhile.
         """
         biases = self.layout.biases
         learned = (self._x[biases], self._p[biases, biases]) if keep_biases else None
@@ -363,13 +422,11 @@ class ContactForceObserver:
         self._regressor = unbalance_regressor(self._rotors, speeds, phases)
         self._v = hover_sensitivity(filt.system, self._rotors, speeds, phases)
         self._unbalance.reset()
-        self._p = (filt.steady.posterior if filt.steady is not None else self._fallback_posterior).copy()
+        self._p = (filt.start if filt.start is not None else self._fallback_start).copy()
         if learned is not None:
             self._x[biases], self._p[biases, biases] = learned
-        else:
-            self._p[biases, biases] += self.noise.initial_bias_mps2 ** 2 * np.eye(len(self.sensors))
-        self._steady = self._converged(filt.steady)  # else until the biases are learned and P has settled
-        self._textbook_left = TEXTBOOK_STEPS
+        self._steady = False  # until the biases are learned and P has settled (CONVERGED)
+        self._textbook_left = max(TEXTBOOK_STEPS, filt.start_steps)
         self._presence = np.ones(len(self.sensors), dtype=bool)  # the sensors the textbook steps count for
         self.engaged = model.engaged
         self.time_s = model.time_s

@@ -69,13 +69,24 @@ def steady_prior(f: FloatArray, h: FloatArray, q: FloatArray, r: FloatArray) -> 
 
 
 def _newton_step(p: FloatArray, f: FloatArray, h: FloatArray, q: FloatArray, r: FloatArray) -> FloatArray:
-    """P = Ac P Acᵀ + K R Kᵀ + Q for the closed loop of ``p``'s gain, by Smith's doubling."""
+    """P = Ac P Acᵀ + K R Kᵀ + Q for the closed loop of ``p``'s gain."""
     gain = f @ np.linalg.solve(h @ p @ h.T + r, h @ p).T  # F P Hᵀ S⁻¹
     closed = f - gain @ h
-    x = gain @ r @ gain.T + q
+    return stein(closed, gain @ r @ gain.T + q)
+
+
+def stein(transition: FloatArray, noise: FloatArray) -> FloatArray:
+    """X = A X Aᵀ + W for a stable A = ``transition`` (n, n) and W = ``noise`` (n, n), by Smith's
+    doubling (X += B X Bᵀ, B = B²): the stationary covariance of x[k+1] = A x[k] + w, w ~ W.
+
+    Raises ``np.linalg.LinAlgError`` where it does not settle: A has a mode that is not stable.
+    """
+    x, power = noise.copy(), transition.copy()
     for _ in range(MAX_ITERATIONS):
-        moved = closed @ x @ closed.T
-        x, closed = x + moved, closed @ closed
-        if np.linalg.norm(moved) <= TOLERANCE * np.linalg.norm(x):
+        moved = power @ x @ power.T
+        x, power = x + moved, power @ power
+        if not np.all(np.isfinite(x)):
             break
-    return 0.5 * (x + x.T)
+        if np.linalg.norm(moved) <= TOLERANCE * np.linalg.norm(x):
+            return 0.5 * (x + x.T)
+    raise np.linalg.LinAlgError("no stationary covariance: a mode is not stable (Smith's doubling did not settle)")
