@@ -230,6 +230,27 @@ def test_a_landing_older_than_the_history_is_not_summarised():
     assert report.metrics is None and "history_s = 1 s" in report.reason
 
 
+def _filled_pair(**settings):
+    pair = make_pair(history_s=10.0, **settings)
+    t_s = (grid(3000) - T0) / 1e9
+    pair.add_predicted(grid(3000), as_accel(vibration(t_s)))
+    pair.add_measured(grid(3000), as_accel(vibration(t_s)))
+    pair.drain()
+    return pair
+
+
+def test_a_landing_window_that_ends_before_it_starts_is_reported_not_raised():
+    """An unstamped stop command during a stamped hover once gave the window (stamp, 0)."""
+    report = _filled_pair().summarise((T0 + 1000 * MS, 0), None)
+    assert report.metrics is None and "ends at or before its start" in report.reason
+
+
+def test_a_summary_the_settings_cannot_give_says_why_rather_than_raising():
+    """A low-pass past the samples' Nyquist frequency is the pair's setting, found at its first landing."""
+    report = _filled_pair(lowpass_hz=600.0).summarise((T0 + 1000 * MS, T0 + 2000 * MS), None)
+    assert report.metrics is None and "Nyquist" in report.reason
+
+
 def test_the_landing_bias_is_taken_over_the_hover_replay_finds_in_the_commands():
     """Commands at 100 Hz: a speed change at 1 s, hover from there, the deceleration from 4 s."""
     k = np.arange(500)

@@ -96,6 +96,13 @@ def grid_step_ns(dt_s: float) -> int:
     return step
 
 
+def command_time_ns(stamp_ns: int, now_ns: int) -> int:
+    """When a command stamped ``stamp_ns`` that arrived at ``now_ns`` takes effect (ROS time, ns):
+    its stamp, or its arrival where it has none (0, as ``ros2 topic pub`` leaves it) or one in
+    the future."""
+    return int(stamp_ns) if 0 < stamp_ns <= now_ns else int(now_ns)
+
+
 class ModelStepper:
     """Drives a :class:`VibrationModel` from a (possibly jittery, possibly jumping) clock."""
 
@@ -126,8 +133,7 @@ class ModelStepper:
     def on_command(self, now_ns: int, speeds_rads: FloatArray, stamp_ns: int = 0) -> None:
         """A validated rotor command (rad/s, ROTORS order) stamped ``stamp_ns`` (0: none) that arrived at ``now_ns``."""
         self.commands.mark(now_ns)
-        effective = int(stamp_ns) if 0 < stamp_ns <= now_ns else int(now_ns)
-        self._pending.append(_Command(effective, np.asarray(speeds_rads, dtype=float)))
+        self._pending.append(_Command(command_time_ns(stamp_ns, now_ns), np.asarray(speeds_rads, dtype=float)))
 
     def on_contact(self, now_ns: int, gripper: str, engaged: bool) -> None:
         self._pending.append(_Contact(int(now_ns), gripper, bool(engaged)))

@@ -55,6 +55,7 @@ from hvtir_vibration.compare import (
     without_ratios,
 )
 from hvtir_vibration.conversions import NS_PER_S, seconds_to_ns
+from hvtir_vibration.errors import HvtirError
 
 #: A measured stamp this far behind the previous one is a clock jump back (bag loop),
 #: which restarts the pair; smaller steps back are out-of-order samples.
@@ -319,6 +320,8 @@ class LivePair:
         the bias is the measured mean over ``still_ns`` (``CommandHistory.hover_before_ns``; None: none removed)."""
         if self.epoch_ns is None or len(self._predicted) == 0:
             return WindowReport(None, reason="no samples")
+        if not window_ns[1] > window_ns[0]:
+            return WindowReport(None, reason=f"the landing's window ends at or before its start ({window_ns} ns)")
         if self._measured.stamps_ns[0] > window_ns[0] or self._predicted.stamps_ns[0] > window_ns[0]:
             return WindowReport(None, reason=f"the window starts before the kept history (history_s = "
                                              f"{self.settings.history_s:g} s)")
@@ -331,14 +334,15 @@ class LivePair:
         except CompareError as exc:
             return WindowReport(None, reason=f"the steady hover before the landing: {exc}")
         t0, t1 = self._seconds(np.array(window_ns, dtype=np.int64))
-        comparator = Comparator(
-            window_s=(float(t0), float(t1)), max_lag_s=self.settings.max_lag_s, lowpass_hz=self.settings.lowpass_hz,
-        )
         try:
+            comparator = Comparator(
+                window_s=(float(t0), float(t1)), max_lag_s=self.settings.max_lag_s,
+                lowpass_hz=self.settings.lowpass_hz,
+            )
             predicted = Series(self._seconds(self._predicted.stamps_ns), self._predicted.values)
             measured = Series(self._seconds(self._measured.stamps_ns), self._measured.values - bias)
             return self._gated(comparator.compare_pair(predicted, measured))
-        except CompareError as exc:
+        except HvtirError as exc:  # a window or setting these samples cannot take (a low-pass past their Nyquist)
             return WindowReport(None, reason=str(exc))
 
 

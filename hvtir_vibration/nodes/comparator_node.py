@@ -37,6 +37,7 @@ from hvtir_vibration import conversions, topics
 from hvtir_vibration.compare import LandingDetector, MeasuredVibration
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.live.health import Level, Status
+from hvtir_vibration.live.model_stepper import command_time_ns
 from hvtir_vibration.live.pairing import (
     CommandHistory, LandingSpan, LivePair, WindowReport, metric_labels, metric_values,
 )
@@ -128,12 +129,12 @@ class ComparatorNode(Node):
                 for stream in (io.predicted, io.measured):
                     stream.freshness.timeout_s = float(value)  # type: ignore[arg-type]
 
-    def _on_command(self, msg: JointState) -> None:
+    def _on_command(self, msg: JointState, now: int) -> None:
         speeds = command_speeds(self, msg)
         if speeds is None:
             self.rejected_commands += 1
             return
-        stamp_ns = conversions.stamp_to_ns(msg.header.stamp)
+        stamp_ns = command_time_ns(conversions.stamp_to_ns(msg.header.stamp), now)
         self._command_history.add(stamp_ns, speeds)
         window = self._landings.on_command(stamp_ns, speeds)
         if window is not None:
@@ -144,9 +145,9 @@ class ComparatorNode(Node):
 
     def _drain(self) -> None:
         started = time.perf_counter()
-        for command in take_commands(self._commands):
-            self._on_command(command)
         now = now_ns(self)
+        for command in take_commands(self._commands):
+            self._on_command(command, now)
         turn, self._turn = self._turn, self._turn + 1
         io = self.pairs[turn % len(self.pairs)]
         for stream, add in ((io.predicted, io.pair.add_predicted), (io.measured, io.pair.add_measured)):
