@@ -102,6 +102,34 @@ def test_a_bus_that_stays_down_raises_naming_device_and_errno():
     assert rig.accounted_for()
 
 
+class _CountedBus:
+    """An emulated chip's bus that counts how many of its kind are open."""
+
+    open_now = 0
+
+    def __init__(self, chip):
+        self._bus = chip.open()
+        _CountedBus.open_now += 1
+
+    def __getattr__(self, name):
+        return getattr(self._bus, name)
+
+    def close(self):
+        _CountedBus.open_now -= 1
+        self._bus.close()
+
+
+def test_a_chip_that_cannot_be_initialised_leaves_no_bus_open():
+    """A poller reopens an absent chip every second: each failed try must close what it opened."""
+    clock = ManualClock()
+    chip = Mpu6050Emulator(at_rest(), clock=clock, sensor_model=SensorModel.ideal())
+    for _ in range(3):
+        chip.inject_fault(errno.EREMOTEIO, count=100)  # no answer at all: every retry and reopen fails
+        with pytest.raises(Mpu6050BusError):
+            Mpu6050(None, bus_factory=lambda: _CountedBus(chip), clock=clock, sleep=clock.sleep)
+    assert _CountedBus.open_now == 0
+
+
 def test_a_fault_during_the_fifo_drain_resynchronises_instead_of_guessing():
     rig = Rig()
     rig.read(times=3)

@@ -25,6 +25,7 @@ stale or torn one labelled as new.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from collections.abc import Callable, Generator
@@ -135,8 +136,15 @@ class Mpu6050:
         self._closed = False
         self._config = Mpu6050Config()
         self._stamps = SampleClock(self._config.sample_period_s)
-        self.part = self._initialise()
-        self._apply()
+        try:
+            self.part = self._initialise()
+            self._apply()
+        except BaseException:
+            # the bus it opened stays open otherwise: smbus2's descriptor has no finaliser, and a
+            # poller reopening an absent chip every second ran out of descriptors in a quarter hour
+            with contextlib.suppress(OSError):
+                self.close()
+            raise
 
     # -- public API -----------------------------------------------------------------------
 

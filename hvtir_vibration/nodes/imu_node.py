@@ -311,7 +311,11 @@ def _hardware_driver(sensor: SensorSettings) -> Callable[[], Mpu6050]:
 
         driver = Mpu6050(None, sensor.address, bus_factory=lambda: SMBus(sensor.bus))
         c = sensor.chip
-        driver.configure(c.accel_range_g, c.gyro_range_dps, c.dlpf_cfg, c.sample_rate_hz, c.fifo, c.fifo_gyro)
+        try:
+            driver.configure(c.accel_range_g, c.gyro_range_dps, c.dlpf_cfg, c.sample_rate_hz, c.fifo, c.fifo_gyro)
+        except BaseException:
+            driver.close()  # its bus, reopened at the next try otherwise left open
+            raise
         return driver
 
     return open_driver
