@@ -16,6 +16,7 @@
 
 import numpy as np
 import pytest
+import yaml
 
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050 import (
@@ -79,7 +80,12 @@ def test_yaml_round_trip_and_bad_files(tmp_path):
     np.testing.assert_array_equal(loaded.gyro_bias_rads, calibration.gyro_bias_rads)
     np.testing.assert_allclose(loaded.mounting.rotation, calibration.mounting.rotation)
     assert loaded.sample_count == 100
-    path.write_text(path.read_text().replace("gyro_bias_rads", "gyro_bias"))
+    save_calibration(path, calibration)
+    text = path.read_text()
+    path.write_text(yaml.safe_dump({**yaml.safe_load(text), "mounting_rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 2]]}))
+    with pytest.raises(CalibrationError, match=f"{path.name}.*proper rotation"):  # a poller falls back on uncalibrated
+        load_calibration(path)
+    path.write_text(text.replace("gyro_bias_rads", "gyro_bias"))
     with pytest.raises(CalibrationError, match="gyro_bias_rads"):
         load_calibration(path)
     path.write_text("just: text\n")

@@ -32,6 +32,7 @@ import numpy as np
 import yaml
 
 from hvtir_vibration.arrays import FloatArray
+from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050.arrays import vector3
 from hvtir_vibration.mpu6050.driver import Mpu6050
@@ -153,5 +154,5 @@ def load_calibration(path: str | Path) -> Calibration:
         )
     except KeyError as missing:
         raise CalibrationError(f"calibration {path} lacks the key {missing}") from None
-    except (TypeError, ValueError) as error:
+    except (TypeError, ValueError, ConfigError) as error:  # ConfigError: a mounting that is no rotation
         raise CalibrationError(f"calibration {path} has a malformed value: {error}") from None
