@@ -140,6 +140,19 @@ def test_imu_sensors_get_distinct_default_addresses_and_collisions_are_refused()
     assert "one of" in sensor_specs("x").specs["x.accel_range_g"].reason_to_reject(3)
 
 
+def test_polls_too_slow_for_a_sensors_fifo_are_refused_naming_the_rate_that_would_do():
+    """The FIFO must hold two periods. Gyro in it halves its span (85 ms at 1 kHz): 10 Hz polls lost
+    every sample, silently."""
+    assert imu_node_settings({"poll_rate_hz": 12.0}).poll_period_s == pytest.approx(1 / 12)  # accel only: 170 ms
+    with pytest.raises(ConfigError, match=r"sensor gripper: .*\(accel at 1000 Hz\) holds 170 ms.*11\.8 Hz or more"):
+        imu_node_settings({"poll_rate_hz": 10.0})
+    with pytest.raises(ConfigError, match=r"sensor gripper: .*accel and gyro.*85 ms.*23\.\d Hz or more"):
+        imu_node_settings({"poll_rate_hz": 12.0, "publish_gyro": True})
+    assert imu_node_settings({"poll_rate_hz": 25.0, "publish_gyro": True}).poll_period_s == 0.04
+    assert imu_node_settings({"poll_rate_hz": 12.0, "publish_gyro": True, "gripper.sample_rate_hz": 500.0,
+                              "line_e.sample_rate_hz": 500.0, "line_f.sample_rate_hz": 500.0})  # a slower chip
+
+
 @pytest.mark.parametrize(
     "node, specs, settings",
     [

@@ -129,10 +129,13 @@ def imu_node_settings(values: Mapping[str, object]) -> ImuNodeSettings:
     for i, place in enumerate(places):
         if place in places[:i]:
             raise ConfigError(f"sensor {sensors[i].name}: bus {place[0]} address 0x{place[1]:02x} is already in use")
+    poll_period_s = 1.0 / number(v["poll_rate_hz"])
+    for sensor in sensors:
+        _check_fifo_outlasts_polls(sensor, poll_period_s)
     return ImuNodeSettings(
         simulated=v["source"] == "simulated",
         sensors=tuple(sensors),
-        poll_period_s=1.0 / number(v["poll_rate_hz"]),
+        poll_period_s=poll_period_s,
         shared_transfers=bool(v["shared_transfers"]),
         reopen_interval_s=number(v["reopen_interval_s"]),
         calibration_samples=integer(v["calibration_samples"]),
@@ -143,6 +146,21 @@ def imu_node_settings(values: Mapping[str, object]) -> ImuNodeSettings:
         simulated_seed=integer(v["simulated_seed"]),
         simulated_bus_hz=number(v["simulated_bus_hz"]),
     )
+
+
+def _check_fifo_outlasts_polls(sensor: SensorSettings, poll_period_s: float) -> None:
+    """A sensor's FIFO must hold two poll periods: a poll a period late then loses nothing.
+
+    Otherwise the node runs and publishes nothing but lost samples (gyro in the FIFO halves its
+    span: 85 ms at 1 kHz, which 10 Hz polls overran at every poll).
+    """
+    span_s = sensor.chip.fifo_span_s
+    if poll_period_s > span_s / 2.0:
+        contents = "accel and gyro" if sensor.chip.fifo_gyro else "accel"
+        raise ConfigError(
+            f"sensor {sensor.name}: its FIFO ({contents} at {1.0 / sensor.chip.sample_period_s:g} Hz) holds "
+            f"{span_s * 1e3:.0f} ms, but poll_rate_hz {1.0 / poll_period_s:g} polls every "
+            f"{poll_period_s * 1e3:.0f} ms: poll at {2.0 / span_s:.1f} Hz or more (or a lower sample_rate_hz)")
 
 
 def _sensor_settings(name: str, s: Mapping[str, Value], gyro: bool) -> SensorSettings:
