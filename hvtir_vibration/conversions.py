@@ -77,8 +77,9 @@ def header(types: MessageTypes, ns: int, frame_id: str) -> HeaderLike:
 
 
 # -- rotor commands ----------------------------------------------------------------------
-def rotor_speeds(msg: JointStateLike, joints: Sequence[str]) -> FloatArray:
-    """rad/s of ``joints`` (in that order) from a JointState; all must be present, finite, >= 0."""
+def rotor_speeds(msg: JointStateLike, joints: Sequence[str], max_rads: float = math.inf) -> FloatArray:
+    """rad/s of ``joints`` (in that order) from a JointState; all must be present, finite, >= 0 and
+    at most ``max_rads`` (a model's ``rotors.max_speed``)."""
     names = list(msg.name)
     velocity = np.asarray(msg.velocity, dtype=float)
     if len(velocity) != len(names):
@@ -92,6 +93,9 @@ def rotor_speeds(msg: JointStateLike, joints: Sequence[str]) -> FloatArray:
         raise MessageError(f"JointState rotor velocity is not finite: {speeds.tolist()}")
     if np.any(speeds < 0):
         raise MessageError(f"JointState rotor velocity is negative: {speeds.tolist()} rad/s")
+    if np.any(speeds > max_rads):
+        raise MessageError(f"JointState rotor velocity {speeds.tolist()} rad/s is past the model's limit, "
+                           f"{max_rads:.0f} rad/s (rotors.max_speed)")
     return speeds
 
 

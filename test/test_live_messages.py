@@ -95,6 +95,22 @@ def test_rotor_command_round_trip():
     np.testing.assert_array_equal(conversions.rotor_speeds(back, ROTOR_JOINTS), [1.0, 2.0, 3.0, 4.0])
 
 
+def test_a_rotor_command_no_rotor_reaches_is_refused_naming_the_models_limit():
+    """One command of 1e200 rad/s left the model NaN until a restart, every prediction NaN meanwhile."""
+    from hvtir_vibration.model import load_config
+    from hvtir_vibration.paths import shipped_config
+    from hvtir_vibration.topics import ROTOR_JOINTS
+
+    rotors = load_config(shipped_config("hvtir_lab.yaml")).rotors
+    assert rotors.max_speed == pytest.approx(3.0 * rotors.hover_speed)
+    fast = conversions.joint_state(TYPES, STAMP, ROTOR_JOINTS, [rotors.hover_speed, 1e200, 0.0, 0.0])
+    with pytest.raises(conversions.MessageError, match=f"past the model's limit, {rotors.max_speed:.0f} rad/s"):
+        conversions.rotor_speeds(fast, ROTOR_JOINTS, rotors.max_speed)
+    hover = conversions.joint_state(TYPES, STAMP, ROTOR_JOINTS, [rotors.max_speed] * 4)
+    np.testing.assert_array_equal(conversions.rotor_speeds(hover, ROTOR_JOINTS, rotors.max_speed),
+                                  [rotors.max_speed] * 4)
+
+
 def test_float_sequences_take_each_librarys_container():
     # rclpy's generated float64[] setters accept array.array('d') or a Sequence; a numpy
     # array is neither and fails their check, while rosbags serialises numpy arrays.

@@ -264,6 +264,8 @@ class SimulatedRobot:
 
     def __init__(self, spec: RobotSpec, clock_ns: Callable[[], int]):
         self.epoch_ns = spec.epoch_ns
+        #: rad/s: a faster command is refused before it reaches the child (its model would go NaN)
+        self.max_speed_rads = spec.config.rotors.max_speed
         self._clock_ns = clock_ns
         pairs = [socket.socketpair() for _ in spec.buses]
         package_root = str(Path(__file__).resolve().parents[2])

@@ -106,6 +106,11 @@ class LineConfig:
         return self.reference_length / self.segment_length
 
 
+#: A commanded speed past this many times the hover speed (9 times its lift) is refused: a model
+#: stepped with one command of 1e200 rad/s stayed NaN until a restart, publishing NaN meanwhile.
+MAX_SPEED_PER_HOVER = 3.0
+
+
 @dataclass(frozen=True)
 class RotorConfig:
     diameter: float = field(metadata=positive())  # m, D_p
@@ -139,6 +144,11 @@ class RotorConfig:
     def hover_speed(self) -> float:
         """rad/s at which one rotor lifts ``hover_lift``."""
         return 2.0 * math.pi * math.sqrt(self.hover_lift / self.lift_per_rev2)
+
+    @property
+    def max_speed(self) -> float:
+        """rad/s past which a command is no rotor's: MAX_SPEED_PER_HOVER times the hover speed."""
+        return MAX_SPEED_PER_HOVER * self.hover_speed
 
 
 @dataclass(frozen=True)

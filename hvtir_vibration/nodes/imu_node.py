@@ -207,7 +207,7 @@ class ImuNode(Node):
         assert robot is not None and subscription is not None
         for msg in take_commands(subscription):
             try:
-                robot.command(conversions.rotor_speeds(msg, topics.ROTOR_JOINTS),
+                robot.command(conversions.rotor_speeds(msg, topics.ROTOR_JOINTS, robot.max_speed_rads),
                               conversions.stamp_to_ns(msg.header.stamp))
             except MessageError as exc:
                 self.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)

@@ -117,7 +117,7 @@ class ModelNode(Node):
 
     def _on_command(self, msg: JointState) -> None:
         try:
-            speeds = conversions.rotor_speeds(msg, topics.ROTOR_JOINTS)
+            speeds = conversions.rotor_speeds(msg, topics.ROTOR_JOINTS, self.stepper.model.config.rotors.max_speed)
         except MessageError as exc:
             self.rejected_commands += 1
             self._last_rejection = str(exc)

@@ -111,7 +111,7 @@ class ObserverNode(Node):
         return list(self._measured)
 
     def _on_command(self, msg: JointState) -> None:
-        speeds = command_speeds(self, msg)
+        speeds = command_speeds(self, msg, self.core.stepper.model.config.rotors.max_speed)
         if speeds is None:
             self.rejected_commands += 1
             return

@@ -15,6 +15,7 @@
 """The Jazzy boilerplate every node shares: parameters from specs, diagnostics, spin and shutdown."""
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Protocol, TypedDict
@@ -440,10 +441,11 @@ def take_with_info(subscription: Subscription) -> Iterator[tuple[object, dict]]:
         yield taken
 
 
-def command_speeds(node: Node, msg: JointState) -> FloatArray | None:
-    """A rotor command's speeds (rad/s, ROTORS order), or None after a throttled warning saying what is wrong."""
+def command_speeds(node: Node, msg: JointState, max_rads: float = math.inf) -> FloatArray | None:
+    """A rotor command's speeds (rad/s, ROTORS order, at most ``max_rads``), or None after a throttled
+    warning saying what is wrong."""
     try:
-        return conversions.rotor_speeds(msg, ROTOR_JOINTS)
+        return conversions.rotor_speeds(msg, ROTOR_JOINTS, max_rads)
     except conversions.MessageError as exc:
         node.get_logger().warning(f"rotor command ignored: {exc}", throttle_duration_sec=5.0)
         return None
