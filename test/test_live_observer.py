@@ -178,6 +178,40 @@ def test_the_nis_of_a_consistent_filter_is_in_its_band_and_a_larger_one_is_not()
     assert window.in_band() is False and window.mean() > high
 
 
+def test_a_contact_switch_inside_a_batch_takes_effect_at_its_sample(lab):
+    """A gripper that opens 15 ms into a 40 ms tick: the samples before it are filtered held, the rest
+    open, and the estimate follows the (nominal) truth's contact force across it.
+
+    Filtered with the state at the batch's end throughout, the gripper's contact force read zero
+    (an open contact carries none) up to a tick before it opened."""
+    rig, truth = _rig(lab)
+    now = T0
+    truth.tick(now)
+    rig.tick(now)
+    opens_ns = T0 + 515 * MS
+    batches, true_force = [], {}
+    for k in range(60):
+        now += 10 * MS
+        for stepper in (truth, rig.stepper):
+            if now - 10 * MS < opens_ns <= now:
+                stepper.on_contact(opens_ns, "f", False)
+        samples = truth.tick(now)
+        true_force.update(zip(samples.stamps_ns.tolist(), samples.samples.output("contact_f")))
+        for s in LAB_SENSORS:
+            force = samples.samples.specific_force(s.point)
+            rig.add_measured(s.name, samples.stamps_ns, np.column_stack([0 * force, 0 * force, force]))
+        if k % 4 == 3:
+            batches.append(rig.tick(now))
+    switched = next(b for b in batches if b is not None and len(b) and b.stamps_ns[0] < opens_ns <= b.stamps_ns[-1])
+    force_f = switched.estimates.output("contact_f")
+    truth_f = np.array([true_force[t] for t in switched.stamps_ns.tolist()])
+    held = switched.stamps_ns <= opens_ns  # the sample at the switch's time is stepped before it
+    assert held.any() and not held.all()
+    assert np.all(truth_f[held] != 0.0) and np.all(truth_f[~held] == 0.0)
+    np.testing.assert_allclose(force_f, truth_f, atol=1e-2)
+    assert rig.observer.engaged == frozenset({"contact_e"})
+
+
 def test_a_restart_after_falling_behind_keeps_the_biases_learned(lab):
     """Falling behind by more than the catch-up restarts the state from the model, not the chips' biases."""
     rig, truth = _rig(lab)

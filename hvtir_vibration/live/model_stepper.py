@@ -70,6 +70,8 @@ class StepBatch:
     stamps_ns: IntArray
     samples: ModelSamples
     restart: Restart | None = None
+    #: (samples, engaged contact switches) of each run of the batch in one contact state, in order
+    contact_runs: tuple[tuple[int, frozenset[str]], ...] = ()
 
     def __len__(self) -> int:
         return len(self.stamps_ns)
@@ -170,31 +172,35 @@ class ModelStepper:
         late = [e for e in due if e.at_ns < grid]
         if late:
             self._rewind(late, grid)
-        samples = ModelSamples.concatenate(self._step_through([e for e in due if e.at_ns >= grid], now_ns))
+        runs = self._step_through([e for e in due if e.at_ns >= grid], now_ns)
+        samples = ModelSamples.concatenate([part for _, part in runs])
         self._keep_checkpoint()
         first = self._steps - len(samples) + 1
         assert self._origin_ns is not None  # grid_ns is not None
         stamps = self._origin_ns + (first + np.arange(len(samples), dtype=np.int64)) * self.dt_ns
         self.published += len(samples)
-        return StepBatch(stamps, samples)
+        contact_runs = tuple((len(part), engaged) for engaged, part in runs if len(part))
+        return StepBatch(stamps, samples, contact_runs=contact_runs)
 
-    def _step_through(self, events: list[_Command | _Contact], t_ns: int) -> list[ModelSamples]:
-        """Step to ``t_ns``, applying ``events`` (none later than it) in stamp order on the way.
+    def _step_through(self, events: list[_Command | _Contact],
+                      t_ns: int) -> list[tuple[frozenset[str], ModelSamples]]:
+        """Step to ``t_ns``, applying ``events`` (none later than it) in stamp order on the way: the
+        samples of each run in one contact state, with that state.
 
         The commands between two contact switches are stepped in one call of the model, each
         taking over after the grid sample at or before its stamp: a call per command cost the
         observer's model five calls of ~0.1 ms in each of its 40 ms ticks.
         """
-        parts: list[ModelSamples] = []
+        parts: list[tuple[frozenset[str], ModelSamples]] = []
         commands: list[_Command] = []
         for event in sorted(events, key=lambda e: e.at_ns):
             if isinstance(event, _Command):
                 commands.append(event)
                 continue
-            parts.append(self._advance_to(event.at_ns, commands))
+            parts.append((self.model.engaged, self._advance_to(event.at_ns, commands)))
             commands = []
             self._apply(event)  # a contact changes the model's system: between two calls
-        parts.append(self._advance_to(t_ns, commands))
+        parts.append((self.model.engaged, self._advance_to(t_ns, commands)))
         return parts
 
     def _advance_to(self, t_ns: int, commands: list[_Command]) -> ModelSamples:

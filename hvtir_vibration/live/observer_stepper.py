@@ -127,11 +127,11 @@ class ObserverStepper:
         if batch is None:
             return None
         self._follow_restart(batch)
-        self.observer.set_contacts(self.stepper.model.engaged)
         readings = side_by_side([self._buffers[i.sensor].on_grid(batch.stamps_ns, self.max_gap_ns)
                                  for i in self.inputs], len(batch))
         readings.values[batch.stamps_ns < self._fuse_from_ns] = np.nan
-        estimates = as_interpolated(self.observer.update(batch.samples, readings.values), readings.noise_share)
+        estimates = as_interpolated(self.observer.update(batch.samples, readings.values, batch.contact_runs),
+                                    readings.noise_share)
         if len(batch):
             for buffer in self._buffers.values():
                 buffer.forget_before(int(batch.stamps_ns[-1]))

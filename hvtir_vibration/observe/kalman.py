@@ -440,26 +440,38 @@ class ContactForceObserver:
             self._textbook_left = TEXTBOOK_STEPS
 
     # -- stepping ------------------------------------------------------------------------
-    def update(self, samples: ModelSamples, measured_mps2: FloatArray) -> ObserverSamples:
-        """Estimates at the next K grid samples from the model's samples there and measurements (K, q)."""
+    def update(self, samples: ModelSamples, measured_mps2: FloatArray,
+               contact_runs: Sequence[tuple[int, frozenset[str]]] = ()) -> ObserverSamples:
+        """Estimates at the next K grid samples from the model's samples there and measurements (K, q).
+
+        ``contact_runs``: (samples, engaged contact switches) of each run in one contact state, in
+        order (a live model's batch, ``StepBatch.contact_runs``); none: the present state throughout.
+        """
         inputs = np.asarray(samples.inputs, dtype=float)
         regressors = unbalance_regressor(self._rotors, samples.rotor_speed_rads, samples.rotor_phase_rad)
         measured = np.asarray(measured_mps2, dtype=float).reshape(len(inputs), len(self.sensors))
         present = np.isfinite(measured)
         self.missing += np.count_nonzero(~present, axis=0)
         times = self.time_s + self.dt * np.arange(1, len(inputs) + 1, dtype=float)
+        if contact_runs and sum(count for count, _ in contact_runs) != len(inputs):
+            raise HvtirError(f"observer: contact runs of {[c for c, _ in contact_runs]} samples for {len(inputs)}")
         parts, k = [], 0
+        switches = {int(start): engaged for start, (_, engaged) in zip(
+            np.cumsum([0] + [count for count, _ in contact_runs]), contact_runs)}
         while k < len(inputs):
+            if k in switches:
+                self.set_contacts(switches[k])
+            limit = min([s for s in switches if s > k], default=len(inputs))
             filt = None
             if not present[k].any():
                 filt = self._time_update_only(present[k])
             elif (self._steady or self._textbook_left <= 0) and np.array_equal(present[k], self._presence):
                 filt = self._filters[self.engaged].for_presence(present[k])
             if filt is not None:
-                end = k + _leading_run(present[k:])
+                end = k + _leading_run(present[k:limit])
                 parts.append(self._run_constant_gain(filt, inputs[k:end], regressors[k:end], measured[k:end]))
             else:
-                rows, count = self._run_textbook(inputs[k:], regressors[k:], measured[k:])
+                rows, count = self._run_textbook(inputs[k:limit], regressors[k:limit], measured[k:limit])
                 parts.append(rows)
                 end = k + count
             k = end
