@@ -66,6 +66,7 @@ def test_streams_are_paired_and_each_landing_is_summarised(context, batches):
     profile = LandingProfile(174.4, hold_s=0.3, ramp_s=0.4, stopped_s=0.5)
     t0_ns = node.get_clock().now().nanoseconds
     sent = [0]
+    commands = []  # (stamp, message), sent once the clock has reached their stamp: a later one counts from its arrival
 
     def publish(publisher, stamps, z):
         if batches:
@@ -86,8 +87,10 @@ def test_streams_are_paired_and_each_landing_is_summarised(context, batches):
                 pred.publish(b"\x00\x01\x00\x00not a message")  # bad input: counted, and the node goes on
             if k % 10 == 0:
                 speeds = profile.speeds_at(np.array([k / 1000]))[0]
-                command.publish(conversions.joint_state(types, stamps[-1], topics.ROTOR_JOINTS, speeds))
+                commands.append((stamps[-1], conversions.joint_state(types, stamps[-1], topics.ROTOR_JOINTS, speeds)))
             sent[0] += 1
+        while commands and commands[0][0] <= node.get_clock().now().nanoseconds:
+            command.publish(commands.pop(0)[1])
         if stamps:
             publish(pred, stamps, z)
             publish(meas, [stamp + 200_000 for stamp in stamps], z)
