@@ -59,10 +59,13 @@ def sample_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at: Collection[int] = (),
-             imu_type: str = IMU, command_stamps_s: Sequence[float] | None = None) -> Path:
-    """Commands at 100 Hz and three nearly still IMUs at 1 kHz over 1.5 s, with the defects asked for."""
+             imu_type: str = IMU, command_stamps_s: Sequence[float] | None = None,
+             command_speeds_rads: Sequence[float] | None = None) -> Path:
+    """Commands at 100 Hz (each rotor at ``command_speeds_rads``, default hover) and three nearly still
+    IMUs at 1 kHz over 1.5 s, with the defects asked for."""
     imu_stamps_s = np.arange(1, 1500) * 1e-3 if imu_stamps_s is None else np.asarray(imu_stamps_s)
     command_stamps_s = np.arange(151) * 1e-2 if command_stamps_s is None else np.asarray(command_stamps_s)
+    speeds = np.full(len(command_stamps_s), 174.4) if command_speeds_rads is None else command_speeds_rads
     with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as bag:
         # the mountings, as imu_node latches them
         tf = bag.add_connection(topics.TF_STATIC, TF_MESSAGE, typestore=STORE)
@@ -71,9 +74,9 @@ def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at:
         bag.write(tf, 10**12 - 1, STORE.serialize_cdr(conversions.static_transforms(TYPES, 10**12, mounts), TF_MESSAGE))
         cmd = bag.add_connection(topics.ROTOR_COMMAND, JOINT_STATE, typestore=STORE)
         # Log times increase as a recorder's receive times do; the header stamps are as asked.
-        for k, t in enumerate(command_stamps_s):
+        for k, (t, speed) in enumerate(zip(command_stamps_s, speeds)):
             ns = 10**12 + conversions.seconds_to_ns(t)
-            msg = conversions.joint_state(TYPES, ns, topics.ROTOR_JOINTS, [174.4] * 4)
+            msg = conversions.joint_state(TYPES, ns, topics.ROTOR_JOINTS, [speed] * 4)
             bag.write(cmd, 10**12 + k * 10**7, STORE.serialize_cdr(msg, JOINT_STATE))
         for sensor in SENSORS:
             conn = bag.add_connection(topics.measured_imu(sensor), imu_type, typestore=STORE)
@@ -158,14 +161,27 @@ def test_nan_messages_are_skipped_and_reported(tmp_path: Path, capsys: pytest.Ca
         (lambda p: hand_bag(p / "b", imu_stamps_s=[0.1, 0.2, 0.15, 0.3]), "goes backwards"),
         (lambda p: hand_bag(p / "b", command_stamps_s=[0.0, 0.5, 0.4]), "goes backwards"),
         (lambda p: hand_bag(p / "b", nan_at=range(1499)), "no message has a finite linear_acceleration"),
+        # an unstamped command publisher leaves 0: the model was stepped 1000 s (on a robot, 54 years)
+        (lambda p: hand_bag(p / "b", command_stamps_s=np.full(151, -1000.0)), "stamped on different clocks"),
     ],
-    ids=["missing-path", "wrong-type", "imu-backwards", "command-backwards", "all-nan"],
+    ids=["missing-path", "wrong-type", "imu-backwards", "command-backwards", "all-nan", "unstamped-commands"],
 )
 def test_bad_bag_gives_one_message(make: Callable[[Path], Path], message: str, tmp_path: Path,
                                    capsys: pytest.CaptureFixture[str]) -> None:
     code, _, err = run_cli([str(make(tmp_path)), "--out", str(tmp_path / "out")], capsys)
     assert code == 2
     assert err.startswith("error: ") and message in err and err.count("\n") == 1
+
+
+def test_a_command_no_rotor_reaches_is_skipped_and_counted_as_the_live_nodes_refuse_it(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    speeds = np.full(151, 174.4)
+    speeds[50] = 1e6
+    code, out, _ = run_cli([str(hand_bag(tmp_path / "b", command_speeds_rads=speeds)), "--out", str(tmp_path / "o"),
+                            "--window", "0.2", "1.4"], capsys)
+    assert code == 0 and "150 rotor commands (1 skipped: " in out and "past the model's limit" in out
+    report = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    assert all(abs(pair["metrics"]["max_pred"]) < 1.0 for pair in report["pairs"].values())  # not 84 097 702 m/s²
 
 
 def test_missing_topic_lists_what_the_bag_has(sample_bag: Path, tmp_path: Path,

@@ -73,7 +73,7 @@ class IdentifyResult:
 
 def _problem(task: tuple[Path, ModelConfig, ReplaySettings, tuple[str, ...]]) -> BagProblem:
     bag, base, settings, nuisances = task
-    return bag_problem(read_landing(bag, settings), base, settings, nuisances)
+    return bag_problem(read_landing(bag, settings, base), base, settings, nuisances)
 
 
 def _metrics(task: tuple[BagProblem, ModelConfig]) -> BagMetrics:

@@ -21,6 +21,7 @@ that cannot be used (NaN, a missing joint) are skipped and counted, never used.
 """
 from __future__ import annotations
 
+import math
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -219,8 +220,10 @@ class BagReader:
         command_topic: str,
         joints: Sequence[str],
         on_message: Callable[[int], None] | None = None,
+        max_speed_rads: float = math.inf,
     ) -> tuple[dict[str, ImuRecord], CommandRecord]:
-        """All samples of ``imu_topics`` (sensor_msgs/Imu) and ``command_topic`` (JointState), in one pass.
+        """All samples of ``imu_topics`` (sensor_msgs/Imu) and ``command_topic`` (JointState), in one pass;
+        a command past ``max_speed_rads`` (the model's ``rotors.max_speed``) is skipped and counted.
 
         Topics are named fully qualified or relative to the root (``require``); the records are
         keyed by the names asked for.
@@ -228,7 +231,7 @@ class BagReader:
         ``on_message(count)`` is told how many messages have been read so far (progress).
         """
         try:
-            return self._read(imu_topics, command_topic, joints, on_message)
+            return self._read(imu_topics, command_topic, joints, on_message, max_speed_rads)
         except BagError:
             # rosbags stops at a damaged chunk of an mcap whose summary is whole: read it again as a
             # stream, which leaves that chunk out (``skipped_chunks``) and reads every later one
@@ -247,18 +250,18 @@ class BagReader:
                 raise
             self.messages_lost = self.message_count - salvaged.message_count  # the summary's count, then what is left
             self._salvaged = salvaged
-            return self._read(imu_topics, command_topic, joints, on_message)
+            return self._read(imu_topics, command_topic, joints, on_message, max_speed_rads)
 
     def _read(
         self, imu_topics: Sequence[str], command_topic: str, joints: Sequence[str],
-        on_message: Callable[[int], None] | None,
+        on_message: Callable[[int], None] | None, max_speed_rads: float,
     ) -> tuple[dict[str, ImuRecord], CommandRecord]:
         recorded = {self.require(topic, IMU): topic for topic in imu_topics}
         recorded_command = self.require(command_topic, JOINT_STATE)
         recorded_tf = self._tf_static_topic()
         per_topic = Counter(c.topic for c in self._connections())
         imus = {asked: _ImuCollector(self.path, asked, merged=per_topic[rec] > 1) for rec, asked in recorded.items()}
-        commands = _CommandCollector(self.path, command_topic, joints)
+        commands = _CommandCollector(self.path, command_topic, joints, max_speed_rads)
         mounts: dict[str, conversions.SensorMount] = {}
         count = 0
         wanted = [*recorded, recorded_command, *([recorded_tf] if recorded_tf else [])]
@@ -381,9 +384,10 @@ class _ImuCollector:
 class _CommandCollector:
     """Rotor speeds of JointState messages (few: ~100 Hz), through rosbags' deserialiser."""
 
-    def __init__(self, path: Path, topic: str, joints: Sequence[str]):
+    def __init__(self, path: Path, topic: str, joints: Sequence[str], max_speed_rads: float):
         self._path, self._topic = path, topic
         self._joints = tuple(joints)
+        self._max_speed_rads = max_speed_rads
         self._stamps: list[int] = []
         self._speeds: list[FloatArray] = []
         self._skipped = 0
@@ -399,7 +403,7 @@ class _CommandCollector:
                 f"the bag is corrupt ({exc})"
             ) from None
         try:
-            speeds = conversions.rotor_speeds(msg, self._joints)
+            speeds = conversions.rotor_speeds(msg, self._joints, self._max_speed_rads)
         except conversions.MessageError as exc:
             self._skipped += 1
             self._first_reason = self._first_reason or str(exc)

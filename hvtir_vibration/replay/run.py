@@ -307,8 +307,10 @@ def skipped_chunk_notes(bag_path: Path, skipped: Sequence[SkippedChunk], lost: i
     return notes
 
 
-def read_landing(bag_path: str | Path, settings: ReplaySettings, progress: Progress | None = None) -> Landing:
-    """The commands and every IMU topic ``settings`` compares, and the bag's live predictions of their points."""
+def read_landing(bag_path: str | Path, settings: ReplaySettings, config: ModelConfig,
+                 progress: Progress | None = None) -> Landing:
+    """The commands and every IMU topic ``settings`` compares, and the bag's live predictions of their points;
+    commands past ``config``'s ``rotors.max_speed`` skipped and counted, as the live nodes refuse them."""
     progress = progress or SilentProgress()
     with BagReader(bag_path) as bag:
         progress.stage("reading bag", bag.message_count)
@@ -318,7 +320,7 @@ def read_landing(bag_path: str | Path, settings: ReplaySettings, progress: Progr
         live_of = {sensor: topic for sensor, topic in live_of.items() if bag.has(topic, IMU)}
         records, commands = bag.read(
             sorted({*topic_of.values(), *live_of.values()}), settings.resolved(settings.command_topic),
-            settings.joints, progress.update,
+            settings.joints, progress.update, config.rotors.max_speed,
         )
         mounts = bag.sensor_mounts()
         cut, skipped, lost = bag.cut, bag.skipped_chunks, bag.messages_lost
@@ -332,8 +334,23 @@ def read_landing(bag_path: str | Path, settings: ReplaySettings, progress: Progr
     end_s = max(float(relative_s(records[t].stamp_ns[-1:], origin_ns)[0]) for t in topic_of.values())
     if not end_s > 0.0:
         raise ReplayError(f"{bag_path}: the IMU data ends before the first rotor command")
+    _check_same_clock(Path(bag_path), commands.stamp_ns, [records[t].stamp_ns for t in topic_of.values()])
     return Landing(Path(bag_path), commands, records, topic_of, live_of, mounts, track, end_s,
                    deceleration(track.time_s, track.speeds_rads), cut, notes)
+
+
+#: IMU data starting this long after the last rotor command (s) is on another clock than the commands
+MAX_IMU_AFTER_COMMANDS_S = 60.0
+
+
+def _check_same_clock(bag_path: Path, command_ns: IntArray, imu_ns: list[IntArray]) -> None:
+    """Refuse commands and IMUs stamped on different clocks: the model would be stepped across the gap
+    (stamps of 0 from an unstamped publisher against epoch IMU stamps: 54 years, until memory ran out)."""
+    gap_s = (min(int(stamps[0]) for stamps in imu_ns if stamps.size) - int(command_ns[-1])) / NS_PER_S
+    if gap_s > MAX_IMU_AFTER_COMMANDS_S:
+        raise ReplayError(
+            f"{bag_path}: the IMU data starts {gap_s:.0f} s after the last rotor command: the commands and the "
+            f"IMUs are stamped on different clocks (an unstamped publisher leaves header.stamp at 0)")
 
 
 @dataclass(frozen=True)
@@ -410,7 +427,7 @@ def replay(
 ) -> ReplayResult:
     """Read the bag, run the model on its commands, and compare every pair of ``settings``."""
     progress = progress or SilentProgress()
-    landing = read_landing(bag_path, settings, progress)
+    landing = read_landing(bag_path, settings, config, progress)
     origin_ns = landing.origin_ns
     predicted = predict(landing, config, settings, progress)
     prediction = predicted.samples
