@@ -184,6 +184,18 @@ def test_a_command_no_rotor_reaches_is_skipped_and_counted_as_the_live_nodes_ref
     assert all(abs(pair["metrics"]["max_pred"]) < 1.0 for pair in report["pairs"].values())  # not 84 097 702 m/s²
 
 
+def test_sensors_with_no_reading_on_the_grid_get_no_nis_and_every_report_is_written(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """IMUs at 200 Hz leave the observer's 1 kHz grid without readings: its NIS was NaN, which strict
+    JSON refused, and only report.txt was written (exit 1, a traceback)."""
+    code, out, _ = run_cli([str(hand_bag(tmp_path / "b", imu_stamps_s=np.arange(1, 300) * 5e-3)),
+                            "--out", str(tmp_path / "o")], capsys)
+    assert code == 0 and out.count("no innovation in the window: no reading fell on the model's grid") == 3
+    observer = json.loads((tmp_path / "o" / "metrics.json").read_text())["observer"]
+    assert all(s["window_nis"] is None for s in observer["sensors"].values()) and observer["nis_band"] == [None, None]
+    assert (tmp_path / "o" / "metrics.csv").is_file() and (tmp_path / "o" / "result_bag").is_dir()
+
+
 def test_missing_topic_lists_what_the_bag_has(sample_bag: Path, tmp_path: Path,
                                               capsys: pytest.CaptureFixture[str]) -> None:
     code, _, err = run_cli([str(sample_bag), "--out", str(tmp_path), "--imu", "gripper=/nowhere"], capsys)

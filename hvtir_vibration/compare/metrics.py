@@ -80,7 +80,12 @@ class PairMetrics:
 
     def to_dict(self) -> dict[str, float | int | None]:
         """Plain JSON-ready values; undefined (nan) metrics become ``None``."""
-        return {k: (v if isinstance(v, int) or math.isfinite(v) else None) for k, v in asdict(self).items()}
+        return {k: (v if isinstance(v, int) else finite_or_none(v)) for k, v in asdict(self).items()}
+
+
+def finite_or_none(value: float) -> float | None:
+    """``value`` for a JSON report, None where it is undefined (nan) or infinite: strict JSON has neither."""
+    return value if math.isfinite(value) else None
 
 
 def signed_peak(x: FloatArray) -> float:

@@ -19,6 +19,7 @@ import json
 import math
 from pathlib import Path
 
+from hvtir_vibration.compare.metrics import finite_or_none
 from hvtir_vibration.identify.fit import MAX_CORRELATION, Estimate
 from hvtir_vibration.identify.run import IdentifyResult
 from hvtir_vibration.model.config import config_to_yaml
@@ -96,13 +97,9 @@ def text_report(result: IdentifyResult, config_path: str | Path) -> str:
     return "\n".join(lines)
 
 
-def _finite(x: float) -> float | None:
-    return x if math.isfinite(x) else None
-
-
 def json_report(result: IdentifyResult) -> dict[str, object]:
     fit = result.fit
-    finite = _finite
+    finite = finite_or_none
     return {
         "bags": [str(b) for b in result.bags],
         "nuisances": list(result.nuisances),

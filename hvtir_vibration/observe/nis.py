@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 from scipy.stats import chi2
@@ -37,6 +38,8 @@ def nis_band(samples: int) -> tuple[float, float]:
 def nis_verdict(mean: float, band: tuple[float, float]) -> str:
     """What a NIS mean says against its band, in words."""
     low, high = band
+    if not math.isfinite(mean):
+        return "no innovation in the window: no reading fell on the model's grid"
     if mean > high:
         return "above its band: the model no longer explains this sensor"
     if mean < low:

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hvtir_vibration.arrays import FloatArray
+from hvtir_vibration.compare.metrics import finite_or_none
 from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.model import GRIPPERS, ModelSamples, VibrationModel
 from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer, as_interpolated, side_by_side
@@ -57,14 +58,15 @@ class ObservedLanding:
     unbalance_sigma: tuple[float, ...]
 
     def to_dict(self) -> dict[str, object]:
+        f = finite_or_none  # a sensor with no reading on the grid has no NIS; a NaN model, no estimate
         return {
-            "sensors": {s: {"window_nis": n} for s, n in zip(self.sensors, self.window_nis)},
-            "nis_band": list(self.nis_band),
-            "grippers": {g: {"rms_difference_n": d, "rms_dynamic_difference_n": dd, "mean_sigma_n": m}
+            "sensors": {s: {"window_nis": f(n)} for s, n in zip(self.sensors, self.window_nis)},
+            "nis_band": [f(x) for x in self.nis_band],
+            "grippers": {g: {"rms_difference_n": f(d), "rms_dynamic_difference_n": f(dd), "mean_sigma_n": f(m)}
                          for g, d, dd, m in zip(GRIPPERS, self.rms_difference_n, self.rms_dynamic_difference_n,
                                                 self.mean_sigma_n)},
             "static_part": "the model's: accelerometers cannot observe it",
-            "unbalance_error": {part: {"value": v, "sigma": sig} for part, v, sig in
+            "unbalance_error": {part: {"value": f(v), "sigma": f(sig)} for part, v, sig in
                                 zip(UNBALANCE_ERROR, self.unbalance_error, self.unbalance_sigma)},
         }
 
@@ -98,7 +100,8 @@ def observe(
 
     return ObservedLanding(
         estimates, open_loop, tuple(p.sensor for p in pairs),
-        floats(np.nanmean(nis, axis=0)), nis_band(int(counts.min()) if counts.size else 0),
+        floats(np.where(counts > 0, np.nansum(nis, axis=0) / np.maximum(counts, 1), np.nan)),
+        nis_band(int(counts[counts > 0].min())) if np.any(counts > 0) else (np.nan, np.nan),  # of those with readings
         floats(whole), floats(dynamic), floats(contact_forces(estimates.sigma)[inside].mean(axis=0)),
         floats(estimates.unbalance_error[learned]), floats(estimates.unbalance_sigma[learned]),
     )

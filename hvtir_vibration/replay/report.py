@@ -143,8 +143,9 @@ def observer_lines(result: ReplayResult) -> list[str]:
                                         observed.mean_sigma_n):
         lines.append(f"  contact_{g}: whole {whole:.3f}, dynamic {dynamic:.3f}, estimate's 1 sigma {sigma:.3f}")
     for sensor, nis in zip(observed.sensors, observed.window_nis):
-        lines.append(f"  {sensor}: mean NIS {nis:.2f}, 95 % band {low:.2f}-{high:.2f}: "
-                     f"{nis_verdict(nis, observed.nis_band)}")
+        verdict = nis_verdict(nis, observed.nis_band)
+        lines.append(f"  {sensor}: mean NIS {nis:.2f}, 95 % band {low:.2f}-{high:.2f}: {verdict}" if math.isfinite(nis)
+                     else f"  {sensor}: {verdict}")
     (a, b), (sa, sb) = observed.unbalance_error, observed.unbalance_sigma
     lines.append(f"  rotors' unbalance error learned by the window's start: in phase {a:+.3f} +- {sa:.3f}, "
                  f"in quadrature {b:+.3f} +- {sb:.3f} (the robot's unbalance is {math.hypot(1 + a, b):.3f} times "
