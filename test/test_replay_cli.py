@@ -60,9 +60,9 @@ def sample_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at: Collection[int] = (),
              imu_type: str = IMU, command_stamps_s: Sequence[float] | None = None,
-             command_speeds_rads: Sequence[float] | None = None) -> Path:
+             command_speeds_rads: Sequence[float] | None = None, dead: Collection[str] = ()) -> Path:
     """Commands at 100 Hz (each rotor at ``command_speeds_rads``, default hover) and three nearly still
-    IMUs at 1 kHz over 1.5 s, with the defects asked for."""
+    IMUs at 1 kHz over 1.5 s, with the defects asked for (``dead``: sensors whose every reading is NaN)."""
     imu_stamps_s = np.arange(1, 1500) * 1e-3 if imu_stamps_s is None else np.asarray(imu_stamps_s)
     command_stamps_s = np.arange(151) * 1e-2 if command_stamps_s is None else np.asarray(command_stamps_s)
     speeds = np.full(len(command_stamps_s), 174.4) if command_speeds_rads is None else command_speeds_rads
@@ -82,7 +82,8 @@ def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at:
             conn = bag.add_connection(topics.measured_imu(sensor), imu_type, typestore=STORE)
             for k, t in enumerate(imu_stamps_s):
                 ns = 10**12 + conversions.seconds_to_ns(t)
-                world = [np.nan, 0.0, 9.81] if k in nan_at else [0.0, 0.0, 9.81 + 0.01 * np.sin(170 * t)]
+                world = ([np.nan, 0.0, 9.81] if k in nan_at or sensor in dead
+                         else [0.0, 0.0, 9.81 + 0.01 * np.sin(170 * t)])
                 accel = Mounting.up_axis(MOUNTED_UP[sensor]).to_sensor(np.array(world))
                 if imu_type == IMU:
                     msg = conversions.imu(TYPES, ns, topics.imu_frame(sensor), accel)
@@ -194,6 +195,17 @@ def test_sensors_with_no_reading_on_the_grid_get_no_nis_and_every_report_is_writ
     observer = json.loads((tmp_path / "o" / "metrics.json").read_text())["observer"]
     assert all(s["window_nis"] is None for s in observer["sensors"].values()) and observer["nis_band"] == [None, None]
     assert (tmp_path / "o" / "metrics.csv").is_file() and (tmp_path / "o" / "result_bag").is_dir()
+
+
+def test_a_dead_sensor_is_not_compared_and_the_others_are(tmp_path: Path,
+                                                           capsys: pytest.CaptureFixture[str]) -> None:
+    """Every reading NaN on one sensor failed the whole bag (and a fleet run's bag) before, with no result."""
+    code, out, err = run_cli([str(hand_bag(tmp_path / "b", dead=("gripper",))), "--out", str(tmp_path / "o")],
+                             capsys)
+    assert code == 2 and err.startswith("error: sensor 'gripper'") and err.count("\n") == 1
+    assert "no message has a finite linear_acceleration" in err and "line_e ~ line_e" in out
+    report = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    assert set(report["pairs"]) == {"line_e", "line_f"} and set(report["not_compared"]) == {"gripper"}
 
 
 def test_missing_topic_lists_what_the_bag_has(sample_bag: Path, tmp_path: Path,

@@ -64,6 +64,8 @@ class ImuRecord:
     accel_mps2: FloatArray  # (K, 3) linear_acceleration, sensor frame
     skipped: int  # messages left out: linear_acceleration not finite
     frame_id: str = ""  # the sensor frame, as the first message names it
+    #: why the topic gives no sample at all ("": it has some): a dead sensor, which leaves the others compared
+    unusable: str = ""
 
     def __len__(self) -> int:
         return int(self.stamp_ns.size)
@@ -368,7 +370,7 @@ class _ImuCollector:
         path, topic = self._path, self._topic
         self._flush()
         if not self._stamps:
-            raise BagError(f"{path}: topic {topic!r} has no messages")
+            return _unusable(topic, f"{path}: topic {topic!r} has no messages", 0)
         stamps = np.concatenate(self._stamps)
         accel = np.vstack(self._accel)
         if self._merged:
@@ -377,8 +379,13 @@ class _ImuCollector:
         finite = np.all(np.isfinite(accel), axis=1)
         _check_order(path, topic, stamps, strict=True)
         if not np.any(finite):
-            raise BagError(f"{path}: topic {topic!r}: no message has a finite linear_acceleration")
+            return _unusable(topic, f"{path}: topic {topic!r}: no message has a finite linear_acceleration",
+                             len(stamps), self._frame_id or "")
         return ImuRecord(topic, stamps[finite], accel[finite], int(np.count_nonzero(~finite)), self._frame_id or "")
+
+
+def _unusable(topic: str, reason: str, skipped: int, frame_id: str = "") -> ImuRecord:
+    return ImuRecord(topic, np.zeros(0, dtype=np.int64), np.zeros((0, 3)), skipped, frame_id, reason)
 
 
 class _CommandCollector:

@@ -250,6 +250,8 @@ def compare_pair(
 ) -> PairResult:
     if pair.point not in prediction.imu_names:
         raise ReplayError(f"sensor {pair.sensor!r}: model point {pair.point!r} is not one of {prediction.imu_names}")
+    if record.unusable:
+        raise ReplayError(f"sensor {pair.sensor!r}: {record.unusable}")
     stamp_s = relative_s(record.stamp_ns, origin_ns)
     vibration = MeasuredVibration(pair.mounting, gravity_mps2, still_s)
     try:
@@ -331,10 +333,13 @@ def read_landing(bag_path: str | Path, settings: ReplaySettings, config: ModelCo
     origin_ns = int(commands.stamp_ns[0])
     notes += skipped_chunk_notes(Path(bag_path), skipped, lost, origin_ns)
     track = CommandTrack(relative_s(commands.stamp_ns, origin_ns), commands.speeds_rads, interpolation="hold")
-    end_s = max(float(relative_s(records[t].stamp_ns[-1:], origin_ns)[0]) for t in topic_of.values())
+    usable = [records[t] for t in topic_of.values() if not records[t].unusable]
+    if not usable:  # every sensor dead: nothing to compare
+        raise ReplayError("; ".join(dict.fromkeys(records[t].unusable for t in topic_of.values())))
+    end_s = max(float(relative_s(record.stamp_ns[-1:], origin_ns)[0]) for record in usable)
     if not end_s > 0.0:
         raise ReplayError(f"{bag_path}: the IMU data ends before the first rotor command")
-    _check_same_clock(Path(bag_path), commands.stamp_ns, [records[t].stamp_ns for t in topic_of.values()])
+    _check_same_clock(Path(bag_path), commands.stamp_ns, [record.stamp_ns for record in usable])
     return Landing(Path(bag_path), commands, records, topic_of, live_of, mounts, track, end_s,
                    deceleration(track.time_s, track.speeds_rads), cut, notes)
 
