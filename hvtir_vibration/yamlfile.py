@@ -15,7 +15,8 @@
 """Reading the project's YAML files with one clear message when a file cannot be used."""
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Collection, Mapping
 from pathlib import Path
 from typing import TypeVar
 
@@ -48,3 +49,21 @@ def load_yaml(path: str | Path, what: str, build: Callable[[object], T]) -> T:
         return build(data)
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from None
+
+
+def unknown_keys(mapping: Mapping[object, object], allowed: Collection[str]) -> list[str]:
+    """The keys of ``mapping`` that are not ``allowed``, as text and sorted (a YAML key may be a number:
+    sorting a number against text raised TypeError)."""
+    return sorted(str(key) for key in mapping if key not in allowed)
+
+
+def finite_number(value: object) -> float | None:
+    """``value`` as a finite float, None if it is no number (a bool, text) or not finite (an integer of
+    400 digits overflows a float: math.isfinite raised OverflowError on it)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    try:
+        number = float(value)
+    except OverflowError:
+        return None
+    return number if math.isfinite(number) else None

@@ -14,6 +14,7 @@
 
 """Model config loading: every bad value is one ConfigError naming the key (MODEL.md 1-4)."""
 import copy
+import functools
 import math
 import re
 from pathlib import Path
@@ -84,6 +85,8 @@ def test_shipped_configs_hold_the_paper_values():
         ("line.segments", 2.5, "line.segments: expected an integer"),
         ("rotors.hover_lift", math.nan, "rotors.hover_lift: must be finite"),
         ("rotors.hover_lift", math.inf, "rotors.hover_lift: must be finite"),
+        ("gravity", 10 ** 400, "gravity: must be finite, got 1000"),  # a float overflows: OverflowError
+        ("robot.body", {1: 2, "foo": 3}, "unknown key 'robot.body.1'"),  # a number against text: TypeError
         ("rotors.unbalance_phases", [0.0, 0.0, math.nan, 0.0], "rotors.unbalance_phases[2]: must be finite"),
         ("robot.rotor_component.stiffness", "8.6e6", "'8.6e6' is text, not a number"),
         ("robot.rotor_component.stiffness", "stiff", "expected a number, got 'stiff'"),
@@ -92,6 +95,8 @@ def test_shipped_configs_hold_the_paper_values():
     ],
 )
 def test_bad_values_name_the_key(lab_data, dotted, value, message):
+    if isinstance(value, dict):  # keys added to the section, not put in its place
+        value = {**functools.reduce(lambda d, k: d[k], dotted.split("."), lab_data), **value}
     with pytest.raises(ConfigError, match=re.escape(message)):
         config_from_dict(with_value(lab_data, dotted, value))
 

@@ -21,12 +21,12 @@ Every message names the offending key by its dotted path, e.g. ``line.segments``
 from __future__ import annotations
 
 import dataclasses
-import math
 import typing
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, TypeVar
 
 from hvtir_vibration.errors import ConfigError
+from hvtir_vibration.yamlfile import finite_number, unknown_keys
 
 if TYPE_CHECKING:
     from _typeshed import DataclassInstance
@@ -49,9 +49,10 @@ def _number(value: object, path: str) -> float:
         )
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"{path}: expected a number, got {value!r}")
-    if not math.isfinite(value):
-        raise ConfigError(f"{path}: must be finite, got {value!r}")
-    return float(value)
+    number = finite_number(value)
+    if number is None:
+        raise ConfigError(f"{path}: must be finite, got {str(value)[:40]}")
+    return number
 
 
 def _looks_numeric(text: str) -> bool:
@@ -101,7 +102,7 @@ def build(cls: type[T], data: object, path: str = "") -> T:
     if not isinstance(data, Mapping):
         raise ConfigError(f"{where}: expected a mapping of keys, got {data!r}")
     fields = {f.name: f for f in dataclasses.fields(cls)}
-    unknown = sorted(set(data) - set(fields))
+    unknown = unknown_keys(data, fields)
     if unknown:
         raise ConfigError(f"{where}: unknown key {_join(path, unknown[0])!r}")
     hints = typing.get_type_hints(cls)

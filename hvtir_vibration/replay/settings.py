@@ -35,7 +35,7 @@ from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.specs.imu_node import imu_node_settings_from_file
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.paths import shipped_config
-from hvtir_vibration.yamlfile import load_yaml
+from hvtir_vibration.yamlfile import finite_number, load_yaml, unknown_keys
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack  # typing's own from Python 3.11
@@ -116,7 +116,7 @@ def _section(data: Mapping[str, object], key: str, allowed: set[str]) -> Mapping
     value = data.get(key) or {}
     if not isinstance(value, Mapping):
         raise ConfigError(f"{key}: expected a mapping, got {value!r}")
-    unknown = sorted(set(value) - allowed)
+    unknown = unknown_keys(value, allowed)
     if unknown:
         raise ConfigError(f"unknown key {key}.{unknown[0]!r}")
     return value
@@ -125,9 +125,10 @@ def _section(data: Mapping[str, object], key: str, allowed: set[str]) -> Mapping
 def _optional_number(value: object, key: str) -> float | None:
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(f"{key}: expected a number or null, got {value!r}")
-    return float(value)
+    number = finite_number(value)
+    if number is None:
+        raise ConfigError(f"{key}: expected a finite number or null, got {str(value)[:40]}")
+    return number
 
 
 def _still_interval(value: object) -> tuple[float, float] | None | Literal["auto"]:
@@ -163,7 +164,7 @@ def default_pair(sensor: str) -> SensorPair:
 def _pair(sensor: str, value: object) -> SensorPair:
     if not isinstance(value, Mapping):
         raise ConfigError(f"sensors.{sensor}: expected a mapping with topic, point, mounting, got {value!r}")
-    unknown = sorted(set(value) - {"topic", "point", "mounting"})
+    unknown = unknown_keys(value, {"topic", "point", "mounting"})
     if unknown:
         raise ConfigError(f"unknown key sensors.{sensor}.{unknown[0]}")
     default = default_pair(str(sensor))
@@ -182,7 +183,7 @@ def _pair(sensor: str, value: object) -> SensorPair:
 def settings_from_dict(data: object) -> ReplaySettings:
     if not isinstance(data, Mapping):
         raise ConfigError(f"replay settings: expected a mapping of keys, got {data!r}")
-    unknown = sorted(set(data) - {"namespace", "command_topic", "model", "comparison", "sensors"})
+    unknown = unknown_keys(data, {"namespace", "command_topic", "model", "comparison", "sensors"})
     if unknown:
         raise ConfigError(f"replay settings: unknown key {unknown[0]!r}")
     model = _section(data, "model", {"dt", "dlpf_cfg"})
