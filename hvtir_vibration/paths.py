@@ -24,6 +24,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from hvtir_vibration.errors import HvtirError
+
 PACKAGE = "hvtir_vibration"
 
 
@@ -41,6 +43,16 @@ def config_dirs() -> list[Path]:
     except ImportError:
         pass
     return dirs
+
+
+def output_folder(path: Path) -> Path:
+    """``path`` made a folder to write into, before any work is done: a file in its place (or no
+    permission) is one clear error then, not a traceback after a fit or a fleet run."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise HvtirError(f"cannot write into {path}: {exc.strerror or exc}") from None
+    return path
 
 
 def shipped_config(name: str) -> Path:

@@ -140,3 +140,20 @@ def test_without_dask_workers_and_scheduler_say_what_to_install_in_one_line(
         assert main(["replay", str(SAMPLE), *engine, "--no-plots"]) == 2
         out, err = capsys.readouterr()
         assert out == "" and err.count("\n") == 1 and "pip install 'hvtir_vibration[fleet]'" in err
+
+
+def test_an_output_that_is_a_file_is_refused_before_any_bag_is_replayed(
+        bags: list[Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """NotADirectoryError stopped the fleet after its first bag, with no report."""
+    (tmp_path / "file").write_text("")
+    assert main(["replay", str(bags[0].parent), "--out", str(tmp_path / "file"), "--no-plots"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.startswith("error: cannot write into") and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("address", ["notanaddress", "foo://x:1"])
+def test_a_scheduler_that_is_no_address_is_one_line(address: str, capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("distributed")
+    assert main(["replay", str(SAMPLE), "--scheduler", address, "--no-plots"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: cannot reach the Dask scheduler at {address}") and err.count("\n") == 1

@@ -27,6 +27,7 @@ import pytest
 from hvtir_vibration.cli import main
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.identify.fit import HeldOut, checked_keys
+from hvtir_vibration.identify.report import write_reports
 from hvtir_vibration.identify.run import IdentifyResult, identify
 from hvtir_vibration.model import load_config
 from hvtir_vibration.model.offsets import apply_offsets
@@ -134,6 +135,29 @@ def test_cli_names_a_bad_key_in_one_line(tmp_path: Path, capsys: pytest.CaptureF
     code = main(["identify", str(SAMPLE_BAG), "--fit", "contact.stifness", "--out", str(tmp_path)])
     assert code == 2
     assert capsys.readouterr().err.strip().count("\n") == 0
+
+
+def test_a_refused_fit_removes_an_earlier_runs_fitted_config(joint: IdentifyResult, tmp_path: Path) -> None:
+    """Beside a refusal, an accepted run's fitted_model.yaml would be taken for this fit's."""
+    write_reports(joint, tmp_path, "accepted", LAB)
+    assert (tmp_path / "fitted_model.yaml").is_file()
+    refused = dataclasses.replace(joint, held_out=(HeldOut("a", 1.0, 1.5),))
+    written = write_reports(refused, tmp_path, "refused", LAB)
+    assert not (tmp_path / "fitted_model.yaml").exists() and all(p.is_file() for p in written)
+
+
+def test_cli_refuses_an_output_that_is_a_file_before_any_fit(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """It raised FileExistsError after the whole fit, which was then lost."""
+    (tmp_path / "file").write_text("")
+    code = main(["identify", str(SAMPLE_BAG), "--fit", "contact.stiffness", "--out", str(tmp_path / "file")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("error: cannot write into") and err.count("\n") == 1
+
+
+def test_cli_refuses_no_iterations(capsys: pytest.CaptureFixture) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        main(["identify", str(SAMPLE_BAG), "--fit", "contact.stiffness", "--max-iterations", "0"])
+    assert exit_.value.code == 2 and "expected a whole number >= 1, got '0'" in capsys.readouterr().err
 
 
 def test_on_a_dask_cluster_the_fit_is_the_one_made_in_this_process(two_landings: list[Path]) -> None:

@@ -197,8 +197,8 @@ def test_sensors_with_no_reading_on_the_grid_get_no_nis_and_every_report_is_writ
     assert (tmp_path / "o" / "metrics.csv").is_file() and (tmp_path / "o" / "result_bag").is_dir()
 
 
-def test_a_dead_sensor_is_not_compared_and_the_others_are(tmp_path: Path,
-                                                           capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_dead_sensor_is_not_compared_and_the_others_are(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """Every reading NaN on one sensor failed the whole bag (and a fleet run's bag) before, with no result."""
     code, out, err = run_cli([str(hand_bag(tmp_path / "b", dead=("gripper",))), "--out", str(tmp_path / "o")],
                              capsys)

@@ -28,7 +28,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from hvtir_vibration.commands.replay_fleet import add_engine_arguments
+from hvtir_vibration.commands.replay_fleet import add_engine_arguments, positive_int
 from hvtir_vibration.commands.replay_options import add_settings_arguments, replay_settings
 
 #: exit status when validation refused the fit (the report says why)
@@ -56,7 +56,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default %(default)s; a free gain hides an overall amplitude such as the unbalance)")
     parser.add_argument("--out", type=Path, default=Path("identify_out"), metavar="DIR",
                         help="output directory (default: %(default)s)")
-    parser.add_argument("--max-iterations", type=int, default=30, metavar="N",
+    parser.add_argument("--max-iterations", type=positive_int, default=30, metavar="N",
                         help="most residual evaluations of the optimiser (default %(default)s)")
     parser.add_argument("--no-plots", action="store_true", help="do not draw figures")
     add_settings_arguments(parser)
@@ -74,6 +74,9 @@ def run(args: argparse.Namespace) -> int:
     from hvtir_vibration.identify.run import identify
     from hvtir_vibration.model import load_config
 
+    from hvtir_vibration.paths import output_folder
+
+    output_folder(args.out)  # before the fit, not after it
     base = load_config(args.config)
     settings = dataclasses.replace(replay_settings(args), observer=False)
     bags = [bag for target in args.bags for bag in find_bags(target).bags]

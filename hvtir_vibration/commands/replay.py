@@ -71,7 +71,9 @@ def run(args: argparse.Namespace) -> int:
     found = find_bags(args.bag)
     if found.fleet or args.workers or args.scheduler:
         return replay_fleet.run(args, found.bags, config, settings)
-    out_dir = args.out or Path(f"replay_{args.bag.resolve().name}")
+    from hvtir_vibration.paths import output_folder
+
+    out_dir = output_folder(args.out or Path(f"replay_{args.bag.resolve().name}"))  # before the replay
     result_bag = out_dir / RESULT_BAG
     if not args.no_bag and result_bag.exists() and not args.overwrite:
         raise ReplayError(f"{result_bag} exists from an earlier run; pass --overwrite or another --out")

@@ -39,19 +39,20 @@ if TYPE_CHECKING:
 RESULTS = "results"
 
 
-def _positive(text: str) -> int:
+def positive_int(text: str) -> int:
+    """An argparse type: a whole number >= 1 (workers, iterations)."""
     try:
         value = int(text)
     except ValueError:
         value = 0
     if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number of workers >= 1, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
     return value
 
 
 def add_engine_arguments(parser: argparse.ArgumentParser) -> None:
     engine = parser.add_mutually_exclusive_group()
-    engine.add_argument("--workers", type=_positive, metavar="N",
+    engine.add_argument("--workers", type=positive_int, metavar="N",
                         help="run the bags on a local Dask cluster of N worker processes (the 'fleet' extra)")
     engine.add_argument("--scheduler", metavar="ADDR",
                         help="run the bags on the Dask cluster whose scheduler is at ADDR, e.g. tcp://host:8786")
@@ -64,14 +65,16 @@ def default_out(target: Path) -> Path:
 
 def run(args: argparse.Namespace, bags: tuple[Path, ...], config: ModelConfig, settings: ReplaySettings) -> int:
     from hvtir_vibration.fleet.cache import ResultCache
+    from hvtir_vibration.fleet.errors import FleetError
     from hvtir_vibration.fleet.record import BagRecord
     from hvtir_vibration.fleet.replay import replay_fleet
     from hvtir_vibration.fleet.report import (
         aggregates, text_report, write_aggregates_csv, write_bag_csv, write_csv,
     )
     from hvtir_vibration.fleet.runner import dask_client
+    from hvtir_vibration.paths import output_folder
 
-    out_dir = args.out or default_out(args.bag)
+    out_dir = output_folder(args.out or default_out(args.bag))  # before the run, not after it
     seen: Counter[str] = Counter()  # ok, failed, cached
 
     def progress(record: BagRecord, what: str, seconds: float) -> None:  # one line per bag, as it is done
@@ -87,10 +90,12 @@ def run(args: argparse.Namespace, bags: tuple[Path, ...], config: ModelConfig, s
         records = replay_fleet(bags, config, settings, ResultCache(out_dir / RESULTS), client, progress)
     text = text_report(records, seen["cached"])
     print(text)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    written = [write_bag_csv(records, out_dir / "fleet_bags.csv"), write_csv(records, out_dir / "fleet.csv"),
-               write_aggregates_csv(aggregates(records), out_dir / "fleet_summary.csv")]
-    (out_dir / "fleet_report.txt").write_text(text + "\n")
+    try:
+        written = [write_bag_csv(records, out_dir / "fleet_bags.csv"), write_csv(records, out_dir / "fleet.csv"),
+                   write_aggregates_csv(aggregates(records), out_dir / "fleet_summary.csv")]
+        (out_dir / "fleet_report.txt").write_text(text + "\n")
+    except OSError as exc:  # a full disk: the report above is printed, each bag's results are in the cache
+        raise FleetError(f"cannot write the fleet report in {out_dir}: {exc.strerror or exc}") from None
     written.append(out_dir / "fleet_report.txt")
     if not args.no_plots:
         from hvtir_vibration.fleet.plots import write_fleet_plot

@@ -21,6 +21,7 @@ Dask worker.  Bags whose record the cache holds for the same key are not run aga
 from __future__ import annotations
 
 import dataclasses
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -96,7 +97,10 @@ def replay_fleet(bags: Sequence[Path], config: ModelConfig, settings: ReplaySett
         task = tasks[outcome.index]
         record = outcome.value or BagRecord(str(task.bag), task.key, outcome.reason)
         if outcome.ok:
-            cache.store(record)
+            try:
+                cache.store(record)
+            except OSError as exc:  # the run goes on; only a later run's reuse of this bag is lost
+                print(f"warning: {task.bag}: its result is not cached: {exc.strerror or exc}", file=sys.stderr)
         records[slots[outcome.index]] = record
         report(record, record.status, outcome.seconds)
 

@@ -138,7 +138,7 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
     if scheduler is not None:
         try:
             client = distributed.Client(scheduler)
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:  # the latter two: not an address
             raise FleetError(f"cannot reach the Dask scheduler at {scheduler}: {one_line(exc)}") from None
         with client:
             yield client

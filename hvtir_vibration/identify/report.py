@@ -20,9 +20,11 @@ import math
 from pathlib import Path
 
 from hvtir_vibration.compare.metrics import finite_or_none
+from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.identify.fit import MAX_CORRELATION, Estimate
 from hvtir_vibration.identify.run import IdentifyResult
 from hvtir_vibration.model.config import config_to_yaml
+from hvtir_vibration.paths import output_folder
 
 #: The paper's metrics (and two of ours) shown before -> after for every bag and sensor.
 SCORED = ("max_ratio", "iqr_ratio", "rmse", "pearson_r")
@@ -140,12 +142,19 @@ def fitted_yaml(result: IdentifyResult, config_path: str | Path) -> str:
 
 
 def write_reports(result: IdentifyResult, out_dir: Path, text: str, config_path: str | Path) -> list[Path]:
-    """identify_report.txt, identify.json and, when the fit is accepted, fitted_model.yaml."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+    """identify_report.txt, identify.json and, when the fit is accepted, fitted_model.yaml (when it is
+    not, an earlier run's is removed: beside a refusal it would be taken for this fit's)."""
     written = [out_dir / "identify_report.txt", out_dir / "identify.json"]
-    written[0].write_text(text + "\n", encoding="utf-8")
-    written[1].write_text(json.dumps(json_report(result), indent=2, allow_nan=False) + "\n", encoding="utf-8")
-    if result.accepted:
-        written.append(out_dir / "fitted_model.yaml")
-        written[2].write_text(fitted_yaml(result, config_path), encoding="utf-8")
+    fitted = out_dir / "fitted_model.yaml"
+    try:
+        output_folder(out_dir)
+        written[0].write_text(text + "\n", encoding="utf-8")
+        written[1].write_text(json.dumps(json_report(result), indent=2, allow_nan=False) + "\n", encoding="utf-8")
+        if result.accepted:
+            written.append(fitted)
+            fitted.write_text(fitted_yaml(result, config_path), encoding="utf-8")
+        else:
+            fitted.unlink(missing_ok=True)
+    except OSError as exc:
+        raise HvtirError(f"cannot write the report in {out_dir}: {exc.strerror or exc}") from None
     return written
