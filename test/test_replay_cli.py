@@ -289,6 +289,18 @@ def test_a_split_recording_without_its_metadata_replays_its_files_in_order(
         assert 0.6 * RECIPE.duration_s < report["cut"]["at_s"] < RECIPE.duration_s  # the first two files whole
 
 
+def test_two_bare_landings_side_by_side_are_not_read_as_one_split_bag(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Any two .mcap files were taken for a split recording: exit 0, the second landing silently dropped."""
+    (mcap,) = sample_bag.glob("*.mcap")
+    folder = tmp_path / "bare"
+    folder.mkdir()
+    for name in ("landing_a.mcap", "landing_b.mcap"):
+        shutil.copy(mcap, folder / name)
+    code, _, err = run_cli([str(folder), "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "holds 2 storage files (landing_a.mcap, landing_b.mcap)" in err and err.count("\n") == 1
+
+
 def _split_recording(sample_bag: Path, tmp_path: Path, *, compress: bool = False, finished: bool = False) -> Path:
     """The sample bag as ``ros2 bag record --max-bag-duration`` splits it, rec/rec_0..2.mcap; with
     ``finished`` the metadata.yaml rosbag2 writes when recording stops, else none."""

@@ -156,6 +156,11 @@ class BagReader:
                 raise BagError(refused) from None
             self.split_without_metadata = len(split)
             return salvaged_split
+        if file is None and self.path.is_dir():
+            stored = sorted(f.name for f in self.path.iterdir() if f.suffix in (".mcap", ".db3"))
+            if len(stored) > 1:
+                raise BagError(f"{self.path} holds {len(stored)} storage files ({', '.join(stored)}) that are not the "
+                               f"parts of one split recording (<bag>_<n>.mcap): replay each file on its own") from None
         if file is None or file.suffix != ".mcap":
             raise BagError(refused) from None
         salvaged = SalvagedMcap(file)

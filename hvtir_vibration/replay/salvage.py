@@ -127,16 +127,13 @@ def storage_file(path: Path) -> Path | None:
 
 def split_files(path: Path) -> list[Path]:
     """The .mcap files of a split bag directory in recording order (rosbag2 names them
-    ``<bag>_<n>``); [] for fewer than two."""
+    ``<bag>_<n>``); [] for fewer than two, or files that are not so named parts of one bag
+    (two bare landings side by side were read as one, the second silently dropped)."""
     files = list(path.glob("*.mcap")) if path.is_dir() else []
-    if len(files) < 2:
+    parts = [re.fullmatch(r"(.*)_(\d+)", file.stem) for file in files]
+    if len(files) < 2 or None in parts or len({part.group(1) for part in parts if part}) != 1:
         return []
-
-    def order(file: Path) -> tuple[int, str]:
-        match = re.search(r"_(\d+)$", file.stem)
-        return (int(match.group(1)) if match else -1, file.name)
-
-    return sorted(files, key=order)
+    return [file for _, file in sorted((int(part.group(2)), file) for part, file in zip(parts, files) if part)]
 
 
 class SalvagedSplit:
