@@ -138,6 +138,18 @@ def test_estimates_do_not_depend_on_how_the_samples_are_batched(lab):
     assert list(observer.missing) == [283, 63, 4]
 
 
+def test_the_estimates_stay_on_the_models_grid_at_epoch_times(lab):
+    """Adding each batch's length to a float time drifted 3.4 samples off the grid in an hour at 1.7e9 s."""
+    model = VibrationModel(lab, dlpf_cfg=3, start_time_s=1.7e9)
+    observer = ContactForceObserver(model, LAB_SENSORS, dlpf_cfg=3)
+    profile = landing_profile(lab)
+    for _ in range(300):
+        samples = model.advance(3, profile)
+        estimate = observer.update(samples, np.full((3, len(LAB_SENSORS)), np.nan))
+        np.testing.assert_array_equal(estimate.time_s, samples.time_s)
+    assert observer.time_s == model.time_s
+
+
 def test_the_block_size_changes_the_cost_not_the_estimates(lab):
     """The live node steps in blocks of half its tick (``block_for_batches``), replay in 32s."""
     _, samples, measured = _noise_free_run(lab, steps=1200)

@@ -389,7 +389,6 @@ class ContactForceObserver:
         self.output_names = first.output_names
         self.layout = first.layout
         self.engaged = model.engaged
-        self.time_s = model.time_s
         self.reset_from(model)
         #: samples stepped as a time update only, per sensor (it had no measurement)
         self.missing = np.zeros(len(self.sensors), dtype=np.int64)
@@ -429,7 +428,14 @@ class ContactForceObserver:
         self._textbook_left = max(TEXTBOOK_STEPS, filt.start_steps)
         self._presence = np.ones(len(self.sensors), dtype=bool)  # the sensors the textbook steps count for
         self.engaged = model.engaged
-        self.time_s = model.time_s
+        # the grid counted in whole steps from the start, as the model counts it: a float time that
+        # adds each batch's length drifted 3.4 samples off the grid in an hour at epoch times
+        self._start_s, self._steps = model.time_s, 0
+
+    @property
+    def time_s(self) -> float:
+        """The time (s) of the latest grid sample estimated, on the model's grid."""
+        return self._start_s + self._steps * self.dt
 
     def set_contacts(self, engaged: frozenset[str]) -> None:
         """The contact state from the present sample on: X and P carry over; P converges to the new steady state."""
@@ -452,7 +458,7 @@ class ContactForceObserver:
         measured = np.asarray(measured_mps2, dtype=float).reshape(len(inputs), len(self.sensors))
         present = np.isfinite(measured)
         self.missing += np.count_nonzero(~present, axis=0)
-        times = self.time_s + self.dt * np.arange(1, len(inputs) + 1, dtype=float)
+        times = self._start_s + (self._steps + np.arange(1, len(inputs) + 1, dtype=float)) * self.dt  # as the model
         if contact_runs and sum(count for count, _ in contact_runs) != len(inputs):
             raise HvtirError(f"observer: contact runs of {[c for c, _ in contact_runs]} samples for {len(inputs)}")
         parts, k = [], 0
@@ -475,7 +481,7 @@ class ContactForceObserver:
                 parts.append(rows)
                 end = k + count
             k = end
-        self.time_s = float(times[-1]) if len(times) else self.time_s
+        self._steps += len(inputs)
         if not parts:
             q = len(self.sensors)
             empty = np.zeros((0, len(self.output_names)))
