@@ -87,6 +87,21 @@ def test_simulated_sensors_stream_the_offset_model_at_1khz(tmp_path):
     assert rig.pollers[0].status(rig.now).level in (Level.OK, Level.WARN)
 
 
+def test_a_sensor_whose_bus_reader_stopped_is_an_error_and_closing_releases_its_driver(tmp_path):
+    """It said "streaming" at 0 Hz once its reader had died; at shutdown its bus stayed open."""
+    rig = Rig(tmp_path)
+    rig.run(20)
+    poller = rig.pollers[0]
+    assert poller.status(rig.now).level in (Level.OK, Level.WARN)
+    status = poller.status(rig.now, reader_stopped="RuntimeError: boom")
+    assert status.level is Level.ERROR and "its bus reader stopped: RuntimeError: boom" in status.message
+    driver = poller.driver
+    poller.close()
+    assert poller.driver is None
+    with pytest.raises(Mpu6050Error):  # closed: later reads raise
+        driver.read_fifo()
+
+
 class FlakyDriver:
     """Fails to open twice, then reads empty FIFOs: for the reopen logic alone."""
 

@@ -165,17 +165,19 @@ class SensorPoller:
                     self.driver, self.last_error, self._opened_unread = driver, "", True
         return self.driver
 
+    def close(self) -> None:
+        """Release the sensor's driver and its bus (at shutdown; its reader stopped first)."""
+        with self.lock:
+            driver, self.driver = self.driver, None
+        _close_quietly(driver)
+
     def _fail(self, now_ns: int, message: str) -> None:
         with self.lock:
             self.errors += 1
             self.last_error = message
             self._next_open_ns = now_ns + seconds_to_ns(self._reopen_interval_s)
             driver, self.driver = self.driver, None
-        if driver is not None:
-            try:
-                driver.close()
-            except (Mpu6050Error, OSError):
-                pass  # the bus is already gone; the reopen will tell
+        _close_quietly(driver)
 
     def poll(self, clock_ns: Callable[[], int], to_ros_ns: Callable[[FloatArray], IntArray]) -> SensorBatch | None:
         """Every new FIFO sample, calibrated and stamped in ROS time; None when none or on a fault.
@@ -265,7 +267,9 @@ class SensorPoller:
         return calibration
 
     # -- health --------------------------------------------------------------------------
-    def status(self, now_ns: int) -> Status:
+    def status(self, now_ns: int, reader_stopped: str = "") -> Status:
+        """The sensor's status; ``reader_stopped``: what ended its bus reader, if it has ended (the sensor
+        said "streaming" at 0 Hz then)."""
         s = self.settings
         values: dict[str, object] = {
             "bus": s.bus,
@@ -287,6 +291,9 @@ class SensorPoller:
         hardware_id = f"mpu6050 i2c-{s.bus} 0x{s.address:02x}"
         lost_now = self.lost_samples - self._lost_at_last_status
         self._lost_at_last_status = self.lost_samples
+        if reader_stopped:
+            return Status(Level.ERROR, name, f"not read: its bus reader stopped: {reader_stopped}", hardware_id,
+                          values)
         if driver is None:
             return Status(Level.ERROR, name, f"sensor down: {self.last_error}", hardware_id, values)
         if self.published == 0:
@@ -296,3 +303,12 @@ class SensorPoller:
         if self.calibration is None:
             return Status(Level.WARN, name, self.calibration_note, hardware_id, values)
         return Status(Level.OK, name, "streaming", hardware_id, values)
+
+
+def _close_quietly(driver: Mpu6050 | None) -> None:
+    """Close ``driver`` if there is one; a bus already gone fails to close, and the reopen will tell."""
+    if driver is not None:
+        try:
+            driver.close()
+        except (Mpu6050Error, OSError):
+            pass

@@ -25,6 +25,7 @@ and the metrics, pairing counters and delays on /diagnostics.  Pairing is
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Mapping
@@ -125,9 +126,11 @@ class ComparatorNode(Node):
 
     def _on_parameter(self, name: str, value: object) -> None:
         if name == "input_timeout_s":
+            # the settings too: a landing's summary waits for silent inputs as long as they count as fresh
+            self.settings = dataclasses.replace(self.settings, input_timeout_s=float(value))  # type: ignore[arg-type]
             for io in self.pairs:
                 for stream in (io.predicted, io.measured):
-                    stream.freshness.timeout_s = float(value)  # type: ignore[arg-type]
+                    stream.freshness.timeout_s = self.settings.input_timeout_s
 
     def _on_command(self, msg: JointState, now: int) -> None:
         speeds = command_speeds(self, msg)

@@ -193,9 +193,11 @@ class ImuNode(Node):
             reader.start()
 
     def destroy_node(self) -> None:
-        """Stop the bus readers first: they publish on this node's publishers (then the robot they read)."""
+        """Stop the bus readers first (they publish on this node's publishers), then their chips and robot."""
         for reader in self.readers:
             reader.stop()
+            for poller in reader.pollers:
+                poller.close()  # its /dev/i2c-N, left open before
         if self._robot is not None:
             self._robot.close()
         super().destroy_node()
@@ -243,9 +245,11 @@ class ImuNode(Node):
     def _publish_diagnostics(self) -> None:
         now = now_ns(self)
         statuses = []
+        # by a failure: a reader not started yet is not alive either
+        stopped = {id(poller): reader.failure for reader in self.readers if reader.failure for poller in reader.pollers}
         for io in self.sensors:
             with io.poller.lock:
-                statuses.append(io.poller.status(now))
+                statuses.append(io.poller.status(now, stopped.get(id(io.poller), "")))
         statuses += [reader.status(NODE_NAME) for reader in self.readers]
         statuses.append(streams_status(NODE_NAME, self.encoded_streams))
         if self._robot is not None:

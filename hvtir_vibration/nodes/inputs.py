@@ -84,10 +84,11 @@ class ImuInput:
             taken = self._take_batches() if self.batched else self._take_polled()
         if taken is None:
             return None
-        self.freshness.mark(now)
         stamps, accel = taken
         finite = np.all(np.isfinite(accel), axis=1)
         self.rejected += int(np.count_nonzero(~finite))
+        if finite.any():  # a source of nothing but NaN or garbage is as silent as none: it goes stale
+            self.freshness.mark(now)
         return stamps[finite], accel[finite]
 
     def _take_handed(self) -> tuple[IntArray, FloatArray] | None:

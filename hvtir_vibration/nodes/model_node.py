@@ -92,6 +92,9 @@ class ModelNode(Node):
         self._tick_cost_max_s = 0.0
         self._overruns = 0
         self._step_errors = 0
+        #: (failed ticks, overruns) at the last report: a status says what happened since (one slow tick
+        #: at start-up kept it WARN for the rest of the run)
+        self._reported = (0, 0)
         self._last_step_error = ""
         self._rate = RateMeter()
         self._delay = SpreadMeter()
@@ -163,12 +166,14 @@ class ModelNode(Node):
         now = now_ns(self)
         stepper = self.stepper
         restarts = {f"restarts: {r.value}": n for r, n in stepper.restarts.items()}
-        if self._step_errors:
-            level, message = Level.ERROR, f"{self._step_errors} ticks failed: {self._last_step_error}"
-        elif self._overruns:
-            level, message = Level.WARN, f"{self._overruns} ticks over their period"
+        failed, over = self._step_errors - self._reported[0], self._overruns - self._reported[1]
+        self._reported = (self._step_errors, self._overruns)
+        if failed:
+            level, message = Level.ERROR, f"{failed} ticks failed since the last report: {self._last_step_error}"
+        elif over:
+            level, message = Level.WARN, f"{over} ticks over their period since the last report"
         else:
-            level, message = Level.OK, "every tick within its period"
+            level, message = Level.OK, "every tick within its period since the last report"
         timing = Status(
             level,
             f"{NODE_NAME}: stepping",
@@ -181,6 +186,7 @@ class ModelNode(Node):
                 **self._delay.report("sample age at publish"),
                 **restarts,
                 "failed ticks": self._step_errors,
+                "ticks over their period": self._overruns,
                 "late commands rewound": stepper.rewinds,
                 "commands too late to rewind": stepper.late_inputs,
                 "rejected commands": self.rejected_commands,

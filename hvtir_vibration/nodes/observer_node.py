@@ -79,7 +79,8 @@ class ObserverNode(Node):
         types = rclpy_types()
         polled = PolledGroup()
         self._measured = [
-            imu_input(self, topics.measured_imu(i.sensor), polled, 1.0, batched=settings.take_batches)
+            # silent for a second past the longest wait for it: its sensor's status goes STALE
+            imu_input(self, topics.measured_imu(i.sensor), polled, settings.lag_s + 1.0, batched=settings.take_batches)
             for i in settings.inputs
         ]
         self._commands = polled_commands(self, polled)
@@ -97,6 +98,7 @@ class ObserverNode(Node):
         self._busy_s = 0.0
         self._busy_at = (time.monotonic(), 0.0)
         self._step_errors = 0
+        self._reported_errors = 0  # at the last report: a status says what happened since
         self._diagnostics = DiagnosticsPublisher(self)
         self.create_timer(settings.tick_period_s, self._tick)
         self.create_timer(settings.diagnostics_period_s, self._publish_diagnostics)
@@ -150,7 +152,7 @@ class ObserverNode(Node):
 
     def _publish_diagnostics(self) -> None:
         now = now_ns(self)
-        statuses = [self._sensor_status(i) for i in range(len(self.settings.inputs))]
+        statuses = [self._sensor_status(i, now) for i in range(len(self.settings.inputs))]
         last = self._last
         (then, busy_then), wall = self._busy_at, time.monotonic()
         self._busy_at = (wall, self._busy_s)
@@ -168,14 +170,15 @@ class ObserverNode(Node):
             for i, part in enumerate(UNBALANCE_ERROR):  # relative to the model's unbalance
                 values[f"unbalance error {part}"] = float(last.estimates.unbalance_error[-1, i])
                 values[f"unbalance error {part} 1 sigma"] = float(last.estimates.unbalance_sigma[-1, i])
+        failed, self._reported_errors = self._step_errors - self._reported_errors, self._step_errors
         level, message = ((Level.STALE, "no estimate yet") if last is None else
-                          (Level.ERROR, f"{self._step_errors} ticks failed") if self._step_errors else
+                          (Level.ERROR, f"{failed} ticks failed since the last report") if failed else
                           (Level.OK, "estimating (the static part is the model's: accelerometers cannot see it)"))
         statuses.insert(0, Status(level, f"{NODE_NAME}: contact force", message, values=values))
         statuses.append(streams_status(NODE_NAME, self._wrenches + self._innovations))
         self._diagnostics.publish(now, statuses)
 
-    def _sensor_status(self, index: int) -> Status:
+    def _sensor_status(self, index: int, now: int) -> Status:
         spec = self.settings.inputs[index]
         window = self._nis[index]
         low, high = window.band()
@@ -191,6 +194,11 @@ class ObserverNode(Node):
             **self._measured[index].delay.report("measurement stamp-to-take"),
         }
         name = f"{NODE_NAME}: {spec.sensor}"
+        freshness = self._measured[index].freshness
+        if freshness.is_stale(now):  # its NIS window holds only what came before: it said OK for ever
+            age = freshness.age_s(now)
+            return Status(Level.STALE, name, "no sample yet" if age is None else f"no sample for {age:.1f} s",
+                          values=values)
         if window.in_band() is None:
             return Status(Level.STALE if window.count == 0 else Level.OK, name, "NIS window filling", values=values)
         level = Level.WARN if window.mean() > high else Level.OK  # the model no longer explains it
