@@ -36,7 +36,7 @@ from hvtir_vibration.model.equilibrium import static_displacement
 from hvtir_vibration.model.inputs import lift, static_input_rows
 from hvtir_vibration.model.line import LumpedLine, node_name
 from hvtir_vibration.model.robot import BODY, TILT_X, TILT_Y, Robot, gripper_dof
-from hvtir_vibration.model.statespace import continuous_system
+from hvtir_vibration.model.statespace import INPUT_NAMES, continuous_system
 from hvtir_vibration.model.structure import (
     AccelerationProbe,
     ForceProbe,
@@ -342,7 +342,7 @@ def test_discretised_free_response_is_exact():
     x = np.array([1e-3, 0.0])
     t = dt * np.arange(1, 301)
     exact_x, exact_v = oscillator_response(t, 1e-3, 0.0, 0.0, 0.0)
-    zero = np.zeros(5)
+    zero = np.zeros(len(INPUT_NAMES))
     got = []
     for _ in t:
         x = system.step(x, zero, zero)
@@ -358,7 +358,7 @@ def test_first_order_hold_is_exact_for_a_ramp_input():
     force0, slope = 5.0, 400.0  # N, N/s
     steps = 250
     t = dt * np.arange(steps + 1)
-    u = np.zeros((steps + 1, 5))
+    u = np.zeros((steps + 1, len(INPUT_NAMES)))
     u[:, 0] = force0 + slope * t
     x = np.array([2e-4, -0.03])
     states = [x]
@@ -380,7 +380,7 @@ def test_first_order_hold_is_exact_for_a_ramp_input():
 def test_block_propagator_equals_stepping(block):
     system = discretise(oscillator_system(), 1e-3)
     rng = np.random.default_rng(3)
-    inputs = rng.standard_normal((200 + 1, 5))
+    inputs = rng.standard_normal((200 + 1, len(INPUT_NAMES)))
     x0 = np.array([1e-4, 2e-3])
     outputs, x_end = BlockPropagator(system, block).run(x0, inputs)
     x = x0
@@ -455,6 +455,30 @@ def test_opening_a_gripper_carries_the_state_over(lab):
     model.set_contact("e", True)
     np.testing.assert_array_equal(model.state, state)
     assert model.engaged == BOTH
+
+
+@pytest.mark.parametrize("profile_at_s", [0.0, 1.5])
+def test_a_gripper_closes_where_it_finds_the_line_with_no_force(lab, profile_at_s):
+    """Open 80 ms, then closed again: at the switch the contact's spring holds no force (its damper
+    what the relative velocity gives), and what follows is a small part of what a spring at rest at
+    x = 0 gave (4.4 kN at hover, 278 kN on the ramp, 3.5 kN/mm times the gap)."""
+    profile = LandingProfile(lab.rotors.hover_speed, hold_s=1.0)
+    model = VibrationModel(lab)
+    model.advance_to(profile_at_s, profile)
+    model.set_contact("f", False)
+    model.advance(80, profile)
+    model.set_contact("f", True)
+    element = model.structure.element(contact_switch("f"))
+    n = len(model.structure.dofs)
+    row = element.difference_row({dof.name: i for i, dof in enumerate(model.structure.dofs)})
+    gap_m, closing_mps = row @ model.state[:n], row @ model.state[n:]
+    at_switch = model.discrete_system(model.engaged).output(model.state, model.input_row)
+    assert at_switch[model.output_names.index("contact_f")] == pytest.approx(-element.damping * closing_mps)
+    checkpoint = model.checkpoint()
+    force = model.advance(300, profile).output("contact_f")
+    assert np.abs(force).max() < 0.05 * element.stiffness * abs(gap_m)
+    model.restore(checkpoint)  # the rest force is the model's to keep
+    np.testing.assert_array_equal(model.advance(300, profile).output("contact_f"), force)
 
 
 def test_unknown_gripper_is_refused(lab):

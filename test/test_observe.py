@@ -328,6 +328,24 @@ def test_a_contact_switch_carries_the_estimate_over(lab):
     assert abs(after.output("contact_e")[0] - before.output("contact_e")[-1]) < 1.0  # no jump in the state
 
 
+def test_a_gripper_that_closes_again_rests_where_the_estimate_has_it(lab):
+    """The observer's model steps its inputs only (as observer_node's): the contact's rest force is the
+    observer's, from its estimate at the switch, and the estimate follows the truth through it."""
+    truth, fed = VibrationModel(lab), VibrationModel(lab, inputs_only=True)
+    observer = ContactForceObserver(fed, LAB_SENSORS)
+    held = HeldSpeeds(fed.hover_speeds)
+    errors = []
+    for switch in (None, False, True):
+        if switch is not None:
+            for model in (truth, fed):
+                model.set_contact("f", switch)
+            observer.set_contacts(fed.engaged)
+        real, inputs = truth.advance(400, held), fed.advance(400, held)
+        estimate = observer.update(inputs, np.column_stack([real.specific_force(s.point) for s in LAB_SENSORS]))
+        errors.append(np.abs(estimate.output("contact_f") - real.output("contact_f")).max())
+    assert max(errors) < 0.05, errors  # N; its 1 sigma 0.14
+
+
 def test_on_a_mismatched_landing_the_estimate_beats_the_open_loop_prediction(lab):
     """Synthetic: the lab model with issue #10's parameter mismatch, datasheet sensors."""
     landing = synthetic_landing(lab, MISMATCH, seed=1)

@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from hvtir_vibration.arrays import FloatArray
-from hvtir_vibration.model.config import ROTORS, RotorConfig
+from hvtir_vibration.model.config import GRIPPERS, ROTORS, RotorConfig
 
 ROTOR_COUNT = len(ROTORS)
 
@@ -70,16 +70,20 @@ def integrate_phase(phase0: FloatArray, speed0: FloatArray, speeds: FloatArray, 
     return phases
 
 
-def input_rows(config: RotorConfig, gravity: float, speeds: FloatArray, phases: FloatArray) -> FloatArray:
-    """State-space inputs u (K, 5): rotor forces a..d in N, then g in m/s^2."""
+def input_rows(config: RotorConfig, gravity: float, speeds: FloatArray, phases: FloatArray,
+               rests_n: FloatArray | None = None) -> FloatArray:
+    """State-space inputs u (K, 7): rotor forces a..d in N, g in m/s^2, then each gripper's contact
+    rest force in N (``rests_n``, GRIPPERS order; default 0: engaged from the start)."""
     forces = lift(config, speeds) + unbalance(config, speeds, phases)
-    return _with_gravity(forces, gravity)
+    return _with_constants(forces, gravity, rests_n)
 
 
-def static_input_rows(config: RotorConfig, gravity: float, speeds: FloatArray) -> FloatArray:
-    """Inputs u (K, 5) of lift and gravity alone, for static equilibria."""
-    return _with_gravity(lift(config, speeds), gravity)
+def static_input_rows(config: RotorConfig, gravity: float, speeds: FloatArray,
+                      rests_n: FloatArray | None = None) -> FloatArray:
+    """Inputs u (K, 7) of lift, gravity and the contacts' rest forces alone, for static equilibria."""
+    return _with_constants(lift(config, speeds), gravity, rests_n)
 
 
-def _with_gravity(forces: FloatArray, gravity: float) -> FloatArray:
-    return np.column_stack([forces, np.full(forces.shape[0], gravity)])
+def _with_constants(forces: FloatArray, gravity: float, rests_n: FloatArray | None) -> FloatArray:
+    rests = np.zeros(len(GRIPPERS)) if rests_n is None else np.asarray(rests_n, dtype=float)
+    return np.column_stack([forces, np.full(forces.shape[0], gravity), np.tile(rests, (forces.shape[0], 1))])

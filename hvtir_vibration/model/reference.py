@@ -26,6 +26,7 @@ from scipy.integrate import solve_ivp
 
 from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.model.inputs import ROTOR_COUNT, input_rows
+from hvtir_vibration.model.statespace import REST_INPUTS
 from hvtir_vibration.model.schedules import SpeedSchedule
 from hvtir_vibration.model.simulator import VibrationModel
 
@@ -50,7 +51,7 @@ def radau_outputs(model: VibrationModel, schedule: SpeedSchedule, t_eval: FloatA
 
     def inputs(t: float | FloatArray, phases: FloatArray) -> tuple[FloatArray, FloatArray]:
         speeds = schedule.speeds_at(np.atleast_1d(t))
-        return input_rows(rotors, config.gravity, speeds, np.atleast_2d(phases)), speeds
+        return input_rows(rotors, config.gravity, speeds, np.atleast_2d(phases), model.input_row[REST_INPUTS]), speeds
 
     def rhs(t: float, y: FloatArray) -> FloatArray:
         u, speeds = inputs(t, y[s:])

@@ -35,7 +35,9 @@ from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem, disc
 from hvtir_vibration.model.equilibrium import is_restrained, static_displacement, unbalance_steady_state
 from hvtir_vibration.model.inputs import input_rows, integrate_phase, static_input_rows
 from hvtir_vibration.model.schedules import HeldSpeeds, SpeedSchedule, as_rotor_speeds
-from hvtir_vibration.model.statespace import ContinuousSystem, continuous_system
+from hvtir_vibration.model.statespace import (
+    REST_INPUTS, RESTING_SWITCHES, ContinuousSystem, continuous_system, rest_force,
+)
 from hvtir_vibration.model.structure import Structure, build_structure, contact_switch
 
 #: Time tolerance (in steps) below which t_end counts as lying on the grid, at least.
@@ -303,10 +305,19 @@ class VibrationModel:
             self._lowpass.state = checkpoint.lowpass_state
 
     def set_contact(self, gripper: str, engaged: bool) -> None:
-        """Engage or open a gripper from the present grid time on; the state carries over."""
+        """Engage or open a gripper from the present grid time on; the state carries over.
+
+        A gripper engages where it finds the line, with no force: its contact's rest force (an
+        input, ``statespace.REST_INPUTS``) is that of the extension at the switch, held from the
+        present sample (the first-order hold's start) on.  A model stepping its inputs only has
+        no state of its own to take it from: its user (the observer) sets its own.
+        """
         if gripper not in GRIPPERS:
             raise HvtirError(f"unknown gripper {gripper!r}; expected one of {GRIPPERS}")
         switch = contact_switch(gripper)
+        if engaged and switch not in self._engaged:
+            self._u = self._u.copy()
+            self._u[REST_INPUTS.start + RESTING_SWITCHES.index(switch)] = rest_force(self.structure, switch, self._x)
         self._engaged = self._engaged | {switch} if engaged else self._engaged - {switch}
 
     # -- stepping ------------------------------------------------------------------------
@@ -332,7 +343,7 @@ class VibrationModel:
         if steps and not (speeds.min() >= 0.0 and speeds.max() < math.inf):  # NaN fails both
             raise HvtirError("speed schedule gave non-finite or negative rotor speeds")
         phases = integrate_phase(self._phases, self._speeds, speeds, self.dt)
-        u = input_rows(self.config.rotors, self.config.gravity, speeds, phases)
+        u = input_rows(self.config.rotors, self.config.gravity, speeds, phases, self._u[REST_INPUTS])
         if propagate:
             outputs, self._x = self._propagators[self._engaged].run(self._x, np.vstack([self._u, u]))
             specific = outputs[:, self._imu_columns] + self.config.gravity

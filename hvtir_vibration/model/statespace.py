@@ -14,9 +14,18 @@
 
 """Continuous state space of a structure for one set of engaged contacts.
 
-M x'' + C x' + K x = B u, state [x, x'], input u = [rotor forces (N) in ROTORS order, g].
-Outputs are exact from state and input: an acceleration is d M^-1 (B u - C x' - K x),
-never a finite difference; an element force is -(k d x + c d x').
+M x'' + C x' + K x = B u, state [x, x'], input u = [rotor forces (N) in ROTORS order, g,
+each contact's rest force (N)].  Outputs are exact from state and input: an acceleration
+is d M^-1 (B u - C x' - K x), never a finite difference; an element force is
+-(k d x + c d x') + f_r, f_r = k r its rest force (a contact's; 0 for other elements).
+
+A switched element (a gripper's contact) engages at the extension r it finds: a gripper
+closes on the line where the line is, with no force.  Its spring then pulls towards r, not
+towards the unloaded x = 0: the rest force k r is an input held from the switch on (0 for a
+contact engaged from the start).  Taken as at rest at x = 0, a gripper re-closing 0.3 mm off
+gave 4.4 kN.  A force, not the extension, is the input: a column k d (k = 3.5e7 N/m) in B
+raised the matrix exponential's round-off in the other columns past what the model's e/f
+symmetry test allows (2.6e-8 against 3.7e-10 m/s²).
 """
 from __future__ import annotations
 
@@ -26,14 +35,19 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hvtir_vibration.arrays import FloatArray
-from hvtir_vibration.model.config import ROTORS
-from hvtir_vibration.model.elements import Assembly, Point, assemble, dof_index
-from hvtir_vibration.model.structure import Structure
+from hvtir_vibration.model.config import GRIPPERS, ROTORS
+from hvtir_vibration.model.elements import Assembly, Element, Point, assemble, dof_index
+from hvtir_vibration.model.structure import Structure, contact_switch
 
-INPUT_NAMES: tuple[str, ...] = tuple(f"force_rotor_{i}" for i in ROTORS) + ("gravity",)
+#: The contact switches whose rest forces are inputs, in their columns' order.
+RESTING_SWITCHES: tuple[str, ...] = tuple(contact_switch(g) for g in GRIPPERS)
+INPUT_NAMES: tuple[str, ...] = (tuple(f"force_rotor_{i}" for i in ROTORS) + ("gravity",)
+                                + tuple(f"rest_force_{switch}" for switch in RESTING_SWITCHES))
 GRAVITY_INPUT = len(ROTORS)
 #: The rotor force columns of u, in ROTORS order.
 ROTOR_INPUTS = slice(0, len(ROTORS))
+#: The contacts' rest force columns of u (N), in RESTING_SWITCHES order.
+REST_INPUTS = slice(GRAVITY_INPUT + 1, GRAVITY_INPUT + 1 + len(RESTING_SWITCHES))
 
 
 @dataclass(frozen=True)
@@ -52,11 +66,31 @@ class ContinuousSystem:
         return len(self.assembly.dofs)
 
 
-def input_matrix(structure: Structure) -> FloatArray:
+def input_matrix(structure: Structure, engaged: frozenset[str]) -> FloatArray:
+    """B over the DOFs (n, m): rotor forces, gravity, and each engaged contact's rest force k r,
+    along its difference row."""
     index = dof_index(structure.dofs)
     columns = [point.row(index) for point in structure.rotor_points]
     columns.append(np.array([-dof.inertia if dof.translational else 0.0 for dof in structure.dofs]))
+    for switch in RESTING_SWITCHES:
+        element = _switched_element(structure, switch)
+        columns.append(element.difference_row(index) if element and switch in engaged
+                       else np.zeros(len(structure.dofs)))
     return np.column_stack(columns)
+
+
+def _switched_element(structure: Structure, switch: str) -> Element | None:
+    """The element behind ``switch``; None in a structure without it (a test's one spring)."""
+    return next((e for e in structure.elements if e.switch == switch), None)
+
+
+def rest_force(structure: Structure, switch: str, state: FloatArray) -> float:
+    """N, the rest force k d x of the element behind ``switch`` engaging in ``state`` ([x, x'] or x)."""
+    element = _switched_element(structure, switch)
+    if element is None:
+        raise ValueError(f"no element switched by {switch!r}")
+    row = element.difference_row(dof_index(structure.dofs))
+    return element.stiffness * float(row @ state[:len(row)])
 
 
 def continuous_system(structure: Structure, engaged: frozenset[str]) -> ContinuousSystem:
@@ -66,18 +100,20 @@ def continuous_system(structure: Structure, engaged: frozenset[str]) -> Continuo
     asm = assemble(structure.dofs, structure.elements, engaged)
     n = len(structure.dofs)
     inv_mass = np.diag(1.0 / np.diag(asm.mass))
-    b_dof = input_matrix(structure)
+    b_dof = input_matrix(structure, engaged)
     a = np.block([[np.zeros((n, n)), np.eye(n)],
                   [-inv_mass @ asm.stiffness, -inv_mass @ asm.damping]])
     b, d = _input_columns(structure, asm, b_dof)
     index = dof_index(structure.dofs)
     c_rows = [probe.point.row(index) @ a[n:, :] for probe in structure.accelerations]
-    for probe in structure.forces:
+    for k, probe in enumerate(structure.forces, len(structure.accelerations)):
         element = structure.element(probe.element)
         row = element.difference_row(index)
         present = element.switch is None or element.switch in engaged
         gain = 1.0 if present else 0.0
         c_rows.append(-gain * np.concatenate([element.stiffness * row, element.damping * row]))
+        if present and element.switch in RESTING_SWITCHES:  # its spring pulls back to its rest, not to 0
+            d[k, REST_INPUTS.start + RESTING_SWITCHES.index(element.switch)] = 1.0
     return ContinuousSystem(structure, frozenset(engaged), asm, b_dof, a, b, np.array(c_rows), d)
 
 

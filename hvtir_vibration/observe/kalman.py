@@ -64,7 +64,7 @@ from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model import ModelSamples, VibrationModel
 from hvtir_vibration.model.discrete import BlockPropagator, DiscreteSystem
 from hvtir_vibration.model.inputs import unbalance_regressor
-from hvtir_vibration.model.statespace import ROTOR_INPUTS
+from hvtir_vibration.model.statespace import REST_INPUTS, RESTING_SWITCHES, ROTOR_INPUTS, rest_force
 from hvtir_vibration.observe.riccati import stein, steady_prior
 from hvtir_vibration.observe.system import AugmentedSystem, ObservedSensor, ObserverNoise, augmented_system
 from hvtir_vibration.observe.unbalance import (
@@ -371,6 +371,7 @@ class ContactForceObserver:
         block: int = 32,
     ):
         self.sensors = tuple(sensors)
+        self._structure = model.structure
         self.noise = noise
         self.dt = model.dt
         self._rotors = model.config.rotors
@@ -412,6 +413,7 @@ class ContactForceObserver:
         learned = (self._x[biases], self._p[biases, biases]) if keep_biases else None
         filt = self._filters[model.engaged]
         self._u = model.input_row
+        self._rests = self._u[REST_INPUTS].copy()
         model_filters = model.imu_filter_state
         filters = None if model_filters is None or filt.system.lowpass is None else model_filters[
             :, [model.imu_names.index(s.point) for s in self.sensors]]
@@ -438,9 +440,19 @@ class ContactForceObserver:
         return self._start_s + self._steps * self.dt
 
     def set_contacts(self, engaged: frozenset[str]) -> None:
-        """The contact state from the present sample on: X and P carry over; P converges to the new steady state."""
+        """The contact state from the present sample on: X and P carry over; P converges to the new steady state.
+
+        A contact engaging rests at the extension the estimate has there (its rest force,
+        ``statespace.REST_INPUTS``), the observer's own: the model it is fed may step its inputs
+        only, with no state to take one from.
+        """
         engaged = frozenset(engaged)
         if engaged != self.engaged:
+            for switch in engaged - self.engaged:
+                self._rests[RESTING_SWITCHES.index(switch)] = rest_force(
+                    self._structure, switch, self._x[self.layout.plant])
+            self._u = self._u.copy()
+            self._u[REST_INPUTS] = self._rests  # the first-order hold starts from the present sample
             self.engaged = engaged
             self._steady = False
             self._textbook_left = TEXTBOOK_STEPS
@@ -453,7 +465,8 @@ class ContactForceObserver:
         ``contact_runs``: (samples, engaged contact switches) of each run in one contact state, in
         order (a live model's batch, ``StepBatch.contact_runs``); none: the present state throughout.
         """
-        inputs = np.asarray(samples.inputs, dtype=float)
+        inputs = np.array(samples.inputs, dtype=float)  # its rest extensions are the observer's own
+        inputs[:, REST_INPUTS] = self._rests
         regressors = unbalance_regressor(self._rotors, samples.rotor_speed_rads, samples.rotor_phase_rad)
         measured = np.asarray(measured_mps2, dtype=float).reshape(len(inputs), len(self.sensors))
         present = np.isfinite(measured)
@@ -467,6 +480,7 @@ class ContactForceObserver:
         while k < len(inputs):
             if k in switches:
                 self.set_contacts(switches[k])
+                inputs[k:, REST_INPUTS] = self._rests
             limit = min([s for s in switches if s > k], default=len(inputs))
             filt = None
             if not present[k].any():

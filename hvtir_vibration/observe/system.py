@@ -156,7 +156,7 @@ class AugmentedSystem:
     r: FloatArray = field(repr=False)
     output_names: tuple[str, ...]
     outputs: FloatArray = field(repr=False)  # (o, size)
-    output_inputs: FloatArray = field(repr=False)  # (o, m): the vibration's feedthrough of u
+    output_inputs: FloatArray = field(repr=False)  # (o, m): the feedthrough of u (vibration; contacts' rest force)
     #: each sensor's DLPF input e = a + g + n as rows over X and u, and the DLPF (None: unfiltered)
     filter_input_x: FloatArray = field(repr=False)  # (q, size)
     filter_input_u: FloatArray = field(repr=False)  # (q, m)
@@ -265,6 +265,7 @@ def augmented_system(
     outputs = np.zeros((len(force_rows) + len(names), size))
     output_inputs = np.zeros((outputs.shape[0], m))
     outputs[:len(force_rows), layout.plant] = plant.c[force_rows]
+    output_inputs[:len(force_rows)] = plant.d[force_rows]  # a contact's rest force (statespace.REST_INPUTS)
     for i, g in enumerate(GRIPPERS):
         if contact_switch(g) in engaged:  # an open contact carries no force, modelled or not
             outputs[i, layout.forces.start + DISTURBANCES.index(f"contact_{g}")] = 1.0
