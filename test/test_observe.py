@@ -346,6 +346,26 @@ def test_a_gripper_that_closes_again_rests_where_the_estimate_has_it(lab):
     assert max(errors) < 0.05, errors  # N; its 1 sigma 0.14
 
 
+@pytest.mark.parametrize("rotors_on", [True, False])
+def test_through_a_contact_switch_a_model_measuring_itself_through_its_dlpf_leaves_no_innovation(lab, rotors_on):
+    """The chips' filters take in the old contact state's reading over the switch's step: with the new
+    state's, the innovations were 0.055 m/s² at hover and 3.0 hanging, the force estimate 0.49 and 21 N off."""
+    speeds = HeldSpeeds(VibrationModel(lab).hover_speeds * (1.0 if rotors_on else 0.0))
+    truth, fed = VibrationModel(lab, dlpf_cfg=3), VibrationModel(lab, dlpf_cfg=3)
+    for model in (truth, fed):
+        model.reset(0.0, speeds.speeds_rads)
+    observer = _settled(ContactForceObserver(fed, LAB_SENSORS, dlpf_cfg=3))
+    first = truth.advance(300, speeds)
+    observer.update(fed.advance(300, speeds), np.column_stack([first.specific_force(s.point) for s in LAB_SENSORS]))
+    for model in (truth, fed):
+        model.set_contact("e", False)
+    observer.set_contacts(fed.engaged)
+    real, inputs = truth.advance(300, speeds), fed.advance(300, speeds)
+    estimate = observer.update(inputs, np.column_stack([real.specific_force(s.point) for s in LAB_SENSORS]))
+    np.testing.assert_allclose(estimate.innovation_mps2, 0.0, atol=1e-4)
+    np.testing.assert_allclose(estimate.output("contact_f"), real.output("contact_f"), atol=1e-3)
+
+
 def test_on_a_mismatched_landing_the_estimate_beats_the_open_loop_prediction(lab):
     """Synthetic: the lab model with issue #10's parameter mismatch, datasheet sensors."""
     landing = synthetic_landing(lab, MISMATCH, seed=1)

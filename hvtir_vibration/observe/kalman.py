@@ -414,6 +414,7 @@ class ContactForceObserver:
         filt = self._filters[model.engaged]
         self._u = model.input_row
         self._rests = self._u[REST_INPUTS].copy()
+        self._switched_from: AugmentedSystem | None = None  # the contact state before a switch, until its step
         model_filters = model.imu_filter_state
         filters = None if model_filters is None or filt.system.lowpass is None else model_filters[
             :, [model.imu_names.index(s.point) for s in self.sensors]]
@@ -448,6 +449,7 @@ class ContactForceObserver:
         """
         engaged = frozenset(engaged)
         if engaged != self.engaged:
+            self._switched_from = self._filters[self.engaged].system
             for switch in engaged - self.engaged:
                 self._rests[RESTING_SWITCHES.index(switch)] = rest_force(
                     self._structure, switch, self._x[self.layout.plant])
@@ -532,6 +534,7 @@ class ContactForceObserver:
     def _run_constant_gain(self, filt: _ConstantGain, inputs: FloatArray, regressors: FloatArray,
                            measured: FloatArray) -> _Rows:
         """``filt``'s constant gain over a run of samples with its sensors present; P carried unless steady."""
+        self._switched_from = None  # a switch with every sensor out: past it in blocks
         if self._steady:
             output_variance = filt.output_sigma[None, :] ** 2
             innovation_variance = np.diag(filt.innovation_variance)[None, :]
@@ -586,6 +589,24 @@ class ContactForceObserver:
         biases = run.states[:, a.layout.biases] + times_beta(run.sensitivities[:, a.layout.biases], beta.mean)
         return (outputs, sigma, innovation, nis, innovation_sigma, biases, *_beta_columns(beta)), count
 
+    def _first_step_after_switch(self, a: AugmentedSystem, drive: FloatArray, inputs: FloatArray) -> FloatArray:
+        """F of the first step of a run (and its ``drive[0]`` set) where a contact switch precedes it.
+
+        The chips' filters take in, over that step, what their sensors read at the sample before:
+        the old contact state's acceleration, not the new one's.  With the new state's DLPF rows
+        a noise-free model measuring itself gave innovations of 0.055 m/s² at hover and 3.0 hanging
+        on the switch, and the contact force estimate 0.49 and 21 N off.  (A switch with every sensor
+        out goes by without: the time update in blocks.)
+        """
+        old, self._switched_from = self._switched_from, None
+        if old is None or a.lowpass is None:
+            return a.f
+        z = a.layout.filters
+        f, g0 = a.f.copy(), a.g0.copy()
+        f[z], g0[z] = old.f[z], old.g0[z]
+        drive[0] = self._u @ g0.T + inputs[0] @ a.g1.T
+        return f
+
     def _textbook_steps(self, inputs: FloatArray, regressors: FloatArray, measured: FloatArray) -> _TextbookRun:
         """X, P and V stepped over the run :meth:`_run_textbook` takes; they, the inputs, the
         steadiness and the textbook steps left are the observer's from the run's end on."""
@@ -603,6 +624,7 @@ class ContactForceObserver:
                    + np.einsum("nr,krc->knc", a.g1[:, ROTOR_INPUTS], regressors[:count]))
         expected = inputs[:count] @ j.T
         to_beta_drive = np.einsum("qr,krc->kqc", j[:, ROTOR_INPUTS], regressors[:count])
+        f_first = self._first_step_after_switch(a, drive, inputs)
         x, p, v = self._x, self._p, self._v
         q = int(present.sum())
         out = _TextbookRun(present, np.empty((count, len(x))), np.empty((count, len(x), 2)),
@@ -610,7 +632,8 @@ class ContactForceObserver:
                            np.empty((count, q, 2)), np.empty((count, q, q)))
         converged = False
         for i in range(count):
-            x, p, v = a.f @ x + drive[i], a.f @ p @ a.f.T + a.q, a.f @ v + v_drive[i]
+            f = f_first if i == 0 else a.f
+            x, p, v = f @ x + drive[i], f @ p @ f.T + a.q, f @ v + v_drive[i]
             s = h @ p @ h.T + r
             out.to_beta[i] = h @ v + to_beta_drive[i]  # the first stage's innovation's sensitivity
             out.innovations[i] = measured[i, present] - h @ x - expected[i]
