@@ -41,10 +41,14 @@ def test_the_simulated_chain_produces_metrics(over_dds):
     rclpy.init(args=[], domain_id=own_domain_id())
     nodes = []
     try:
-        nodes = make_nodes(plan(BringupOptions(simulated=True, in_process=not over_dds)))
+        # the user's --ros-args win over the params files, as in a process of its own (as global
+        # arguments they lost to the files in process)
+        nodes = make_nodes(plan(BringupOptions(simulated=True, in_process=not over_dds),
+                                ["--ros-args", "-p", "sliding_window_s:=12.5"]))
         assert [n.get_name() for n in nodes] == [
             "rotor_profile", "model_node", "imu_node", "comparator_node", "observer_node"]
         comparator = nodes[3]
+        assert comparator.get_parameter("sliding_window_s").value == 12.5
         assert {i.source for i in comparator.in_process_inputs} == {"over DDS in batches" if over_dds else "in process"}
         batch_subscriptions = [s for s in comparator.subscriptions if s.topic_name.endswith("/batch")]
         assert len(batch_subscriptions) == (6 if over_dds else 0)  # nothing heard twice

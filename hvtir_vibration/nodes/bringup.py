@@ -14,8 +14,9 @@
 
 """bringup: model, IMU, comparator and observer nodes (with --simulated the rotor profile too) in one process.
 
-No launch file: each node gets its params file through ``cli_args`` and the plan's
-overrides through ``parameter_overrides`` (which win over the file), and all spin on one
+No launch file: each node gets the arguments a node of its own process gets
+(``bringup_plan.process_arguments``: its params file, the plan's overrides, then the user's
+``--ros-args``, each winning over the one before) as its own ``cli_args``, and all spin on one
 single-threaded executor; Ctrl-C stops them cleanly (``runtime.spin``).  The comparator is
 handed the 1 kHz streams it compares (and the observer those it fuses) in process
 (``runtime.connect_in_process``) unless ``--over-dds``; they are published on their topics either way.
@@ -34,7 +35,6 @@ import time
 from collections.abc import Sequence
 
 from rclpy.node import Node, NodeNameNonExistentError
-from rclpy.parameter import Parameter
 
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.commands.bringup import add_options, split_ros_args
@@ -61,10 +61,9 @@ def make_nodes(bringup: BringupPlan) -> list[Node]:
     """The nodes that share bringup's process (those of ``own_process`` left out)."""
     nodes: list[Node] = []
     for node in (n for n in bringup.nodes if n.name not in bringup.own_process):
-        nodes.append(_CLASSES[node.name](
-            cli_args=["--ros-args", "--params-file", str(node.params_file)],
-            parameter_overrides=[Parameter(name, value=value) for name, value in node.overrides],
-        ))
+        # the user's --ros-args as its own, after its file: as global arguments (rclpy.init's) they lost
+        # to the node's params file in process and won over it in a process of its own
+        nodes.append(_CLASSES[node.name](cli_args=process_arguments(node, bringup.ros_args)))
     if bringup.in_process:
         handed = connect_in_process(nodes)
         if handed:
