@@ -84,7 +84,7 @@ TEXTBOOK_STEPS = 50
 #: A start's textbook steps go on until the gain is within this share of the steady one
 #: (Frobenius norms): from the start's covariance (``_start_covariance``) P takes seconds to
 #: settle, and handed over at TEXTBOOK_STEPS the constant gain's estimate left the textbook
-#: filter's by up to 1.2 of its 1σ (the lab config, a hover); at 10 % (270 steps there, 420 on
+#: filter's by up to 1.2 of its 1σ (the lab config, a hover); at 10 % (267 steps there, 420 on
 #: the field config) by 0.07 of it.
 START_GAIN_CONVERGED = 0.1
 
@@ -467,7 +467,7 @@ class ContactForceObserver:
         ``contact_runs``: (samples, engaged contact switches) of each run in one contact state, in
         order (a live model's batch, ``StepBatch.contact_runs``); none: the present state throughout.
         """
-        inputs = np.array(samples.inputs, dtype=float)  # its rest extensions are the observer's own
+        inputs = np.array(samples.inputs, dtype=float)  # its contacts' rest forces are the observer's own
         inputs[:, REST_INPUTS] = self._rests
         regressors = unbalance_regressor(self._rotors, samples.rotor_speed_rads, samples.rotor_phase_rad)
         measured = np.asarray(measured_mps2, dtype=float).reshape(len(inputs), len(self.sensors))
