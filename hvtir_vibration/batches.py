@@ -87,7 +87,7 @@ class BatchEncoder:
             CDR_LE_HEADER, struct.pack("<I", 2),
             self._sample, struct.pack("<II", count, count * width),
             self._column, struct.pack("<II", width, width),
-            struct.pack("<II", 0, count * width), self._padding, matrix.tobytes(),
+            struct.pack("<II", 0, count * width), self._padding if count else b"", matrix.tobytes(),
         ))
 
     def _check_against_rosbags(self) -> None:
@@ -152,7 +152,8 @@ def _parse_le(raw: bytes) -> tuple[list[str], int, FloatArray]:
         offset += 8
     data_offset, count = struct.unpack_from("<II", raw, offset)
     offset += 8
-    offset += -(offset - _ENCAPSULATION) % 8
+    if count:  # CDR aligns the doubles, and with none there is nothing to align (rosbags' empty batch)
+        offset += -(offset - _ENCAPSULATION) % 8
     if len(raw) != offset + 8 * count or data_offset > count:
         raise ValueError(f"{len(raw)} bytes where the sizes give {offset + 8 * count}")
     data = np.frombuffer(raw, dtype="<f8", count=count, offset=offset)[data_offset:]

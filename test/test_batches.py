@@ -60,9 +60,16 @@ def test_big_endian_batches_decode_through_rosbags() -> None:
     np.testing.assert_array_equal(accel, values)
 
 
-def test_an_empty_publish_is_an_empty_batch() -> None:
-    stamps, accel = decode_batch(BatchEncoder(ACCEL).encode(np.empty(0, np.int64), np.empty((0, 3))), ACCEL)
-    assert stamps.shape == (0,) and accel.shape == (0, 3)
+@pytest.mark.parametrize("fields", [ACCEL, ("force.z",)], ids=["accel", "force"])
+def test_an_empty_publish_is_an_empty_batch_as_rosbags_writes_it(fields: tuple[str, ...]) -> None:
+    """With no doubles CDR has no padding before them: the encoder wrote 8 bytes of it, which rosbags
+    refused, and the decoder refused rosbags' empty batch."""
+    raw = BatchEncoder(fields).encode(np.empty(0, np.int64), np.empty((0, len(fields))))
+    store = typestore()
+    again = bytes(store.serialize_cdr(store.deserialize_cdr(raw, FLOAT64_MULTI_ARRAY), FLOAT64_MULTI_ARRAY))
+    assert again == raw
+    stamps, values = decode_batch(raw, fields)
+    assert stamps.shape == (0,) and values.shape == (0, len(fields))
 
 
 def test_the_encoders_name_what_their_batches_carry() -> None:
