@@ -144,3 +144,16 @@ def test_losses_are_counted_from_the_last_stamp():
     assert estimator.samples_produced_since_last(0.0105) == 10
     estimator.stamp(10, 0.0105, 0.0105)
     assert estimator.samples_produced_since_last(0.0505) == pytest.approx(40, abs=1)
+
+
+@pytest.mark.parametrize(("rate_error", "ahead"), [(0.01, False), (0.025, True)])
+def test_a_chip_further_off_its_rate_than_the_stamps_follow_is_counted(rate_error, ahead):
+    """Past the tolerance (2 %) the stamps drift away from the reads without bound (145 ms in 30 s at
+    2.5 %), and nothing said so: the reads they run ahead of are counted."""
+    clock = ManualClock()
+    chip = Mpu6050Emulator(at_rest(), clock=clock, rate_error=rate_error, seed=5)
+    driver = Mpu6050(chip, clock=clock, sleep=clock.sleep)
+    for _ in range(600):
+        clock.advance(0.010)
+        driver.read_fifo()
+    assert (driver.diagnostics.stamps_ahead_of_reads > 0) is ahead

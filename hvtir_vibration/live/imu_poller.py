@@ -123,6 +123,7 @@ class SensorPoller:
         self.published = 0
         self.lost_samples = 0
         self._lost_at_last_status = 0
+        self._ahead_at_last_status = 0  # the driver's stamps_ahead_of_reads at the last status
         self._next_open_ns = 0
         self._opened_unread = False  # a driver opened since the last poll: its FIFO holds a backlog
         self.rate = RateMeter()
@@ -291,6 +292,8 @@ class SensorPoller:
         hardware_id = f"mpu6050 i2c-{s.bus} 0x{s.address:02x}"
         lost_now = self.lost_samples - self._lost_at_last_status
         self._lost_at_last_status = self.lost_samples
+        ahead = 0 if driver is None else driver.diagnostics.stamps_ahead_of_reads
+        ahead_now, self._ahead_at_last_status = ahead - self._ahead_at_last_status, ahead
         if reader_stopped:
             return Status(Level.ERROR, name, f"not read: its bus reader stopped: {reader_stopped}", hardware_id,
                           values)
@@ -300,6 +303,9 @@ class SensorPoller:
             return Status(Level.STALE, name, "no samples yet", hardware_id, values)
         if lost_now:
             return Status(Level.WARN, name, f"{lost_now} samples lost since the last report", hardware_id, values)
+        if ahead_now > 0:
+            return Status(Level.WARN, name, f"stamps ahead of their reads in {ahead_now} reads since the last report: "
+                          "the chip's clock runs further off its rate than the stamps follow", hardware_id, values)
         if self.calibration is None:
             return Status(Level.WARN, name, self.calibration_note, hardware_id, values)
         return Status(Level.OK, name, "streaming", hardware_id, values)

@@ -262,6 +262,8 @@ class Mpu6050:
             return self._no_samples(count)
         words = np.frombuffer(data, dtype=">i2").reshape(packets, packet // 2)
         stamps = self._stamps.stamp(packets, latch_start_s, latch_end_s)
+        if stamps[-1] > latch_end_s + self._stamps.period_s:  # a chip 2.5 % fast: 145 ms ahead in 30 s, unsaid
+            self._count_events(stamps_ahead_of_reads=1)
         gyro = words[:, 3:6] * self._gyro_scale if config.fifo_gyro else None
         return self._batch(stamps, words[:, :3] * self._accel_scale, gyro, count)
 

@@ -75,6 +75,9 @@ class DriverEvents:
     fifo_overflows: int = 0
     fifo_resyncs: int = 0
     lost_samples: int = 0
+    #: reads whose newest stamp came more than a period after the read that delivered it: the chip's
+    #: clock is further off its rate than the stamps follow (``SampleClock.tolerance``), and they drift
+    stamps_ahead_of_reads: int = 0
 
 
 @dataclass(frozen=True)
