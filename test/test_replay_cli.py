@@ -36,6 +36,7 @@ from hvtir_vibration.messages import (
     rosbags_types,
     typestore,
 )
+from hvtir_vibration.live.pairing import metric_labels
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.replay.bagio import BagReader, BagWriter
 from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
@@ -110,7 +111,7 @@ def test_replay_writes_report_json_csv_and_result_bag(sample_bag: Path, tmp_path
     assert (tmp_path / "out" / "metrics.csv").read_text().count("\n") == 1 + len(SENSORS)
     with BagReader(tmp_path / "out" / "result_bag") as bag:
         assert bag.topics[topics.predicted_imu("gripper_e")] == IMU
-        assert bag.topics[topics.comparison_metrics("line_f")] == "std_msgs/msg/Float64MultiArray"
+        assert bag.topics[topics.landing_metrics("line_f")] == "std_msgs/msg/Float64MultiArray"
         assert topics.contact_wrench("e") in bag.topics and topics.DIAGNOSTICS in bag.topics
     # frames and axes as model_node publishes them: line_e's sensor is mounted with -x up
     first = {}
@@ -122,6 +123,15 @@ def test_replay_writes_report_json_csv_and_result_bag(sample_bag: Path, tmp_path
     assert line_e.linear_acceleration.x == pytest.approx(-9.81, abs=0.5) and line_e.linear_acceleration.z == 0.0
     assert first[topics.predicted_imu("gripper_e")].header.frame_id == topics.imu_frame("gripper")
     assert first[topics.contact_wrench("f")].header.frame_id == topics.contact_frame("f")
+    # the mountings it rotated by, as imu_node latches them: the bag alone tells where each frame is
+    mounts = conversions.sensor_mounts(first[topics.TF_STATIC])
+    np.testing.assert_allclose(mounts[topics.imu_frame("line_e")].mounting.up_in_sensor, [-1.0, 0.0, 0.0], atol=1e-12)
+    assert mounts[topics.imu_frame("line_e")].parent == topics.mount_link("line_e")
+    # the landing's summary as the comparator publishes one: its labels, the window as landing.*
+    summary = first[topics.landing_metrics("gripper")]
+    values = dict(zip(summary.layout.dim[0].label.split(","), summary.data))
+    assert list(values) == list(metric_labels()) and np.isnan(values["sliding.rmse"])
+    assert values["landing.lag_s"] == pytest.approx(report["pairs"]["gripper"]["metrics"]["lag_s"])
     code, _, err = run_cli([str(sample_bag), "--out", str(tmp_path / "out")], capsys)
     assert code == 2 and "--overwrite" in err
     assert run_cli([str(sample_bag), "--out", str(tmp_path / "out"), "--overwrite"], capsys)[0] == 0

@@ -19,9 +19,11 @@ live recording and a replay: predicted IMUs on ``predicted_imu(point)`` (sensor_
 the frame of the sensor compared with that point, the specific force along its up axis,
 as model_node publishes them), the line's force on each gripper on
 ``contact_wrench(g)`` and, when the observer ran, its estimates on ``observer_wrench(g)`` and
-``observer_imu(point)``,
-each pair's metrics on ``comparison_metrics(sensor)`` (labelled Float64MultiArray) and as a
-DiagnosticStatus on /diagnostics, stamped at the window's end.
+``observer_imu(point)``; the mountings used on /tf_static, as imu_node latches them (each
+sensor frame on its point's link); each pair's metrics on ``landing_metrics(sensor)`` as the
+comparator publishes a landing's summary (its labelled layout, the window's metrics as
+``landing.*``, no sliding window), and as a DiagnosticStatus on /diagnostics, stamped at the
+window's end.
 """
 from __future__ import annotations
 
@@ -31,10 +33,12 @@ from pathlib import Path
 import numpy as np
 
 from hvtir_vibration import conversions, qos, topics
+from hvtir_vibration.live.pairing import WindowReport, metric_labels, metric_values
 from hvtir_vibration.messages import (
     DIAGNOSTIC_ARRAY,
     FLOAT64_MULTI_ARRAY,
     IMU,
+    TF_MESSAGE,
     WRENCH_STAMPED,
     DiagnosticStatusLike,
     MessageTypes,
@@ -44,16 +48,11 @@ from hvtir_vibration.model import GRIPPERS
 from hvtir_vibration.model.statespace import GRAVITY_INPUT  # the input that is g itself
 from hvtir_vibration.replay.bagio import BagWriter
 from hvtir_vibration.cdr import imu_encoder, wrench_encoder
-from hvtir_vibration.replay.report import METRIC_NAMES
 from hvtir_vibration.replay.run import PairResult, ReplayResult
 from hvtir_vibration.replay.settings import SensorPair
 
 #: Samples serialised per batch (bounds the memory of serialised bytes).
 _BATCH = 10_000
-
-
-def _metric_values(pair: PairResult) -> list[float]:
-    return [float(getattr(pair.metrics, name)) for name in METRIC_NAMES]
 
 
 def _status(types: MessageTypes, pair: PairResult) -> DiagnosticStatusLike:
@@ -77,6 +76,12 @@ def write_result_bag(path: Path, result: ReplayResult) -> None:
     imus = {point: imu_encoder(topics.imu_frame(sensor.sensor)) for point, sensor in sites.items()}
     wrenches = {g: wrench_encoder(topics.contact_frame(g)) for g in GRIPPERS}
     with BagWriter(path) as bag:
+        # the mountings the predictions were rotated by: without them tf2 knows none of the frames
+        bag.add_topic(topics.TF_STATIC, TF_MESSAGE, qos.LATCHED)
+        mounts = [conversions.SensorMount(topics.mount_link(point), topics.imu_frame(sensor.sensor), sensor.mounting)
+                  for point, sensor in sites.items()]
+        bag.write(topics.TF_STATIC, result.origin_ns, conversions.static_transforms(types, result.origin_ns, mounts),
+                  TF_MESSAGE)
         for point in sites:
             bag.add_topic(topics.predicted_imu(point), IMU, qos.SENSOR)
             if result.observed is not None:
@@ -86,7 +91,7 @@ def write_result_bag(path: Path, result: ReplayResult) -> None:
             if result.observed is not None:
                 bag.add_topic(topics.observer_wrench(g), WRENCH_STAMPED, qos.SENSOR)
         for pair in result.pairs:
-            bag.add_topic(topics.comparison_metrics(pair.pair.sensor), FLOAT64_MULTI_ARRAY, qos.COMMAND)
+            bag.add_topic(topics.landing_metrics(pair.pair.sensor), FLOAT64_MULTI_ARRAY, qos.LATCHED)
         bag.add_topic(topics.DIAGNOSTICS, DIAGNOSTIC_ARRAY, qos.DIAGNOSTICS)
         for start in range(0, stamp_ns.size, _BATCH):
             rows = slice(start, start + _BATCH)
@@ -108,9 +113,10 @@ def write_result_bag(path: Path, result: ReplayResult) -> None:
                 for topic, raws in streams:
                     bag.write_raw(topic, t, raws[k])
         end_ns = result.origin_ns + conversions.seconds_to_ns(result.window_s[1])
-        for pair in result.pairs:
-            bag.write(topics.comparison_metrics(pair.pair.sensor), end_ns,
-                      conversions.labelled_array(types, METRIC_NAMES, _metric_values(pair)), FLOAT64_MULTI_ARRAY)
+        for pair in result.pairs:  # replay gives every ratio: no below-noise gate
+            values = metric_values({"sliding": None, "landing": WindowReport(pair.metrics)})
+            bag.write(topics.landing_metrics(pair.pair.sensor), end_ns,
+                      conversions.labelled_array(types, metric_labels(), list(values)), FLOAT64_MULTI_ARRAY)
         bag.write(topics.DIAGNOSTICS, end_ns,
                   conversions.diagnostic_array(types, end_ns, [_status(types, p) for p in result.pairs]),
                   DIAGNOSTIC_ARRAY)
