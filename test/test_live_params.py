@@ -117,7 +117,8 @@ def test_comparator_pairs_and_windows_are_checked():
         comparator_node_settings({"still_interval_s": (5.0, 1.0)})
     settings = comparator_node_settings({"remove_still_bias": True, "still_interval_s": (0.5, 1.0)})
     assert settings.pair.still_interval_s == (0.5, 1.0)
-    assert comparator_node_settings({}).pair.still_interval_s is None
+    assert comparator_node_settings({}).pair.still_interval_s == (0.0, 0.5)  # on by default, as replay's bias
+    assert comparator_node_settings({"remove_still_bias": False}).pair.still_interval_s is None
 
 
 def test_sensor_names_must_be_able_to_stand_in_topic_names():

@@ -119,3 +119,25 @@ def test_replay_compares_the_deceleration_unless_a_window_is_set(tmp_path: Path)
     hold_end = RECIPE.extra_hover_s + RECIPE.landing_hold_s
     assert result.window_s == pytest.approx((hold_end, hold_end + RECIPE.landing_ramp_s), abs=0.011)
     assert result.window_kind.startswith("the deceleration")
+
+
+def test_a_low_pass_one_sensor_cannot_take_fails_that_pair_alone() -> None:
+    """A 60 Hz low-pass on a 100 Hz sensor: the filter's ConfigError went past the pair's handler and
+    ended the whole replay, the other sensors' results lost."""
+    from hvtir_vibration.compare import Comparator
+    from hvtir_vibration.model import HeldSpeeds, VibrationModel
+    from hvtir_vibration.mounting import Mounting
+    from hvtir_vibration.replay.bagio import ImuRecord
+    from hvtir_vibration.replay.errors import ReplayError
+    from hvtir_vibration.replay.run import compare_pair
+    from hvtir_vibration.replay.settings import SensorPair
+
+    lab = load_config(shipped_config("hvtir_lab.yaml"))
+    model = VibrationModel(lab)
+    prediction = model.advance(1000, HeldSpeeds(model.hover_speeds))
+    stamps = np.arange(1, 100, dtype=np.int64) * 10_000_000  # 100 Hz
+    record = ImuRecord("imu", stamps, np.tile([0.0, 0.0, 9.81], (len(stamps), 1)), 0)
+    pair = SensorPair("gripper", "imu", "gripper_e", Mounting.up_axis("+z"))
+    comparator = Comparator(window_s=(0.1, 0.9), lowpass_hz=60.0)
+    with pytest.raises(ReplayError, match="sensor 'gripper'.*Nyquist"):
+        compare_pair(pair, record, prediction, 0, comparator, None, lab.gravity)

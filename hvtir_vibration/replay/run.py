@@ -34,7 +34,6 @@ from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.compare import (
     AlignedPair,
     Comparator,
-    CompareError,
     MeasuredVibration,
     PairMetrics,
     Series,
@@ -45,6 +44,7 @@ from hvtir_vibration.compare import (
 )
 from hvtir_vibration import topics
 from hvtir_vibration.conversions import NS_PER_S, SensorMount
+from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.messages import IMU
 from hvtir_vibration.model import (
     CommandTrack,
@@ -266,7 +266,7 @@ def compare_pair(
             skipped_messages=record.skipped,
             mounting_source=mounting_source,
         )
-    except CompareError as exc:
+    except HvtirError as exc:  # CompareError, or a setting these samples cannot take (a low-pass past their Nyquist)
         raise ReplayError(f"sensor {pair.sensor!r} on {pair.topic!r}: {exc}") from None
 
 

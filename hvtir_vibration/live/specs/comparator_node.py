@@ -44,7 +44,10 @@ COMPARATOR_NODE = ParamSpecs(
                   "as replay's max_lag", bounds=(0.0, 1.0)),
         ParamSpec("lowpass_hz", 0.0, "landing summary: low-pass both signals (Hz; 0: none), as replay's lowpass",
                   bounds=(0.0, 1000.0)),
-        ParamSpec("remove_still_bias", False, "subtract the mean measured vibration over still_interval_s"),
+        # on by default, as replay removes the hover's bias by default: off, a landing's summary
+        # removed none and parted from replay's (RMSE +82 % with a 0.05 m/s² bias)
+        ParamSpec("remove_still_bias", True, "subtract the mean measured vibration over still_interval_s "
+                  "(the sliding window) and over the hover before a landing (its summary), as replay does"),
         ParamSpec("still_interval_s", (0.0, 0.5),
                   "interval [t0, t1] (s after the first measured sample) in which the robot is still",
                   check=window_reason),
