@@ -13,6 +13,8 @@ comparison:
                      # Table 3 window), or from the end of the still interval on if the rotors never stop
   max_lag: 0.02      # s, search the best lag within +-max_lag; null: compare as stamped
   lowpass: null      # Hz, extra low-pass applied to both signals; null: none
+  noise_stddev: 0.033  # m/s^2, the sensors' noise (1 sigma, MPU6050 over DLPF 3): a window whose prediction
+                       # is buried in it (IQR <= 1.349 sigma) gets no ratios, r or NRMSE, as live
 
 # Measured IMUs (sensor_msgs/Imu) compared. Each one's topic, model point and mounting (which
 # sensor axis points up) default to the live suite's, config/params/imu_node.yaml, so the two

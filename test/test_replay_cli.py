@@ -137,6 +137,26 @@ def test_replay_writes_report_json_csv_and_result_bag(sample_bag: Path, tmp_path
     assert run_cli([str(sample_bag), "--out", str(tmp_path / "out"), "--overwrite"], capsys)[0] == 0
 
 
+def test_a_window_whose_prediction_is_buried_in_the_noise_gets_no_ratios_as_live(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """With the rotors stopped the prediction is near zero: replay gave ratios there, where the live
+    comparator says "below noise" and gives none (the shipped bag: 1.5 s stopped; the deceleration
+    before stands above the noise)."""
+    shipped = Path(__file__).resolve().parents[1] / "bags" / "landing_synthetic"
+    runs = {}
+    for name, window in (("stopped", ["--window", "4.0", "4.9"]), ("default", [])):
+        code, out, _ = run_cli([str(shipped), "--out", str(tmp_path / name), "--no-bag", "--no-observer", *window],
+                               capsys)
+        assert code == 0
+        runs[name] = (out, json.loads((tmp_path / name / "metrics.json").read_text())["pairs"])
+    out, pairs = runs["stopped"]
+    assert out.count("below noise: the prediction's IQR") == 3
+    for pair in pairs.values():
+        assert pair["below_noise"] is True and pair["metrics"]["max_ratio"] is None
+        assert pair["metrics"]["rmse"] is not None  # peaks, quartiles and RMSE still say how much it moved
+    assert not any(pair["below_noise"] for pair in runs["default"][1].values())
+
+
 def test_remapped_topic_and_pair(sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     code, out, _ = run_cli([str(sample_bag), "--out", str(tmp_path), "--no-bag",
                             "--imu", "extra=" + topics.measured_imu("gripper"), "--pair", "extra=gripper_f"], capsys)

@@ -28,7 +28,7 @@ from hvtir_vibration.compare.errors import CompareError
 from hvtir_vibration.compare.landing import (
     LandingDetector, deceleration, deceleration_window, first_steady_stretch_end, steady_hover,
 )
-from hvtir_vibration.compare.metrics import MIN_SAMPLES, PairMetrics, pair_metrics, without_ratios
+from hvtir_vibration.compare.metrics import MIN_SAMPLES, PairMetrics, below_noise, pair_metrics, without_ratios
 from hvtir_vibration.compare.pipeline import AlignedPair, Comparator
 from hvtir_vibration.compare.series import Series
 from hvtir_vibration.compare.streaming import StreamingComparator
@@ -65,4 +65,5 @@ __all__ = [
     "pair_metrics",
     "predicted_vibration",
     "without_ratios",
+    "below_noise",
 ]

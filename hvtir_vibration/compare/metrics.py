@@ -190,6 +190,16 @@ def pair_metrics(pred: FloatArray, meas: FloatArray, stamp_s: FloatArray, *, lag
     )
 
 
+#: The interquartile range of a normal distribution, in standard deviations.
+NORMAL_IQR_PER_SIGMA = 1.349
+
+
+def below_noise(metrics: PairMetrics, noise_stddev_mps2: float) -> bool:
+    """Whether the prediction's vibration is buried in the sensor noise: its IQR no more than that of
+    the noise (1.349 sigma).  Its ratios then say nothing (:func:`without_ratios`), live or replayed."""
+    return not metrics.iqr_pred > NORMAL_IQR_PER_SIGMA * noise_stddev_mps2
+
+
 def without_ratios(metrics: PairMetrics) -> PairMetrics:
     """``metrics`` with the numbers relative to the prediction (ratios, nrmse, r) undefined (nan).
 

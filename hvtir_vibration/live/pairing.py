@@ -49,6 +49,7 @@ from hvtir_vibration.compare import (
     Series,
     StillBias,
     StreamingComparator,
+    below_noise,
     interpolate,
     mean_in_interval,
     steady_hover,
@@ -298,8 +299,7 @@ class LivePair:
         return self._still.samples if self._still is not None else 0
 
     def _gated(self, metrics: PairMetrics) -> WindowReport:
-        noise_iqr = NORMAL_IQR_PER_SIGMA * self.settings.noise_stddev_mps2
-        if not metrics.iqr_pred > noise_iqr:
+        if below_noise(metrics, self.settings.noise_stddev_mps2):
             return WindowReport(without_ratios(metrics), below_noise=True, reason="below noise")
         return WindowReport(metrics)
 
@@ -382,9 +382,6 @@ class CommandHistory:
         hover = steady_hover(stamps, np.vstack(self._speeds), (int(before_ns) - origin) / NS_PER_S)
         return None if hover is None else (origin + seconds_to_ns(hover[0]), origin + seconds_to_ns(hover[1]))
 
-
-#: The interquartile range of a normal distribution, in standard deviations.
-NORMAL_IQR_PER_SIGMA = 1.349
 
 _WINDOWS = ("sliding", "landing")
 

@@ -22,6 +22,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from hvtir_vibration.compare import PairMetrics
+from hvtir_vibration.compare.metrics import NORMAL_IQR_PER_SIGMA
 from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.model import GRIPPERS
 from hvtir_vibration.mpu6050.sensor_model import VERTICAL_OFFSET_TOLERANCE_MPS2
@@ -99,6 +100,10 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
             f"{m.n:>7} {skipped:>8} {_num(pair.bias_mps2, 3):>8}"
         )
     lines += [f"{f.pair.sensor:<20} not compared: {f.reason}" for f in result.failures]
+    noise = result.settings.noise_stddev_mps2
+    lines += [f"{p.pair.sensor}: below noise: the prediction's IQR {p.metrics.iqr_pred:.4f} m/s^2 is within the "
+              f"sensor noise's ({NORMAL_IQR_PER_SIGMA * noise:.4f}, 1 sigma {noise:g}): no ratios, r or NRMSE"
+              for p in result.pairs if p.below_noise]
     for pair in result.pairs:
         if pair.live is not None:
             c = pair.live
@@ -181,6 +186,7 @@ def json_report(result: ReplayResult) -> dict[str, object]:
                 "bias_mps2": p.bias_mps2,
                 "skipped_messages": p.skipped_messages,
                 "live_prediction": None if p.live is None else p.live.to_dict(),
+                "below_noise": p.below_noise,
                 "metrics": p.metrics.to_dict(),
             }
             for p in result.pairs
@@ -195,7 +201,7 @@ def csv_rows(result: ReplayResult) -> list[dict[str, object]]:
     for p in result.pairs:
         metrics = {k: ("" if v is None else v) for k, v in p.metrics.to_dict().items()}
         rows.append({"sensor": p.pair.sensor, "point": p.pair.point, "topic": p.pair.topic, **metrics,
-                     "skipped_messages": p.skipped_messages,
+                     "below_noise": p.below_noise, "skipped_messages": p.skipped_messages,
                      "live_prediction": None if p.live is None else p.live.to_dict(), "bias_mps2": p.bias_mps2})
     return rows
 

@@ -113,8 +113,8 @@ def write_result_bag(path: Path, result: ReplayResult) -> None:
                 for topic, raws in streams:
                     bag.write_raw(topic, t, raws[k])
         end_ns = result.origin_ns + conversions.seconds_to_ns(result.window_s[1])
-        for pair in result.pairs:  # replay gives every ratio: no below-noise gate
-            values = metric_values({"sliding": None, "landing": WindowReport(pair.metrics)})
+        for pair in result.pairs:
+            values = metric_values({"sliding": None, "landing": WindowReport(pair.metrics, pair.below_noise)})
             bag.write(topics.landing_metrics(pair.pair.sensor), end_ns,
                       conversions.labelled_array(types, metric_labels(), list(values)), FLOAT64_MULTI_ARRAY)
         bag.write(topics.DIAGNOSTICS, end_ns,

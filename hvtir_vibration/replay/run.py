@@ -37,10 +37,12 @@ from hvtir_vibration.compare import (
     MeasuredVibration,
     PairMetrics,
     Series,
+    below_noise,
     deceleration,
     first_steady_stretch_end,
     predicted_vibration,
     steady_hover,
+    without_ratios,
 )
 from hvtir_vibration import topics
 from hvtir_vibration.conversions import NS_PER_S, SensorMount
@@ -107,6 +109,7 @@ class PairResult:
     bias_mps2: float  # vertical bias removed from the measurement (still interval)
     skipped_messages: int  # Imu messages left out: linear_acceleration not finite
     mounting_source: str = "settings"  # where pair.mounting came from: the settings or the bag's /tf_static
+    below_noise: bool = False  # the prediction buried in the sensor noise: its ratios left out (nan)
     live: LiveCheck | None = None  # the bag's own live prediction of the point, if it holds one
 
 
@@ -246,8 +249,10 @@ def bag_mounting(pair: SensorPair, record: ImuRecord,
 def compare_pair(
     pair: SensorPair, record: ImuRecord, prediction: ModelSamples, origin_ns: int,
     comparator: Comparator, still_s: tuple[float, float] | None, gravity_mps2: float,
-    mounting_source: str = "settings",
+    mounting_source: str = "settings", noise_stddev_mps2: float = 0.0,
 ) -> PairResult:
+    """``pair``'s metrics over ``comparator``'s window; below ``noise_stddev_mps2`` (1 sigma, m/s²)
+    the prediction's vibration gets no ratios (``compare.below_noise``), as live."""
     if pair.point not in prediction.imu_names:
         raise ReplayError(f"sensor {pair.sensor!r}: model point {pair.point!r} is not one of {prediction.imu_names}")
     if record.unusable:
@@ -257,9 +262,12 @@ def compare_pair(
     try:
         measured = Series(stamp_s, vibration(stamp_s, record.accel_mps2))
         predicted = Series(prediction.time_s, predicted_vibration(prediction.specific_force(pair.point), gravity_mps2))
+        metrics = comparator.compare_pair(predicted, measured)
+        buried = below_noise(metrics, noise_stddev_mps2)
         return PairResult(
             pair=pair,
-            metrics=comparator.compare_pair(predicted, measured),
+            metrics=without_ratios(metrics) if buried else metrics,
+            below_noise=buried,
             predicted=predicted,
             measured=measured,
             bias_mps2=vibration.bias_mps2(stamp_s, record.accel_mps2),
@@ -413,7 +421,7 @@ def compare_landing(landing: Landing, prediction: ModelSamples, config: ModelCon
         notes += [note] if note else []
         try:
             result = compare_pair(pair, record, prediction, landing.origin_ns, comparator, chosen.still_s,
-                                  config.gravity, source)
+                                  config.gravity, source, settings.noise_stddev_mps2)
             if pair.sensor in landing.live_of:
                 live_topic = landing.live_of[pair.sensor]
                 live = live_check(live_topic, landing.records[live_topic], pair, prediction, landing.origin_ns)

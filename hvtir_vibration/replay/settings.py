@@ -32,7 +32,7 @@ from hvtir_vibration import names, topics
 from hvtir_vibration.compare.series import checked_window
 from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.errors import ConfigError
-from hvtir_vibration.live.specs.imu_node import imu_node_settings_from_file
+from hvtir_vibration.live.specs.imu_node import DEFAULT_ACCEL_STDDEV_MPS2, imu_node_settings_from_file
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.paths import shipped_config
 from hvtir_vibration.yamlfile import finite_number, load_yaml, unknown_keys
@@ -78,6 +78,9 @@ class ReplaySettings:
     window_s: tuple[float, float] | None = None
     max_lag_s: float | None = 0.02
     lowpass_hz: float | None = None
+    #: the sensors' noise (1 sigma, m/s²): a window whose prediction is buried in it gets no ratios,
+    #: as the live comparator gives none (``compare.below_noise``)
+    noise_stddev_mps2: float = DEFAULT_ACCEL_STDDEV_MPS2
     chunk_s: float = 1.0  # s of model time per streaming step (progress, bounded memory)
     #: the robot's ROS namespace: relative topic names resolve in it (``names.resolve``)
     namespace: str = "/"
@@ -128,6 +131,13 @@ def _optional_number(value: object, key: str) -> float | None:
     number = finite_number(value)
     if number is None:
         raise ConfigError(f"{key}: expected a finite number or null, got {str(value)[:40]}")
+    return number
+
+
+def _noise_stddev(value: object) -> float:
+    number = _optional_number(value, "comparison.noise_stddev")
+    if number is None or number < 0.0:
+        raise ConfigError(f"comparison.noise_stddev: expected a sensor noise >= 0 m/s², got {value!r}")
     return number
 
 
@@ -187,7 +197,7 @@ def settings_from_dict(data: object) -> ReplaySettings:
     if unknown:
         raise ConfigError(f"replay settings: unknown key {unknown[0]!r}")
     model = _section(data, "model", {"dt", "dlpf_cfg"})
-    comparison = _section(data, "comparison", {"still_interval", "window", "max_lag", "lowpass"})
+    comparison = _section(data, "comparison", {"still_interval", "window", "max_lag", "lowpass", "noise_stddev"})
     sensors = data.get("sensors")
     if not isinstance(sensors, Mapping) or not sensors:
         raise ConfigError("sensors: expected a mapping of measured sensor names to {topic, point, mounting}")
@@ -205,6 +215,7 @@ def settings_from_dict(data: object) -> ReplaySettings:
         window_s=_optional_interval(comparison.get("window"), "comparison.window"),
         max_lag_s=_optional_number(comparison.get("max_lag", 0.02), "comparison.max_lag"),
         lowpass_hz=_optional_number(comparison.get("lowpass"), "comparison.lowpass"),
+        noise_stddev_mps2=_noise_stddev(comparison.get("noise_stddev", DEFAULT_ACCEL_STDDEV_MPS2)),
     )
 
 
