@@ -146,6 +146,28 @@ def test_a_refused_fit_removes_an_earlier_runs_fitted_config(joint: IdentifyResu
     assert not (tmp_path / "fitted_model.yaml").exists() and all(p.is_file() for p in written)
 
 
+def test_the_residual_spectra_are_filed_under_their_own_sensor(
+        joint: IdentifyResult, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A bag where the gripper was not compared holds fewer pairs: matched by position, its line_e was
+    drawn as the gripper's and its line_f not at all."""
+    plt = pytest.importorskip("matplotlib.pyplot")
+    from hvtir_vibration.identify.plots import _spectra_figure
+
+    def without_gripper(bags):
+        return (bags[0], dataclasses.replace(bags[1], pairs=tuple(p for p in bags[1].pairs if p.sensor != "gripper")))
+
+    fit = dataclasses.replace(joint.fit, nominal=without_gripper(joint.fit.nominal),
+                              fitted=without_gripper(joint.fit.fitted))
+    drawn = []
+    monkeypatch.setattr(plt.Figure, "savefig", lambda fig, *a, **k: drawn.append(fig))  # keep it to read its lines
+    _spectra_figure(dataclasses.replace(joint, fit=fit), plt, tmp_path / "spectra.png")
+    (figure,) = drawn
+    labels = [[line.get_label() for line in ax.get_lines()] for ax in figure.axes]
+    second = joint.fit.nominal[1].bag
+    assert not any(second in label for label in labels[0])  # the gripper's: the first bag's only
+    assert all(sum(second in label for label in axis) == 2 for axis in labels[1:])  # nominal and fitted
+
+
 def test_cli_refuses_an_output_that_is_a_file_before_any_fit(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     """It raised FileExistsError after the whole fit, which was then lost."""
     (tmp_path / "file").write_text("")

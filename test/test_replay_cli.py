@@ -15,6 +15,7 @@
 """``python -m hvtir_vibration replay``: outputs, and one clear message (exit 2) per bad input."""
 from __future__ import annotations
 
+import csv
 import json
 import shutil
 from collections.abc import Callable, Collection, Sequence
@@ -236,6 +237,10 @@ def test_a_dead_sensor_is_not_compared_and_the_others_are(
     assert "no message has a finite linear_acceleration" in err and "line_e ~ line_e" in out
     report = json.loads((tmp_path / "o" / "metrics.json").read_text())
     assert set(report["pairs"]) == {"line_e", "line_f"} and set(report["not_compared"]) == {"gripper"}
+    with (tmp_path / "o" / "metrics.csv").open() as stream:  # a row with its reason, as the fleet's CSV has
+        rows = {row["sensor"]: row for row in csv.DictReader(stream)}
+    assert "no message has a finite" in rows["gripper"]["reason"] and rows["gripper"]["max_ratio"] == ""
+    assert rows["line_e"]["reason"] == "" and rows["line_e"]["max_ratio"] != ""
 
 
 def test_missing_topic_lists_what_the_bag_has(sample_bag: Path, tmp_path: Path,

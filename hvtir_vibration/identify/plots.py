@@ -61,13 +61,16 @@ def _spectrum(pair: PairFit) -> tuple[FloatArray, FloatArray]:
 
 
 def _spectra_figure(result: IdentifyResult, plt: ModuleType, path: Path) -> Path:
-    sensors = [p.sensor for p in result.fit.nominal[0].pairs]
+    # every sensor of any bag, each bag's pair of it found by name: a bag where one sensor was not
+    # compared holds fewer pairs, and by position its line_e was drawn as the gripper's
+    sensors = list(dict.fromkeys(p.sensor for bag in result.fit.nominal for p in bag.pairs))
     fig, axes = plt.subplots(len(sensors), 1, figsize=(10, 2.6 * len(sensors)), sharex=True, squeeze=False)
-    for index, (ax, sensor) in enumerate(zip(axes[:, 0], sensors)):
+    for ax, sensor in zip(axes[:, 0], sensors):
         for before, after in zip(result.fit.nominal, result.fit.fitted):
-            if index >= len(before.pairs):
-                continue
-            for bag_fit, style, label in ((before.pairs[index], "--", "nominal"), (after.pairs[index], "-", "fitted")):
+            fits = [next((p for p in fit.pairs if p.sensor == sensor), None) for fit in (before, after)]
+            for bag_fit, style, label in zip(fits, ("--", "-"), ("nominal", "fitted")):
+                if bag_fit is None:
+                    continue
                 f, power = _spectrum(bag_fit)
                 ax.semilogy(f, power, style, lw=0.8, label=f"{before.bag} {label}")
         ax.set(ylabel=f"{sensor} (m²/s⁴/Hz)")

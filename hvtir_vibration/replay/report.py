@@ -202,7 +202,11 @@ def csv_rows(result: ReplayResult) -> list[dict[str, object]]:
         metrics = {k: ("" if v is None else v) for k, v in p.metrics.to_dict().items()}
         rows.append({"sensor": p.pair.sensor, "point": p.pair.point, "topic": p.pair.topic, **metrics,
                      "below_noise": p.below_noise, "skipped_messages": p.skipped_messages,
-                     "live_prediction": None if p.live is None else p.live.to_dict(), "bias_mps2": p.bias_mps2})
+                     "live_prediction": None if p.live is None else p.live.to_dict(), "bias_mps2": p.bias_mps2,
+                     "reason": ""})
+    # a sensor not compared is a row with its reason, not a row missing: a dead sensor is not an unset one
+    rows += [{"sensor": f.pair.sensor, "point": f.pair.point, "topic": f.pair.topic, "reason": f.reason}
+             for f in result.failures]
     return rows
 
 
@@ -215,7 +219,7 @@ def write_reports(result: ReplayResult, out_dir: Path, text: str) -> list[Path]:
         paths[1].write_text(json.dumps(json_report(result), indent=2, allow_nan=False) + "\n", encoding="utf-8")
         rows = csv_rows(result)
         with paths[2].open("w", newline="", encoding="utf-8") as handle:
-            writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+            writer = csv.DictWriter(handle, fieldnames=list(rows[0]), restval="")
             writer.writeheader()
             writer.writerows(rows)
     except OSError as exc:
