@@ -168,6 +168,13 @@ def test_the_residual_spectra_are_filed_under_their_own_sensor(
     assert all(sum(second in label for label in axis) == 2 for axis in labels[1:])  # nominal and fitted
 
 
+def test_two_bags_of_one_name_are_refused_before_any_model_runs(tmp_path: Path) -> None:
+    """The reports know a bag by its folder's name: day1/landing's metrics and figure were replaced by day2's."""
+    bags = [tmp_path / day / "landing" for day in ("day1", "day2")]
+    with pytest.raises(ConfigError, match="share the name 'landing'"):
+        identify(bags, load_config(LAB), _settings(), ["contact.stiffness"])
+
+
 def test_cli_refuses_an_output_that_is_a_file_before_any_fit(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     """It raised FileExistsError after the whole fit, which was then lost."""
     (tmp_path / "file").write_text("")

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from hvtir_vibration.compare import PairMetrics
+from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.identify.fit import FitResult, HeldOut, Mapper, fit, leave_one_bag_out, sequential
 from hvtir_vibration.identify.problem import NUISANCES, BagProblem, bag_problem
 from hvtir_vibration.model import ModelConfig
@@ -83,10 +84,22 @@ def _metrics(task: tuple[BagProblem, ModelConfig]) -> BagMetrics:
     return {result.pair.sensor: result.metrics for result in compared.pairs}
 
 
+def _check_names_differ(bags: Sequence[Path]) -> None:
+    """The reports and figures name each bag by its folder's name: two of one name (day1/landing and
+    day2/landing) left one's metrics and figure in place of the other's."""
+    seen: dict[str, Path] = {}
+    for bag in map(Path, bags):
+        if bag.name in seen:
+            raise ConfigError(f"identify: {seen[bag.name]} and {bag} share the name {bag.name!r}, by which the "
+                              "reports know a bag: rename one, or give it under another name (a link)")
+        seen[bag.name] = bag
+
+
 def identify(bags: Sequence[Path], base: ModelConfig, settings: ReplaySettings, keys: Sequence[str],
              nuisances: Sequence[str] = ("bias",), mapper: Mapper = sequential,
              max_iterations: int = 30) -> IdentifyResult:
     """Fit ``keys`` to ``bags`` jointly, validate, and score before and after."""
+    _check_names_differ(bags)
     chosen = tuple(n for n in NUISANCES if n in nuisances)
     problems = mapper(_problem, [(Path(b), base, settings, chosen) for b in bags])
     joint = fit(problems, base, keys, mapper, max_iterations=max_iterations)
