@@ -286,13 +286,15 @@ class SensorPoller:
         driver = self.driver
         # how long the open chip's FIFO holds samples at its settings
         values["FIFO span (ms)"] = "none" if driver is None else driver.config.fifo_span_s * 1e3
+        ahead = 0
         if driver is not None:
-            values.update(asdict(driver.diagnostics))
+            diagnostics = driver.diagnostics
+            values.update(asdict(diagnostics))
+            ahead = diagnostics.stamps_ahead_of_reads
         name = f"imu_node: {s.name}"
         hardware_id = f"mpu6050 i2c-{s.bus} 0x{s.address:02x}"
         lost_now = self.lost_samples - self._lost_at_last_status
         self._lost_at_last_status = self.lost_samples
-        ahead = 0 if driver is None else driver.diagnostics.stamps_ahead_of_reads
         ahead_now, self._ahead_at_last_status = ahead - self._ahead_at_last_status, ahead
         if reader_stopped:
             return Status(Level.ERROR, name, f"not read: its bus reader stopped: {reader_stopped}", hardware_id,
