@@ -24,6 +24,7 @@ from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, elements, 
 from hvtir_vibration.live.specs.common import (
     TAKE_BATCHES, MountedSensor, mounted_sensors, mounting_reason, pairs_reason, window_reason,
 )
+from hvtir_vibration.live.specs.imu_node import DEFAULT_ACCEL_STDDEV_MPS2
 from hvtir_vibration.topics import DEFAULT_PAIRS
 
 
@@ -35,7 +36,7 @@ COMPARATOR_NODE = ParamSpecs(
                   "sensor axis pointing up, per pair (applies to measured and predicted alike)",
                   check=mounting_reason),
         ParamSpec("sliding_window_s", 10.0, "length of the sliding metrics window (s)", bounds=(0.1, 600.0)),
-        ParamSpec("noise_stddev_mps2", 0.033,
+        ParamSpec("noise_stddev_mps2", DEFAULT_ACCEL_STDDEV_MPS2,
                   "sensor noise (1 sigma, m/s²; the MPU6050's 400 µg/√Hz over DLPF 3): a window whose predicted "
                   "vibration has an IQR below the noise's is 'below noise' and gets no ratios", bounds=(0.0, 10.0)),
         ParamSpec("history_s", 60.0, "s of both streams kept for a landing's summary (the longest landing)",
