@@ -474,11 +474,14 @@ class ContactForceObserver:
         present = np.isfinite(measured)
         self.missing += np.count_nonzero(~present, axis=0)
         times = self._start_s + (self._steps + np.arange(1, len(inputs) + 1, dtype=float)) * self.dt  # as the model
-        if contact_runs and sum(count for count, _ in contact_runs) != len(inputs):
+        switches: dict[int, frozenset[str]] = {}  # the first sample of each run -> its contact state
+        start = 0
+        for count, engaged in contact_runs:
+            switches[start] = engaged
+            start += count
+        if contact_runs and start != len(inputs):
             raise HvtirError(f"observer: contact runs of {[c for c, _ in contact_runs]} samples for {len(inputs)}")
         parts, k = [], 0
-        switches = {int(start): engaged for start, (_, engaged) in zip(
-            np.cumsum([0] + [count for count, _ in contact_runs]), contact_runs)}
         while k < len(inputs):
             if k in switches:
                 self.set_contacts(switches[k])
