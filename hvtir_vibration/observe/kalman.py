@@ -225,13 +225,18 @@ def _steps_to_steady_gain(a: AugmentedSystem, p: FloatArray, steady_gain: FloatA
     cap = round(10.0 / a.dt)
     for step in range(1, cap):
         p = a.f @ p @ a.f.T + a.q
-        s = a.h @ p @ a.h.T + a.r
-        gain = np.linalg.solve(s, a.h @ p).T
+        gain, p = _corrected(p, a.h, a.h @ p @ a.h.T + a.r)
         if np.linalg.norm(gain - steady_gain) <= limit:
             return step
-        p = p - gain @ s @ gain.T
-        p = 0.5 * (p + p.T)
     return cap
+
+
+def _corrected(prior: FloatArray, h: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The Kalman gain P Hᵀ S⁻¹ of ``prior`` P (n, n), rows ``h`` (q, n) and innovation covariance
+    ``s`` (q, q), and the posterior covariance it leaves (kept symmetric)."""
+    gain: FloatArray = np.linalg.solve(s, h @ prior).T.astype(float, copy=False)
+    posterior = prior - gain @ s @ gain.T
+    return gain, 0.5 * (posterior + posterior.T)
 
 
 class _ConstantGain:
@@ -642,10 +647,8 @@ class ContactForceObserver:
             out.innovations[i] = measured[i, present] - h @ x - expected[i]
             out.covariances[i] = s
             if q:
-                gain = np.linalg.solve(s, h @ p).T
+                gain, p = _corrected(p, h, s)
                 x, v = x + gain @ out.innovations[i], v - gain @ out.to_beta[i]
-                p = p - gain @ s @ gain.T
-                p = 0.5 * (p + p.T)
             out.states[i], out.sensitivities[i], out.output_variance[i] = x, v, _output_variance(a.outputs, p)
             left -= 1
             converged = everyone and steady is not None and steady.holds(p)
