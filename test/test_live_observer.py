@@ -107,7 +107,8 @@ def test_the_observer_waits_for_a_late_sensor_up_to_its_lag(lab):
 
 def test_sensors_that_start_one_after_another_are_fused_from_where_all_have_samples(lab, textbook_runs):
     """The warm-up fuses nothing, then every sensor is present: one set of textbook steps, not one
-    for each set of sensors present as they start (each held a live node's first ticks)."""
+    for each set of sensors present as they start (each held a live node's first ticks), and all
+    of the start's: the warm-up, an outage, had cut them to TEXTBOOK_STEPS, the gain 46 % off."""
     rig, truth = _rig(lab)
     batches, _ = _run(rig, truth, 60, first_poll={"gripper": 0, "line_e": 3, "line_f": 6})
     stamps = np.concatenate([b.stamps_ns for b in batches])
@@ -117,7 +118,9 @@ def test_sensors_that_start_one_after_another_are_fused_from_where_all_have_samp
     missing = set(rig.observer.missing.tolist())  # the warm-up's, the same for all
     assert len(missing) == 1 and 0 < missing.pop() <= START_WARMUP_S * 1e3
     assert all(run.present.all() for run in textbook_runs)  # a tick's worth each
-    assert sum(len(run.states) for run in textbook_runs) == kalman.TEXTBOOK_STEPS
+    start_steps = rig.observer._filters[rig.observer.engaged].start_steps
+    assert start_steps > kalman.TEXTBOOK_STEPS
+    assert sum(len(run.states) for run in textbook_runs) == start_steps
 
 
 def test_a_silent_sensor_is_waited_for_only_up_to_the_lag(lab):

@@ -55,6 +55,7 @@ def _settled(observer):
     """``observer`` as if it had followed the robot for ever: P at its steady state, no start to settle."""
     observer._p = observer._filters[observer.engaged].steady.posterior.copy()
     observer._steady = True
+    observer._start_left = 0
     return observer
 
 

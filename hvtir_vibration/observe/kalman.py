@@ -433,7 +433,10 @@ class ContactForceObserver:
         if learned is not None:
             self._x[biases], self._p[biases, biases] = learned
         self._steady = False  # until the biases are learned and P has settled (CONVERGED)
-        self._textbook_left = max(TEXTBOOK_STEPS, filt.start_steps)
+        #: the start's textbook steps not yet taken with sensors present: an outage meanwhile (a live
+        #: start's warm-up is one) leaves P as wide as it found it, and must not end them at 50
+        self._start_left = filt.start_steps
+        self._textbook_left = self._textbook_steps_anew()
         self._presence = np.ones(len(self.sensors), dtype=bool)  # the sensors the textbook steps count for
         self.engaged = model.engaged
         # the grid counted in whole steps from the start, as the model counts it: a float time that
@@ -462,7 +465,7 @@ class ContactForceObserver:
             self._u[REST_INPUTS] = self._rests  # the first-order hold starts from the present sample
             self.engaged = engaged
             self._steady = False
-            self._textbook_left = TEXTBOOK_STEPS
+            self._textbook_left = self._textbook_steps_anew()
 
     # -- stepping ------------------------------------------------------------------------
     def update(self, samples: ModelSamples, measured_mps2: FloatArray,
@@ -525,14 +528,19 @@ class ContactForceObserver:
         0.2 ms each on the lab config in a live node's first tick, while the bus readers waited.
         """
         if not np.array_equal(nothing, self._presence):
-            self._steady, self._textbook_left, self._presence = False, TEXTBOOK_STEPS, nothing
+            self._steady, self._textbook_left, self._presence = False, self._textbook_steps_anew(), nothing
         return self._filters[self.engaged].for_presence(nothing)
+
+    def _textbook_steps_anew(self) -> int:
+        """Textbook steps at a switch or a change in the sensors present: TEXTBOOK_STEPS, or what the start has left."""
+        return max(TEXTBOOK_STEPS, self._start_left)
 
     def _converged(self, steady: _ConstantGain | None) -> bool:
         """Whether P is within CONVERGED of ``steady``'s; if so it is set to it, and the filter is the LTI one."""
         if steady is None or not steady.holds(self._p):
             return False
         self._p = steady.posterior.copy()
+        self._start_left = 0
         return True
 
     @property
@@ -623,7 +631,7 @@ class ContactForceObserver:
         present = np.isfinite(measured[0])
         count = _leading_run(np.isfinite(measured))
         everyone = bool(present.all())
-        left = self._textbook_left if np.array_equal(present, self._presence) else TEXTBOOK_STEPS
+        left = self._textbook_left if np.array_equal(present, self._presence) else self._textbook_steps_anew()
         h, j, r = a.h[present], a.j[present], a.r[np.ix_(present, present)]
         drive = np.vstack([self._u, inputs[:count - 1]]) @ a.g0.T + inputs[:count] @ a.g1.T
         # the prior's sensitivity to the unbalance error: beta enters as rotor forces R beta
@@ -660,6 +668,8 @@ class ContactForceObserver:
         count = len(out.states)
         self._u, self._regressor = inputs[count - 1], regressors[count - 1]
         self._steady, self._textbook_left, self._presence = converged, left, present
+        if q:
+            self._start_left = 0 if converged else max(0, self._start_left - count)
         return out
 
 
