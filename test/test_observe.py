@@ -157,6 +157,7 @@ def test_the_block_size_changes_the_cost_not_the_estimates(lab):
     measured = measured + np.random.default_rng(4).normal(0.0, 0.03, measured.shape)
     measured[300:500, 2] = np.nan
     assert kalman.block_for_batches(40) == 20 and kalman.block_for_batches(5) == 8
+    assert kalman.block_for_batches(1000) == kalman.LONG_BATCH_BLOCK  # a 1 Hz tick: not 500
     estimates = [ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3, block=block)
                  .update(samples, measured) for block in (32, 20)]
     np.testing.assert_allclose(estimates[1].outputs, estimates[0].outputs, atol=1e-4)

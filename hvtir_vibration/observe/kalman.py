@@ -89,15 +89,20 @@ TEXTBOOK_STEPS = 50
 START_GAIN_CONVERGED = 0.1
 
 
+#: The block a filter is stepped in (samples) where its batches are long: a replay's, a slow tick's.
+LONG_BATCH_BLOCK = 32
+
+
 def block_for_batches(samples: int) -> int:
     """The block to step a filter in that is fed batches of about ``samples`` grid samples (a live tick).
 
     Two blocks a batch: the rest of a batch past its whole blocks is stepped sample by sample,
     and a block's matrices grow with its square.  A 40-sample tick cost the lab observer 1.25 ms
     in blocks of 32, 0.98 in blocks of 20 and 1.08 in one of 40, the field one 2.16, 1.44 and
-    1.69 ms (2026-12-18's VM); a replay's long batches keep the default 32.
+    1.69 ms (2026-12-18's VM).  Longer batches keep LONG_BATCH_BLOCK: a 1 Hz tick's 500-sample
+    blocks needed 745 MB for one contact state's filters on the lab config.
     """
-    return max(8, round(samples / 2))
+    return min(LONG_BATCH_BLOCK, max(8, round(samples / 2)))
 
 
 @dataclass(frozen=True)
@@ -373,7 +378,7 @@ class ContactForceObserver:
         sensors: Sequence[ObservedSensor],
         noise: ObserverNoise = ObserverNoise(),
         dlpf_cfg: int | None = None,
-        block: int = 32,
+        block: int = LONG_BATCH_BLOCK,
     ):
         self.sensors = tuple(sensors)
         self._structure = model.structure
