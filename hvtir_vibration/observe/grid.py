@@ -90,15 +90,23 @@ class SampleBuffer:
             return GridReadings(np.full(grid_ns.shape, np.nan), np.ones(grid_ns.shape))
         # searchsorted gives 0..size: the neighbours' indices, clamped (np.clip took 16 µs against
         # 4.7 on 40 grid times, on 2026-12-18's VM)
-        after = np.searchsorted(self.stamps, grid_ns, side="left")
+        # the sample at or before each grid time, and the one after: a sample on the grid is that
+        # reading whatever its neighbours (taken as the one after, it needed the one before it near)
+        after = np.searchsorted(self.stamps, grid_ns, side="right")
         before = np.maximum(after - 1, 0)
         after = np.minimum(after, self.stamps.size - 1)
         t0, t1 = self.stamps[before], self.stamps[after]
-        near = (grid_ns - t0 <= max_gap_ns) & (t1 - grid_ns <= max_gap_ns) & (t0 <= grid_ns) & (grid_ns <= t1)
+        near = (t0 == grid_ns) | ((grid_ns - t0 <= max_gap_ns) & (t1 - grid_ns <= max_gap_ns)
+                                  & (t0 <= grid_ns) & (grid_ns <= t1))
         span = np.maximum(t1 - t0, 1)
         weight = np.where(t1 > t0, (grid_ns - t0) / span, 0.0)
         values = self.values[before] + weight * (self.values[after] - self.values[before])
         return GridReadings(np.where(near, values, np.nan), (1.0 - weight) ** 2 + weight ** 2)
+
+    def forget_after(self, stamp_ns: int) -> None:
+        """Drop the samples stamped after ``stamp_ns``."""
+        keep = int(np.searchsorted(self.stamps, stamp_ns, side="right"))
+        self.stamps, self.values = self.stamps[:keep], self.values[:keep]
 
     def forget_before(self, stamp_ns: int) -> None:
         """Drop samples no later grid time can need (the last one before ``stamp_ns`` stays)."""
