@@ -49,15 +49,15 @@ def _rig(lab, lag_s=0.2):
     return ObserverStepper(stepper, observer, inputs, lag_s=lag_s), truth
 
 
-def _run(rig, truth, polls, skip=lambda k: False, delay_polls=None, first_poll=None):
-    """Poll every 10 ms: the truth's virtual IMUs (on the grid), then an observer tick.
+def _run(rig, truth, polls, skip=lambda k: False, delay_polls=None, first_poll=None, start_ns=T0):
+    """Poll every 10 ms from ``start_ns``: the truth's virtual IMUs (on the grid), then an observer tick.
 
     ``delay_polls``: sensor -> how many polls later its bursts arrive; ``first_poll``: sensor ->
     the poll its first burst is read at (a sensor that starts later).
     Returns the observer's batches and the truth's contact force by stamp.
     """
     batches, true_force, bursts = [], {}, []
-    now = T0
+    now = start_ns
     truth.tick(now)
     rig.tick(now)
     for k in range(polls):
@@ -105,11 +105,17 @@ def test_the_observer_waits_for_a_late_sensor_up_to_its_lag(lab):
     assert np.all(rig.observer.missing <= START_WARMUP_S * 1e3)  # the warm-up before the first samples only
 
 
-def test_sensors_that_start_one_after_another_are_fused_from_where_all_have_samples(lab, textbook_runs):
+@pytest.mark.parametrize("ticked_before_clock", [False, True])
+def test_sensors_that_start_one_after_another_are_fused_from_where_all_have_samples(lab, textbook_runs,
+                                                                                    ticked_before_clock):
     """The warm-up fuses nothing, then every sensor is present: one set of textbook steps, not one
     for each set of sensors present as they start (each held a live node's first ticks), and all
-    of the start's: the warm-up, an outage, had cut them to TEXTBOOK_STEPS, the gain 46 % off."""
+    of the start's: the warm-up, an outage, had cut them to TEXTBOOK_STEPS, the gain 46 % off.
+    A tick before /clock arrives (ROS time 0, use_sim_time) does not start the wait for the sensors:
+    counted from 0, it had ended at once."""
     rig, truth = _rig(lab)
+    if ticked_before_clock:
+        assert rig.tick(0) is None
     batches, _ = _run(rig, truth, 60, first_poll={"gripper": 0, "line_e": 3, "line_f": 6})
     stamps = np.concatenate([b.stamps_ns for b in batches])
     assert np.all(np.diff(stamps) == MS)
@@ -128,6 +134,15 @@ def test_a_silent_sensor_is_waited_for_only_up_to_the_lag(lab):
     _run(rig, truth, 100, delay_polls={"line_f": 1000})  # its bursts never arrive
     assert T0 + 100 * 10 * MS - rig.stepper.grid_ns == rig.lag_ns
     assert rig.observer.missing[LAB_SENSORS.index(next(s for s in LAB_SENSORS if s.name == "line_f"))] > 700
+
+
+def test_a_sample_on_the_grid_is_its_reading_whatever_its_neighbours():
+    buffer = SampleBuffer()
+    stamps = T0 + np.array([0, 1, 2, 3, 5, 6]) * MS  # the 4 ms sample lost
+    buffer.add(stamps, np.arange(6.0))
+    readings = buffer.on_grid(T0 + np.arange(7) * MS, max_gap_ns=500_000)
+    np.testing.assert_array_equal(readings.values, [0, 1, 2, 3, np.nan, 4, 5])  # 5 ms had needed 3 ms near
+    np.testing.assert_array_equal(readings.noise_share[[0, 5, 6]], 1.0)
 
 
 def test_samples_off_the_grid_are_interpolated_onto_it_and_gaps_are_missing():
@@ -256,3 +271,17 @@ def test_after_the_clock_goes_back_the_samples_are_fused_at_once(lab):
     assert batches[0].restart is Restart.CLOCK_BACK
     fused = np.isfinite(np.concatenate([b.estimates.innovation_mps2 for b in batches[1:]]))
     assert fused.all()
+
+
+def test_after_the_clock_goes_back_late_bursts_are_waited_for_again(lab):
+    """The samples from before the jump, stamped ahead of the new time, are forgotten: kept, they
+    held the horizon at now, and every burst of the new time, 30 ms late, came in behind the grid
+    and was dropped until the clock passed them (a looped bag, every loop)."""
+    rig, truth = _rig(lab)
+    late = dict.fromkeys((s.name for s in LAB_SENSORS), 3)
+    _run(rig, truth, 30, delay_polls=late)
+    batches, _ = _run(rig, truth, 60, delay_polls=late, start_ns=T0 - 10_000 * MS)
+    assert any(b.restart is Restart.CLOCK_BACK for b in batches) or rig.stepper.restarts[Restart.CLOCK_BACK] == 1
+    fused = np.isfinite(np.concatenate([b.estimates.innovation_mps2 for b in batches]))
+    assert fused.mean() > 0.9
+    assert all(n <= 3 * 10 for n in rig.late.values())  # at most the bursts on their way at the jump

@@ -115,6 +115,8 @@ class ObserverStepper:
         sample by sample, and its first ticks held the executor for a second on a slow VM.
         """
         now_ns = int(now_ns)
+        if now_ns <= 0:  # a ROS clock before /clock arrives: time has not started, nor its wait for the sensors
+            return None
         if self.stepper.grid_ns is None:
             self._first_tick_ns = now_ns if self._first_tick_ns is None else self._first_tick_ns
             firsts = [b.oldest_ns for b in self._buffers.values()]
@@ -138,8 +140,17 @@ class ObserverStepper:
         return ObserverBatch(batch.stamps_ns, estimates, batch.restart)
 
     def _follow_restart(self, batch: StepBatch | None) -> None:
-        """Start the observer again from the model where the stepper restarted (the biases kept but at the start)."""
+        """Start the observer again from the model where the stepper restarted (the biases kept but at the start).
+
+        Samples stamped past the new grid are from before the clock went back (a looped bag): kept,
+        the newest of them held the horizon at now, so no late sensor was waited for, and every
+        burst of the new time came in behind the grid, dropped as late, until the clock passed them.
+        """
         if batch is not None and batch.restart is not None:
             self.observer.reset_from(self.stepper.model, keep_biases=batch.restart is not Restart.START)
             if batch.restart is not Restart.START:  # the warm-up is the start's: a clock sent back fuses at once
                 self._fuse_from_ns = 0
+            grid = self.stepper.grid_ns
+            if batch.restart is Restart.CLOCK_BACK and grid is not None:
+                for buffer in self._buffers.values():
+                    buffer.forget_after(grid)
