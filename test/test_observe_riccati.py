@@ -83,3 +83,25 @@ def test_other_threads_run_while_it_solves(lab_system):
     solver.join()
     # scipy's solver here: one gap of half the solve (0.8-1.1 of 1.7-1.9 s), this one 0.01 s
     assert max(gaps) < 0.1 * (time.perf_counter() - start)
+
+
+@pytest.mark.parametrize("dlpf_cfg, noise", [(None, ObserverNoise(line_force_n=20.0)),
+                                             (None, ObserverNoise(force_correlation_s=60.0))])
+def test_where_doubling_does_not_settle_the_solution_is_still_found(dlpf_cfg, noise):
+    """Large line forces or an unfiltered chip leave doubling wandering at 1e-9 to 1e-2 of P: the
+    node refused to start, saying the sensors were not on the robot."""
+    model = VibrationModel(load_config(shipped_config("hvtir_lab.yaml")), dlpf_cfg=dlpf_cfg)
+    a = augmented_system(model, model.engaged, LAB_SENSORS, noise, dlpf_cfg)
+    p = steady_prior(a.f, a.h, a.q, a.r)
+    assert _residual(p, a.f, a.h, a.q, a.r) < 1e-9
+    gain = a.f @ np.linalg.solve(a.h @ p @ a.h.T + a.r, a.h @ p).T
+    assert np.max(np.abs(np.linalg.eigvals(a.f - gain @ a.h))) < 1.0
+
+
+def test_a_solution_whose_gain_does_not_stabilise_is_refused():
+    """With 1e4 N of line force and DLPF 0, doubling settled on a P of 5e273 whose closed loop grew:
+    the estimates were NaN from the second sample, on a node reporting OK."""
+    model = VibrationModel(load_config(shipped_config("hvtir_lab.yaml")), dlpf_cfg=0)
+    a = augmented_system(model, model.engaged, LAB_SENSORS, ObserverNoise(line_force_n=1e4), 0)
+    with pytest.raises(np.linalg.LinAlgError):
+        steady_prior(a.f, a.h, a.q, a.r)

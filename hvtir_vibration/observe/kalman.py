@@ -174,6 +174,7 @@ class _ContactFilter:
         self.system = system
         self._block = block
         self._by_presence: dict[bytes, _ConstantGain | None] = {}
+        self.unsolved: dict[bytes, str] = {}  # why a set of sensors present has no constant gain
         self.steady = self.for_presence(np.ones(len(system.h), dtype=bool))
         self.start = _start_covariance(system, initial_bias_mps2)
         # every start's warm-up and every outage steps it: made here, not in a live node's first tick
@@ -194,9 +195,14 @@ class _ContactFilter:
         if key not in self._by_presence:
             try:
                 self._by_presence[key] = _ConstantGain(self.system, self._block, np.asarray(present, dtype=bool))
-            except (np.linalg.LinAlgError, ValueError):
+            except (np.linalg.LinAlgError, ValueError) as error:
                 self._by_presence[key] = None
+                self.unsolved[key] = str(error)
         return self._by_presence[key]
+
+    def why_none(self, present: BoolArray) -> str:
+        """Why :meth:`for_presence` of ``present`` is None (after it was asked)."""
+        return self.unsolved.get(np.asarray(present, dtype=bool).tobytes(), "")
 
 
 def _start_covariance(a: AugmentedSystem, initial_bias_mps2: float) -> FloatArray | None:
@@ -392,8 +398,10 @@ class ContactForceObserver:
             augmented_system(model, state, self.sensors, noise, dlpf_cfg), block, noise.initial_bias_mps2))
         held = self._filters[frozenset(model.structure.switches)]
         if held.steady is None or held.start is None:
-            raise HvtirError("observer: the robot held by both grippers has no steady-state filter: "
-                             "are the sensors on the robot?")
+            why = held.why_none(np.ones(len(self.sensors), dtype=bool)) or "no stationary start"
+            raise HvtirError(f"observer: the robot held by both grippers has no steady-state filter ({why}): "
+                             "are the sensors on the robot, and the noise figures (line_force_n, contact_force_n, "
+                             "force_correlation_s) those of a robot?")
         #: P to start from where a state has none of its own (a robot flying free): the all-engaged one's
         self._fallback_start = held.start
         first = self._filters[model.engaged].system

@@ -38,6 +38,7 @@ as well (0.011 against 0.030 s on the lab config, 0.54 against 2.7 s on the fiel
 from __future__ import annotations
 
 import numpy as np
+import scipy.linalg
 
 from hvtir_vibration.arrays import FloatArray
 
@@ -48,11 +49,47 @@ MAX_ITERATIONS = 40
 
 
 def steady_prior(f: FloatArray, h: FloatArray, q: FloatArray, r: FloatArray) -> FloatArray:
-    """P (n, n) of ``f`` (n, n), ``h`` (p, n), ``q`` (n, n) and ``r`` (p, p), as above.
+    """P (n, n) of ``f`` (n, n), ``h`` (p, n), ``q`` (n, n) and ``r`` (p, p), as above: the
+    stabilising solution, its closed loop checked.
 
-    Raises ``np.linalg.LinAlgError`` where the recursion does not settle: a mode that is
-    neither observed nor stable (a random walk no measurement sees) has no steady state.
+    Raises ``np.linalg.LinAlgError`` where there is none: a mode that is neither observed nor
+    stable (a random walk no measurement sees) has no steady state.  Where doubling does not
+    settle in floating point, or settles on a P whose gain does not stabilise (line forces of
+    20-100 N, or an unfiltered chip, left its moves wandering at 1e-9 to 1e-2 of P; 1e4 N gave a
+    P of 5e273 and a closed loop of spectral radius 1.0018, a review's figures), scipy's solver
+    takes over: it holds the interpreter for its solve (0.03 s on the lab config, 2.7 s on the
+    field one), but those are noise figures doubling cannot serve.
     """
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is a P found not finite, below
+        try:
+            p = _doubled(f, h, q, r)
+        except np.linalg.LinAlgError:
+            p = None
+        if p is not None:
+            p = _newton_step(p, f, h, q, r)  # its Stein equation raises where the closed loop is not stable
+            if _stabilising(p, f, h, r):
+                return p
+    unsolved = np.linalg.LinAlgError("no steady state: neither doubling nor scipy's solver finds a stabilising "
+                                     "solution of the Riccati equation (none, or too ill-conditioned)")
+    try:
+        p = np.asarray(scipy.linalg.solve_discrete_are(f.T, h.T, q, r), dtype=float)
+    except (ValueError, np.linalg.LinAlgError):  # its reordering gives up on an ill-conditioned pair
+        raise unsolved from None
+    if not _stabilising(p, f, h, r):
+        raise unsolved
+    return p
+
+
+def _stabilising(p: FloatArray, f: FloatArray, h: FloatArray, r: FloatArray) -> bool:
+    """Whether ``p`` is finite and its gain's closed loop F − K H is stable."""
+    if not np.all(np.isfinite(p)):
+        return False
+    gain = f @ np.linalg.solve(h @ p @ h.T + r, h @ p).T
+    return bool(np.max(np.abs(np.linalg.eigvals(f - gain @ h))) < 1.0)
+
+
+def _doubled(f: FloatArray, h: FloatArray, q: FloatArray, r: FloatArray) -> FloatArray:
+    """P by doubling alone; ``np.linalg.LinAlgError`` where it does not settle."""
     eye = np.eye(f.shape[0])
     a, g, p = f.T.copy(), h.T @ np.linalg.solve(r, h), q.copy()
     for _ in range(MAX_ITERATIONS):
@@ -64,7 +101,7 @@ def steady_prior(f: FloatArray, h: FloatArray, q: FloatArray, r: FloatArray) -> 
         if not np.all(np.isfinite(p)):
             break
         if np.linalg.norm(moved) <= TOLERANCE * np.linalg.norm(p):
-            return _newton_step(p, f, h, q, r)
+            return p
     raise np.linalg.LinAlgError("the Riccati recursion has no steady state (doubling did not settle)")
 
 
