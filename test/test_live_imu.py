@@ -206,6 +206,39 @@ def test_calibration_from_the_stream_is_applied_and_saved(tmp_path):
     assert np.linalg.norm(calibration.accel_bias_mps2) > 0.05  # the typical chip had a real bias
 
 
+def _calibrated(rig):
+    """``rig``'s first sensor calibrated from its stream, still; its calibration."""
+    rig.run(50)
+    run = CalibrationRun(100)
+    rig.pollers[0].calibration_run = run
+    rig.run(20)
+    calibration = rig.pollers[0].finish_calibration(run)
+    rig.pollers[0].calibration_run = None
+    return calibration
+
+
+def test_a_calibration_without_gyro_leaves_the_gyro_uncalibrated(tmp_path):
+    """Saved as 0, an unmeasured gyro bias read as calibrated once the gyro was published."""
+    still = ("rotors.unbalance_amplitude*=0.0",)
+    assert _calibrated(Rig(tmp_path, offsets=still)).gyro_bias_rads is None  # accel-only FIFO
+    assert load_calibration(tmp_path / "gripper.yaml").gyro_bias_rads is None
+    poller = Rig(tmp_path, offsets=still, publish_gyro=True).pollers[0]
+    assert poller.calibration is not None and not poller.calibrated
+    assert "gyro bias was not measured" in poller.calibration_note
+    with_gyro = Rig(tmp_path, offsets=still, publish_gyro=True)
+    assert _calibrated(with_gyro).gyro_bias_rads is not None
+    assert Rig(tmp_path, offsets=still, publish_gyro=True).pollers[0].calibrated
+
+
+def test_a_calibration_for_another_mounting_is_not_applied(tmp_path):
+    """Its accel bias holds the up axis's sensitivity error: applied after a remount it moved the
+    vertical by 0.28 m/s²."""
+    _calibrated(Rig(tmp_path, offsets=("rotors.unbalance_amplitude*=0.0",)))
+    remounted = Rig(tmp_path, **{"gripper.mounting": "-z"}).pollers[0]
+    assert remounted.calibration is None
+    assert "+z up" in remounted.calibration_note and "-z up" in remounted.calibration_note
+
+
 def test_calibration_is_refused_for_a_wrong_mounting(tmp_path):
     rig = Rig(tmp_path, offsets=("rotors.unbalance_amplitude*=0.0",), **{"gripper.mounting": "+x"})
     # the emulated chip sits with +x up, as configured; tell the estimator it is +z instead

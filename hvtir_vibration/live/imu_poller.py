@@ -69,6 +69,10 @@ class SensorSettings:
         return SensorMount(topics.mount_link(self.simulated_point), self.frame_id, self.mounting)
 
 
+#: A calibration made for a mounting whose up is further than this (rad) from the sensor's is not applied.
+MOUNTING_TOLERANCE_RAD = float(np.radians(1.0))
+
+
 @dataclass(frozen=True)
 class SensorBatch:
     """Calibrated samples of one poll: stamps (K,) ns, accel (K, 3) m/s², gyro (K, 3) rad/s or None."""
@@ -87,7 +91,7 @@ class CalibrationRun:
     def __init__(self, sample_count: int):
         self.sample_count = int(sample_count)
         self._accel: list[FloatArray] = []
-        self._gyro: list[FloatArray] = []
+        self._gyro: list[FloatArray] = []  # none where the FIFO holds no gyro
         self._gathered = 0
 
     @property
@@ -98,13 +102,14 @@ class CalibrationRun:
         if self.complete:
             return
         self._accel.append(np.asarray(accel_mps2, dtype=float))
-        # Without gyro in the FIFO its bias cannot be measured: it is saved as 0.
-        self._gyro.append(np.zeros_like(accel_mps2) if gyro_rads is None else np.asarray(gyro_rads, dtype=float))
+        if gyro_rads is not None:
+            self._gyro.append(np.asarray(gyro_rads, dtype=float))
         self._gathered += len(accel_mps2)
 
     def estimate(self, mounting: Mounting) -> Calibration:
+        """The biases; without gyro in the FIFO the gyro's is unmeasured (None)."""
         accel = np.vstack(self._accel)[: self.sample_count]
-        gyro = np.vstack(self._gyro)[: self.sample_count]
+        gyro = np.vstack(self._gyro)[: self.sample_count] if self._gyro else None
         return estimate_bias(accel, gyro, mounting)
 
 
@@ -145,10 +150,27 @@ class SensorPoller:
             self.calibration_note = f"uncalibrated (no {path})"
             return
         try:
-            self.calibration = load_calibration(path)
-            self.calibration_note = f"calibrated from {path}"
+            calibration = load_calibration(path)
         except Mpu6050Error as exc:
             self.calibration_note = f"uncalibrated: {exc}"
+            return
+        mounting = self.settings.mounting
+        if calibration.mounting.up_angle_to(mounting) > MOUNTING_TOLERANCE_RAD:
+            # its accel bias holds the up axis's sensitivity error: applied to another mounting it
+            # moved the vertical by 0.28 m/s² (a review's measurement, +z to -z)
+            self.calibration_note = (f"uncalibrated: {path} was made {calibration.mounting.describe()}, "
+                                     f"the sensor is mounted {mounting.describe()}: calibrate it again")
+            return
+        self.calibration = calibration
+        self.calibration_note = f"calibrated from {path}"
+        if self.settings.chip.fifo_gyro and calibration.gyro_bias_rads is None:
+            self.calibration_note += " (accel only: its gyro bias was not measured, calibrate it again)"
+
+    @property
+    def calibrated(self) -> bool:
+        """A calibration for every reading the sensor publishes."""
+        return self.calibration is not None and (
+            self.calibration.gyro_bias_rads is not None or not self.settings.chip.fifo_gyro)
 
     def open(self, now_ns: int) -> Mpu6050 | None:
         """Open and configure the sensor unless it is open (or its reopen is not due); None if it is down.
@@ -308,7 +330,7 @@ class SensorPoller:
         if ahead_now > 0:
             return Status(Level.WARN, name, f"stamps ahead of their reads in {ahead_now} reads since the last report: "
                           "the chip's clock runs further off its rate than the stamps follow", hardware_id, values)
-        if self.calibration is None:
+        if not self.calibrated:
             return Status(Level.WARN, name, self.calibration_note, hardware_id, values)
         return Status(Level.OK, name, "streaming", hardware_id, values)
 

@@ -60,36 +60,45 @@ class StillnessLimits:
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
 class Calibration:
-    """Biases to subtract from readings (sensor frame) and the mounting they assume."""
+    """Biases to subtract from readings (sensor frame) and the mounting they assume.
+
+    ``gyro_bias_rads`` is None where it was not measured (no gyro in the FIFO): saved as 0, it
+    read as calibrated once the gyro was published, its bias (up to 20 °/s) left in.
+    """
 
     accel_bias_mps2: FloatArray
-    gyro_bias_rads: FloatArray
+    gyro_bias_rads: FloatArray | None
     mounting: Mounting
     sample_count: int
 
     def __post_init__(self) -> None:
-        for name in ("accel_bias_mps2", "gyro_bias_rads"):
-            object.__setattr__(
-                self, name, vector3(getattr(self, name), f"calibration {name}", CalibrationError)
-            )
+        object.__setattr__(self, "accel_bias_mps2",
+                           vector3(self.accel_bias_mps2, "calibration accel_bias_mps2", CalibrationError))
+        if self.gyro_bias_rads is not None:
+            object.__setattr__(self, "gyro_bias_rads",
+                               vector3(self.gyro_bias_rads, "calibration gyro_bias_rads", CalibrationError))
 
     def correct_accel(self, accel_mps2: FloatArray) -> FloatArray:
         return np.asarray(accel_mps2, dtype=np.float64) - self.accel_bias_mps2
 
     def correct_gyro(self, gyro_rads: FloatArray) -> FloatArray:
-        return np.asarray(gyro_rads, dtype=np.float64) - self.gyro_bias_rads
+        """The readings less the bias; as read where the bias was not measured."""
+        gyro = np.asarray(gyro_rads, dtype=np.float64)
+        return gyro if self.gyro_bias_rads is None else gyro - self.gyro_bias_rads
 
 
 def estimate_bias(
     accel_mps2: FloatArray,
-    gyro_rads: FloatArray,
+    gyro_rads: FloatArray | None,
     mounting: Mounting,
     limits: StillnessLimits | None = None,
 ) -> Calibration:
-    """Biases from N still samples (N, 3) of each sensor; refuses a moving or mis-mounted one."""
+    """Biases from N still samples (N, 3) of each sensor (no gyro: its bias unmeasured); refuses a
+    moving or mis-mounted one."""
     limits = limits or StillnessLimits()
     accel = np.asarray(accel_mps2, dtype=float).reshape(-1, 3)
-    gyro = np.asarray(gyro_rads, dtype=float).reshape(-1, 3)
+    measured_gyro = gyro_rads is not None
+    gyro = np.asarray(gyro_rads if measured_gyro else np.zeros_like(accel), dtype=float).reshape(-1, 3)
     if len(accel) < 2 or len(accel) != len(gyro):
         raise CalibrationError(
             "calibration needs the same number (>= 2) of accelerometer and gyro samples, "
@@ -111,7 +120,7 @@ def estimate_bias(
             f"configured up {np.array2string(mounting.up_in_sensor, precision=2)} (sensor frame): "
             "wrong mounting or tilted sensor"
         )
-    return Calibration(accel_bias, gyro.mean(axis=0), mounting, len(accel))
+    return Calibration(accel_bias, gyro.mean(axis=0) if measured_gyro else None, mounting, len(accel))
 
 
 def calibrate(
@@ -132,7 +141,7 @@ def save_calibration(path: str | Path, calibration: Calibration) -> None:
         FORMAT_KEY: FORMAT_VERSION,
         "mounting_rotation": calibration.mounting.rotation.tolist(),
         "accel_bias_mps2": calibration.accel_bias_mps2.tolist(),
-        "gyro_bias_rads": calibration.gyro_bias_rads.tolist(),
+        "gyro_bias_rads": None if calibration.gyro_bias_rads is None else calibration.gyro_bias_rads.tolist(),
         "sample_count": calibration.sample_count,
     }
     Path(path).write_text(yaml.safe_dump(document, sort_keys=False))

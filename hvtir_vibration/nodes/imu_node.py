@@ -297,10 +297,12 @@ class ImuNode(Node):
             with poller.lock:
                 poller.calibration_run = None
         response.success = True
+        gyro = calibration.gyro_bias_rads
         response.message = (
             f"{poller.settings.name}: accel bias {np.round(calibration.accel_bias_mps2, 4).tolist()} m/s², "
-            f"gyro bias {np.round(calibration.gyro_bias_rads, 5).tolist()} rad/s, saved to "
-            f"{poller.settings.calibration_file}"
+            + ("gyro bias not measured (no gyro in the FIFO)" if gyro is None
+               else f"gyro bias {np.round(gyro, 5).tolist()} rad/s")
+            + f", saved to {poller.settings.calibration_file}"
         )
         self.get_logger().info(response.message)
         return response
