@@ -63,6 +63,11 @@ def test_temperatures_are_read_on_the_reader_and_kept_for_the_node(tmp_path) -> 
     for poller in reader.pollers:
         stamp_ns, celsius = reader.temperature(poller.settings.name)
         assert stamp_ns == rig.now and -40.0 < celsius < 85.0
+    down = reader.pollers[0]
+    down.close()  # as a sensor whose reads fail: its last temperature went on being published
+    reader.read_temperatures()
+    assert reader.temperature(down.settings.name) is None
+    assert reader.temperature(reader.pollers[1].settings.name) is not None
 
 
 @pytest.mark.filterwarnings("ignore::pytest.PytestUnhandledThreadExceptionWarning")  # the bug's traceback

@@ -142,9 +142,13 @@ class BusReader:
             self._round_s.add((ended_ns - started_ns) / 1e9)
 
     def read_temperatures(self) -> None:
+        """Each sensor's die temperature now; a sensor that cannot say has none (kept, a sensor
+        unplugged went on publishing its last one every period)."""
         for poller in self.pollers:
             celsius = poller.read_temperature_c()
-            if celsius is not None:
+            if celsius is None:
+                self._temperatures.pop(poller.settings.name, None)
+            else:
                 self._temperatures[poller.settings.name] = (poller.last_stamp_ns or self._now_ns(), celsius)
 
     def _run(self) -> None:
