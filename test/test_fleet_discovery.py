@@ -59,7 +59,22 @@ def test_a_folder_of_bags_is_a_fleet_of_its_bag_folders_in_sorted_order(folder: 
 def test_a_glob_is_a_fleet_of_the_bags_it_matches(folder: Path) -> None:
     assert find_bags(str(folder / "landing_*")).bags == (folder / "landing_1", folder / "landing_2")
     assert find_bags(str(folder / "*")).bags == (folder / "landing_1", folder / "landing_2")
-    assert find_bags(str(folder / "**" / "*.mcap")).bags == (folder / "landing_2" / "landing_synthetic.mcap",)
+    # a storage file beside its metadata.yaml is its folder's bag: each landing once
+    assert find_bags(str(folder / "**" / "*.mcap")).bags == (folder / "landing_2",)
+    assert find_bags(str(folder / "**")).bags == (folder / "landing_1", folder / "landing_2")
+
+
+def test_the_parts_of_a_split_recording_are_one_bag(folder: Path) -> None:
+    split = folder / "split" / "rec"
+    split.mkdir(parents=True)
+    for n in range(3):
+        shutil.copy(folder / "landing_2" / "landing_synthetic.mcap", split / f"rec_{n}.mcap")
+    assert find_bags(str(folder / "split" / "*" / "*.mcap")).bags == (split,)
+    bare = folder / "bare"  # landings side by side, not parts of one: each its own bag
+    bare.mkdir()
+    for name in ("first", "second"):
+        shutil.copy(folder / "landing_2" / "landing_synthetic.mcap", bare / f"{name}.mcap")
+    assert find_bags(str(bare / "*.mcap")).bags == (bare / "first.mcap", bare / "second.mcap")
 
 
 def test_a_glob_without_a_bag_is_one_clear_error(folder: Path) -> None:

@@ -21,10 +21,12 @@ and a bag's own folder is never searched for more (a glob with ``**`` reaches de
 from __future__ import annotations
 
 import glob
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
 from hvtir_vibration.fleet.errors import FleetError
+from hvtir_vibration.replay.salvage import split_files
 
 STORAGE_SUFFIXES = (".mcap", ".db3")
 
@@ -47,6 +49,26 @@ def is_bag(path: Path) -> bool:
         child.is_file() and child.suffix in STORAGE_SUFFIXES for child in path.iterdir())
 
 
+def _owning_bag(path: Path) -> Path:
+    """The bag a matched path is: a storage file in a bag folder (beside its metadata.yaml, or a
+    part of its split recording) is that folder, else itself."""
+    folder = path.parent
+    if path.is_file() and ((folder / "metadata.yaml").is_file() or path in split_files(folder)):
+        return folder
+    return path
+
+
+def _distinct(bags: Iterable[Path]) -> tuple[Path, ...]:
+    """``bags`` sorted, each once (by where it is), a storage file left out when its folder is there.
+
+    ``**`` matched a bag folder and the file in it, and ``*/*.mcap`` each part of a split
+    recording: one landing counted as several, and identify scored a bag under a fit made on
+    its own copy (a review's finding).
+    """
+    by_place = {bag.resolve(): bag for bag in bags}
+    return tuple(sorted(bag for place, bag in by_place.items() if place.parent not in by_place))
+
+
 def find_bags(target: str | Path) -> BagSet:
     """The bags ``target`` names.
 
@@ -61,7 +83,7 @@ def find_bags(target: str | Path) -> BagSet:
             if bags:
                 return BagSet(bags, fleet=True)
         return BagSet((path,), fleet=False)
-    bags = tuple(sorted(Path(p) for p in glob.glob(str(target), recursive=True) if is_bag(Path(p))))
+    bags = _distinct(_owning_bag(Path(p)) for p in glob.glob(str(target), recursive=True) if is_bag(Path(p)))
     if not bags:
         raise FleetError(f"no rosbag2 bag matches {str(target)!r} (a folder with metadata.yaml, .mcap or .db3 "
                          "files, or such a file)")
