@@ -34,6 +34,7 @@ from hvtir_vibration.model.offsets import apply_offsets
 from hvtir_vibration.paths import shipped_config
 from hvtir_vibration.replay.samplebag import SampleBagRecipe, write_sample_bag
 from hvtir_vibration.replay.settings import ReplaySettings, load_settings
+from test_replay_cli import hand_bag
 
 LAB = shipped_config("hvtir_lab.yaml")
 SAMPLE_BAG = Path(__file__).resolve().parents[1] / "bags" / "landing_synthetic"
@@ -129,6 +130,17 @@ def test_cli_writes_a_fitted_config_that_loads_as_a_model_config(
     assert (out / "identify.json").is_file() and (out / "identify_report.txt").is_file()
     pytest.importorskip("matplotlib")
     assert (out / f"fit_{two_landings[0].name}.png").is_file() and (out / "residual_spectra.png").is_file()
+
+
+def test_a_sensor_that_cannot_be_compared_stops_the_fit(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """Fitted on the others, the fit and its reports left it out without a word, exit 0; replay
+    says it cannot compare it and exits 2."""
+    bag = hand_bag(tmp_path / "b", dead=("gripper",))
+    code = main(["identify", str(bag), "--fit", "contact.stiffness", "--out", str(tmp_path / "out"),
+                 "--max-iterations", "2", "--no-plots"])
+    err = capsys.readouterr().err
+    assert code == 2 and "sensor 'gripper'" in err and err.strip().count("\n") == 0
+    assert not (tmp_path / "out" / "fitted_model.yaml").exists()
 
 
 def test_cli_names_a_bad_key_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

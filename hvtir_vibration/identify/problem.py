@@ -39,6 +39,7 @@ from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model import ModelConfig, ModelSamples
 from hvtir_vibration.mpu6050.ranges import STANDARD_GRAVITY_MPS2
 from hvtir_vibration.mpu6050.sensor_model import SensorModel
+from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.run import Landing, compare_landing, predict
 from hvtir_vibration.replay.settings import ReplaySettings
 
@@ -98,6 +99,9 @@ def bag_problem(landing: Landing, nominal: ModelConfig, settings: ReplaySettings
     if unknown:
         raise ConfigError(f"unknown nuisance parameters {sorted(unknown)}: choose from {list(NUISANCES)}")
     compared = compare_landing(landing, predict(landing, nominal, settings).samples, nominal, settings)
+    if compared.failures:  # fitted on the others, the fit and its reports would leave it out unsaid
+        raise ReplayError(f"identify: {landing.bag}: " + "; ".join(f.reason for f in compared.failures)
+                          + ": leave the sensor out of the replay settings' pairs (--settings), or the bag out")
     pairs = []
     for result in compared.pairs:
         t, measured = result.measured.stamp_s, result.measured.values
