@@ -232,3 +232,37 @@ def test_a_command_taken_after_the_grid_passed_its_stamp_rewinds_the_model(confi
     assert late.rewinds > 10 and late.late_inputs == 0
     np.testing.assert_allclose(late.model.state, on_time.model.state, rtol=0, atol=1e-12)
     assert np.all(np.diff(published) == DT_NS)  # rewinding publishes nothing twice and skips nothing
+
+
+@pytest.mark.parametrize("offset_ns", [0, 123_457], ids=["on the grid", "off the grid"])
+def test_late_commands_on_a_clock_in_whole_steps_rewind_to_the_same_history(config, offset_ns):
+    """Stamps on the grid (use_sim_time on a 1 kHz /clock): an input at a checkpoint's own grid time,
+    applied after it, was not replayed by a rewind to it; the prediction then ran 0.85 m/s² off."""
+    rng = np.random.default_rng(3)
+    start = (T0 // DT_NS) * DT_NS + offset_ns
+    commands = [(start + 10 * DT_NS * k, rng.uniform(150.0, 200.0, 4)) for k in range(1, 40)]
+
+    def run(delay_ns):
+        s = stepper(config)
+        for tick in start + 5 * DT_NS * np.arange(120):
+            for stamp, speeds in commands:
+                if tick - 5 * DT_NS < stamp + delay_ns <= tick:
+                    s.on_command(int(tick), speeds, stamp)
+            s.tick(int(tick))
+        return s
+
+    on_time, late = run(0), run(12 * DT_NS)
+    assert late.rewinds > 10
+    np.testing.assert_allclose(late.model.state, on_time.model.state, rtol=0, atol=1e-9)
+
+
+def test_a_contact_at_a_checkpoints_grid_time_survives_a_rewind(config):
+    start = (T0 // DT_NS) * DT_NS
+    s = stepper(config)
+    s.tick(start)
+    s.tick(start + 5 * DT_NS)  # a checkpoint at +5 ms
+    s.on_contact(start + 5 * DT_NS, "e", False)  # its arrival is that grid time
+    s.tick(start + 10 * DT_NS)
+    s.on_command(start + 12 * DT_NS, np.full(4, 150.0), start + 7 * DT_NS)  # late: back to the +5 ms checkpoint
+    s.tick(start + 15 * DT_NS)
+    assert s.rewinds == 1 and s.model.engaged == frozenset({"contact_f"})

@@ -90,6 +90,22 @@ class _Contact:
     engaged: bool
 
 
+@dataclass(frozen=True)
+class _Checkpoint:
+    """The model at the end of a tick, and how many inputs had been applied by then.
+
+    An input at a checkpoint's own grid time may come before it (due in that tick) or after it
+    (taken a tick later, or replayed): counted, a rewind replays exactly those after it. Told
+    apart by their times, one on the grid time was never replayed: a gripper opening was lost
+    for good on a clock in whole milliseconds (a review's finding).
+    """
+
+    grid_ns: int
+    model: ModelCheckpoint
+    held: HeldSpeeds
+    applied: int  # inputs applied before it
+
+
 def grid_step_ns(dt_s: float) -> int:
     """``dt_s`` as whole nanoseconds; refuses a dt that is not one."""
     step = round(dt_s * NS_PER_S)
@@ -114,10 +130,11 @@ class ModelStepper:
     ):
         self.model = model
         self.max_rewind_ns = int(max_rewind_s * NS_PER_S)
-        #: (grid ns, model checkpoint, held speeds) at the end of recent ticks, oldest first
-        self._checkpoints: deque[tuple[int, ModelCheckpoint, HeldSpeeds]] = deque()
-        #: inputs applied since the oldest checkpoint, in the order applied
-        self._applied: list[_Command | _Contact] = []
+        #: the model at the end of recent ticks, oldest first
+        self._checkpoints: deque[_Checkpoint] = deque()
+        #: (count, input) of the inputs applied since the oldest checkpoint, in the order applied
+        self._applied: list[tuple[int, _Command | _Contact]] = []
+        self._applied_count = 0
         self.rewinds = 0
         self.late_inputs = 0
         self.dt_ns = grid_step_ns(model.dt)
@@ -229,33 +246,34 @@ class ModelStepper:
     def _keep_checkpoint(self) -> None:
         grid = self.grid_ns
         assert grid is not None
-        self._checkpoints.append((grid, self.model.checkpoint(), self._held))
-        while len(self._checkpoints) > 1 and self._checkpoints[1][0] <= grid - self.max_rewind_ns:
+        self._checkpoints.append(_Checkpoint(grid, self.model.checkpoint(), self._held, self._applied_count))
+        while len(self._checkpoints) > 1 and self._checkpoints[1].grid_ns <= grid - self.max_rewind_ns:
             self._checkpoints.popleft()
-        oldest = self._checkpoints[0][0]
-        self._applied = [e for e in self._applied if e.at_ns > oldest]
+        oldest = self._checkpoints[0].applied
+        self._applied = [(n, e) for n, e in self._applied if n >= oldest]
 
     def _rewind(self, late: list[_Command | _Contact], grid_ns: int) -> None:
         """Step again from the latest checkpoint before the earliest late input, inputs in stamp order."""
         first = min(e.at_ns for e in late)
-        kept = [c for c in self._checkpoints if c[0] <= first]
+        kept = [c for c in self._checkpoints if c.grid_ns <= first]
         if not kept:  # later than the checkpoints reach: from the next grid sample, as it comes
             self.late_inputs += len(late)
             for event in sorted(late, key=lambda e: e.at_ns):
                 self._apply(event)
             return
-        cp_grid, checkpoint, held = kept[-1]
-        self.model.restore(checkpoint)
-        self._steps, self._held = checkpoint.steps, held
-        replayed = [e for e in self._applied if e.at_ns > cp_grid] + late
-        self._applied = [e for e in self._applied if e.at_ns <= cp_grid]
+        restored = kept[-1]
+        self.model.restore(restored.model)
+        self._steps, self._held = restored.model.steps, restored.held
+        replayed = [e for n, e in self._applied if n >= restored.applied] + late
+        self._applied = [(n, e) for n, e in self._applied if n < restored.applied]
         self._step_through(replayed, grid_ns)
-        while self._checkpoints and self._checkpoints[-1][0] > cp_grid:
+        while self._checkpoints and self._checkpoints[-1].grid_ns > restored.grid_ns:
             self._checkpoints.pop()  # they hold the old, wrong history
         self.rewinds += 1
 
     def _apply(self, event: _Command | _Contact) -> None:
-        self._applied.append(event)
+        self._applied.append((self._applied_count, event))
+        self._applied_count += 1
         if isinstance(event, _Command):
             self._held = HeldSpeeds(event.speeds_rads)
         else:
