@@ -147,6 +147,20 @@ def test_the_still_bias_is_the_measurements_even_before_the_prediction_covers_it
     assert pair.comparator.sliding_metrics().rmse < 1e-9
 
 
+def test_the_still_bias_counts_samples_that_timed_out_waiting_for_the_prediction():
+    """A model_node started (or found) later than max_wait_s: taken as the prediction covered them,
+    the still interval's samples had timed out first and the bias was silently 0."""
+    pair = make_pair(still_interval_s=(0.0, 0.2), history_s=2.0, max_wait_s=0.1)
+    for start in range(0, 1000, 10):  # 10 ms bursts, drained as they come
+        meas_ns = grid(10, start)
+        pair.add_measured(meas_ns, as_accel(np.full(10, 0.35)))
+        if start >= 500:  # the prediction from 0.5 s on
+            pair.add_predicted(meas_ns, as_accel(np.zeros(10)))
+        pair.drain()
+    assert pair.counters.timed_out > 300
+    assert pair.still_samples == 201 and pair.bias_mps2 == pytest.approx(0.35)
+
+
 def test_a_still_interval_without_finite_samples_removes_no_bias_and_raises_nothing():
     pair = make_pair(still_interval_s=(0.0, 0.2))
     meas_ns = grid(500)

@@ -232,6 +232,10 @@ class LivePair:
     def _append_measured(self, stamps: IntArray, vertical: FloatArray) -> None:
         if self.epoch_ns is None:
             self.epoch_ns = int(stamps[0])
+        if self._still is not None:
+            # the bias is the sensor's: every measured sample counts as it comes, paired or not (taken
+            # once the prediction covered it, a prediction later than max_wait_s left the bias at 0)
+            self._still.push(self._seconds(stamps), vertical)
         self._measured.extend(stamps, vertical)
         self._measured.drop_before(int(stamps[-1]) - seconds_to_ns(self._kept_s))
         self._next_unpaired = max(self._next_unpaired, self._measured.first_index)
@@ -254,8 +258,6 @@ class LivePair:
         self._next_unpaired += covered
         if covered < stamps.size:
             self._expire(stamps[covered:])
-        if self._still is not None:  # the bias is the sensor's: every measured sample counts, paired or not
-            self._still.push(self._seconds(stamps[:covered]), values[:covered])
         ready_t, ready_v = stamps[before:covered], values[before:covered]
         if ready_t.size == 0:
             return 0
