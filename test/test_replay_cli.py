@@ -138,6 +138,23 @@ def test_replay_writes_report_json_csv_and_result_bag(sample_bag: Path, tmp_path
     assert run_cli([str(sample_bag), "--out", str(tmp_path / "out"), "--overwrite"], capsys)[0] == 0
 
 
+def test_an_earlier_runs_result_bag_and_figures_are_not_left_beside_new_reports(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """With --no-bag (or --no-plots) the last run's result bag (figures) stayed beside the new
+    reports, its metrics another window's; a file where the result bag goes gave a traceback."""
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "result_bag").write_text("not a bag")
+    (out / "qq_gripper.png").write_bytes(b"an earlier figure")
+    quick = [str(sample_bag), "--out", str(out), "--no-observer", "--no-bag", "--no-plots"]
+    code, _, err = run_cli(quick, capsys)
+    assert code == 2 and err.count("\n") == 1 and "result_bag, qq_gripper.png" in err and "--overwrite" in err
+    assert (out / "result_bag").exists() and not (out / "report.txt").exists()  # nothing touched
+    assert run_cli([*quick, "--overwrite"], capsys)[0] == 0
+    assert not (out / "result_bag").exists() and not (out / "qq_gripper.png").exists()
+    assert (out / "report.txt").is_file()
+
+
 def test_a_window_whose_prediction_is_buried_in_the_noise_gets_no_ratios_as_live(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """With the rotors stopped the prediction is near zero: replay gave ratios there, where the live
@@ -218,9 +235,9 @@ def test_a_command_no_rotor_reaches_is_skipped_and_counted_as_the_live_nodes_ref
 
 def test_sensors_with_no_reading_on_the_grid_get_no_nis_and_every_report_is_written(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """IMUs at 200 Hz leave the observer's 1 kHz grid without readings: its NIS was NaN, which strict
-    JSON refused, and only report.txt was written (exit 1, a traceback)."""
-    code, out, _ = run_cli([str(hand_bag(tmp_path / "b", imu_stamps_s=np.arange(1, 300) * 5e-3)),
+    """IMUs at 200 Hz, half a step off the grid, leave the observer's 1 kHz grid without readings: its
+    NIS was NaN, which strict JSON refused, and only report.txt was written (exit 1, a traceback)."""
+    code, out, _ = run_cli([str(hand_bag(tmp_path / "b", imu_stamps_s=np.arange(1, 300) * 5e-3 + 5e-4)),
                             "--out", str(tmp_path / "o")], capsys)
     assert code == 0 and out.count("no innovation in the window: no reading fell on the model's grid") == 3
     observer = json.loads((tmp_path / "o" / "metrics.json").read_text())["observer"]

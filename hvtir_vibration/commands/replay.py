@@ -40,13 +40,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(a fleet run)")
     parser.add_argument("--out", type=Path, default=None, metavar="DIR",
                         help="output directory (default: ./replay_<bag name>)")
-    parser.add_argument("--overwrite", action="store_true", help="replace the result bag of an earlier run in --out")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace the result bag of an earlier run in --out (with --no-bag or --no-plots: "
+                             "remove it, or its figures)")
     parser.add_argument("--no-observer", action="store_true",
                         help="leave out the contact force observer's estimate (report, result bag, figure)")
     parser.add_argument("--no-plots", action="store_true", help="do not draw figures")
     parser.add_argument("--no-bag", action="store_true", help="do not write the result bag")
     add_settings_arguments(parser)
     replay_fleet.add_engine_arguments(parser)
+
+
+#: the figures a replay draws (``replay.plots``), by name
+FIGURES = ("timeseries_*.png", "qq_*.png", "boxplots.png", "contact_force.png")
+
+
+def _earlier_outputs(out_dir: Path, args: argparse.Namespace) -> list[Path]:
+    """The result bag and figures an earlier run left in ``out_dir``: with ``--no-bag`` or
+    ``--no-plots`` they stayed beside the new reports, their metrics another run's (a review's
+    finding), and a result bag is replaced only with ``--overwrite``."""
+    found = [out_dir / RESULT_BAG] if (out_dir / RESULT_BAG).exists() or (out_dir / RESULT_BAG).is_symlink() else []
+    if args.no_plots:
+        found += sorted(path for pattern in FIGURES for path in out_dir.glob(pattern))
+    return found
 
 
 def _settings(args: argparse.Namespace) -> ReplaySettings:
@@ -75,17 +91,25 @@ def run(args: argparse.Namespace) -> int:
 
     out_dir = output_folder(args.out or Path(f"replay_{args.bag.resolve().name}"))  # before the replay
     result_bag = out_dir / RESULT_BAG
-    if not args.no_bag and result_bag.exists() and not args.overwrite:
-        raise ReplayError(f"{result_bag} exists from an earlier run; pass --overwrite or another --out")
+    earlier = _earlier_outputs(out_dir, args)
+    if earlier and not args.overwrite:
+        raise ReplayError(f"{out_dir} holds {', '.join(p.name for p in earlier)} from an earlier run, which this "
+                          "run would replace or leave beside reports of another; pass --overwrite or another --out")
     result = replay(args.bag, config, settings, progress_for())
     text = text_report(result, args.config)
     print(text)
+    for path in earlier:  # only now: a replay that fails keeps what the earlier run wrote
+        try:
+            if path.is_dir() and not path.is_symlink():
+                shutil.rmtree(path)
+            else:
+                path.unlink()
+        except OSError as exc:
+            raise ReplayError(f"cannot remove {path} of an earlier run: {exc.strerror or exc}") from None
     written = write_reports(result, out_dir, text)
     if not args.no_bag:
         from hvtir_vibration.replay.resultbag import write_result_bag
 
-        if result_bag.exists():
-            shutil.rmtree(result_bag)
         write_result_bag(result_bag, result)
         written.append(result_bag)
     if not args.no_plots:
