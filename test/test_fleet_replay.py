@@ -151,6 +151,17 @@ def test_an_output_that_is_a_file_is_refused_before_any_bag_is_replayed(
     assert out == "" and err.startswith("error: cannot write into") and err.count("\n") == 1
 
 
+def test_a_figure_that_cannot_be_written_is_one_line_and_the_reports_are_kept(
+        bags: list[Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A folder where the fleet's figure goes gave a traceback (exit 1) after the whole run."""
+    pytest.importorskip("matplotlib")
+    (tmp_path / "out" / "fleet_metrics.png").mkdir(parents=True)
+    assert main(["replay", str(bags[0].parent / "[ab]_*"), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err[-1].startswith("error: cannot write") and "fleet_metrics.png" in err[-1]
+    assert (tmp_path / "out" / "fleet_report.txt").is_file()
+
+
 @pytest.mark.parametrize("address", ["notanaddress", "foo://x:1"])
 def test_a_scheduler_that_is_no_address_is_one_line(address: str, capsys: pytest.CaptureFixture[str]) -> None:
     pytest.importorskip("distributed")

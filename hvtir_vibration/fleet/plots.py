@@ -24,6 +24,7 @@ import numpy as np
 
 from hvtir_vibration.fleet.record import METRICS, OK, BagRecord
 from hvtir_vibration.fleet.report import aggregates
+from hvtir_vibration.replay.plots import save_figure
 
 #: Axis label and scale of each metric.
 _AXES = {"max_ratio": ("max ratio, %", 100.0), "iqr_ratio": ("IQR ratio, %", 100.0),
@@ -58,7 +59,4 @@ def write_fleet_plot(records: Sequence[BagRecord], path: Path) -> Path:
     if len(records) <= _NAMED_BAGS:
         axes[-1].set_xticks(index, [Path(r.bag).name for r in records], rotation=60, ha="right", fontsize="small")
     axes[-1].set_xlabel("bag" if len(records) <= _NAMED_BAGS else "bag number (order of fleet.csv)")
-    figure.tight_layout()
-    figure.savefig(path, dpi=110)
-    plt.close(figure)
-    return path
+    return save_figure(figure, plt, path)  # a folder or no permission there: one clear error
