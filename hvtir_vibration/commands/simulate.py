@@ -65,8 +65,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def summarise(time_s: FloatArray, values: FloatArray, name: str, unit: str,
               window_s: tuple[float, float]) -> OutputSummary:
     from hvtir_vibration.compare.metrics import quartiles, signed_peak
+    from hvtir_vibration.errors import HvtirError
 
     inside = (time_s >= window_s[0]) & (time_s <= window_s[1])
+    if not inside.any():
+        raise HvtirError(f"no output sample falls in the ramp window {window_s[0]:g}-{window_s[1]:g} s: "
+                         "take a step (--dt) shorter than the ramp")
     t, x = time_s[inside], values[inside]
     q1, q3 = quartiles(x)
     peak_index = int(np.argmax(np.abs(x)))

@@ -20,6 +20,7 @@ the rotors stopped; grippers engaged throughout.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,8 +40,11 @@ class LandingProfile:
     def __post_init__(self) -> None:
         if not self.hover_speed_rads > 0:
             raise HvtirError(f"hover speed must be positive, got {self.hover_speed_rads} rad/s")
-        if self.hold_s < 0 or self.ramp_s <= 0 or self.stopped_s < 0:
-            raise HvtirError("landing profile: hold and stopped times must be >= 0 s, ramp > 0 s")
+        # written so that NaN fails too (it passed `< 0`, and a NaN duration raised from numpy later)
+        if not (self.hold_s >= 0 and self.ramp_s > 0 and self.stopped_s >= 0
+                and math.isfinite(self.hold_s + self.ramp_s + self.stopped_s)):
+            raise HvtirError("landing profile: hold and stopped times must be finite and >= 0 s, ramp > 0 s; got "
+                             f"hold {self.hold_s!r}, ramp {self.ramp_s!r}, stopped {self.stopped_s!r}")
 
     @property
     def duration_s(self) -> float:

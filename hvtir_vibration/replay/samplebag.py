@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,6 +34,7 @@ import numpy as np
 
 from hvtir_vibration import conversions, qos, topics
 from hvtir_vibration.arrays import FloatArray
+from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.messages import IMU, JOINT_STATE, TF_MESSAGE, rosbags_types, typestore
 from hvtir_vibration.model import CommandTrack, LandingProfile, VibrationModel, load_config
 from hvtir_vibration.model.offsets import ModelOffset, apply_offsets
@@ -84,6 +86,13 @@ class SampleBagRecipe:
     )
     dlpf_cfg: int = 3  # MPU6050 DLPF_CFG of every sensor (44 Hz)
     accel_range_g: int = 2
+
+    def __post_init__(self) -> None:
+        if self.seed < 0:
+            raise HvtirError(f"sample bag: the seed must be >= 0, got {self.seed}")
+        if not (self.extra_hover_s >= 0 and math.isfinite(self.extra_hover_s)):
+            raise HvtirError(f"sample bag: the extra hover must be finite and >= 0 s, got {self.extra_hover_s!r}")
+        self.profile(1.0)  # the landing's times, checked as a landing profile's
 
     @property
     def duration_s(self) -> float:
