@@ -15,6 +15,7 @@
 """Bus readers: each I2C bus's sensors polled on a thread of their own, handing batches on as they come."""
 from __future__ import annotations
 
+import errno
 import threading
 import time
 
@@ -36,8 +37,7 @@ def _reader(rig: Rig, batches: list, bus: int = 1, period_s: float = 0.01) -> Bu
 
 def test_a_round_polls_only_the_sensors_of_its_bus_and_hands_every_batch_on(tmp_path) -> None:
     rig = Rig(tmp_path)
-    for poller in rig.pollers:
-        poller.open(rig.now)
+    rig.open_all()
     batches: list = []
     reader = _reader(rig, batches)
     rig.now += 10_000_000
@@ -59,6 +59,10 @@ def test_temperatures_are_read_on_the_reader_and_kept_for_the_node(tmp_path) -> 
     for poller in rig.pollers:
         poller.open(rig.now)
     reader = _reader(rig, [])
+    reader.read_temperatures()  # a chip in its reset's 100 ms is not read: that would sleep the rest
+    assert all(reader.temperature(p.settings.name) is None for p in reader.pollers)
+    rig.now += 100_000_000
+    reader.poll_once()  # wakes them
     reader.read_temperatures()
     for poller in reader.pollers:
         stamp_ns, celsius = reader.temperature(poller.settings.name)
@@ -156,3 +160,27 @@ def test_a_round_that_outlasts_its_period_is_followed_by_the_next_at_once() -> N
     # 11 ms for a 10 ms round: the next now, not at 1.02 with 9 ms of samples more to read
     assert next_poll_s(1.00, 1.011, 0.01) == (1.011, True)
     assert next_poll_s(1.00, 1.050, 0.01) == (1.050, True)  # held up for five periods: one round, no burst
+
+
+@pytest.mark.parametrize("fault", ["brown-out", "cable"])
+def test_a_chip_reset_does_not_hold_its_neighbours_reads(tmp_path, fault) -> None:
+    """A chip reset (a brown-out, or a reopen after its cable failed) slept its 100 ms on the bus
+    reader: with gyro in their FIFOs (85 ms) the other chips on the bus lost 110-118 samples."""
+    rig = Rig(tmp_path, publish_gyro=True)
+    rig.open_all()
+    failing, neighbour = [p for p in rig.pollers if p.settings.bus == 1]
+    reader = _reader(rig, [])
+    for poll in range(300):
+        rig.now += 10_000_000
+        if poll == 100 and fault == "brown-out":
+            rig.chips[failing.settings.name].reset_spontaneously()
+        elif poll == 100:
+            rig.chips[failing.settings.name].inject_fault(errno.EREMOTEIO, count=12)
+        reader.poll_once()
+    assert failing.driver is not None and failing.published > 0
+    if fault == "brown-out":
+        assert failing.driver.diagnostics.chip_resets == 1
+    else:
+        assert failing.errors >= 1  # it went down and was opened again
+    assert neighbour.lost_samples == 0 and neighbour.driver is not None
+    assert neighbour.driver.diagnostics.fifo_overflows == 0

@@ -27,6 +27,7 @@ from hvtir_vibration.live.simulated_imu import TruthModel, driver_factories, emu
 from hvtir_vibration.live.specs.imu_node import imu_node_settings
 from hvtir_vibration.model import VibrationModel, load_config
 from hvtir_vibration.mpu6050 import CalibrationError, FifoBatch, Mpu6050Error, load_calibration
+from hvtir_vibration.mpu6050.registers import RESET_SETTLE_S
 
 T0 = 1_700_000_000_000_000_000
 POLL_NS = 10_000_000
@@ -44,6 +45,12 @@ class Rig:
         buses, self.chips = emulated_buses(self.sensors, self.truth, self.clock_s, self.sleep, seed=3)
         factories = driver_factories(self.sensors, buses, self.clock_s, self.sleep)
         self.pollers = [SensorPoller(s, factories[s.name], reopen_interval_s=0.5) for s in self.sensors]
+
+    def open_all(self):
+        """Open every sensor, then let their resets' 100 ms pass (their first reads wake them)."""
+        for poller in self.pollers:
+            poller.open(self.now)
+        self.now += int(RESET_SETTLE_S * 1e9)
 
     def clock_s(self):
         return self.truth.clock_s(self.now)
@@ -254,10 +261,12 @@ def test_calibration_is_refused_for_a_wrong_mounting(tmp_path):
 
 
 def test_sensors_opened_one_after_another_lose_nothing_when_streaming_starts(tmp_path):
+    """Each open resets its chip without sleeping the reset's 100 ms (three opens slept 300 ms, and
+    a reopen held the bus reader that long); each chip's first read 100 ms on wakes it."""
     rig = Rig(tmp_path)
-    for poller in rig.pollers:  # each open resets its chip, 100 ms on the rig's clock
+    for poller in rig.pollers:
         poller.open(rig.now)
-    assert rig.now - T0 >= 250_000_000  # the first chip's FIFO (170 samples) would have overflowed
+    assert rig.now == T0 and all(p.driver is not None and p.driver.waking for p in rig.pollers)
     rig.run(300)
     assert [p.lost_samples for p in rig.pollers] == [0, 0, 0]
-    assert all(p.published >= 2900 for p in rig.pollers)
+    assert all(p.published >= 2890 for p in rig.pollers)  # 3 s, less the reset's 0.1 s

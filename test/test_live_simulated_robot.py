@@ -27,6 +27,7 @@ from hvtir_vibration.live.simulated_robot import RobotSpec, SimulatedRobot
 from hvtir_vibration.live.specs.imu_node import imu_node_settings
 from hvtir_vibration.model import VibrationModel, load_config
 from hvtir_vibration.model.offsets import apply_offsets
+from hvtir_vibration.mpu6050.registers import RESET_SETTLE_S
 
 T0 = 1_700_000_000_000_000_000
 POLL_NS = 10_000_000
@@ -92,6 +93,7 @@ def test_the_child_process_gives_the_samples_the_chips_give_in_process(spec, rob
     local = [SensorPoller(s, factories[s.name]) for s in spec.sensors]
     for poller in local:
         poller.open(clock.now)
+    clock.sleep(RESET_SETTLE_S)  # the chips' resets, which their first reads then wake
 
     def hand_in_process(poll):
         with truth.lock:
@@ -105,6 +107,7 @@ def test_the_child_process_gives_the_samples_the_chips_give_in_process(spec, rob
     remote = [SensorPoller(s, factories[s.name]) for s in spec.sensors]
     for poller in remote:
         poller.open(far.now)
+    far.sleep(RESET_SETTLE_S)
 
     def hand_to_child(poll):
         robot.command(_speeds(poll), far.now)
@@ -136,11 +139,12 @@ def test_ctrl_c_is_the_nodes_and_a_dead_robot_is_a_sensor_down(spec, robot):
                                  clock.sleep)
     poller = SensorPoller(spec.sensors[0], factories[spec.sensors[0].name], reopen_interval_s=0.5)
     poller.open(clock.now)
+    clock.sleep(RESET_SETTLE_S)
     robot._process.send_signal(signal.SIGINT)  # a Ctrl-C reaches the whole process group
-    for _ in range(2):  # the first poll after an open starts the FIFO afresh
+    for _ in range(2):  # the first poll after the reset wakes the chip and starts its FIFO afresh
         clock.now += POLL_NS
         batch = poller.poll(lambda: clock.now, clock.to_ros_ns)
-    assert batch is not None and len(batch) == 10
+    assert batch is not None and 9 <= len(batch) <= 10  # a period since the wake, as the chip's phase falls
     assert robot.alive
     robot._process.kill()
     robot._process.wait()

@@ -160,7 +160,7 @@ def test_a_reset_that_came_with_bus_faults_is_found_at_the_next_read():
     rig.read()
     rig.read()
     assert rig.driver.diagnostics.chip_resets == 1
-    rig.read(times=5)
+    rig.read(times=15)  # past the reset's 100 ms, after which a read wakes it and counts what was lost
     assert rig.accounted_for()
 
 

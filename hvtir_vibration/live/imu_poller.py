@@ -69,6 +69,24 @@ class SensorSettings:
         return SensorMount(topics.mount_link(self.simulated_point), self.frame_id, self.mounting)
 
 
+def configured_driver(open_chip: Callable[[], Mpu6050], sensor: SensorSettings) -> Mpu6050:
+    """A driver from ``open_chip`` (made with ``wait_for_reset=False``) configured as ``sensor`` says;
+    closed again if that fails (its bus, reopened at the next try, was left open otherwise).
+
+    A poller's drivers do not sleep their chip's reset: the bus reader that opens one goes on
+    reading the other chips on the bus meanwhile (blocked 100 ms, with gyro in their 85 ms FIFOs
+    they lost a hundred samples at every reopen), and the chip wakes at its first read 100 ms on.
+    """
+    driver = open_chip()
+    c = sensor.chip
+    try:
+        driver.configure(c.accel_range_g, c.gyro_range_dps, c.dlpf_cfg, c.sample_rate_hz, c.fifo, c.fifo_gyro)
+    except BaseException:
+        driver.close()
+        raise
+    return driver
+
+
 #: A calibration made for a mounting whose up is further than this (rad) from the sensor's is not applied.
 MOUNTING_TOLERANCE_RAD = float(np.radians(1.0))
 
@@ -175,8 +193,8 @@ class SensorPoller:
     def open(self, now_ns: int) -> Mpu6050 | None:
         """Open and configure the sensor unless it is open (or its reopen is not due); None if it is down.
 
-        A node opens all its sensors before the first poll: each open resets a chip (100 ms),
-        and the first poll then starts every FIFO afresh, so none overflows meanwhile.
+        Each open resets a chip, which its first read 100 ms on wakes, its FIFO started then
+        (``configured_driver``).
         """
         if self.driver is None and now_ns >= self._next_open_ns:
             try:
@@ -266,7 +284,7 @@ class SensorPoller:
     def read_temperature_c(self) -> float | None:
         """The die temperature (°C) from one data-register read; None if the sensor is down."""
         driver = self.driver
-        if driver is None:
+        if driver is None or driver.waking:  # read now, it would sleep the rest of the reset on the bus reader
             return None
         try:
             return driver.read_sample().temperature_c

@@ -33,7 +33,7 @@ import numpy as np
 
 from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.conversions import NS_PER_S
-from hvtir_vibration.live.imu_poller import SensorSettings
+from hvtir_vibration.live.imu_poller import SensorSettings, configured_driver
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.mpu6050 import EmulatedBus, Mpu6050, Mpu6050Emulator, SensorModel
 from hvtir_vibration.mpu6050.link import SmbusLike
@@ -140,12 +140,8 @@ def driver_factories(
 ) -> dict[str, Callable[[], Mpu6050]]:
     """For each sensor, a factory of a driver configured as the sensor's settings say, on its bus."""
     def factory(sensor: SensorSettings) -> Callable[[], Mpu6050]:
-        def open_driver() -> Mpu6050:
-            driver = Mpu6050(buses[sensor.bus], sensor.address, clock=clock_s, sleep=sleep)
-            c = sensor.chip
-            driver.configure(c.accel_range_g, c.gyro_range_dps, c.dlpf_cfg, c.sample_rate_hz, c.fifo, c.fifo_gyro)
-            return driver
-
-        return open_driver
+        return lambda: configured_driver(
+            lambda: Mpu6050(buses[sensor.bus], sensor.address, clock=clock_s, sleep=sleep, wait_for_reset=False),
+            sensor)
 
     return {sensor.name: factory(sensor) for sensor in sensors}

@@ -102,7 +102,9 @@ class Mpu6050:
 
     Creating the driver initialises the chip (WHO_AM_I read before anything is written,
     DEVICE_RESET, 100 ms wait, wake on the X-gyro PLL, WHO_AM_I again) and applies the
-    default :class:`Mpu6050Config`.  Give ``bus_factory`` (for
+    default :class:`Mpu6050Config`.  With ``wait_for_reset=False`` it returns after the reset,
+    and the first read 100 ms on wakes and configures the chip (:attr:`waking` until then):
+    so does a chip found reset while streaming.  Give ``bus_factory`` (for
     example ``lambda: SMBus(1)``) to let the driver reopen the bus after repeated faults;
     with ``bus=None`` it opens the bus itself and closes it in :meth:`close`.  A bus passed
     in stays the caller's.  One driver per sensor; two sensors share a bus at 0x68 and 0x69.
@@ -119,6 +121,7 @@ class Mpu6050:
         allow_relatives: bool = False,
         retries: int = 3,
         backoff_s: float = 1e-3,
+        wait_for_reset: bool = True,
     ):
         if address not in ADDRESSES:
             raise Mpu6050ConfigError(f"MPU6050 address must be 0x68 or 0x69 (pin AD0), got {address!r}")
@@ -136,9 +139,12 @@ class Mpu6050:
         self._closed = False
         self._config = Mpu6050Config()
         self._stamps = SampleClock(self._config.sample_period_s)
+        #: when (s, its clock) a chip reset may be woken; None while it is awake
+        self._waking_at_s: float | None = None
         try:
-            self.part = self._initialise()
-            self._apply()
+            self.part = self._start_reset()
+            if wait_for_reset:
+                self._wake()
         except BaseException:
             # the bus it opened stays open otherwise: smbus2's descriptor has no finaliser, and a
             # poller reopening an absent chip every second ran out of descriptors in a quarter hour
@@ -151,6 +157,11 @@ class Mpu6050:
     @property
     def config(self) -> Mpu6050Config:
         return self._config
+
+    @property
+    def waking(self) -> bool:
+        """Whether the chip is still in its reset's 100 ms, to be woken (and configured) by a later read."""
+        return self._waking_at_s is not None
 
     @property
     def diagnostics(self) -> Mpu6050Diagnostics:
@@ -174,7 +185,8 @@ class Mpu6050:
         config = Mpu6050Config(accel_range_g, gyro_range_dps, dlpf_cfg, sample_rate_hz, fifo, fifo_gyro)
         self._ensure_open()
         self._config = config
-        self._apply()  # what the FIFO held under the old settings is dropped on purpose
+        if not self.waking:  # else its wake applies it
+            self._apply()  # what the FIFO held under the old settings is dropped on purpose
         return config
 
     def restart_fifo(self) -> None:
@@ -187,12 +199,16 @@ class Mpu6050:
         self._ensure_open()
         if not self._config.fifo:
             raise Mpu6050ConfigError("restart_fifo needs the FIFO: call configure(fifo=True)")
-        self._reset_fifo()
+        if not self.waking:  # else its wake starts it
+            self._reset_fifo()
 
     def read_sample(self, timeout_s: float | None = None) -> ImuSample:
-        """The next new sample of the data registers (waits for one, up to ``timeout_s``)."""
+        """The next new sample of the data registers (waits for one, up to ``timeout_s``, and for a
+        reset's wake)."""
         self._ensure_open()
         self._check_after_faults()
+        if self.waking:
+            self._count_events(lost_samples=self._wake())
         timeout_s = self._stall_timeout_s() if timeout_s is None else timeout_s
         deadline_s = self._clock() + timeout_s
         reinitialised = False
@@ -210,6 +226,7 @@ class Mpu6050:
                         f"MPU6050 0x{self.address:02x}: no new sample within {timeout_s * 1e3:.0f} ms "
                         "although the chip is awake"
                     )
+                self._count_events(lost_samples=self._wake())
                 reinitialised = True
                 deadline_s = self._clock() + timeout_s
             self._sleep(self._config.sample_period_s / 4.0)
@@ -236,7 +253,7 @@ class Mpu6050:
         config = self._config
         if not config.fifo:
             raise Mpu6050ConfigError("read_fifo needs the FIFO: call configure(fifo=True)")
-        if self._check_after_faults():
+        if self._check_after_faults() or not self._awake_now():
             return self._no_samples()
         # No INT_STATUS read: the kernel learns of an overflow from it in its interrupt, but a
         # polled count says it too (the chip holds it at 1024 once full), and a data read that
@@ -288,12 +305,37 @@ class Mpu6050:
 
     # -- initialisation -------------------------------------------------------------------
 
-    def _initialise(self) -> str:
-        self._identify()  # before writing anything to what may be another device
+    def _start_reset(self) -> str:
+        """DEVICE_RESET, to be woken RESET_SETTLE_S later (:meth:`_wake`); the part it is.
+
+        The wait is not slept here: a chip reset in the middle of streaming (a brown-out) held
+        its bus reader 100 ms, and the other chips on the bus, whose FIFO holds 85 ms with gyro,
+        lost 110 samples each (a review's measurement).  A FIFO read wakes it once the time is up.
+        """
+        part = self._identify()  # before writing anything to what may be another device
         self._link.write(Register.PWR_MGMT_1, PwrMgmt1.DEVICE_RESET)
-        self._sleep(RESET_SETTLE_S)
+        self._waking_at_s = self._clock() + RESET_SETTLE_S
+        return part
+
+    def _wake(self) -> int:
+        """Wake the reset chip (sleeping what is left of its settling) and configure it; the samples lost."""
+        assert self._waking_at_s is not None
+        left_s = self._waking_at_s - self._clock()
+        if left_s > 0.0:
+            self._sleep(left_s)
         self._link.write(Register.PWR_MGMT_1, PwrMgmt1.CLKSEL_PLL_XGYRO)  # SLEEP cleared: awake
-        return self._identify()  # and it came back from the reset
+        self._identify()  # and it came back from the reset
+        self._waking_at_s = None
+        return self._apply()
+
+    def _awake_now(self) -> bool:
+        """False while a reset chip settles; woken (its FIFO restarted, its losses counted) once it has."""
+        if self._waking_at_s is None:
+            return True
+        if self._clock() < self._waking_at_s:
+            return False
+        self._count_events(lost_samples=self._wake())
+        return True
 
     def _identify(self) -> str:
         who_am_i = self._link.read(Register.WHO_AM_I, 1)[0]
@@ -378,12 +420,12 @@ class Mpu6050:
         return self._recover_if_reset()
 
     def _recover_if_reset(self) -> bool:
+        """True if the chip had reset (power-on defaults): reset again, to be woken by a later read."""
         power = self._link.read(Register.PWR_MGMT_1, 1)[0]
         if not power & PwrMgmt1.SLEEP and power & PwrMgmt1.CLKSEL_MASK == PwrMgmt1.CLKSEL_PLL_XGYRO:
             return False
-        self._initialise()
-        lost = self._apply()
-        self._count_events(chip_resets=1, lost_samples=lost)
+        self._start_reset()
+        self._count_events(chip_resets=1)
         self._faults_checked = self._link.faults.total
         return True
 

@@ -44,7 +44,13 @@ from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.cdr import imu_encoder
 from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.live.bus_reader import BusReader
-from hvtir_vibration.live.imu_poller import CalibrationRun, SensorBatch, SensorPoller, SensorSettings
+from hvtir_vibration.live.imu_poller import (
+    CalibrationRun,
+    SensorBatch,
+    SensorPoller,
+    SensorSettings,
+    configured_driver,
+)
 from hvtir_vibration.model.offsets import apply_offsets
 from hvtir_vibration.live.simulated_imu import driver_factories
 from hvtir_vibration.live.simulated_robot import RobotSpec, SimulatedRobot
@@ -315,14 +321,8 @@ def _hardware_driver(sensor: SensorSettings) -> Callable[[], Mpu6050]:
         except ImportError as exc:  # raised in the bus reader, it would end its thread: report it instead
             raise Mpu6050Error(f"the hardware source needs smbus2: {exc}") from None
 
-        driver = Mpu6050(None, sensor.address, bus_factory=lambda: SMBus(sensor.bus))
-        c = sensor.chip
-        try:
-            driver.configure(c.accel_range_g, c.gyro_range_dps, c.dlpf_cfg, c.sample_rate_hz, c.fifo, c.fifo_gyro)
-        except BaseException:
-            driver.close()  # its bus, reopened at the next try otherwise left open
-            raise
-        return driver
+        return configured_driver(
+            lambda: Mpu6050(None, sensor.address, bus_factory=lambda: SMBus(sensor.bus), wait_for_reset=False), sensor)
 
     return open_driver
 
