@@ -27,8 +27,8 @@ from hvtir_vibration.cli import main
     ("--dt", "3", "--dt"), ("--hold", "nan", "hold nan"), ("--ramp", "inf", "ramp inf"),
     ("--stopped", "-1", "stopped -1"),
 ])
-def test_simulate_names_a_bad_number_in_one_line(option: str, value: str, says: str,
-                                                   capsys: pytest.CaptureFixture[str]) -> None:
+def test_simulate_names_a_bad_number_in_one_line(
+        option: str, value: str, says: str, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["simulate", option, value]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error:") and says in err and err.count("\n") == 1
@@ -36,8 +36,8 @@ def test_simulate_names_a_bad_number_in_one_line(option: str, value: str, says: 
 
 @pytest.mark.parametrize("option, value, says", [("--seed", "-1", "seed"), ("--stopped", "nan", "stopped nan"),
                                                  ("--hover", "nan", "extra hover")])
-def test_make_sample_bag_names_a_bad_number_before_writing(option: str, value: str, says: str, tmp_path: Path,
-                                                           capsys: pytest.CaptureFixture[str]) -> None:
+def test_make_sample_bag_names_a_bad_number_before_writing(
+        option: str, value: str, says: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["make-sample-bag", str(tmp_path / "bag"), option, value]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error:") and says in err and err.count("\n") == 1
