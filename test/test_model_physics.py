@@ -495,3 +495,11 @@ def test_robot_not_held_starts_from_the_hover_on_the_line(lab):
     u = static_input_rows(lab.rotors, lab.gravity, free.hover_speeds[None, :])[0]
     with pytest.raises(HvtirError, match="no static equilibrium"):
         static_displacement(free.system, u)
+
+
+def test_a_step_the_unbalance_turns_too_far_in_is_refused(lab):
+    """The unbalance force is sampled and joined by straight lines: at 5 ms its vibration at
+    gripper_e was 14 % short, at 30 ms aliased."""
+    with pytest.raises(HvtirError, match=r"0\.87 rad a step at hover .*dt <= 2\.0 ms"):
+        VibrationModel(lab, dt=0.005)
+    VibrationModel(lab, dt=0.002)  # 1.4 % short: allowed

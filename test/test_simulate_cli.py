@@ -24,7 +24,7 @@ from hvtir_vibration.cli import main
 
 
 @pytest.mark.parametrize("option, value, says", [
-    ("--dt", "3", "--dt"), ("--hold", "nan", "hold nan"), ("--ramp", "inf", "ramp inf"),
+    ("--dt", "3", "dt 3.0 s"), ("--hold", "nan", "hold nan"), ("--ramp", "inf", "ramp inf"),
     ("--stopped", "-1", "stopped -1"),
 ])
 def test_simulate_names_a_bad_number_in_one_line(

@@ -115,6 +115,13 @@ def _contact_states(structure: Structure) -> list[frozenset[str]]:
     ]
 
 
+#: The most the rotors' unbalance may turn between grid samples at hover (rad).  Its force enters
+#: as samples joined by straight lines (the first-order hold), exact for a ramp, not for a
+#: sinusoid: at 0.35 rad a step (2 ms on the lab config) the vibration at gripper_e is 1.4 %
+#: short of the continuous model's, at 5 ms 14 %, and past pi it aliases (a review's figures).
+MAX_UNBALANCE_TURN_RAD = 0.35
+
+
 class VibrationModel:
     """The HVTIR-line model stepping on a grid of ``dt`` seconds from ``start_time_s``.
 
@@ -154,6 +161,12 @@ class VibrationModel:
     ):
         if not (math.isfinite(dt) and dt > 0):
             raise HvtirError(f"dt must be a positive number of seconds, got {dt!r}")
+        turn_rad = config.rotors.hover_speed * dt
+        if turn_rad > MAX_UNBALANCE_TURN_RAD:
+            raise HvtirError(
+                f"dt {dt!r} s: the rotors' unbalance turns {turn_rad:.2f} rad a step at hover "
+                f"({config.rotors.hover_speed:.1f} rad/s), more than the {MAX_UNBALANCE_TURN_RAD} rad the "
+                f"first-order hold follows (dt <= {MAX_UNBALANCE_TURN_RAD / config.rotors.hover_speed * 1e3:.1f} ms)")
         if inputs_only and dlpf_cfg is not None:
             raise HvtirError("a model stepping its inputs only has no outputs to low-pass: give no dlpf_cfg")
         self.inputs_only = inputs_only

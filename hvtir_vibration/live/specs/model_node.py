@@ -29,7 +29,9 @@ from hvtir_vibration.mounting import Mounting
 MODEL_NODE = ParamSpecs(
     [
         MODEL_CONFIG,
-        ParamSpec("dt_s", 0.001, "model grid step (s); every grid sample is published", bounds=(1e-4, 0.01)),
+        ParamSpec("dt_s", 0.001, "model grid step (s); every grid sample is published; the model refuses one its "
+                  "rotors' unbalance turns more than 0.35 rad in at hover (2 ms on the lab config)",
+                  bounds=(1e-4, 0.01)),
         ParamSpec("tick_rate_hz", 200.0, "timer rate (Hz) at which the model catches up with the clock",
                   bounds=(1.0, 1000.0)),
         ParamSpec("dlpf_cfg", 3, "MPU6050 DLPF_CFG applied to the virtual IMUs (-1: unfiltered)", bounds=(-1, 6)),
