@@ -78,3 +78,24 @@ def test_a_speed_change_before_the_landing_starts_the_stretch_after_it():
     speeds[t < 0.6] *= 0.95  # a climb to hover speed at 0.6 s
     assert steady_hover(t, speeds, 1.5) == pytest.approx((0.7, 1.5))
     assert first_steady_stretch_end(t, speeds) == pytest.approx(0.6)
+
+
+def _jittery_landing(jitter: float, climb: bool = False):
+    """Commands at 100 Hz: (a climb at 1.05 x hover for 2 s,) hover, the ramp 8-10 s, stopped;
+    each rotor's command ``jitter`` (a share, uniform) about its value, as a controller's are."""
+    t = np.arange(0.0, 11.0, 0.01)
+    mean = np.interp(t, [0.0, 8.0, 10.0, 11.0], [HOVER, HOVER, 0.0, 0.0])
+    if climb:
+        mean[t < 2.0] *= 1.05
+    rng = np.random.default_rng(2)
+    return t, mean[:, None] * (1.0 + rng.uniform(-jitter, jitter, (t.size, 4)))
+
+
+@pytest.mark.parametrize("jitter, climb", [(0.01, False), (0.005, False), (0.0, True)])
+def test_the_landing_starts_where_the_ramp_does_whatever_came_before_it(jitter, climb):
+    """Measured from the fastest command since the start, jitter of ±1 % opened the window at 5.56 s
+    and a climb before the hover at 1.9 s, against the ramp's 8 s."""
+    t, speeds = _jittery_landing(jitter, climb)
+    start, stop = deceleration_window(t, speeds)
+    assert 8.0 - 0.015 <= start <= 8.0 + 0.05 and stop == pytest.approx(10.0)
+    assert steady_hover(t, speeds, start) == pytest.approx((2.1 if climb else 0.1, start))

@@ -21,6 +21,8 @@ track (replay), so both compare the same window of the same run.
 """
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 
 from hvtir_vibration.arrays import BoolArray, FloatArray
@@ -29,20 +31,29 @@ from hvtir_vibration.arrays import BoolArray, FloatArray
 LEAVING_HOVER = 0.999
 #: ... and one at or below this share of it has the rotors stopped.
 STOPPED = 0.001
+#: The reference (the hover) is the median mean rotor speed of this many latest commands
+#: (half a second at 100 Hz).  The fastest command since the start, as before, was a climb's or
+#: the top of a controller's jitter: with commands ±1 % about hover the window opened 2.4 s before
+#: the ramp, and after a climb at 1.05 times hover 4.1 s before it (a review's figures).
+HOVER_COMMANDS = 50
 
 
 class LandingDetector:
     """Command by command: the deceleration window (t_start, t_stop) when the rotors stop.
 
-    The reference is the fastest mean rotor speed since the start or the last landing (the
-    hover).  The window opens at the last command before the mean speed falls below
-    ``LEAVING_HOVER`` of it, closes at the first command at or below ``STOPPED`` of it, and
-    is dropped if the speed comes back to hover first (a dip is no landing).  Times are in
-    whatever unit the caller uses (s offline, ns of ROS time live).
+    The reference is the hover: the median mean rotor speed of the HOVER_COMMANDS latest
+    commands.  The window opens at the last command before the mean speed falls below
+    ``LEAVING_HOVER`` of it (the reference is then held), closes at the first command at or
+    below ``STOPPED`` of it, and is dropped if the speed stops falling first: back at hover (a
+    dip, or jitter below the median, is no landing) or held at a new speed for half of
+    HOVER_COMMANDS (the hover after a climb; a landing that pauses on its way down is measured
+    from the pause's end).  Times are in whatever unit the caller uses (s
+    offline, ns of ROS time live).
     """
 
     def __init__(self) -> None:
-        self._reference = 0.0
+        self._recent: deque[float] = deque(maxlen=HOVER_COMMANDS)  # mean speeds of the latest commands
+        self._reference = 0.0  # the hover a landing under way is measured from
         self._previous: float | None = None
         self._start: float | None = None
 
@@ -54,16 +65,18 @@ class LandingDetector:
     def on_command(self, t: float, speeds_rads: FloatArray) -> tuple[float, float] | None:
         """The landing's window if this command ends one, else None."""
         mean = float(np.mean(speeds_rads))
+        self._recent.append(mean)
         if self._start is None:
-            self._reference = max(self._reference, mean)
+            self._reference = float(np.median(self._recent))
             if self._previous is not None and mean < LEAVING_HOVER * self._reference:
                 self._start = self._previous
-        elif mean >= LEAVING_HOVER * self._reference:
-            self._start = None
+        elif mean >= LEAVING_HOVER * float(np.median(self._recent)):
+            self._start = None  # back at hover, or holding a new speed: no landing yet
         self._previous = t
         if self._start is not None and mean <= STOPPED * self._reference:
             window = (self._start, t)
-            self._start, self._reference = None, 0.0
+            self._start = None
+            self._recent.clear()
             return window
         return None
 
@@ -86,8 +99,9 @@ def deceleration_window(time_s: FloatArray, speeds_rads: FloatArray) -> tuple[fl
     return None if found is None or found[1] is None else (found[0], found[1])
 
 
-#: Commands within this share of each other count as one steady speed...
-STEADY = 1e-3
+#: Commands within this share of each other count as one steady speed (a controller's jitter
+#: of ±1 % about hover is steady; 0.1 %, as before, found no hover and removed no bias) ...
+STEADY = 0.03
 #: ... the structure rings this long after a speed change before it is still (s) ...
 SETTLE_S = 0.1
 #: ... and a steady hover shorter than this (after settling) gives no bias worth removing (s).
