@@ -71,6 +71,11 @@ def test_share_files_are_installed(prefix):
     assert (share / "hvtir_vibration" / "launch" / "hvtir.launch.py").is_file()  # ros2 launch finds it there
 
 
-def test_nodes_package_is_installed(prefix):
-    installed = list(prefix.glob("lib/python*/site-packages/hvtir_vibration/nodes/model_node.py"))
-    assert installed, "hvtir_vibration.nodes was not installed"
+def test_every_module_of_the_source_is_installed(prefix):
+    """A folder without __init__.py is no package to find_packages: hvtir_vibration.replay was left
+    out of every install but an editable one, and replay, identify and fleet runs crashed in a
+    colcon build without --symlink-install."""
+    (site,) = prefix.glob("lib/python*/site-packages")
+    source = {p.relative_to(ROOT) for p in (ROOT / "hvtir_vibration").rglob("*.py") if "__pycache__" not in p.parts}
+    installed = {p.relative_to(site) for p in (site / "hvtir_vibration").rglob("*.py")}
+    assert sorted(map(str, source - installed)) == []
