@@ -64,6 +64,7 @@ class TimeLike(Message, Protocol):
 
 
 class HeaderLike(Message, Protocol):
+
     @property
     def stamp(self) -> TimeLike: ...
     frame_id: str
@@ -83,6 +84,7 @@ class QuaternionLike(Message, Protocol):
 
 
 class WrenchLike(Message, Protocol):
+
     @property
     def force(self) -> Vector3Like: ...
     @property
@@ -90,6 +92,7 @@ class WrenchLike(Message, Protocol):
 
 
 class ImuLike(Message, Protocol):
+
     @property
     def header(self) -> HeaderLike: ...
     @property
@@ -107,6 +110,7 @@ class ImuLike(Message, Protocol):
 
 
 class JointStateLike(Message, Protocol):
+
     @property
     def header(self) -> HeaderLike: ...
     @property
@@ -120,6 +124,7 @@ class JointStateLike(Message, Protocol):
 
 
 class TemperatureLike(Message, Protocol):
+
     @property
     def header(self) -> HeaderLike: ...
     temperature: float
@@ -127,6 +132,7 @@ class TemperatureLike(Message, Protocol):
 
 
 class WrenchStampedLike(Message, Protocol):
+
     @property
     def header(self) -> HeaderLike: ...
     @property
@@ -144,12 +150,14 @@ class MultiArrayDimensionLike(Message, Protocol):
 
 
 class MultiArrayLayoutLike(Message, Protocol):
+
     @property
     def dim(self) -> Sequence[MultiArrayDimensionLike]: ...
     data_offset: int
 
 
 class Float64MultiArrayLike(Message, Protocol):
+
     @property
     def layout(self) -> MultiArrayLayoutLike: ...
     @property
@@ -162,6 +170,7 @@ class KeyValueLike(Message, Protocol):
 
 
 class DiagnosticStatusLike(Message, Protocol):
+
     @property
     def level(self) -> int | bytes: ...
     name: str
@@ -172,6 +181,7 @@ class DiagnosticStatusLike(Message, Protocol):
 
 
 class DiagnosticArrayLike(Message, Protocol):
+
     @property
     def header(self) -> HeaderLike: ...
     @property
@@ -179,6 +189,7 @@ class DiagnosticArrayLike(Message, Protocol):
 
 
 class TransformLike(Message, Protocol):
+
     @property
     def translation(self) -> Vector3Like: ...
     @property
@@ -186,6 +197,7 @@ class TransformLike(Message, Protocol):
 
 
 class TransformStampedLike(Message, Protocol):
+
     @property
     def header(self) -> HeaderLike: ...
     child_frame_id: str
@@ -194,11 +206,13 @@ class TransformStampedLike(Message, Protocol):
 
 
 class TFMessageLike(Message, Protocol):
+
     @property
     def transforms(self) -> Sequence[TransformStampedLike]: ...
 
 
 class Vector3StampedLike(Message, Protocol):
+
     @property
     def header(self) -> HeaderLike: ...
     @property

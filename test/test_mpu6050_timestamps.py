@@ -84,6 +84,7 @@ def test_a_count_read_stalled_on_the_bus_does_not_pull_the_stamps():
     chip = Mpu6050Emulator(at_rest(), clock=clock, seed=5)
 
     class StallingBus:
+
         def __getattr__(self, name):
             return getattr(chip, name)
 
@@ -113,6 +114,7 @@ def test_stamps_stay_within_their_reads_when_every_count_read_is_held_up(rate_er
     chip = Mpu6050Emulator(at_rest(), clock=clock, rate_error=rate_error, seed=5)
 
     class HeldUpBus:
+
         def __getattr__(self, name):
             return getattr(chip, name)
 

@@ -31,6 +31,7 @@ from hvtir_vibration.model.inputs import ROTOR_COUNT
 
 
 class SpeedSchedule(Protocol):
+
     def speeds_at(self, time_s: FloatArray) -> FloatArray:
         """rad/s, (K, 4) for grid times (K,)."""
         ...

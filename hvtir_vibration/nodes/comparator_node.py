@@ -82,6 +82,7 @@ class _PairIo:
 
 
 class ComparatorNode(Node):
+
     def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         settings = comparator_node_settings(declare(self, COMPARATOR_NODE))

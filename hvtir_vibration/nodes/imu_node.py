@@ -76,6 +76,7 @@ CALIBRATION_PATIENCE = 3.0
 
 
 class _SensorIo:
+
     def __init__(self, poller: SensorPoller, data: EncodedStream, temperature: Publisher):
         self.poller = poller
         self.data = data
@@ -96,6 +97,7 @@ class _Until:
 
 
 class ImuNode(Node):
+
     def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         node_values = declare(self, IMU_NODE)

@@ -60,6 +60,7 @@ class _Channel:
 
 
 class ModelNode(Node):
+
     def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         settings = model_node_settings(declare(self, MODEL_NODE))

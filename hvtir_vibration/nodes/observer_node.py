@@ -62,6 +62,7 @@ NODE_NAME = "observer_node"
 
 
 class ObserverNode(Node):
+
     def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         settings = observer_node_settings(declare(self, OBSERVER_NODE))

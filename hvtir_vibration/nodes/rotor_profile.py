@@ -40,6 +40,7 @@ NODE_NAME = "rotor_profile"
 
 
 class RotorProfileNode(Node):
+
     def __init__(self, **node_options: Unpack[NodeOptions]):
         super().__init__(NODE_NAME, **node_options)
         settings = rotor_profile_settings(declare(self, ROTOR_PROFILE_NODE))

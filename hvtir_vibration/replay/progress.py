@@ -20,6 +20,7 @@ from typing import Protocol, TextIO
 
 
 class Progress(Protocol):
+
     def stage(self, label: str, total: float) -> None:
         """Start a stage of ``total`` units (messages, seconds of model time)."""
         ...
