@@ -61,12 +61,12 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            f"model_node = {PACKAGE}.nodes.model_node:main",
-            f"imu_node = {PACKAGE}.nodes.imu_node:main",
-            f"comparator_node = {PACKAGE}.nodes.comparator_node:main",
-            f"observer_node = {PACKAGE}.nodes.observer_node:main",
-            f"rotor_profile = {PACKAGE}.nodes.rotor_profile:main",
-            f"bringup = {PACKAGE}.nodes.bringup:main",
+            f"model_node = {PACKAGE}.nodes.entry:model_node",
+            f"imu_node = {PACKAGE}.nodes.entry:imu_node",
+            f"comparator_node = {PACKAGE}.nodes.entry:comparator_node",
+            f"observer_node = {PACKAGE}.nodes.entry:observer_node",
+            f"rotor_profile = {PACKAGE}.nodes.entry:rotor_profile",
+            f"bringup = {PACKAGE}.nodes.entry:bringup",
             # the ROS-free command line (python -m hvtir_vibration): `hvtir_vibration replay BAG`
             f"{PACKAGE} = {PACKAGE}.cli:main",
         ],

@@ -86,7 +86,19 @@ def test_ros_args_are_split_off():
 @pytest.mark.parametrize("ros_args", [[], ["--ros-args", "-p", "use_sim_time:=true", "-r", "__ns:=/robot1"]])
 def test_cli_bringup_without_rclpy_says_so(capsys, ros_args):
     assert main(["bringup", "--simulated", *ros_args]) == 2  # the ROS arguments are bringup's, not argparse's
-    assert "needs ROS 2 Jazzy's rclpy" in capsys.readouterr().err
+    assert "bringup needs ROS 2 Jazzy, and rclpy is not importable here" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(importlib.util.find_spec("rclpy") is not None, reason="rclpy is installed here")
+@pytest.mark.parametrize("node", ["model_node", "imu_node", "comparator_node", "observer_node", "rotor_profile",
+                                  "bringup"])
+def test_an_executable_without_rclpy_says_so_in_one_line(capsys, node):
+    """The console scripts imported their node module first, which imports rclpy: a traceback."""
+    from hvtir_vibration.nodes import entry
+
+    assert getattr(entry, node)() == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {node} needs ROS 2 Jazzy") and err.count("\n") == 1
 
 
 @pytest.mark.parametrize("args, message", [

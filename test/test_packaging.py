@@ -51,7 +51,7 @@ def test_executables_are_where_ros2_run_looks(prefix, name):
     assert script.is_file()
     assert f"'console_scripts', '{name}'" in script.read_text()
     (entry_points,) = prefix.glob("lib/python*/site-packages/hvtir_vibration*-info/entry_points.txt")
-    assert f"{name} = hvtir_vibration.nodes.{name}:main" in entry_points.read_text()  # one pattern for all
+    assert f"{name} = hvtir_vibration.nodes.entry:{name}" in entry_points.read_text()  # one pattern for all
 
 
 def test_the_command_line_is_installed_as_a_script(prefix):

@@ -68,12 +68,14 @@ def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
 
 def run(args: argparse.Namespace) -> int:
     bringup = plan(BringupOptions.from_args(args), args.ros_args)
+    from hvtir_vibration.nodes.entry import ros_missing
+
     try:
         from hvtir_vibration.nodes.bringup import run as run_nodes
     except ImportError as exc:
-        raise HvtirError(
-            f"bringup needs ROS 2 Jazzy's rclpy, which is not importable here ({exc}); "
-            "source /opt/ros/jazzy/setup.bash and the workspace's install/setup.bash first"
-        ) from None
+        message = ros_missing("bringup", exc)
+        if message is None:
+            raise
+        raise HvtirError(message) from None
     status: int = run_nodes(bringup)  # the nodes are not type-checked (no rclpy here)
     return status

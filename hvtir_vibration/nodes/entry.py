@@ -1,0 +1,70 @@
+# Copyright 2026 The hvtir_vibration authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The executables ``ros2 run`` starts: each node's ``main``, or one line where ROS is missing.
+
+A console script imports its entry point's module before anything else, and a node module
+imports rclpy at its top: run without ROS sourced (from the README's virtual environment,
+which puts the executables on its PATH), ``bringup`` died with a ModuleNotFoundError
+traceback.  Nothing here imports ROS; each function imports its node when called.
+"""
+from __future__ import annotations
+
+import importlib
+import sys
+
+
+def ros_missing(what: str, error: ImportError) -> str | None:
+    """What to say where ``error`` is a ROS module missing (None: it is one of ours, a bug to raise)."""
+    name = error.name or ""
+    if name == "hvtir_vibration" or name.startswith("hvtir_vibration."):
+        return None
+    return (f"{what} needs ROS 2 Jazzy, and {name or error} is not importable here: source "
+            "/opt/ros/jazzy/setup.bash and the workspace's install/setup.bash first")
+
+
+def _main(node: str) -> int:
+    try:
+        module = importlib.import_module(f"hvtir_vibration.nodes.{node}")
+    except ImportError as error:
+        message = ros_missing(node, error)
+        if message is None:
+            raise
+        print(f"error: {message}", file=sys.stderr)
+        return 2
+    return int(module.main())
+
+
+def model_node() -> int:
+    return _main("model_node")
+
+
+def imu_node() -> int:
+    return _main("imu_node")
+
+
+def comparator_node() -> int:
+    return _main("comparator_node")
+
+
+def observer_node() -> int:
+    return _main("observer_node")
+
+
+def rotor_profile() -> int:
+    return _main("rotor_profile")
+
+
+def bringup() -> int:
+    return _main("bringup")
