@@ -51,3 +51,12 @@ def test_bad_offsets_name_the_problem(config, offset, reason):
 
 def test_offset_text_round_trips():
     assert str(ModelOffset.parse(" contact.damping += 4 ")) == "contact.damping+=4"
+
+
+def test_offsets_are_validated_once_applied_not_on_the_way():
+    """Section by section each config in between was validated: a span halved and then quadrupled
+    (6 m in the end) was refused for the 1.5 m between, without the offsets' prefix."""
+    lab = load_config(shipped_config("hvtir_lab.yaml"))
+    assert apply_offsets(lab, ["line.span*=0.5", "line.span*=4"]).line.span == pytest.approx(2 * lab.line.span)
+    with pytest.raises(ConfigError, match="the model offsets make the config invalid: rotors.air_temperature"):
+        apply_offsets(lab, ["rotors.air_temperature+=-300"])

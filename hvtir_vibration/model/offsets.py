@@ -26,16 +26,9 @@ import dataclasses
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, TypeVar
 
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model.config import ModelConfig, config_from_dict
-
-if TYPE_CHECKING:
-    from _typeshed import DataclassInstance
-
-#: The config or one of its sections: a frozen dataclass.
-Section = TypeVar("Section", bound="DataclassInstance")
 
 _OFFSET = re.compile(r"^\s*(?P<path>[a-z_]+(?:\.[a-z_]+)*)\s*(?P<op>\*=|\+=)\s*(?P<amount>[-+0-9.eE]+)\s*$")
 
@@ -66,30 +59,38 @@ def _no_key(offset: ModelOffset) -> ConfigError:
     return ConfigError(f"model offset {offset}: the model config has no key {'.'.join(offset.path)!r}")
 
 
-def _replaced(node: Section, path: tuple[str, ...], offset: ModelOffset) -> Section:
+def _apply(node: dict[str, object], path: tuple[str, ...], offset: ModelOffset) -> None:
+    """Apply ``offset`` to the plain config ``node`` (a config's ``dataclasses.asdict``) in place."""
     key = path[0]
-    if key not in {f.name for f in dataclasses.fields(node)}:
+    if key not in node:
         raise _no_key(offset)
-    value = getattr(node, key)
+    value = node[key]
     if len(path) > 1:
-        if not dataclasses.is_dataclass(value) or isinstance(value, type):  # a number has no keys
+        if not isinstance(value, dict):  # a number has no keys
             raise _no_key(offset)
-        return dataclasses.replace(node, **{key: _replaced(value, path[1:], offset)})
+        _apply(value, path[1:], offset)
+        return
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"model offset {offset}: {'.'.join(offset.path)} is not a single number")
     changed = value * offset.amount if offset.scale else value + offset.amount
     if isinstance(value, int) and float(changed).is_integer():
         changed = int(changed)  # a count stays a count; a fractional one is left for the schema to refuse
-    return dataclasses.replace(node, **{key: changed})
+    node[key] = changed
 
 
 def apply_offsets(config: ModelConfig, offsets: Iterable[str | ModelOffset]) -> ModelConfig:
-    """``config`` with every offset applied in order, re-validated (ConfigError naming the key)."""
+    """``config`` with every offset applied in order, then validated once (ConfigError naming the key).
+
+    Applied to the config as plain data: replaced section by section, each config in between was
+    validated, so ``line.span*=0.5, line.span*=4`` (6 m in the end) was refused for the 1.5 m on
+    the way (a review's finding).
+    """
+    data = dataclasses.asdict(config)
     for item in offsets:
         offset = item if isinstance(item, ModelOffset) else ModelOffset.parse(item)
-        config = _replaced(config, offset.path, offset)
-    # rebuild through the schema so the offsets meet the same checks as a config file
+        _apply(data, offset.path, offset)
+    # rebuilt through the schema, the offsets meet the same checks as a config file
     try:
-        return config_from_dict(dataclasses.asdict(config))
+        return config_from_dict(data)
     except ConfigError as exc:
         raise ConfigError(f"the model offsets make the config invalid: {exc}") from None
