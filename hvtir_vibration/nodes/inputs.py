@@ -77,11 +77,17 @@ class ImuInput:
         return 0 if self.handed is None else self.handed.dropped
 
     def take(self, now: int) -> tuple[IntArray, FloatArray] | None:
-        """(stamps ns, specific force (K, 3)) of every queued message; bad and non-finite ones are counted, left out."""
+        """(stamps ns, specific force (K, 3)) of every queued message; bad and non-finite ones are counted, left out.
+
+        ``now`` is the node's clock (ns); the delays are taken on it, the DDS take times, on the
+        system clock, moved by its offset from it: under use_sim_time the system clock minus the
+        bag's stamps read as a delay of years (a review's finding).
+        """
         if self.handed is not None:
-            taken = self._take_handed()
+            taken = self._take_handed(now)
         else:
-            taken = self._take_batches() if self.batched else self._take_polled()
+            ros_from_system_ns = now - time.time_ns()
+            taken = self._take_batches(ros_from_system_ns) if self.batched else self._take_polled(ros_from_system_ns)
         if taken is None:
             return None
         stamps, accel = taken
@@ -91,27 +97,27 @@ class ImuInput:
             self.freshness.mark(now)
         return stamps[finite], accel[finite]
 
-    def _take_handed(self) -> tuple[IntArray, FloatArray] | None:
+    def _take_handed(self, now: int) -> tuple[IntArray, FloatArray] | None:
         taken = self.handed.take_all()  # type: ignore[union-attr]
         if taken is None:
             return None
         stamps, values = taken
-        self.delay.add((time.time_ns() - stamps) / NS_PER_S)  # system clock, as the DDS take's
+        self.delay.add((now - stamps) / NS_PER_S)
         return stamps, values[:, :3]
 
-    def _take_polled(self) -> tuple[IntArray, FloatArray] | None:
+    def _take_polled(self, ros_from_system_ns: int) -> tuple[IntArray, FloatArray] | None:
         taken = list(take_all(self.subscription))
         if not taken:
             return None
         stamps, accel, undecodable = self.decoder.decode_valid([raw for raw, _ in taken])
         if not undecodable:  # else the take times no longer line up with the stamps: this batch goes unmeasured
-            self.delay.add((np.array([ns for _, ns in taken], dtype=np.int64) - stamps) / NS_PER_S)
+            self.delay.add((np.array([ns for _, ns in taken], dtype=np.int64) + ros_from_system_ns - stamps) / NS_PER_S)
         else:
             self.last_rejection = f"{undecodable} of {len(taken)} messages not a sensor_msgs/Imu"
         self.rejected += undecodable
         return stamps, accel
 
-    def _take_batches(self) -> tuple[IntArray, FloatArray] | None:
+    def _take_batches(self, ros_from_system_ns: int) -> tuple[IntArray, FloatArray] | None:
         stamps, accel = [], []
         for raw, taken_ns in take_all(self.subscription):
             try:
@@ -120,7 +126,7 @@ class ImuInput:
                 self.rejected += 1
                 self.last_rejection = str(exc)
                 continue
-            self.delay.add((taken_ns - batch_stamps) / NS_PER_S)
+            self.delay.add((taken_ns + ros_from_system_ns - batch_stamps) / NS_PER_S)
             stamps.append(batch_stamps)
             accel.append(batch_accel)
         if not stamps:
