@@ -171,3 +171,22 @@ def test_read_sample_survives_a_chip_reset():
     sample = rig.driver.read_sample()
     np.testing.assert_allclose(sample.accel_mps2, UP, atol=1e-3)
     assert rig.driver.diagnostics.chip_resets == 1
+
+
+@pytest.mark.parametrize("first_read_s", [0.05, 0.15])
+def test_a_fault_retried_while_opening_is_not_taken_for_a_reset_at_the_first_read(first_read_s):
+    """Not sleeping the reset, a NACK retried during the open left the fault unchecked: the first
+    read asked a chip still resetting for PWR_MGMT_1 (the sensor went down) or, past its 100 ms,
+    found it asleep and reset it again."""
+    clock = ManualClock()
+    chip = Mpu6050Emulator(at_rest(), clock=clock, sensor_model=SensorModel.ideal())
+    chip.inject_fault(count=1)  # the first transfer, WHO_AM_I, NACKs once and is retried
+    driver = Mpu6050(chip, clock=clock, sleep=clock.sleep, wait_for_reset=False)
+    driver.configure(fifo=True)
+    clock.advance(first_read_s)
+    driver.read_fifo()
+    counts = []
+    for _ in range(4):
+        clock.advance(0.05)
+        counts.append(len(driver.read_fifo()))
+    assert driver.diagnostics.chip_resets == 0 and all(49 <= n <= 51 for n in counts[-2:])  # streaming

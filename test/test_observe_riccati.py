@@ -98,10 +98,17 @@ def test_where_doubling_does_not_settle_the_solution_is_still_found(dlpf_cfg, no
     assert np.max(np.abs(np.linalg.eigvals(a.f - gain @ a.h))) < 1.0
 
 
-def test_a_solution_whose_gain_does_not_stabilise_is_refused():
+def test_a_solution_whose_gain_does_not_stabilise_is_never_returned():
     """With 1e4 N of line force and DLPF 0, doubling settled on a P of 5e273 whose closed loop grew:
-    the estimates were NaN from the second sample, on a node reporting OK."""
+    the estimates were NaN from the second sample, on a node reporting OK.  Now scipy's solver
+    tries (whether it succeeds on so ill-conditioned a pair depends on its version): a P is
+    returned only if it stabilises."""
     model = VibrationModel(load_config(shipped_config("hvtir_lab.yaml")), dlpf_cfg=0)
     a = augmented_system(model, model.engaged, LAB_SENSORS, ObserverNoise(line_force_n=1e4), 0)
-    with pytest.raises(np.linalg.LinAlgError):
-        steady_prior(a.f, a.h, a.q, a.r)
+    try:
+        p = steady_prior(a.f, a.h, a.q, a.r)
+    except np.linalg.LinAlgError as error:
+        assert "no steady state" in str(error)
+        return
+    gain = a.f @ np.linalg.solve(a.h @ p @ a.h.T + a.r, a.h @ p).T
+    assert np.all(np.isfinite(p)) and np.max(np.abs(np.linalg.eigvals(a.f - gain @ a.h))) < 1.0

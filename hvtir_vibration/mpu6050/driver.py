@@ -206,9 +206,9 @@ class Mpu6050:
         """The next new sample of the data registers (waits for one, up to ``timeout_s``, and for a
         reset's wake)."""
         self._ensure_open()
-        self._check_after_faults()
         if self.waking:
             self._count_events(lost_samples=self._wake())
+        self._check_after_faults()
         timeout_s = self._stall_timeout_s() if timeout_s is None else timeout_s
         deadline_s = self._clock() + timeout_s
         reinitialised = False
@@ -253,7 +253,7 @@ class Mpu6050:
         config = self._config
         if not config.fifo:
             raise Mpu6050ConfigError("read_fifo needs the FIFO: call configure(fifo=True)")
-        if self._check_after_faults() or not self._awake_now():
+        if not self._awake_now() or self._check_after_faults():  # a chip resetting is not asked how it is
             return self._no_samples()
         # No INT_STATUS read: the kernel learns of an overflow from it in its interrupt, but a
         # polled count says it too (the chip holds it at 1024 once full), and a data read that
@@ -315,6 +315,8 @@ class Mpu6050:
         part = self._identify()  # before writing anything to what may be another device
         self._link.write(Register.PWR_MGMT_1, PwrMgmt1.DEVICE_RESET)
         self._waking_at_s = self._clock() + RESET_SETTLE_S
+        # a fault retried on the way is the reset's: checked later, it read a chip still resetting
+        self._faults_checked = self._link.faults.total
         return part
 
     def _wake(self) -> int:
