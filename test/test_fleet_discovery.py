@@ -75,6 +75,8 @@ def test_the_parts_of_a_split_recording_are_one_bag(folder: Path) -> None:
     for name in ("first", "second"):
         shutil.copy(folder / "landing_2" / "landing_synthetic.mcap", bare / f"{name}.mcap")
     assert find_bags(str(bare / "*.mcap")).bags == (bare / "first.mcap", bare / "second.mcap")
+    # '**' matches their folder too, which holds two landings, not one bag
+    assert find_bags(str(bare / "**")).bags == (bare / "first.mcap", bare / "second.mcap")
 
 
 def test_a_glob_without_a_bag_is_one_clear_error(folder: Path) -> None:

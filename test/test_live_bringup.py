@@ -115,3 +115,14 @@ def test_own_process_takes_only_nodes_that_tell_when_they_are_up(capsys):
     with pytest.raises(SystemExit):
         parse(["--own-process", "rotor_profile"])
     assert "invalid choice: 'rotor_profile'" in capsys.readouterr().err
+
+
+def test_only_a_missing_ros_module_is_told_to_source_ros():
+    """A pip package missing (scipy, rosbags: rosdep's pip keys) was called ROS missing."""
+    from hvtir_vibration.nodes.entry import ros_missing
+
+    def missing(name):
+        return ros_missing("observer_node", ModuleNotFoundError(f"No module named {name!r}", name=name))
+
+    assert "rclpy is not importable" in missing("rclpy") and "sensor_msgs" in missing("sensor_msgs.msg")
+    assert missing("scipy") is None and missing("hvtir_vibration.observe") is None

@@ -153,6 +153,11 @@ def test_an_earlier_runs_result_bag_and_figures_are_not_left_beside_new_reports(
     assert run_cli([*quick, "--overwrite"], capsys)[0] == 0
     assert not (out / "result_bag").exists() and not (out / "qq_gripper.png").exists()
     assert (out / "report.txt").is_file()
+    # a run that draws figures, but not all the earlier run's (no observer: no contact_force.png)
+    (out / "contact_force.png").write_bytes(b"an earlier figure")
+    with_figures = [str(sample_bag), "--out", str(out), "--no-observer", "--no-bag"]
+    code, _, err = run_cli(with_figures, capsys)
+    assert code == 2 and "contact_force.png" in err
 
 
 def test_a_window_whose_prediction_is_buried_in_the_noise_gets_no_ratios_as_live(

@@ -41,8 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=None, metavar="DIR",
                         help="output directory (default: ./replay_<bag name>)")
     parser.add_argument("--overwrite", action="store_true",
-                        help="replace the result bag of an earlier run in --out (with --no-bag or --no-plots: "
-                             "remove it, or its figures)")
+                        help="remove an earlier run's result bag and figures from --out, for this run's")
     parser.add_argument("--no-observer", action="store_true",
                         help="leave out the contact force observer's estimate (report, result bag, figure)")
     parser.add_argument("--no-plots", action="store_true", help="do not draw figures")
@@ -55,14 +54,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 FIGURES = ("timeseries_*.png", "qq_*.png", "boxplots.png", "contact_force.png")
 
 
-def _earlier_outputs(out_dir: Path, args: argparse.Namespace) -> list[Path]:
-    """The result bag and figures an earlier run left in ``out_dir``: with ``--no-bag`` or
-    ``--no-plots`` they stayed beside the new reports, their metrics another run's (a review's
-    finding), and a result bag is replaced only with ``--overwrite``."""
-    found = [out_dir / RESULT_BAG] if (out_dir / RESULT_BAG).exists() or (out_dir / RESULT_BAG).is_symlink() else []
-    if args.no_plots:
-        found += sorted(path for pattern in FIGURES for path in out_dir.glob(pattern))
-    return found
+def _earlier_outputs(out_dir: Path) -> list[Path]:
+    """The result bag and figures an earlier run left in ``out_dir``.  A run that does not write
+    them all again (``--no-bag``, ``--no-plots``, ``--no-observer``, other sensors) left the rest
+    beside its new reports, their metrics another run's (a review's finding); so any of them
+    needs ``--overwrite``, which removes them all."""
+    bag = out_dir / RESULT_BAG
+    return ([bag] if bag.exists() or bag.is_symlink() else []) + sorted(
+        path for pattern in FIGURES for path in out_dir.glob(pattern))
 
 
 def _settings(args: argparse.Namespace) -> ReplaySettings:
@@ -91,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
 
     out_dir = output_folder(args.out or Path(f"replay_{args.bag.resolve().name}"))  # before the replay
     result_bag = out_dir / RESULT_BAG
-    earlier = _earlier_outputs(out_dir, args)
+    earlier = _earlier_outputs(out_dir)
     if earlier and not args.overwrite:
         raise ReplayError(f"{out_dir} holds {', '.join(p.name for p in earlier)} from an earlier run, which this "
                           "run would replace or leave beside reports of another; pass --overwrite or another --out")

@@ -59,14 +59,16 @@ def _owning_bag(path: Path) -> Path:
 
 
 def _distinct(bags: Iterable[Path]) -> tuple[Path, ...]:
-    """``bags`` sorted, each once (by where it is), a storage file left out when its folder is there.
+    """``bags`` (each already its owning bag) sorted and each once, by where it is; a folder
+    left out when bags inside it are there too (it holds landings side by side, not one).
 
     ``**`` matched a bag folder and the file in it, and ``*/*.mcap`` each part of a split
     recording: one landing counted as several, and identify scored a bag under a fit made on
     its own copy (a review's finding).
     """
     by_place = {bag.resolve(): bag for bag in bags}
-    return tuple(sorted(bag for place, bag in by_place.items() if place.parent not in by_place))
+    holders = {place.parent for place in by_place}
+    return tuple(sorted(bag for place, bag in by_place.items() if place not in holders))
 
 
 def find_bags(target: str | Path) -> BagSet:

@@ -25,12 +25,18 @@ import importlib
 import sys
 
 
+#: Top-level modules a sourced ROS 2 provides (besides message packages, ``*_msgs``/``*_srvs``).
+ROS_MODULES = frozenset({"rclpy", "rosidl_runtime_py", "rosidl_parser", "launch", "launch_ros",
+                         "ament_index_python", "builtin_interfaces", "rcl_interfaces", "rosgraph_msgs"})
+
+
 def ros_missing(what: str, error: ImportError) -> str | None:
-    """What to say where ``error`` is a ROS module missing (None: it is one of ours, a bug to raise)."""
-    name = error.name or ""
-    if name == "hvtir_vibration" or name.startswith("hvtir_vibration."):
+    """What to say where ``error`` is a ROS module missing; None where it is another (ours, or a pip
+    package such as scipy): its own traceback names it, where "source ROS" would mislead."""
+    top = (error.name or "").split(".")[0]
+    if top not in ROS_MODULES and not top.endswith(("_msgs", "_srvs")):
         return None
-    return (f"{what} needs ROS 2 Jazzy, and {name or error} is not importable here: source "
+    return (f"{what} needs ROS 2 Jazzy, and {top} is not importable here: source "
             "/opt/ros/jazzy/setup.bash and the workspace's install/setup.bash first")
 
 
