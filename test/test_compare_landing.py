@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from hvtir_vibration.compare import LandingDetector, deceleration_window, first_steady_stretch_end, steady_hover
+from hvtir_vibration.compare.landing import BACK_S
 from hvtir_vibration.model import LandingProfile
 
 HOVER = 174.4
@@ -80,22 +81,29 @@ def test_a_speed_change_before_the_landing_starts_the_stretch_after_it():
     assert first_steady_stretch_end(t, speeds) == pytest.approx(0.6)
 
 
-def _jittery_landing(jitter: float, climb: bool = False):
-    """Commands at 100 Hz: (a climb at 1.05 x hover for 2 s,) hover, the ramp 8-10 s, stopped;
-    each rotor's command ``jitter`` (a share, uniform) about its value, as a controller's are."""
-    t = np.arange(0.0, 11.0, 0.01)
-    mean = np.interp(t, [0.0, 8.0, 10.0, 11.0], [HOVER, HOVER, 0.0, 0.0])
+def _jittery_landing(jitter: float, climb: bool = False, rate_hz: float = 100.0, ramp_s: float = 2.0):
+    """Commands at ``rate_hz``: (a climb at 1.05 x hover for 2 s,) hover, the ramp from 8 s over
+    ``ramp_s``, 1 s stopped; each rotor's command ``jitter`` (a share, uniform) about its value."""
+    t = np.arange(0.0, 9.0 + ramp_s, 1.0 / rate_hz)
+    speeds = LandingProfile(HOVER, hold_s=8.0, ramp_s=ramp_s, stopped_s=1.0).speeds_at(t)
     if climb:
-        mean[t < 2.0] *= 1.05
-    rng = np.random.default_rng(2)
-    return t, mean[:, None] * (1.0 + rng.uniform(-jitter, jitter, (t.size, 4)))
+        speeds[t < 2.0] *= 1.05
+    return t, speeds * (1.0 + np.random.default_rng(2).uniform(-jitter, jitter, speeds.shape))
 
 
-@pytest.mark.parametrize("jitter, climb", [(0.01, False), (0.005, False), (0.0, True)])
-def test_the_landing_starts_where_the_ramp_does_whatever_came_before_it(jitter, climb):
+@pytest.mark.parametrize("jitter, climb, rate_hz, ramp_s", [
+    (0.01, False, 100.0, 2.0), (0.005, False, 100.0, 2.0), (0.0, True, 100.0, 2.0),
+    (0.0, False, 1000.0, 20.0), (0.0, False, 500.0, 40.0), (0.01, False, 100.0, 40.0), (0.01, False, 1000.0, 4.0),
+])
+def test_the_landing_starts_where_the_ramp_does_whatever_came_before_it(jitter, climb, rate_hz, ramp_s):
     """Measured from the fastest command since the start, jitter of ±1 % opened the window at 5.56 s
-    and a climb before the hover at 1.9 s, against the ramp's 8 s."""
-    t, speeds = _jittery_landing(jitter, climb)
+    and a climb before the hover at 1.9 s, against the ramp's 8 s; a median over 50 commands, not
+    over half a second, opened a 20 s ramp at 1 kHz 7.8 s late.  Found now within BACK_S of the
+    ramp's start, plus the time the ramp takes to lose 0.1 % of hover (0.002 of the ramp: a lift
+    ramp loses speed as sqrt) and, with jitter, twice the jitter's share of the 4 rotors' mean
+    (±1 % a rotor: 0.6 %, 0.012 of the ramp) before a BACK_S median stays below hover."""
+    t, speeds = _jittery_landing(jitter, climb, rate_hz, ramp_s)
     start, stop = deceleration_window(t, speeds)
-    assert 8.0 - 0.015 <= start <= 8.0 + 0.05 and stop == pytest.approx(10.0)
+    assert -BACK_S <= start - 8.0 <= (0.002 + 1.2 * jitter) * ramp_s + BACK_S
+    assert stop == pytest.approx(8.0 + ramp_s)
     assert steady_hover(t, speeds, start) == pytest.approx((2.1 if climb else 0.1, start))

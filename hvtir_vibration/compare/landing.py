@@ -21,6 +21,7 @@ track (replay), so both compare the same window of the same run.
 """
 from __future__ import annotations
 
+import math
 from collections import deque
 
 import numpy as np
@@ -31,31 +32,40 @@ from hvtir_vibration.arrays import BoolArray, FloatArray
 LEAVING_HOVER = 0.999
 #: ... and one at or below this share of it has the rotors stopped.
 STOPPED = 0.001
-#: The reference (the hover) is the median mean rotor speed of this many latest commands
-#: (half a second at 100 Hz).  The fastest command since the start, as before, was a climb's or
-#: the top of a controller's jitter: with commands ±1 % about hover the window opened 2.4 s before
-#: the ramp, and after a climb at 1.05 times hover 4.1 s before it (a review's figures).
-HOVER_COMMANDS = 50
+#: The reference (the hover) is the median mean rotor speed of the commands in the latest
+#: HOVER_S (s).  The fastest command since the start, as before, was a climb's or the top of a
+#: controller's jitter: with commands ±1 % about hover the window opened 2.4 s before the ramp,
+#: and after a climb at 1.05 times hover 4.1 s before it (a review's figures).
+HOVER_S = 0.5
+#: Back at hover is the median of the commands since the window opened, of the latest BACK_S (s)
+#: at most, at hover: a single command, a jitter's peak, dropped a slow ramp's window again and
+#: again (on a 40 s ramp with ±1 % it opened 1.8 s late).
+BACK_S = 0.1
 
 
 class LandingDetector:
     """Command by command: the deceleration window (t_start, t_stop) when the rotors stop.
 
-    The reference is the hover: the median mean rotor speed of the HOVER_COMMANDS latest
-    commands.  The window opens at the last command before the mean speed falls below
+    The reference is the hover: the median mean rotor speed of the commands of the latest
+    HOVER_S.  The window opens at the last command before the mean speed falls below
     ``LEAVING_HOVER`` of it (the reference is then held), closes at the first command at or
     below ``STOPPED`` of it, and is dropped if the speed stops falling first: back at hover (a
-    dip, or jitter below the median, is no landing) or held at a new speed for half of
-    HOVER_COMMANDS (the hover after a climb; a landing that pauses on its way down is measured
-    from the pause's end).  Times are in whatever unit the caller uses (s
-    offline, ns of ROS time live).
+    dip, or jitter below the median, is no landing: the median of the latest BACK_S at hover) or held, the median of the latest HOVER_S
+    no longer below the one before (the hover after a climb; a landing that pauses on its way
+    is measured from the pause's end; a ramp of 40 s with ±1 % of jitter is found 0.25 s late,
+    one of 100 s with it 15 s late, and one of 200 s without it 78 s late).  Times are in the caller's unit, ``per_second`` of them a second
+    (1 offline, 1e9 for ns of ROS time live); the windows are in time, not in commands, so a
+    1 kHz command stream is read as a 100 Hz one.
     """
 
-    def __init__(self) -> None:
-        self._recent: deque[float] = deque(maxlen=HOVER_COMMANDS)  # mean speeds of the latest commands
+    def __init__(self, per_second: float = 1.0) -> None:
+        self._span = HOVER_S * per_second
+        self._back = BACK_S * per_second
+        self._recent: deque[tuple[float, float]] = deque()  # (t, mean speed) of the latest 2 HOVER_S
         self._reference = 0.0  # the hover a landing under way is measured from
         self._previous: float | None = None
         self._start: float | None = None
+        self._opened_at = 0.0
 
     @property
     def started_at(self) -> float | None:
@@ -65,12 +75,15 @@ class LandingDetector:
     def on_command(self, t: float, speeds_rads: FloatArray) -> tuple[float, float] | None:
         """The landing's window if this command ends one, else None."""
         mean = float(np.mean(speeds_rads))
-        self._recent.append(mean)
+        self._recent.append((t, mean))
+        while self._recent[0][0] <= t - 2.0 * self._span:
+            self._recent.popleft()
         if self._start is None:
-            self._reference = float(np.median(self._recent))
+            self._reference = self._median_since(t - self._span)
             if self._previous is not None and mean < LEAVING_HOVER * self._reference:
-                self._start = self._previous
-        elif mean >= LEAVING_HOVER * float(np.median(self._recent)):
+                self._start, self._opened_at = self._previous, t
+        elif self._median_since(max(t - self._back, self._opened_at - 1e-9 * self._span)) >= (
+                LEAVING_HOVER * self._reference) or self._held(t):
             self._start = None  # back at hover, or holding a new speed: no landing yet
         self._previous = t
         if self._start is not None and mean <= STOPPED * self._reference:
@@ -79,6 +92,16 @@ class LandingDetector:
             self._recent.clear()
             return window
         return None
+
+    def _median_since(self, since: float, until: float = math.inf) -> float:
+        return float(np.median([mean for t, mean in self._recent if since < t <= until]))
+
+    def _held(self, t: float) -> bool:
+        """Whether the speed has stopped falling: open two spans, the latest span's median not below the one's before."""
+        if t - self._opened_at < 2.0 * self._span:
+            return False
+        return self._median_since(t - self._span) >= LEAVING_HOVER * self._median_since(t - 2.0 * self._span,
+                                                                                         t - self._span)
 
 
 def deceleration(time_s: FloatArray, speeds_rads: FloatArray) -> tuple[float, float | None] | None:
