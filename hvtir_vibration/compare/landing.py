@@ -48,14 +48,18 @@ class LandingDetector:
 
     The reference is the hover: the median mean rotor speed of the commands of the latest
     HOVER_S.  The window opens at the last command before the mean speed falls below
-    ``LEAVING_HOVER`` of it (the reference is then held), closes at the first command at or
-    below ``STOPPED`` of it, and is dropped if the speed stops falling first: back at hover (a
-    dip, or jitter below the median, is no landing: the median of the latest BACK_S at hover) or held, the median of the latest HOVER_S
-    no longer below the one before (the hover after a climb; a landing that pauses on its way
-    is measured from the pause's end; a ramp of 40 s with ±1 % of jitter is found 0.25 s late,
-    one of 100 s with it 15 s late, and one of 200 s without it 78 s late).  Times are in the caller's unit, ``per_second`` of them a second
-    (1 offline, 1e9 for ns of ROS time live); the windows are in time, not in commands, so a
-    1 kHz command stream is read as a 100 Hz one.
+    ``LEAVING_HOVER`` of it (the reference is then held) and closes at the first command at or
+    below ``STOPPED`` of it.  It is dropped if the speed stops falling first:
+    - back at hover, the median of the commands since it opened (BACK_S of them at most) at
+      hover: a dip, or jitter below the median, is no landing;
+    - held, the median of the latest HOVER_S no longer below the one before: the hover after a
+      climb.  A landing that pauses on its way is measured from the pause's end; a ramp of 40 s
+      with ±1 % of jitter is found 0.25 s late, one of 100 s with it 15 s late, and one of 200 s
+      without it 78 s late.
+
+    Times are in the caller's unit, ``per_second`` of them a second (1 offline, 1e9 for ns of
+    ROS time live); the spans are of time, not of commands, so a 1 kHz command stream is read
+    as a 100 Hz one.
     """
 
     def __init__(self, per_second: float = 1.0) -> None:
@@ -97,11 +101,11 @@ class LandingDetector:
         return float(np.median([mean for t, mean in self._recent if since < t <= until]))
 
     def _held(self, t: float) -> bool:
-        """Whether the speed has stopped falling: open two spans, the latest span's median not below the one's before."""
+        """Whether the speed has stopped falling: open two spans, the latest span's median not below the one before."""
         if t - self._opened_at < 2.0 * self._span:
             return False
-        return self._median_since(t - self._span) >= LEAVING_HOVER * self._median_since(t - 2.0 * self._span,
-                                                                                         t - self._span)
+        before = self._median_since(t - 2.0 * self._span, t - self._span)
+        return self._median_since(t - self._span) >= LEAVING_HOVER * before
 
 
 def deceleration(time_s: FloatArray, speeds_rads: FloatArray) -> tuple[float, float | None] | None:
