@@ -212,3 +212,19 @@ def test_on_a_dask_cluster_the_fit_is_the_one_made_in_this_process(two_landings:
     assert [e.factor for e in there.fit.estimates] == [e.factor for e in here.fit.estimates]
     assert there.fit.model_runs == here.fit.model_runs
     assert [h.rms_fitted for h in there.held_out] == [h.rms_fitted for h in here.held_out]
+
+
+def test_a_rotor_keys_factors_stay_where_the_model_takes_the_grid_step() -> None:
+    """rotors.diameter's start points went down to 0.52 (a 655 rad/s hover), which the model
+    refuses at a 1 ms step, and the fit stopped there."""
+    from hvtir_vibration.identify.fit import LOWER, UPPER, factor_bounds
+    from hvtir_vibration.model.simulator import MAX_UNBALANCE_TURN_RAD
+
+    lab = load_config(LAB)
+    keys = ["rotors.diameter", "contact.stiffness", "rotors.hover_lift"]
+    lower, upper = factor_bounds(lab, keys, 1e-3)
+    assert (lower[1], upper[1]) == (LOWER, UPPER)  # no rotor key: the model takes any
+    for j, factor in ((0, lower[0]), (2, upper[2])):
+        hover = apply_offsets(lab, [f"{keys[j]}*={float(factor)!r}"]).rotors.hover_speed
+        assert hover * 1e-3 == pytest.approx(MAX_UNBALANCE_TURN_RAD, rel=1e-6)
+    assert 0.6 < lower[0] < 0.8 and upper[0] == UPPER and lower[2] == LOWER and 3.5 < upper[2] < 4.5

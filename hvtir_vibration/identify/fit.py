@@ -43,6 +43,7 @@ from hvtir_vibration.arrays import FloatArray, Floats
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.identify.problem import BagFit, BagProblem, bag_fit
 from hvtir_vibration.model import ModelConfig
+from hvtir_vibration.model.simulator import MAX_UNBALANCE_TURN_RAD
 from hvtir_vibration.model.offsets import ModelOffset, apply_offsets
 
 #: Bounds of every scale factor: a fit that wants more is told so by an estimate at the bound.
@@ -58,6 +59,8 @@ MAX_CORRELATION = 0.95
 SPREAD = 2.0
 MIN_STARTS = 8
 LOCAL_STARTS = 3
+#: Halvings of a factor bound the model narrows (of its log): 2^-30 of a decade, far below DIFF_STEP.
+BOUND_BISECTIONS = 30
 
 #: A mapped run's arguments (each one a part a cluster may send ahead), and what it returns.
 Item = TypeVar("Item", bound=tuple[object, ...])
@@ -77,6 +80,32 @@ def sequential(fn: Callable[[Item], Result], items: Sequence[Item]) -> list[Resu
 def scaled(base: ModelConfig, keys: Sequence[str], factors: Floats) -> ModelConfig:
     """``base`` with each key multiplied by its factor, validated like a loaded config."""
     return apply_offsets(base, [ModelOffset(tuple(k.split(".")), True, float(f)) for k, f in zip(keys, factors)])
+
+
+def factor_bounds(base: ModelConfig, keys: Sequence[str], dt_s: float) -> tuple[FloatArray, FloatArray]:
+    """Each key's factor bounds: [LOWER, UPPER], narrowed, the other keys nominal, to where the
+    model takes the grid step (``VibrationModel``: the unbalance turns at most
+    MAX_UNBALANCE_TURN_RAD a step at hover).  A rotor key's start points reached a hover the
+    model refuses (rotors.diameter down to 0.52: 655 rad/s), and the fit stopped there (a
+    review's finding).  The hover speed is monotonic in each key, so the edge is bisected."""
+    def accepts(key: str, factor: float) -> bool:
+        try:
+            rotors = scaled(base, [key], [factor]).rotors
+        except ConfigError:
+            return False
+        return rotors.hover_speed * dt_s <= MAX_UNBALANCE_TURN_RAD
+
+    lower, upper = np.full(len(keys), LOWER), np.full(len(keys), UPPER)
+    for j, key in enumerate(keys):
+        for bounds, edge in ((lower, LOWER), (upper, UPPER)):
+            if accepts(key, edge):
+                continue
+            inside, outside = 0.0, math.log(edge)  # in log factor: the nominal (1) is accepted
+            for _ in range(BOUND_BISECTIONS):
+                middle = 0.5 * (inside + outside)
+                inside, outside = (middle, outside) if accepts(key, math.exp(middle)) else (inside, middle)
+            bounds[j] = math.exp(inside)
+    return lower, upper
 
 
 def checked_keys(base: ModelConfig, keys: Sequence[str]) -> tuple[str, ...]:
@@ -206,17 +235,18 @@ def fit(problems: Sequence[BagProblem], base: ModelConfig, keys: Sequence[str], 
     best are each refined; the lowest wins.
     """
     keys = checked_keys(base, keys)
+    lower, upper = factor_bounds(base, keys, problems[0].settings.dt_s)
     residuals = _Residuals(problems, base, keys, mapper)
     if start is None:
-        candidates = start_points(len(keys))
+        candidates = np.clip(start_points(len(keys)), lower, upper)
         scored = residuals.fits(list(candidates))
         nominal = scored[0]  # the first start point is the nominal one
         scores = [float(np.sum(_stacked(f) ** 2)) for f in scored]
         starts = [candidates[i] for i in np.argsort(scores)[:LOCAL_STARTS]]
     else:
         nominal = residuals.fits([np.ones(len(keys))])[0]
-        starts = [np.clip(np.asarray(start, dtype=float), LOWER, UPPER)]
-    solutions = [least_squares(residuals, x0, jac=residuals.jacobian, bounds=(LOWER, UPPER), method="trf",
+        starts = [np.clip(np.asarray(start, dtype=float), lower, upper)]
+    solutions = [least_squares(residuals, x0, jac=residuals.jacobian, bounds=(lower, upper), method="trf",
                                x_scale="jac", max_nfev=max_iterations) for x0 in starts]
     solution = min(solutions, key=lambda s: s.cost)
     factors = solution.x
@@ -231,8 +261,8 @@ def fit(problems: Sequence[BagProblem], base: ModelConfig, keys: Sequence[str], 
     with np.errstate(invalid="ignore", divide="ignore"):
         correlation = covariance / np.outer(stderr, stderr)
     converged = bool(solution.success)
-    estimates = tuple(_estimate(key, _value(base, key), factors, stderr, correlation, keys, j, solution.jac, converged)
-                      for j, key in enumerate(keys))
+    estimates = tuple(_estimate(key, _value(base, key), factors, stderr, correlation, keys, j, solution.jac, converged,
+                                (float(lower[j]), float(upper[j]))) for j, key in enumerate(keys))
     return FitResult(keys, estimates, correlation, tuple(nominal), tuple(fitted), scaled(base, keys, factors),
                      rho, inflation, residuals.runs, converged, str(solution.message), len(starts))
 
@@ -250,7 +280,7 @@ def _lag_one_correlation(fits: Sequence[BagFit]) -> float:
 
 
 def _estimate(key: str, nominal: float, factors: FloatArray, stderr: FloatArray, correlation: FloatArray,
-              keys: Sequence[str], j: int, jac: FloatArray, converged: bool) -> Estimate:
+              keys: Sequence[str], j: int, jac: FloatArray, converged: bool, bounds: tuple[float, float]) -> Estimate:
     reasons = [] if converged else ["the optimiser did not converge"]
     if not np.any(jac[:, j]):
         reasons.append("the residuals do not depend on it")
@@ -259,7 +289,7 @@ def _estimate(key: str, nominal: float, factors: FloatArray, stderr: FloatArray,
     for k, other in enumerate(keys):
         if k != j and abs(correlation[j, k]) > MAX_CORRELATION:
             reasons.append(f"correlation {correlation[j, k]:+.3f} with {other}")
-    if any(math.isclose(factors[j], bound, rel_tol=1e-3) for bound in (LOWER, UPPER)):
+    if any(math.isclose(factors[j], bound, rel_tol=1e-3) for bound in bounds):
         reasons.append(f"the fit ran to the bound of its factor ({factors[j]:g})")
     stderr_j = float(stderr[j]) if np.any(jac[:, j]) else math.nan
     return Estimate(key, nominal, float(factors[j]), stderr_j, not reasons, "; ".join(reasons))
