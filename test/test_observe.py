@@ -521,6 +521,24 @@ def test_an_unbalance_mismatch_leaves_the_estimate_as_good_as_on_a_matched_landi
     assert np.all(errors.estimate_dynamic < errors.open_loop_dynamic / 3)  # issue #10's target (seeds 1-6: 0.24-0.33)
 
 
+def test_a_mismatch_the_observer_absorbs_is_flagged_within_half_a_second_and_a_match_never(lab):
+    """Issue #10 asks the NIS to leave its band within 0.5 s of a mismatch; the observer learns a
+    wrong unbalance as its estimate, so the NIS stays in band, and the estimate is the detector
+    (synthetic landings, seed 1)."""
+    from hvtir_vibration.observe.unbalance import unbalance_mismatch
+
+    for offsets, flagged_by_s in ((MISMATCH, 0.5), ((), None)):
+        estimate, _ = observe_landing(lab, synthetic_landing(lab, offsets, seed=1))
+        flags = [unbalance_mismatch(e, s) is not None
+                 for e, s in zip(estimate.unbalance_error.tolist(), estimate.unbalance_sigma.tolist())]
+        if flagged_by_s is None:
+            assert not any(flags)
+        else:
+            assert any(flags) and estimate.time_s[flags.index(True)] < flagged_by_s
+            assert "1.3" in (unbalance_mismatch(estimate.unbalance_error[len(flags) // 2].tolist(),
+                                                estimate.unbalance_sigma[len(flags) // 2].tolist()) or "")
+
+
 def test_the_unbalance_regression_sample_by_sample_is_the_regression_of_the_block():
     rng = np.random.default_rng(4)
     sensitivity, innovation = rng.normal(size=(50, 3, 2)), rng.normal(size=(50, 3))

@@ -51,7 +51,7 @@ from hvtir_vibration.nodes.runtime import (
 from hvtir_vibration.observe.kalman import ContactForceObserver, block_for_batches
 from hvtir_vibration.observe.nis import NisWindow, nis_verdict
 from hvtir_vibration.observe.system import ObservedSensor
-from hvtir_vibration.observe.unbalance import UNBALANCE_ERROR
+from hvtir_vibration.observe.unbalance import UNBALANCE_ERROR, unbalance_mismatch
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack  # typing's own from Python 3.11
@@ -172,8 +172,11 @@ class ObserverNode(Node):
                 values[f"unbalance error {part}"] = float(last.estimates.unbalance_error[-1, i])
                 values[f"unbalance error {part} 1 sigma"] = float(last.estimates.unbalance_sigma[-1, i])
         failed, self._reported_errors = self._step_errors - self._reported_errors, self._step_errors
+        mismatch = None if last is None else unbalance_mismatch(
+            last.estimates.unbalance_error[-1].tolist(), last.estimates.unbalance_sigma[-1].tolist())
         level, message = ((Level.STALE, "no estimate yet") if last is None else
                           (Level.ERROR, f"{failed} ticks failed since the last report") if failed else
+                          (Level.WARN, f"model mismatch: {mismatch}") if mismatch else
                           (Level.OK, "estimating (the static part is the model's: accelerometers cannot see it)"))
         statuses.insert(0, Status(level, f"{NODE_NAME}: contact force", message, values=values))
         statuses.append(streams_status(NODE_NAME, self._wrenches + self._innovations))

@@ -27,6 +27,7 @@ from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.model import GRIPPERS
 from hvtir_vibration.mpu6050.sensor_model import VERTICAL_OFFSET_TOLERANCE_MPS2
 from hvtir_vibration.observe.nis import nis_verdict
+from hvtir_vibration.observe.unbalance import unbalance_mismatch
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.run import ReplayResult
 
@@ -155,6 +156,8 @@ def observer_lines(result: ReplayResult) -> list[str]:
     lines.append(f"  rotors' unbalance error learned by the window's start: in phase {a:+.3f} +- {sa:.3f}, "
                  f"in quadrature {b:+.3f} +- {sb:.3f} (the robot's unbalance is {math.hypot(1 + a, b):.3f} times "
                  f"the model's, lagging it by {math.degrees(math.atan2(b, 1 + a)):+.1f} deg)")
+    mismatch = unbalance_mismatch((a, b), (sa, sb))
+    lines.append(f"  model mismatch: {mismatch}" if mismatch else "  no unbalance mismatch: the model's explains it")
     return lines
 
 
