@@ -107,3 +107,23 @@ def test_the_landing_starts_where_the_ramp_does_whatever_came_before_it(jitter, 
     assert -BACK_S <= start - 8.0 <= (0.002 + 1.2 * jitter) * ramp_s + BACK_S
     assert stop == pytest.approx(8.0 + ramp_s)
     assert steady_hover(t, speeds, start) == pytest.approx((2.1 if climb else 0.1, start))
+
+
+def test_a_clock_sent_back_starts_the_detector_again():
+    """A looped bag: the old clock's commands stayed in the detector's spans and every later
+    window was dropped at once (one landing found in three loops)."""
+    stamps = np.arange(0, 601) * 0.01
+    speeds = LandingProfile(HOVER, hold_s=1.5, ramp_s=2.0, stopped_s=2.5).speeds_at(stamps)
+    detector = LandingDetector()
+    windows = [w for _ in range(3) for w in feed(detector, stamps, speeds)]
+    assert windows == [pytest.approx((1.5, 3.5))] * 3
+
+
+def test_ros_time_in_ns_gives_the_window_seconds_give():
+    """At stamps near 1.7e18 ns a float64 step is 256 ns: a sub-ns margin was lost to rounding and
+    the window's opening command left out of the back-at-hover test."""
+    t, speeds = _jittery_landing(0.0, rate_hz=100.0, ramp_s=1.0)
+    offline = deceleration_window(t, speeds)
+    base = 1_700_000_000_000_000_000
+    live = feed(LandingDetector(per_second=1e9), base + np.round(t * 1e9).astype(np.int64), speeds)
+    assert len(live) == 1 and (np.array(live[0]) - base) / 1e9 == pytest.approx(offline, abs=1e-6)

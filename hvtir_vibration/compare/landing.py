@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -77,17 +78,23 @@ class LandingDetector:
         return self._start
 
     def on_command(self, t: float, speeds_rads: FloatArray) -> tuple[float, float] | None:
-        """The landing's window if this command ends one, else None."""
+        """The landing's window if this command ends one, else None.
+
+        A command older than the one before is a clock that went back (a looped bag): what
+        came before is another run's, and the detector starts again.
+        """
         mean = float(np.mean(speeds_rads))
+        if self._previous is not None and t < self._previous:
+            self._recent.clear()
+            self._start = self._previous = None
         self._recent.append((t, mean))
         while self._recent[0][0] <= t - 2.0 * self._span:
             self._recent.popleft()
         if self._start is None:
-            self._reference = self._median_since(t - self._span)
+            self._reference = _median(m for u, m in self._recent if u > t - self._span)
             if self._previous is not None and mean < LEAVING_HOVER * self._reference:
                 self._start, self._opened_at = self._previous, t
-        elif self._median_since(max(t - self._back, self._opened_at - 1e-9 * self._span)) >= (
-                LEAVING_HOVER * self._reference) or self._held(t):
+        elif self._back_at_hover(t) or self._held(t):
             self._start = None  # back at hover, or holding a new speed: no landing yet
         self._previous = t
         if self._start is not None and mean <= STOPPED * self._reference:
@@ -97,15 +104,24 @@ class LandingDetector:
             return window
         return None
 
-    def _median_since(self, since: float, until: float = math.inf) -> float:
-        return float(np.median([mean for t, mean in self._recent if since < t <= until]))
+    def _back_at_hover(self, t: float) -> bool:
+        """The median of the commands since the window opened (BACK_S of them at most) at hover."""
+        since_open = _median(m for u, m in self._recent if u >= self._opened_at and u > t - self._back)
+        return since_open >= LEAVING_HOVER * self._reference
 
     def _held(self, t: float) -> bool:
         """Whether the speed has stopped falling: open two spans, the latest span's median not below the one before."""
         if t - self._opened_at < 2.0 * self._span:
             return False
-        before = self._median_since(t - 2.0 * self._span, t - self._span)
-        return self._median_since(t - self._span) >= LEAVING_HOVER * before
+        before = _median(m for u, m in self._recent if t - 2.0 * self._span < u <= t - self._span)
+        latest = _median(m for u, m in self._recent if u > t - self._span)
+        return latest >= LEAVING_HOVER * before  # False where a gap left a span empty (NaN)
+
+
+def _median(values: Iterable[float]) -> float:
+    """The median of ``values``; NaN where there are none (numpy would warn)."""
+    chosen = list(values)
+    return float(np.median(chosen)) if chosen else math.nan
 
 
 def deceleration(time_s: FloatArray, speeds_rads: FloatArray) -> tuple[float, float | None] | None:
