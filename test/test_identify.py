@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from hvtir_vibration.cli import main
@@ -226,5 +227,20 @@ def test_a_rotor_keys_factors_stay_where_the_model_takes_the_grid_step() -> None
     assert (lower[1], upper[1]) == (LOWER, UPPER)  # no rotor key: the model takes any
     for j, factor in ((0, lower[0]), (2, upper[2])):
         hover = apply_offsets(lab, [f"{keys[j]}*={float(factor)!r}"]).rotors.hover_speed
-        assert hover * 1e-3 == pytest.approx(MAX_UNBALANCE_TURN_RAD, rel=1e-6)
+        assert hover * 1e-3 == pytest.approx(MAX_UNBALANCE_TURN_RAD, rel=1e-4)  # clear of it by 1e-5
     assert 0.6 < lower[0] < 0.8 and upper[0] == UPPER and lower[2] == LOWER and 3.5 < upper[2] < 4.5
+
+
+def test_the_fit_stays_where_the_model_takes_the_grid_step_at_its_bounds_and_its_start_points() -> None:
+    """At 1e-9 of the edge, the Jacobian's forward step from a bound went past it; with two keys that
+    move the hover together, a corner of the bounds' box was refused: both stopped the fit."""
+    from hvtir_vibration.identify.fit import DIFF_STEP, factor_bounds, scaled, start_candidates, takes_grid_step
+
+    lab = load_config(LAB)
+    _, upper = factor_bounds(lab, ["rotors.hover_lift"], 1e-3)
+    assert takes_grid_step(scaled(lab, ["rotors.hover_lift"], [upper[0] * (1.0 + DIFF_STEP)]), 1e-3)
+    keys = ["rotors.diameter", "rotors.lift_coefficient"]
+    bounds = factor_bounds(lab, keys, 1e-3)
+    candidates = start_candidates(lab, keys, bounds, 1e-3)
+    assert np.array_equal(candidates[0], [1.0, 1.0]) and len(candidates) > 3
+    assert all(takes_grid_step(scaled(lab, keys, c), 1e-3) for c in candidates)

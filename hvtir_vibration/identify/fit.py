@@ -90,10 +90,9 @@ def factor_bounds(base: ModelConfig, keys: Sequence[str], dt_s: float) -> tuple[
     review's finding).  The hover speed is monotonic in each key, so the edge is bisected."""
     def accepts(key: str, factor: float) -> bool:
         try:
-            rotors = scaled(base, [key], [factor]).rotors
+            return takes_grid_step(scaled(base, [key], [factor]), dt_s)
         except ConfigError:
             return False
-        return rotors.hover_speed * dt_s <= MAX_UNBALANCE_TURN_RAD
 
     lower, upper = np.full(len(keys), LOWER), np.full(len(keys), UPPER)
     for j, key in enumerate(keys):
@@ -104,8 +103,27 @@ def factor_bounds(base: ModelConfig, keys: Sequence[str], dt_s: float) -> tuple[
             for _ in range(BOUND_BISECTIONS):
                 middle = 0.5 * (inside + outside)
                 inside, outside = (middle, outside) if accepts(key, math.exp(middle)) else (inside, middle)
-            bounds[j] = math.exp(inside)
+            # clear of the edge by more than a forward difference's step: at 1e-9 of it the Jacobian
+            # stepped past it and the model refused the fit mid-way (a review's finding)
+            clearance = 1.0 + 10.0 * DIFF_STEP * max(1.0, math.exp(-inside))
+            bounds[j] = math.exp(inside) / clearance if edge > 1.0 else math.exp(inside) * clearance
     return lower, upper
+
+
+def start_candidates(base: ModelConfig, keys: Sequence[str], bounds: tuple[FloatArray, FloatArray],
+                     dt_s: float) -> list[FloatArray]:
+    """:func:`start_points` within ``bounds``, less those the model refuses (the nominal first, kept).
+
+    Each key's bounds hold with the others nominal: where two keys move the hover together
+    (rotors.diameter and lift_coefficient), a corner of the box is still one the model refuses.
+    """
+    clipped = np.clip(start_points(len(keys)), *bounds)
+    return [c for c in clipped if takes_grid_step(scaled(base, keys, c), dt_s)]
+
+
+def takes_grid_step(config: ModelConfig, dt_s: float) -> bool:
+    """Whether the model takes ``dt_s`` with ``config``: its unbalance turns at most MAX_UNBALANCE_TURN_RAD a step."""
+    return config.rotors.hover_speed * dt_s <= MAX_UNBALANCE_TURN_RAD
 
 
 def checked_keys(base: ModelConfig, keys: Sequence[str]) -> tuple[str, ...]:
@@ -238,8 +256,8 @@ def fit(problems: Sequence[BagProblem], base: ModelConfig, keys: Sequence[str], 
     lower, upper = factor_bounds(base, keys, problems[0].settings.dt_s)
     residuals = _Residuals(problems, base, keys, mapper)
     if start is None:
-        candidates = np.clip(start_points(len(keys)), lower, upper)
-        scored = residuals.fits(list(candidates))
+        candidates = start_candidates(base, keys, (lower, upper), problems[0].settings.dt_s)
+        scored = residuals.fits(candidates)
         nominal = scored[0]  # the first start point is the nominal one
         scores = [float(np.sum(_stacked(f) ** 2)) for f in scored]
         starts = [candidates[i] for i in np.argsort(scores)[:LOCAL_STARTS]]
