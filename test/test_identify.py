@@ -234,7 +234,8 @@ def test_a_rotor_keys_factors_stay_where_the_model_takes_the_grid_step() -> None
 def test_the_fit_stays_where_the_model_takes_the_grid_step_at_its_bounds_and_its_start_points() -> None:
     """At 1e-9 of the edge, the Jacobian's forward step from a bound went past it; with two keys that
     move the hover together, a corner of the bounds' box was refused: both stopped the fit."""
-    from hvtir_vibration.identify.fit import DIFF_STEP, factor_bounds, scaled, start_candidates, takes_grid_step
+    from hvtir_vibration.identify.fit import DIFF_STEP, factor_bounds, scaled, start_candidates
+    from hvtir_vibration.model.simulator import takes_grid_step
 
     lab = load_config(LAB)
     _, upper = factor_bounds(lab, ["rotors.hover_lift"], 1e-3)

@@ -43,7 +43,7 @@ from hvtir_vibration.arrays import FloatArray, Floats
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.identify.problem import BagFit, BagProblem, bag_fit
 from hvtir_vibration.model import ModelConfig
-from hvtir_vibration.model.simulator import MAX_UNBALANCE_TURN_RAD
+from hvtir_vibration.model.simulator import takes_grid_step
 from hvtir_vibration.model.offsets import ModelOffset, apply_offsets
 
 #: Bounds of every scale factor: a fit that wants more is told so by an estimate at the bound.
@@ -119,11 +119,6 @@ def start_candidates(base: ModelConfig, keys: Sequence[str], bounds: tuple[Float
     """
     clipped = np.clip(start_points(len(keys)), *bounds)
     return [c for c in clipped if takes_grid_step(scaled(base, keys, c), dt_s)]
-
-
-def takes_grid_step(config: ModelConfig, dt_s: float) -> bool:
-    """Whether the model takes ``dt_s`` with ``config``: its unbalance turns at most MAX_UNBALANCE_TURN_RAD a step."""
-    return config.rotors.hover_speed * dt_s <= MAX_UNBALANCE_TURN_RAD
 
 
 def checked_keys(base: ModelConfig, keys: Sequence[str]) -> tuple[str, ...]:
@@ -253,10 +248,11 @@ def fit(problems: Sequence[BagProblem], base: ModelConfig, keys: Sequence[str], 
     best are each refined; the lowest wins.
     """
     keys = checked_keys(base, keys)
-    lower, upper = factor_bounds(base, keys, problems[0].settings.dt_s)
+    dt_s = problems[0].settings.dt_s  # the bags share their settings
+    lower, upper = factor_bounds(base, keys, dt_s)
     residuals = _Residuals(problems, base, keys, mapper)
     if start is None:
-        candidates = start_candidates(base, keys, (lower, upper), problems[0].settings.dt_s)
+        candidates = start_candidates(base, keys, (lower, upper), dt_s)
         scored = residuals.fits(candidates)
         nominal = scored[0]  # the first start point is the nominal one
         scores = [float(np.sum(_stacked(f) ** 2)) for f in scored]

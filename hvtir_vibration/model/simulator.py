@@ -122,6 +122,12 @@ def _contact_states(structure: Structure) -> list[frozenset[str]]:
 MAX_UNBALANCE_TURN_RAD = 0.35
 
 
+def takes_grid_step(config: ModelConfig, dt_s: float) -> bool:
+    """Whether the model takes a grid step of ``dt_s`` with ``config``: its unbalance turns at most
+    MAX_UNBALANCE_TURN_RAD a step at hover."""
+    return config.rotors.hover_speed * dt_s <= MAX_UNBALANCE_TURN_RAD
+
+
 class VibrationModel:
     """The HVTIR-line model stepping on a grid of ``dt`` seconds from ``start_time_s``.
 
@@ -161,10 +167,9 @@ class VibrationModel:
     ):
         if not (math.isfinite(dt) and dt > 0):
             raise HvtirError(f"dt must be a positive number of seconds, got {dt!r}")
-        turn_rad = config.rotors.hover_speed * dt
-        if turn_rad > MAX_UNBALANCE_TURN_RAD:
+        if not takes_grid_step(config, dt):
             raise HvtirError(
-                f"dt {dt!r} s: the rotors' unbalance turns {turn_rad:.2f} rad a step at hover "
+                f"dt {dt!r} s: the rotors' unbalance turns {config.rotors.hover_speed * dt:.2f} rad a step at hover "
                 f"({config.rotors.hover_speed:.1f} rad/s), more than the {MAX_UNBALANCE_TURN_RAD} rad the "
                 f"first-order hold follows (dt <= {MAX_UNBALANCE_TURN_RAD / config.rotors.hover_speed * 1e3:.1f} ms)")
         if inputs_only and dlpf_cfg is not None:

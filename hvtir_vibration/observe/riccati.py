@@ -84,7 +84,7 @@ def _stabilising(p: FloatArray, f: FloatArray, h: FloatArray, r: FloatArray) -> 
     """Whether ``p`` is finite and its gain's closed loop F − K H is stable."""
     if not np.all(np.isfinite(p)):
         return False
-    gain = f @ np.linalg.solve(h @ p @ h.T + r, h @ p).T
+    gain = _predictor_gain(p, f, h, r)
     return bool(np.max(np.abs(np.linalg.eigvals(f - gain @ h))) < 1.0)
 
 
@@ -105,9 +105,15 @@ def _doubled(f: FloatArray, h: FloatArray, q: FloatArray, r: FloatArray) -> Floa
     raise np.linalg.LinAlgError("the Riccati recursion has no steady state (doubling did not settle)")
 
 
+def _predictor_gain(p: FloatArray, f: FloatArray, h: FloatArray, r: FloatArray) -> FloatArray:
+    """F P Hᵀ (H P Hᵀ + R)⁻¹, the gain of the prior ``p`` whose closed loop is F − K H."""
+    gain: FloatArray = f @ np.linalg.solve(h @ p @ h.T + r, h @ p).T
+    return gain
+
+
 def _newton_step(p: FloatArray, f: FloatArray, h: FloatArray, q: FloatArray, r: FloatArray) -> FloatArray:
     """P = Ac P Acᵀ + K R Kᵀ + Q for the closed loop of ``p``'s gain."""
-    gain = f @ np.linalg.solve(h @ p @ h.T + r, h @ p).T  # F P Hᵀ S⁻¹
+    gain = _predictor_gain(p, f, h, r)
     closed = f - gain @ h
     return stein(closed, gain @ r @ gain.T + q)
 
