@@ -15,7 +15,7 @@
 """Health building blocks: freshness, rates, severity."""
 import pytest
 
-from hvtir_vibration.live.health import FreshnessMonitor, Level, RateMeter, Status, StatusLog, worst
+from hvtir_vibration.live.health import FreshnessMonitor, Level, RateMeter, SinceLastReport, Status, StatusLog, worst
 
 S = 1_000_000_000
 
@@ -67,3 +67,9 @@ def test_a_status_is_logged_when_it_turns_bad_and_when_it_recovers_not_every_per
         (Level.STALE, "imu_node: gripper: no samples for 1 s")]
     assert at(30, Level.WARN, "uncalibrated", name="imu_node: line_e") == [
         (Level.WARN, "imu_node: line_e: uncalibrated")]  # first seen after the start-up, and bad
+
+
+def test_a_count_since_the_last_report_is_what_it_grew_by_since():
+    since = SinceLastReport()
+    assert since.take(3) == 3 and since.take(3) == 0 and since.take(5) == 2
+    assert since.take(1) == -4  # a count that started again (a sensor's new driver): no growth to report

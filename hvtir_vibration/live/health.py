@@ -111,6 +111,19 @@ class StatusLog:
         return out
 
 
+class SinceLastReport:
+    """How much a running count grew since the last report: a status says what happened since, not
+    since the start (one slow tick at start-up kept a status WARN for the rest of a run)."""
+
+    def __init__(self) -> None:
+        self._reported = 0
+
+    def take(self, total: int) -> int:
+        """``total`` less the count at the last call, which ``total`` now is."""
+        grown, self._reported = total - self._reported, total
+        return grown
+
+
 class FreshnessMonitor:
     """When an input last arrived (ns of the node clock) and whether it is too old.
 

@@ -33,7 +33,7 @@ import numpy as np
 from hvtir_vibration import topics
 from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.conversions import NS_PER_S, SensorMount, seconds_to_ns
-from hvtir_vibration.live.health import Level, RateMeter, SpreadMeter, Status
+from hvtir_vibration.live.health import Level, RateMeter, SinceLastReport, SpreadMeter, Status
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050 import (
     Calibration,
@@ -145,8 +145,8 @@ class SensorPoller:
         self.errors = 0
         self.published = 0
         self.lost_samples = 0
-        self._lost_at_last_status = 0
-        self._ahead_at_last_status = 0  # the driver's stamps_ahead_of_reads at the last status
+        self._lost_since = SinceLastReport()
+        self._ahead_since = SinceLastReport()  # the driver's stamps_ahead_of_reads
         self._next_open_ns = 0
         self._opened_unread = False  # a driver opened since the last poll: its FIFO holds a backlog
         self.rate = RateMeter()
@@ -333,9 +333,7 @@ class SensorPoller:
             ahead = diagnostics.stamps_ahead_of_reads
         name = f"imu_node: {s.name}"
         hardware_id = f"mpu6050 i2c-{s.bus} 0x{s.address:02x}"
-        lost_now = self.lost_samples - self._lost_at_last_status
-        self._lost_at_last_status = self.lost_samples
-        ahead_now, self._ahead_at_last_status = ahead - self._ahead_at_last_status, ahead
+        lost_now, ahead_now = self._lost_since.take(self.lost_samples), self._ahead_since.take(ahead)
         if reader_stopped:
             return Status(Level.ERROR, name, f"not read: its bus reader stopped: {reader_stopped}", hardware_id,
                           values)

@@ -33,7 +33,7 @@ from hvtir_vibration import conversions, topics
 from hvtir_vibration.cdr import imu_encoder, wrench_encoder
 from hvtir_vibration.conversions import MessageError
 from hvtir_vibration.errors import HvtirError
-from hvtir_vibration.live.health import Level, RateMeter, SpreadMeter, Status
+from hvtir_vibration.live.health import Level, RateMeter, SinceLastReport, SpreadMeter, Status
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart, StepBatch
 from hvtir_vibration.live.specs.model_node import MODEL_NODE, model_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
@@ -93,9 +93,7 @@ class ModelNode(Node):
         self._tick_cost_max_s = 0.0
         self._overruns = 0
         self._step_errors = 0
-        #: (failed ticks, overruns) at the last report: a status says what happened since (one slow tick
-        #: at start-up kept it WARN for the rest of the run)
-        self._reported = (0, 0)
+        self._failed_since, self._over_since = SinceLastReport(), SinceLastReport()
         self._last_step_error = ""
         self._rate = RateMeter()
         self._delay = SpreadMeter()
@@ -167,8 +165,7 @@ class ModelNode(Node):
         now = now_ns(self)
         stepper = self.stepper
         restarts = {f"restarts: {r.value}": n for r, n in stepper.restarts.items()}
-        failed, over = self._step_errors - self._reported[0], self._overruns - self._reported[1]
-        self._reported = (self._step_errors, self._overruns)
+        failed, over = self._failed_since.take(self._step_errors), self._over_since.take(self._overruns)
         if failed:
             level, message = Level.ERROR, f"{failed} ticks failed since the last report: {self._last_step_error}"
         elif over:

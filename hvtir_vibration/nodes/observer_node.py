@@ -37,7 +37,7 @@ from sensor_msgs.msg import JointState
 from hvtir_vibration import conversions, topics
 from hvtir_vibration.cdr import vector3_encoder, wrench_encoder
 from hvtir_vibration.errors import HvtirError
-from hvtir_vibration.live.health import Level, Status
+from hvtir_vibration.live.health import Level, SinceLastReport, Status
 from hvtir_vibration.live.model_stepper import ModelStepper
 from hvtir_vibration.live.observer_stepper import ObserverBatch, ObserverStepper
 from hvtir_vibration.live.specs.observer_node import OBSERVER_NODE, observer_node_settings
@@ -99,7 +99,7 @@ class ObserverNode(Node):
         self._busy_s = 0.0
         self._busy_at = (time.monotonic(), 0.0)
         self._step_errors = 0
-        self._reported_errors = 0  # at the last report: a status says what happened since
+        self._failed_since = SinceLastReport()
         self._diagnostics = DiagnosticsPublisher(self)
         self.create_timer(settings.tick_period_s, self._tick)
         self.create_timer(settings.diagnostics_period_s, self._publish_diagnostics)
@@ -171,7 +171,7 @@ class ObserverNode(Node):
             for i, part in enumerate(UNBALANCE_ERROR):  # relative to the model's unbalance
                 values[f"unbalance error {part}"] = float(last.estimates.unbalance_error[-1, i])
                 values[f"unbalance error {part} 1 sigma"] = float(last.estimates.unbalance_sigma[-1, i])
-        failed, self._reported_errors = self._step_errors - self._reported_errors, self._step_errors
+        failed = self._failed_since.take(self._step_errors)
         mismatch = None if last is None else unbalance_mismatch(
             last.estimates.unbalance_error[-1].tolist(), last.estimates.unbalance_sigma[-1].tolist())
         level, message = ((Level.STALE, "no estimate yet") if last is None else
