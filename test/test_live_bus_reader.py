@@ -59,10 +59,13 @@ def test_temperatures_are_read_on_the_reader_and_kept_for_the_node(tmp_path) -> 
     for poller in rig.pollers:
         poller.open(rig.now)
     reader = _reader(rig, [])
-    reader.read_temperatures()  # a chip in its reset's 100 ms is not read: that would sleep the rest
-    assert all(reader.temperature(p.settings.name) is None for p in reader.pollers)
-    rig.now += 100_000_000
-    reader.poll_once()  # wakes them
+    for wait_ns in (0, 100_000_000):  # a chip in its reset's 100 ms or its start-up's 60 ms is not read:
+        rig.now += wait_ns            # that would sleep the rest
+        reader.read_temperatures()
+        assert all(reader.temperature(p.settings.name) is None for p in reader.pollers)
+        reader.poll_once()  # wakes them; then still starting up
+    rig.now += 60_000_000
+    reader.poll_once()  # configures them
     reader.read_temperatures()
     for poller in reader.pollers:
         stamp_ns, celsius = reader.temperature(poller.settings.name)

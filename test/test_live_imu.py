@@ -27,7 +27,7 @@ from hvtir_vibration.live.simulated_imu import TruthModel, driver_factories, emu
 from hvtir_vibration.live.specs.imu_node import imu_node_settings
 from hvtir_vibration.model import VibrationModel, load_config
 from hvtir_vibration.mpu6050 import CalibrationError, FifoBatch, Mpu6050Error, load_calibration
-from hvtir_vibration.mpu6050.registers import RESET_SETTLE_S
+from hvtir_vibration.mpu6050.registers import GYRO_STARTUP_S, RESET_SETTLE_S
 
 T0 = 1_700_000_000_000_000_000
 POLL_NS = 10_000_000
@@ -47,10 +47,14 @@ class Rig:
         self.pollers = [SensorPoller(s, factories[s.name], reopen_interval_s=0.5) for s in self.sensors]
 
     def open_all(self):
-        """Open every sensor, then let their resets' 100 ms pass (their first reads wake them)."""
+        """Open every sensor and read each after its reset's 100 ms (waking it) and after its
+        start-up's 60 ms (configuring it): they stream from now."""
         for poller in self.pollers:
             poller.open(self.now)
-        self.now += int(RESET_SETTLE_S * 1e9)
+        for wait_s in (RESET_SETTLE_S, GYRO_STARTUP_S):
+            self.now += int(wait_s * 1e9)
+            for poller in self.pollers:
+                assert poller.poll(lambda: self.now, self.to_ros_ns) is None  # nothing streamed yet
 
     def clock_s(self):
         return self.truth.clock_s(self.now)
@@ -262,11 +266,12 @@ def test_calibration_is_refused_for_a_wrong_mounting(tmp_path):
 
 def test_sensors_opened_one_after_another_lose_nothing_when_streaming_starts(tmp_path):
     """Each open resets its chip without sleeping the reset's 100 ms (three opens slept 300 ms, and
-    a reopen held the bus reader that long); each chip's first read 100 ms on wakes it."""
+    a reopen held the bus reader that long); each chip's first read 100 ms on wakes it, its first
+    read 60 ms later, after its start-up, configures it."""
     rig = Rig(tmp_path)
     for poller in rig.pollers:
         poller.open(rig.now)
     assert rig.now == T0 and all(p.driver is not None and p.driver.waking for p in rig.pollers)
     rig.run(300)
     assert [p.lost_samples for p in rig.pollers] == [0, 0, 0]
-    assert all(p.published >= 2890 for p in rig.pollers)  # 3 s, less the reset's 0.1 s
+    assert all(p.published >= 2830 for p in rig.pollers)  # 3 s, less the reset's 0.1 s and the start-up's 0.06

@@ -27,7 +27,7 @@ from hvtir_vibration.live.simulated_robot import RobotSpec, SimulatedRobot
 from hvtir_vibration.live.specs.imu_node import imu_node_settings
 from hvtir_vibration.model import VibrationModel, load_config
 from hvtir_vibration.model.offsets import apply_offsets
-from hvtir_vibration.mpu6050.registers import RESET_SETTLE_S
+from hvtir_vibration.mpu6050.registers import GYRO_STARTUP_S, RESET_SETTLE_S
 
 T0 = 1_700_000_000_000_000_000
 POLL_NS = 10_000_000
@@ -141,8 +141,9 @@ def test_ctrl_c_is_the_nodes_and_a_dead_robot_is_a_sensor_down(spec, robot):
     poller.open(clock.now)
     clock.sleep(RESET_SETTLE_S)
     robot._process.send_signal(signal.SIGINT)  # a Ctrl-C reaches the whole process group
-    for _ in range(2):  # the first poll after the reset wakes the chip and starts its FIFO afresh
-        clock.now += POLL_NS
+    # the first poll after the reset wakes the chip, the first after its start-up starts its FIFO afresh
+    for wait_ns in (POLL_NS, int(GYRO_STARTUP_S * 1e9), POLL_NS):
+        clock.now += wait_ns
         batch = poller.poll(lambda: clock.now, clock.to_ros_ns)
     assert batch is not None and 9 <= len(batch) <= 10  # a period since the wake, as the chip's phase falls
     assert robot.alive

@@ -101,8 +101,40 @@ def test_init_resets_waits_wakes_on_the_pll_checks_identity_then_configures():
     names = [(name, args[1]) for name, args in bus.calls]
     reset_at = names.index(("write_byte_data", R.PWR_MGMT_1))
     assert names[reset_at - 1] == ("read_i2c_block_data", R.WHO_AM_I)  # identified before any write
-    assert slept == [(reset_at + 1, 0.1)]  # 100 ms right after DEVICE_RESET
-    assert names[reset_at + 2] == ("read_i2c_block_data", R.WHO_AM_I)  # and again once awake
+    # 100 ms right after DEVICE_RESET; once awake, identified again, then 60 ms for the sensors
+    # to start up before the first setting
+    assert slept == [(reset_at + 1, 0.1), (reset_at + 3, 0.06)]
+    assert names[reset_at + 2] == ("read_i2c_block_data", R.WHO_AM_I)
+    assert names[reset_at + 3] == ("write_byte_data", R.CONFIG)
+
+
+def test_no_sample_of_the_sensors_start_up_is_delivered():
+    """The emulated chip reads 0 for its start-up after a wake, as unsettled silicon reads anything."""
+    clock, chip, driver = rig(constant([0.0, 0.0, G], [0.1, 0.0, 0.0]))
+    driver.configure(fifo_gyro=True)
+    clock.advance(0.0205)
+    batch = driver.read_fifo()
+    assert len(batch) == 20
+    np.testing.assert_allclose(batch.accel_mps2, np.tile([0, 0, G], (20, 1)), atol=1e-3)
+    np.testing.assert_allclose(batch.gyro_rads, np.tile([0.1, 0, 0], (20, 1)), atol=1e-3)
+    sample = driver.read_sample()
+    assert sample.accel_mps2[2] == pytest.approx(G, abs=1e-3) and sample.gyro_rads[0] == pytest.approx(0.1, abs=1e-3)
+
+
+def test_a_driver_that_does_not_wait_streams_after_the_reset_and_the_start_up():
+    clock = ManualClock()
+    chip = Mpu6050Emulator(at_rest(), clock=clock, sensor_model=SensorModel.ideal())
+    driver = Mpu6050(chip, clock=clock, sleep=clock.sleep, wait_for_reset=False)
+    assert driver.waking and clock() == 0.0
+    for at_s in (0.0995, 0.1005, 0.1595):  # resetting; awake, starting up; still starting up
+        clock.advance(at_s - clock())
+        assert len(driver.read_fifo()) == 0 and driver.waking
+    clock.advance(0.001)  # 160.5 ms: configured, the FIFO started
+    assert len(driver.read_fifo()) == 0 and not driver.waking
+    clock.advance(0.010)
+    batch = driver.read_fifo()
+    assert len(batch) == 10 and batch.lost_samples == 0
+    np.testing.assert_allclose(batch.accel_mps2, np.tile([0, 0, G], (10, 1)), atol=1e-3)
 
 
 @pytest.mark.parametrize(
@@ -230,7 +262,7 @@ def test_a_slow_reader_overflows_the_fifo_which_is_reset_and_its_losses_counted(
         np.testing.assert_allclose(
             batch.accel_mps2, np.tile([0, 0, G], (len(batch), 1)), atol=1e-3
         )  # aligned
-    produced = round((clock() - 0.1) / 1e-3)  # the FIFO started 100 ms in, after the reset wait
+    produced = round((clock() - 0.16) / 1e-3)  # the FIFO started 160 ms in, after the reset and the start-up
     assert delivered + lost == pytest.approx(produced, abs=2)
     diagnostics = driver.diagnostics
     # 350 ms overflowed the chip; 168 ms (1008 bytes) left under 3 packets free.

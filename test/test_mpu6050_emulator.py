@@ -28,7 +28,15 @@ from hvtir_vibration.mpu6050 import (
     SensorModel,
     at_rest,
 )
-from hvtir_vibration.mpu6050.registers import FifoEnable, Interrupt, PwrMgmt1, Register, UserCtrl
+from hvtir_vibration.mpu6050.registers import (
+    ACCEL_STARTUP_S,
+    GYRO_STARTUP_S,
+    FifoEnable,
+    Interrupt,
+    PwrMgmt1,
+    Register,
+    UserCtrl,
+)
 
 ADDR = 0x68
 
@@ -37,6 +45,7 @@ def awake_chip(truth=None, **kwargs):
     clock = ManualClock()
     chip = Mpu6050Emulator(truth or at_rest(), clock=clock, sensor_model=SensorModel.ideal(), **kwargs)
     chip.write_byte_data(ADDR, Register.PWR_MGMT_1, PwrMgmt1.CLKSEL_PLL_XGYRO)
+    clock.advance(GYRO_STARTUP_S)  # its outputs settled
     chip.write_byte_data(ADDR, Register.CONFIG, 3)  # DLPF on: 1 kHz internal rate, not 8 kHz
     return clock, chip
 
@@ -90,6 +99,25 @@ def test_fifo_count_low_byte_is_latched_by_reading_the_high_byte():
     clock.advance(0.01)  # 60 more bytes arrive before the low byte is read
     assert chip.read_byte_data(ADDR, Register.FIFO_COUNT_L) == 0x2C
     assert fifo_count(chip) == 360
+
+
+def test_outputs_read_zero_for_the_sensors_start_up_after_a_wake():
+    clock = ManualClock()
+    chip = Mpu6050Emulator(lambda t: (np.tile([0.0, 0.0, 9.80665], (len(t), 1)), np.tile([0.1, 0.0, 0.0], (len(t), 1))),
+                           clock=clock, sensor_model=SensorModel.ideal())
+    chip.write_byte_data(ADDR, Register.PWR_MGMT_1, PwrMgmt1.CLKSEL_PLL_XGYRO)
+
+    def accel_z_gyro_x():
+        burst = bytes(chip.read_i2c_block_data(ADDR, Register.ACCEL_XOUT_H, 14))
+        words = np.frombuffer(burst, dtype=">i2")
+        return int(words[2]), int(words[4])
+
+    clock.advance(ACCEL_STARTUP_S - 0.0005)
+    assert accel_z_gyro_x() == (0, 0)
+    clock.advance(0.001)
+    assert accel_z_gyro_x() == (16384, 0)  # 1 g at ±2 g; the gyro still starting up
+    clock.advance(GYRO_STARTUP_S - ACCEL_STARTUP_S)
+    assert accel_z_gyro_x() == (16384, round(np.degrees(0.1) * 131))  # 131 LSB per °/s at ±250 °/s
 
 
 def test_block_reads_stop_at_32_bytes_and_i2c_rdwr_reads_more():

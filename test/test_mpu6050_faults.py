@@ -145,7 +145,7 @@ def test_a_chip_that_reset_itself_is_found_and_initialised_again():
     rig = Rig()
     rig.read(times=3)
     rig.chip.reset_spontaneously()
-    rig.read(times=20)
+    rig.read(times=30)  # found after 50 ms without data, then its reset's 100 ms and start-up's 60 ms
     diagnostics = rig.driver.diagnostics
     assert diagnostics.chip_resets == 1
     assert rig.chip.register(0x6B) == 0x01  # awake on the PLL again
@@ -160,7 +160,7 @@ def test_a_reset_that_came_with_bus_faults_is_found_at_the_next_read():
     rig.read()
     rig.read()
     assert rig.driver.diagnostics.chip_resets == 1
-    rig.read(times=15)  # past the reset's 100 ms, after which a read wakes it and counts what was lost
+    rig.read(times=20)  # past the reset's 100 ms and the start-up's 60 ms, after which a read counts what was lost
     assert rig.accounted_for()
 
 
@@ -186,7 +186,7 @@ def test_a_fault_retried_while_opening_is_not_taken_for_a_reset_at_the_first_rea
     clock.advance(first_read_s)
     driver.read_fifo()
     counts = []
-    for _ in range(4):
+    for _ in range(5):
         clock.advance(0.05)
         counts.append(len(driver.read_fifo()))
     assert driver.diagnostics.chip_resets == 0 and all(49 <= n <= 51 for n in counts[-2:])  # streaming

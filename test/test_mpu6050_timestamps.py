@@ -95,6 +95,7 @@ def test_a_count_read_stalled_on_the_bus_does_not_pull_the_stamps():
             return chip.read_i2c_block_data(address, register, length)
 
     driver = Mpu6050(StallingBus(), clock=clock, sleep=clock.sleep)
+    clock.advance(0.0003)  # reads off the chip's ticks: whether a read on a tick sees it is a float's rounding
     stamps = []
     for _ in range(400):
         clock.advance(0.010)

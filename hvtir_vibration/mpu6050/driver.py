@@ -52,6 +52,7 @@ from hvtir_vibration.mpu6050.ranges import (
 )
 from hvtir_vibration.mpu6050.registers import (
     FIFO_SIZE_BYTES,
+    GYRO_STARTUP_S,
     KNOWN_RELATIVES,
     MPU6050_WHO_AM_I,
     RESET_SETTLE_S,
@@ -101,10 +102,11 @@ class Mpu6050:
     """One MPU6050 on an I2C bus (``smbus2.SMBus`` or anything with its methods).
 
     Creating the driver initialises the chip (WHO_AM_I read before anything is written,
-    DEVICE_RESET, 100 ms wait, wake on the X-gyro PLL, WHO_AM_I again) and applies the
-    default :class:`Mpu6050Config`.  With ``wait_for_reset=False`` it returns after the reset,
-    and the first read 100 ms on wakes and configures the chip (:attr:`waking` until then):
-    so does a chip found reset while streaming.  Give ``bus_factory`` (for
+    DEVICE_RESET, 100 ms wait, wake on the X-gyro PLL, WHO_AM_I again), applies the
+    default :class:`Mpu6050Config` once its sensors have started up (the kernel's 60 ms for the
+    gyro, whose PLL clocks the chip).  With ``wait_for_reset=False``
+    it returns after the reset, and the reads that come later take each step once it is due
+    (:attr:`waking` until the output runs): so does a chip found reset while streaming.  Give ``bus_factory`` (for
     example ``lambda: SMBus(1)``) to let the driver reopen the bus after repeated faults;
     with ``bus=None`` it opens the bus itself and closes it in :meth:`close`.  A bus passed
     in stays the caller's.  One driver per sensor; two sensors share a bus at 0x68 and 0x69.
@@ -139,8 +141,8 @@ class Mpu6050:
         self._closed = False
         self._config = Mpu6050Config()
         self._stamps = SampleClock(self._config.sample_period_s)
-        #: when (s, its clock) a chip reset may be woken; None while it is awake
-        self._waking_at_s: float | None = None
+        #: the chip's next step towards streaming and when (s, its clock) it is due; None once it streams
+        self._next_step: tuple[float, Callable[[], int]] | None = None
         try:
             self.part = self._start_reset()
             if wait_for_reset:
@@ -160,8 +162,8 @@ class Mpu6050:
 
     @property
     def waking(self) -> bool:
-        """Whether the chip is still in its reset's 100 ms, to be woken (and configured) by a later read."""
-        return self._waking_at_s is not None
+        """Whether the chip is still in its reset's 100 ms or its sensors' start-up, its output not yet on."""
+        return self._next_step is not None
 
     @property
     def diagnostics(self) -> Mpu6050Diagnostics:
@@ -306,7 +308,7 @@ class Mpu6050:
     # -- initialisation -------------------------------------------------------------------
 
     def _start_reset(self) -> str:
-        """DEVICE_RESET, to be woken RESET_SETTLE_S later (:meth:`_wake`); the part it is.
+        """DEVICE_RESET, to be woken RESET_SETTLE_S later (:meth:`_wake_chip`); the part it is.
 
         The wait is not slept here: a chip reset in the middle of streaming (a brown-out) held
         its bus reader 100 ms, and the other chips on the bus, whose FIFO holds 85 ms with gyro,
@@ -314,30 +316,43 @@ class Mpu6050:
         """
         part = self._identify()  # before writing anything to what may be another device
         self._link.write(Register.PWR_MGMT_1, PwrMgmt1.DEVICE_RESET)
-        self._waking_at_s = self._clock() + RESET_SETTLE_S
+        self._next_step = (self._clock() + RESET_SETTLE_S, self._wake_chip)
         # a fault retried on the way is the reset's: checked later, it read a chip still resetting
         self._faults_checked = self._link.faults.total
         return part
 
     def _wake(self) -> int:
-        """Wake the reset chip (sleeping what is left of its settling) and configure it; the samples lost."""
-        assert self._waking_at_s is not None
-        left_s = self._waking_at_s - self._clock()
-        if left_s > 0.0:
-            self._sleep(left_s)
-        self._link.write(Register.PWR_MGMT_1, PwrMgmt1.CLKSEL_PLL_XGYRO)  # SLEEP cleared: awake
-        self._identify()  # and it came back from the reset
-        self._waking_at_s = None
-        return self._apply()
+        """Take the steps left to streaming, sleeping until each is due; the samples lost."""
+        lost = 0
+        while self._next_step is not None:
+            due_s, step = self._next_step
+            left_s = due_s - self._clock()
+            if left_s > 0.0:
+                self._sleep(left_s)
+            lost += step()
+        return lost
 
     def _awake_now(self) -> bool:
-        """False while a reset chip settles; woken (its FIFO restarted, its losses counted) once it has."""
-        if self._waking_at_s is None:
-            return True
-        if self._clock() < self._waking_at_s:
-            return False
-        self._count_events(lost_samples=self._wake())
-        return True
+        """Whether the chip streams, after taking the steps now due (their losses counted)."""
+        while self._next_step is not None and self._clock() >= self._next_step[0]:
+            self._count_events(lost_samples=self._next_step[1]())
+        return self._next_step is None
+
+    def _wake_chip(self) -> int:
+        """Wake the reset chip, to be configured once its sensors have started up (:meth:`_configure_chip`).
+
+        Samples of the start-up are unsettled: the kernel sleeps it before it takes any.  The
+        gyro's is waited for even where only the accelerometer is read: the chip is clocked from
+        the gyro's PLL, and a later configure may add the gyro to the FIFO.
+        """
+        self._link.write(Register.PWR_MGMT_1, PwrMgmt1.CLKSEL_PLL_XGYRO)  # SLEEP cleared: awake
+        self._identify()  # and it came back from the reset
+        self._next_step = (self._clock() + GYRO_STARTUP_S, self._configure_chip)
+        return 0
+
+    def _configure_chip(self) -> int:
+        self._next_step = None
+        return self._apply()
 
     def _identify(self) -> str:
         who_am_i = self._link.read(Register.WHO_AM_I, 1)[0]

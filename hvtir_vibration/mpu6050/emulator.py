@@ -17,8 +17,10 @@
 It keeps the registers with their power-on values and side effects (asleep after power-on,
 self-clearing DEVICE_RESET and FIFO_RESET, INT_STATUS cleared on read, FIFO_COUNT latched
 by reading its high byte), a sample clock that runs ``rate_error`` off nominal while the
-chip is awake, and a 1024-byte FIFO that overflows like the chip's: the oldest bytes are
-overwritten, so packet boundaries are lost until the FIFO is reset.  Burst reads
+chip is awake, outputs that read 0 for the sensors' start-up after a wake (20 ms accel, 60 ms
+gyro; what silicon gives then is unspecified, and zeros make a sample taken too early plain),
+and a 1024-byte FIFO that overflows like the chip's: the oldest bytes are overwritten, so
+packet boundaries are lost until the FIFO is reset.  Burst reads
 auto-increment the register pointer, except at FIFO_R_W, which they drain.
 
 The signal is a callable of time (``truth``) in the sensor frame, passed through the
@@ -58,8 +60,10 @@ from hvtir_vibration.mpu6050.link import I2C_M_RD, I2C_SMBUS_BLOCK_MAX
 from hvtir_vibration.mpu6050.ranges import STANDARD_GRAVITY_MPS2, accel_range_from_bits, gyro_range_from_bits
 from hvtir_vibration.mpu6050.registers import (
     ACCEL_OUTPUT_RATE_HZ,
+    ACCEL_STARTUP_S,
     FIFO_SIZE_BYTES,
     GYRO_OUTPUT_RATE_UNFILTERED_HZ,
+    GYRO_STARTUP_S,
     MPU6050_WHO_AM_I,
     REGISTER_COUNT,
     RESET_SETTLE_S,
@@ -302,6 +306,7 @@ class Mpu6050Emulator(_SmbusMethods):
         self._fifo_last_byte = 0
         self._fifo_first_time_s: float | None = None
         self._busy_until_s = now_s + busy_s
+        self._woke_s = math.inf  # asleep: nothing has started up
         self._restart_sampling(now_s)
 
     def _read_register(self, register: int) -> int:
@@ -327,6 +332,7 @@ class Mpu6050Emulator(_SmbusMethods):
             was_asleep = self._asleep
             self._regs[register] = value
             if was_asleep and not self._asleep:
+                self._woke_s = now
                 self._restart_sampling(now)
             return
         if register == Register.USER_CTRL:
@@ -378,6 +384,8 @@ class Mpu6050Emulator(_SmbusMethods):
         t = self._origin_s + ticks / rate
         force, angular_rate = self._truth(t)
         accel, gyro = self._chain.counts(force, angular_rate)
+        accel[t < self._woke_s + ACCEL_STARTUP_S] = 0
+        gyro[t < self._woke_s + GYRO_STARTUP_S] = 0
         kept = ticks % (self._regs[Register.SMPLRT_DIV] + 1) == 0
         if not kept.any():
             return

@@ -104,6 +104,10 @@ FIFO_SIZE_BYTES = 1024
 BYTES_PER_AXIS_TRIPLE = 6
 #: The datasheet's wait after DEVICE_RESET before the chip answers again.
 RESET_SETTLE_S = 0.100
+#: What the kernel's inv_mpu6050 waits after waking a sensor before it takes its samples
+#: (INV_MPU6050_ACCEL_STARTUP_TIME, INV_MPU6050_GYRO_STARTUP_TIME): the outputs settle meanwhile.
+ACCEL_STARTUP_S = 0.020
+GYRO_STARTUP_S = 0.060
 #: Temperature (°C) = TEMP_OUT / 340 + 36.53 (register map, registers 65-66).
 TEMP_LSB_PER_DEGC = 340.0
 TEMP_OFFSET_DEGC = 36.53
