@@ -53,7 +53,28 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def cut_short_by_ctrl_c(error: BaseException) -> bool:
+    """Whether ``error`` is a Ctrl-C, or what one caused: an extension module whose import it hits
+    raises ImportError "initialization failed" from it (scipy's, in the first seconds of bringup)."""
+    cause: BaseException | None = error
+    while cause is not None:
+        if isinstance(cause, KeyboardInterrupt):
+            return True
+        cause = cause.__cause__ or cause.__context__
+    return False
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        return _dispatch(argv)
+    except (KeyboardInterrupt, ImportError) as exc:
+        if not cut_short_by_ctrl_c(exc):
+            raise
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+def _dispatch(argv: Sequence[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     ros_args: list[str] = []
     if argv[:1] == ["bringup"]:
@@ -72,6 +93,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into `head` and cut short: not an error
         sys.stderr.close()
         return 0
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130

@@ -126,3 +126,30 @@ def test_only_a_missing_ros_module_is_told_to_source_ros():
 
     assert "rclpy is not importable" in missing("rclpy") and "sensor_msgs" in missing("sensor_msgs.msg")
     assert missing("scipy") is None and missing("hvtir_vibration.observe") is None
+
+
+def _import_cut_short_by_ctrl_c(name, *args, **kwargs):
+    """What a Ctrl-C in the first seconds of bringup raised: an extension module's init cut short."""
+    try:
+        raise KeyboardInterrupt
+    except KeyboardInterrupt as interrupt:
+        raise ImportError("initialization failed") from interrupt
+
+
+def test_ctrl_c_while_the_modules_load_ends_in_one_line(capsys, monkeypatch):
+    """A Ctrl-C while scipy loaded (bringup's first 3 s on this VM) printed a 40-line traceback."""
+    from hvtir_vibration.nodes import entry
+
+    monkeypatch.setattr(importlib, "import_module", _import_cut_short_by_ctrl_c)
+    assert main(["simulate"]) == 130
+    assert entry.model_node() == 130
+    assert capsys.readouterr().err == "interrupted\n" * 2
+
+
+def test_an_import_error_of_its_own_is_not_taken_for_ctrl_c(monkeypatch):
+    def broken(name, *args, **kwargs):
+        raise ImportError("initialization failed")
+
+    monkeypatch.setattr(importlib, "import_module", broken)
+    with pytest.raises(ImportError):
+        main(["simulate"])

@@ -24,6 +24,8 @@ from __future__ import annotations
 import importlib
 import sys
 
+from hvtir_vibration.cli import cut_short_by_ctrl_c
+
 
 #: Top-level modules a sourced ROS 2 provides (besides message packages, ``*_msgs``/``*_srvs``).
 ROS_MODULES = frozenset({"rclpy", "rosidl_runtime_py", "rosidl_parser", "launch", "launch_ros",
@@ -43,7 +45,11 @@ def ros_missing(what: str, error: ImportError) -> str | None:
 def _main(node: str) -> int:
     try:
         module = importlib.import_module(f"hvtir_vibration.nodes.{node}")
-    except ImportError as error:
+    except (KeyboardInterrupt, ImportError) as error:
+        if cut_short_by_ctrl_c(error):
+            print("interrupted", file=sys.stderr)
+            return 130
+        assert isinstance(error, ImportError)
         message = ros_missing(node, error)
         if message is None:
             raise
