@@ -53,6 +53,10 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: A program's exit code after a Ctrl-C (128 + SIGINT, as a shell gives it).
+INTERRUPTED_EXIT_CODE = 130
+
+
 def cut_short_by_ctrl_c(error: BaseException) -> bool:
     """Whether ``error`` is a Ctrl-C, or what one caused: an extension module whose import it hits
     raises ImportError "initialization failed" from it (scipy's, in the first seconds of bringup)."""
@@ -71,7 +75,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not cut_short_by_ctrl_c(exc):
             raise
         print("interrupted", file=sys.stderr)
-        return 130
+        return INTERRUPTED_EXIT_CODE
 
 
 def _dispatch(argv: Sequence[str] | None) -> int:

@@ -143,7 +143,8 @@ def test_ctrl_c_while_the_modules_load_ends_in_one_line(capsys, monkeypatch):
     monkeypatch.setattr(importlib, "import_module", _import_cut_short_by_ctrl_c)
     assert main(["simulate"]) == 130
     assert entry.model_node() == 130
-    assert capsys.readouterr().err == "interrupted\n" * 2
+    assert entry.own_process_main(1) == 130  # a node in a process of bringup's, stopped as it loads
+    assert capsys.readouterr().err == "interrupted\n" * 3
 
 
 def test_an_import_error_of_its_own_is_not_taken_for_ctrl_c(monkeypatch):

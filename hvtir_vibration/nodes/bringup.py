@@ -36,6 +36,7 @@ from collections.abc import Sequence
 
 from rclpy.node import Node, NodeNameNonExistentError
 
+from hvtir_vibration.cli import INTERRUPTED_EXIT_CODE
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.commands.bringup import add_options, split_ros_args
 from hvtir_vibration.live.bringup_plan import BringupOptions, BringupPlan, NodePlan, plan, process_arguments
@@ -95,7 +96,8 @@ def start_own_process(node: NodePlan, ros_args: Sequence[str]) -> subprocess.Pop
     In a session of its own, so Ctrl-C reaches bringup alone, which ends it (once); and told
     to end with bringup however that ends (``own_process_main``), so no sensor node outlives it.
     """
-    program = f"from hvtir_vibration.nodes.bringup import own_process_main; own_process_main({os.getpid()})"
+    program = ("import sys; from hvtir_vibration.nodes.entry import own_process_main; "
+               f"sys.exit(own_process_main({os.getpid()}))")
     return subprocess.Popen([sys.executable, "-c", program, node.name, *process_arguments(node, ros_args)],
                             start_new_session=True)
 
@@ -128,11 +130,11 @@ def stop_own_process(name: str, child: subprocess.Popen[bytes]) -> None:
         except subprocess.TimeoutExpired:
             child.kill()
             child.wait()
-    if child.returncode not in (0, -signal.SIGINT):
+    if child.returncode not in (0, -signal.SIGINT, INTERRUPTED_EXIT_CODE):  # the last: stopped while it loaded
         print(f"bringup: {name}'s process ended with exit code {child.returncode}", file=sys.stderr)
 
 
-def own_process_main(parent_pid: int) -> None:
+def own_process_main(parent_pid: int) -> int:
     """A child's program: SIGINT when bringup dies (Linux's parent-death signal), then the node's main."""
     ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGINT)
     if os.getppid() != parent_pid:  # bringup died before the signal was set

@@ -23,8 +23,10 @@ from __future__ import annotations
 
 import importlib
 import sys
+from collections.abc import Callable
+from types import ModuleType
 
-from hvtir_vibration.cli import cut_short_by_ctrl_c
+from hvtir_vibration.cli import INTERRUPTED_EXIT_CODE, cut_short_by_ctrl_c
 
 
 #: Top-level modules a sourced ROS 2 provides (besides message packages, ``*_msgs``/``*_srvs``).
@@ -42,20 +44,20 @@ def ros_missing(what: str, error: ImportError) -> str | None:
             "/opt/ros/jazzy/setup.bash and the workspace's install/setup.bash first")
 
 
-def _main(node: str) -> int:
+def _main(node: str, run: Callable[[ModuleType], int] = lambda module: int(module.main())) -> int:
     try:
         module = importlib.import_module(f"hvtir_vibration.nodes.{node}")
     except (KeyboardInterrupt, ImportError) as error:
         if cut_short_by_ctrl_c(error):
             print("interrupted", file=sys.stderr)
-            return 130
+            return INTERRUPTED_EXIT_CODE
         assert isinstance(error, ImportError)
         message = ros_missing(node, error)
         if message is None:
             raise
         print(f"error: {message}", file=sys.stderr)
         return 2
-    return int(module.main())
+    return run(module)
 
 
 def model_node() -> int:
@@ -80,3 +82,9 @@ def rotor_profile() -> int:
 
 def bringup() -> int:
     return _main("bringup")
+
+
+def own_process_main(parent_pid: int) -> int:
+    """A node in a process of bringup's (``bringup.start_own_process``): stopped while it still
+    loaded, as by a Ctrl-C in bringup's first seconds, it printed scipy's traceback."""
+    return _main("bringup", lambda module: module.own_process_main(parent_pid))
