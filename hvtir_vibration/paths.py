@@ -21,7 +21,9 @@ from any directory.
 """
 from __future__ import annotations
 
+import shutil
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 from hvtir_vibration.errors import HvtirError
@@ -53,6 +55,39 @@ def output_folder(path: Path) -> Path:
     except OSError as exc:
         raise HvtirError(f"cannot write into {path}: {exc.strerror or exc}") from None
     return path
+
+
+def earlier_outputs(out_dir: Path, patterns: Sequence[str], *, overwrite: bool) -> list[Path]:
+    """What an earlier run left in ``out_dir`` (names or globs), refused unless ``overwrite``.
+
+    A run that does not write them all again left the rest beside its new ones, taken for this
+    run's; and an accepted fit was replaced, or removed by a refused one, without a word (two
+    reviews' findings).  Remove them (:func:`remove_outputs`) only once the run has its
+    results: a run that fails keeps what the earlier one wrote.
+    """
+    found: set[Path] = set()
+    for pattern in patterns:
+        if any(c in pattern for c in "*?["):
+            found.update(out_dir.glob(pattern))
+        elif (out_dir / pattern).exists() or (out_dir / pattern).is_symlink():
+            found.add(out_dir / pattern)
+    earlier = sorted(found)
+    if earlier and not overwrite:
+        raise HvtirError(f"{out_dir} holds {', '.join(p.name for p in earlier)} from an earlier run, which this "
+                         "run would replace or leave beside its own; pass --overwrite or another --out")
+    return earlier
+
+
+def remove_outputs(paths: Sequence[Path]) -> None:
+    """Remove an earlier run's outputs (files, or folders such as a result bag)."""
+    for path in paths:
+        try:
+            if path.is_dir() and not path.is_symlink():
+                shutil.rmtree(path)
+            else:
+                path.unlink()
+        except OSError as exc:
+            raise HvtirError(f"cannot remove {path} of an earlier run: {exc.strerror or exc}") from None
 
 
 def shipped_config(name: str) -> Path:

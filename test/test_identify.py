@@ -133,6 +133,27 @@ def test_cli_writes_a_fitted_config_that_loads_as_a_model_config(
     assert (out / f"fit_{two_landings[0].name}.png").is_file() and (out / "residual_spectra.png").is_file()
 
 
+def test_an_earlier_runs_outputs_need_overwrite_and_a_failed_fit_keeps_them(
+        tmp_path: Path, two_landings: list[Path], capsys: pytest.CaptureFixture) -> None:
+    """A second run replaced an accepted fitted_model.yaml, or a refused one removed it, without a
+    word, and left the first run's figures beside its report."""
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "fitted_model.yaml").write_text("an accepted fit")
+    (out / "fit_a.png").write_bytes(b"an earlier figure")
+    quick = ["identify", str(two_landings[0]), "--fit", "rotors.unbalance_amplitude", "--out", str(out),
+             "--max-iterations", "2", "--no-plots"]
+    assert main(quick) == 2
+    err = capsys.readouterr().err
+    assert "fit_a.png, fitted_model.yaml" in err and "--overwrite" in err and err.strip().count("\n") == 0
+    assert (out / "fitted_model.yaml").read_text() == "an accepted fit" and not (out / "identify.json").exists()
+    dead = hand_bag(tmp_path / "b", dead=("gripper",))  # a fit that stops: the earlier outputs stay
+    assert main(["identify", str(dead), *quick[2:], "--overwrite"]) == 2
+    assert (out / "fitted_model.yaml").read_text() == "an accepted fit"
+    assert main([*quick, "--overwrite"]) in (0, 3)
+    assert not (out / "fit_a.png").exists() and (out / "identify.json").is_file()
+
+
 def test_a_sensor_that_cannot_be_compared_stops_the_fit(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     """Fitted on the others, the fit and its reports left it out without a word, exit 0; replay
     says it cannot compare it and exits 2."""

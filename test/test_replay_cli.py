@@ -148,7 +148,7 @@ def test_an_earlier_runs_result_bag_and_figures_are_not_left_beside_new_reports(
     (out / "qq_gripper.png").write_bytes(b"an earlier figure")
     quick = [str(sample_bag), "--out", str(out), "--no-observer", "--no-bag", "--no-plots"]
     code, _, err = run_cli(quick, capsys)
-    assert code == 2 and err.count("\n") == 1 and "result_bag, qq_gripper.png" in err and "--overwrite" in err
+    assert code == 2 and err.count("\n") == 1 and "qq_gripper.png, result_bag" in err and "--overwrite" in err
     assert (out / "result_bag").exists() and not (out / "report.txt").exists()  # nothing touched
     assert run_cli([*quick, "--overwrite"], capsys)[0] == 0
     assert not (out / "result_bag").exists() and not (out / "qq_gripper.png").exists()
@@ -158,6 +158,29 @@ def test_an_earlier_runs_result_bag_and_figures_are_not_left_beside_new_reports(
     with_figures = [str(sample_bag), "--out", str(out), "--no-observer", "--no-bag"]
     code, _, err = run_cli(with_figures, capsys)
     assert code == 2 and "contact_force.png" in err
+
+
+def test_a_result_bag_that_cannot_be_written_keeps_the_earlier_one(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    """A disk that filled up while the result bag was written: the earlier run's bag had been
+    removed first, a cut bag stood in its place, and the run ended in a traceback."""
+    from hvtir_vibration.replay import resultbag
+
+    out = tmp_path / "out"
+    quick = [str(sample_bag), "--out", str(out), "--no-observer"]
+    assert run_cli(quick, capsys)[0] == 0
+    earlier = sorted(p.name for p in (out / "result_bag").iterdir())
+
+    def disk_full(path: Path, result: object) -> None:
+        path.mkdir()
+        (path / "result_bag.mcap").write_bytes(b"cut")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(resultbag, "write_result_bag", disk_full)
+    code, _, err = run_cli([*quick, "--overwrite"], capsys)
+    assert code == 2 and err.count("\n") == 1 and "No space left on device" in err
+    assert sorted(p.name for p in (out / "result_bag").iterdir()) == earlier  # the earlier bag, whole
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []  # no partial bag left
 
 
 def test_a_window_whose_prediction_is_buried_in_the_noise_gets_no_ratios_as_live(

@@ -34,6 +34,9 @@ from hvtir_vibration.commands.replay_options import add_settings_arguments, repl
 #: exit status when validation refused the fit (the report says why)
 REFUSED = 3
 
+#: what identify writes (``identify.report``, ``identify.plots``)
+EARLIER_OUTPUTS = ("identify_report.txt", "identify.json", "fitted_model.yaml", "fit_*.png", "residual_spectra.png")
+
 NUISANCE_CHOICES = {"none": (), "bias": ("bias",), "gain": ("gain",), "gain,bias": ("gain", "bias")}
 
 
@@ -56,6 +59,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default %(default)s; a free gain hides an overall amplitude such as the unbalance)")
     parser.add_argument("--out", type=Path, default=Path("identify_out"), metavar="DIR",
                         help="output directory (default: %(default)s)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="remove an earlier run's reports, fitted config and figures from --out, for this run's")
     parser.add_argument("--max-iterations", type=positive_int, default=30, metavar="N",
                         help="most residual evaluations of the optimiser (default %(default)s)")
     parser.add_argument("--no-plots", action="store_true", help="do not draw figures")
@@ -74,9 +79,9 @@ def run(args: argparse.Namespace) -> int:
     from hvtir_vibration.identify.run import identify
     from hvtir_vibration.model import load_config
 
-    from hvtir_vibration.paths import output_folder
+    from hvtir_vibration.paths import earlier_outputs, output_folder, remove_outputs
 
-    output_folder(args.out)  # before the fit, not after it
+    earlier = earlier_outputs(output_folder(args.out), EARLIER_OUTPUTS, overwrite=args.overwrite)  # before the fit
     base = load_config(args.config)
     settings = dataclasses.replace(replay_settings(args), observer=False)
     bags = [bag for target in args.bags for bag in find_bags(target).bags]
@@ -86,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
                           max_iterations=args.max_iterations)
     text = text_report(result, args.config)
     print(text)
+    remove_outputs(earlier)
     written = write_reports(result, args.out, text, args.config)
     if not args.no_plots:
         from hvtir_vibration.identify.plots import write_plots

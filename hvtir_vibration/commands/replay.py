@@ -29,6 +29,7 @@ from hvtir_vibration.commands import replay_fleet
 from hvtir_vibration.commands.replay_options import add_settings_arguments, replay_settings
 
 if TYPE_CHECKING:
+    from hvtir_vibration.replay.run import ReplayResult
     from hvtir_vibration.replay.settings import ReplaySettings
 
 RESULT_BAG = "result_bag"
@@ -50,18 +51,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     replay_fleet.add_engine_arguments(parser)
 
 
-#: the figures a replay draws (``replay.plots``), by name
-FIGURES = ("timeseries_*.png", "qq_*.png", "boxplots.png", "contact_force.png")
-
-
-def _earlier_outputs(out_dir: Path) -> list[Path]:
-    """The result bag and figures an earlier run left in ``out_dir``.  A run that does not write
-    them all again (``--no-bag``, ``--no-plots``, ``--no-observer``, other sensors) left the rest
-    beside its new reports, their metrics another run's (a review's finding); so any of them
-    needs ``--overwrite``, which removes them all."""
-    bag = out_dir / RESULT_BAG
-    return ([bag] if bag.exists() or bag.is_symlink() else []) + sorted(
-        path for pattern in FIGURES for path in out_dir.glob(pattern))
+#: what a replay writes that a later run may not write again (``--no-bag``, ``--no-plots``,
+#: ``--no-observer``, other sensors): the result bag and the figures (``replay.plots``)
+EARLIER_OUTPUTS = (RESULT_BAG, "timeseries_*.png", "qq_*.png", "boxplots.png", "contact_force.png")
 
 
 def _settings(args: argparse.Namespace) -> ReplaySettings:
@@ -71,12 +63,30 @@ def _settings(args: argparse.Namespace) -> ReplaySettings:
     return dataclasses.replace(settings, observer=False) if args.no_observer else settings
 
 
-def run(args: argparse.Namespace) -> int:
+def _write_result_bag_aside(out_dir: Path, result: ReplayResult) -> Path:
+    """The result bag, written in a folder of its own in ``out_dir`` to be moved in place once
+    whole: a disk that filled up left a cut bag where the earlier run's had been, and a traceback."""
     import shutil
 
+    from hvtir_vibration.paths import remove_outputs
+    from hvtir_vibration.replay.errors import ReplayError
+    from hvtir_vibration.replay.resultbag import write_result_bag
+
+    aside = out_dir / f".{RESULT_BAG}.partial"
+    remove_outputs([aside] if aside.exists() else [])  # what a run cut short left
+    try:
+        aside.mkdir()
+        write_result_bag(aside / RESULT_BAG, result)
+    except OSError as exc:
+        shutil.rmtree(aside, ignore_errors=True)
+        raise ReplayError(f"cannot write the result bag in {out_dir}: {exc.strerror or exc} (an earlier run's "
+                          "outputs there are kept)") from None
+    return aside / RESULT_BAG
+
+
+def run(args: argparse.Namespace) -> int:
     from hvtir_vibration.fleet.discovery import find_bags
     from hvtir_vibration.model import load_config
-    from hvtir_vibration.replay.errors import ReplayError
     from hvtir_vibration.replay.progress import progress_for
     from hvtir_vibration.replay.report import text_report, write_reports
     from hvtir_vibration.replay.run import replay
@@ -86,30 +96,20 @@ def run(args: argparse.Namespace) -> int:
     found = find_bags(args.bag)
     if found.fleet or args.workers or args.scheduler:
         return replay_fleet.run(args, found.bags, config, settings)
-    from hvtir_vibration.paths import output_folder
+    from hvtir_vibration.paths import earlier_outputs, output_folder, remove_outputs
 
     out_dir = output_folder(args.out or Path(f"replay_{args.bag.resolve().name}"))  # before the replay
     result_bag = out_dir / RESULT_BAG
-    earlier = _earlier_outputs(out_dir)
-    if earlier and not args.overwrite:
-        raise ReplayError(f"{out_dir} holds {', '.join(p.name for p in earlier)} from an earlier run, which this "
-                          "run would replace or leave beside reports of another; pass --overwrite or another --out")
+    earlier = earlier_outputs(out_dir, EARLIER_OUTPUTS, overwrite=args.overwrite)
     result = replay(args.bag, config, settings, progress_for())
     text = text_report(result, args.config)
     print(text)
-    for path in earlier:  # only now: a replay that fails keeps what the earlier run wrote
-        try:
-            if path.is_dir() and not path.is_symlink():
-                shutil.rmtree(path)
-            else:
-                path.unlink()
-        except OSError as exc:
-            raise ReplayError(f"cannot remove {path} of an earlier run: {exc.strerror or exc}") from None
+    whole_bag = None if args.no_bag else _write_result_bag_aside(out_dir, result)
+    remove_outputs(earlier)
     written = write_reports(result, out_dir, text)
-    if not args.no_bag:
-        from hvtir_vibration.replay.resultbag import write_result_bag
-
-        write_result_bag(result_bag, result)
+    if whole_bag is not None:
+        whole_bag.rename(result_bag)
+        whole_bag.parent.rmdir()
         written.append(result_bag)
     if not args.no_plots:
         from hvtir_vibration.replay.plots import plots_available, write_plots
