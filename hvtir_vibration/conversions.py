@@ -163,16 +163,33 @@ def static_transforms(types: MessageTypes, ns: int, mounts: Sequence[SensorMount
     return types.TFMessage(transforms=transforms)
 
 
-def sensor_mounts(msg: TFMessageLike) -> dict[str, SensorMount]:
-    """child frame -> its mount, from a TFMessage; a rotation that is not one raises MessageError."""
-    mounts = {}
+@dataclass(frozen=True)
+class UnusableMount:
+    """A transform on /tf_static whose rotation is none (a zero or far from unit quaternion), and why.
+
+    tf2 ignores such a transform; it matters only if a sensor is on that frame, so it is kept to be
+    refused there: a robot's /tf_static holds its cameras' and arms' frames as well.
+    """
+
+    parent: str
+    child: str
+    reason: str
+
+
+#: child frame -> its mount
+Mounts = dict[str, SensorMount | UnusableMount]
+
+
+def sensor_mounts(msg: TFMessageLike) -> Mounts:
+    """child frame -> its mount, from a TFMessage (an :class:`UnusableMount` where the rotation is none)."""
+    mounts: Mounts = {}
     for t in msg.transforms:
         q = t.transform.rotation
         try:
-            mounting = Mounting.from_quaternion(q.x, q.y, q.z, q.w)
+            mounts[t.child_frame_id] = SensorMount(t.header.frame_id, t.child_frame_id,
+                                                   Mounting.from_quaternion(q.x, q.y, q.z, q.w))
         except ConfigError as exc:
-            raise MessageError(f"transform {t.header.frame_id} -> {t.child_frame_id}: {exc}") from None
-        mounts[t.child_frame_id] = SensorMount(t.header.frame_id, t.child_frame_id, mounting)
+            mounts[t.child_frame_id] = UnusableMount(t.header.frame_id, t.child_frame_id, str(exc))
     return mounts
 
 

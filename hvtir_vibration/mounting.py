@@ -20,6 +20,7 @@ measured specific force on the vertical).  Conversions are pure functions of the
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -30,6 +31,8 @@ from hvtir_vibration.arrays import FloatArray
 from hvtir_vibration.errors import ConfigError
 
 _AXES = {"x": 0, "y": 1, "z": 2}
+#: How far from 1 tf2 lets a transform's squared quaternion norm be (BufferCore::setTransform).
+QUATERNION_NORM2_TOLERANCE = 0.01
 
 
 def _rotation_taking(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -83,12 +86,16 @@ class Mounting:
 
     @classmethod
     def from_quaternion(cls, x: float, y: float, z: float, w: float) -> Mounting:
-        """From a geometry_msgs/Quaternion of the sensor frame in its z-up parent (a /tf_static transform)."""
+        """From a geometry_msgs/Quaternion of the sensor frame in its z-up parent (a /tf_static transform).
+
+        Normalised where tf2 takes it, its squared norm within QUATERNION_NORM2_TOLERANCE of 1: a
+        quaternion written with two decimals (0, 0, 0.70, 0.71) is a transform tf2 uses.
+        """
         q = np.array([x, y, z, w], dtype=float)
-        norm = float(np.linalg.norm(q))
-        if not (np.isfinite(norm) and abs(norm - 1.0) < 1e-3):
+        norm2 = float(q @ q)
+        if not (np.isfinite(norm2) and abs(norm2 - 1.0) <= QUATERNION_NORM2_TOLERANCE):
             raise ConfigError(f"mounting quaternion must be a finite unit quaternion, got {[x, y, z, w]}")
-        return cls(Rotation.from_quat(q / norm).as_matrix())
+        return cls(Rotation.from_quat(q / math.sqrt(norm2)).as_matrix())
 
     def quaternion(self) -> tuple[float, float, float, float]:
         """(x, y, z, w) of the rotation, w >= 0: the sensor frame's orientation in its z-up parent."""

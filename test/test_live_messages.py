@@ -142,3 +142,11 @@ def test_a_mounting_survives_its_tf_quaternion(axis):
 def test_a_quaternion_that_is_not_a_rotation_is_refused():
     with pytest.raises(ConfigError):
         Mounting.from_quaternion(0.0, 0.0, 0.0, 0.0)
+    with pytest.raises(ConfigError):
+        Mounting.from_quaternion(0.0, 0.0, 0.7, 0.8)  # squared norm 1.13: tf2 ignores it too
+
+
+def test_a_quaternion_written_with_two_decimals_is_taken_as_tf2_takes_it():
+    quarter_turn = Mounting.from_quaternion(0.0, 0.0, 0.70, 0.71)  # squared norm 0.9941
+    assert quarter_turn.up_angle_to(Mounting.up_axis("+z")) < 1e-12
+    np.testing.assert_allclose(quarter_turn.rotation @ [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], atol=0.02)

@@ -62,9 +62,11 @@ def sample_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at: Collection[int] = (),
              imu_type: str = IMU, command_stamps_s: Sequence[float] | None = None,
-             command_speeds_rads: Sequence[float] | None = None, dead: Collection[str] = ()) -> Path:
+             command_speeds_rads: Sequence[float] | None = None, dead: Collection[str] = (),
+             other_transforms: dict[str, tuple[float, float, float, float]] | None = None) -> Path:
     """Commands at 100 Hz (each rotor at ``command_speeds_rads``, default hover) and three nearly still
-    IMUs at 1 kHz over 1.5 s, with the defects asked for (``dead``: sensors whose every reading is NaN)."""
+    IMUs at 1 kHz over 1.5 s, with the defects asked for (``dead``: sensors whose every reading is NaN;
+    ``other_transforms``: child frame -> quaternion on base_link, after the sensors' on /tf_static)."""
     imu_stamps_s = np.arange(1, 1500) * 1e-3 if imu_stamps_s is None else np.asarray(imu_stamps_s)
     command_stamps_s = np.arange(151) * 1e-2 if command_stamps_s is None else np.asarray(command_stamps_s)
     speeds = np.full(len(command_stamps_s), 174.4) if command_speeds_rads is None else command_speeds_rads
@@ -73,7 +75,13 @@ def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at:
         tf = bag.add_connection(topics.TF_STATIC, TF_MESSAGE, typestore=STORE)
         mounts = [conversions.SensorMount(topics.mount_link(topics.DEFAULT_PAIRS[s]), topics.imu_frame(s),
                                           Mounting.up_axis(up)) for s, up in MOUNTED_UP.items()]
-        bag.write(tf, 10**12 - 1, STORE.serialize_cdr(conversions.static_transforms(TYPES, 10**12, mounts), TF_MESSAGE))
+        transforms = conversions.static_transforms(TYPES, 10**12, mounts)
+        for child, (x, y, z, w) in (other_transforms or {}).items():
+            transforms.transforms.append(TYPES.TransformStamped(
+                header=conversions.header(TYPES, 10**12, "base_link"), child_frame_id=child,
+                transform=TYPES.Transform(translation=TYPES.Vector3(x=0.0, y=0.0, z=0.0),
+                                          rotation=TYPES.Quaternion(x=x, y=y, z=z, w=w))))
+        bag.write(tf, 10**12 - 1, STORE.serialize_cdr(transforms, TF_MESSAGE))
         cmd = bag.add_connection(topics.ROTOR_COMMAND, JOINT_STATE, typestore=STORE)
         # Log times increase as a recorder's receive times do; the header stamps are as asked.
         for k, (t, speed) in enumerate(zip(command_stamps_s, speeds)):
@@ -158,6 +166,22 @@ def test_an_earlier_runs_result_bag_and_figures_are_not_left_beside_new_reports(
     with_figures = [str(sample_bag), "--out", str(out), "--no-observer", "--no-bag"]
     code, _, err = run_cli(with_figures, capsys)
     assert code == 2 and "contact_force.png" in err
+
+
+def test_a_transform_that_is_no_rotation_matters_only_on_a_sensors_frame(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A robot's /tf_static holds its cameras' frames too: a zero quaternion there, or one written
+    with two decimals (which tf2 takes), refused the whole bag."""
+    quick = ["--no-bag", "--no-observer", "--window", "0.2", "1.4"]
+    others = {"camera_link": (0.0, 0.0, 0.0, 0.0), "arm_link": (0.0, 0.0, 0.70, 0.71)}
+    bag = hand_bag(tmp_path / "robot", other_transforms=others)
+    code, _, err = run_cli([str(bag), "--out", str(tmp_path / "out"), *quick], capsys)
+    assert code == 0, err
+    on_line_e = {topics.imu_frame("line_e"): (0.0, 0.0, 0.0, 0.0)}  # after its own: the latest wins
+    bag = hand_bag(tmp_path / "bad", other_transforms=on_line_e)
+    code, _, err = run_cli([str(bag), "--out", str(tmp_path / "out2"), *quick], capsys)
+    assert code == 2 and "sensor 'line_e': the bag's /tf_static transform base_link -> line_e_imu_link" in err
+    assert "sensor 'gripper'" not in err  # the others compared
 
 
 def test_a_result_bag_that_cannot_be_written_keeps_the_earlier_one(

@@ -129,7 +129,7 @@ class BagReader:
             self.topics: dict[str, str] = {c.topic: c.msgtype for c in self._reader.connections}
         else:
             self.topics = dict(self._salvaged.topics)  # type: ignore[union-attr]  # no reader: _salvage's
-        self._mounts: dict[str, conversions.SensorMount] | None = None
+        self._mounts: conversions.Mounts | None = None
         if not self.topics or self.message_count == 0:
             self.close()
             raise BagError(f"bag {self.path} holds no messages")
@@ -269,7 +269,7 @@ class BagReader:
         per_topic = Counter(c.topic for c in self._connections())
         imus = {asked: _ImuCollector(self.path, asked, merged=per_topic[rec] > 1) for rec, asked in recorded.items()}
         commands = _CommandCollector(self.path, command_topic, joints, max_speed_rads)
-        mounts: dict[str, conversions.SensorMount] = {}
+        mounts: conversions.Mounts = {}
         count = 0
         wanted = [*recorded, recorded_command, *([recorded_tf] if recorded_tf else [])]
         for count, (topic, raw) in enumerate(self._raw_messages(wanted), 1):
@@ -286,7 +286,7 @@ class BagReader:
         self._mounts = mounts  # in the same pass: a second one decompresses every chunk again
         return {topic: collector.record() for topic, collector in imus.items()}, commands.record()
 
-    def sensor_mounts(self) -> dict[str, conversions.SensorMount]:
+    def sensor_mounts(self) -> conversions.Mounts:
         """Sensor frame -> its mount, from the bag's /tf_static (empty if it has none); the latest wins.
 
         Taken in :meth:`read`'s pass when that ran, else in a pass of its own.
@@ -301,14 +301,12 @@ class BagReader:
     def _tf_static_topic(self) -> str | None:
         return self._recorded_name(TF_STATIC) if self.has(TF_STATIC, TF_MESSAGE) else None
 
-    def _mounts_of(self, raw: bytes) -> dict[str, conversions.SensorMount]:
+    def _mounts_of(self, raw: bytes) -> conversions.Mounts:
         try:
             return conversions.sensor_mounts(deserialized_tf_message(typestore(), raw))
         except DESERIALISE_ERRORS as exc:
             raise BagError(
                 f"{self.path}: a /tf_static message cannot be deserialised, the bag is corrupt ({exc})") from None
-        except conversions.MessageError as exc:
-            raise BagError(f"{self.path}: /tf_static: {exc}") from None
 
     def _connections(self) -> list[Connection]:
         """The bag's connections (a salvaged stream has one per topic)."""

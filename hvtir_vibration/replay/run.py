@@ -45,7 +45,7 @@ from hvtir_vibration.compare import (
     without_ratios,
 )
 from hvtir_vibration import topics
-from hvtir_vibration.conversions import NS_PER_S, SensorMount
+from hvtir_vibration.conversions import NS_PER_S, Mounts, UnusableMount
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.messages import IMU
 from hvtir_vibration.model import (
@@ -232,13 +232,15 @@ def _window(settings: ReplaySettings, end_s: float, still: tuple[float, float] |
 MOUNTING_TOLERANCE_RAD = math.radians(1.0)
 
 
-def bag_mounting(pair: SensorPair, record: ImuRecord,
-                 mounts: dict[str, SensorMount]) -> tuple[SensorPair, str, str | None]:
+def bag_mounting(pair: SensorPair, record: ImuRecord, mounts: Mounts) -> tuple[SensorPair, str, str | None]:
     """``pair`` with the mounting of its frame on the bag's /tf_static, if the bag has one; its source; a note
     when it disagrees with the settings' (the recording says how the robot was built: it wins)."""
     mount = mounts.get(record.frame_id)
     if mount is None:
         return pair, "settings", None
+    if isinstance(mount, UnusableMount):
+        raise ReplayError(f"sensor {pair.sensor!r}: the bag's /tf_static transform {mount.parent} -> "
+                          f"{mount.child}, its frame, is no rotation: {mount.reason}")
     note = None
     if mount.mounting.up_angle_to(pair.mounting) > MOUNTING_TOLERANCE_RAD:
         note = (f"{pair.sensor}: the bag's /tf_static mounts {record.frame_id} on {mount.parent} "
@@ -291,7 +293,7 @@ class Landing:
     records: dict[str, ImuRecord]
     topic_of: dict[str, str]  # sensor -> its Imu topic in the bag
     live_of: dict[str, str]  # sensor -> the topic of model_node's prediction of its point, if recorded
-    mounts: dict[str, SensorMount]  # sensor frame -> its mounting on the bag's /tf_static
+    mounts: Mounts  # sensor frame -> its mounting on the bag's /tf_static
     track: CommandTrack
     end_s: float  # the last IMU sample
     landing: Deceleration  # the deceleration in the commands
@@ -417,9 +419,9 @@ def compare_landing(landing: Landing, prediction: ModelSamples, config: ModelCon
     pairs, failures, notes = [], [], list(landing.notes)
     for done, pair in enumerate(settings.pairs, 1):
         record = landing.record(pair)
-        pair, source, note = bag_mounting(pair, record, landing.mounts)
-        notes += [note] if note else []
         try:
+            pair, source, note = bag_mounting(pair, record, landing.mounts)
+            notes += [note] if note else []
             result = compare_pair(pair, record, prediction, landing.origin_ns, comparator, chosen.still_s,
                                   config.gravity, source, settings.noise_stddev_mps2)
             if pair.sensor in landing.live_of:
