@@ -86,8 +86,8 @@ class LowPass:
         nyquist = 0.5 * sample_rate_hz
         if not 0.0 < bandwidth_hz < nyquist:
             raise ConfigError(
-                f"low-pass bandwidth {bandwidth_hz} Hz must lie between 0 and the Nyquist "
-                f"frequency {nyquist} Hz of the {sample_rate_hz} Hz sample rate"
+                f"low-pass bandwidth {bandwidth_hz:g} Hz must lie between 0 and the Nyquist "
+                f"frequency {nyquist:.6g} Hz of the {sample_rate_hz:.6g} Hz sample rate"
             )
         self.bandwidth_hz = float(bandwidth_hz)
         self.sample_rate_hz = float(sample_rate_hz)

@@ -259,13 +259,18 @@ def test_nan_messages_are_skipped_and_reported(tmp_path: Path, capsys: pytest.Ca
         (lambda p: p / "missing", "does not exist"),
         (lambda p: hand_bag(p / "b", imu_type=TEMPERATURE),
          "has type sensor_msgs/msg/Temperature, expected sensor_msgs/msg/Imu"),
-        (lambda p: hand_bag(p / "b", imu_stamps_s=[0.1, 0.2, 0.15, 0.3]), "goes backwards"),
+        # the third message, its stamp exact (as a float of seconds its last digits were wrong)
+        (lambda p: hand_bag(p / "b", imu_stamps_s=[0.1, 0.2, 0.15, 0.3]),
+         "message 3 (1000.150000000 s) goes backwards or repeats after 1000.200000000 s"),
         (lambda p: hand_bag(p / "b", command_stamps_s=[0.0, 0.5, 0.4]), "goes backwards"),
         (lambda p: hand_bag(p / "b", nan_at=range(1499)), "no message has a finite linear_acceleration"),
-        # an unstamped command publisher leaves 0: the model was stepped 1000 s (on a robot, 54 years)
-        (lambda p: hand_bag(p / "b", command_stamps_s=np.full(151, -1000.0)), "stamped on different clocks"),
+        # an unstamped command publisher leaves one stamp: it was taken for a window of (0, 0) s
+        (lambda p: hand_bag(p / "b", command_stamps_s=np.full(151, -1000.0)), "does not stamp them"),
+        # commands on another clock: the model was stepped 1000 s (on a robot, 54 years)
+        (lambda p: hand_bag(p / "b", command_stamps_s=np.arange(151) * 1e-2 - 1000.0), "stamped on different clocks"),
     ],
-    ids=["missing-path", "wrong-type", "imu-backwards", "command-backwards", "all-nan", "unstamped-commands"],
+    ids=["missing-path", "wrong-type", "imu-backwards", "command-backwards", "all-nan", "unstamped-commands",
+         "commands-on-another-clock"],
 )
 def test_bad_bag_gives_one_message(make: Callable[[Path], Path], message: str, tmp_path: Path,
                                    capsys: pytest.CaptureFixture[str]) -> None:

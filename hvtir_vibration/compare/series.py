@@ -106,7 +106,7 @@ def occupied_window_mask(stamp_s: FloatArray, window_s: tuple[float, float]) -> 
     keep = window_mask(stamp_s, window_s)
     if not np.any(keep):
         raise CompareError(
-            f"no samples in the window {window_s[0]!r}..{window_s[1]!r} s "
-            f"(the data spans {stamp_s[0]!r}..{stamp_s[-1]!r} s)"
+            f"no samples in the window {window_s[0]:g}..{window_s[1]:g} s "
+            f"(the data spans {stamp_s[0]:.6g}..{stamp_s[-1]:.6g} s)"
         )
     return keep

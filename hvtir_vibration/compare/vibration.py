@@ -49,8 +49,8 @@ def mean_in_interval(stamp_s: FloatArray, vibration: FloatArray, interval_s: tup
     values = vibration[window_mask(stamp_s, interval_s) & np.isfinite(vibration)]
     if values.size == 0:
         raise CompareError(
-            f"the still interval {interval_s[0]!r}..{interval_s[1]!r} s holds no finite samples "
-            f"(the data spans {stamp_s[0]!r}..{stamp_s[-1]!r} s)"
+            f"the still interval {interval_s[0]:g}..{interval_s[1]:g} s holds no finite samples "
+            f"(the data spans {stamp_s[0]:.6g}..{stamp_s[-1]:.6g} s)"
         )
     return float(values.mean())
 

@@ -92,9 +92,17 @@ def _check_order(path: Path, topic: str, stamp_ns: IntArray, *, strict: bool) ->
         i = int(np.argmax(bad)) + 1
         what = "goes backwards or repeats" if strict else "goes backwards"
         raise BagError(
-            f"{path}: topic {topic!r}: header stamp of message {i} ({stamp_ns[i] / 1e9:.9f} s) {what} "
-            f"after {stamp_ns[i - 1] / 1e9:.9f} s"
+            f"{path}: topic {topic!r}: header stamp of message {i + 1} ({_seconds(stamp_ns[i])} s) {what} "
+            f"after {_seconds(stamp_ns[i - 1])} s"
         )
+    if not strict and stamp_ns.size > 1 and stamp_ns[-1] == stamp_ns[0]:
+        raise BagError(f"{path}: topic {topic!r}: every message has the header stamp {_seconds(stamp_ns[0])} s: "
+                       "its publisher does not stamp them")
+
+
+def _seconds(ns: int) -> str:
+    """A stamp (ns) as seconds, exactly: as a float of seconds, 1.7e9 s lost its last digits."""
+    return f"{int(ns) // conversions.NS_PER_S}.{int(ns) % conversions.NS_PER_S:09d}"
 
 
 class BagReader:
