@@ -354,6 +354,15 @@ def test_a_bag_cut_short_replays_up_to_the_cut_and_says_so(sample_bag: Path, tmp
     report = json.loads((tmp_path / "out" / "metrics.json").read_text())
     assert report["cut"]["messages_read"] > 0 and 0.0 < report["cut"]["at_s"] < 0.9 * RECIPE.duration_s
     assert set(report["pairs"]) == set(SENSORS)
+    # a fleet run and a fit of it say so too: they gave the shorter window's figures without a word
+    fleet = tmp_path / "fleet"
+    fleet.mkdir()
+    shutil.copytree(cut, fleet / "cut")
+    code, out, _ = run_cli([str(fleet), "--out", str(tmp_path / "fleet_out")], capsys)
+    assert code == 0 and f"note: {fleet / 'cut'}: bag cut at " in out
+    code = main(["identify", str(cut), "--fit", "contact.stiffness", "--out", str(tmp_path / "fit"),
+                 "--max-iterations", "2", "--no-plots"])
+    assert code == 0 and f"note: {cut}: bag cut at " in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("where", ["zstd frame header", "compressed data"])

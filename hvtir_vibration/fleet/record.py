@@ -117,6 +117,7 @@ class BagRecord:
     window_s: tuple[float, float] | None = None  # compared window, s after the first command
     duration_s: float | None = None  # model record, s
     sensors: tuple[SensorMetrics, ...] = ()
+    notes: tuple[str, ...] = ()  # how the bag was read, as replay's report says it (a cut, a lost metadata.yaml)
 
     @property
     def status(self) -> str:
@@ -124,6 +125,8 @@ class BagRecord:
 
     @classmethod
     def from_replay(cls, result: ReplayResult, key: str) -> BagRecord:
+        from hvtir_vibration.replay.report import bag_notes
+
         compared = [SensorMetrics(p.pair.sensor, p.pair.point, p.metrics.max_ratio, p.metrics.iqr_ratio,
                                   p.metrics.rmse, p.metrics.pearson_r, p.metrics.lag_s) for p in result.pairs]
         nan = math.nan  # every metric of METRICS is undefined
@@ -132,18 +135,19 @@ class BagRecord:
         order = [p.sensor for p in result.settings.pairs]  # the settings' order, compared or not
         sensors = sorted(compared + failed, key=lambda s: order.index(s.sensor))
         t0, t1 = result.window_s
-        return cls(str(result.bag), key, None, (float(t0), float(t1)), result.duration_s, tuple(sensors))
+        return cls(str(result.bag), key, None, (float(t0), float(t1)), result.duration_s, tuple(sensors),
+                   bag_notes(result.bag, result.cut, result.origin_ns, result.notes))
 
     def to_dict(self) -> dict[str, object]:
         return {"bag": self.bag, "key": self.key, "status": self.status, "reason": self.reason,
                 "window_s": list(self.window_s) if self.window_s else None, "duration_s": self.duration_s,
-                "sensors": [s.to_dict() for s in self.sensors]}
+                "sensors": [s.to_dict() for s in self.sensors], "notes": list(self.notes)}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, object]) -> BagRecord:
-        duration, sensors = data["duration_s"], data["sensors"]
-        if not isinstance(sensors, list):
-            raise TypeError(f"not a list of sensors: {sensors!r}")
+        duration, sensors, notes = data["duration_s"], data["sensors"], data.get("notes", [])
+        if not isinstance(sensors, list) or not isinstance(notes, list):
+            raise TypeError(f"not a list of sensors and of notes: {sensors!r}, {notes!r}")
         return cls(_text(data["bag"]), _text(data["key"]), _optional_text(data["reason"]), _window(data["window_s"]),
                    None if duration is None else _number(duration),
-                   tuple(SensorMetrics.from_dict(_mapping(s)) for s in sensors))
+                   tuple(SensorMetrics.from_dict(_mapping(s)) for s in sensors), tuple(_text(n) for n in notes))

@@ -174,6 +174,7 @@ def text_report(records: Sequence[BagRecord], cached: int = 0) -> str:
             cells = [row[0].ljust(widths[0]), row[1].rjust(widths[1])]
             cells += [cell.ljust(width) for cell, width in zip(row[2:], widths[2:])]
             lines.append("  ".join(cells).rstrip())
+    lines += [f"note: {note}" for r in replayed for note in r.notes]
     lines += [f"failed: {r.bag}: {r.reason}" for r in failed]
     lines += [f"not compared: {r.bag}: {s.sensor}: {s.reason}" for r, s in sensor_failures]
     return "\n".join(lines)

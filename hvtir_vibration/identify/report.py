@@ -83,6 +83,7 @@ def text_report(result: IdentifyResult, config_path: str | Path) -> str:
         f"{'converged' if fit.converged else 'DID NOT CONVERGE'}: {fit.message})",
         f"the residuals' lag-one autocorrelation is {fit.residual_correlation:.4f}: the covariance is widened "
         f"x{fit.variance_factor:.1f} for it (AR(1) approximation)",
+        *(f"note: {note}" for note in result.notes),
         "",
         *estimate_lines(result),
         "",
@@ -104,6 +105,7 @@ def json_report(result: IdentifyResult) -> dict[str, object]:
     finite = finite_or_none
     return {
         "bags": [str(b) for b in result.bags],
+        "notes": list(result.notes),
         "nuisances": list(result.nuisances),
         "estimates": [
             {"key": e.key, "nominal": e.nominal, "fitted": e.value, "factor": e.factor,

@@ -29,6 +29,7 @@ from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.identify.fit import FitResult, HeldOut, Mapper, fit, leave_one_bag_out, sequential
 from hvtir_vibration.identify.problem import NUISANCES, BagProblem, bag_problem
 from hvtir_vibration.model import ModelConfig
+from hvtir_vibration.replay.report import bag_notes
 from hvtir_vibration.replay.run import compare_landing, predict, read_landing
 from hvtir_vibration.replay.settings import ReplaySettings
 
@@ -44,6 +45,7 @@ class IdentifyResult:
     before: tuple[BagMetrics, ...]  # per bag, the nominal config
     after: tuple[BagMetrics, ...]  # per bag, the fitted config
     nuisances: tuple[str, ...]
+    notes: tuple[str, ...] = ()  # what replay's report would say of each bag read (a cut, a missing metadata.yaml)
 
     @property
     def validation(self) -> tuple[float, float] | None:
@@ -105,5 +107,7 @@ def identify(bags: Sequence[Path], base: ModelConfig, settings: ReplaySettings, 
     joint = fit(problems, base, keys, mapper, max_iterations=max_iterations)
     held_out = leave_one_bag_out(problems, base, keys, joint, mapper, max_iterations)
     after = mapper(_metrics, [(p, joint.config) for p in problems])
+    notes = tuple(note for p in problems
+                  for note in bag_notes(p.landing.bag, p.landing.cut, p.landing.origin_ns, p.landing.notes))
     return IdentifyResult(tuple(Path(b) for b in bags), joint, held_out, tuple(p.nominal_metrics for p in problems),
-                          tuple(after), chosen)
+                          tuple(after), chosen, notes)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import fields
 from pathlib import Path
 
@@ -30,6 +31,7 @@ from hvtir_vibration.observe.nis import nis_verdict
 from hvtir_vibration.observe.unbalance import unbalance_mismatch
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.run import ReplayResult
+from hvtir_vibration.replay.salvage import Cut
 
 METRIC_NAMES: tuple[str, ...] = tuple(f.name for f in fields(PairMetrics))
 
@@ -70,7 +72,7 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
                if result.commands.skipped else "")
     lines = [
         f"bag {result.bag}: {len(result.commands)} rotor commands{skipped}, {result.duration_s:.3f} s of model time",
-        *([cut_line(result)] if result.cut is not None else []),
+        *([cut_line(result.cut, result.origin_ns)] if result.cut is not None else []),
         f"model {config_path}: dt {1e3 * settings.dt_s:g} ms, virtual IMUs {filtered}",
         f"window {t0:.3f}-{t1:.3f} s after the first command ({result.window_kind}), {lag}",
         ("bias: " + (f"mean over {result.still_s[0]:.3f}-{result.still_s[1]:.3f} s ({result.still_kind})"
@@ -123,18 +125,21 @@ def text_report(result: ReplayResult, config_path: str | Path) -> str:
     return "\n".join(lines)
 
 
-def cut_line(result: ReplayResult) -> str:
-    cut = result.cut
-    assert cut is not None
-    return (f"bag cut at {cut_at_s(result):.3f} s after the first command: compared up to there "
+def cut_line(cut: Cut, origin_ns: int) -> str:
+    return (f"bag cut at {cut_at_s(cut, origin_ns):.3f} s after the first command: compared up to there "
             f"({cut.messages} messages read before the cut: {cut.reason})")
 
 
-def cut_at_s(result: ReplayResult) -> float:
-    """s after the first command of the last message a cut-short bag still held."""
-    cut = result.cut
-    assert cut is not None and cut.last_log_time_ns is not None
-    return (cut.last_log_time_ns - result.origin_ns) / 1e9
+def bag_notes(bag: Path, cut: Cut | None, origin_ns: int, notes: Sequence[str]) -> tuple[str, ...]:
+    """What replay's report says of how a bag was read, for reports of many bags: identify and fleet
+    runs gave a cut-short bag's shorter window's figures without a word (a review's finding)."""
+    return ((f"{bag}: {cut_line(cut, origin_ns)}",) if cut is not None else ()) + tuple(notes)
+
+
+def cut_at_s(cut: Cut, origin_ns: int) -> float:
+    """s after the first command (``origin_ns``) of the last message a cut-short bag still held."""
+    assert cut.last_log_time_ns is not None
+    return (cut.last_log_time_ns - origin_ns) / 1e9
 
 
 def observer_lines(result: ReplayResult) -> list[str]:
@@ -173,7 +178,8 @@ def bias_warnings(result: ReplayResult) -> list[str]:
 def json_report(result: ReplayResult) -> dict[str, object]:
     return {
         "warnings": bias_warnings(result),
-        "cut": None if result.cut is None else {"at_s": cut_at_s(result), "messages_read": result.cut.messages,
+        "cut": None if result.cut is None else {"at_s": cut_at_s(result.cut, result.origin_ns),
+                                                "messages_read": result.cut.messages,
                                                 "reason": result.cut.reason},
         "notes": list(result.notes),
         "bag": str(result.bag),
