@@ -407,6 +407,24 @@ def test_a_split_recording_without_its_metadata_replays_its_files_in_order(
         assert 0.6 * RECIPE.duration_s < report["cut"]["at_s"] < RECIPE.duration_s  # the first two files whole
 
 
+def test_a_split_recording_compressed_file_by_file_and_cut_is_refused_until_decompressed(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``--compression-mode file`` leaves the closed parts rec_0.mcap.zstd, rec_1.mcap.zstd: cut by a power
+    failure, the recording replayed its last part alone, the landing before it ignored, exit 0."""
+    import zstandard
+
+    split = _split_recording(sample_bag, tmp_path)
+    for part in ("rec_0.mcap", "rec_1.mcap"):
+        (split / f"{part}.zstd").write_bytes(zstandard.ZstdCompressor().compress((split / part).read_bytes()))
+        (split / part).unlink()
+    code, _, err = run_cli([str(split), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
+    assert code == 2 and "compressed file by file (rec_0.mcap.zstd, rec_1.mcap.zstd)" in err and "zstd -d" in err
+    for part in ("rec_0.mcap", "rec_1.mcap"):  # as zstd -d leaves them: beside the compressed ones
+        (split / part).write_bytes(zstandard.ZstdDecompressor().decompress((split / f"{part}.zstd").read_bytes()))
+    code, out, err = run_cli([str(split), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
+    assert (code, err) == (0, "") and "read its 3 files in order" in out
+
+
 def test_two_bare_landings_side_by_side_are_not_read_as_one_split_bag(
         sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """Any two .mcap files were taken for a split recording: exit 0, the second landing silently dropped."""
@@ -417,6 +435,12 @@ def test_two_bare_landings_side_by_side_are_not_read_as_one_split_bag(
         shutil.copy(mcap, folder / name)
     code, _, err = run_cli([str(folder), "--out", str(tmp_path / "o")], capsys)
     assert code == 2 and "holds 2 storage files (landing_a.mcap, landing_b.mcap)" in err and err.count("\n") == 1
+    sqlite = tmp_path / "split_db3"  # said to be no parts of a split recording: they are, of an sqlite3 one
+    sqlite.mkdir()
+    for name in ("rec_0.db3", "rec_1.db3"):
+        (sqlite / name).write_bytes(b"SQLite format 3\0")
+    code, _, err = run_cli([str(sqlite), "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "sqlite3 files (rec_0.db3, rec_1.db3)" in err and "ros2 bag reindex" in err
 
 
 def _split_recording(sample_bag: Path, tmp_path: Path, *, compress: bool = False, finished: bool = False) -> Path:

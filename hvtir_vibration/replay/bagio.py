@@ -100,6 +100,15 @@ def _check_order(path: Path, topic: str, stamp_ns: IntArray, *, strict: bool) ->
                        "its publisher does not stamp them")
 
 
+def _compressed_parts(path: Path) -> list[str]:
+    """The storage files of bag folder ``path`` compressed file by file (``ros2 bag record
+    --compression-mode file``) and not beside their decompressed selves."""
+    if not path.is_dir():
+        return []
+    return sorted(f.name for f in path.iterdir()
+                  if f.name.endswith((".mcap.zstd", ".db3.zstd")) and not f.with_suffix("").exists())
+
+
 def _seconds(ns: int) -> str:
     """A stamp (ns) as seconds, exactly: as a float of seconds, 1.7e9 s lost its last digits."""
     return f"{int(ns) // conversions.NS_PER_S}.{int(ns) % conversions.NS_PER_S:09d}"
@@ -149,6 +158,11 @@ class BagReader:
         from rosbags.rosbag2 import Reader
 
         refused = f"cannot read bag {self.path}: it is corrupt, truncated or not a rosbag2 bag ({error})"
+        compressed = _compressed_parts(self.path)
+        if compressed:  # what is left would be read alone, the recording's earlier parts ignored
+            raise BagError(f"{self.path} holds parts compressed file by file ({', '.join(compressed)}) and no "
+                           "readable metadata.yaml, without which they cannot be read in order: decompress them "
+                           "beside it (zstd -d) and replay again") from None
         file = storage_file(self.path)
         if file is not None and file != self.path:
             try:
@@ -166,6 +180,10 @@ class BagReader:
             return salvaged_split
         if file is None and self.path.is_dir():
             stored = sorted(f.name for f in self.path.iterdir() if f.suffix in (".mcap", ".db3"))
+            if len(stored) > 1 and all(name.endswith(".db3") for name in stored):
+                raise BagError(f"{self.path} holds {len(stored)} sqlite3 files ({', '.join(stored)}) and no readable "
+                               "metadata.yaml, without which a split sqlite3 recording is not read: `ros2 bag "
+                               "reindex` writes it again") from None
             if len(stored) > 1:
                 raise BagError(f"{self.path} holds {len(stored)} storage files ({', '.join(stored)}) that are not the "
                                f"parts of one split recording (<bag>_<n>.mcap): replay each file on its own") from None
