@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart
-from hvtir_vibration.live.observer_stepper import START_WARMUP_S, ObserverStepper
+from hvtir_vibration.live.health import Level
+from hvtir_vibration.live.observer_stepper import START_WARMUP_S, ObserverStepper, contact_force_level
 from hvtir_vibration.live.specs.common import MountedSensor
 from hvtir_vibration.observe.grid import SampleBuffer, as_interpolated
 from hvtir_vibration.model import VibrationModel, load_config
@@ -285,3 +286,15 @@ def test_after_the_clock_goes_back_late_bursts_are_waited_for_again(lab):
     fused = np.isfinite(np.concatenate([b.estimates.innovation_mps2 for b in batches]))
     assert fused.mean() > 0.9
     assert all(n <= 3 * 10 for n in rig.late.values())  # at most the bursts on their way at the jump
+
+
+def test_the_contact_force_is_not_ok_once_no_sensor_reaches_the_observer():
+    """Every sensor silent for 10 minutes, the estimate was the open-loop model's and said OK."""
+    sensors = ["gripper", "line_e", "line_f"]
+    level, message = contact_force_level(True, 0, sensors, sensors, None)
+    assert level is Level.WARN and "open-loop" in message
+    level, message = contact_force_level(True, 0, ["line_f"], sensors, None)
+    assert level is Level.OK and "without line_f" in message
+    assert contact_force_level(True, 0, [], sensors, "unbalance off")[0] is Level.WARN
+    assert contact_force_level(True, 2, sensors, sensors, None)[0] is Level.ERROR
+    assert contact_force_level(False, 0, sensors, sensors, None)[0] is Level.STALE

@@ -39,6 +39,7 @@ import numpy as np
 
 from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.conversions import NS_PER_S
+from hvtir_vibration.live.health import Level
 from hvtir_vibration.live.model_stepper import ModelStepper, Restart, StepBatch
 from hvtir_vibration.live.specs.common import MountedSensor
 from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer, as_interpolated, side_by_side
@@ -154,3 +155,23 @@ class ObserverStepper:
             if batch.restart is Restart.CLOCK_BACK and grid is not None:
                 for buffer in self._buffers.values():
                     buffer.forget_after(grid)
+
+
+def contact_force_level(estimating: bool, failed_ticks: int, silent: Sequence[str], sensors: Sequence[str],
+                        mismatch: str | None) -> tuple[Level, str]:
+    """The level and message of the contact force estimate's status, given the sensors ``silent`` of
+    ``sensors`` (none of their samples within their timeout).
+
+    With every sensor silent the filter takes time updates only: what it publishes is the open-loop
+    model's, which it said was OK with its 1 sigma grown to 2.4 N after 10 minutes (a review's finding).
+    """
+    if not estimating:
+        return Level.STALE, "no estimate yet"
+    if failed_ticks:
+        return Level.ERROR, f"{failed_ticks} ticks failed since the last report"
+    if silent and len(silent) == len(sensors):
+        return Level.WARN, "no sensor sample within its timeout: the estimate is the open-loop model's"
+    if mismatch:
+        return Level.WARN, f"model mismatch: {mismatch}"
+    without = f", without {', '.join(silent)}" if silent else ""
+    return Level.OK, f"estimating{without} (the static part is the model's: accelerometers cannot see it)"

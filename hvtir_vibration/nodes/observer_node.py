@@ -39,7 +39,7 @@ from hvtir_vibration.cdr import vector3_encoder, wrench_encoder
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.live.health import Level, SinceLastReport, Status
 from hvtir_vibration.live.model_stepper import ModelStepper
-from hvtir_vibration.live.observer_stepper import ObserverBatch, ObserverStepper
+from hvtir_vibration.live.observer_stepper import ObserverBatch, ObserverStepper, contact_force_level
 from hvtir_vibration.live.specs.observer_node import OBSERVER_NODE, observer_node_settings
 from hvtir_vibration.model import GRIPPERS, VibrationModel, load_config
 from hvtir_vibration.nodes.inputs import ImuInput, imu_input
@@ -174,10 +174,9 @@ class ObserverNode(Node):
         failed = self._failed_since.take(self._step_errors)
         mismatch = None if last is None else unbalance_mismatch(
             last.estimates.unbalance_error[-1].tolist(), last.estimates.unbalance_sigma[-1].tolist())
-        level, message = ((Level.STALE, "no estimate yet") if last is None else
-                          (Level.ERROR, f"{failed} ticks failed since the last report") if failed else
-                          (Level.WARN, f"model mismatch: {mismatch}") if mismatch else
-                          (Level.OK, "estimating (the static part is the model's: accelerometers cannot see it)"))
+        sensors = [spec.sensor for spec in self.settings.inputs]
+        silent = [s for s, measured in zip(sensors, self._measured) if measured.freshness.is_stale(now)]
+        level, message = contact_force_level(last is not None, failed, silent, sensors, mismatch)
         statuses.insert(0, Status(level, f"{NODE_NAME}: contact force", message, values=values))
         statuses.append(streams_status(NODE_NAME, self._wrenches + self._innovations))
         self._diagnostics.publish(now, statuses)
