@@ -130,6 +130,16 @@ def test_sensor_names_must_be_able_to_stand_in_topic_names():
     assert imu_node_settings({"sensors": ("gripper_1",)}).sensors[0].name == "gripper_1"
 
 
+@pytest.mark.parametrize("frame", ["", "/gripper_imu_link", "gripper imu"])
+def test_a_frame_id_tf2_cannot_take_is_refused(frame):
+    """An empty frame_id was published (REP 145 wants one), and /tf_static carried a child frame '' tf2 drops."""
+    with pytest.raises(ConfigError, match="no tf2 frame id"):
+        imu_node_settings({"gripper.frame_id": frame})
+    with pytest.raises(ConfigError, match="no tf2 frame id"):
+        model_node_settings({"imu_frames": (frame, *(f"imu_{i}" for i in range(1, len(MODEL_POINTS))))})
+    assert imu_node_settings({"gripper.frame_id": "r1/gripper_imu"}).sensors[0].frame_id == "r1/gripper_imu"
+
+
 def test_imu_sensors_get_distinct_default_addresses_and_collisions_are_refused():
     settings = imu_node_settings({})
     places = [(s.bus, s.address) for s in settings.sensors]

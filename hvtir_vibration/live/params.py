@@ -239,6 +239,15 @@ def name_tokens(value: Value) -> str | None:
     return f"{bad} cannot stand in a ROS topic name (letters, digits and '_', starting with a letter)" if bad else None
 
 
+def frame_ids(value: Value) -> str | None:
+    """A check: every element a tf2 frame id: not empty (REP 145 wants one on every message, and tf2
+    drops a transform to ''), no whitespace, no leading '/' (tf2 refuses it)."""
+    items = list(value) if isinstance(value, tuple) else [value]
+    bad = [v for v in items if not str(v) or str(v).startswith("/") or any(c.isspace() for c in str(v))]
+    return (f"{bad} is no tf2 frame id (not empty, no whitespace, no leading '/')" if len(bad) == 1 else
+            f"{bad} are no tf2 frame ids (not empty, no whitespace, no leading '/')") if bad else None
+
+
 def distinct_name_tokens(value: Value) -> str | None:
     """A check: distinct names that can each stand in a ROS topic name."""
     return name_tokens(value) or distinct(value)

@@ -21,7 +21,9 @@ from pathlib import Path
 
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.imu_poller import SensorSettings
-from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, distinct_name_tokens, integer, number, texts
+from hvtir_vibration.live.params import (
+    ParamSpec, ParamSpecs, Value, distinct_name_tokens, frame_ids, integer, number, texts,
+)
 from hvtir_vibration.live.specs.common import MODEL_CONFIG, model_config_path, MODEL_POINTS, mounting_reason
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.mpu6050 import Mpu6050Config
@@ -80,7 +82,7 @@ def sensor_specs(name: str, index: int = 0) -> ParamSpecs:
             ParamSpec(f"{name}.bus", 1 + index // 2, "I2C bus number (/dev/i2c-N)", bounds=(0, 255)),
             ParamSpec(f"{name}.address", 0x68 + index % 2, "I2C address: 104 (0x68, AD0 low) or 105 (0x69)",
                       bounds=(0x68, 0x69)),
-            ParamSpec(f"{name}.frame_id", imu_frame(name), "frame_id of its messages"),
+            ParamSpec(f"{name}.frame_id", imu_frame(name), "frame_id of its messages", check=frame_ids),
             ParamSpec(f"{name}.accel_range_g", 2, "accelerometer full scale (g)", check=_range_reason((2, 4, 8, 16))),
             ParamSpec(f"{name}.gyro_range_dps", 250, "gyroscope full scale (°/s)",
                       check=_range_reason((250, 500, 1000, 2000))),

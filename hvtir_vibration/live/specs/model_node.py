@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, distinct, number, same_length, texts
+from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, distinct, frame_ids, number, same_length, texts
 from hvtir_vibration.live.specs.common import (
     frame_of_point, MODEL_CONFIG, model_config_path, MODEL_POINTS, mounting_reason, optional_dlpf,
 )
@@ -38,7 +38,7 @@ MODEL_NODE = ParamSpecs(
         ParamSpec("imu_points", MODEL_POINTS, "model points published as virtual IMUs",
                   choices=MODEL_POINTS, check=distinct),
         ParamSpec("imu_frames", tuple(frame_of_point(p) for p in MODEL_POINTS),
-                  "frame_id of each virtual IMU (that of the real sensor it is compared with)"),
+                  "frame_id of each virtual IMU (that of the real sensor it is compared with)", check=frame_ids),
         ParamSpec("imu_mountings", ("+z",) * len(MODEL_POINTS),
                   "sensor axis pointing up for each virtual IMU (+x..-z), as the real sensor is mounted",
                   check=mounting_reason),
