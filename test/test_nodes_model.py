@@ -152,3 +152,18 @@ def test_with_compatible_publishers_the_status_is_ok(context):
 
     (status,) = _subscription_statuses(context, compatible)
     assert status.level == status.OK and [(v.key, v.value) for v in status.values] == [("unheard publishers", "0")]
+
+
+def test_its_statuses_carry_the_nodes_name_as_launched(context):
+    """Two model_nodes remapped to model_left and model_right both published "model_node: stepping":
+    diagnostic aggregators keep one entry per name, so one overwrote the other."""
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    node = ModelNode(context=context, cli_args=["--ros-args", "-r", "__node:=model_left"],
+                     parameter_overrides=[Parameter("diagnostics_period_s", value=0.2)])
+    probe = Node("probe", context=context)
+    arrays: list = []
+    probe.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, arrays.append, DIAGNOSTICS_QOS)
+    assert spin_nodes_until(context, [node, probe], lambda: len(arrays) >= 2)
+    names = {s.name for s in arrays[-1].status}
+    assert "model_left: stepping" in names and not [n for n in names if n.startswith("model_node")]

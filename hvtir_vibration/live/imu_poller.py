@@ -308,9 +308,10 @@ class SensorPoller:
         return calibration
 
     # -- health --------------------------------------------------------------------------
-    def status(self, now_ns: int, reader_stopped: str = "") -> Status:
-        """The sensor's status; ``reader_stopped``: what ended its bus reader, if it has ended (the sensor
-        said "streaming" at 0 Hz then)."""
+    def status(self, now_ns: int, reader_stopped: str = "", node: str = "imu_node") -> Status:
+        """The sensor's status, named ``<node>: <sensor>`` (a node's name, as diagnostic_updater names
+        its tasks); ``reader_stopped``: what ended its bus reader, if it has ended (the sensor said
+        "streaming" at 0 Hz then)."""
         s = self.settings
         values: dict[str, object] = {
             "bus": s.bus,
@@ -331,7 +332,7 @@ class SensorPoller:
             diagnostics = driver.diagnostics
             values.update(asdict(diagnostics))
             ahead = diagnostics.stamps_ahead_of_reads
-        name = f"imu_node: {s.name}"
+        name = f"{node}: {s.name}"
         hardware_id = f"mpu6050 i2c-{s.bus} 0x{s.address:02x}"
         lost_now, ahead_now = self._lost_since.take(self.lost_samples), self._ahead_since.take(ahead)
         if reader_stopped:

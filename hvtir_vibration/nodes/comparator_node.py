@@ -228,7 +228,7 @@ class ComparatorNode(Node):
             values[f"{window} below noise"] = report.below_noise
             for key in _SHOWN:
                 values[f"{window} {key}"] = math.nan if report.metrics is None else getattr(report.metrics, key)
-        name = f"{NODE_NAME}: {io.pair.name}"
+        name = f"{self.get_name()}: {io.pair.name}"
         stale = [kind for kind, stream in (("prediction", io.predicted), ("measurement", io.measured))
                  if stream.freshness.is_stale(now)]
         sliding = reports["sliding"]

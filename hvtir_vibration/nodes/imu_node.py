@@ -257,16 +257,16 @@ class ImuNode(Node):
         stopped = {id(poller): reader.failure for reader in self.readers if reader.failure for poller in reader.pollers}
         for io in self.sensors:
             with io.poller.lock:
-                statuses.append(io.poller.status(now, stopped.get(id(io.poller), "")))
-        statuses += [reader.status(NODE_NAME) for reader in self.readers]
-        statuses.append(streams_status(NODE_NAME, self.encoded_streams))
+                statuses.append(io.poller.status(now, stopped.get(id(io.poller), ""), node=self.get_name()))
+        statuses += [reader.status(self.get_name()) for reader in self.readers]
+        statuses.append(streams_status(self.get_name(), self.encoded_streams))
         if self._robot is not None:
             statuses.append(self._simulation_status(self._robot))
         self._diagnostics.publish(now, statuses)
 
     def _simulation_status(self, robot: SimulatedRobot) -> Status:
         """What the simulated robot's process costs (none of it on this node's interpreter)."""
-        name = f"{NODE_NAME}: simulated source"
+        name = f"{self.get_name()}: simulated source"
         if not robot.alive:
             return Status(Level.ERROR, name, "simulated robot process down: its sensors fail with EIO")
         stats = robot.latest_stats  # kept by the bus readers: asking here would wait for a bus

@@ -174,7 +174,7 @@ class ModelNode(Node):
             level, message = Level.OK, "every tick within its period since the last report"
         timing = Status(
             level,
-            f"{NODE_NAME}: stepping",
+            f"{self.get_name()}: stepping",
             message,
             values={
                 "grid rate (Hz)": self._rate.rate_hz(now),
@@ -191,8 +191,8 @@ class ModelNode(Node):
                 "last rejection": self._last_rejection or "none",
             },
         )
-        self._diagnostics.publish(now, [timing, stepper.command_status(now, f"{NODE_NAME}: rotor commands"),
-                                        streams_status(NODE_NAME, self.encoded_streams)])
+        self._diagnostics.publish(now, [timing, stepper.command_status(now, f"{self.get_name()}: rotor commands"),
+                                        streams_status(self.get_name(), self.encoded_streams)])
 
 
 def main(args: list[str] | None = None) -> int:

@@ -177,8 +177,8 @@ class ObserverNode(Node):
         sensors = [spec.sensor for spec in self.settings.inputs]
         silent = [s for s, measured in zip(sensors, self._measured) if measured.freshness.is_stale(now)]
         level, message = contact_force_level(last is not None, failed, silent, sensors, mismatch)
-        statuses.insert(0, Status(level, f"{NODE_NAME}: contact force", message, values=values))
-        statuses.append(streams_status(NODE_NAME, self._wrenches + self._innovations))
+        statuses.insert(0, Status(level, f"{self.get_name()}: contact force", message, values=values))
+        statuses.append(streams_status(self.get_name(), self._wrenches + self._innovations))
         self._diagnostics.publish(now, statuses)
 
     def _sensor_status(self, index: int, now: int) -> Status:
@@ -196,7 +196,7 @@ class ObserverNode(Node):
             "bias (m/s^2)": math.nan if last is None else float(last.estimates.bias_mps2[-1, index]),
             **self._measured[index].delay.report("measurement stamp-to-take"),
         }
-        name = f"{NODE_NAME}: {spec.sensor}"
+        name = f"{self.get_name()}: {spec.sensor}"
         freshness = self._measured[index].freshness
         if freshness.is_stale(now):  # its NIS window holds only what came before: it said OK for ever
             age = freshness.age_s(now)
