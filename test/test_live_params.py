@@ -25,6 +25,7 @@ from hvtir_vibration.live.params import (
     ParamSpecs,
     distinct,
     kind_of,
+    misspelled,
     same_length,
 )
 from hvtir_vibration.live.specs.common import MODEL_POINTS
@@ -219,3 +220,11 @@ def test_an_imu_params_file_without_its_block_is_one_clear_error(tmp_path, docum
     path.write_text(yaml.safe_dump(document))
     with pytest.raises(ConfigError, match="ros__parameters"):
         imu_node_settings_from_file(path)
+
+
+def test_a_parameter_name_nearly_declared_is_taken_for_a_typo():
+    """comand_timeout_s in a params file ran model_node on its default without a word."""
+    declared = ["command_timeout_s", "dt_s", "use_sim_time", "gripper.frame_id"]
+    given = ["comand_timeout_s", "dt_s", "gripper.frme_id", "sliding_window_s", "sensors"]
+    assert misspelled(given, declared) == {"comand_timeout_s": "command_timeout_s",
+                                           "gripper.frme_id": "gripper.frame_id"}  # another node's pass

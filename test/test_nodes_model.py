@@ -167,3 +167,13 @@ def test_its_statuses_carry_the_nodes_name_as_launched(context):
     assert spin_nodes_until(context, [node, probe], lambda: len(arrays) >= 2)
     names = {s.name for s in arrays[-1].status}
     assert "model_left: stepping" in names and not [n for n in names if n.startswith("model_node")]
+
+
+def test_a_misspelled_parameter_is_warned_of(context, capfd):
+    from hvtir_vibration.nodes.runtime import warn_misspelled_parameters
+
+    node = ModelNode(context=context, parameter_overrides=[Parameter("comand_timeout_s", value=5.0)])
+    warn_misspelled_parameters(node)
+    assert "'comand_timeout_s' is given but model_node has none of that name" in capfd.readouterr().err
+    assert node.get_parameter("command_timeout_s").value == 0.5
+    node.destroy_node()

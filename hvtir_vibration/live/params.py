@@ -22,6 +22,7 @@ by ``ros2 param set`` is refused for the same reason.
 """
 from __future__ import annotations
 
+import difflib
 import math
 import re
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
@@ -237,6 +238,17 @@ def name_tokens(value: Value) -> str | None:
     items = list(value) if isinstance(value, tuple) else [value]
     bad = [v for v in items if not _NAME_TOKEN.fullmatch(str(v))]
     return f"{bad} cannot stand in a ROS topic name (letters, digits and '_', starting with a letter)" if bad else None
+
+
+def misspelled(given: Iterable[str], declared: Iterable[str]) -> dict[str, str]:
+    """Each name of ``given`` that no parameter has but one nearly has: given -> that one.
+
+    A params file's typo (comand_timeout_s) ran the node on the default without a word (a review's
+    finding); names near none are another node's (a file keyed /** for the whole suite) and pass.
+    """
+    known = set(declared)
+    near = {name: difflib.get_close_matches(name, known, n=1, cutoff=0.85) for name in given if name not in known}
+    return {name: match[0] for name, match in near.items() if match}
 
 
 def frame_ids(value: Value) -> str | None:

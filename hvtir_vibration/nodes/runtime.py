@@ -41,7 +41,7 @@ from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.live.gc_pauses import freeze_startup
 from hvtir_vibration.live.handed import HandedSamples
 from hvtir_vibration.live.health import Level, Status, StatusLog
-from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value
+from hvtir_vibration.live.params import ParamKind, ParamSpec, ParamSpecs, Value, misspelled
 from hvtir_vibration.nodes.executor import SuiteExecutor
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.topics import DIAGNOSTICS, ROTOR_COMMAND, ROTOR_JOINTS, gripper_contact
@@ -122,6 +122,16 @@ def declare(node: Node, specs: ParamSpecs) -> dict[str, Value]:
     if reason is not None:
         raise ConfigError(f"{node.get_name()}: {reason}")
     return current_values(node, specs)
+
+
+def warn_misspelled_parameters(node: Node) -> None:
+    """Warn of a parameter given to ``node`` (a params file, ``-p``) that it has not, but nearly has."""
+    # rclpy 7.1 keeps the overrides it was given here, and offers no public way to list them
+    given = getattr(node, "_parameter_overrides", {})
+    declared = node.list_parameters([], 0).names  # depth 0: every level
+    for name, meant in misspelled(given, declared).items():
+        node.get_logger().warning(f"parameter {name!r} is given but {node.get_name()} has none of that name: "
+                                  f"ignored; did you mean {meant!r}?")
 
 
 def current_values(node: Node, specs: ParamSpecs) -> dict[str, Value]:
@@ -534,6 +544,8 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     executor: SuiteExecutor | None = None
     try:
         nodes = list(make_nodes())
+        for node in nodes:
+            warn_misspelled_parameters(node)
         executor = suite_executor(nodes)
         align_timers(nodes)
         freeze_startup()
