@@ -228,3 +228,11 @@ def test_a_parameter_name_nearly_declared_is_taken_for_a_typo():
     given = ["comand_timeout_s", "dt_s", "gripper.frme_id", "sliding_window_s", "sensors"]
     assert misspelled(given, declared) == {"comand_timeout_s": "command_timeout_s",
                                            "gripper.frme_id": "gripper.frame_id"}  # another node's pass
+
+
+def test_a_checks_rule_is_said_where_ros2_param_describe_shows_it():
+    """describe showed 'Read only: true' alone for accel_range_g, which refuses 3 as not one of 2, 4, 8, 16."""
+    specs = sensor_specs("x").specs
+    assert specs["x.accel_range_g"].rule == "one of [2, 4, 8, 16]"
+    assert specs["x.mounting"].rule.startswith("an up axis") and specs["x.frame_id"].rule.startswith("tf2 frame ids")
+    assert specs["x.bus"].rule is None  # bounds, no check

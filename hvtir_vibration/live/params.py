@@ -72,13 +72,17 @@ def kind_of(value: Value) -> ParamKind:
     raise ConfigError(f"unsupported parameter default {value!r} of type {type(value).__name__}")
 
 
+_CHECK_DOC = "A check: "
+
+
 @dataclass(frozen=True)
 class ParamSpec:
     """One parameter: name, default (which fixes its type), meaning, and what it accepts.
 
     ``bounds`` (inclusive, in the parameter's unit) applies to a number or to every element
     of a number array; ``choices`` to a string or every element of a string array.
-    ``check`` is a further test returning a reason, or None when the value is fine.
+    ``check`` is a further test returning a reason, or None when the value is fine; the first
+    line of its docstring, ``A check: <rule>``, says the rule (:attr:`rule`).
     ``read_only`` parameters are fixed once the node has started.
     """
 
@@ -89,6 +93,12 @@ class ParamSpec:
     choices: tuple[str, ...] = ()
     read_only: bool = True
     check: Callable[[Value], str | None] | None = field(default=None, compare=False)
+
+    @property
+    def rule(self) -> str | None:
+        """What ``check`` accepts, from its docstring; None without one (ros2 param describe showed none)."""
+        line = (self.check.__doc__ or "").split("\n")[0] if self.check is not None else ""
+        return line.removeprefix(_CHECK_DOC).rstrip(".") if line.startswith(_CHECK_DOC) else None
 
     def __post_init__(self) -> None:
         if isinstance(self.default, list):
@@ -252,8 +262,10 @@ def misspelled(given: Iterable[str], declared: Iterable[str]) -> dict[str, str]:
 
 
 def frame_ids(value: Value) -> str | None:
-    """A check: every element a tf2 frame id: not empty (REP 145 wants one on every message, and tf2
-    drops a transform to ''), no whitespace, no leading '/' (tf2 refuses it)."""
+    """A check: tf2 frame ids: not empty, no whitespace, no leading '/'.
+
+    REP 145 wants a frame on every message, tf2 drops a transform to '' and refuses a leading '/'.
+    """
     items = list(value) if isinstance(value, tuple) else [value]
     bad = [v for v in items if not str(v) or str(v).startswith("/") or any(c.isspace() for c in str(v))]
     return (f"{bad} is no tf2 frame id (not empty, no whitespace, no leading '/')" if len(bad) == 1 else

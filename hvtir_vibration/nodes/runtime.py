@@ -92,6 +92,8 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
         constraints.append(f"one of {list(spec.choices)}")
     if spec.bounds is not None and spec.kind.is_array:
         constraints.append(f"each in [{spec.bounds[0]:g}, {spec.bounds[1]:g}]")
+    if spec.rule is not None:
+        constraints.append(spec.rule)
     d = ParameterDescriptor(
         name=spec.name, type=_TYPES[spec.kind], description=spec.description,
         additional_constraints="; ".join(constraints), read_only=spec.read_only,

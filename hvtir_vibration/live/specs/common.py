@@ -33,6 +33,7 @@ LAB_CONFIG = "hvtir_lab.yaml"
 
 
 def mounting_reason(value: Value) -> str | None:
+    """A check: an up axis (+x, -x, +y, -y, +z, -z), each element of an array."""
     for item in value if isinstance(value, tuple) else (value,):
         try:
             Mounting.parse(str(item))
@@ -42,6 +43,7 @@ def mounting_reason(value: Value) -> str | None:
 
 
 def window_reason(value: Value) -> str | None:
+    """A check: [t0, t1] in s, finite, t0 < t1."""
     return window_problem(list(value) if isinstance(value, tuple) else value)
 
 
@@ -80,6 +82,7 @@ def parse_pair(text: str) -> tuple[str, str]:
 
 
 def pairs_reason(value: Value) -> str | None:
+    """A check: sensor:point pairs, each sensor once, each point a model point."""
     try:
         sensors = [parse_pair(str(p))[0] for p in elements(value)]
     except ConfigError as exc:

@@ -67,6 +67,7 @@ def _range_reason(allowed: tuple[int, ...]) -> Callable[[Value], str | None]:
     def check(value: Value) -> str | None:
         return None if value in allowed else f"must be one of {list(allowed)}, got {value!r}"
 
+    check.__doc__ = f"A check: one of {list(allowed)}."
     return check
 
 
