@@ -86,6 +86,15 @@ def test_an_unreadable_cache_file_is_replayed_again(bags: list[Path], tmp_path: 
     assert cache.load(key, str(bags[1])).to_dict() == record.to_dict()
 
 
+def test_a_cached_record_of_the_format_before_notes_is_replayed_again(bags: list[Path], tmp_path: Path) -> None:
+    """Without its notes, a cut bag cached before they were kept went on being reported without its cut."""
+    cache = ResultCache(tmp_path)
+    (record,) = fleet_replay.replay_fleet(bags[1:2], CONFIG, SETTINGS, cache)
+    older = {k: v for k, v in record.to_dict().items() if k != "notes"}
+    cache.path(record.key).write_text(json.dumps(older))
+    assert cache.load(record.key, str(bags[1])) is None
+
+
 def test_on_an_in_process_dask_cluster_the_records_are_identical(
         bags: list[Path], tmp_path: Path, sequential: list[BagRecord]) -> None:
     distributed = pytest.importorskip("distributed")

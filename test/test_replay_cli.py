@@ -184,11 +184,15 @@ def test_a_transform_that_is_no_rotation_matters_only_on_a_sensors_frame(
     assert "sensor 'gripper'" not in err  # the others compared
 
 
+@pytest.mark.parametrize("at_open", [False, True], ids=["while writing", "at the bag's opening"])
 def test_a_result_bag_that_cannot_be_written_keeps_the_earlier_one(
-        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+        at_open: bool) -> None:
     """A disk that filled up while the result bag was written: the earlier run's bag had been
-    removed first, a cut bag stood in its place, and the run ended in a traceback."""
+    removed first, a cut bag stood in its place, and the run ended in a traceback.  At the bag's
+    opening the writer says it as a BagError, which left the partial bag behind."""
     from hvtir_vibration.replay import resultbag
+    from hvtir_vibration.replay.errors import BagError
 
     out = tmp_path / "out"
     quick = [str(sample_bag), "--out", str(out), "--no-observer"]
@@ -198,6 +202,8 @@ def test_a_result_bag_that_cannot_be_written_keeps_the_earlier_one(
     def disk_full(path: Path, result: object) -> None:
         path.mkdir()
         (path / "result_bag.mcap").write_bytes(b"cut")
+        if at_open:
+            raise BagError(f"cannot write bag {path}: [Errno 28] No space left on device")
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(resultbag, "write_result_bag", disk_full)
@@ -205,6 +211,27 @@ def test_a_result_bag_that_cannot_be_written_keeps_the_earlier_one(
     assert code == 2 and err.count("\n") == 1 and "No space left on device" in err
     assert sorted(p.name for p in (out / "result_bag").iterdir()) == earlier  # the earlier bag, whole
     assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []  # no partial bag left
+
+
+def test_reports_that_cannot_be_written_keep_the_new_result_bag(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    """The earlier bag was removed before the reports, the new one moved in place after them: a report
+    that failed left neither, the new one stranded aside for the next run to delete."""
+    from hvtir_vibration.replay import report
+    from hvtir_vibration.replay.errors import ReplayError
+
+    out = tmp_path / "out"
+    quick = [str(sample_bag), "--out", str(out), "--no-observer", "--no-plots"]
+    assert run_cli(quick, capsys)[0] == 0
+
+    def cannot(*args: object) -> list[Path]:
+        raise ReplayError(f"cannot write the report in {out}: No space left on device")
+
+    monkeypatch.setattr(report, "write_reports", cannot)
+    assert run_cli([*quick, "--overwrite"], capsys)[0] == 2
+    with Reader(out / "result_bag") as bag:  # this run's, whole
+        assert bag.message_count > 0
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []
 
 
 def test_a_window_whose_prediction_is_buried_in_the_noise_gets_no_ratios_as_live(
@@ -437,8 +464,12 @@ def test_two_bare_landings_side_by_side_are_not_read_as_one_split_bag(
     assert code == 2 and "holds 2 storage files (landing_a.mcap, landing_b.mcap)" in err and err.count("\n") == 1
     sqlite = tmp_path / "split_db3"  # said to be no parts of a split recording: they are, of an sqlite3 one
     sqlite.mkdir()
-    for name in ("rec_0.db3", "rec_1.db3"):
+    for name in ("rec_0.db3", "rec_1.db3", "landing_a.db3", "landing_b.db3"):
         (sqlite / name).write_bytes(b"SQLite format 3\0")
+    code, _, err = run_cli([str(sqlite), "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "not the parts of one split recording" in err  # two landings beside the parts
+    (sqlite / "landing_a.db3").unlink()
+    (sqlite / "landing_b.db3").unlink()
     code, _, err = run_cli([str(sqlite), "--out", str(tmp_path / "o")], capsys)
     assert code == 2 and "sqlite3 files (rec_0.db3, rec_1.db3)" in err and "ros2 bag reindex" in err
 
@@ -750,3 +781,12 @@ def test_a_real_ros2_bag_recording_of_the_suite_replays_with_no_options(tmp_path
     assert gripper["mounting"]["source"] == "/tf_static (gripper_e_link)"
     assert gripper["live_prediction"]["max_abs_mps2"] < 1e-4  # the live model and replay's agree
     assert gripper["metrics"]["pearson_r"] > 0.9
+
+
+def test_notes_of_many_bags_each_name_their_bag_and_stamps_print_exactly() -> None:
+    from hvtir_vibration.replay.bagio import _seconds
+    from hvtir_vibration.replay.report import bag_notes
+
+    notes = bag_notes(Path("day1/b"), None, 0, ("line_e: the bag's /tf_static mounts ...", "day1/b: its metadata"))
+    assert notes == ("day1/b: line_e: the bag's /tf_static mounts ...", "day1/b: its metadata")
+    assert (_seconds(1_700_000_002_003_000_000), _seconds(-500_000_000)) == ("1700000002.003000000", "-0.500000000")

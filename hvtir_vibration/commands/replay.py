@@ -68,6 +68,7 @@ def _write_result_bag_aside(out_dir: Path, result: ReplayResult) -> Path:
     whole: a disk that filled up left a cut bag where the earlier run's had been, and a traceback."""
     import shutil
 
+    from hvtir_vibration.errors import HvtirError
     from hvtir_vibration.paths import remove_outputs
     from hvtir_vibration.replay.errors import ReplayError
     from hvtir_vibration.replay.resultbag import write_result_bag
@@ -77,10 +78,11 @@ def _write_result_bag_aside(out_dir: Path, result: ReplayResult) -> Path:
     try:
         aside.mkdir()
         write_result_bag(aside / RESULT_BAG, result)
-    except OSError as exc:
+    except (OSError, HvtirError) as exc:  # a full disk at the bag's opening is a BagError
         shutil.rmtree(aside, ignore_errors=True)
-        raise ReplayError(f"cannot write the result bag in {out_dir}: {exc.strerror or exc} (an earlier run's "
-                          "outputs there are kept)") from None
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+        raise ReplayError(f"cannot write the result bag in {out_dir}: {why} (an earlier run's outputs there are "
+                          "kept)") from None
     return aside / RESULT_BAG
 
 
@@ -106,11 +108,12 @@ def run(args: argparse.Namespace) -> int:
     print(text)
     whole_bag = None if args.no_bag else _write_result_bag_aside(out_dir, result)
     remove_outputs(earlier)
-    written = write_reports(result, out_dir, text)
-    if whole_bag is not None:
+    written = []
+    if whole_bag is not None:  # in place before the reports: a report that fails keeps it
         whole_bag.rename(result_bag)
         whole_bag.parent.rmdir()
         written.append(result_bag)
+    written = write_reports(result, out_dir, text) + written
     if not args.no_plots:
         from hvtir_vibration.replay.plots import plots_available, write_plots
 

@@ -145,7 +145,7 @@ class BagRecord:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, object]) -> BagRecord:
-        duration, sensors, notes = data["duration_s"], data["sensors"], data.get("notes", [])
+        duration, sensors, notes = data["duration_s"], data["sensors"], data["notes"]  # without notes: an older format
         if not isinstance(sensors, list) or not isinstance(notes, list):
             raise TypeError(f"not a list of sensors and of notes: {sensors!r}, {notes!r}")
         return cls(_text(data["bag"]), _text(data["key"]), _optional_text(data["reason"]), _window(data["window_s"]),

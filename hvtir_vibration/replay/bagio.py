@@ -111,7 +111,8 @@ def _compressed_parts(path: Path) -> list[str]:
 
 def _seconds(ns: int) -> str:
     """A stamp (ns) as seconds, exactly: as a float of seconds, 1.7e9 s lost its last digits."""
-    return f"{int(ns) // conversions.NS_PER_S}.{int(ns) % conversions.NS_PER_S:09d}"
+    sign, whole, fraction = "-" if ns < 0 else "", *divmod(abs(int(ns)), conversions.NS_PER_S)
+    return f"{sign}{whole}.{fraction:09d}"
 
 
 class BagReader:
@@ -180,7 +181,7 @@ class BagReader:
             return salvaged_split
         if file is None and self.path.is_dir():
             stored = sorted(f.name for f in self.path.iterdir() if f.suffix in (".mcap", ".db3"))
-            if len(stored) > 1 and all(name.endswith(".db3") for name in stored):
+            if split_files(self.path, ".db3") and all(name.endswith(".db3") for name in stored):
                 raise BagError(f"{self.path} holds {len(stored)} sqlite3 files ({', '.join(stored)}) and no readable "
                                "metadata.yaml, without which a split sqlite3 recording is not read: `ros2 bag "
                                "reindex` writes it again") from None

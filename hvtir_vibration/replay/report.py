@@ -132,8 +132,10 @@ def cut_line(cut: Cut, origin_ns: int) -> str:
 
 def bag_notes(bag: Path, cut: Cut | None, origin_ns: int, notes: Sequence[str]) -> tuple[str, ...]:
     """What replay's report says of how a bag was read, for reports of many bags: identify and fleet
-    runs gave a cut-short bag's shorter window's figures without a word (a review's finding)."""
-    return ((f"{bag}: {cut_line(cut, origin_ns)}",) if cut is not None else ()) + tuple(notes)
+    runs gave a cut-short bag's shorter window's figures without a word (a review's finding).  Each
+    note names its bag: across a fleet, a mounting note of two bags read the same."""
+    named = tuple(note if note.startswith(f"{bag}") else f"{bag}: {note}" for note in notes)
+    return ((f"{bag}: {cut_line(cut, origin_ns)}",) if cut is not None else ()) + named
 
 
 def cut_at_s(cut: Cut, origin_ns: int) -> float:

@@ -125,11 +125,11 @@ def storage_file(path: Path) -> Path | None:
     return files[0] if len(files) == 1 else None
 
 
-def split_files(path: Path) -> list[Path]:
-    """The .mcap files of a split bag directory in recording order (rosbag2 names them
+def split_files(path: Path, suffix: str = ".mcap") -> list[Path]:
+    """The ``suffix`` files of a split bag directory in recording order (rosbag2 names them
     ``<bag>_<n>``); [] for fewer than two, or files that are not so named parts of one bag
     (two bare landings side by side were read as one, the second silently dropped)."""
-    files = list(path.glob("*.mcap")) if path.is_dir() else []
+    files = list(path.glob(f"*{suffix}")) if path.is_dir() else []
     parts = [re.fullmatch(r"(.*)_(\d+)", file.stem) for file in files]
     if len(files) < 2 or None in parts or len({part.group(1) for part in parts if part}) != 1:
         return []
