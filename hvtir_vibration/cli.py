@@ -61,9 +61,11 @@ def cut_short_by_ctrl_c(error: BaseException) -> bool:
     """Whether ``error`` is a Ctrl-C, or what one caused: an extension module whose import it hits
     raises ImportError "initialization failed" from it (scipy's, in the first seconds of bringup)."""
     cause: BaseException | None = error
-    while cause is not None:
+    seen: set[int] = set()
+    while cause is not None and id(cause) not in seen:  # a chain can loop back (raise e from e)
         if isinstance(cause, KeyboardInterrupt):
             return True
+        seen.add(id(cause))
         cause = cause.__cause__ or cause.__context__
     return False
 

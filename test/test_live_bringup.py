@@ -154,3 +154,11 @@ def test_an_import_error_of_its_own_is_not_taken_for_ctrl_c(monkeypatch):
     monkeypatch.setattr(importlib, "import_module", broken)
     with pytest.raises(ImportError):
         main(["simulate"])
+
+
+def test_a_cause_chain_that_loops_is_no_ctrl_c_and_no_hang():
+    from hvtir_vibration.cli import cut_short_by_ctrl_c
+
+    error = ImportError("initialization failed")
+    error.__cause__ = error  # raise e from e
+    assert not cut_short_by_ctrl_c(error)

@@ -225,7 +225,8 @@ def test_an_imu_params_file_without_its_block_is_one_clear_error(tmp_path, docum
 def test_a_parameter_name_nearly_declared_is_taken_for_a_typo():
     """comand_timeout_s in a params file ran model_node on its default without a word."""
     declared = ["command_timeout_s", "dt_s", "use_sim_time", "gripper.frame_id"]
-    given = ["comand_timeout_s", "dt_s", "gripper.frme_id", "sliding_window_s", "sensors"]
+    given = ["comand_timeout_s", "dt_s", "gripper.frme_id", "sliding_window_s", "sensors",
+             "line_f.frame_id"]  # a sensor taken out of sensors, its block kept
     assert misspelled(given, declared) == {"comand_timeout_s": "command_timeout_s",
                                            "gripper.frme_id": "gripper.frame_id"}  # another node's pass
 

@@ -255,10 +255,18 @@ def misspelled(given: Iterable[str], declared: Iterable[str]) -> dict[str, str]:
 
     A params file's typo (comand_timeout_s) ran the node on the default without a word (a review's
     finding); names near none are another node's (a file keyed /** for the whole suite) and pass.
+    A name is held against those of its own group only (``line_f.bus`` against ``line_f.*``): a
+    sensor's block kept after the sensor left ``sensors`` is no typo of another sensor's.
     """
     known = set(declared)
-    near = {name: difflib.get_close_matches(name, known, n=1, cutoff=0.85) for name in given if name not in known}
-    return {name: match[0] for name, match in near.items() if match}
+    found = {}
+    for name in given:
+        group = name.rpartition(".")[0]
+        match = difflib.get_close_matches(name, [k for k in known if k.rpartition(".")[0] == group], n=1,
+                                          cutoff=0.85) if name not in known else []
+        if match:
+            found[name] = match[0]
+    return found
 
 
 def frame_ids(value: Value) -> str | None:
