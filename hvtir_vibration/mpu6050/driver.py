@@ -102,11 +102,11 @@ class Mpu6050:
     """One MPU6050 on an I2C bus (``smbus2.SMBus`` or anything with its methods).
 
     Creating the driver initialises the chip (WHO_AM_I read before anything is written,
-    DEVICE_RESET, 100 ms wait, wake on the X-gyro PLL, WHO_AM_I again), applies the
-    default :class:`Mpu6050Config` once its sensors have started up (the kernel's 60 ms for the
-    gyro, whose PLL clocks the chip).  With ``wait_for_reset=False``
-    it returns after the reset, and the reads that come later take each step once it is due
-    (:attr:`waking` until the output runs): so does a chip found reset while streaming.  Give ``bus_factory`` (for
+    DEVICE_RESET, 100 ms wait, wake on the X-gyro PLL, WHO_AM_I again), applies the default
+    :class:`Mpu6050Config` once its sensors have started up (the kernel's 60 ms for the gyro,
+    whose PLL clocks the chip).  With ``wait_for_reset=False`` it returns after the reset, and
+    the reads that come later take each step once it is due (:attr:`waking` until the output
+    runs): so does a chip found reset while streaming.  Give ``bus_factory`` (for
     example ``lambda: SMBus(1)``) to let the driver reopen the bus after repeated faults;
     with ``bus=None`` it opens the bus itself and closes it in :meth:`close`.  A bus passed
     in stays the caller's.  One driver per sensor; two sensors share a bus at 0x68 and 0x69.
