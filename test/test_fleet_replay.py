@@ -138,8 +138,10 @@ def test_the_command_writes_the_fleet_report_and_a_rerun_says_cached(
     assert per_bag[0]["gripper.max_ratio"] == rows[0]["max_ratio"] and per_bag[2]["line_f.max_ratio"] == ""
     cached = [json.loads(p.read_text()) for p in (out / "results").glob("*.json")]
     assert float(rows[0]["max_ratio"]) in [c["sensors"][0]["max_ratio"] for c in cached]  # exact, both ways
+    (out / "fleet_metrics.png").write_bytes(b"an earlier run's figure")  # of other bags, beside these reports
     assert main(["replay", str(bags[0].parent / "[ab]_*"), "--out", str(out), "--no-plots"]) == 0
     assert [line.split()[1] for line in capsys.readouterr()[1].splitlines()] == ["cached", "cached"]
+    assert not (out / "fleet_metrics.png").exists()
 
 
 def test_without_dask_workers_and_scheduler_say_what_to_install_in_one_line(

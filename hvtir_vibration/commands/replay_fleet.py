@@ -72,7 +72,7 @@ def run(args: argparse.Namespace, bags: tuple[Path, ...], config: ModelConfig, s
         aggregates, text_report, write_aggregates_csv, write_bag_csv, write_csv,
     )
     from hvtir_vibration.fleet.runner import dask_client
-    from hvtir_vibration.paths import output_folder
+    from hvtir_vibration.paths import output_folder, remove_outputs
 
     out_dir = output_folder(args.out or default_out(args.bag))  # before the run, not after it
     seen: Counter[str] = Counter()  # ok, failed, cached
@@ -97,14 +97,18 @@ def run(args: argparse.Namespace, bags: tuple[Path, ...], config: ModelConfig, s
     except OSError as exc:  # a full disk: the report above is printed, each bag's results are in the cache
         raise FleetError(f"cannot write the fleet report in {out_dir}: {exc.strerror or exc}") from None
     written.append(out_dir / "fleet_report.txt")
+    figure = out_dir / "fleet_metrics.png"
     if not args.no_plots:
         from hvtir_vibration.fleet.plots import write_fleet_plot
         from hvtir_vibration.replay.plots import plots_available
 
         if plots_available():
-            written.append(write_fleet_plot(records, out_dir / "fleet_metrics.png"))
+            written.append(write_fleet_plot(records, figure))
         else:
             print('plots skipped: matplotlib is not installed (pip install "hvtir_vibration[plot]")')
+    if figure not in written and figure.exists():  # the folder is rerun for its cache: the reports are this run's
+        remove_outputs([figure])
+        print(f"removed {figure}: an earlier run's figure, not of these reports")
     print("wrote " + ", ".join(str(p) for p in written))
     failed = any(r.reason or any(s.reason for s in r.sensors) for r in records)
     return 2 if failed else 0
