@@ -22,6 +22,7 @@ track (replay), so both compare the same window of the same run.
 from __future__ import annotations
 
 import math
+import statistics
 from collections import deque
 from collections.abc import Iterable
 
@@ -119,9 +120,13 @@ class LandingDetector:
 
 
 def _median(values: Iterable[float]) -> float:
-    """The median of ``values``; NaN where there are none (numpy would warn)."""
+    """The median of ``values``; NaN where there are none (numpy would warn).
+
+    ``statistics.median``, the same mean of the middle two: numpy's cost twice as much for the
+    50 commands of a span, taken at every command (27.5 against 14.1 µs a command, a script).
+    """
     chosen = list(values)
-    return float(np.median(chosen)) if chosen else math.nan
+    return float(statistics.median(chosen)) if chosen else math.nan
 
 
 def deceleration(time_s: FloatArray, speeds_rads: FloatArray) -> tuple[float, float | None] | None:
