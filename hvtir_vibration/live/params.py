@@ -163,6 +163,11 @@ def integer(value: Value) -> int:
     raise TypeError(f"not an integer parameter: {value!r}")
 
 
+def each(value: Value) -> list[Scalar]:
+    """What a check tests of a parameter's value: an array's elements, or a scalar alone."""
+    return list(value) if isinstance(value, tuple) else [value]
+
+
 def elements(value: Value) -> tuple[Scalar, ...]:
     """An array parameter's value."""
     if isinstance(value, tuple):
@@ -245,7 +250,7 @@ _NAME_TOKEN = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 
 def name_tokens(value: Value) -> str | None:
     """A check: every element can stand in a ROS topic name (letters, digits, '_'; a letter first)."""
-    items = list(value) if isinstance(value, tuple) else [value]
+    items = each(value)
     bad = [v for v in items if not _NAME_TOKEN.fullmatch(str(v))]
     return f"{bad} cannot stand in a ROS topic name (letters, digits and '_', starting with a letter)" if bad else None
 
@@ -274,7 +279,7 @@ def frame_ids(value: Value) -> str | None:
 
     REP 145 wants a frame on every message, tf2 drops a transform to '' and refuses a leading '/'.
     """
-    items = list(value) if isinstance(value, tuple) else [value]
+    items = each(value)
     bad = [v for v in items if not str(v) or str(v).startswith("/") or any(c.isspace() for c in str(v))]
     return (f"{bad} is no tf2 frame id (not empty, no whitespace, no leading '/')" if len(bad) == 1 else
             f"{bad} are no tf2 frame ids (not empty, no whitespace, no leading '/')") if bad else None
@@ -287,6 +292,6 @@ def distinct_name_tokens(value: Value) -> str | None:
 
 def distinct(value: Value) -> str | None:
     """A check: the elements of an array are all different."""
-    items = list(value) if isinstance(value, tuple) else [value]
+    items = each(value)
     duplicated = sorted({v for v in items if items.count(v) > 1}, key=str)
     return f"duplicated entries {duplicated}" if duplicated else None

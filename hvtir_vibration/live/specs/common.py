@@ -21,7 +21,7 @@ from pathlib import Path
 
 from hvtir_vibration.compare.series import window_problem
 from hvtir_vibration.errors import ConfigError
-from hvtir_vibration.live.params import ParamSpec, Value, distinct_name_tokens, elements, integer
+from hvtir_vibration.live.params import ParamSpec, Value, distinct_name_tokens, each, elements, integer
 from hvtir_vibration.model.structure import IMU_POINTS
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.paths import shipped_config
@@ -34,7 +34,7 @@ LAB_CONFIG = "hvtir_lab.yaml"
 
 def mounting_reason(value: Value) -> str | None:
     """A check: an up axis (+x, -x, +y, -y, +z, -z), each element of an array."""
-    for item in value if isinstance(value, tuple) else (value,):
+    for item in each(value):
         try:
             Mounting.parse(str(item))
         except ConfigError as exc:
