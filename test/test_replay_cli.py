@@ -63,17 +63,20 @@ def sample_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at: Collection[int] = (),
              imu_type: str = IMU, command_stamps_s: Sequence[float] | None = None,
              command_speeds_rads: Sequence[float] | None = None, dead: Collection[str] = (),
-             other_transforms: dict[str, tuple[float, float, float, float]] | None = None) -> Path:
+             other_transforms: dict[str, tuple[float, float, float, float]] | None = None,
+             frames: dict[str, str] | None = None) -> Path:
     """Commands at 100 Hz (each rotor at ``command_speeds_rads``, default hover) and three nearly still
     IMUs at 1 kHz over 1.5 s, with the defects asked for (``dead``: sensors whose every reading is NaN;
-    ``other_transforms``: child frame -> quaternion on base_link, after the sensors' on /tf_static)."""
+    ``other_transforms``: child frame -> quaternion on base_link, after the sensors' on /tf_static;
+    ``frames``: sensor -> its frame_id, for those not in the live default)."""
+    frame = {s: (frames or {}).get(s, topics.imu_frame(s)) for s in SENSORS}
     imu_stamps_s = np.arange(1, 1500) * 1e-3 if imu_stamps_s is None else np.asarray(imu_stamps_s)
     command_stamps_s = np.arange(151) * 1e-2 if command_stamps_s is None else np.asarray(command_stamps_s)
     speeds = np.full(len(command_stamps_s), 174.4) if command_speeds_rads is None else command_speeds_rads
     with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as bag:
         # the mountings, as imu_node latches them
         tf = bag.add_connection(topics.TF_STATIC, TF_MESSAGE, typestore=STORE)
-        mounts = [conversions.SensorMount(topics.mount_link(topics.DEFAULT_PAIRS[s]), topics.imu_frame(s),
+        mounts = [conversions.SensorMount(topics.mount_link(topics.DEFAULT_PAIRS[s]), frame[s],
                                           Mounting.up_axis(up)) for s, up in MOUNTED_UP.items()]
         transforms = conversions.static_transforms(TYPES, 10**12, mounts)
         for child, (x, y, z, w) in (other_transforms or {}).items():
@@ -96,9 +99,9 @@ def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at:
                          else [0.0, 0.0, 9.81 + 0.01 * np.sin(170 * t)])
                 accel = Mounting.up_axis(MOUNTED_UP[sensor]).to_sensor(np.array(world))
                 if imu_type == IMU:
-                    msg = conversions.imu(TYPES, ns, topics.imu_frame(sensor), accel)
+                    msg = conversions.imu(TYPES, ns, frame[sensor], accel)
                 else:
-                    msg = conversions.temperature(TYPES, ns, topics.imu_frame(sensor), 25.0)
+                    msg = conversions.temperature(TYPES, ns, frame[sensor], 25.0)
                 bag.write(conn, 10**12 + k * 10**6, STORE.serialize_cdr(msg, imu_type))
     return path
 
@@ -144,6 +147,27 @@ def test_replay_writes_report_json_csv_and_result_bag(sample_bag: Path, tmp_path
     code, _, err = run_cli([str(sample_bag), "--out", str(tmp_path / "out")], capsys)
     assert code == 2 and "--overwrite" in err
     assert run_cli([str(sample_bag), "--out", str(tmp_path / "out"), "--overwrite"], capsys)[0] == 0
+
+
+def test_the_result_bag_keeps_the_recordings_own_frames(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A robot whose sensor frames are not the live defaults: the predictions were stamped with the
+    defaults, beside a /tf_static that mounted frames its recording does not have."""
+    frames = {"line_e": "imu_left_optical", "gripper": "imu_gripper"}
+    bag = hand_bag(tmp_path / "robot", frames=frames)
+    code, _, err = run_cli([str(bag), "--out", str(tmp_path / "out"), "--no-observer"], capsys)
+    assert (code, err) == (0, "")
+    first = {}
+    with Reader(tmp_path / "out" / "result_bag") as reader:
+        for connection, _, raw in reader.messages():
+            first.setdefault(connection.topic, STORE.deserialize_cdr(raw, connection.msgtype))
+    assert first[topics.predicted_imu("line_e")].header.frame_id == "imu_left_optical"
+    assert first[topics.predicted_imu("gripper_e")].header.frame_id == "imu_gripper"
+    assert first[topics.predicted_imu("line_f")].header.frame_id == topics.imu_frame("line_f")
+    mounts = conversions.sensor_mounts(first[topics.TF_STATIC])
+    assert set(mounts) == {"imu_left_optical", "imu_gripper", topics.imu_frame("line_f")}
+    left = mounts["imu_left_optical"]
+    assert isinstance(left, conversions.SensorMount) and left.parent == topics.mount_link("line_e")
+    np.testing.assert_allclose(left.mounting.up_in_sensor, [-1.0, 0.0, 0.0], atol=1e-12)
 
 
 def test_an_earlier_runs_result_bag_and_figures_are_not_left_beside_new_reports(

@@ -20,7 +20,8 @@ the frame of the sensor compared with that point, the specific force along its u
 as model_node publishes them), the line's force on each gripper on
 ``contact_wrench(g)`` and, when the observer ran, its estimates on ``observer_wrench(g)`` and
 ``observer_imu(point)``; the mountings used on /tf_static, as imu_node latches them (each
-sensor frame on its point's link); each pair's metrics on ``landing_metrics(sensor)`` as the
+sensor frame, as its messages name it, on the parent the recording's /tf_static gives it,
+else on its point's link); each pair's metrics on ``landing_metrics(sensor)`` as the
 comparator publishes a landing's summary (its labelled layout, the window's metrics as
 ``landing.*``, no sliding window), and as a DiagnosticStatus on /diagnostics, stamped at the
 window's end.
@@ -49,7 +50,6 @@ from hvtir_vibration.model.statespace import GRAVITY_INPUT  # the input that is 
 from hvtir_vibration.replay.bagio import BagWriter
 from hvtir_vibration.cdr import imu_encoder, wrench_encoder
 from hvtir_vibration.replay.run import PairResult, ReplayResult
-from hvtir_vibration.replay.settings import SensorPair
 
 #: Samples serialised per batch (bounds the memory of serialised bytes).
 _BATCH = 10_000
@@ -70,16 +70,16 @@ def write_result_bag(path: Path, result: ReplayResult) -> None:
     types = rosbags_types()
     prediction = result.prediction
     stamp_ns = result.origin_ns + np.rint(prediction.time_s * conversions.NS_PER_S).astype(np.int64)
-    sites: dict[str, SensorPair] = {}  # point -> the (first) sensor compared with it
+    sites: dict[str, PairResult] = {}  # point -> the (first) sensor compared with it
     for pair in result.pairs:
-        sites.setdefault(pair.pair.point, pair.pair)
-    imus = {point: imu_encoder(topics.imu_frame(sensor.sensor)) for point, sensor in sites.items()}
+        sites.setdefault(pair.pair.point, pair)
+    # in the frame the sensor's own messages name: a robot's frames need not be the live defaults
+    imus = {point: imu_encoder(site.mount.child) for point, site in sites.items()}
     wrenches = {g: wrench_encoder(topics.contact_frame(g)) for g in GRIPPERS}
     with BagWriter(path) as bag:
         # the mountings the predictions were rotated by: without them tf2 knows none of the frames
         bag.add_topic(topics.TF_STATIC, TF_MESSAGE, qos.LATCHED)
-        mounts = [conversions.SensorMount(topics.mount_link(point), topics.imu_frame(sensor.sensor), sensor.mounting)
-                  for point, sensor in sites.items()]
+        mounts = [site.mount for site in sites.values()]
         bag.write(topics.TF_STATIC, result.origin_ns, conversions.static_transforms(types, result.origin_ns, mounts),
                   TF_MESSAGE)
         for point in sites:
@@ -98,7 +98,7 @@ def write_result_bag(path: Path, result: ReplayResult) -> None:
             ns = stamp_ns[rows]
             streams = []
             for point, encoder in imus.items():
-                up = sites[point].mounting.up_in_sensor
+                up = sites[point].mount.mounting.up_in_sensor
                 force = prediction.specific_force(point)[rows, None] * up[None, :]
                 streams.append((topics.predicted_imu(point), encoder.encode(ns, force)))
                 if result.observed is not None:  # the estimated vibration as the specific force it would read

@@ -45,7 +45,7 @@ from hvtir_vibration.compare import (
     without_ratios,
 )
 from hvtir_vibration import topics
-from hvtir_vibration.conversions import NS_PER_S, Mounts, UnusableMount
+from hvtir_vibration.conversions import NS_PER_S, Mounts, SensorMount, UnusableMount
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.messages import IMU
 from hvtir_vibration.model import (
@@ -108,6 +108,9 @@ class PairResult:
     measured: Series  # vertical vibration m/s², sensor stamps, bias removed
     bias_mps2: float  # vertical bias removed from the measurement (still interval)
     skipped_messages: int  # Imu messages left out: linear_acceleration not finite
+    #: the sensor's frame (as its messages name it) on its parent, rotated by pair.mounting: /tf_static's, if the
+    #: bag has its frame there, else the settings' mounting on its point's link
+    mount: SensorMount
     mounting_source: str = "settings"  # where pair.mounting came from: the settings or the bag's /tf_static
     below_noise: bool = False  # the prediction buried in the sensor noise: its ratios left out (nan)
     live: LiveCheck | None = None  # the bag's own live prediction of the point, if it holds one
@@ -232,12 +235,18 @@ def _window(settings: ReplaySettings, end_s: float, still: tuple[float, float] |
 MOUNTING_TOLERANCE_RAD = math.radians(1.0)
 
 
-def bag_mounting(pair: SensorPair, record: ImuRecord, mounts: Mounts) -> tuple[SensorPair, str, str | None]:
-    """``pair`` with the mounting of its frame on the bag's /tf_static, if the bag has one; its source; a note
-    when it disagrees with the settings' (the recording says how the robot was built: it wins)."""
+def settings_mount(pair: SensorPair, record: ImuRecord) -> SensorMount:
+    """The sensor's frame (its messages', else the live default) on its point's link, as the settings mount it."""
+    return SensorMount(topics.mount_link(pair.point), record.frame_id or topics.imu_frame(pair.sensor), pair.mounting)
+
+
+def bag_mounting(pair: SensorPair, record: ImuRecord,
+                 mounts: Mounts) -> tuple[SensorPair, SensorMount, str, str | None]:
+    """``pair`` with the mounting of its frame on the bag's /tf_static, if the bag has one; the mount used; its
+    source; a note when it disagrees with the settings' (the recording says how the robot was built: it wins)."""
     mount = mounts.get(record.frame_id)
     if mount is None:
-        return pair, "settings", None
+        return pair, settings_mount(pair, record), "settings", None
     if isinstance(mount, UnusableMount):
         raise ReplayError(f"sensor {pair.sensor!r}: the bag's /tf_static transform {mount.parent} -> "
                           f"{mount.child}, its frame, is no rotation: {mount.reason}")
@@ -245,16 +254,17 @@ def bag_mounting(pair: SensorPair, record: ImuRecord, mounts: Mounts) -> tuple[S
     if mount.mounting.up_angle_to(pair.mounting) > MOUNTING_TOLERANCE_RAD:
         note = (f"{pair.sensor}: the bag's /tf_static mounts {record.frame_id} on {mount.parent} "
                 f"{mount.mounting.describe()}, the settings say {pair.mounting.describe()}: the bag's is used")
-    return dataclasses.replace(pair, mounting=mount.mounting), f"/tf_static ({mount.parent})", note
+    return dataclasses.replace(pair, mounting=mount.mounting), mount, f"/tf_static ({mount.parent})", note
 
 
 def compare_pair(
     pair: SensorPair, record: ImuRecord, prediction: ModelSamples, origin_ns: int,
     comparator: Comparator, still_s: tuple[float, float] | None, gravity_mps2: float,
-    mounting_source: str = "settings", noise_stddev_mps2: float = 0.0,
+    mount: SensorMount | None = None, mounting_source: str = "settings", noise_stddev_mps2: float = 0.0,
 ) -> PairResult:
     """``pair``'s metrics over ``comparator``'s window; below ``noise_stddev_mps2`` (1 sigma, m/s²)
-    the prediction's vibration gets no ratios (``compare.below_noise``), as live."""
+    the prediction's vibration gets no ratios (``compare.below_noise``), as live. ``mount``: the one
+    :func:`bag_mounting` found (default: the settings')."""
     if pair.point not in prediction.imu_names:
         raise ReplayError(f"sensor {pair.sensor!r}: model point {pair.point!r} is not one of {prediction.imu_names}")
     if record.unusable:
@@ -274,6 +284,7 @@ def compare_pair(
             measured=measured,
             bias_mps2=vibration.bias_mps2(stamp_s, record.accel_mps2),
             skipped_messages=record.skipped,
+            mount=mount or settings_mount(pair, record),
             mounting_source=mounting_source,
         )
     except HvtirError as exc:  # CompareError, or a setting these samples cannot take (a low-pass past their Nyquist)
@@ -420,10 +431,10 @@ def compare_landing(landing: Landing, prediction: ModelSamples, config: ModelCon
     for done, pair in enumerate(settings.pairs, 1):
         record = landing.record(pair)
         try:
-            pair, source, note = bag_mounting(pair, record, landing.mounts)
+            pair, mount, source, note = bag_mounting(pair, record, landing.mounts)
             notes += [note] if note else []
             result = compare_pair(pair, record, prediction, landing.origin_ns, comparator, chosen.still_s,
-                                  config.gravity, source, settings.noise_stddev_mps2)
+                                  config.gravity, mount, source, settings.noise_stddev_mps2)
             if pair.sensor in landing.live_of:
                 live_topic = landing.live_of[pair.sensor]
                 live = live_check(live_topic, landing.records[live_topic], pair, prediction, landing.origin_ns)
