@@ -61,8 +61,8 @@ def observer_imu(point: str) -> str:
 
 
 def observer_innovation(sensor: str) -> str:
-    """geometry_msgs/Vector3Stamped: x the innovation of sensor ``sensor`` (m/s²), y its normalised
-    square (NIS), z its predicted 1 sigma (m/s²)."""
+    """geometry_msgs/Vector3Stamped: x the innovation of sensor ``sensor``'s vertical specific force (m/s²),
+    y its normalised square (NIS), z its predicted 1 sigma (m/s²); in its point's :func:`mount_link`."""
     return f"hvtir/observer/{sensor}/innovation"
 
 

@@ -68,6 +68,8 @@ def test_the_observer_estimates_the_contact_force_from_simulated_sensors(context
         # or came later than the observer waits (a stall of this machine can do that)
         sigmas = [i.vector.z for i in innovations[-200:] if math.isfinite(i.vector.z)]
         assert all(s > 0.0 for s in sigmas)
+        # the vertical at the sensor's point, not a frame of imu_node's that a robot may name otherwise
+        assert innovations[-1].header.frame_id == topics.mount_link("gripper_e")
 
         def reported():
             names = {s.name for d in diagnostics for s in d.status}

@@ -89,8 +89,10 @@ class ObserverNode(Node):
             contact_subscription(self, gripper, lambda engaged, g=gripper: stepper.on_contact(now_ns(self), g, engaged))
         self._wrenches = [EncodedStream(self, types.WrenchStamped, topics.observer_wrench(g),
                                         wrench_encoder(topics.contact_frame(g))) for g in GRIPPERS]
+        # an innovation is of the vertical specific force at the sensor's point: in that point's z-up link,
+        # whatever frame imu_node names the sensor by
         self._innovations = [EncodedStream(self, types.Vector3Stamped, topics.observer_innovation(i.sensor),
-                                           vector3_encoder(topics.imu_frame(i.sensor))) for i in settings.inputs]
+                                           vector3_encoder(topics.mount_link(i.point))) for i in settings.inputs]
         self._nis = [NisWindow(settings.nis_window_s, model.dt) for _ in settings.inputs]
         self._last: ObserverBatch | None = None
         self.rejected_commands = 0
