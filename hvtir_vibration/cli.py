@@ -70,14 +70,19 @@ def cut_short_by_ctrl_c(error: BaseException) -> bool:
     return False
 
 
+def interrupted() -> int:
+    """Say in one line that a Ctrl-C ended the program; its exit code."""
+    print("interrupted", file=sys.stderr)
+    return INTERRUPTED_EXIT_CODE
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     try:
         return _dispatch(argv)
     except (KeyboardInterrupt, ImportError) as exc:
         if not cut_short_by_ctrl_c(exc):
             raise
-        print("interrupted", file=sys.stderr)
-        return INTERRUPTED_EXIT_CODE
+        return interrupted()
 
 
 def _dispatch(argv: Sequence[str] | None) -> int:

@@ -26,7 +26,7 @@ import sys
 from collections.abc import Callable
 from types import ModuleType
 
-from hvtir_vibration.cli import INTERRUPTED_EXIT_CODE, cut_short_by_ctrl_c
+from hvtir_vibration.cli import cut_short_by_ctrl_c, interrupted
 
 
 #: Top-level modules a sourced ROS 2 provides (besides message packages, ``*_msgs``/``*_srvs``).
@@ -49,8 +49,7 @@ def _main(node: str, run: Callable[[ModuleType], int] = lambda module: int(modul
         module = importlib.import_module(f"hvtir_vibration.nodes.{node}")
     except (KeyboardInterrupt, ImportError) as error:
         if cut_short_by_ctrl_c(error):
-            print("interrupted", file=sys.stderr)
-            return INTERRUPTED_EXIT_CODE
+            return interrupted()
         assert isinstance(error, ImportError)
         message = ros_missing(node, error)
         if message is None:
