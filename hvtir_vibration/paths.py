@@ -21,6 +21,7 @@ from any directory.
 """
 from __future__ import annotations
 
+import os
 import shutil
 import sys
 from collections.abc import Sequence
@@ -88,6 +89,20 @@ def remove_outputs(paths: Sequence[Path]) -> None:
                 path.unlink()
         except OSError as exc:
             raise HvtirError(f"cannot remove {path} of an earlier run: {exc.strerror or exc}") from None
+
+
+def write_whole(path: Path, text: str) -> None:
+    """Write ``text`` at ``path`` whole or not at all: a full disk or a power cut while writing leaves
+    the file that was there (a robot's calibration, a fleet's cache) rather than half of the new one."""
+    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(temporary, "w", encoding="utf-8") as stream:
+            stream.write(text)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(temporary, path)
+    finally:
+        temporary.unlink(missing_ok=True)
 
 
 def shipped_config(name: str) -> Path:

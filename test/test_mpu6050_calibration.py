@@ -14,6 +14,8 @@
 
 """Bias from a still sensor, relative to its mounting; moving or mis-mounted ones refused."""
 
+import resource
+
 import numpy as np
 import pytest
 import yaml
@@ -93,3 +95,21 @@ def test_yaml_round_trip_and_bad_files(tmp_path):
         load_calibration(path)
     with pytest.raises(CalibrationError, match="cannot read"):
         load_calibration(tmp_path / "missing.yaml")
+
+
+def test_a_save_that_fails_part_way_keeps_the_last_calibration(tmp_path):
+    """A full disk (a file-size limit here) during the calibrate service: the file was truncated
+    first, and the robot started uncalibrated next time."""
+    path = tmp_path / "imu_gripper.yaml"
+    old = calibrate(still_driver("+z"), Mounting.up_axis("+z"), sample_count=100)
+    save_calibration(path, old)
+    new = calibrate(still_driver("-x"), Mounting.up_axis("-x"), sample_count=100)
+    limit = resource.getrlimit(resource.RLIMIT_FSIZE)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (100, limit[1]))  # Python ignores SIGXFSZ: the write fails
+    try:
+        with pytest.raises(OSError):
+            save_calibration(path, new)
+    finally:
+        resource.setrlimit(resource.RLIMIT_FSIZE, limit)
+    np.testing.assert_array_equal(load_calibration(path).accel_bias_mps2, old.accel_bias_mps2)
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]  # no half-written file left beside it

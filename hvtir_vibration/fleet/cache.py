@@ -22,10 +22,10 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 from pathlib import Path
 
 from hvtir_vibration.fleet.record import BagRecord
+from hvtir_vibration.paths import write_whole
 
 
 class ResultCache:
@@ -51,7 +51,4 @@ class ResultCache:
     def store(self, record: BagRecord) -> None:
         """Write ``record`` whole or not at all: a run stopped while writing leaves no half file to trust."""
         self.folder.mkdir(parents=True, exist_ok=True)
-        path = self.path(record.key)
-        temporary = path.with_suffix(f".{os.getpid()}.tmp")
-        temporary.write_text(json.dumps(record.to_dict(), indent=1, allow_nan=False) + "\n")
-        os.replace(temporary, path)
+        write_whole(self.path(record.key), json.dumps(record.to_dict(), indent=1, allow_nan=False) + "\n")

@@ -38,6 +38,7 @@ from hvtir_vibration.mpu6050.arrays import vector3
 from hvtir_vibration.mpu6050.driver import Mpu6050
 from hvtir_vibration.mpu6050.errors import CalibrationError
 from hvtir_vibration.mpu6050.ranges import STANDARD_GRAVITY_MPS2
+from hvtir_vibration.paths import write_whole
 from hvtir_vibration.yamlfile import read_yaml
 
 FORMAT_KEY = "mpu6050_calibration"
@@ -144,7 +145,7 @@ def save_calibration(path: str | Path, calibration: Calibration) -> None:
         "gyro_bias_rads": None if calibration.gyro_bias_rads is None else calibration.gyro_bias_rads.tolist(),
         "sample_count": calibration.sample_count,
     }
-    Path(path).write_text(yaml.safe_dump(document, sort_keys=False))
+    write_whole(Path(path), yaml.safe_dump(document, sort_keys=False))  # a failed save keeps the last calibration
 
 
 def load_calibration(path: str | Path) -> Calibration:
