@@ -190,3 +190,47 @@ def test_a_fault_retried_while_opening_is_not_taken_for_a_reset_at_the_first_rea
         clock.advance(0.05)
         counts.append(len(driver.read_fifo()))
     assert driver.diagnostics.chip_resets == 0 and all(49 <= n <= 51 for n in counts[-2:])  # streaming
+
+
+class _Smbus2Bus:
+    """An emulated chip's bus that, once closed, fails as a closed smbus2.SMBus does: TypeError (its fd None)."""
+
+    def __init__(self, chip):
+        self._bus = chip.open()
+        self.closed = False
+
+    def __getattr__(self, name):
+        if self.closed:
+            raise TypeError("argument must be an int, or have a fileno() method.")
+        return getattr(self._bus, name)
+
+    def close(self):
+        self.closed = True
+
+
+def test_a_bus_that_cannot_be_reopened_for_a_while_is_opened_again_later():
+    """A USB adapter re-enumerating: /dev/i2c-N is gone for the reopen. The link kept the closed
+    SMBus, whose TypeError no retry took for a fault: every later read failed, and the bus reader died."""
+    clock = ManualClock()
+    chip = Mpu6050Emulator(at_rest(), clock=clock, sensor_model=SensorModel.ideal())
+    present = [True]
+
+    def open_bus():
+        if not present[0]:
+            raise FileNotFoundError(errno.ENOENT, "No such file or directory: '/dev/i2c-1'")
+        return _Smbus2Bus(chip)
+
+    driver = Mpu6050(None, bus_factory=open_bus, clock=clock, sleep=clock.sleep)
+    clock.advance(0.01)
+    assert len(driver.read_fifo()) > 0
+    chip.inject_fault(errno.EIO, count=4)  # the first round's 1 + 3 tries
+    present[0] = False
+    clock.advance(0.01)
+    with pytest.raises(Mpu6050BusError, match="cannot open the I2C bus"):
+        driver.read_fifo()
+    present[0] = True
+    clock.advance(0.01)
+    driver.read_fifo()  # opens the bus again
+    clock.advance(0.01)
+    assert len(driver.read_fifo()) > 0
+    assert driver.diagnostics.bus_reopens == 1  # the one that succeeded

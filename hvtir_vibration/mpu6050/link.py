@@ -60,6 +60,33 @@ class SmbusLike(Protocol):
     def close(self) -> None: ...
 
 
+class _NoBus:
+    """The bus of a link whose reopen failed: each transfer fails as on a bus that is not there.
+
+    A closed ``smbus2.SMBus`` raises TypeError instead, which no retry took for a bus fault: the
+    bus reader ended, and every chip on the bus stayed silent once the adapter came back.  An
+    ``OSError`` here is retried, and the link's next round of retries opens the bus again.
+    """
+
+    def __init__(self, reason: str):
+        self._reason = reason
+
+    def _absent(self) -> OSError:
+        return OSError(errno.ENODEV, f"no I2C bus: {self._reason}")
+
+    def read_i2c_block_data(self, i2c_addr: int, register: int, length: int, force: bool | None = None) -> list[int]:
+        raise self._absent()
+
+    def write_byte_data(self, i2c_addr: int, register: int, value: int, force: bool | None = None) -> None:
+        raise self._absent()
+
+    def i2c_rdwr(self, *i2c_msgs: i2c_msg) -> None:
+        raise self._absent()
+
+    def close(self) -> None:
+        pass
+
+
 class TransferInterrupted(Mpu6050BusError):
     """A transfer that cannot be repeated failed part-way; its data are unknown."""
 
@@ -236,6 +263,10 @@ class I2cLink:
     def _reopen(self, factory: Callable[[], SmbusLike]) -> None:
         with contextlib.suppress(OSError):  # a failed bus may fail to close; the new one matters
             self._bus.close()
-        self._bus = self._open(factory)
         self.owns_bus = True
+        try:
+            self._bus = self._open(factory)
+        except Mpu6050BusError as error:
+            self._bus = _NoBus(str(error))
+            raise
         self.faults = replace(self.faults, bus_reopens=self.faults.bus_reopens + 1)
