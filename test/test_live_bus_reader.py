@@ -165,23 +165,28 @@ def test_a_round_that_outlasts_its_period_is_followed_by_the_next_at_once() -> N
     assert next_poll_s(1.00, 1.050, 0.01) == (1.050, True)  # held up for five periods: one round, no burst
 
 
-@pytest.mark.parametrize("fault", ["brown-out", "cable"])
+@pytest.mark.parametrize("fault", ["brown-out", "brown-out at the temperature read", "cable"])
 def test_a_chip_reset_does_not_hold_its_neighbours_reads(tmp_path, fault) -> None:
     """A chip reset (a brown-out, or a reopen after its cable failed) slept its 100 ms on the bus
-    reader: with gyro in their FIFOs (85 ms) the other chips on the bus lost 110-118 samples."""
+    reader: with gyro in their FIFOs (85 ms) the other chips on the bus lost 110-118 samples.  Found
+    by the 1 Hz temperature read, it waited 50 ms for data and slept the wake (210 ms, 222 lost)."""
     rig = Rig(tmp_path, publish_gyro=True)
     rig.open_all()
     failing, neighbour = [p for p in rig.pollers if p.settings.bus == 1]
     reader = _reader(rig, [])
     for poll in range(300):
         rig.now += 10_000_000
-        if poll == 100 and fault == "brown-out":
+        if poll == 100 and fault.startswith("brown-out"):
             rig.chips[failing.settings.name].reset_spontaneously()
+            if fault != "brown-out":
+                before_ns = rig.now
+                reader.read_temperatures()
+                assert rig.now == before_ns  # nothing slept on the bus reader
         elif poll == 100:
             rig.chips[failing.settings.name].inject_fault(errno.EREMOTEIO, count=12)
         reader.poll_once()
     assert failing.driver is not None and failing.published > 0
-    if fault == "brown-out":
+    if fault.startswith("brown-out"):
         assert failing.driver.diagnostics.chip_resets == 1
     else:
         assert failing.errors >= 1  # it went down and was opened again

@@ -164,6 +164,45 @@ def test_a_reset_that_came_with_bus_faults_is_found_at_the_next_read():
     assert rig.accounted_for()
 
 
+def test_read_sample_wakes_a_chip_it_finds_reset_after_a_fault():
+    """The reset found after a retried NACK was started, then the chip, NACKing for 100 ms, was
+    read anyway: a bus error for a reset the driver recovers from (calibrate loops read_sample)."""
+    rig = Rig()
+    rig.driver.configure(fifo=False)
+    rig.chip.inject_fault(errno.EREMOTEIO)
+    rig.driver.read_sample()
+    rig.chip.reset_spontaneously()
+    rig.clock.advance(0.001)
+    np.testing.assert_allclose(rig.driver.read_sample().accel_mps2, UP, atol=1e-3)
+    assert rig.driver.diagnostics.chip_resets == 1
+
+
+@pytest.mark.parametrize("when", ["the FIFO's reset", "the wake's configuration"])
+def test_a_fault_part_way_through_setting_the_chip_up_is_mended_at_the_next_read(when):
+    """A write that failed part-way left the chip awake with its FIFO off or half set up: the driver
+    took it to stream and said "no FIFO data although the chip is awake" for ever, the bus back."""
+    clock = ManualClock()
+    chip = Mpu6050Emulator(at_rest(), clock=clock, sensor_model=SensorModel.ideal())
+    driver = Mpu6050(chip, clock=clock, sleep=clock.sleep, wait_for_reset=when == "the FIFO's reset")
+    driver.configure(fifo=True)
+    if when == "the FIFO's reset":
+        clock.advance(0.2)  # a late poll: the FIFO overflows and is reset, whose last write fails
+        chip.inject_fault(errno.EIO, count=4, after=8)
+    else:
+        clock.advance(0.1)
+        driver.read_fifo()  # wakes it, to be configured after the start-up
+        clock.advance(0.06)
+        chip.inject_fault(errno.EIO, count=4)  # the configuration's first write
+    with pytest.raises(Mpu6050BusError, match="failed 4 times"):
+        driver.read_fifo()
+    delivered = 0
+    for _ in range(5):
+        clock.advance(0.05)
+        delivered += len(driver.read_fifo())
+    assert delivered >= 195  # 250 ms, less the first read's
+    assert chip.register(0x23) != 0  # FIFO_EN: its sources are on
+
+
 def test_read_sample_survives_a_chip_reset():
     rig = Rig()
     rig.driver.configure(fifo=False)

@@ -282,12 +282,13 @@ class SensorPoller:
         return SensorBatch(stamps, accel, gyro)
 
     def read_temperature_c(self) -> float | None:
-        """The die temperature (°C) from one data-register read; None if the sensor is down."""
+        """The die temperature (°C), read without waiting (the bus reader's other chips go on filling
+        their FIFOs); None if the sensor is down or waking."""
         driver = self.driver
-        if driver is None or driver.waking:  # read now, it would sleep the rest of the reset on the bus reader
+        if driver is None:
             return None
         try:
-            return driver.read_sample().temperature_c
+            return driver.read_temperature_c()
         except (Mpu6050Error, OSError) as exc:
             with self.lock:
                 self.last_error = f"temperature read failed: {exc}"

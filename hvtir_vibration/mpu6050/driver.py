@@ -28,7 +28,7 @@ from __future__ import annotations
 import contextlib
 import math
 import time
-from collections.abc import Callable, Generator
+from collections.abc import Callable, Generator, Iterator
 from dataclasses import replace
 from types import TracebackType
 
@@ -210,7 +210,8 @@ class Mpu6050:
         self._ensure_open()
         if self.waking:
             self._count_events(lost_samples=self._wake())
-        self._check_after_faults()
+        if self._check_after_faults():  # it had reset: its reset just started
+            self._count_events(lost_samples=self._wake())
         timeout_s = self._stall_timeout_s() if timeout_s is None else timeout_s
         deadline_s = self._clock() + timeout_s
         reinitialised = False
@@ -232,6 +233,23 @@ class Mpu6050:
                 reinitialised = True
                 deadline_s = self._clock() + timeout_s
             self._sleep(self._config.sample_period_s / 4.0)
+
+    def read_temperature_c(self) -> float | None:
+        """The die temperature (°C) from TEMP_OUT as it stands, without waiting; None while the chip wakes.
+
+        For a reader whose bus other chips share: :meth:`read_sample` waits for new data and sleeps a
+        reset's wake, which held a bus reader 210 ms and overflowed the chip beside it.  A chip found
+        reset here (a brown-out: its TEMP_OUT then reads the power-on 0) starts its reset, for a later
+        read to wake.
+        """
+        self._ensure_open()
+        if not self._awake_now():
+            return None
+        self._faults_checked = self._link.faults.total  # the PWR_MGMT_1 read below is that check
+        if self._recover_if_reset():
+            return None
+        raw = self._link.read(Register.TEMP_OUT_H, 2)
+        return int.from_bytes(raw, "big", signed=True) / TEMP_LSB_PER_DEGC + TEMP_OFFSET_DEGC
 
     def read_fifo(self) -> FifoBatch:
         """All complete FIFO packets since the last call, with sample-clock stamps (s)."""
@@ -351,8 +369,20 @@ class Mpu6050:
         return 0
 
     def _configure_chip(self) -> int:
+        lost = self._apply()  # a fault raised here leaves this step due: the next read takes it again
         self._next_step = None
-        return self._apply()
+        return lost
+
+    @contextlib.contextmanager
+    def _configured_again_if_cut_short(self) -> Iterator[None]:
+        """A bus fault part-way through writing the configuration or the FIFO's reset leaves the chip
+        half set up (its FIFO off, say), which no read would notice: a chip awake with no data looked
+        stalled for ever.  The chip's next step is then its configuration, which the next read takes."""
+        try:
+            yield
+        except Mpu6050BusError:
+            self._next_step = (self._clock(), self._configure_chip)
+            raise
 
     def _identify(self) -> str:
         who_am_i = self._link.read(Register.WHO_AM_I, 1)[0]
@@ -374,6 +404,10 @@ class Mpu6050:
 
     def _apply(self) -> int:
         """Write the configuration; returns the samples dropped with the FIFO's contents."""
+        with self._configured_again_if_cut_short():
+            return self._write_configuration()
+
+    def _write_configuration(self) -> int:
         config = self._config
         write = self._link.write
         write(Register.CONFIG, config.dlpf_cfg)
@@ -393,6 +427,10 @@ class Mpu6050:
 
     def _reset_fifo(self) -> int:
         """The kernel's FIFO reset sequence; returns how many samples it dropped."""
+        with self._configured_again_if_cut_short():
+            return self._write_fifo_reset()
+
+    def _write_fifo_reset(self) -> int:
         write = self._link.write
         write(Register.INT_ENABLE, 0)
         write(Register.FIFO_EN, 0)
