@@ -78,7 +78,7 @@ def test_temperatures_are_read_on_the_reader_and_kept_for_the_node(tmp_path) -> 
 
 
 @pytest.mark.filterwarnings("ignore::pytest.PytestUnhandledThreadExceptionWarning")  # the bug's traceback
-def test_the_thread_stops_when_asked_and_reports_a_bug_that_ended_it(tmp_path) -> None:
+def test_the_thread_stops_when_asked(tmp_path) -> None:
     rig = Rig(tmp_path)
     reader = _reader(rig, [], period_s=0.005)
     reader.start()
@@ -86,24 +86,6 @@ def test_the_thread_stops_when_asked_and_reports_a_bug_that_ended_it(tmp_path) -
     assert reader.alive and reader.status("imu_node").level == Level.OK
     reader.stop()
     assert not reader.alive and reader.failure == ""
-
-    def broken(poller: SensorPoller, batch: SensorBatch) -> None:  # a bug in whoever takes the batches
-        raise RuntimeError("a bug")
-
-    def chip_time_passes() -> None:  # a sample per poll, for a batch to hand on
-        rig.now += 1_000_000
-
-    rig.pollers[0].open(rig.now)
-    failing = BusReader("i2c-1", [rig.pollers[0]], 0.005, lambda: rig.now + 50_000_000, rig.to_ros_ns, broken, 1.0,
-                        before_poll=chip_time_passes)
-    failing.start()
-    deadline = time.monotonic() + 2.0
-    while failing.alive and time.monotonic() < deadline:
-        time.sleep(0.01)
-    assert not failing.alive
-    assert failing.failure == "RuntimeError: a bug"
-    status = failing.status("imu_node")
-    assert status.level == Level.ERROR and status.message == "bus reader stopped: RuntimeError: a bug"
 
 
 class _HeldRead:
@@ -192,3 +174,52 @@ def test_a_chip_reset_does_not_hold_its_neighbours_reads(tmp_path, fault) -> Non
         assert failing.errors >= 1  # it went down and was opened again
     assert neighbour.lost_samples == 0 and neighbour.driver is not None
     assert neighbour.driver.diagnostics.fifo_overflows == 0
+
+
+def test_a_hand_over_that_raises_costs_that_batch_alone_and_says_so(tmp_path) -> None:
+    """A publish that raised (an encoder's or rcl's error) ended the bus reader for the rest of the
+    run, and the samples the other chip's FIFO had already given up in that round were dropped uncounted."""
+    rig = Rig(tmp_path)
+    rig.open_all()
+    first, second = [p for p in rig.pollers if p.settings.bus == 1]
+    handed = {first.settings.name: 0, second.settings.name: 0}
+    failing = [False]
+
+    def on_batch(poller: SensorPoller, batch: SensorBatch) -> None:
+        if failing[0] and poller is first:
+            raise RuntimeError("publish failed")
+        handed[poller.settings.name] += len(batch)
+
+    reader = BusReader("i2c-1", [first, second], 0.01, lambda: rig.now, rig.to_ros_ns, on_batch, 1.0)
+    for poll in range(30):
+        rig.now += 10_000_000
+        failing[0] = poll == 20
+        reader.poll_once()
+    assert second.lost_samples == 0 and handed[second.settings.name] == second.published
+    assert handed[first.settings.name] == first.published and 9 <= first.lost_samples <= 11
+    assert first.driver is not None and "samples not handed on: RuntimeError: publish failed" in first.last_error
+
+
+def test_a_round_that_raises_leaves_the_reader_polling_and_is_reported(tmp_path) -> None:
+    rig = Rig(tmp_path)
+    rig.open_all()
+    rounds = [0]
+
+    def before_poll() -> None:
+        rounds[0] += 1
+        if rounds[0] == 3:
+            raise ValueError("a bug in one round")
+
+    reader = BusReader("i2c-1", [p for p in rig.pollers if p.settings.bus == 1], 0.005, lambda: rig.now,
+                       rig.to_ros_ns, lambda poller, batch: None, 1.0, before_poll=before_poll)
+    reader.start()
+    try:
+        deadline = time.monotonic() + 5.0
+        while rounds[0] < 10 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert reader.alive and rounds[0] >= 10
+        status = reader.status("imu_node")
+        assert status.level == Level.ERROR and "1 rounds failed since the last report: ValueError" in status.message
+        assert reader.status("imu_node").level == Level.OK  # since then, none
+    finally:
+        reader.stop()

@@ -36,9 +36,10 @@ import time
 from collections.abc import Callable, Sequence
 
 from hvtir_vibration.arrays import FloatArray, IntArray
-from hvtir_vibration.live.health import Level, RateMeter, SpreadMeter, Status
+from hvtir_vibration.live.health import Level, RateMeter, SinceLastReport, SpreadMeter, Status
 from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
 from hvtir_vibration.mpu6050.bus_round import FifoRound
+from hvtir_vibration.mpu6050.samples import FifoBatch
 
 #: (poller, its new samples): called on the reader's thread, once per batch read.
 OnBatch = Callable[[SensorPoller, SensorBatch], None]
@@ -83,6 +84,10 @@ class BusReader:
         #: polls that started late: the round before them outlasted the period
         self.late_polls = 0
         self.failure = ""  # what ended the thread, if anything did
+        #: rounds that raised (a bug, whatever a sensor's own faults are not), and what the last raised
+        self.failed_rounds = 0
+        self.last_failure = ""
+        self._failed_since = SinceLastReport()
         # rounds a second and how long each took, for the node's thread to read: a bus read at
         # half its rate was invisible on /diagnostics until its samples were late
         self._rounds_lock = threading.Lock()
@@ -114,10 +119,16 @@ class BusReader:
                 "polls started late (the round before outlasted the period)": self.late_polls,
                 "FIFO transfers": "shared by the bus's chips" if self._fifos.combining else self._fifos.refusal,
                 "shared transfers failed": self._fifos.failures,
+                "rounds failed": self.failed_rounds,
+                "last round failure": self.last_failure,
             }
+        failed = self._failed_since.take(self.failed_rounds)
         if not self.alive:
             return Status(Level.ERROR, f"{node}: {self.name}", f"bus reader stopped: {self.failure or 'unknown'}",
                           values=values)
+        if failed:
+            return Status(Level.ERROR, f"{node}: {self.name}",
+                          f"{failed} rounds failed since the last report: {self.last_failure}", values=values)
         return Status(Level.OK, f"{node}: {self.name}", "bus reader polling", values=values)
 
     def temperature(self, sensor: str) -> tuple[int, float] | None:
@@ -133,9 +144,14 @@ class BusReader:
         ready = [(poller, driver) for poller in self.pollers if (driver := poller.ready_driver(now_ns)) is not None]
         outcomes = self._fifos.read([driver for _, driver in ready])
         for (poller, _), outcome in zip(ready, outcomes):
-            batch = poller.take(outcome, now_ns, self._now_ns, self._to_ros_ns)
-            if batch is not None:
-                self._on_batch(poller, batch)
+            batch = None
+            try:
+                batch = poller.take(outcome, now_ns, self._now_ns, self._to_ros_ns)
+                if batch is not None:
+                    self._on_batch(poller, batch)
+            except Exception as exc:  # noqa: BLE001 - one sensor's failure must not cost the others their samples
+                poller.hand_over_failed(exc, len(batch) if batch is not None else len(outcome)
+                                        if isinstance(outcome, FifoBatch) else 0, counted=batch is not None)
         ended_ns = time.monotonic_ns()
         with self._rounds_lock:
             self._rounds.add(ended_ns)
@@ -156,13 +172,18 @@ class BusReader:
         next_temperature = next_poll + self._temperature_period_s
         try:
             while not self._stop.wait(max(0.0, next_poll - time.monotonic())):
-                self.poll_once()
                 now = time.monotonic()
-                if now >= next_temperature:
-                    self.read_temperatures()
-                    next_temperature = now + self._temperature_period_s
+                try:
+                    self.poll_once()
+                    now = time.monotonic()
+                    if now >= next_temperature:
+                        self.read_temperatures()
+                        next_temperature = now + self._temperature_period_s
+                except Exception as exc:  # noqa: BLE001 - a round that fails is reported; the next one runs
+                    self.failed_rounds += 1
+                    self.last_failure = f"{type(exc).__name__}: {exc}"
                 next_poll, late = next_poll_s(next_poll, now, self._period_s)
                 self.late_polls += late
-        except Exception as exc:  # noqa: BLE001 - reported on /diagnostics; the node goes on without this bus
+        except BaseException as exc:  # what ends the thread all the same (a KeyboardInterrupt is the main thread's)
             self.failure = f"{type(exc).__name__}: {exc}"
             raise

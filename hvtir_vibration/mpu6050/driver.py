@@ -94,7 +94,7 @@ def resume_drain(drain: FifoDrain, reply: bytes | Mpu6050BusError | None) -> Bus
     except StopIteration as done:
         batch: FifoBatch = done.value
         return batch
-    except (Mpu6050Error, OSError) as error:
+    except Exception as error:  # noqa: BLE001 - even a bug is this chip's outcome: the bus's other drains go on
         return error
 
 
