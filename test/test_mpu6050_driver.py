@@ -328,18 +328,11 @@ def test_an_overflow_from_before_a_reconfiguration_is_not_reported_after_it():
 def test_wrong_who_am_i_is_refused_before_anything_is_written():
     clock = ManualClock()
     bus = RecordingBus(Mpu6050Emulator(at_rest(), clock=clock, who_am_i=0x70))
-    with pytest.raises(WrongDeviceError, match="MPU-6500.*allow_relatives"):
+    with pytest.raises(WrongDeviceError, match="MPU-6500.*not an MPU-6050.*FIFO size"):
         Mpu6050(bus, clock=clock, sleep=clock.sleep)
     assert bus.writes() == []
     with pytest.raises(WrongDeviceError, match="0x00.*no MPU6050"):
         Mpu6050(Mpu6050Emulator(at_rest(), clock=clock, who_am_i=0x00), clock=clock, sleep=clock.sleep)
-
-
-def test_a_relative_is_driven_when_explicitly_allowed():
-    clock = ManualClock()
-    chip = Mpu6050Emulator(at_rest(), clock=clock, who_am_i=0x98)
-    driver = Mpu6050(chip, clock=clock, sleep=clock.sleep, allow_relatives=True)
-    assert driver.part == "ICM-20689"
 
 
 def test_three_sensors_on_two_buses_read_their_own_signals():

@@ -120,7 +120,6 @@ class Mpu6050:
         bus_factory: Callable[[], SmbusLike] | None = None,
         clock: Callable[[], float] = time.monotonic,
         sleep: Callable[[float], None] = time.sleep,
-        allow_relatives: bool = False,
         retries: int = 3,
         backoff_s: float = 1e-3,
         wait_for_reset: bool = True,
@@ -130,7 +129,6 @@ class Mpu6050:
         self.address = address
         self._clock = clock
         self._sleep = sleep
-        self._allow_relatives = allow_relatives
         self._link = I2cLink(
             bus, address, bus_factory=bus_factory, sleep=sleep, retries=retries, backoff_s=backoff_s
         )
@@ -144,7 +142,7 @@ class Mpu6050:
         #: the chip's next step towards streaming and when (s, its clock) it is due; None once it streams
         self._next_step: tuple[float, Callable[[], int]] | None = None
         try:
-            self.part = self._start_reset()
+            self._start_reset()
             if wait_for_reset:
                 self._wake()
         except BaseException:
@@ -325,19 +323,18 @@ class Mpu6050:
 
     # -- initialisation -------------------------------------------------------------------
 
-    def _start_reset(self) -> str:
-        """DEVICE_RESET, to be woken RESET_SETTLE_S later (:meth:`_wake_chip`); the part it is.
+    def _start_reset(self) -> None:
+        """DEVICE_RESET, to be woken RESET_SETTLE_S later (:meth:`_wake_chip`).
 
         The wait is not slept here: a chip reset in the middle of streaming (a brown-out) held
         its bus reader 100 ms, and the other chips on the bus, whose FIFO holds 85 ms with gyro,
         lost 110 samples each (a review's measurement).  A FIFO read wakes it once the time is up.
         """
-        part = self._identify()  # before writing anything to what may be another device
+        self._identify()  # before writing anything to what may be another device
         self._link.write(Register.PWR_MGMT_1, PwrMgmt1.DEVICE_RESET)
         self._next_step = (self._clock() + RESET_SETTLE_S, self._wake_chip)
         # a fault retried on the way is the reset's: checked later, it read a chip still resetting
         self._faults_checked = self._link.faults.total
-        return part
 
     def _wake(self) -> int:
         """Take the steps left to streaming, sleeping until each is due; the samples lost."""
@@ -384,10 +381,11 @@ class Mpu6050:
             self._next_step = (self._clock(), self._configure_chip)
             raise
 
-    def _identify(self) -> str:
+    def _identify(self) -> None:
+        """WrongDeviceError unless the chip answers as an MPU-6050."""
         who_am_i = self._link.read(Register.WHO_AM_I, 1)[0]
         if who_am_i == MPU6050_WHO_AM_I:
-            return "MPU-6050"
+            return
         where = f"the device at I2C address 0x{self.address:02x}"
         relative = KNOWN_RELATIVES.get(who_am_i)
         if relative is None:
@@ -395,12 +393,13 @@ class Mpu6050:
                 f"{where} answers WHO_AM_I 0x{who_am_i:02x}, which is no MPU6050 (0x68) nor a known "
                 "relative; check the address (pin AD0) and the wiring"
             )
-        if not self._allow_relatives:
-            raise WrongDeviceError(
-                f"{where} is an {relative} (WHO_AM_I 0x{who_am_i:02x}), not an MPU-6050; its registers "
-                "differ in places, pass allow_relatives=True to drive it as an MPU-6050 anyway"
-            )
-        return relative
+        # driven as an MPU-6050 they were wrong where it matters: the MPU-6500 family's FIFO holds 512
+        # bytes (a full one went unseen and torn packets out as samples), its temperature is another
+        # scale and offset, and its accelerometer's filter is in a register this driver never writes
+        raise WrongDeviceError(
+            f"{where} is an {relative} (WHO_AM_I 0x{who_am_i:02x}), not an MPU-6050: its FIFO size, "
+            "temperature scale and accelerometer filter differ, and this driver does not drive it"
+        )
 
     def _apply(self) -> int:
         """Write the configuration; returns the samples dropped with the FIFO's contents."""
