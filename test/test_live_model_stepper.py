@@ -113,6 +113,22 @@ def test_clock_jump_back_restarts_in_steady_hover(config):
     assert s.restarts[Restart.CLOCK_BACK] == 1
 
 
+def test_a_contact_change_taken_across_a_jump_back_is_kept(config):
+    """A bag played in a loop sends its first gripper state right after /clock jumps back: the
+    restart cleared it with the old clock's commands, and the model kept the wrong contact."""
+    s = stepper(config)
+    s.tick(T0)
+    s.tick(T0 + 500 * DT_NS)
+    assert s.model.engaged == {"contact_e", "contact_f"}
+    back = T0 - 10_000 * DT_NS
+    s.on_command(T0 + 500 * DT_NS, np.zeros(4))  # the old clock's: forgotten
+    s.on_contact(back + DT_NS, "e", False)
+    assert s.tick(back + 2 * DT_NS).restart is Restart.CLOCK_BACK
+    s.tick(back + 100 * DT_NS)
+    assert s.model.engaged == {"contact_f"}
+    np.testing.assert_array_equal(s.held_speeds_rads, s.model.hover_speeds)
+
+
 def test_a_clock_leap_restarts_instead_of_stepping_through_it(config):
     s = stepper(config, max_catch_up_s=1.0)
     s.tick(T0)

@@ -179,8 +179,13 @@ class ModelStepper:
         if grid is None:
             return self._restart(now_ns, Restart.START, self._apply_all_pending(now_ns))
         if now_ns < grid:
+            # the old clock's commands go; the contacts stay, in the order they came: each is a
+            # latched state sent once, and a bag played in a loop sends its first right after /clock
+            contacts = [e for e in self._pending if isinstance(e, _Contact)]
             self._pending.clear()
             self.commands.restart()
+            for contact in contacts:
+                self._apply(contact)
             return self._restart(now_ns, Restart.CLOCK_BACK, self.model.hover_speeds)
         if now_ns - grid > self.max_catch_up_ns:
             return self._restart(now_ns, Restart.CLOCK_LEAP, self._apply_all_pending(now_ns))
