@@ -69,6 +69,23 @@ def test_a_status_is_logged_when_it_turns_bad_and_when_it_recovers_not_every_per
         (Level.WARN, "imu_node: line_e: uncalibrated")]  # first seen after the start-up, and bad
 
 
+def test_a_problem_held_back_by_the_interval_that_lasts_is_logged_once_it_is_over():
+    """WARN, OK, WARN within 10 s: the second was held back, and then, its level taken, never
+    changed again: the console's last word was OK while the status stayed WARN."""
+    log = StatusLog(grace_s=5.0, min_interval_s=10.0)
+
+    def at(t_s, level):
+        return [line.text for line in log.lines(t_s * S, [Status(level, "imu_node: line_e", f"{level.name} at {t_s}")])]
+
+    assert at(0, Level.OK) == [] and at(5, Level.OK) == []
+    assert at(6, Level.WARN) == ["imu_node: line_e: WARN at 6"]
+    assert at(7, Level.OK) == ["imu_node: line_e: OK at 7"]
+    assert [at(t, Level.WARN) for t in range(8, 16)] == [[]] * 8  # within 10 s of the last problem logged
+    assert at(16, Level.WARN) == ["imu_node: line_e: WARN at 16"]
+    assert [at(t, Level.WARN) for t in range(17, 40)] == [[]] * 23  # logged once: the same level since
+    assert at(40, Level.OK) == ["imu_node: line_e: OK at 40"]
+
+
 def test_a_count_since_the_last_report_is_what_it_grew_by_since():
     since = SinceLastReport()
     assert since.take(3) == 3 and since.take(3) == 0 and since.take(5) == 2

@@ -88,6 +88,8 @@ def test_streams_are_paired_and_each_landing_is_summarised(context, batches):
             if k % 10 == 0:
                 speeds = profile.speeds_at(np.array([k / 1000]))[0]
                 commands.append((stamps[-1], conversions.joint_state(types, stamps[-1], topics.ROTOR_JOINTS, speeds)))
+            if k == 50:  # past the model's rotors.max_speed: refused, as model_node and replay refuse it
+                commands.append((stamps[-1], conversions.joint_state(types, stamps[-1], topics.ROTOR_JOINTS, [1e4] * 4)))
             sent[0] += 1
         while commands and commands[0][0] <= node.get_clock().now().nanoseconds:
             command.publish(commands.pop(0)[1])
@@ -113,6 +115,7 @@ def test_streams_are_paired_and_each_landing_is_summarised(context, batches):
     # the summary spans the samples in it, and best effort may lose some on a loaded machine (once
     # under colcon test: 0.328 s)
     assert node.landing_duration_s == pytest.approx(0.4, abs=1e-9)
+    assert node.rejected_commands == 1
     assert 0.3 < landing["landing.t1_s"] - landing["landing.t0_s"] <= 0.4 + 2e-3
     assert landing["landing.pearson_r"] > 0.99 and math.isnan(landing["sliding.n"])
     pair = node.pairs[0].pair.counters

@@ -3,6 +3,7 @@
 # deceleration in hvtir/rotors/command) is summarised once, as replay summarises it.
 /**:  # whichever node is given this file, in any namespace: a key comparator_node misses /robot1/comparator_node
   ros__parameters:
+    model_config: ""            # for rotors.max_speed: commands past it are refused, as the model refuses them
     pairs: ["gripper:gripper_e", "line_e:line_e", "line_f:line_f"]   # measured sensor : model point
     mountings: ["+z", "+z", "+z"]
     sliding_window_s: 10.0

@@ -93,10 +93,10 @@ class StatusLog:
         for status in statuses:
             name, level = status.name, status.level
             before = self._levels.get(name)
-            self._levels[name] = level
             if level == before:
                 continue
             if level == Level.OK:
+                self._levels[name] = level
                 if name in self._unresolved:
                     self._unresolved.discard(name)
                     out.append(LogLine(level, f"{name}: {status.message}"))
@@ -104,7 +104,8 @@ class StatusLog:
             last = self._problem_logged_ns.get(name)
             # a clock that jumped back (a bag looped) counts as time enough
             if level != Level.ERROR and last is not None and 0 <= now_ns - last < self.min_interval_ns:
-                continue
+                continue  # its level not taken: a problem that lasts is logged once the interval is over
+            self._levels[name] = level
             self._problem_logged_ns[name] = now_ns
             self._unresolved.add(name)
             out.append(LogLine(level, f"{name}: {status.message}"))

@@ -44,6 +44,7 @@ from hvtir_vibration.live.pairing import (
 )
 from hvtir_vibration.live.specs.common import MountedSensor
 from hvtir_vibration.live.specs.comparator_node import COMPARATOR_NODE, comparator_node_settings
+from hvtir_vibration.model import load_config
 from hvtir_vibration.nodes.inputs import ImuInput, imu_input
 from hvtir_vibration.nodes.ros_types import rclpy_types
 from hvtir_vibration.nodes.runtime import (
@@ -111,6 +112,9 @@ class ComparatorNode(Node):
         #: the last landing's deceleration as the commands gave it (s): its summary spans the samples in it
         self.landing_duration_s = math.nan
         self.rejected_commands = 0
+        #: commands past it are refused, as model_node, observer_node and replay refuse them: one kept
+        #: here moved the landing's bias interval away from replay's
+        self._max_speed_rads = load_config(settings.config_path).rotors.max_speed
         self._commands = polled_commands(self, polled)
         self._diagnostics = DiagnosticsPublisher(self)
         self._drain_cost_max_s = 0.0
@@ -134,7 +138,7 @@ class ComparatorNode(Node):
                     stream.freshness.timeout_s = self.settings.input_timeout_s
 
     def _on_command(self, msg: JointState, now: int) -> None:
-        speeds = command_speeds(self, msg)
+        speeds = command_speeds(self, msg, self._max_speed_rads)
         if speeds is None:
             self.rejected_commands += 1
             return

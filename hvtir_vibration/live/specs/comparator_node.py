@@ -17,12 +17,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 
 from hvtir_vibration.compare import GRAVITY_MPS2
 from hvtir_vibration.live.pairing import PairSettings
 from hvtir_vibration.live.params import ParamSpec, ParamSpecs, Value, elements, number, same_length, texts
 from hvtir_vibration.live.specs.common import (
-    TAKE_BATCHES, MountedSensor, mounted_sensors, mounting_reason, pairs_reason, window_reason,
+    MODEL_CONFIG, TAKE_BATCHES, MountedSensor, model_config_path, mounted_sensors, mounting_reason, pairs_reason,
+    window_reason,
 )
 from hvtir_vibration.live.specs.imu_node import DEFAULT_ACCEL_STDDEV_MPS2
 from hvtir_vibration.topics import DEFAULT_PAIRS
@@ -30,6 +32,7 @@ from hvtir_vibration.topics import DEFAULT_PAIRS
 
 COMPARATOR_NODE = ParamSpecs(
     [
+        MODEL_CONFIG,  # its rotors.max_speed: the commands past it are refused, as the model and replay refuse them
         ParamSpec("pairs", tuple(f"{s}:{p}" for s, p in DEFAULT_PAIRS.items()),
                   "compared pairs as 'measured sensor:model point'", check=pairs_reason),
         ParamSpec("mountings", ("+z",) * len(DEFAULT_PAIRS),
@@ -71,6 +74,7 @@ COMPARATOR_NODE = ParamSpecs(
 
 @dataclass(frozen=True)
 class ComparatorNodeSettings:
+    config_path: Path
     pairs: tuple[MountedSensor, ...]
     pair: PairSettings
     gravity_mps2: float
@@ -84,6 +88,7 @@ def comparator_node_settings(values: Mapping[str, Value]) -> ComparatorNodeSetti
     pairs = mounted_sensors(texts(v["pairs"]), texts(v["mountings"]))
     still = tuple(float(x) for x in elements(v["still_interval_s"]))
     return ComparatorNodeSettings(
+        config_path=model_config_path(str(v["model_config"])),
         pairs=pairs,
         pair=PairSettings(
             sliding_window_s=number(v["sliding_window_s"]),
