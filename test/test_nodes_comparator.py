@@ -89,7 +89,8 @@ def test_streams_are_paired_and_each_landing_is_summarised(context, batches):
                 speeds = profile.speeds_at(np.array([k / 1000]))[0]
                 commands.append((stamps[-1], conversions.joint_state(types, stamps[-1], topics.ROTOR_JOINTS, speeds)))
             if k == 50:  # past the model's rotors.max_speed: refused, as model_node and replay refuse it
-                commands.append((stamps[-1], conversions.joint_state(types, stamps[-1], topics.ROTOR_JOINTS, [1e4] * 4)))
+                garbled = conversions.joint_state(types, stamps[-1], topics.ROTOR_JOINTS, [1e4] * 4)
+                commands.append((stamps[-1], garbled))
             sent[0] += 1
         while commands and commands[0][0] <= node.get_clock().now().nanoseconds:
             command.publish(commands.pop(0)[1])
