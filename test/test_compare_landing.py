@@ -19,12 +19,16 @@ import pytest
 from hvtir_vibration.compare import LandingDetector, deceleration_window, first_steady_stretch_end, steady_hover
 from hvtir_vibration.compare.landing import BACK_S
 from hvtir_vibration.model import LandingProfile
+from hvtir_vibration.replay.run import relative_s  # as replay makes the times it gives the detector
 
 HOVER = 174.4
 
 
-def feed(detector, stamps, speeds):
-    return [w for t, s in zip(stamps, speeds) if (w := detector.on_command(t, s)) is not None]
+def feed(detector, stamps_s, speeds):
+    """The windows (s) the detector finds in commands stamped ``stamps_s`` (s), given it in ns."""
+    stamps_ns = np.rint(np.asarray(stamps_s) * 1e9).astype(np.int64).tolist()
+    found = [w for t, s in zip(stamps_ns, speeds) if (w := detector.on_command(t, s)) is not None]
+    return [(start / 1e9, stop / 1e9) for start, stop in found]
 
 
 def test_the_streaming_detector_finds_each_landing_once():
@@ -120,10 +124,17 @@ def test_a_clock_sent_back_starts_the_detector_again():
 
 
 def test_ros_time_in_ns_gives_the_window_seconds_give():
-    """At stamps near 1.7e18 ns a float64 step is 256 ns: a sub-ns margin was lost to rounding and
-    the window's opening command left out of the back-at-hover test."""
-    t, speeds = _jittery_landing(0.0, rate_hz=100.0, ramp_s=1.0)
-    offline = deceleration_window(t, speeds)
-    base = 1_700_000_000_000_000_000
-    live = feed(LandingDetector(per_second=1e9), base + np.round(t * 1e9).astype(np.int64), speeds)
-    assert len(live) == 1 and (np.array(live[0]) - base) / 1e9 == pytest.approx(offline, abs=1e-6)
+    """At stamps near 1.7e18 ns a float64 step is 256 ns, and a float span's edge rounded apart from
+    replay's in s: commands on exact periods (sim time), each HOVER_S after another, fell in a
+    span live and out of it offline, and the live window opened up to 0.3 s from replay's."""
+    for seed in range(40):  # the old code's windows differed at 4 of these (a review's sweep: 6 of 100)
+        rng = np.random.default_rng(1000 + seed)
+        base = 1_700_000_000_000_000_000 + int(rng.integers(0, 10**12)) // 1_000_000 * 1_000_000
+        stamps = base + np.arange(550, dtype=np.int64) * 20_000_000  # 50 Hz
+        t = relative_s(stamps, int(stamps[0]))
+        speeds = LandingProfile(HOVER, hold_s=8.0, ramp_s=2.0, stopped_s=1.0).speeds_at(t)
+        speeds = speeds * (1 + rng.uniform(-0.01, 0.01, speeds.shape))
+        detector = LandingDetector()
+        live = [w for ns, v in zip(stamps.tolist(), speeds) if (w := detector.on_command(ns, v)) is not None]
+        assert len(live) == 1
+        assert relative_s(np.array(live[0]), int(stamps[0])).tolist() == list(deceleration_window(t, speeds))

@@ -29,6 +29,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from hvtir_vibration.arrays import BoolArray, FloatArray
+from hvtir_vibration.conversions import NS_PER_S
 
 #: A command slower than this share of the reference speed leaves hover...
 LEAVING_HOVER = 0.999
@@ -59,26 +60,29 @@ class LandingDetector:
       with ±1 % of jitter is found 0.25 s late, one of 100 s with it 15 s late, and one of 200 s
       without it 78 s late.
 
-    Times are in the caller's unit, ``per_second`` of them a second (1 offline, 1e9 for ns of
-    ROS time live); the spans are of time, not of commands, so a 1 kHz command stream is read
-    as a 100 Hz one.
+    Times are whole ns (ROS time live, since the first command offline): which commands a span
+    holds is then decided exactly, and alike on both clocks.  In float times, absolute ns live
+    (256 ns a step) and s offline rounded apart, and a command exactly HOVER_S before another
+    (commands on exact periods, as under sim time) fell in the span on one side and out of it on
+    the other: the live window opened up to 0.3 s from replay's (a review's figures).  The spans
+    are of time, not of commands, so a 1 kHz command stream is read as a 100 Hz one.
     """
 
-    def __init__(self, per_second: float = 1.0) -> None:
-        self._span = HOVER_S * per_second
-        self._back = BACK_S * per_second
-        self._recent: deque[tuple[float, float]] = deque()  # (t, mean speed) of the latest 2 HOVER_S
+    def __init__(self) -> None:
+        self._span = round(HOVER_S * NS_PER_S)
+        self._back = round(BACK_S * NS_PER_S)
+        self._recent: deque[tuple[int, float]] = deque()  # (t ns, mean speed) of the latest 2 HOVER_S
         self._reference = 0.0  # the hover a landing under way is measured from
-        self._previous: float | None = None
-        self._start: float | None = None
-        self._opened_at = 0.0
+        self._previous: int | None = None
+        self._start: int | None = None
+        self._opened_at = 0
 
     @property
-    def started_at(self) -> float | None:
+    def started_at(self) -> int | None:
         """When the landing under way began (the last command at hover), None if none is."""
         return self._start
 
-    def on_command(self, t: float, speeds_rads: FloatArray) -> tuple[float, float] | None:
+    def on_command(self, t: int, speeds_rads: FloatArray) -> tuple[int, int] | None:
         """The landing's window if this command ends one, else None.
 
         A command older than the one before is a clock that went back (a looped bag): what
@@ -105,12 +109,12 @@ class LandingDetector:
             return window
         return None
 
-    def _back_at_hover(self, t: float) -> bool:
+    def _back_at_hover(self, t: int) -> bool:
         """The median of the commands since the window opened (BACK_S of them at most) at hover."""
         since_open = _median(m for u, m in self._recent if u >= self._opened_at and u > t - self._back)
         return since_open >= LEAVING_HOVER * self._reference
 
-    def _held(self, t: float) -> bool:
+    def _held(self, t: int) -> bool:
         """Whether the speed has stopped falling: open two spans, the latest span's median not below the one before."""
         if t - self._opened_at < 2.0 * self._span:
             return False
@@ -133,12 +137,15 @@ def deceleration(time_s: FloatArray, speeds_rads: FloatArray) -> tuple[float, fl
     """The first landing's deceleration (s) in recorded commands (K,) s, (K, 4) rad/s: (start,
     stop), stop None when the commands end before the rotors stop (a bag cut during the
     landing); None if no landing starts."""
+    seconds = np.asarray(time_s, dtype=float)
+    ns = np.rint(seconds * NS_PER_S).astype(np.int64).tolist()
+    at_s = dict(zip(ns, seconds.tolist()))  # the window in the caller's own times
     detector = LandingDetector()
-    for t, speeds in zip(np.asarray(time_s, dtype=float).tolist(), np.asarray(speeds_rads, dtype=float)):
+    for t, speeds in zip(ns, np.asarray(speeds_rads, dtype=float)):
         window = detector.on_command(t, speeds)
         if window is not None:
-            return window
-    return None if detector.started_at is None else (detector.started_at, None)
+            return at_s[window[0]], at_s[window[1]]
+    return None if detector.started_at is None else (at_s[detector.started_at], None)
 
 
 def deceleration_window(time_s: FloatArray, speeds_rads: FloatArray) -> tuple[float, float] | None:

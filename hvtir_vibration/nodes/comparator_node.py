@@ -104,7 +104,7 @@ class ComparatorNode(Node):
                 publisher(self, types.Float64MultiArray, topics.landing_metrics(compared.name), SUMMARY_QOS),
             ))
         self._turn = 0  # drains so far: whose turn it is
-        self._landings = LandingDetector(per_second=NS_PER_S)  # its commands' stamps are ns
+        self._landings = LandingDetector()
         self._command_history = CommandHistory(settings.pair.history_s)
         self._pending_landing: LandingSpan | None = None  # waiting for every stream to pass its end
         self._summaries_due: list[tuple[_PairIo, LandingSpan]] = []
