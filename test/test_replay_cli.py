@@ -319,9 +319,12 @@ def test_nan_messages_are_skipped_and_reported(tmp_path: Path, capsys: pytest.Ca
         (lambda p: hand_bag(p / "b", command_stamps_s=np.full(151, -1000.0)), "does not stamp them"),
         # commands on another clock: the model was stepped 1000 s (on a robot, 54 years)
         (lambda p: hand_bag(p / "b", command_stamps_s=np.arange(151) * 1e-2 - 1000.0), "stamped on different clocks"),
+        # one IMU stamp a day late: the model was stepped through it until memory ran out
+        (lambda p: hand_bag(p / "b", imu_stamps_s=[*np.arange(1, 1499) * 1e-3, 1e5]),
+         "the largest gap in its stamps is 99999 s on /hvtir/imu/gripper/data_raw, between its messages 1498 and 1499"),
     ],
     ids=["missing-path", "wrong-type", "imu-backwards", "command-backwards", "all-nan", "unstamped-commands",
-         "commands-on-another-clock"],
+         "commands-on-another-clock", "a-stamp-off-its-clock"],
 )
 def test_bad_bag_gives_one_message(make: Callable[[Path], Path], message: str, tmp_path: Path,
                                    capsys: pytest.CaptureFixture[str]) -> None:

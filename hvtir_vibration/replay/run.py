@@ -361,6 +361,7 @@ def read_landing(bag_path: str | Path, settings: ReplaySettings, config: ModelCo
     if not end_s > 0.0:
         raise ReplayError(f"{bag_path}: the IMU data ends before the first rotor command")
     _check_same_clock(Path(bag_path), commands.stamp_ns, [record.stamp_ns for record in usable])
+    _check_span(Path(bag_path), settings.resolved(settings.command_topic), commands.stamp_ns, usable, end_s)
     return Landing(Path(bag_path), commands, records, topic_of, live_of, mounts, track, end_s,
                    deceleration(track.time_s, track.speeds_rads), cut, notes)
 
@@ -377,6 +378,28 @@ def _check_same_clock(bag_path: Path, command_ns: IntArray, imu_ns: list[IntArra
         raise ReplayError(
             f"{bag_path}: the IMU data starts {gap_s:.0f} s after the last rotor command: the commands and the "
             f"IMUs are stamped on different clocks (an unstamped publisher leaves header.stamp at 0)")
+
+
+#: Replay steps the model from the first rotor command to the last IMU sample, and keeps it all: an
+#: hour at 1 kHz is a few GB.  Longer is a stamp off its clock (one command stamped 0 among epoch
+#: stamps stepped the model for decades, until memory ran out), or more than one landing's bag.
+MAX_SPAN_S = 3600.0
+
+
+def _check_span(bag_path: Path, command_topic: str, command_ns: IntArray, imus: list[ImuRecord], end_s: float) -> None:
+    """Refuse data spanning more than MAX_SPAN_S, naming the largest gap in its stamps: where one is off."""
+    if end_s <= MAX_SPAN_S:
+        return
+    streams = [(command_topic, command_ns), *((record.topic, record.stamp_ns) for record in imus)]
+    gaps = [(int(np.max(np.diff(stamps))), topic, stamps) for topic, stamps in streams if stamps.size > 1]
+    gap_ns, topic, stamps = max(gaps, key=lambda gap: gap[0])
+    at = int(np.argmax(np.diff(stamps)))
+    first, second = int(stamps[at]), int(stamps[at + 1])
+    raise ReplayError(
+        f"{bag_path}: its data spans {end_s:.0f} s from the first rotor command to the last IMU sample, more than "
+        f"replay steps the model through ({MAX_SPAN_S:.0f} s); the largest gap in its stamps is "
+        f"{gap_ns / NS_PER_S:.0f} s on {topic}, between its messages {at + 1} and {at + 2} (stamped {first} and "
+        f"{second} ns): a stamp off its clock (a header.stamp left at 0 is one)")
 
 
 @dataclass(frozen=True)
