@@ -185,6 +185,33 @@ def test_a_late_burst_is_counted_and_an_outage_is_a_time_update(lab):
     assert rig.late["gripper"] == 5
 
 
+def test_samples_stamped_ahead_of_ros_time_are_counted_and_not_kept(lab):
+    """A sensor on another clock (imu_node without use_sim_time): its samples were never fused nor
+    forgotten, and the buffer grew by a thousand a second, each burst re-sorting all of it."""
+    rig, truth = _rig(lab)
+    _run(rig, truth, 20)
+    now = T0 + 20 * 10 * MS
+    for k in range(1, 51):
+        now += 10 * MS
+        ahead = now + 3600 * 1000 * MS + np.arange(10) * MS  # an hour ahead
+        rig.add_measured("gripper", ahead, np.tile([0.0, 0.0, 9.81], (10, 1)))
+        rig.tick(now)
+    assert rig.ahead == {"gripper": 500, "line_e": 0, "line_f": 0}
+    assert rig.late["gripper"] == 0 and len(rig._buffers["gripper"].stamps) <= 2
+    # so from the start: the observer starts where the sensors on its clock are, not an hour on
+    rig, truth = _rig(lab)
+    now = T0
+    for k in range(40):
+        now += 10 * MS
+        stamps = now - 10 * MS + np.arange(1, 11) * MS
+        for s in LAB_SENSORS:
+            shift = 3600 * 1000 * MS if s.name == "gripper" else 0
+            rig.add_measured(s.name, stamps + shift, np.tile([0.0, 0.0, 9.81], (10, 1)))
+        batch = rig.tick(now)
+    assert batch is not None and 0 <= now - int(batch.stamps_ns[-1]) <= 210 * MS
+    assert rig.stepper.restarts[Restart.CLOCK_BACK] == 0  # started an hour on, it went back from there
+
+
 def test_the_nis_of_a_consistent_filter_is_in_its_band_and_a_larger_one_is_not():
     rng = np.random.default_rng(4)
     window = NisWindow(window_s=1.0, dt_s=1e-3)

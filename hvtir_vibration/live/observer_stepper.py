@@ -79,6 +79,9 @@ class ObserverStepper:
         #: samples stamped before the grid already observed: too late to fuse
         self.late = {i.sensor: 0 for i in self.inputs}
         self.received = {i.sensor: 0 for i in self.inputs}
+        #: samples stamped further ahead of ROS time than the lag: another clock's (imu_node without
+        #: use_sim_time), never fused; kept, they grew the buffer by a thousand a second for ever
+        self.ahead = {i.sensor: 0 for i in self.inputs}
         self._first_tick_ns: int | None = None
         #: grid samples before this (ns) fuse nothing: the warm-up
         self._fuse_from_ns = 0
@@ -119,6 +122,7 @@ class ObserverStepper:
         if now_ns <= 0:  # a ROS clock before /clock arrives: time has not started, nor its wait for the sensors
             return None
         if self.stepper.grid_ns is None:
+            self._forget_ahead(now_ns)  # a sensor on another clock must not set where the start is
             self._first_tick_ns = now_ns if self._first_tick_ns is None else self._first_tick_ns
             firsts = [b.oldest_ns for b in self._buffers.values()]
             if None in firsts and now_ns - self._first_tick_ns < self.lag_ns:
@@ -126,7 +130,9 @@ class ObserverStepper:
             heard = [t for t in firsts if t is not None]
             self._fuse_from_ns = max(heard) if heard else self.horizon_ns(now_ns)
             self._follow_restart(self.stepper.tick(self._fuse_from_ns - int(START_WARMUP_S * NS_PER_S)))
-        batch = self.stepper.tick(self.horizon_ns(now_ns))
+        horizon = self.horizon_ns(now_ns)  # before they go: after a clock sent back, the old time's hold it at now
+        self._forget_ahead(now_ns)
+        batch = self.stepper.tick(horizon)
         if batch is None:
             return None
         self._follow_restart(batch)
@@ -139,6 +145,10 @@ class ObserverStepper:
             for buffer in self._buffers.values():
                 buffer.forget_before(int(batch.stamps_ns[-1]))
         return ObserverBatch(batch.stamps_ns, estimates, batch.restart)
+
+    def _forget_ahead(self, now_ns: int) -> None:
+        for sensor, buffer in self._buffers.items():
+            self.ahead[sensor] += buffer.forget_after(now_ns + self.lag_ns)
 
     def _follow_restart(self, batch: StepBatch | None) -> None:
         """Start the observer again from the model where the stepper restarted (the biases kept but at the start).

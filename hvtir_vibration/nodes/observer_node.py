@@ -94,6 +94,7 @@ class ObserverNode(Node):
         self._innovations = [EncodedStream(self, types.Vector3Stamped, topics.observer_innovation(i.sensor),
                                            vector3_encoder(topics.mount_link(i.point))) for i in settings.inputs]
         self._nis = [NisWindow(settings.nis_window_s, model.dt) for _ in settings.inputs]
+        self._ahead_since = [SinceLastReport() for _ in settings.inputs]
         self._last: ObserverBatch | None = None
         self.rejected_commands = 0
         self._tick_cost_max_s = 0.0
@@ -192,6 +193,7 @@ class ObserverNode(Node):
             "NIS mean": window.mean(), "NIS band low": low, "NIS band high": high, "NIS samples": window.count,
             "missing samples": int(self.core.observer.missing[index]),
             "late samples dropped": self.core.late[spec.sensor], "received": self.core.received[spec.sensor],
+            "samples ahead of ROS time dropped": self.core.ahead[spec.sensor],
             "dropped in process (queue full)": self._measured[index].dropped,
             "rejected messages": self._measured[index].rejected, "last rejected": self._measured[index].last_rejection,
             "taken": self._measured[index].source,
@@ -204,6 +206,10 @@ class ObserverNode(Node):
             age = freshness.age_s(now)
             return Status(Level.STALE, name, "no sample yet" if age is None else f"no sample for {age:.1f} s",
                           values=values)
+        ahead = self._ahead_since[index].take(self.core.ahead[spec.sensor])
+        if ahead:  # they arrive, so the sensor looks fresh, yet none is fused
+            return Status(Level.WARN, name, f"{ahead} samples stamped ahead of ROS time by more than "
+                          f"{self.settings.lag_s:g} s dropped: is it on another clock (use_sim_time)?", values=values)
         if window.in_band() is None:
             return Status(Level.STALE if window.count == 0 else Level.OK, name, "NIS window filling", values=values)
         level = Level.WARN if window.mean() > high else Level.OK  # the model no longer explains it

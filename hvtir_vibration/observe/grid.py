@@ -103,10 +103,12 @@ class SampleBuffer:
         values = self.values[before] + weight * (self.values[after] - self.values[before])
         return GridReadings(np.where(near, values, np.nan), (1.0 - weight) ** 2 + weight ** 2)
 
-    def forget_after(self, stamp_ns: int) -> None:
-        """Drop the samples stamped after ``stamp_ns``."""
+    def forget_after(self, stamp_ns: int) -> int:
+        """Drop the samples stamped after ``stamp_ns``; how many."""
         keep = int(np.searchsorted(self.stamps, stamp_ns, side="right"))
+        dropped = self.stamps.size - keep
         self.stamps, self.values = self.stamps[:keep], self.values[:keep]
+        return dropped
 
     def forget_before(self, stamp_ns: int) -> None:
         """Drop samples no later grid time can need (the last one before ``stamp_ns`` stays)."""
