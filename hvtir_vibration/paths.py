@@ -24,7 +24,7 @@ from __future__ import annotations
 import os
 import shutil
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from hvtir_vibration.errors import HvtirError
@@ -94,15 +94,25 @@ def remove_outputs(paths: Sequence[Path]) -> None:
 def write_whole(path: Path, text: str) -> None:
     """Write ``text`` at ``path`` whole or not at all: a full disk or a power cut while writing leaves
     the file that was there (a robot's calibration, a fleet's cache) rather than half of the new one."""
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    write_all_whole({path: text})
+
+
+def write_all_whole(files: Mapping[Path, str]) -> None:
+    """Write every file whole, or leave them all as they were: each goes to a temporary file beside it
+    first (synced), and only once all are written are they moved in place.  A report written file by
+    file in place left, on a full disk, the new report.txt beside a cut metrics.json and the old CSV."""
+    temporaries = {path: path.with_name(f".{path.name}.{os.getpid()}.tmp") for path in files}
     try:
-        with open(temporary, "w", encoding="utf-8") as stream:
-            stream.write(text)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, path)
+        for path, temporary in temporaries.items():
+            with open(temporary, "w", encoding="utf-8", newline="") as stream:
+                stream.write(files[path])
+                stream.flush()
+                os.fsync(stream.fileno())
+        for path, temporary in temporaries.items():
+            os.replace(temporary, path)
     finally:
-        temporary.unlink(missing_ok=True)
+        for temporary in temporaries.values():
+            temporary.unlink(missing_ok=True)
 
 
 def shipped_config(name: str) -> Path:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import csv
 import json
+import resource
 import shutil
 from collections.abc import Callable, Collection, Sequence
 from pathlib import Path
@@ -237,25 +238,27 @@ def test_a_result_bag_that_cannot_be_written_keeps_the_earlier_one(
     assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []  # no partial bag left
 
 
-def test_reports_that_cannot_be_written_keep_the_new_result_bag(
-        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
-    """The earlier bag was removed before the reports, the new one moved in place after them: a report
-    that failed left neither, the new one stranded aside for the next run to delete."""
-    from hvtir_vibration.replay import report
-    from hvtir_vibration.replay.errors import ReplayError
-
+def test_reports_that_cannot_be_written_keep_the_earlier_run_whole(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """On a full disk the reports were written one by one in place, after the earlier bag was
+    removed: the new report.txt beside a cut metrics.json and the old CSV (a review's finding).
+    A failing run now changes nothing; the disk is filled here by a file-size limit."""
     out = tmp_path / "out"
     quick = [str(sample_bag), "--out", str(out), "--no-observer", "--no-plots"]
     assert run_cli(quick, capsys)[0] == 0
-
-    def cannot(*args: object) -> list[Path]:
-        raise ReplayError(f"cannot write the report in {out}: No space left on device")
-
-    monkeypatch.setattr(report, "write_reports", cannot)
-    assert run_cli([*quick, "--overwrite"], capsys)[0] == 2
-    with Reader(out / "result_bag") as bag:  # this run's, whole
-        assert bag.message_count > 0
-    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    assert max(len(text) for text in before.values()) > 2000
+    limit = resource.getrlimit(resource.RLIMIT_FSIZE)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (2000, limit[1]))
+    try:
+        code, _, err = run_cli([*quick, "--overwrite", "--no-bag", "--pair", "gripper=gripper_f"], capsys)
+    finally:
+        resource.setrlimit(resource.RLIMIT_FSIZE, limit)
+    assert code == 2 and "cannot write the report" in err and "kept" in err
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    assert sorted(p.name for p in out.iterdir()) == sorted([*before, "result_bag"])  # nothing left aside
+    with Reader(out / "result_bag") as bag:
+        assert topics.predicted_imu("gripper_e") in bag.topics  # the earlier run's
 
 
 def test_a_window_whose_prediction_is_buried_in_the_noise_gets_no_ratios_as_live(

@@ -87,6 +87,7 @@ def _write_result_bag_aside(out_dir: Path, result: ReplayResult) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
+    from hvtir_vibration.errors import HvtirError
     from hvtir_vibration.fleet.discovery import find_bags
     from hvtir_vibration.model import load_config
     from hvtir_vibration.replay.progress import progress_for
@@ -107,13 +108,17 @@ def run(args: argparse.Namespace) -> int:
     text = text_report(result, args.config)
     print(text)
     whole_bag = None if args.no_bag else _write_result_bag_aside(out_dir, result)
+    try:  # all three or none, before anything of the earlier run goes: a run that fails keeps it whole
+        written = write_reports(result, out_dir, text)
+    except HvtirError:
+        if whole_bag is not None:
+            remove_outputs([whole_bag.parent])
+        raise
     remove_outputs(earlier)
-    written = []
-    if whole_bag is not None:  # in place before the reports: a report that fails keeps it
+    if whole_bag is not None:
         whole_bag.rename(result_bag)
         whole_bag.parent.rmdir()
         written.append(result_bag)
-    written = write_reports(result, out_dir, text) + written
     if not args.no_plots:
         from hvtir_vibration.replay.plots import plots_available, write_plots
 

@@ -69,10 +69,10 @@ def run(args: argparse.Namespace, bags: tuple[Path, ...], config: ModelConfig, s
     from hvtir_vibration.fleet.record import BagRecord
     from hvtir_vibration.fleet.replay import replay_fleet
     from hvtir_vibration.fleet.report import (
-        aggregates, text_report, write_aggregates_csv, write_bag_csv, write_csv,
+        aggregates, aggregates_csv, bag_csv, fleet_csv, text_report,
     )
     from hvtir_vibration.fleet.runner import dask_client
-    from hvtir_vibration.paths import output_folder, remove_outputs
+    from hvtir_vibration.paths import output_folder, remove_outputs, write_all_whole
 
     out_dir = output_folder(args.out or default_out(args.bag))  # before the run, not after it
     seen: Counter[str] = Counter()  # ok, failed, cached
@@ -90,13 +90,13 @@ def run(args: argparse.Namespace, bags: tuple[Path, ...], config: ModelConfig, s
         records = replay_fleet(bags, config, settings, ResultCache(out_dir / RESULTS), client, progress)
     text = text_report(records, seen["cached"])
     print(text)
+    files = {out_dir / "fleet_bags.csv": bag_csv(records), out_dir / "fleet.csv": fleet_csv(records),
+             out_dir / "fleet_summary.csv": aggregates_csv(aggregates(records)), out_dir / "fleet_report.txt": text + "\n"}
     try:
-        written = [write_bag_csv(records, out_dir / "fleet_bags.csv"), write_csv(records, out_dir / "fleet.csv"),
-                   write_aggregates_csv(aggregates(records), out_dir / "fleet_summary.csv")]
-        (out_dir / "fleet_report.txt").write_text(text + "\n")
+        write_all_whole(files)  # all or none: an earlier run's stay whole on a full disk
     except OSError as exc:  # a full disk: the report above is printed, each bag's results are in the cache
         raise FleetError(f"cannot write the fleet report in {out_dir}: {exc.strerror or exc}") from None
-    written.append(out_dir / "fleet_report.txt")
+    written = list(files)
     figure = out_dir / "fleet_metrics.png"
     if not args.no_plots:
         from hvtir_vibration.fleet.plots import write_fleet_plot

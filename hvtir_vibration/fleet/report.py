@@ -23,10 +23,10 @@ quartiles of the finite values (an undefined ratio is left out, and ``n`` says h
 from __future__ import annotations
 
 import csv
+import io
 import math
 from collections.abc import Sequence
 from dataclasses import astuple, dataclass
-from pathlib import Path
 from typing import TypeAlias
 
 import numpy as np
@@ -97,20 +97,22 @@ def bag_rows(records: Sequence[BagRecord]) -> tuple[list[str], list[Row]]:
     return columns, table
 
 
-def _write(path: Path, columns: Sequence[str], table: list[Row]) -> Path:
-    with path.open("w", newline="") as stream:
-        writer = csv.DictWriter(stream, columns, restval="")
-        writer.writeheader()
-        writer.writerows(table)
-    return path
+def _csv(columns: Sequence[str], table: list[Row]) -> str:
+    stream = io.StringIO(newline="")
+    writer = csv.DictWriter(stream, columns, restval="")
+    writer.writeheader()
+    writer.writerows(table)
+    return stream.getvalue()
 
 
-def write_bag_csv(records: Sequence[BagRecord], path: Path) -> Path:
-    return _write(path, *bag_rows(records))
+def bag_csv(records: Sequence[BagRecord]) -> str:
+    """fleet_bags.csv: a row per bag (:func:`bag_rows`)."""
+    return _csv(*bag_rows(records))
 
 
-def write_csv(records: Sequence[BagRecord], path: Path) -> Path:
-    return _write(path, COLUMNS, rows(records))
+def fleet_csv(records: Sequence[BagRecord]) -> str:
+    """fleet.csv: a row per bag and sensor (:func:`rows`)."""
+    return _csv(COLUMNS, rows(records))
 
 
 def aggregates(records: Sequence[BagRecord]) -> list[Aggregate]:
@@ -132,13 +134,14 @@ def aggregates(records: Sequence[BagRecord]) -> list[Aggregate]:
     return out
 
 
-def write_aggregates_csv(table: Sequence[Aggregate], path: Path) -> Path:
-    with path.open("w", newline="") as stream:
-        writer = csv.writer(stream)
-        writer.writerow(["sensor", "metric", "n", "median", "q1", "q3", "iqr"])
-        for aggregate in table:
-            writer.writerow([*astuple(aggregate), aggregate.iqr])
-    return path
+def aggregates_csv(table: Sequence[Aggregate]) -> str:
+    """fleet_summary.csv: a row per sensor and metric."""
+    stream = io.StringIO(newline="")
+    writer = csv.writer(stream)
+    writer.writerow(["sensor", "metric", "n", "median", "q1", "q3", "iqr"])
+    for aggregate in table:
+        writer.writerow([*astuple(aggregate), aggregate.iqr])
+    return stream.getvalue()
 
 
 #: How the text shows each metric: heading, scale, format.

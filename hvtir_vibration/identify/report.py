@@ -24,7 +24,7 @@ from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.identify.fit import MAX_CORRELATION, Estimate
 from hvtir_vibration.identify.run import IdentifyResult
 from hvtir_vibration.model.config import config_to_yaml
-from hvtir_vibration.paths import output_folder
+from hvtir_vibration.paths import output_folder, write_all_whole
 
 #: The paper's metrics (and two of ours) shown before -> after for every bag and sensor.
 SCORED = ("max_ratio", "iqr_ratio", "rmse", "pearson_r")
@@ -146,17 +146,16 @@ def fitted_yaml(result: IdentifyResult, config_path: str | Path) -> str:
 def write_reports(result: IdentifyResult, out_dir: Path, text: str, config_path: str | Path) -> list[Path]:
     """identify_report.txt, identify.json and, when the fit is accepted, fitted_model.yaml (when it is
     not, an earlier run's is removed: beside a refusal it would be taken for this fit's)."""
-    written = [out_dir / "identify_report.txt", out_dir / "identify.json"]
     fitted = out_dir / "fitted_model.yaml"
+    files = {out_dir / "identify_report.txt": text + "\n",
+             out_dir / "identify.json": json.dumps(json_report(result), indent=2, allow_nan=False) + "\n"}
+    if result.accepted:
+        files[fitted] = fitted_yaml(result, config_path)
     try:
         output_folder(out_dir)
-        written[0].write_text(text + "\n", encoding="utf-8")
-        written[1].write_text(json.dumps(json_report(result), indent=2, allow_nan=False) + "\n", encoding="utf-8")
-        if result.accepted:
-            written.append(fitted)
-            fitted.write_text(fitted_yaml(result, config_path), encoding="utf-8")
-        else:
+        write_all_whole(files)  # all or none: a full disk left a new report beside a cut JSON
+        if not result.accepted:
             fitted.unlink(missing_ok=True)
     except OSError as exc:
         raise HvtirError(f"cannot write the report in {out_dir}: {exc.strerror or exc}") from None
-    return written
+    return list(files)

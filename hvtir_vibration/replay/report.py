@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from collections.abc import Sequence
@@ -29,6 +30,7 @@ from hvtir_vibration.model import GRIPPERS
 from hvtir_vibration.mpu6050.sensor_model import VERTICAL_OFFSET_TOLERANCE_MPS2
 from hvtir_vibration.observe.nis import nis_verdict
 from hvtir_vibration.observe.unbalance import unbalance_mismatch
+from hvtir_vibration.paths import write_all_whole
 from hvtir_vibration.replay.errors import ReplayError
 from hvtir_vibration.replay.run import ReplayResult
 from hvtir_vibration.replay.salvage import Cut
@@ -222,17 +224,19 @@ def csv_rows(result: ReplayResult) -> list[dict[str, object]]:
 
 
 def write_reports(result: ReplayResult, out_dir: Path, text: str) -> list[Path]:
-    """report.txt, metrics.json and metrics.csv in ``out_dir``; returns the paths written."""
-    paths = [out_dir / "report.txt", out_dir / "metrics.json", out_dir / "metrics.csv"]
+    """report.txt, metrics.json and metrics.csv in ``out_dir``, all three or none; the paths written."""
+    rows = csv_rows(result)
+    table = io.StringIO(newline="")
+    writer = csv.DictWriter(table, fieldnames=list(rows[0]), restval="")
+    writer.writeheader()
+    writer.writerows(rows)
+    files = {out_dir / "report.txt": text + "\n",
+             out_dir / "metrics.json": json.dumps(json_report(result), indent=2, allow_nan=False) + "\n",
+             out_dir / "metrics.csv": table.getvalue()}
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
-        paths[0].write_text(text + "\n", encoding="utf-8")
-        paths[1].write_text(json.dumps(json_report(result), indent=2, allow_nan=False) + "\n", encoding="utf-8")
-        rows = csv_rows(result)
-        with paths[2].open("w", newline="", encoding="utf-8") as handle:
-            writer = csv.DictWriter(handle, fieldnames=list(rows[0]), restval="")
-            writer.writeheader()
-            writer.writerows(rows)
+        write_all_whole(files)
     except OSError as exc:
-        raise ReplayError(f"cannot write the report in {out_dir}: {exc.strerror or exc}") from None
-    return paths
+        raise ReplayError(f"cannot write the report in {out_dir}: {exc.strerror or exc} (an earlier run's "
+                          "outputs there are kept)") from None
+    return list(files)
