@@ -27,6 +27,45 @@ from hvtir_vibration.errors import ConfigError, HvtirError
 T = TypeVar("T")
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """``yaml.safe_load``'s loader, refusing a key given twice in one mapping: YAML keeps the last one
+    without a word, and a stiffness written twice moved a mode by 1.2 Hz unsaid (a review's finding)."""
+
+
+def _mapping_of_unique_keys(loader: _UniqueKeyLoader, node: yaml.MappingNode) -> dict[object, object]:
+    seen: set[object] = set()
+    for key_node, _ in node.value:
+        if key_node.tag == "tag:yaml.org,2002:merge":  # `<<: *base` and keys that override it
+            continue
+        key = loader.construct_object(key_node, deep=True)
+        try:
+            repeated = key in seen
+        except TypeError:  # a key that is a list or a mapping: the constructor says so below
+            continue
+        if repeated:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"the key {key!r} is given twice", key_node.start_mark)
+        seen.add(key)
+    return loader.construct_mapping(node, deep=True)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_of_unique_keys)
+
+#: What a number YAML read as text is told: it reads 8.6e6 as a string, wanting 8.6e+6.
+NUMBER_AS_TEXT = "YAML reads 8.6e6 as text: write 8.6e+6"
+
+
+def is_number_text(value: object) -> bool:
+    """Whether ``value`` is text that a float would read: a number YAML took for a string."""
+    if not isinstance(value, str):
+        return False
+    try:
+        float(value)
+    except ValueError:
+        return False
+    return True
+
+
 def read_yaml(path: str | Path, what: str, error: type[HvtirError] = ConfigError) -> object:
     """The parsed contents of ``path``, still to be checked; ``error`` names ``what`` the file is and what is wrong."""
     path = Path(path)
@@ -37,7 +76,7 @@ def read_yaml(path: str | Path, what: str, error: type[HvtirError] = ConfigError
     except UnicodeDecodeError:
         raise error(f"cannot read {what} {path}: not UTF-8 text") from None
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader
     except yaml.YAMLError as exc:
         raise error(f"{what} {path} is not valid YAML: {exc}") from None
 

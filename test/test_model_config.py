@@ -24,6 +24,7 @@ import yaml
 
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model import config_from_dict, load_config
+from hvtir_vibration.paths import shipped_config
 
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "config"
 
@@ -132,4 +133,22 @@ def test_broken_yaml_is_named(tmp_path):
     path = tmp_path / "broken.yaml"
     path.write_text("gravity: [9.81\n", encoding="utf-8")
     with pytest.raises(ConfigError, match="not valid YAML"):
+        load_config(path)
+
+
+def test_a_line_of_more_segments_than_the_model_can_hold_is_refused(tmp_path):
+    """100 000 asked for 75 GB; 400 digits raised OverflowError with a traceback (a review's finding)."""
+    text = shipped_config("hvtir_lab.yaml").read_text(encoding="utf-8")
+    for segments in ("100000", "1" + "0" * 400):
+        path = tmp_path / "many.yaml"
+        path.write_text(re.sub(r"segments: \d+", f"segments: {segments}", text), encoding="utf-8")
+        with pytest.raises(ConfigError, match="line.segments: must be at most 1000"):
+            load_config(path)
+
+
+def test_a_key_given_twice_is_refused(tmp_path):
+    text = shipped_config("hvtir_lab.yaml").read_text(encoding="utf-8")
+    path = tmp_path / "twice.yaml"
+    path.write_text(text.replace("line:\n", "line:\n  segments: 4\n", 1), encoding="utf-8")
+    with pytest.raises(ConfigError, match="the key 'segments' is given twice"):
         load_config(path)

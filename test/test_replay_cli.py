@@ -287,15 +287,14 @@ def test_remapped_topic_and_pair(sample_bag: Path, tmp_path: Path, capsys: pytes
     assert code == 0 and "extra ~ gripper_f" in out
 
 
-def test_one_sensor_that_cannot_be_compared_does_not_hide_the_others(
+def test_a_pair_with_no_such_point_is_refused_before_the_bag_is_read(
         sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    code, out, err = run_cli([str(sample_bag), "--out", str(tmp_path), "--no-bag",
+    """Found after the bag was read and the model run, the typo cost a whole replay and, with
+    --overwrite, the earlier run's outputs (a review's finding)."""
+    code, out, err = run_cli([str(sample_bag), "--out", str(tmp_path / "out"), "--no-bag",
                               "--imu", "extra=" + topics.measured_imu("gripper"), "--pair", "extra=elbow"], capsys)
-    assert code == 2
-    assert err.startswith("error: sensor 'extra'") and "'elbow'" in err and err.count("\n") == 1
-    assert "extra" in out and "not compared" in out and "gripper ~ gripper_e" in out
-    report = json.loads((tmp_path / "metrics.json").read_text())
-    assert set(report["pairs"]) == set(SENSORS) and set(report["not_compared"]) == {"extra"}
+    assert code == 2 and out == "" and not (tmp_path / "out").exists()
+    assert err.startswith("error: sensor 'extra': model point 'elbow' is not one of") and err.count("\n") == 1
 
 
 def test_nan_messages_are_skipped_and_reported(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 from hvtir_vibration.paths import shipped_config
 
 if TYPE_CHECKING:
-    from hvtir_vibration.replay.settings import ReplaySettings
+    from hvtir_vibration.replay.settings import PairChanges, ReplaySettings
 
 DEFAULT_CONFIG = "hvtir_lab.yaml"
 
@@ -86,10 +86,14 @@ def replay_settings(args: argparse.Namespace) -> ReplaySettings:
     settings = dataclasses.replace(settings, **{k: v for k, v in changes.items() if v is not None})
     if hasattr(args, "dlpf"):
         settings = dataclasses.replace(settings, dlpf_cfg=args.dlpf)
+    # a sensor's changes at once: a new sensor (--imu) is checked with the point --pair gives it
+    pair_changes: dict[str, PairChanges] = {}
     for sensor, topic in args.imu:
-        settings = settings.with_pair(sensor, topic=topic)
+        pair_changes.setdefault(sensor, {})["topic"] = topic
     for sensor, point in args.pair:
-        settings = settings.with_pair(sensor, point=point)
+        pair_changes.setdefault(sensor, {})["point"] = point
     for sensor, up in args.mount:
-        settings = settings.with_pair(sensor, mounting=Mounting.up_axis(up))
+        pair_changes.setdefault(sensor, {})["mounting"] = Mounting.up_axis(up)
+    for sensor, given in pair_changes.items():
+        settings = settings.with_pair(sensor, **given)
     return settings

@@ -86,10 +86,15 @@ class ContactConfig:
     damping: float = field(metadata=non_negative())  # N*s/m, C_c (the paper's C_B, assumed)
 
 
+MAX_SEGMENTS = 1000
+
+
 @dataclass(frozen=True)
 class LineConfig:
     span: float = field(metadata=positive())  # m, tower to tower
-    segments: int = field(metadata={"minimum": 2})  # equal unit segments
+    # equal unit segments; at most MAX_SEGMENTS: 100 000 asked for 75 GB, and more digits than a float
+    # holds raised OverflowError (the field config's 100 already take 244 observer states)
+    segments: int = field(metadata={"minimum": 2, "maximum": MAX_SEGMENTS})
     mass_per_length: float = field(metadata=positive())  # kg/m, mu
     segment_stiffness: float = field(metadata=positive())  # N/m per segment at reference_length
     segment_damping: float = field(metadata=non_negative())  # N*s/m per segment at reference_length

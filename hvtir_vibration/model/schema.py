@@ -26,7 +26,7 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING, TypeVar
 
 from hvtir_vibration.errors import ConfigError
-from hvtir_vibration.yamlfile import finite_number, unknown_keys
+from hvtir_vibration.yamlfile import NUMBER_AS_TEXT, finite_number, is_number_text, unknown_keys
 
 if TYPE_CHECKING:
     from _typeshed import DataclassInstance
@@ -43,24 +43,14 @@ def non_negative(**extra: float) -> dict[str, float]:
 
 
 def _number(value: object, path: str) -> float:
-    if isinstance(value, str) and _looks_numeric(value):
-        raise ConfigError(
-            f"{path}: {value!r} is text, not a number (YAML reads 8.6e6 as text: write 8.6e+6)"
-        )
+    if is_number_text(value):
+        raise ConfigError(f"{path}: {value!r} is text, not a number ({NUMBER_AS_TEXT})")
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"{path}: expected a number, got {value!r}")
     number = finite_number(value)
     if number is None:
         raise ConfigError(f"{path}: must be finite, got {str(value)[:40]}")
     return number
-
-
-def _looks_numeric(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def _check_range(value: float, meta: Mapping[str, float], path: str) -> None:
@@ -70,6 +60,8 @@ def _check_range(value: float, meta: Mapping[str, float], path: str) -> None:
         raise ConfigError(f"{path}: must not be negative, got {value!r}")
     if "minimum" in meta and value < meta["minimum"]:
         raise ConfigError(f"{path}: must be at least {meta['minimum']}, got {value!r}")
+    if "maximum" in meta and value > meta["maximum"]:
+        raise ConfigError(f"{path}: must be at most {meta['maximum']}, got {value!r}")
 
 
 def _convert(hint: object, value: object, meta: Mapping[str, float], path: str) -> object:

@@ -42,6 +42,8 @@ from hvtir_vibration.model.structure import Structure, build_structure, contact_
 
 #: Time tolerance (in steps) below which t_end counts as lying on the grid, at least.
 _GRID_SLACK = 1e-9
+#: The shortest grid step (s): a model keeps its samples, and 1e-9 s asked for 22 GB a second of them.
+MIN_DT_S = 1e-5
 #: s a model hovers unseen when it starts in steady hover (``VibrationModel.reset``): the lab
 #: rig's slowest modes have rung down to ~1e-5 m/s² by then.
 WARMUP_S = 3.0
@@ -165,8 +167,8 @@ class VibrationModel:
         block: int = 32,
         inputs_only: bool = False,
     ):
-        if not (math.isfinite(dt) and dt > 0):
-            raise HvtirError(f"dt must be a positive number of seconds, got {dt!r}")
+        if not (math.isfinite(dt) and dt >= MIN_DT_S):
+            raise HvtirError(f"dt must be a time step of at least {MIN_DT_S:g} s, got {dt!r}")
         if not takes_grid_step(config, dt):
             raise HvtirError(
                 f"dt {dt!r} s: the rotors' unbalance turns {config.rotors.hover_speed * dt:.2f} rad a step at hover "

@@ -33,9 +33,11 @@ from hvtir_vibration.compare.series import checked_window
 from hvtir_vibration.dlpf import dlpf_setting
 from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.live.specs.imu_node import DEFAULT_ACCEL_STDDEV_MPS2, imu_node_settings_from_file
+from hvtir_vibration.model.simulator import MIN_DT_S
+from hvtir_vibration.model.structure import IMU_POINTS
 from hvtir_vibration.mounting import Mounting
 from hvtir_vibration.paths import shipped_config
-from hvtir_vibration.yamlfile import finite_number, load_yaml, unknown_keys
+from hvtir_vibration.yamlfile import NUMBER_AS_TEXT, finite_number, is_number_text, load_yaml, unknown_keys
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack  # typing's own from Python 3.11
@@ -96,8 +98,13 @@ class ReplaySettings:
         sensors = [p.sensor for p in self.pairs]
         if len(set(sensors)) != len(sensors):
             raise ConfigError(f"replay settings: a sensor appears twice in {sensors}")
-        if not (math.isfinite(self.dt_s) and 0.0 < self.dt_s <= 0.1):
-            raise ConfigError(f"model.dt must be a time step in (0, 0.1] s, got {self.dt_s!r}")
+        if not (math.isfinite(self.dt_s) and MIN_DT_S <= self.dt_s <= 0.1):
+            raise ConfigError(f"model.dt must be a time step in [{MIN_DT_S:g}, 0.1] s, got {self.dt_s!r}")
+        for pair in self.pairs:  # before the bag is read and the model run: a typo was found after both
+            if pair.point not in IMU_POINTS:
+                raise ConfigError(
+                    f"sensor {pair.sensor!r}: model point {pair.point!r} is not one of {list(IMU_POINTS)} "
+                    "(give it with --pair SENSOR=POINT, or the settings' point:)")
         if self.dlpf_cfg is not None:
             dlpf_setting(self.dlpf_cfg)
         if not (math.isfinite(self.chunk_s) and self.chunk_s > 0.0):
@@ -130,7 +137,8 @@ def _optional_number(value: object, key: str) -> float | None:
         return None
     number = finite_number(value)
     if number is None:
-        raise ConfigError(f"{key}: expected a finite number or null, got {str(value)[:40]}")
+        hint = f" ({value!r} is text: {NUMBER_AS_TEXT})" if is_number_text(value) else ""
+        raise ConfigError(f"{key}: expected a finite number or null, got {str(value)[:40]}{hint}")
     return number
 
 
