@@ -481,6 +481,20 @@ def test_a_split_recording_compressed_file_by_file_and_cut_is_refused_until_deco
     assert (code, err) == (0, "") and "read its 3 files in order" in out
 
 
+def test_a_recording_compressed_file_by_file_with_a_cut_part_is_said_to_be_cut(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Its metadata.yaml whole, it was told to decompress the parts beside a metadata.yaml it said was
+    missing, which zstd -d cannot do with a cut file (a review's finding)."""
+    shipped = Path(__file__).resolve().parents[1] / "bags" / "recorded_bringup_simulated"
+    bag = tmp_path / "cut"
+    shutil.copytree(shipped, bag)
+    (part,) = bag.glob("*.mcap.zstd")
+    part.write_bytes(part.read_bytes()[: part.stat().st_size // 2])
+    code, _, err = run_cli([str(bag), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
+    assert code == 2 and err.count("\n") == 1 and "zstd -d" not in err
+    assert f"compressed file by file ({part.name}), and a compressed part cut short or damaged" in err
+
+
 def test_two_bare_landings_side_by_side_are_not_read_as_one_split_bag(
         sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """Any two .mcap files were taken for a split recording: exit 0, the second landing silently dropped."""

@@ -109,6 +109,15 @@ def _compressed_parts(path: Path) -> list[str]:
                   if f.name.endswith((".mcap.zstd", ".db3.zstd")) and not f.with_suffix("").exists())
 
 
+def _metadata_readable(path: Path) -> bool:
+    """Whether bag folder ``path`` has a metadata.yaml that reads as rosbag2's."""
+    try:
+        document = yaml.safe_load((path / "metadata.yaml").read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return False
+    return isinstance(document, dict) and isinstance(document.get("rosbag2_bagfile_information"), dict)
+
+
 def _seconds(ns: int) -> str:
     """A stamp (ns) as seconds, exactly: as a float of seconds, 1.7e9 s lost its last digits."""
     sign, whole, fraction = "-" if ns < 0 else "", *divmod(abs(int(ns)), conversions.NS_PER_S)
@@ -160,6 +169,9 @@ class BagReader:
 
         refused = f"cannot read bag {self.path}: it is corrupt, truncated or not a rosbag2 bag ({error})"
         compressed = _compressed_parts(self.path)
+        if compressed and _metadata_readable(self.path):  # rosbags read it and failed on a part: a cut or a bad one
+            raise BagError(f"{refused}; its parts are compressed file by file ({', '.join(compressed)}), and a "
+                           "compressed part cut short or damaged cannot be read up to the damage") from None
         if compressed:  # what is left would be read alone, the recording's earlier parts ignored
             raise BagError(f"{self.path} holds parts compressed file by file ({', '.join(compressed)}) and no "
                            "readable metadata.yaml, without which they cannot be read in order: decompress them "
