@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hvtir_vibration.arrays import FloatArray, Floats, IntArray
+from hvtir_vibration.arrays import BoolArray, FloatArray, Floats, IntArray
 from hvtir_vibration.errors import ConfigError, HvtirError
 from hvtir_vibration.messages import (
     DiagnosticArrayLike,
@@ -110,6 +110,18 @@ def joint_state(types: MessageTypes, ns: int, joints: Sequence[str], speeds_rads
 
 
 # -- IMU ---------------------------------------------------------------------------------
+#: The largest linear_acceleration taken as a reading (m/s², per axis): a thousand g, past any
+#: accelerometer a landing robot carries (the MPU6050 reads ±16 g at most).  Past it a message is
+#: damaged: one of 1e300, a flipped exponent bit, gave replay a 300-digit peak and the observer inf.
+MAX_ACCEL_MPS2 = 1e4
+
+
+def readings(accel_mps2: FloatArray) -> BoolArray:
+    """Which rows of linear_acceleration (K, 3) are readings: finite, and within ±MAX_ACCEL_MPS2."""
+    within: BoolArray = np.all(np.abs(np.asarray(accel_mps2, dtype=float)) <= MAX_ACCEL_MPS2, axis=1)
+    return within
+
+
 def covariance(stddev: float | None) -> FloatArray:
     """Diagonal 3x3 covariance (row-major, 9) from a per-axis stddev; None -> not reported."""
     if stddev is None:

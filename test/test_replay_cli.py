@@ -62,6 +62,7 @@ def sample_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at: Collection[int] = (),
+             spike_at: Collection[int] = (),
              imu_type: str = IMU, command_stamps_s: Sequence[float] | None = None,
              command_speeds_rads: Sequence[float] | None = None, dead: Collection[str] = (),
              other_transforms: dict[str, tuple[float, float, float, float]] | None = None,
@@ -69,7 +70,8 @@ def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at:
     """Commands at 100 Hz (each rotor at ``command_speeds_rads``, default hover) and three nearly still
     IMUs at 1 kHz over 1.5 s, with the defects asked for (``dead``: sensors whose every reading is NaN;
     ``other_transforms``: child frame -> quaternion on base_link, after the sensors' on /tf_static;
-    ``frames``: sensor -> its frame_id, for those not in the live default)."""
+    ``frames``: sensor -> its frame_id, for those not in the live default; ``spike_at``: messages
+    reading 1e300 m/s^2)."""
     frame = {s: (frames or {}).get(s, topics.imu_frame(s)) for s in SENSORS}
     imu_stamps_s = np.arange(1, 1500) * 1e-3 if imu_stamps_s is None else np.asarray(imu_stamps_s)
     command_stamps_s = np.arange(151) * 1e-2 if command_stamps_s is None else np.asarray(command_stamps_s)
@@ -97,6 +99,7 @@ def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at:
             for k, t in enumerate(imu_stamps_s):
                 ns = 10**12 + conversions.seconds_to_ns(t)
                 world = ([np.nan, 0.0, 9.81] if k in nan_at or sensor in dead
+                         else [1e300, 0.0, 9.81] if k in spike_at  # a flipped exponent bit
                          else [0.0, 0.0, 9.81 + 0.01 * np.sin(170 * t)])
                 accel = Mounting.up_axis(MOUNTED_UP[sensor]).to_sensor(np.array(world))
                 if imu_type == IMU:
@@ -298,9 +301,11 @@ def test_a_pair_with_no_such_point_is_refused_before_the_bag_is_read(
 
 
 def test_nan_messages_are_skipped_and_reported(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    bag = hand_bag(tmp_path / "bag", nan_at=(5, 600, 601))
-    code, out, _ = run_cli([str(bag), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
-    assert code == 0
+    """So is a reading of 1e300 m/s^2: kept, it gave a 300-digit peak, an RMSE of n/a and numpy's
+    overflow warnings, and the observer's estimate inf at every sensor (a review's finding)."""
+    bag = hand_bag(tmp_path / "bag", nan_at=(5, 600), spike_at=(601,))
+    code, out, err = run_cli([str(bag), "--out", str(tmp_path / "out"), "--no-bag"], capsys)
+    assert (code, err) == (0, "")
     report = json.loads((tmp_path / "out" / "metrics.json").read_text())
     assert all(p["skipped_messages"] == 3 for p in report["pairs"].values())
     assert "+3" in out

@@ -91,7 +91,8 @@ def run(args: argparse.Namespace, bags: tuple[Path, ...], config: ModelConfig, s
     text = text_report(records, seen["cached"])
     print(text)
     files = {out_dir / "fleet_bags.csv": bag_csv(records), out_dir / "fleet.csv": fleet_csv(records),
-             out_dir / "fleet_summary.csv": aggregates_csv(aggregates(records)), out_dir / "fleet_report.txt": text + "\n"}
+             out_dir / "fleet_summary.csv": aggregates_csv(aggregates(records)),
+             out_dir / "fleet_report.txt": text + "\n"}
     try:
         write_all_whole(files)  # all or none: an earlier run's stay whole on a full disk
     except OSError as exc:  # a full disk: the report above is printed, each bag's results are in the cache

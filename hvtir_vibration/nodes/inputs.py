@@ -26,7 +26,7 @@ from std_msgs.msg import Float64MultiArray
 from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.batches import batch_topic, decode_batch
 from hvtir_vibration.cdr import ACCEL_FIELDS, ImuDecoder
-from hvtir_vibration.conversions import NS_PER_S, MessageError
+from hvtir_vibration.conversions import NS_PER_S, MessageError, readings
 from hvtir_vibration.live.handed import HandedSamples
 from hvtir_vibration.live.health import FreshnessMonitor, SpreadMeter
 from hvtir_vibration.nodes.runtime import PolledGroup, polled_subscription, take_all
@@ -91,7 +91,7 @@ class ImuInput:
         if taken is None:
             return None
         stamps, accel = taken
-        finite = np.all(np.isfinite(accel), axis=1)
+        finite = readings(accel)  # NaN, or damaged: as replay skips them
         self.rejected += int(np.count_nonzero(~finite))
         if finite.any():  # a source of nothing but NaN or garbage is as silent as none: it goes stale
             self.freshness.mark(now)

@@ -62,7 +62,7 @@ class ImuRecord:
     topic: str
     stamp_ns: IntArray  # (K,) int64, header stamps
     accel_mps2: FloatArray  # (K, 3) linear_acceleration, sensor frame
-    skipped: int  # messages left out: linear_acceleration not finite
+    skipped: int  # messages left out: linear_acceleration not finite, or past conversions.MAX_ACCEL_MPS2
     frame_id: str = ""  # the sensor frame, as the first message names it
     #: why the topic gives no sample at all ("": it has some): a dead sensor, which leaves the others compared
     unusable: str = ""
@@ -418,11 +418,11 @@ class _ImuCollector:
         if self._merged:
             order = np.argsort(stamps, kind="stable")
             stamps, accel = stamps[order], accel[order]
-        finite = np.all(np.isfinite(accel), axis=1)
+        finite = conversions.readings(accel)  # a damaged message is skipped as a NaN is
         _check_order(path, topic, stamps, strict=True)
         if not np.any(finite):
-            return _unusable(topic, f"{path}: topic {topic!r}: no message has a finite linear_acceleration",
-                             len(stamps), self._frame_id or "")
+            return _unusable(topic, f"{path}: topic {topic!r}: no message has a finite linear_acceleration "
+                             f"within ±{conversions.MAX_ACCEL_MPS2:g} m/s^2", len(stamps), self._frame_id or "")
         return ImuRecord(topic, stamps[finite], accel[finite], int(np.count_nonzero(~finite)), self._frame_id or "")
 
 

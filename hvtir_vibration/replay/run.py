@@ -107,7 +107,7 @@ class PairResult:
     predicted: Series  # vertical vibration m/s², model grid
     measured: Series  # vertical vibration m/s², sensor stamps, bias removed
     bias_mps2: float  # vertical bias removed from the measurement (still interval)
-    skipped_messages: int  # Imu messages left out: linear_acceleration not finite
+    skipped_messages: int  # Imu messages left out: linear_acceleration not finite, or past conversions.MAX_ACCEL_MPS2
     #: the sensor's frame (as its messages name it) on its parent, rotated by pair.mounting: /tf_static's, if the
     #: bag has its frame there, else the settings' mounting on its point's link
     mount: SensorMount
