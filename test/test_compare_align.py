@@ -38,6 +38,18 @@ def test_interpolate_is_linear_inside_and_nan_outside_the_prediction():
     assert math.isnan(out[0]) and math.isnan(out[4])
 
 
+def test_interpolate_draws_no_line_across_a_gap_in_the_prediction():
+    """Live, a model that restarted skips a stretch: measured samples there were compared with a
+    straight line between its edges (r 0.79 for 1.000 over a 1.5 s gap, each counted as paired)."""
+    t_pred = np.concatenate([np.arange(0, 11) * 1e-3, 0.5 + np.arange(0, 11) * 1e-3])
+    pred = np.sin(t_pred)
+    out = interpolate(t_pred, pred, np.array([0.0055, 0.010, 0.2, 0.4999, 0.5, 0.5055]))
+    assert out[0] == pytest.approx(np.interp(0.0055, t_pred, pred))
+    assert out[1] == pytest.approx(np.sin(0.010))  # on the gap's edge: a sample of its own
+    assert np.isnan(out[2:4]).all()
+    assert out[4] == pytest.approx(np.sin(0.5)) and np.isfinite(out[5])
+
+
 @pytest.mark.parametrize("shift_samples", [7, -12, 0])
 def test_best_lag_finds_a_known_shift_with_sign(shift_samples):
     dt = 1e-3

@@ -279,3 +279,24 @@ def test_the_landing_bias_is_taken_over_the_hover_replay_finds_in_the_commands()
     assert history.hover_before_ns(T0 + 1150 * MS) is None  # too short a hover before it: no bias
     history.add(T0, np.full(4, 170.0))  # the clock jumped back: the old commands are no hover of the new run
     assert history.hover_before_ns(T0 + 10 * MS) is None
+
+
+def test_a_gap_in_the_prediction_is_skipped_and_counted_not_bridged():
+    """model_node restarted after a stall past max_catch_up_s skips a stretch of its grid: the
+    measured samples there were paired with a line across it, in the sliding window and the
+    landing summary alike, and counted paired; those no prediction covered before they left the
+    history were dropped under no counter (a review's findings)."""
+    pair = make_pair(history_s=60.0, max_lag_s=0.02)
+    for k in range(0, 8000, 15):  # 8 s, a drain every 15 ms
+        now = T0 + k * MS
+        grid = np.arange(now - 14 * MS, now + 1, MS, dtype=np.int64)
+        kept = ~((grid > T0 + 3000 * MS) & (grid < T0 + 4500 * MS))
+        pair.add_predicted(grid[kept], as_accel(vibration((grid[kept] - T0) / 1e9)))
+        measured = grid - MS + 400_000
+        pair.add_measured(measured, as_accel(vibration((measured - T0) / 1e9)))
+        pair.drain()
+    summary = pair.summarise((T0 + 2000 * MS, T0 + 6000 * MS), None).metrics
+    assert summary is not None and summary.pearson_r > 0.999
+    assert summary.skipped == pytest.approx(1500, abs=20) and summary.n == pytest.approx(2500, abs=20)
+    c = pair.counters
+    assert c.paired + c.timed_out + c.before_prediction + c.out_of_order + c.calibrating == c.measured

@@ -32,16 +32,29 @@ from hvtir_vibration.compare.series import checked_stamps, checked_values, sampl
 from hvtir_vibration.errors import ConfigError
 
 
+#: A step between prediction samples longer than this many of its usual (median) steps is a gap.
+GAP_STEPS = 2.5
+
+
 def interpolate(t_pred_s: FloatArray, pred: FloatArray, t_meas_s: FloatArray) -> FloatArray:
     """The prediction linearly interpolated at the measured times ``t_meas_s``.
 
-    Measured times outside the prediction's span get nan (no extrapolation), so the
-    metrics skip and count them instead of comparing against an invented value.
+    Measured times outside the prediction's span, or inside a gap of it (a step GAP_STEPS times
+    its usual one: live, a model that restarted or a stream that stalled), get nan: no
+    extrapolation, and no straight line drawn across a gap (1.5 s of it gave r 0.79 for 1.000,
+    every sample counted as paired), so the metrics skip and count them instead of comparing
+    against an invented value.
     """
     t_p = checked_stamps(t_pred_s, "t_pred_s")
     p = checked_values(pred, t_p.size, "pred")
     t_m = checked_stamps(t_meas_s, "t_meas_s")
-    return np.interp(t_m, t_p, p, left=math.nan, right=math.nan)
+    values: FloatArray = np.interp(t_m, t_p, p, left=math.nan, right=math.nan)
+    if t_p.size > 2:
+        steps = np.diff(t_p)
+        after = np.clip(np.searchsorted(t_p, t_m, side="right"), 1, t_p.size - 1)
+        across = (steps[after - 1] > GAP_STEPS * np.median(steps)) & (t_m != t_p[after - 1])
+        values[across] = math.nan
+    return values
 
 
 @dataclass(frozen=True)

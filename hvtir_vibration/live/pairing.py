@@ -238,6 +238,8 @@ class LivePair:
             self._still.push(self._seconds(stamps), vertical)
         self._measured.extend(stamps, vertical)
         self._measured.drop_before(int(stamps[-1]) - seconds_to_ns(self._kept_s))
+        # those no prediction covered before they aged out of the history (a clock leaping past it)
+        self.counters.timed_out += max(0, self._measured.first_index - self._next_unpaired)
         self._next_unpaired = max(self._next_unpaired, self._measured.first_index)
 
     # -- pairing -------------------------------------------------------------------------
