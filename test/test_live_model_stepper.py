@@ -245,7 +245,7 @@ def test_a_command_taken_after_the_grid_passed_its_stamp_rewinds_the_model(confi
 
     on_time, _ = run(np.zeros(stamps.size))
     late, published = run(rng.uniform(0, 8e6, stamps.size))
-    assert late.rewinds > 10 and late.late_inputs == 0
+    assert late.rewound_inputs > 10 and late.late_inputs == 0
     np.testing.assert_allclose(late.model.state, on_time.model.state, rtol=0, atol=1e-12)
     assert np.all(np.diff(published) == DT_NS)  # rewinding publishes nothing twice and skips nothing
 
@@ -268,7 +268,7 @@ def test_late_commands_on_a_clock_in_whole_steps_rewind_to_the_same_history(conf
         return s
 
     on_time, late = run(0), run(12 * DT_NS)
-    assert late.rewinds > 10
+    assert late.rewound_inputs > 10
     np.testing.assert_allclose(late.model.state, on_time.model.state, rtol=0, atol=1e-9)
 
 
@@ -281,4 +281,31 @@ def test_a_contact_at_a_checkpoints_grid_time_survives_a_rewind(config):
     s.tick(start + 10 * DT_NS)
     s.on_command(start + 12 * DT_NS, np.full(4, 150.0), start + 7 * DT_NS)  # late: back to the +5 ms checkpoint
     s.tick(start + 15 * DT_NS)
-    assert s.rewinds == 1 and s.model.engaged == frozenset({"contact_f"})
+    assert s.rewound_inputs == 1 and s.model.engaged == frozenset({"contact_f"})
+
+
+def test_late_commands_beyond_the_checkpoints_neither_hold_back_the_others_nor_override_newer_ones(config):
+    """One command of a late burst older than every checkpoint sent the whole burst down the
+    too-late path (none placed at its stamp), and a too-late command took over from a newer
+    one already applied, the model held at stale speeds (a review's findings)."""
+    def speeds(v):
+        return np.full(4, float(v))
+
+    s = stepper(config)
+    for k in range(0, 121):  # 600 ms of 5 ms ticks
+        now = T0 + k * 5 * DT_NS
+        if k == 117:  # B, on time
+            s.on_command(now, speeds(150.0), now - DT_NS)
+        s.tick(now)
+    now = T0 + 605 * DT_NS
+    s.on_command(now, speeds(100.0), T0 + 300 * DT_NS)  # X: 305 ms late, past max_rewind_s
+    s.tick(now)
+    np.testing.assert_array_equal(s.held_speeds_rads, speeds(150.0))  # B, the newest, still holds
+    assert (s.late_inputs, s.rewound_inputs) == (1, 0)
+    now += 5 * DT_NS
+    s.on_command(now, speeds(110.0), T0 + 350 * DT_NS)  # a burst: one past reach, two within it
+    s.on_command(now, speeds(120.0), T0 + 480 * DT_NS)
+    s.on_command(now, speeds(130.0), T0 + 580 * DT_NS)
+    s.tick(now)
+    assert (s.late_inputs, s.rewound_inputs) == (2, 2)
+    np.testing.assert_array_equal(s.held_speeds_rads, speeds(150.0))  # B's stamp is the newest

@@ -30,8 +30,9 @@ command, or one stamped after its arrival (another machine's clock), counts from
 arrival.  One that arrives after the grid passed its stamp (up to ``max_rewind_s``
 late) *rewinds* the model: it steps again from a checkpoint before the stamp with the
 command in its place, so what follows is what an on-time command would give; the few
-samples already published in between stay as they were (counted in ``rewinds``).
-Later still, it counts from the next grid sample.  Before the first command the rotors
+samples already published in between stay as they were (counted in ``rewound_inputs``).
+Later still, it takes effect from the oldest checkpoint, the newer inputs after it, and is
+counted in ``late_inputs``.  Before the first command the rotors
 are held at hover speed.  A command older than the timeout is *stale*: the model keeps
 holding it (rotor speeds do not drop to zero because a message is late) and the health
 status says so.
@@ -42,6 +43,8 @@ than ``max_catch_up_s`` (sim time starting, a bag started with an offset) restar
 steady state at the held command, instead of computing a leap's worth of samples.
 """
 from __future__ import annotations
+
+import dataclasses
 
 from collections import deque
 from dataclasses import dataclass
@@ -135,7 +138,8 @@ class ModelStepper:
         #: (count, input) of the inputs applied since the oldest checkpoint, in the order applied
         self._applied: list[tuple[int, _Command | _Contact]] = []
         self._applied_count = 0
-        self.rewinds = 0
+        #: late inputs stepped again from their stamps, and those too late for it (from the oldest checkpoint)
+        self.rewound_inputs = 0
         self.late_inputs = 0
         self.dt_ns = grid_step_ns(model.dt)
         self.max_catch_up_ns = int(max_catch_up_s * NS_PER_S)
@@ -258,23 +262,28 @@ class ModelStepper:
         self._applied = [(n, e) for n, e in self._applied if n >= oldest]
 
     def _rewind(self, late: list[_Command | _Contact], grid_ns: int) -> None:
-        """Step again from the latest checkpoint before the earliest late input, inputs in stamp order."""
-        first = min(e.at_ns for e in late)
-        kept = [c for c in self._checkpoints if c.grid_ns <= first]
-        if not kept:  # later than the checkpoints reach: from the next grid sample, as it comes
-            self.late_inputs += len(late)
-            for event in sorted(late, key=lambda e: e.at_ns):
-                self._apply(event)
-            return
-        restored = kept[-1]
+        """Step again from the latest checkpoint before the earliest late input, inputs in stamp order.
+
+        An input older than every checkpoint takes effect from the oldest, where the newer inputs
+        applied since still follow it: it was applied at once instead, taking every late input of
+        its tick with it (a burst after a 300 ms network hiccup: none of its 19 placeable commands
+        placed) and overriding newer commands with its stale speeds (a review's finding).
+        """
+        oldest_ns = self._checkpoints[0].grid_ns
+        beyond = [dataclasses.replace(e, at_ns=oldest_ns) for e in late if e.at_ns < oldest_ns]
+        reached = [e for e in late if e.at_ns >= oldest_ns]
+        first = min(e.at_ns for e in (*beyond, *reached))
+        restored = [c for c in self._checkpoints if c.grid_ns <= first][-1]
         self.model.restore(restored.model)
         self._steps, self._held = restored.model.steps, restored.held
-        replayed = [e for n, e in self._applied if n >= restored.applied] + late
+        # the inputs too late to place first: at equal times, those applied since are the newer
+        replayed = beyond + [e for n, e in self._applied if n >= restored.applied] + reached
         self._applied = [(n, e) for n, e in self._applied if n < restored.applied]
         self._step_through(replayed, grid_ns)
         while self._checkpoints and self._checkpoints[-1].grid_ns > restored.grid_ns:
             self._checkpoints.pop()  # they hold the old, wrong history
-        self.rewinds += 1
+        self.rewound_inputs += len(reached)
+        self.late_inputs += len(beyond)
 
     def _apply(self, event: _Command | _Contact) -> None:
         self._applied.append((self._applied_count, event))

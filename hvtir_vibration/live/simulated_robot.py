@@ -95,7 +95,7 @@ class RobotStats:
 
     cpu_s: float  # the child process's CPU
     sampling_cpu_s: float  # of which the chips making their samples
-    rewinds: int  # commands stamped inside the span its model had stepped: stepped again
+    rewound_inputs: int  # commands stamped inside the span its model had stepped: stepped again
     late_inputs: int  # commands too late to rewind
 
 
@@ -398,7 +398,7 @@ class _Robot:
         if isinstance(request, _StatsRequest):
             stepper = self.truth.stepper
             return RobotStats(time.process_time(), sum(chip.sampling_cpu_s for chip in self.chips.values()),
-                              stepper.rewinds, stepper.late_inputs)
+                              stepper.rewound_inputs, stepper.late_inputs)
         self._now.s = request.now_s
         if isinstance(request, _Read):
             return bytes(bus.read_i2c_block_data(request.address, request.register, request.length))

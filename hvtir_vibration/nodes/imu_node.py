@@ -275,7 +275,7 @@ class ImuNode(Node):
         return Status(Level.OK, name, "emulated chips measuring the offset model, in a process of their own",
                       values={"simulated robot process CPU (cores)": robot.cpu_share(),
                               "emulated sampling CPU total (s)": stats.sampling_cpu_s,
-                              "simulated robot: late commands rewound": stats.rewinds,
+                              "simulated robot: late commands rewound": stats.rewound_inputs,
                               "simulated robot: commands too late to rewind": stats.late_inputs})
 
     # -- calibration service ---------------------------------------------------------------

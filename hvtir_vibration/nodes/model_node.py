@@ -185,7 +185,7 @@ class ModelNode(Node):
                 **restarts,
                 "failed ticks": self._step_errors,
                 "ticks over their period": self._overruns,
-                "late commands rewound": stepper.rewinds,
+                "late commands rewound": stepper.rewound_inputs,
                 "commands too late to rewind": stepper.late_inputs,
                 "rejected commands": self.rejected_commands,
                 "last rejection": self._last_rejection or "none",
