@@ -309,3 +309,20 @@ def test_late_commands_beyond_the_checkpoints_neither_hold_back_the_others_nor_o
     s.tick(now)
     assert (s.late_inputs, s.rewound_inputs) == (2, 2)
     np.testing.assert_array_equal(s.held_speeds_rads, speeds(150.0))  # B's stamp is the newest
+
+
+@pytest.mark.parametrize("back_ns", [100_000, 900 * DT_NS])
+def test_a_clock_stepped_back_a_little_is_waited_for_not_restarted_from(config, back_ns):
+    """An NTP step of 0.1 ms restarted the model in hover mid-landing: its command dropped, a stamp
+    published twice, and the comparator's history of the landing thrown away (a review's finding)."""
+    s = stepper(config)
+    s.tick(T0)
+    s.on_command(T0 + DT_NS, np.full(4, 150.0), T0 + DT_NS)
+    first = collect(s, T0 + np.arange(1, 201) * 5 * DT_NS)[0]
+    now = s.grid_ns - back_ns
+    batch = s.tick(now)
+    assert batch.restart is None and len(batch) == 0
+    np.testing.assert_array_equal(s.held_speeds_rads, np.full(4, 150.0))
+    later = collect(s, now + np.arange(1, 400) * 5 * DT_NS)[0]
+    assert later[0] == first[-1] + DT_NS and np.all(np.diff(later) == DT_NS)  # the grid goes on, once
+    assert sum(s.restarts.values()) == 1  # the start's

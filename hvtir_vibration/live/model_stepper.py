@@ -37,8 +37,9 @@ are held at hover speed.  A command older than the timeout is *stale*: the model
 holding it (rotor speeds do not drop to zero because a message is late) and the health
 status says so.
 
-Clock jumps: time going back (``ros2 bag play --loop``, a restarted ``/clock``) restarts
-the model in steady hover at hover speed at the new time; time leaping forward by more
+Clock jumps: time going back (``ros2 bag play --loop``, a restarted ``/clock``) by more than
+``MAX_HOLD_BACK_S`` restarts the model in steady hover at hover speed at the new time (less, a
+clock stepped back, is waited for); time leaping forward by more
 than ``max_catch_up_s`` (sim time starting, a bag started with an offset) restarts it in
 steady state at the held command, instead of computing a leap's worth of samples.
 """
@@ -109,6 +110,11 @@ class _Checkpoint:
     applied: int  # inputs applied before it
 
 
+#: A clock going back this far or less (s) is stepped back (NTP), not sent back (a looped bag): the
+#: grid waits for it instead of restarting; the comparator takes measured stamps alike.
+MAX_HOLD_BACK_S = 1.0
+
+
 def grid_step_ns(dt_s: float) -> int:
     """``dt_s`` as whole nanoseconds; refuses a dt that is not one."""
     step = round(dt_s * NS_PER_S)
@@ -143,6 +149,8 @@ class ModelStepper:
         self.late_inputs = 0
         self.dt_ns = grid_step_ns(model.dt)
         self.max_catch_up_ns = int(max_catch_up_s * NS_PER_S)
+        #: a clock that goes back no further than this is waited for; further, the model restarts
+        self.max_hold_back_ns = int(MAX_HOLD_BACK_S * NS_PER_S)
         self.commands = FreshnessMonitor(command_timeout_s)
         # the held command as the schedule the model steps with: made once per command, not per step
         self._held = HeldSpeeds(model.hover_speeds)
@@ -182,6 +190,11 @@ class ModelStepper:
         grid = self.grid_ns
         if grid is None:
             return self._restart(now_ns, Restart.START, self._apply_all_pending(now_ns))
+        if grid - self.max_hold_back_ns <= now_ns < grid:
+            # a clock stepped back a little (NTP, chrony): the grid waits for it to pass again.
+            # Restarted, a 0.1 ms step dropped the landing's command, published a stamp twice and
+            # cost the comparator its history of the landing (a review's finding)
+            now_ns = grid
         if now_ns < grid:
             # the old clock's commands go; the contacts stay, in the order they came: each is a
             # latched state sent once, and a bag played in a loop sends its first right after /clock

@@ -57,10 +57,8 @@ from hvtir_vibration.compare import (
 )
 from hvtir_vibration.conversions import NS_PER_S, seconds_to_ns
 from hvtir_vibration.errors import HvtirError
+from hvtir_vibration.live.model_stepper import MAX_HOLD_BACK_S
 
-#: A measured stamp this far behind the previous one is a clock jump back (bag loop),
-#: which restarts the pair; smaller steps back are out-of-order samples.
-RESTART_BACKWARDS_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -221,7 +219,8 @@ class LivePair:
         for stamp, value in zip(stamps, vertical):  # out of order or a clock jump: sample by sample
             last = self._measured.stamps_ns[-1] if len(self._measured) else None
             if last is not None and stamp <= last:
-                if last - stamp > RESTART_BACKWARDS_S * NS_PER_S:
+                # as the model takes a clock: further back is a jump (a bag looped), nearer a step
+                if last - stamp > MAX_HOLD_BACK_S * NS_PER_S:
                     self.counters.restarts += 1
                     self._restart()
                 else:
