@@ -300,3 +300,21 @@ def test_a_gap_in_the_prediction_is_skipped_and_counted_not_bridged():
     assert summary.skipped == pytest.approx(1500, abs=20) and summary.n == pytest.approx(2500, abs=20)
     c = pair.counters
     assert c.paired + c.timed_out + c.before_prediction + c.out_of_order + c.calibrating == c.measured
+
+
+def test_a_landing_that_opens_before_the_first_sample_is_summarised_over_the_samples_in_it():
+    """A suite started during a landing: its summary was refused as 'before the kept history',
+    while replay of the same recording compares the part of the window that has samples."""
+    pred_t, meas_t = T0 + np.arange(2, 2600) * MS, T0 + np.arange(5, 2600) * MS + 300_000
+    pair = make_pair(max_lag_s=0.02)
+    pair.add_predicted(pred_t, as_accel(vibration((pred_t - T0) / 1e9)))
+    pair.add_measured(meas_t, as_accel(vibration((meas_t - T0) / 1e9)))
+    live = pair.summarise((T0, T0 + 2000 * MS), None).metrics
+    assert live is not None
+    expected = Comparator(window_s=(0.0, 2.0), max_lag_s=0.02).compare_pair(
+        Series((pred_t - T0) / 1e9, vibration((pred_t - T0) / 1e9)),
+        Series((meas_t - T0) / 1e9, vibration((meas_t - T0) / 1e9)))
+    assert live.n == expected.n and live.rmse == pytest.approx(expected.rmse, rel=1e-9)
+    # a window older than what the history kept is another matter: its start was dropped
+    pair.add_measured(meas_t + 61_000 * MS, as_accel(vibration((meas_t - T0) / 1e9)))
+    assert "before the kept history" in pair.summarise((T0 + 60_000 * MS, T0 + 62_000 * MS), None).reason

@@ -325,7 +325,9 @@ class LivePair:
             return WindowReport(None, reason="no samples")
         if not window_ns[1] > window_ns[0]:
             return WindowReport(None, reason=f"the landing's window ends at or before its start ({window_ns} ns)")
-        if self._measured.stamps_ns[0] > window_ns[0] or self._predicted.stamps_ns[0] > window_ns[0]:
+        # the part of the window that has samples is compared, as replay compares it (a suite started
+        # during a landing), unless the samples before them were dropped: then it is not the same part
+        if any(h.stamps_ns[0] > window_ns[0] and h.first_index > 0 for h in (self._measured, self._predicted)):
             return WindowReport(None, reason=f"the window starts before the kept history (history_s = "
                                              f"{self.settings.history_s:g} s)")
         try:
