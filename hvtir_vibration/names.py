@@ -44,6 +44,8 @@ def namespace(text: str) -> str:
     stripped = text.strip()
     if stripped in ("", "/"):
         return "/"
+    if not stripped.strip("/"):  # "//": slashes alone, as ROS refuses them, not the root
+        raise ConfigError(f"namespace {text!r}: repeated '/' (the root is '/')")
     qualified = "/" + stripped.strip("/")
     _check_tokens(qualified, "namespace", text)
     return qualified

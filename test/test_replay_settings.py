@@ -48,6 +48,9 @@ def test_the_good_file_loads(tmp_path):
     (GOOD.replace("0.001", "1.0e-9"), r"model.dt must be a time step in \[1e-05, 0.1\] s"),
     # found only after the bag was read, the model run and, with --overwrite, the earlier outputs removed
     (GOOD.replace("gripper: {}", "gripper: {point: gripper_g}"), "model point 'gripper_g' is not one of"),
+    # both were the root namespace
+    (GOOD + "namespace: //\n", "namespace '//': repeated '/'"),
+    (GOOD + "namespace: false\n", "namespace: expected a ROS namespace such as /robot1, got False"),
 ])
 def test_a_mistake_is_refused_naming_it(tmp_path, text, message):
     with pytest.raises(ConfigError, match=message):

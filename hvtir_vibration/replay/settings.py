@@ -132,6 +132,14 @@ def _section(data: Mapping[str, object], key: str, allowed: set[str]) -> Mapping
     return value
 
 
+def _namespace(value: object) -> str:
+    if value is None:
+        return "/"
+    if not isinstance(value, str):  # `namespace: false` was the root
+        raise ConfigError(f"namespace: expected a ROS namespace such as /robot1, got {value!r}")
+    return value
+
+
 def _optional_number(value: object, key: str) -> float | None:
     if value is None:
         return None
@@ -216,7 +224,7 @@ def settings_from_dict(data: object) -> ReplaySettings:
     return ReplaySettings(
         pairs=tuple(_pair(name, value) for name, value in sensors.items()),
         command_topic=str(data.get("command_topic", topics.ROTOR_COMMAND)),
-        namespace=str(data.get("namespace") or "/"),
+        namespace=_namespace(data.get("namespace")),
         dt_s=1e-3 if dt is None else dt,
         dlpf_cfg=dlpf_cfg,
         still_interval_s=_still_interval(comparison.get("still_interval", AUTO)),
