@@ -326,3 +326,19 @@ def test_a_clock_stepped_back_a_little_is_waited_for_not_restarted_from(config, 
     later = collect(s, now + np.arange(1, 400) * 5 * DT_NS)[0]
     assert later[0] == first[-1] + DT_NS and np.all(np.diff(later) == DT_NS)  # the grid goes on, once
     assert sum(s.restarts.values()) == 1  # the start's
+
+
+@pytest.mark.parametrize("lag_ms", [150, 300])
+def test_commands_on_a_lagging_clock_rewind_no_further_than_max_rewind(config, lag_ms):
+    """Every late command rewound from the oldest checkpoint, which a rewind never let go of:
+    each stepped again all the time since the first (12.8 ms a tick after 8 s at 150 ms of lag);
+    and a too-late command took over from a newer too-late one applied a tick before."""
+    s = stepper(config)
+    s.tick(T0)
+    for k in range(1, 1601):  # 8 s of 5 ms ticks, a command every 10 ms stamped lag_ms back
+        now = T0 + k * 5 * DT_NS
+        if k % 2 == 0:
+            s.on_command(now, np.full(4, 100.0 + k / 100), now - lag_ms * DT_NS)
+        s.tick(now)
+        assert s.grid_ns - s._checkpoints[0].grid_ns <= s.max_rewind_ns + s.max_rewind_ns // 8 + 5 * DT_NS
+    np.testing.assert_array_equal(s.held_speeds_rads, np.full(4, 116.0))  # the newest command

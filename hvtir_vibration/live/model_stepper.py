@@ -45,8 +45,6 @@ steady state at the held command, instead of computing a leap's worth of samples
 """
 from __future__ import annotations
 
-import dataclasses
-
 from collections import deque
 from dataclasses import dataclass
 from enum import Enum
@@ -110,6 +108,8 @@ class _Checkpoint:
     applied: int  # inputs applied before it
 
 
+#: Checkpoints a rewind keeps over a max_rewind_s of its replay, for the next one to start near.
+CHECKPOINTS_PER_REWIND = 8
 #: A clock going back this far or less (s) is stepped back (NTP), not sent back (a looped bag): the
 #: grid waits for it instead of restarting; the comparator takes measured stamps alike.
 MAX_HOLD_BACK_S = 1.0
@@ -275,28 +275,38 @@ class ModelStepper:
         self._applied = [(n, e) for n, e in self._applied if n >= oldest]
 
     def _rewind(self, late: list[_Command | _Contact], grid_ns: int) -> None:
-        """Step again from the latest checkpoint before the earliest late input, inputs in stamp order.
+        """Step again from the latest checkpoint before the earliest late input, inputs in stamp order,
+        keeping checkpoints on the way.
 
-        An input older than every checkpoint takes effect from the oldest, where the newer inputs
-        applied since still follow it: it was applied at once instead, taking every late input of
-        its tick with it (a burst after a 300 ms network hiccup: none of its 19 placeable commands
-        placed) and overriding newer commands with its stale speeds (a review's finding).
+        An input older than every checkpoint takes effect from the oldest, the inputs newer than it
+        after it: applied at once instead, it took every late input of its tick with it (a burst after
+        a 300 ms network hiccup: none of its 19 placeable commands placed) and overrode newer commands
+        with its stale speeds (a review's finding).  The checkpoints taken in stretches of the replay
+        keep the next rewind as short: with the tick's alone, the oldest was never let go while late
+        commands kept coming, and each one stepped again all the time since the first.
         """
         oldest_ns = self._checkpoints[0].grid_ns
-        beyond = [dataclasses.replace(e, at_ns=oldest_ns) for e in late if e.at_ns < oldest_ns]
-        reached = [e for e in late if e.at_ns >= oldest_ns]
-        first = min(e.at_ns for e in (*beyond, *reached))
+        first = max(min(e.at_ns for e in late), oldest_ns)
         restored = [c for c in self._checkpoints if c.grid_ns <= first][-1]
         self.model.restore(restored.model)
         self._steps, self._held = restored.model.steps, restored.held
-        # the inputs too late to place first: at equal times, those applied since are the newer
-        replayed = beyond + [e for n, e in self._applied if n >= restored.applied] + reached
-        self._applied = [(n, e) for n, e in self._applied if n < restored.applied]
-        self._step_through(replayed, grid_ns)
         while self._checkpoints and self._checkpoints[-1].grid_ns > restored.grid_ns:
             self._checkpoints.pop()  # they hold the old, wrong history
-        self.rewound_inputs += len(reached)
-        self.late_inputs += len(beyond)
+        # stable in stamp order: an input older than the restored checkpoint counts from it, before the newer
+        replayed = sorted([e for n, e in self._applied if n >= restored.applied] + late, key=lambda e: e.at_ns)
+        self._applied = [(n, e) for n, e in self._applied if n < restored.applied]
+        stretch_ns = max(self.dt_ns, self.max_rewind_ns // CHECKPOINTS_PER_REWIND)
+        until = restored.grid_ns + stretch_ns
+        while until < grid_ns:
+            due = [e for e in replayed if e.at_ns <= until]
+            replayed = replayed[len(due):]
+            self._step_through(due, until)
+            self._keep_checkpoint()
+            until += stretch_ns
+        self._step_through(replayed, grid_ns)
+        beyond = sum(e.at_ns < oldest_ns for e in late)
+        self.rewound_inputs += len(late) - beyond
+        self.late_inputs += beyond
 
     def _apply(self, event: _Command | _Contact) -> None:
         self._applied.append((self._applied_count, event))
