@@ -48,6 +48,9 @@ def test_interpolate_draws_no_line_across_a_gap_in_the_prediction():
     assert out[1] == pytest.approx(np.sin(0.010))  # on the gap's edge: a sample of its own
     assert np.isnan(out[2:4]).all()
     assert out[4] == pytest.approx(np.sin(0.5)) and np.isfinite(out[5])
+    # a gap's far edge that is the prediction's last sample is one too
+    ends = interpolate(t_pred[:12], pred[:12], np.array([0.2, 0.5]))
+    assert np.isnan(ends[0]) and ends[1] == pytest.approx(np.sin(0.5))
 
 
 @pytest.mark.parametrize("shift_samples", [7, -12, 0])

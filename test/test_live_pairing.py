@@ -295,6 +295,8 @@ def test_a_gap_in_the_prediction_is_skipped_and_counted_not_bridged():
         measured = grid - MS + 400_000
         pair.add_measured(measured, as_accel(vibration((measured - T0) / 1e9)))
         pair.drain()
+    sliding = pair.sliding().metrics  # the last 10 s, the gap in them: its edges alone were paired across
+    assert sliding is not None and sliding.pearson_r > 0.999 and sliding.skipped > 400
     summary = pair.summarise((T0 + 2000 * MS, T0 + 6000 * MS), None).metrics
     assert summary is not None and summary.pearson_r > 0.999
     assert summary.skipped == pytest.approx(1500, abs=20) and summary.n == pytest.approx(2500, abs=20)

@@ -52,7 +52,8 @@ def interpolate(t_pred_s: FloatArray, pred: FloatArray, t_meas_s: FloatArray) ->
     if t_p.size > 2:
         steps = np.diff(t_p)
         after = np.clip(np.searchsorted(t_p, t_m, side="right"), 1, t_p.size - 1)
-        across = (steps[after - 1] > GAP_STEPS * np.median(steps)) & (t_m != t_p[after - 1])
+        on_sample = (t_m == t_p[after - 1]) | (t_m == t_p[after])  # a gap's edge is a sample of its own
+        across = (steps[after - 1] > GAP_STEPS * np.median(steps)) & ~on_sample
         values[across] = math.nan
     return values
 

@@ -104,6 +104,10 @@ class WindowReport:
     reason: str = ""
 
 
+#: Prediction samples taken on each side of the measured ones to pair (``_History.around``).
+AROUND = 3
+
+
 class _History:
     """(stamp ns, value) samples in stamp order; ``first_index`` counts the dropped ones.
 
@@ -153,10 +157,11 @@ class _History:
         return self.stamps_ns[start:], self.values[start:]
 
     def around(self, first_ns: int, last_ns: int) -> tuple[IntArray, FloatArray]:
-        """The samples in [first_ns, last_ns] and one more on each side: what interpolation there needs."""
+        """The samples in [first_ns, last_ns] and AROUND more on each side: what interpolation there needs,
+        with enough of the usual step to tell a gap by (the two edges of one alone looked like the step)."""
         stamps = self.stamps_ns
-        lo = max(int(np.searchsorted(stamps, first_ns, side="right")) - 1, 0)
-        hi = int(np.searchsorted(stamps, last_ns, side="left")) + 1
+        lo = max(int(np.searchsorted(stamps, first_ns, side="right")) - AROUND, 0)
+        hi = int(np.searchsorted(stamps, last_ns, side="left")) + AROUND
         return stamps[lo:hi], self.values[lo:hi]
 
 
