@@ -154,6 +154,31 @@ def test_an_earlier_runs_outputs_need_overwrite_and_a_failed_fit_keeps_them(
     assert not (out / "fit_a.png").exists() and (out / "identify.json").is_file()
 
 
+def test_reports_that_cannot_be_written_keep_the_earlier_run(
+        tmp_path: Path, two_landings: list[Path], capsys: pytest.CaptureFixture,
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The earlier outputs were removed before the new reports were written: on a full disk an
+    accepted fit and its reports were gone, nothing in their place (a review's finding)."""
+    import errno
+
+    from hvtir_vibration.identify import report
+
+    out = tmp_path / "out"
+    out.mkdir()
+    earlier = {"fitted_model.yaml": "an accepted fit", "identify.json": "{}", "fit_a.png": "an earlier figure"}
+    for name, text in earlier.items():
+        (out / name).write_text(text)
+
+    def full_disk(files: object) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(report, "write_all_whole", full_disk)
+    code = main(["identify", str(two_landings[0]), "--fit", "rotors.unbalance_amplitude", "--out", str(out),
+                 "--max-iterations", "2", "--no-plots", "--overwrite"])
+    assert code == 2 and "No space left on device" in capsys.readouterr().err
+    assert {p.name: p.read_text() for p in out.iterdir()} == earlier
+
+
 def test_a_sensor_that_cannot_be_compared_stops_the_fit(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     """Fitted on the others, the fit and its reports left it out without a word, exit 0; replay
     says it cannot compare it and exits 2."""

@@ -91,8 +91,8 @@ def run(args: argparse.Namespace) -> int:
                           max_iterations=args.max_iterations)
     text = text_report(result, args.config)
     print(text)
-    remove_outputs(earlier)
-    written = write_reports(result, args.out, text, args.config)
+    written = write_reports(result, args.out, text, args.config)  # all or none: a failure keeps the earlier run
+    remove_outputs([path for path in earlier if path not in written and path.exists()])
     if not args.no_plots:
         from hvtir_vibration.identify.plots import write_plots
         from hvtir_vibration.replay.plots import plots_available

@@ -60,7 +60,6 @@ from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.live.model_stepper import MAX_HOLD_BACK_S
 
 
-
 @dataclass(frozen=True)
 class PairSettings:
     """How one pair is compared (seconds; the still interval relative to the pair's epoch).
