@@ -212,6 +212,24 @@ def test_samples_stamped_ahead_of_ros_time_are_counted_and_not_kept(lab):
     assert rig.stepper.restarts[Restart.CLOCK_BACK] == 0  # started an hour on, it went back from there
 
 
+def test_a_clock_stepped_back_a_little_loses_no_sample_nor_blames_another_clock(lab):
+    """The model waits for a clock stepped back (NTP) a second or less; the samples that had come
+    before the step were dropped as 'ahead of ROS time', unfused, and WARNed as another clock's."""
+    rig, truth = _rig(lab)
+    _run(rig, truth, 100)
+    missing = rig.observer.missing.copy()
+    now = T0 + 1010 * MS
+    samples = truth.tick(now)  # the last samples before the step, not yet fused
+    for s in LAB_SENSORS:
+        force = samples.samples.specific_force(s.point)
+        rig.add_measured(s.name, samples.stamps_ns, np.column_stack([0 * force, 0 * force, force]))
+    batches, _ = _run(rig, truth, 100, start_ns=now - 500 * MS)
+    assert rig.ahead == dict.fromkeys(rig.ahead, 0) and rig.stepper.restarts[Restart.CLOCK_BACK] == 0
+    assert np.all(rig.observer.missing == missing)
+    stamps = np.concatenate([b.stamps_ns for b in batches])
+    assert np.all(np.diff(stamps) == MS)
+
+
 def test_the_nis_of_a_consistent_filter_is_in_its_band_and_a_larger_one_is_not():
     rng = np.random.default_rng(4)
     window = NisWindow(window_s=1.0, dt_s=1e-3)

@@ -147,8 +147,12 @@ class ObserverStepper:
         return ObserverBatch(batch.stamps_ns, estimates, batch.restart)
 
     def _forget_ahead(self, now_ns: int) -> None:
+        # ahead of the grid too: a clock stepped back a little is waited for, and the samples it had
+        # not yet fused are its own (dropped, they were said to be another clock's)
+        grid = self.stepper.grid_ns
+        newest_ns = now_ns if grid is None else max(now_ns, grid)
         for sensor, buffer in self._buffers.items():
-            self.ahead[sensor] += buffer.forget_after(now_ns + self.lag_ns)
+            self.ahead[sensor] += buffer.forget_after(newest_ns + self.lag_ns)
 
     def _follow_restart(self, batch: StepBatch | None) -> None:
         """Start the observer again from the model where the stepper restarted (the biases kept but at the start).
