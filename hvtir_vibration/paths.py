@@ -101,11 +101,13 @@ def write_all_whole(files: Mapping[Path, str]) -> None:
     """Write every file whole, or leave them all as they were: each goes to a temporary file beside it
     first (synced), and only once all are written are they moved in place.  A report written file by
     file in place left, on a full disk, the new report.txt beside a cut metrics.json and the old CSV."""
-    temporaries = {path: path.with_name(f".{path.name}.{os.getpid()}.tmp") for path in files}
+    # through a symlink to the file it names: replaced, the link became a file, its target left stale
+    targets = {path.resolve(): text for path, text in files.items()}
+    temporaries = {path: path.with_name(f".{path.name}.{os.getpid()}.tmp") for path in targets}
     try:
         for path, temporary in temporaries.items():
             with open(temporary, "w", encoding="utf-8", newline="") as stream:
-                stream.write(files[path])
+                stream.write(targets[path])
                 stream.flush()
                 os.fsync(stream.fileno())
         for path, temporary in temporaries.items():

@@ -113,3 +113,17 @@ def test_a_save_that_fails_part_way_keeps_the_last_calibration(tmp_path):
         resource.setrlimit(resource.RLIMIT_FSIZE, limit)
     np.testing.assert_array_equal(load_calibration(path).accel_bias_mps2, old.accel_bias_mps2)
     assert [p.name for p in tmp_path.iterdir()] == [path.name]  # no half-written file left beside it
+
+
+def test_a_calibration_saved_through_a_symlink_updates_the_file_it_names(tmp_path):
+    """Written aside and moved in place, the link became a plain file and its target, on the
+    robot's persistent storage, kept the old calibration (a review's finding)."""
+    stored = tmp_path / "persistent" / "imu_gripper.yaml"
+    stored.parent.mkdir()
+    link = tmp_path / "imu_gripper.yaml"
+    link.symlink_to(stored)
+    save_calibration(link, calibrate(still_driver("+z"), Mounting.up_axis("+z"), sample_count=100))
+    new = calibrate(still_driver("-x"), Mounting.up_axis("-x"), sample_count=100)
+    save_calibration(link, new)
+    assert link.is_symlink()
+    np.testing.assert_array_equal(load_calibration(stored).accel_bias_mps2, new.accel_bias_mps2)
