@@ -328,10 +328,13 @@ def test_nan_messages_are_skipped_and_reported(tmp_path: Path, capsys: pytest.Ca
         (lambda p: hand_bag(p / "b", command_stamps_s=np.arange(151) * 1e-2 - 1000.0), "stamped on different clocks"),
         # one IMU stamp a day late: the model was stepped through it until memory ran out
         (lambda p: hand_bag(p / "b", imu_stamps_s=[*np.arange(1, 1499) * 1e-3, 1e5]),
-         "the largest gap in its stamps is 99999 s on /hvtir/imu/gripper/data_raw, between its messages 1498 and 1499"),
+         "99999 s of it is one gap on /hvtir/imu/gripper/data_raw, between its messages 1498 and 1499"),
+        # no gap: a recording longer than replay takes
+        (lambda p: hand_bag(p / "b", imu_stamps_s=np.arange(1, 3700) * 1.0, command_stamps_s=np.arange(0, 3700) * 1.0),
+         "cut the landing out of the recording first"),
     ],
     ids=["missing-path", "wrong-type", "imu-backwards", "command-backwards", "all-nan", "unstamped-commands",
-         "commands-on-another-clock", "a-stamp-off-its-clock"],
+         "commands-on-another-clock", "a-stamp-off-its-clock", "longer-than-replay-takes"],
 )
 def test_bad_bag_gives_one_message(make: Callable[[Path], Path], message: str, tmp_path: Path,
                                    capsys: pytest.CaptureFixture[str]) -> None:

@@ -387,19 +387,22 @@ MAX_SPAN_S = 3600.0
 
 
 def _check_span(bag_path: Path, command_topic: str, command_ns: IntArray, imus: list[ImuRecord], end_s: float) -> None:
-    """Refuse data spanning more than MAX_SPAN_S, naming the largest gap in its stamps: where one is off."""
+    """Refuse data spanning more than MAX_SPAN_S; where one gap in its stamps makes most of it, name it."""
     if end_s <= MAX_SPAN_S:
         return
+    spans = f"{bag_path}: its data spans {end_s:.0f} s from the first rotor command to the last IMU sample"
     streams = [(command_topic, command_ns), *((record.topic, record.stamp_ns) for record in imus)]
     gaps = [(int(np.max(np.diff(stamps))), topic, stamps) for topic, stamps in streams if stamps.size > 1]
     gap_ns, topic, stamps = max(gaps, key=lambda gap: gap[0])
+    if gap_ns / NS_PER_S < end_s / 2:  # no stamp off: the recording is that long
+        raise ReplayError(f"{spans}, more than replay steps the model through ({MAX_SPAN_S:.0f} s, from the first "
+                          "command, whatever --window says): cut the landing out of the recording first")
     at = int(np.argmax(np.diff(stamps)))
     first, second = int(stamps[at]), int(stamps[at + 1])
     raise ReplayError(
-        f"{bag_path}: its data spans {end_s:.0f} s from the first rotor command to the last IMU sample, more than "
-        f"replay steps the model through ({MAX_SPAN_S:.0f} s); the largest gap in its stamps is "
-        f"{gap_ns / NS_PER_S:.0f} s on {topic}, between its messages {at + 1} and {at + 2} (stamped {first} and "
-        f"{second} ns): a stamp off its clock (a header.stamp left at 0 is one)")
+        f"{spans}, more than replay steps the model through ({MAX_SPAN_S:.0f} s); {gap_ns / NS_PER_S:.0f} s of it is "
+        f"one gap on {topic}, between its messages {at + 1} and {at + 2} (stamped {first} and {second} ns): a stamp "
+        "off its clock (a header.stamp left at 0 is one)")
 
 
 @dataclass(frozen=True)
