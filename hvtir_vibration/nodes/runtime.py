@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import math
+import signal
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Protocol, TypedDict
@@ -541,31 +542,41 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     changes hands every GIL_SWITCH_INTERVAL_S.
     """
     sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
-    rclpy.init(args=list(args) if args is not None else sys.argv)
     nodes: list[Node] = []
     executor: SuiteExecutor | None = None
+    spinning = False
     try:
+        rclpy.init(args=list(args) if args is not None else sys.argv)
         nodes = list(make_nodes())
         for node in nodes:
             warn_misspelled_parameters(node)
         executor = suite_executor(nodes)
         align_timers(nodes)
         freeze_startup()
+        spinning = True
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RuntimeError:  # rclpy's RCLError is one, as is what pybind11 raises
+    except HvtirError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: BLE001 - rclpy's own, told apart below; the rest is raised again
+        if not spinning and _from_rclpy(exc):
+            # rclpy refusing what it was given at the start (a params file that is no YAML or not
+            # there, --ros-args it cannot parse, a parameter of the wrong type): its traceback, exit 1
+            print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr)
+            return 2
         # Ctrl-C shuts the context down from rclpy's signal handler, which can land inside a call
         # into rclpy: between the executor's check of the context and its making a wait set it
         # surfaced as RCLError "failed to initialize wait set: the given context is not valid",
         # inside a polled subscription's take as pybind11's "Unable to convert call argument '0'
         # to Python object" (both seen on Jazzy, the second in colcon test on 2026-12-21)
-        if rclpy.ok():
+        if not isinstance(exc, RuntimeError) or rclpy.ok():
             raise
-    except HvtirError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
     finally:
+        # a second Ctrl-C while shutting down raised KeyboardInterrupt out of the clean-up, a traceback
+        # and exit -2 (ros2 launch sends one to each child after the group's when stdin is no terminal)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         # ros2/examples composed.py's order: stop the executor before its nodes go away, or
         # a task still holding a destroyed entity fails with "destruction was requested"
         if executor is not None:
@@ -574,3 +585,8 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def _from_rclpy(error: BaseException) -> bool:
+    """Whether ``error`` is rclpy's own (its RCLError and kin, its parameter and name exceptions)."""
+    return type(error).__module__.split(".")[0] == "rclpy"
