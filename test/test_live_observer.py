@@ -333,6 +333,15 @@ def test_after_the_clock_goes_back_late_bursts_are_waited_for_again(lab):
     assert all(n <= 3 * 10 for n in rig.late.values())  # at most the bursts on their way at the jump
 
 
+def test_a_sensor_whose_every_sample_comes_too_late_is_never_fused_and_said_so(lab):
+    """A bag played without use_sim_time: every sample arrived, so every sensor counted as fresh,
+    and the estimate, the open-loop model's, said OK "estimating" (a review on real ROS 2)."""
+    rig, truth = _rig(lab)
+    _run(rig, truth, 100, delay_polls={"line_f": 30})  # 300 ms late, past the 200 ms the observer waits
+    assert rig.late["line_f"] > 500 and rig.last_fused_ns["line_f"] is None
+    assert T0 + 1000 * MS - rig.last_fused_ns["gripper"] <= 210 * MS
+
+
 def test_the_contact_force_is_not_ok_once_no_sensor_reaches_the_observer():
     """Every sensor silent for 10 minutes, the estimate was the open-loop model's and said OK."""
     sensors = ["gripper", "line_e", "line_f"]

@@ -82,6 +82,8 @@ class ObserverStepper:
         #: samples stamped further ahead of ROS time than the lag: another clock's (imu_node without
         #: use_sim_time), never fused; kept, they grew the buffer by a thousand a second for ever
         self.ahead = {i.sensor: 0 for i in self.inputs}
+        #: stamp (ns) of the latest grid sample each sensor's reading was fused at; None before one
+        self.last_fused_ns: dict[str, int | None] = {i.sensor: None for i in self.inputs}
         self._first_tick_ns: int | None = None
         #: grid samples before this (ns) fuse nothing: the warm-up
         self._fuse_from_ns = 0
@@ -139,6 +141,9 @@ class ObserverStepper:
         readings = side_by_side([self._buffers[i.sensor].on_grid(batch.stamps_ns, self.max_gap_ns)
                                  for i in self.inputs], len(batch))
         readings.values[batch.stamps_ns < self._fuse_from_ns] = np.nan
+        for spec, fused in zip(self.inputs, np.isfinite(readings.values).T):
+            if fused.any():  # arriving is not being fused: all of a sensor's samples can come late
+                self.last_fused_ns[spec.sensor] = int(batch.stamps_ns[np.flatnonzero(fused)[-1]])
         estimates = as_interpolated(self.observer.update(batch.samples, readings.values, batch.contact_runs),
                                     readings.noise_share)
         if len(batch):
@@ -174,7 +179,8 @@ class ObserverStepper:
 def contact_force_level(estimating: bool, failed_ticks: int, silent: Sequence[str], sensors: Sequence[str],
                         mismatch: str | None) -> tuple[Level, str]:
     """The level and message of the contact force estimate's status, given the sensors ``silent`` of
-    ``sensors`` (none of their samples within their timeout).
+    ``sensors`` (none of their readings fused within their timeout: none came, or every one came too
+    late or ahead of ROS time, as from a bag played without use_sim_time).
 
     With every sensor silent the filter takes time updates only: what it publishes is the open-loop
     model's, which it said was OK with its 1 sigma grown to 2.4 N after 10 minutes (a review's finding).
@@ -184,7 +190,7 @@ def contact_force_level(estimating: bool, failed_ticks: int, silent: Sequence[st
     if failed_ticks:
         return Level.ERROR, f"{failed_ticks} ticks failed since the last report"
     if silent and len(silent) == len(sensors):
-        return Level.WARN, "no sensor sample within its timeout: the estimate is the open-loop model's"
+        return Level.WARN, "no sensor's reading fused within its timeout: the estimate is the open-loop model's"
     if mismatch:
         return Level.WARN, f"model mismatch: {mismatch}"
     without = f", without {', '.join(silent)}" if silent else ""

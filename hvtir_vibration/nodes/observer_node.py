@@ -95,6 +95,7 @@ class ObserverNode(Node):
                                            vector3_encoder(topics.mount_link(i.point))) for i in settings.inputs]
         self._nis = [NisWindow(settings.nis_window_s, model.dt) for _ in settings.inputs]
         self._ahead_since = [SinceLastReport() for _ in settings.inputs]
+        self._started_ns = now_ns(self)
         self._last: ObserverBatch | None = None
         self.rejected_commands = 0
         self._tick_cost_max_s = 0.0
@@ -178,11 +179,22 @@ class ObserverNode(Node):
         mismatch = None if last is None else unbalance_mismatch(
             last.estimates.unbalance_error[-1].tolist(), last.estimates.unbalance_sigma[-1].tolist())
         sensors = [spec.sensor for spec in self.settings.inputs]
-        silent = [s for s, measured in zip(sensors, self._measured) if measured.freshness.is_stale(now)]
+        silent = [s for s in sensors if self._unfused_s(s, now) is not None]
         level, message = contact_force_level(last is not None, failed, silent, sensors, mismatch)
         statuses.insert(0, Status(level, f"{self.get_name()}: contact force", message, values=values))
         statuses.append(streams_status(self.get_name(), self._wrenches + self._innovations))
         self._diagnostics.publish(now, statuses)
+
+    def _unfused_s(self, sensor: str, now: int) -> float | None:
+        """How long (s) sensor ``sensor`` has gone without a reading fused, if longer than it may wait
+        for one (lag_s and its timeout; inf: none ever); None while its readings are fused."""
+        index = [i.sensor for i in self.settings.inputs].index(sensor)
+        timeout_s = self._measured[index].freshness.timeout_s
+        if self.core.stepper.grid_ns is None or now - self._started_ns < timeout_s * 1e9:
+            return None  # the start: the observer waits for its sensors first
+        fused = self.core.last_fused_ns[sensor]
+        age_s = math.inf if fused is None else (now - fused) / 1e9
+        return age_s if age_s > timeout_s else None
 
     def _sensor_status(self, index: int, now: int) -> Status:
         spec = self.settings.inputs[index]
@@ -206,6 +218,12 @@ class ObserverNode(Node):
             age = freshness.age_s(now)
             return Status(Level.STALE, name, "no sample yet" if age is None else f"no sample for {age:.1f} s",
                           values=values)
+        unfused_s = self._unfused_s(spec.sensor, now)
+        if unfused_s is not None:  # they come, yet none is fused: the estimate is the open-loop model's
+            since = "none yet" if math.isinf(unfused_s) else f"none for {unfused_s:.1f} s"
+            return Status(Level.WARN, name, f"samples arrive but {since} fused: stamped behind the estimates "
+                          f"(late samples dropped: {self.core.late[spec.sensor]}) or ahead of ROS time "
+                          f"({self.core.ahead[spec.sensor]}): is it on another clock (use_sim_time)?", values=values)
         ahead = self._ahead_since[index].take(self.core.ahead[spec.sensor])
         if ahead:  # they arrive, so the sensor looks fresh, yet none is fused
             return Status(Level.WARN, name, f"{ahead} samples stamped ahead of ROS time by more than "
