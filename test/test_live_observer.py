@@ -340,6 +340,10 @@ def test_a_sensor_whose_every_sample_comes_too_late_is_never_fused_and_said_so(l
     _run(rig, truth, 100, delay_polls={"line_f": 30})  # 300 ms late, past the 200 ms the observer waits
     assert rig.late["line_f"] > 500 and rig.last_fused_ns["line_f"] is None
     assert T0 + 1000 * MS - rig.last_fused_ns["gripper"] <= 210 * MS
+    # a bag looped: the old time's stamps, kept, read as fused just now for the whole next pass
+    _run(rig, truth, 50, delay_polls={"gripper": 30}, start_ns=T0 - 5000 * MS)  # fused before, late now
+    assert rig.stepper.restarts[Restart.CLOCK_BACK] == 1 and rig.last_fused_ns["gripper"] is None
+    assert rig.fusing_since_ns is not None and rig.fusing_since_ns < T0 - 4000 * MS
 
 
 def test_the_contact_force_is_not_ok_once_no_sensor_reaches_the_observer():

@@ -82,8 +82,10 @@ class ObserverStepper:
         #: samples stamped further ahead of ROS time than the lag: another clock's (imu_node without
         #: use_sim_time), never fused; kept, they grew the buffer by a thousand a second for ever
         self.ahead = {i.sensor: 0 for i in self.inputs}
-        #: stamp (ns) of the latest grid sample each sensor's reading was fused at; None before one
+        #: stamp (ns) of the latest grid sample each sensor's reading was fused at, since the observer's
+        #: latest (re)start at ``fusing_since_ns``; None before one
         self.last_fused_ns: dict[str, int | None] = {i.sensor: None for i in self.inputs}
+        self.fusing_since_ns: int | None = None
         self._first_tick_ns: int | None = None
         #: grid samples before this (ns) fuse nothing: the warm-up
         self._fuse_from_ns = 0
@@ -168,9 +170,12 @@ class ObserverStepper:
         """
         if batch is not None and batch.restart is not None:
             self.observer.reset_from(self.stepper.model, keep_biases=batch.restart is not Restart.START)
+            # the old time's stamps: kept, a clock sent back (a looped bag) read them as fused just now
+            self.last_fused_ns = dict.fromkeys(self.last_fused_ns)
             if batch.restart is not Restart.START:  # the warm-up is the start's: a clock sent back fuses at once
                 self._fuse_from_ns = 0
             grid = self.stepper.grid_ns
+            self.fusing_since_ns = None if grid is None else max(grid, self._fuse_from_ns)
             if batch.restart is Restart.CLOCK_BACK and grid is not None:
                 for buffer in self._buffers.values():
                     buffer.forget_after(grid)

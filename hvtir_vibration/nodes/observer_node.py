@@ -95,7 +95,6 @@ class ObserverNode(Node):
                                            vector3_encoder(topics.mount_link(i.point))) for i in settings.inputs]
         self._nis = [NisWindow(settings.nis_window_s, model.dt) for _ in settings.inputs]
         self._ahead_since = [SinceLastReport() for _ in settings.inputs]
-        self._started_ns = now_ns(self)
         self._last: ObserverBatch | None = None
         self.rejected_commands = 0
         self._tick_cost_max_s = 0.0
@@ -187,11 +186,13 @@ class ObserverNode(Node):
 
     def _unfused_s(self, sensor: str, now: int) -> float | None:
         """How long (s) sensor ``sensor`` has gone without a reading fused, if longer than it may wait
-        for one (lag_s and its timeout; inf: none ever); None while its readings are fused."""
+        for one (lag_s and its timeout; inf: none since the observer's start or restart); None while
+        its readings are fused."""
         index = [i.sensor for i in self.settings.inputs].index(sensor)
         timeout_s = self._measured[index].freshness.timeout_s
-        if self.core.stepper.grid_ns is None or now - self._started_ns < timeout_s * 1e9:
-            return None  # the start: the observer waits for its sensors first
+        since = self.core.fusing_since_ns
+        if since is None or now - since < timeout_s * 1e9:
+            return None  # a start or restart: the observer waits for its sensors first
         fused = self.core.last_fused_ns[sensor]
         age_s = math.inf if fused is None else (now - fused) / 1e9
         return age_s if age_s > timeout_s else None
