@@ -72,4 +72,19 @@ def test_a_second_ctrl_c_while_it_shuts_down_ends_it_cleanly():
     try:
         assert spin(lambda: [Interrupted()], []) == 0
     finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)  # pytest's own Ctrl-C again
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # ignored from spin's clean-up on
+
+
+def test_a_ctrl_c_while_the_nodes_are_built_is_no_error():
+    """Ctrl-C shuts the context down from rclpy's signal handler; a node built after that gets
+    RCLError 'context is not valid', which was taken for rclpy refusing the start: exit 2."""
+    from hvtir_vibration.nodes.runtime import spin
+
+    def built_after_ctrl_c() -> list[Node]:
+        rclpy.shutdown()  # as rclpy's signal handler does
+        return [Node("too_late")]
+
+    try:
+        assert spin(built_after_ctrl_c, []) == 0
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)

@@ -85,7 +85,7 @@ def run(bringup: BringupPlan) -> int:
 
     try:
         return spin(make, [sys.argv[0], *bringup.ros_args])
-    finally:
+    finally:  # Ctrl-C is ignored by now (spin's clean-up), so nothing cuts the stopping short
         for name, child in children:
             stop_own_process(name, child)
 

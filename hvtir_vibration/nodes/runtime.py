@@ -536,7 +536,8 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     No callback of the suite blocks (imu_node's calibrate service awaits its samples; its
     blocking I2C reads run on a thread per bus, ``live.bus_reader``), so one thread serves
     every node: a multi-threaded executor costs more per callback and buys nothing here.  A
-    configuration error while the nodes are built is printed on one line (exit 2).  What the
+    configuration error while the nodes are built is printed on one line (exit 2).  Ctrl-C is
+    ignored once it returns: the process is to end.  What the
     nodes' construction made is kept out of the garbage collector's later full collections
     (``live.gc_pauses``), which otherwise held the process for 0.1 s at a time.  The GIL
     changes hands every GIL_SWITCH_INTERVAL_S.
@@ -544,9 +545,10 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
     sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
     nodes: list[Node] = []
     executor: SuiteExecutor | None = None
-    spinning = False
+    initialised = spinning = False
     try:
         rclpy.init(args=list(args) if args is not None else sys.argv)
+        initialised = True
         nodes = list(make_nodes())
         for node in nodes:
             warn_misspelled_parameters(node)
@@ -561,21 +563,26 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except Exception as exc:  # noqa: BLE001 - rclpy's own, told apart below; the rest is raised again
-        if not spinning and _from_rclpy(exc):
-            # rclpy refusing what it was given at the start (a params file that is no YAML or not
-            # there, --ros-args it cannot parse, a parameter of the wrong type): its traceback, exit 1
-            print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr)
-            return 2
         # Ctrl-C shuts the context down from rclpy's signal handler, which can land inside a call
         # into rclpy: between the executor's check of the context and its making a wait set it
         # surfaced as RCLError "failed to initialize wait set: the given context is not valid",
         # inside a polled subscription's take as pybind11's "Unable to convert call argument '0'
         # to Python object" (both seen on Jazzy, the second in colcon test on 2026-12-21)
-        if not isinstance(exc, RuntimeError) or rclpy.ok():
-            raise
+        # (a node built after it: NotInitializedException)
+        if initialised and not rclpy.ok() and (isinstance(exc, RuntimeError) or _from_rclpy(exc)):
+            return 0
+        if not spinning and _from_rclpy(exc):
+            # rclpy refusing what it was given at the start (a params file that is no YAML or not
+            # there, --ros-args it cannot parse, a parameter of the wrong type): its traceback, exit 1
+            print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr)
+            return 2
+        raise
     finally:
-        # a second Ctrl-C while shutting down raised KeyboardInterrupt out of the clean-up, a traceback
-        # and exit -2 (ros2 launch sends one to each child after the group's when stdin is no terminal)
+        # SIGINT ignored from here to the process's end: a second Ctrl-C raised KeyboardInterrupt out
+        # of the clean-up, a traceback and exit -2 (ros2 launch sends each child one more after the
+        # group's when its stdin is no terminal, and every node 'died'); let back in after it, one
+        # landing in the interpreter's and DDS's teardown, SIGINT's default by then, killed the process
+        # by the signal, exit -2 with no word (imu_node, a second Ctrl-C 50 ms after the first)
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         # ros2/examples composed.py's order: stop the executor before its nodes go away, or
         # a task still holding a destroyed entity fails with "destruction was requested"
