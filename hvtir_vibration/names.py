@@ -44,7 +44,7 @@ def namespace(text: str) -> str:
     stripped = text.strip()
     if stripped in ("", "/"):
         return "/"
-    if not stripped.strip("/"):  # "//": slashes alone, as ROS refuses them, not the root
+    if "//" in stripped:  # as ROS refuses it; "//" alone was taken for the root, "//robot1" for /robot1
         raise ConfigError(f"namespace {text!r}: repeated '/' (the root is '/')")
     qualified = "/" + stripped.strip("/")
     _check_tokens(qualified, "namespace", text)

@@ -102,7 +102,10 @@ def write_all_whole(files: Mapping[Path, str]) -> None:
     first (synced), and only once all are written are they moved in place.  A report written file by
     file in place left, on a full disk, the new report.txt beside a cut metrics.json and the old CSV."""
     # through a symlink to the file it names: replaced, the link became a file, its target left stale
-    targets = {path.resolve(): text for path, text in files.items()}
+    try:
+        targets = {path.resolve(): text for path, text in files.items()}
+    except RuntimeError as exc:  # a symlink loop (Python 3.11); an OSError from 3.13 on
+        raise OSError(f"cannot resolve the path: {exc}") from None
     temporaries = {path: path.with_name(f".{path.name}.{os.getpid()}.tmp") for path in targets}
     try:
         for path, temporary in temporaries.items():

@@ -50,6 +50,7 @@ def test_the_good_file_loads(tmp_path):
     (GOOD.replace("gripper: {}", "gripper: {point: gripper_g}"), "model point 'gripper_g' is not one of"),
     # both were the root namespace
     (GOOD + "namespace: //\n", "namespace '//': repeated '/'"),
+    (GOOD + "namespace: //robot1\n", "namespace '//robot1': repeated '/'"),
     (GOOD + "namespace: false\n", "namespace: expected a ROS namespace such as /robot1, got False"),
 ])
 def test_a_mistake_is_refused_naming_it(tmp_path, text, message):

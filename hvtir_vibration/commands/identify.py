@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     text = text_report(result, args.config)
     print(text)
     written = write_reports(result, args.out, text, args.config)  # all or none: a failure keeps the earlier run
-    remove_outputs([path for path in earlier if path not in written and path.exists()])
+    remove_outputs([path for path in earlier if path not in written and (path.exists() or path.is_symlink())])
     if not args.no_plots:
         from hvtir_vibration.identify.plots import write_plots
         from hvtir_vibration.replay.plots import plots_available

@@ -387,14 +387,14 @@ MAX_SPAN_S = 3600.0
 
 
 def _check_span(bag_path: Path, command_topic: str, command_ns: IntArray, imus: list[ImuRecord], end_s: float) -> None:
-    """Refuse data spanning more than MAX_SPAN_S; where one gap in its stamps makes most of it, name it."""
+    """Refuse data spanning more than MAX_SPAN_S; where it would fit but for one gap in its stamps, name it."""
     if end_s <= MAX_SPAN_S:
         return
     spans = f"{bag_path}: its data spans {end_s:.0f} s from the first rotor command to the last IMU sample"
     streams = [(command_topic, command_ns), *((record.topic, record.stamp_ns) for record in imus)]
     gaps = [(int(np.max(np.diff(stamps))), topic, stamps) for topic, stamps in streams if stamps.size > 1]
     gap_ns, topic, stamps = max(gaps, key=lambda gap: gap[0])
-    if gap_ns / NS_PER_S < end_s / 2:  # no stamp off: the recording is that long
+    if end_s - gap_ns / NS_PER_S > MAX_SPAN_S:  # without its largest gap still too long: the recording is
         raise ReplayError(f"{spans}, more than replay steps the model through ({MAX_SPAN_S:.0f} s, from the first "
                           "command, whatever --window says): cut the landing out of the recording first")
     at = int(np.argmax(np.diff(stamps)))
