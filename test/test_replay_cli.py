@@ -489,6 +489,16 @@ def test_a_split_recording_compressed_file_by_file_and_cut_is_refused_until_deco
     assert (code, err) == (0, "") and "read its 3 files in order" in out
 
 
+def test_a_window_past_the_end_of_the_data_is_said_to_be_cut_there(
+        sample_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """It was reported as set, to 100 s here, with only its n showing how little was compared."""
+    code, out, _ = run_cli([str(sample_bag), "--out", str(tmp_path), "--no-bag", "--no-observer",
+                            "--window", "0.5", "100"], capsys)
+    assert code == 0 and "(as set, cut at the end of the data: asked to 100 s)" in out
+    window = json.loads((tmp_path / "metrics.json").read_text())["settings"]["window_s"]
+    assert window[0] == 0.5 and window[1] == pytest.approx(RECIPE.duration_s, abs=0.05)
+
+
 def test_a_recording_compressed_file_by_file_with_a_cut_part_is_said_to_be_cut(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """Its metadata.yaml whole, it was told to decompress the parts beside a metadata.yaml it said was

@@ -217,6 +217,9 @@ def _window(settings: ReplaySettings, end_s: float, still: tuple[float, float] |
             landing: Deceleration) -> tuple[tuple[float, float], str]:
     """The compared window and how it was chosen."""
     if settings.window_s is not None:
+        first, last = settings.window_s
+        if first < end_s < last:  # said so: the report gave the window as set, its n alone showing less
+            return (first, end_s), f"as set, cut at the end of the data: asked to {last:g} s"
         return settings.window_s, "as set"
     if landing is not None and landing[0] < end_s:
         start, stop = landing
