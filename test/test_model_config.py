@@ -152,3 +152,18 @@ def test_a_key_given_twice_is_refused(tmp_path):
     path.write_text(text.replace("line:\n", "line:\n  segments: 4\n", 1), encoding="utf-8")
     with pytest.raises(ConfigError, match="the key 'segments' is given twice"):
         load_config(path)
+
+
+def test_a_config_out_of_any_physical_range_is_refused_when_the_model_is_built(tmp_path):
+    """A damping of 1e300 passed every check and the model's samples were NaN: replay blamed the
+    signals ("a constant or all-nan signal"), not the config (a review's finding)."""
+    from hvtir_vibration.model import VibrationModel
+
+    text = shipped_config("hvtir_lab.yaml").read_text(encoding="utf-8")
+    path = tmp_path / "wild.yaml"
+    assert text.count("  damping: 46.0 ") == 1  # the contact's
+    path.write_text(text.replace("  damping: 46.0 ", "  damping: 1.0e+300 "), encoding="utf-8")
+    config = load_config(path)
+    assert config.contact.damping == 1e300
+    with pytest.raises(ConfigError, match="cannot be stepped at dt = 0.001 s.*a mass near 0, or a stiffness"):
+        VibrationModel(config)

@@ -30,6 +30,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from hvtir_vibration.arrays import FloatArray
+from hvtir_vibration.errors import ConfigError
 from hvtir_vibration.model.statespace import ContinuousSystem
 
 
@@ -58,7 +59,15 @@ def discretise(system: ContinuousSystem, dt: float) -> DiscreteSystem:
     block[:s, :s] = system.a * dt
     block[:s, s:s + m] = system.b * dt
     block[s:s + m, s + m:] = np.eye(m)
-    exp = expm(block)
+    with np.errstate(all="ignore"):  # judged below, once
+        exp = expm(block)
+    if not np.all(np.isfinite(exp)):
+        # else the model's samples were NaN, and the comparison blamed the signals
+        # ("a constant or all-nan signal") for a config out of any physical range
+        rate = float(np.max(np.abs(system.a)))
+        raise ConfigError(f"the model cannot be stepped at dt = {dt:g} s: its matrix exponential is not finite "
+                          f"(rates up to {rate:.3g} 1/s): a mass near 0, or a stiffness or damping near infinity, "
+                          "in the config?")
     phi = exp[:s, :s]
     gamma0 = exp[:s, s:s + m]  # response to a held input
     gamma1 = exp[:s, s + m:]  # response to an input ramping by one unit over the step
