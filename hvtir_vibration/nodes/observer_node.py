@@ -156,7 +156,9 @@ class ObserverNode(Node):
 
     def _publish_diagnostics(self) -> None:
         now = now_ns(self)
-        statuses = [self._sensor_status(i, now) for i in range(len(self.settings.inputs))]
+        # once per sensor and report: the contact force's status and the sensor's own both go by it
+        unfused = [self._unfused_s(i, now) for i in range(len(self.settings.inputs))]
+        statuses = [self._sensor_status(i, now, unfused[i]) for i in range(len(self.settings.inputs))]
         last = self._last
         (then, busy_then), wall = self._busy_at, time.monotonic()
         self._busy_at = (wall, self._busy_s)
@@ -178,26 +180,25 @@ class ObserverNode(Node):
         mismatch = None if last is None else unbalance_mismatch(
             last.estimates.unbalance_error[-1].tolist(), last.estimates.unbalance_sigma[-1].tolist())
         sensors = [spec.sensor for spec in self.settings.inputs]
-        silent = [s for s in sensors if self._unfused_s(s, now) is not None]
+        silent = [s for s, unfused_s in zip(sensors, unfused) if unfused_s is not None]
         level, message = contact_force_level(last is not None, failed, silent, sensors, mismatch)
         statuses.insert(0, Status(level, f"{self.get_name()}: contact force", message, values=values))
         statuses.append(streams_status(self.get_name(), self._wrenches + self._innovations))
         self._diagnostics.publish(now, statuses)
 
-    def _unfused_s(self, sensor: str, now: int) -> float | None:
-        """How long (s) sensor ``sensor`` has gone without a reading fused, if longer than it may wait
+    def _unfused_s(self, index: int, now: int) -> float | None:
+        """How long (s) sensor ``index`` has gone without a reading fused, if longer than it may wait
         for one (lag_s and its timeout; inf: none since the observer's start or restart); None while
         its readings are fused."""
-        index = [i.sensor for i in self.settings.inputs].index(sensor)
         timeout_s = self._measured[index].freshness.timeout_s
         since = self.core.fusing_since_ns
         if since is None or now - since < timeout_s * 1e9:
             return None  # a start or restart: the observer waits for its sensors first
-        fused = self.core.last_fused_ns[sensor]
+        fused = self.core.last_fused_ns[self.settings.inputs[index].sensor]
         age_s = math.inf if fused is None else (now - fused) / 1e9
         return age_s if age_s > timeout_s else None
 
-    def _sensor_status(self, index: int, now: int) -> Status:
+    def _sensor_status(self, index: int, now: int, unfused_s: float | None) -> Status:
         spec = self.settings.inputs[index]
         window = self._nis[index]
         low, high = window.band()
@@ -219,7 +220,6 @@ class ObserverNode(Node):
             age = freshness.age_s(now)
             return Status(Level.STALE, name, "no sample yet" if age is None else f"no sample for {age:.1f} s",
                           values=values)
-        unfused_s = self._unfused_s(spec.sensor, now)
         if unfused_s is not None:  # they come, yet none is fused: the estimate is the open-loop model's
             since = "none yet" if math.isinf(unfused_s) else f"none for {unfused_s:.1f} s"
             return Status(Level.WARN, name, f"samples arrive but {since} fused: stamped behind the estimates "
