@@ -39,7 +39,6 @@ from hvtir_vibration.arrays import FloatArray, IntArray
 from hvtir_vibration.live.health import Level, RateMeter, SinceLastReport, SpreadMeter, Status
 from hvtir_vibration.live.imu_poller import SensorBatch, SensorPoller
 from hvtir_vibration.mpu6050.bus_round import FifoRound
-from hvtir_vibration.mpu6050.samples import FifoBatch
 
 #: (poller, its new samples): called on the reader's thread, once per batch read.
 OnBatch = Callable[[SensorPoller, SensorBatch], None]
@@ -150,8 +149,7 @@ class BusReader:
                 if batch is not None:
                     self._on_batch(poller, batch)
             except Exception as exc:  # noqa: BLE001 - one sensor's failure must not cost the others their samples
-                poller.hand_over_failed(exc, len(batch) if batch is not None else len(outcome)
-                                        if isinstance(outcome, FifoBatch) else 0, counted=batch is not None)
+                poller.hand_over_failed(exc, outcome, batch)
         ended_ns = time.monotonic_ns()
         with self._rounds_lock:
             self._rounds.add(ended_ns)

@@ -281,14 +281,15 @@ class SensorPoller:
             self.last_stamp_ns = int(stamps[-1])
         return SensorBatch(stamps, accel, gyro)
 
-    def hand_over_failed(self, error: Exception, samples: int, *, counted: bool) -> None:
-        """The ``samples`` of a read that could not be handed on (``error``): lost, and said so.
-        ``counted``: :meth:`take` had counted them as published."""
+    def hand_over_failed(self, error: Exception, outcome: FifoBatch | Exception, batch: SensorBatch | None) -> None:
+        """The samples of a read (``outcome``) that could not be handed on (``error``): lost, and said so.
+        ``batch``: what :meth:`take` made of it and counted as published, if it got that far."""
+        samples = len(batch) if batch is not None else len(outcome) if isinstance(outcome, FifoBatch) else 0
         with self.lock:
             self.errors += 1
             self.last_error = f"samples not handed on: {type(error).__name__}: {error}"
             self.lost_samples += samples
-            self.published -= samples if counted else 0
+            self.published -= samples if batch is not None else 0
 
     def read_temperature_c(self) -> float | None:
         """The die temperature (°C), read without waiting (the bus reader's other chips go on filling
