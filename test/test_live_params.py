@@ -237,3 +237,11 @@ def test_a_checks_rule_is_said_where_ros2_param_describe_shows_it():
     assert specs["x.accel_range_g"].rule == "one of [2, 4, 8, 16]"
     assert specs["x.mounting"].rule.startswith("an up axis") and specs["x.frame_id"].rule.startswith("tf2 frame ids")
     assert specs["x.bus"].rule is None  # bounds, no check
+
+
+def test_a_drain_period_that_would_overrun_a_readers_history_is_refused():
+    assert comparator_node_settings({"drain_period_s": 0.02}).drain_period_s == 0.02
+    with pytest.raises(ConfigError, match=r"drain_period_s 0\.05 s with 3 pairs .*0\.15 s.*180 samples"):
+        comparator_node_settings({"drain_period_s": 0.05})
+    assert comparator_node_settings({"drain_period_s": 0.05, "pairs": ["gripper:gripper_e"],
+                                     "mountings": ["+z"]}).drain_period_s == 0.05

@@ -19,4 +19,5 @@
     gravity_mps2: 9.81
     input_timeout_s: 1.0
     report_period_s: 1.0
+    drain_period_s: 0.015       # s, one pair taken a drain; a multiple of model_node's tick period (5 ms)
     take_batches: true          # the IMU streams as their <topic>/batch companions (false: as sensor_msgs/Imu)

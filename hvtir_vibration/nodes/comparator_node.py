@@ -15,7 +15,7 @@
 """comparator_node: predicted against measured vibration per sensor pair, streamed as metrics.
 
 Subscribes (best effort, as sensor data, so any publisher is heard): ``hvtir/model/<point>/imu``
-and ``hvtir/imu/<sensor>/data_raw``, taken in bulk, one pair every ``DRAIN_PERIOD_S`` (not one
+and ``hvtir/imu/<sensor>/data_raw``, taken in bulk, one pair every ``drain_period_s`` (not one
 executor callback per message); ``hvtir/rotors/command`` (reliable), where it finds each
 landing.  Publishes per pair ``hvtir/comparator/<sensor>/metrics`` (Float64MultiArray,
 labels in the layout, reliable depth 10): the sliding window and the last landing;
@@ -60,11 +60,6 @@ if TYPE_CHECKING:
     from hvtir_vibration.nodes.runtime import NodeOptions
 
 NODE_NAME = "comparator_node"
-#: One pair's streams are taken and paired this often (s), the pairs in turn: short callbacks,
-#: since the single executor thread also runs the model tick (5 ms; this is a multiple, so
-#: the wake-ups are shared).  With 3 pairs each stream waits 45 ms: 45 samples, under a
-#: quarter of SENSOR_QOS's depth.
-DRAIN_PERIOD_S = 0.015
 #: Metrics shown on /diagnostics (all of them go to the numeric topic).
 _SHOWN = ("max_pred", "max_meas", "max_ratio", "iqr_pred", "iqr_meas", "iqr_ratio", "rmse", "pearson_r", "n")
 
@@ -120,8 +115,9 @@ class ComparatorNode(Node):
         self._drain_cost_max_s = 0.0
         #: a pair's sliding metrics (~1 ms for 10 s at 1 kHz) are computed once per report, in its
         #: turn: every fourth turn (5.5 times a second) they were half of the comparator's CPU
-        self._sliding_every = max(1, round(settings.report_period_s / (DRAIN_PERIOD_S * len(self.pairs))))
-        self.create_timer(DRAIN_PERIOD_S, self._drain)
+        self._sliding_every = max(1, round(settings.report_period_s / (settings.drain_period_s * len(self.pairs))))
+        # one pair a drain: short callbacks, since the single executor thread also runs the model's ticks
+        self.create_timer(settings.drain_period_s, self._drain)
         self.create_timer(settings.report_period_s, self._report)
         on_dynamic_change(self, COMPARATOR_NODE, self._on_parameter)
 

@@ -497,9 +497,10 @@ def align_timers(nodes: Sequence[Node]) -> None:
     """Start the sample-rate timers of ``nodes`` now, so that those whose periods divide each other fire together.
 
     Each executor wake-up costs rclpy 0.3-1 ms of CPU on this two-core VM, whatever it then
-    runs (``benchmarks/bench_live_ros.py`` measures it): the model tick (5 ms), the IMU poll
-    (10 ms), the rotor profile (10 ms) and the comparator's drain (50 ms), started at
-    different moments while the nodes were built, woke the executor separately.  In phase,
+    runs (``benchmarks/bench_live_ros.py`` measures it): the model tick (5 ms), the rotor
+    profile (10 ms), the comparator's drain (15 ms) and the observer's tick (40 ms), started
+    at different moments while the nodes were built, woke the executor separately (imu_node's
+    polls are its bus readers' own).  In phase,
     one wake-up runs every timer then due.  The once-a-second housekeeping (diagnostics,
     temperatures, reports) keeps the phases it was created with: all of it in the same
     wake-up as the sample-rate work held the next model tick back by ~10 ms.

@@ -27,7 +27,20 @@ from hvtir_vibration.live.specs.common import (
     window_reason,
 )
 from hvtir_vibration.live.specs.imu_node import DEFAULT_ACCEL_STDDEV_MPS2
+from hvtir_vibration.qos import SENSOR
 from hvtir_vibration.topics import DEFAULT_PAIRS
+
+
+def _drain_reason(values: Mapping[str, Value]) -> str | None:
+    """A stream waits a drain per pair between its takes: at most half of what a DDS reader keeps, so that
+    a late drain loses nothing (the in-process hand-over keeps more)."""
+    waited_s = number(values["drain_period_s"]) * len(elements(values["pairs"]))
+    samples = waited_s * number(values["max_rate_hz"])
+    if samples > SENSOR.depth / 2:
+        return (f"drain_period_s {number(values['drain_period_s']):g} s with {len(elements(values['pairs']))} pairs "
+                f"leaves each stream {waited_s:g} s between its drains: {samples:.0f} samples at max_rate_hz, past "
+                f"half of the {SENSOR.depth} a sensor-data reader keeps")
+    return None
 
 
 COMPARATOR_NODE = ParamSpecs(
@@ -66,9 +79,13 @@ COMPARATOR_NODE = ParamSpecs(
         ParamSpec("input_timeout_s", 1.0, "an input silent for this long is reported stale (s)",
                   bounds=(0.05, 60.0), read_only=False),
         ParamSpec("report_period_s", 1.0, "period of metrics and /diagnostics (s)", bounds=(0.1, 60.0)),
+        # a multiple of model_node's tick period, so that the drains share its executor wake-ups:
+        # 15 ms for its 5 ms, 20 ms for a 10 ms tick (config/params/low_rate.yaml)
+        ParamSpec("drain_period_s", 0.015, "one pair's streams are taken and paired this often (s), the pairs "
+                  "in turn; a multiple of model_node's tick period shares its wake-ups", bounds=(0.005, 0.05)),
         TAKE_BATCHES,
     ],
-    [same_length("pairs", "mountings")],
+    [same_length("pairs", "mountings"), _drain_reason],
 )
 
 
@@ -80,6 +97,7 @@ class ComparatorNodeSettings:
     gravity_mps2: float
     input_timeout_s: float
     report_period_s: float
+    drain_period_s: float
     take_batches: bool
 
 
@@ -104,5 +122,6 @@ def comparator_node_settings(values: Mapping[str, Value]) -> ComparatorNodeSetti
         gravity_mps2=number(v["gravity_mps2"]),
         input_timeout_s=number(v["input_timeout_s"]),
         report_period_s=number(v["report_period_s"]),
+        drain_period_s=number(v["drain_period_s"]),
         take_batches=bool(v["take_batches"]),
     )
