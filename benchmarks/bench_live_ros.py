@@ -239,6 +239,11 @@ def separate_plan(args: argparse.Namespace) -> list[NodePlan]:
     return list(plan(options).nodes)
 
 
+def overlay_args(args: argparse.Namespace) -> list[str]:
+    """The ROS arguments that give every node the --params-file overlays, after its own file."""
+    return [item for path in args.params_file for item in ("--params-file", str(path))]
+
+
 def run(args: argparse.Namespace, work: Path) -> dict:
     py = sys.executable
     recorder = None
@@ -251,7 +256,8 @@ def run(args: argparse.Namespace, work: Path) -> dict:
     separate = separate_plan(args) if args.separate else []
     if separate:
         processes = [
-            start([py, "-c", f"from hvtir_vibration.nodes.{n.name} import main; main()", *process_arguments(n)],
+            start([py, "-c", f"from hvtir_vibration.nodes.{n.name} import main; main()",
+                   *process_arguments(n, overlay_args(args))],
                   work / f"{n.name}.log")
             for n in separate
         ]
@@ -261,7 +267,9 @@ def run(args: argparse.Namespace, work: Path) -> dict:
         extra += ["--no-observer"] if args.no_observer else []
         extra += ["--imu-process"] if args.imu_process else []
         extra += [f"--own-process={name}" for name in args.own_process]
-        processes = [start([py, "-m", "hvtir_vibration", "bringup", "--simulated", *extra], work / "bringup.log")]
+        processes = [start([py, "-m", "hvtir_vibration", "bringup", "--simulated", *extra,
+                            *(["--ros-args", *overlay_args(args)] if args.params_file else [])],
+                           work / "bringup.log")]
     node = Node("bench_live_probe")
     # (publish time, header stamp) of every message on the probed streams, taken in bulk: one
     # callback per message cost this process a whole core of the VM's two, and the suite was
@@ -384,6 +392,8 @@ def main() -> None:
                         help="no subscriber on the streams here (diagnostics and landing summaries only): "
                         "a recorder beside the suite as on a robot")
     parser.add_argument("--params-dir", type=Path, help="bringup's --params-dir (default: the shipped params)")
+    parser.add_argument("--params-file", type=Path, action="append", default=[],
+                        help="also this params file, after the nodes' own (e.g. config/params/low_rate.yaml)")
     parser.add_argument("--json", type=Path, help="write the figures here too")
     parser.add_argument("--keep", type=Path, help="keep the logs (and the recording) in this new folder")
     args = parser.parse_args()
@@ -444,7 +454,8 @@ def print_report(report: dict, args: argparse.Namespace) -> None:
     flags = "".join(f" {f}" for f, on in (("--over-dds", args.over_dds), ("--no-observer", args.no_observer),
                                           ("--imu-process", args.imu_process)) if on)
     flags += "".join(f" --own-process {name}" for name in args.own_process)
-    mode = "separate processes" if args.separate else f"one process (bringup{flags})"
+    files = "".join(f" --params-file {path}" for path in args.params_file)
+    mode = f"separate processes{files}" if args.separate else f"one process (bringup{flags}{files})"
     print(f"bringup --simulated, {mode}, {args.duration:g} s incl. the landing, synthetic (emulated chips)")
     floor = report["rclpy floor"]
     print("rclpy floor (baseline, this run): " + ", ".join(f"{k} {v:.1f}" for k, v in floor.items()))

@@ -31,11 +31,13 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from hvtir_vibration.live.bringup_plan import BringupOptions, plan
+from hvtir_vibration.live.bringup_plan import BringupOptions, NodePlan, plan
 
 ARGUMENTS = {
     "namespace": ("", "namespace of every node and topic, e.g. robot1"),
     "params_dir": ("", "folder with <node>.yaml params files (empty: the shipped config/params)"),
+    "params_file": ("", "a params file every node is given after its own, e.g. the shipped "
+                    "config/params/low_rate.yaml (empty: none)"),
     "simulated": ("false", "emulated sensors measuring an offset model, and a rotor command source"),
     "offsets": ("", "with simulated: comma-separated offsets of the measured model, e.g. contact.stiffness*=0.8"),
     "profile": ("", "with simulated: 'landing' or a rotor profile CSV file (empty: the params file's)"),
@@ -65,14 +67,19 @@ def options(context: LaunchContext) -> BringupOptions:
     )
 
 
+def parameters(node: NodePlan, params_file: str) -> list[str | dict]:
+    """What ``node`` is given, later winning: its params file, the plan's overrides, then ``params_file``
+    if any (as bringup gives its --ros-args after them)."""
+    return [str(node.params_file), dict(node.overrides), *([params_file] if params_file else [])]
+
+
 def _nodes(context: LaunchContext) -> list[Node]:
     namespace = LaunchConfiguration("namespace").perform(context)
+    params_file = LaunchConfiguration("params_file").perform(context)
     return [
         Node(
             package="hvtir_vibration", executable=node.name, name=node.name, namespace=namespace,
-            # the params file first, then the plan's overrides, which win over it (as in bringup)
-            parameters=[str(node.params_file), dict(node.overrides)],
-            output="screen", emulate_tty=True,
+            parameters=parameters(node, params_file), output="screen", emulate_tty=True,
         )
         for node in plan(options(context)).nodes
     ]

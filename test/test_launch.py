@@ -50,7 +50,7 @@ def context_with(launch_file, **arguments):
 def test_it_declares_its_arguments_and_plans_its_nodes_late(launch_file):
     entities = launch_file.generate_launch_description().entities
     declared = {a.name for a in entities if isinstance(a, DeclareLaunchArgument)}
-    assert declared == {"namespace", "params_dir", "simulated", "offsets", "profile", "observer"}
+    assert declared == {"namespace", "params_dir", "params_file", "simulated", "offsets", "profile", "observer"}
     assert any(isinstance(a, OpaqueFunction) for a in entities)  # the plan needs the arguments' values
 
 
@@ -75,3 +75,10 @@ def test_it_starts_a_node_per_planned_node(launch_file):
     planned = plan(BringupOptions(simulated=True, in_process=False)).nodes
     assert all(isinstance(n, Node) for n in nodes)
     assert [n.node_executable for n in nodes] == [p.name for p in planned]
+
+
+def test_a_params_file_argument_comes_after_each_nodes_own_and_its_overrides(launch_file):
+    imu = next(n for n in plan(BringupOptions(simulated=True, in_process=False)).nodes if n.name == "imu_node")
+    assert launch_file.parameters(imu, "") == [str(imu.params_file), dict(imu.overrides)]
+    assert launch_file.parameters(imu, "/robot/low_rate.yaml") == [
+        str(imu.params_file), dict(imu.overrides), "/robot/low_rate.yaml"]

@@ -32,6 +32,7 @@ from hvtir_vibration.live.specs.common import MODEL_POINTS
 from hvtir_vibration.live.specs.comparator_node import COMPARATOR_NODE, comparator_node_settings
 from hvtir_vibration.live.specs.imu_node import IMU_NODE, imu_node_settings, imu_node_settings_from_file, sensor_specs
 from hvtir_vibration.live.specs.model_node import MODEL_NODE, model_node_settings
+from hvtir_vibration.live.specs.observer_node import observer_node_settings
 from hvtir_vibration.live.specs.rotor_profile import ROTOR_PROFILE_NODE, rotor_profile_settings
 from hvtir_vibration.model import load_config
 from hvtir_vibration.model.structure import build_structure
@@ -237,6 +238,39 @@ def test_a_checks_rule_is_said_where_ros2_param_describe_shows_it():
     assert specs["x.accel_range_g"].rule == "one of [2, 4, 8, 16]"
     assert specs["x.mounting"].rule.startswith("an up axis") and specs["x.frame_id"].rule.startswith("tf2 frame ids")
     assert specs["x.bus"].rule is None  # bounds, no check
+
+
+def _shipped_values(node: str, overlay: Path | None = None) -> dict:
+    """A node's values from its shipped params file, and from ``overlay``'s block for it (keyed /**/<node>) on top."""
+    values = _flatten("", yaml.safe_load((PARAMS_DIR / f"{node}.yaml").read_text())["/**"]["ros__parameters"])
+    if overlay is not None:
+        block = yaml.safe_load(overlay.read_text()).get(f"/**/{node}", {"ros__parameters": {}})
+        values.update(_flatten("", block["ros__parameters"]))
+    return values
+
+
+@pytest.mark.parametrize("overlay", [None, PARAMS_DIR / "low_rate.yaml"])
+def test_the_sample_rate_timers_share_the_model_ticks_wake_ups(overlay):
+    # runtime.align_timers starts them in phase: a period that is a multiple of the model's
+    # tick wakes the executor only when the tick does
+    tick_s = model_node_settings(_shipped_values("model_node", overlay)).tick_period_s
+    others = {
+        "comparator drain": comparator_node_settings(_shipped_values("comparator_node", overlay)).drain_period_s,
+        "observer tick": observer_node_settings(_shipped_values("observer_node", overlay)).tick_period_s,
+        "rotor profile": 1.0 / _shipped_values("rotor_profile", overlay)["rate_hz"],
+    }
+    for name, period_s in others.items():
+        assert period_s / tick_s == pytest.approx(round(period_s / tick_s)) and period_s >= tick_s, name
+
+
+def test_the_low_rate_overlay_names_each_node_and_only_its_parameters():
+    document = yaml.safe_load((PARAMS_DIR / "low_rate.yaml").read_text())
+    specs = {"model_node": MODEL_NODE, "imu_node": IMU_NODE, "comparator_node": COMPARATOR_NODE}
+    assert set(document) == {f"/**/{node}" for node in specs}
+    for node, node_specs in specs.items():
+        overrides = document[f"/**/{node}"]["ros__parameters"]
+        assert set(overrides) <= set(node_specs.specs), node
+        assert any(overrides[k] != node_specs.specs[k].default for k in overrides), node
 
 
 def test_a_drain_period_that_would_overrun_a_readers_history_is_refused():
