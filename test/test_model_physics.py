@@ -29,6 +29,7 @@ from scipy.linalg import eigh, solve_banded
 
 from hvtir_vibration.errors import HvtirError
 from hvtir_vibration.model import HeldSpeeds, LandingProfile, VibrationModel, config_from_dict
+from hvtir_vibration.model.analysis import natural_modes
 from hvtir_vibration.model.config import LineConfig
 from hvtir_vibration.model.discrete import BlockPropagator, discretise
 from hvtir_vibration.model.elements import GROUND, Dof, Element, Point, assemble
@@ -503,3 +504,24 @@ def test_a_step_the_unbalance_turns_too_far_in_is_refused(lab):
     with pytest.raises(HvtirError, match=r"0\.87 rad a step at hover .*dt <= 2\.0 ms"):
         VibrationModel(lab, dt=0.005)
     VibrationModel(lab, dt=0.002)  # 1.4 % short: allowed
+
+
+def test_modal_damping_ratios_are_those_of_stiffness_proportional_damping():
+    # every element damped as beta * its stiffness makes C = beta K but for the undamped gravity
+    # terms on the tilts: each mode's ratio is then beta w / 2, past 1 where a mode is
+    # overdamped (pairing frequencies with the nearest poles capped it at 1), and the lowest
+    # mode, the pendulum roll that gravity alone restrains, has none
+    beta = 5e-4
+    data = copy.deepcopy(config_data("lab"))
+    for part in ("rotor_component", "rotor_arm", "gripper", "gripper_arm"):
+        data["robot"][part]["damping"] = beta * data["robot"][part]["stiffness"]
+    data["contact"]["damping"] = beta * data["contact"]["stiffness"]
+    data["line"]["segment_damping"] = beta * data["line"]["segment_stiffness"]
+    structure = build_structure(config_from_dict(data))
+    modes = natural_modes(continuous_system(structure, BOTH))
+    omega = np.array([2 * math.pi * m.frequency_hz for m in modes])
+    zeta = np.array([m.damping_ratio for m in modes])
+    assert zeta[0] < 1e-6
+    np.testing.assert_allclose(zeta[1:], beta * omega[1:] / 2, rtol=1e-3)
+    assert zeta.max() > 1.0
+

@@ -33,7 +33,7 @@ from hvtir_vibration.model.structure import contact_switch
 @dataclass(frozen=True)
 class Mode:
     frequency_hz: float  # undamped natural frequency
-    damping_ratio: float  # of the damped mode nearest in frequency
+    damping_ratio: float  # modal: phi^T C phi / (2 w) of the mass-normalised undamped mode; > 1 overdamped
 
 
 @dataclass(frozen=True)
@@ -47,18 +47,18 @@ class StaticState:
 
 
 def natural_modes(system: ContinuousSystem) -> list[Mode]:
-    """Undamped frequencies from K v = w^2 M v; damping ratios from the eigenvalues of A."""
+    """Undamped frequencies from K v = w^2 M v, and each mode's modal damping ratio.
+
+    The modal ratio is exact where the damping is proportional and the usual measure where it
+    is not.  Pairing each frequency with the pole of A nearest in size, as before, gave
+    overdamped line modes (real poles far from w) other modes' poles on a fine line: 239 of
+    314 modes on the lab line cut into 300 segments, every ratio capped at 1.
+    """
     asm = system.assembly
-    omega2 = linalg.eigh(asm.stiffness, asm.mass, eigvals_only=True)
+    omega2, shapes = linalg.eigh(asm.stiffness, asm.mass)  # shapes mass-normalised: phi^T M phi = 1
     undamped = np.sqrt(np.clip(omega2, 0.0, None))
-    poles = np.linalg.eigvals(system.a)
-    poles = poles[poles.imag >= 0]
-    modes = []
-    for w in undamped:
-        nearest = poles[np.argmin(np.abs(np.abs(poles) - w))]
-        zeta = -nearest.real / abs(nearest) if abs(nearest) > 0 else 0.0
-        modes.append(Mode(w / (2 * math.pi), float(zeta)))
-    return modes
+    modal_damping = np.einsum("ji,jk,ki->i", shapes, asm.damping, shapes)  # phi^T C phi = 2 zeta w
+    return [Mode(w / (2 * math.pi), float(c / (2 * w)) if w > 0 else 0.0) for w, c in zip(undamped, modal_damping)]
 
 
 def static_state(config: ModelConfig, system: ContinuousSystem, speeds_rads: FloatArray) -> StaticState:
