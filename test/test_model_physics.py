@@ -525,3 +525,8 @@ def test_modal_damping_ratios_are_those_of_stiffness_proportional_damping():
     np.testing.assert_allclose(zeta[1:], beta * omega[1:] / 2, rtol=1e-3)
     assert zeta.max() > 1.0
 
+
+def test_engaged_contacts_are_named_as_the_structure_names_them(lab):
+    with pytest.raises(HvtirError, match=r"unknown contacts \['e'\]; expected some of \['contact_e', 'contact_f'\]"):
+        VibrationModel(lab, engaged=frozenset({"e"}))
+    assert VibrationModel(lab, engaged=frozenset({"contact_e"})).engaged == frozenset({"contact_e"})
