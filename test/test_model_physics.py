@@ -530,3 +530,12 @@ def test_engaged_contacts_are_named_as_the_structure_names_them(lab):
     with pytest.raises(HvtirError, match=r"unknown contacts \['e'\]; expected some of \['contact_e', 'contact_f'\]"):
         VibrationModel(lab, engaged=frozenset({"e"}))
     assert VibrationModel(lab, engaged=frozenset({"contact_e"})).engaged == frozenset({"contact_e"})
+
+
+def test_a_robot_held_too_weakly_is_refused_naming_the_weak_term():
+    # hang_depth passes validation at any positive value; at 1e-9 m the roll pendulum is 1e-16
+    # of the contact stiffness, and float64 cannot solve K x = B u
+    data = copy.deepcopy(config_data("lab"))
+    data["robot"]["hang_depth"] = 1e-9
+    with pytest.raises(HvtirError, match=r"not held by the line \(K's condition number .*robot\.hang_depth"):
+        VibrationModel(config_from_dict(data))

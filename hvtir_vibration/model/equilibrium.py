@@ -39,8 +39,9 @@ def static_displacement(system: ContinuousSystem, u: FloatArray) -> FloatArray:
     stiffness = system.assembly.stiffness
     if not is_restrained(system):
         raise HvtirError(
-            f"no static equilibrium with contacts {sorted(system.engaged) or 'none'} engaged: "
-            "the robot is not held by the line"
+            f"no static equilibrium with contacts {sorted(system.engaged) or 'none'} engaged: the robot is not "
+            f"held by the line (K's condition number {np.linalg.cond(stiffness):.1e}: some motion strains no "
+            "spring, or only one far weaker than the rest, such as the tilts' m g robot.hang_depth)"
         )
     # float64 in, float64 out: numpy's stubs widen solve's result to any floating type
     return cast(FloatArray, np.linalg.solve(stiffness, system.input_matrix @ u))
