@@ -28,6 +28,7 @@ from std_msgs.msg import Float64MultiArray  # noqa: E402
 
 from hvtir_vibration import conversions, topics  # noqa: E402
 from hvtir_vibration.batches import BatchEncoder  # noqa: E402
+from hvtir_vibration.errors import ConfigError  # noqa: E402
 from hvtir_vibration.cdr import imu_encoder  # noqa: E402
 from hvtir_vibration.model import LandingProfile  # noqa: E402
 from hvtir_vibration.nodes.comparator_node import ComparatorNode  # noqa: E402
@@ -153,3 +154,9 @@ def test_a_remapped_streams_batches_follow_it(context):
         executor.shutdown()
         node.destroy_node()
         producer.destroy_node()
+
+
+def test_a_cross_check_refused_at_the_start_names_its_own_parameters(context):
+    # rclpy declares every parameter in one set and named only its last (take_batches) in a refusal
+    with pytest.raises(ConfigError, match=r"^comparator_node: parameters \['pairs', 'mountings'\] must have the same"):
+        ComparatorNode(context=context, parameter_overrides=[Parameter("mountings", value=["+z"])])

@@ -197,12 +197,13 @@ class ParamSpecs:
     def defaults(self) -> dict[str, Value]:
         return {name: spec.default for name, spec in self.specs.items()}
 
-    def reason_to_reject(self, current: Mapping[str, object], updates: Mapping[str, object]) -> str | None:
+    def reason_to_reject(self, current: Mapping[str, object], updates: Mapping[str, object], *,
+                         cross_checks: bool = True) -> str | None:
         """Why setting ``updates`` on top of ``current`` must be refused, or None.
 
         Names this node does not own (``use_sim_time``...) are let through.  Cross checks
         run only when every owned parameter has a value (not while they are being declared
-        one by one).
+        one by one), and not at all without ``cross_checks``.
         """
         for name, value in updates.items():
             spec = self.specs.get(name)
@@ -212,7 +213,7 @@ class ParamSpecs:
                     return reason
         merged = {name: self.specs[name].normalise(v)
                   for name, v in {**current, **updates}.items() if name in self.specs}
-        if len(merged) < len(self.specs):
+        if not cross_checks or len(merged) < len(self.specs):
             return None
         for cross_check in self.cross_checks:
             reason = cross_check(merged)

@@ -147,7 +147,10 @@ def _add_validator(node: Node, specs: ParamSpecs) -> None:
         if not owned:
             return SetParametersResult(successful=True)
         declared = {s.name: node.get_parameter(s.name).value for s in specs if node.has_parameter(s.name)}
-        reason = specs.reason_to_reject(declared, owned)
+        # rclpy declares them all in one set, and names only its last parameter in a refusal
+        # ("Invalid parameter value (True) ...: take_batches" for drain_period_s): declare() runs
+        # the cross checks itself once every parameter is set
+        reason = specs.reason_to_reject(declared, owned, cross_checks=len(declared) == len(specs.specs))
         return SetParametersResult(successful=reason is None, reason=reason or "")
 
     node.add_on_set_parameters_callback(on_set)
