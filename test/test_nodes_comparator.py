@@ -156,6 +156,17 @@ def test_a_remapped_streams_batches_follow_it(context):
         producer.destroy_node()
 
 
+def test_its_drains_run_at_drain_period_s_and_refresh_the_sliding_metrics_within_a_report(context):
+    node = ComparatorNode(context=context, parameter_overrides=[Parameter("drain_period_s", value=0.02)])
+    try:
+        periods_ns = sorted(timer.timer_period_ns for timer in node.timers)
+        assert periods_ns == [20 * MS, 1000 * MS]
+        # three pairs in turn: each pair's sliding metrics at least once per 1 s report
+        assert node._sliding_every * 0.02 * len(node.pairs) <= 1.0
+    finally:
+        node.destroy_node()
+
+
 def test_a_cross_check_refused_at_the_start_names_its_own_parameters(context):
     # rclpy declares every parameter in one set and named only its last (take_batches) in a refusal
     with pytest.raises(ConfigError, match=r"^comparator_node: parameters \['pairs', 'mountings'\] must have the same"):
