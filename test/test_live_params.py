@@ -274,8 +274,10 @@ def test_the_low_rate_overlay_names_each_node_and_only_its_parameters():
 
 
 def test_a_drain_period_that_would_overrun_a_readers_history_is_refused():
-    assert comparator_node_settings({"drain_period_s": 0.02}).drain_period_s == 0.02
-    with pytest.raises(ConfigError, match=r"drain_period_s 0\.05 s with 3 pairs .*0\.15 s.*180 samples"):
-        comparator_node_settings({"drain_period_s": 0.05})
-    assert comparator_node_settings({"drain_period_s": 0.05, "pairs": ["gripper:gripper_e"],
+    per_sample = {"take_batches": False}
+    assert comparator_node_settings({**per_sample, "drain_period_s": 0.02}).drain_period_s == 0.02
+    with pytest.raises(ConfigError, match=r"drain_period_s 0\.05 s with 3 pairs .*0\.15 s.*180 messages"):
+        comparator_node_settings({**per_sample, "drain_period_s": 0.05})
+    assert comparator_node_settings({**per_sample, "drain_period_s": 0.05, "pairs": ["gripper:gripper_e"],
                                      "mountings": ["+z"]}).drain_period_s == 0.05
+    assert comparator_node_settings({"drain_period_s": 0.05}).drain_period_s == 0.05  # batches: 5-20 samples each

@@ -32,14 +32,18 @@ from hvtir_vibration.topics import DEFAULT_PAIRS
 
 
 def _drain_reason(values: Mapping[str, Value]) -> str | None:
-    """A stream waits a drain per pair between its takes: at most half of what a DDS reader keeps, so that
-    a late drain loses nothing (the in-process hand-over keeps more)."""
-    waited_s = number(values["drain_period_s"]) * len(elements(values["pairs"]))
+    """Taking a message a sample (``take_batches`` false), a stream waits a drain per pair between its takes:
+    at most half of the messages a DDS reader keeps, so that a late drain loses nothing.  A batch holds a
+    publish's 5-20 samples, and the in-process hand-over keeps 1000."""
+    if values["take_batches"]:
+        return None
+    pairs = len(elements(values["pairs"]))
+    waited_s = number(values["drain_period_s"]) * pairs
     samples = waited_s * number(values["max_rate_hz"])
     if samples > SENSOR.depth / 2:
-        return (f"drain_period_s {number(values['drain_period_s']):g} s with {len(elements(values['pairs']))} pairs "
-                f"leaves each stream {waited_s:g} s between its drains: {samples:.0f} samples at max_rate_hz, past "
-                f"half of the {SENSOR.depth} a sensor-data reader keeps")
+        return (f"drain_period_s {number(values['drain_period_s']):g} s with {pairs} pairs leaves each stream "
+                f"{waited_s:g} s between its drains: {samples:.0f} messages at max_rate_hz with take_batches "
+                f"false, past half of the {SENSOR.depth} a sensor-data reader keeps")
     return None
 
 
