@@ -82,3 +82,13 @@ def test_a_params_file_argument_comes_after_each_nodes_own_and_its_overrides(lau
     assert launch_file.parameters(imu, "") == [str(imu.params_file), dict(imu.overrides)]
     assert launch_file.parameters(imu, "/robot/low_rate.yaml") == [
         str(imu.params_file), dict(imu.overrides), "/robot/low_rate.yaml"]
+
+
+def test_every_node_is_given_the_params_file_argument(launch_file, monkeypatch):
+    given = {}
+    parameters = launch_file.parameters
+    monkeypatch.setattr(launch_file, "parameters", lambda node, params_file: given.setdefault(
+        node.name, params_file) and parameters(node, params_file))
+    launch_file._nodes(context_with(launch_file, simulated="true", params_file="/robot/low_rate.yaml"))
+    planned = plan(BringupOptions(simulated=True, in_process=False)).nodes
+    assert given == {node.name: "/robot/low_rate.yaml" for node in planned}
