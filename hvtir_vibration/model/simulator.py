@@ -281,7 +281,8 @@ class VibrationModel:
         if engaged is not None:
             unknown = sorted(set(engaged) - set(self.structure.switches))
             if unknown:  # a gripper's name ("e") for its contact's: a KeyError on the contact states before
-                raise HvtirError(f"engaged: unknown contacts {unknown}; expected some of {list(self.structure.switches)}")
+                raise HvtirError(f"engaged: unknown contacts {unknown}; "
+                                 f"expected some of {list(self.structure.switches)}")
             self._engaged = frozenset(engaged)
         actual = self._engaged
         if not is_restrained(self._continuous[actual]):  # start as if held, then let go
