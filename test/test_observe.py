@@ -348,23 +348,31 @@ def test_a_gripper_that_closes_again_rests_where_the_estimate_has_it(lab):
     assert max(errors) < 0.05, errors  # N; its 1 sigma 0.14
 
 
+@pytest.mark.parametrize("outage", [False, True], ids=["sensors present", "in an outage"])
 @pytest.mark.parametrize("rotors_on", [True, False])
-def test_through_a_contact_switch_a_model_measuring_itself_through_its_dlpf_leaves_no_innovation(lab, rotors_on):
+def test_through_a_contact_switch_a_model_measuring_itself_through_its_dlpf_leaves_no_innovation(
+        lab, rotors_on, outage):
     """The chips' filters take in the old contact state's reading over the switch's step: with the new
-    state's, the innovations were 0.055 m/s² at hover and 3.0 hanging, the force estimate 0.49 and 21 N off."""
+    state's, the innovations were 0.055 m/s² at hover and 3.0 hanging, the force estimate 0.49 and 21 N off.
+    So too where the switch falls in an outage of every sensor (10 ms either side): its time update
+    in blocks took the new state's rows, and the force was up to 11 N off on the rotors stopped."""
     speeds = HeldSpeeds(VibrationModel(lab).hover_speeds * (1.0 if rotors_on else 0.0))
     truth, fed = VibrationModel(lab, dlpf_cfg=3), VibrationModel(lab, dlpf_cfg=3)
     for model in (truth, fed):
         model.reset(0.0, speeds.speeds_rads)
     observer = _settled(ContactForceObserver(fed, LAB_SENSORS, dlpf_cfg=3))
     first = truth.advance(300, speeds)
-    observer.update(fed.advance(300, speeds), np.column_stack([first.specific_force(s.point) for s in LAB_SENSORS]))
+    before = np.column_stack([first.specific_force(s.point) for s in LAB_SENSORS])
+    before[290:] = np.nan if outage else before[290:]
+    observer.update(fed.advance(300, speeds), before)
     for model in (truth, fed):
         model.set_contact("e", False)
     observer.set_contacts(fed.engaged)
     real, inputs = truth.advance(300, speeds), fed.advance(300, speeds)
-    estimate = observer.update(inputs, np.column_stack([real.specific_force(s.point) for s in LAB_SENSORS]))
-    np.testing.assert_allclose(estimate.innovation_mps2, 0.0, atol=1e-4)
+    after = np.column_stack([real.specific_force(s.point) for s in LAB_SENSORS])
+    after[:10] = np.nan if outage else after[:10]
+    estimate = observer.update(inputs, after)
+    np.testing.assert_allclose(np.nan_to_num(estimate.innovation_mps2), 0.0, atol=1e-4)
     np.testing.assert_allclose(estimate.output("contact_f"), real.output("contact_f"), atol=1e-3)
 
 

@@ -509,7 +509,8 @@ class ContactForceObserver:
                 inputs[k:, REST_INPUTS] = self._rests
             limit = min([s for s in switches if s > k], default=len(inputs))
             filt = None
-            if not present[k].any():
+            outage = not present[k].any()
+            if outage and self._switched_from is None:
                 filt = self._time_update_only(present[k])
             elif (self._steady or self._textbook_left <= 0) and np.array_equal(present[k], self._presence):
                 filt = self._filters[self.engaged].for_presence(present[k])
@@ -517,7 +518,10 @@ class ContactForceObserver:
                 end = k + _leading_run(present[k:limit])
                 parts.append(self._run_constant_gain(filt, inputs[k:end], regressors[k:end], measured[k:end]))
             else:
-                rows, count = self._run_textbook(inputs[k:limit], regressors[k:limit], measured[k:limit])
+                # a switch in an outage: its first step by hand, with the chips' filters on the old
+                # state's rows (_first_step_after_switch); the time update in blocks from the next on
+                stop = k + 1 if outage else limit
+                rows, count = self._run_textbook(inputs[k:stop], regressors[k:stop], measured[k:stop])
                 parts.append(rows)
                 end = k + count
             k = end
@@ -563,7 +567,6 @@ class ContactForceObserver:
     def _run_constant_gain(self, filt: _ConstantGain, inputs: FloatArray, regressors: FloatArray,
                            measured: FloatArray) -> _Rows:
         """``filt``'s constant gain over a run of samples with its sensors present; P carried unless steady."""
-        self._switched_from = None  # a switch with every sensor out: past it in blocks
         if self._steady:
             output_variance = filt.output_sigma[None, :] ** 2
             innovation_variance = np.diag(filt.innovation_variance)[None, :]
@@ -624,8 +627,8 @@ class ContactForceObserver:
         The chips' filters take in, over that step, what their sensors read at the sample before:
         the old contact state's acceleration, not the new one's.  With the new state's DLPF rows
         a noise-free model measuring itself gave innovations of 0.055 m/s² at hover and 3.0 hanging
-        on the switch, and the contact force estimate 0.49 and 21 N off.  (A switch with every sensor
-        out goes by without: the time update in blocks.)
+        on the switch, and the contact force estimate 0.49 and 21 N off; in an outage of every
+        sensor, up to 11 N off once they were back (the step is then taken here, alone).
         """
         old, self._switched_from = self._switched_from, None
         if old is None or a.lowpass is None:
