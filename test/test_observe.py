@@ -220,6 +220,22 @@ def test_after_an_outage_the_steady_gain_recovers_as_the_textbook_filter_does(la
     assert recovering._steady  # and P back at its steady state
 
 
+def test_after_one_sample_missing_the_innovations_variance_is_the_textbook_filters(lab, monkeypatch):
+    """P is steady again only when every state's variance is: over the whole of P (Frobenius) one
+    gripper sample missing left it 0.6 % off, under CONVERGED, while the gripper's innovation
+    variance was 2.4 times its steady one a sample later, and P was set to the steady state."""
+    _, samples, measured = _noise_free_run(lab, steps=400)
+    measured = measured + np.random.default_rng(3).normal(0.0, 0.01, measured.shape)
+    measured[300, 0] = np.nan
+    fast = _settled(ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)).update(
+        samples, measured)
+    _textbook_throughout(monkeypatch)
+    slow = _settled(ContactForceObserver(VibrationModel(lab, dlpf_cfg=3), LAB_SENSORS, dlpf_cfg=3)).update(
+        samples, measured)
+    assert slow.innovation_sigma_mps2[301, 0] > 1.2 * slow.innovation_sigma_mps2[299, 0]  # what is at stake
+    np.testing.assert_allclose(fast.innovation_sigma_mps2[301:], slow.innovation_sigma_mps2[301:], rtol=0.01)
+
+
 def test_with_a_sensor_out_the_gain_of_those_left_follows_the_textbook_filter(lab, monkeypatch):
     """Past TEXTBOOK_STEPS of a sensor out, the steady gain of the sensors left takes over, in blocks:
     its estimates stay within 0.005 N (m/s²) of the textbook filter's, 0.03 N (a tenth of the 1σ)

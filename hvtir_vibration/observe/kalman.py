@@ -72,9 +72,12 @@ from hvtir_vibration.observe.unbalance import (
     sensitivity_system, times_beta,
 )
 
-#: P is back at its steady state when ‖P - P_ss‖ ≤ CONVERGED ‖P_ss‖ (Frobenius).  After an outage
-#: the disturbance block takes seconds to settle; at 1 % the estimate differs from the textbook
-#: filter's by 0.03 N, at 0.1 % by none.
+#: P is back at its steady state when every state's variance is within CONVERGED of its steady
+#: one.  After an outage the disturbance block takes seconds to settle; at 1 % the estimate
+#: differs from the textbook filter's by 0.03 N, at 0.1 % by none.  Taken over the whole of P
+#: (Frobenius norms), the line forces' variances, most of it, hid the sensors' states: one gripper
+#: sample missing left P 0.6 % off while the gripper's innovation variance was 8.6 times its
+#: steady one, and P was then set to the steady state (a review's script, 2026-12-25).
 CONVERGED = 1e-2
 #: Textbook steps after a start, a contact switch or a change in the sensors present, before
 #: the constant gain of the sensors present takes over: the large early corrections (the
@@ -307,10 +310,12 @@ class _ConstantGain:
         self._carried = _CarryTables(a, closed @ a.f, closed @ a.q @ closed.T + gain @ a.r @ gain.T, block)
 
     def holds(self, p: FloatArray) -> bool:
-        """Whether ``p`` is within ``CONVERGED`` of this steady-state posterior (Frobenius norms);
-        never with sensors out, where P has no steady state."""
-        return self.complete and bool(
-            np.linalg.norm(p - self.posterior) <= CONVERGED * np.linalg.norm(self.posterior))
+        """Whether each state's variance in ``p`` is within ``CONVERGED`` of this steady-state
+        posterior's; never with sensors out, where P has no steady state."""
+        if not self.complete:
+            return False
+        steady = np.diag(self.posterior)
+        return bool(np.all(np.abs(np.diag(p) - steady) <= CONVERGED * steady))
 
     def carry(self, p: FloatArray, count: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         """P+ carried over ``count`` samples of this gain from ``p`` (n, n): each sample's output
