@@ -66,12 +66,12 @@ def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at:
              imu_type: str = IMU, command_stamps_s: Sequence[float] | None = None,
              command_speeds_rads: Sequence[float] | None = None, dead: Collection[str] = (),
              other_transforms: dict[str, tuple[float, float, float, float]] | None = None,
-             frames: dict[str, str] | None = None) -> Path:
+             frames: dict[str, str] | None = None, every: dict[str, int] | None = None) -> Path:
     """Commands at 100 Hz (each rotor at ``command_speeds_rads``, default hover) and three nearly still
     IMUs at 1 kHz over 1.5 s, with the defects asked for (``dead``: sensors whose every reading is NaN;
     ``other_transforms``: child frame -> quaternion on base_link, after the sensors' on /tf_static;
     ``frames``: sensor -> its frame_id, for those not in the live default; ``spike_at``: messages
-    reading 1e300 m/s^2)."""
+    reading 1e300 m/s^2; ``every``: sensor -> n, only every n-th of its readings a number, NaN between)."""
     frame = {s: (frames or {}).get(s, topics.imu_frame(s)) for s in SENSORS}
     imu_stamps_s = np.arange(1, 1500) * 1e-3 if imu_stamps_s is None else np.asarray(imu_stamps_s)
     command_stamps_s = np.arange(151) * 1e-2 if command_stamps_s is None else np.asarray(command_stamps_s)
@@ -98,7 +98,7 @@ def hand_bag(path: Path, *, imu_stamps_s: Sequence[float] | None = None, nan_at:
             conn = bag.add_connection(topics.measured_imu(sensor), imu_type, typestore=STORE)
             for k, t in enumerate(imu_stamps_s):
                 ns = 10**12 + conversions.seconds_to_ns(t)
-                world = ([np.nan, 0.0, 9.81] if k in nan_at or sensor in dead
+                world = ([np.nan, 0.0, 9.81] if k in nan_at or sensor in dead or k % (every or {}).get(sensor, 1)
                          else [1e300, 0.0, 9.81] if k in spike_at  # a flipped exponent bit
                          else [0.0, 0.0, 9.81 + 0.01 * np.sin(170 * t)])
                 accel = Mounting.up_axis(MOUNTED_UP[sensor]).to_sensor(np.array(world))
@@ -362,8 +362,19 @@ def test_sensors_with_no_reading_on_the_grid_get_no_nis_and_every_report_is_writ
                             "--out", str(tmp_path / "o")], capsys)
     assert code == 0 and out.count("no innovation in the window: no reading fell on the model's grid") == 3
     observer = json.loads((tmp_path / "o" / "metrics.json").read_text())["observer"]
-    assert all(s["window_nis"] is None for s in observer["sensors"].values()) and observer["nis_band"] == [None, None]
+    assert all(s["window_nis"] is None and s["nis_band"] == [None, None] for s in observer["sensors"].values())
     assert (tmp_path / "o" / "metrics.csv").is_file() and (tmp_path / "o" / "result_bag").is_dir()
+
+
+def test_each_sensors_nis_is_judged_against_the_band_of_its_own_count(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """One band for all, that of the sensor with the fewest readings, was as wide for a sensor of a
+    thousand readings as for one of twenty."""
+    code, _, _ = run_cli([str(hand_bag(tmp_path / "b", every={"line_f": 50})), "--out", str(tmp_path / "o")], capsys)
+    assert code == 0
+    sensors = json.loads((tmp_path / "o" / "metrics.json").read_text())["observer"]["sensors"]
+    width = {name: sensor["nis_band"][1] - sensor["nis_band"][0] for name, sensor in sensors.items()}
+    assert width["line_f"] > 3 * width["gripper"] and width["gripper"] == pytest.approx(width["line_e"])
 
 
 def test_a_dead_sensor_is_not_compared_and_the_others_are(
@@ -736,8 +747,9 @@ def test_the_observer_estimate_is_reported_and_written_unless_left_out(
     assert code == 0 and "contact force observer over the window" in out and "mean NIS" in out
     observer = json.loads((tmp_path / "with" / "metrics.json").read_text())["observer"]
     assert set(observer["grippers"]) == {"e", "f"} and set(observer["sensors"]) == set(SENSORS)
-    low, high = observer["nis_band"]
-    assert 0.0 < low < 1.0 < high
+    for sensor in observer["sensors"].values():
+        low, high = sensor["nis_band"]
+        assert 0.0 < low < 1.0 < high
     assert set(observer["unbalance_error"]) == {"in_phase", "quadrature"} and "unbalance error learned" in out
     with BagReader(tmp_path / "with" / "result_bag") as bag:
         assert bag.topics[topics.observer_wrench("e")] == "geometry_msgs/msg/WrenchStamped"

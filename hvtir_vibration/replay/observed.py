@@ -48,7 +48,10 @@ class ObservedLanding:
     open_loop_n: FloatArray = field(repr=False)  # (K, 2) the prediction's contact forces, GRIPPERS order
     sensors: tuple[str, ...]
     window_nis: tuple[float, ...]  # mean NIS per sensor over the window
-    nis_band: tuple[float, float]  # its 95 % band for that many samples
+    #: per sensor, the 95 % band of a mean of as many NIS values as it had (NaN without any): one
+    #: band for all, that of the sensor with the fewest, called a gripper's 1.29 of 2001 samples
+    #: in band beside a sensor of 20 (a review's script)
+    nis_bands: tuple[tuple[float, float], ...]
     rms_difference_n: tuple[float, ...]  # per gripper: estimate - open loop over the window, whole force
     rms_dynamic_difference_n: tuple[float, ...]  # the same, dynamic part (less its 50 ms moving mean)
     mean_sigma_n: tuple[float, ...]  # per gripper: the estimate's mean 1 sigma over the window
@@ -60,8 +63,8 @@ class ObservedLanding:
     def to_dict(self) -> dict[str, object]:
         f = finite_or_none  # a sensor with no reading on the grid has no NIS; a NaN model, no estimate
         return {
-            "sensors": {s: {"window_nis": f(n)} for s, n in zip(self.sensors, self.window_nis)},
-            "nis_band": [f(x) for x in self.nis_band],
+            "sensors": {s: {"window_nis": f(n), "nis_band": [f(x) for x in band]}
+                        for s, n, band in zip(self.sensors, self.window_nis, self.nis_bands)},
             "grippers": {g: {"rms_difference_n": f(d), "rms_dynamic_difference_n": f(dd), "mean_sigma_n": f(m)}
                          for g, d, dd, m in zip(GRIPPERS, self.rms_difference_n, self.rms_dynamic_difference_n,
                                                 self.mean_sigma_n)},
@@ -101,7 +104,7 @@ def observe(
     return ObservedLanding(
         estimates, open_loop, tuple(p.sensor for p in pairs),
         floats(np.where(counts > 0, np.nansum(nis, axis=0) / np.maximum(counts, 1), np.nan)),
-        nis_band(int(counts[counts > 0].min())) if np.any(counts > 0) else (np.nan, np.nan),  # of those with readings
+        tuple(nis_band(int(count)) if count > 0 else (np.nan, np.nan) for count in counts),
         floats(whole), floats(dynamic), floats(contact_forces(estimates.sigma)[inside].mean(axis=0)),
         floats(estimates.unbalance_error[learned]), floats(estimates.unbalance_sigma[learned]),
     )

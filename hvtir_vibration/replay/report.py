@@ -151,14 +151,13 @@ def observer_lines(result: ReplayResult) -> list[str]:
     observed = result.observed
     if observed is None:
         return []
-    low, high = observed.nis_band
     lines = ["", "contact force observer over the window: estimate - open-loop prediction, RMS N (the static part",
              "is the model's: accelerometers cannot see it; the dynamic part is the force less its 50 ms mean)"]
     for g, whole, dynamic, sigma in zip(GRIPPERS, observed.rms_difference_n, observed.rms_dynamic_difference_n,
                                         observed.mean_sigma_n):
         lines.append(f"  contact_{g}: whole {whole:.3f}, dynamic {dynamic:.3f}, estimate's 1 sigma {sigma:.3f}")
-    for sensor, nis in zip(observed.sensors, observed.window_nis):
-        verdict = nis_verdict(nis, observed.nis_band)
+    for sensor, nis, (low, high) in zip(observed.sensors, observed.window_nis, observed.nis_bands):
+        verdict = nis_verdict(nis, (low, high))
         lines.append(f"  {sensor}: mean NIS {nis:.2f}, 95 % band {low:.2f}-{high:.2f}: {verdict}" if math.isfinite(nis)
                      else f"  {sensor}: {verdict}")
     (a, b), (sa, sb) = observed.unbalance_error, observed.unbalance_sigma
