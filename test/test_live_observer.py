@@ -242,6 +242,20 @@ def test_the_nis_of_a_consistent_filter_is_in_its_band_and_a_larger_one_is_not()
     assert window.in_band() is False and window.mean() > high
 
 
+@pytest.mark.parametrize("weight", [0.0, 0.25, 0.5])
+def test_the_nis_band_of_readings_interpolated_onto_the_grid_is_as_wide_as_their_means_spread(weight):
+    """A reading a weight w from one sample to the next mixes their noise, and neighbouring readings
+    share a sample: their NIS are correlated, and their one-second means spread 1.22 times as
+    much at w = 1/2 as the band of independent values allowed (a landing: 15 % outside its 95 %)."""
+    share = (1.0 - weight) ** 2 + weight ** 2
+    noise = np.random.default_rng(11).standard_normal((2000, 1001))  # 2000 windows of 1000 readings
+    nis = ((1.0 - weight) * noise[:, :-1] + weight * noise[:, 1:]) ** 2 / share
+    window = NisWindow(window_s=1.0, dt_s=1e-3)
+    window.add(nis[0], np.full(1000, share))
+    low, high = window.band()
+    assert np.std(nis.mean(axis=1)) == pytest.approx((high - low) / (2 * 1.96), rel=0.06)
+
+
 def test_a_contact_switch_inside_a_batch_takes_effect_at_its_sample(lab):
     """A gripper that opens 15 ms into a 40 ms tick: the samples before it are filtered held, the rest
     open, and the estimate follows the (nominal) truth's contact force across it.

@@ -59,6 +59,8 @@ class ObserverBatch:
 
     stamps_ns: IntArray
     estimates: ObserverSamples
+    #: (K, q) of each sensor's reading the share of a sample's noise it keeps (``observe.grid``)
+    noise_share: FloatArray
     restart: Restart | None = None
 
     def __len__(self) -> int:
@@ -151,7 +153,7 @@ class ObserverStepper:
         if len(batch):
             for buffer in self._buffers.values():
                 buffer.forget_before(int(batch.stamps_ns[-1]))
-        return ObserverBatch(batch.stamps_ns, estimates, batch.restart)
+        return ObserverBatch(batch.stamps_ns, estimates, readings.noise_share, batch.restart)
 
     def _forget_ahead(self, now_ns: int) -> None:
         # ahead of the grid too: a clock stepped back a little is waited for, and the samples it had

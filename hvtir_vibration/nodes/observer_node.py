@@ -152,7 +152,7 @@ class ObserverNode(Node):
             nis = estimates.nis[:, i]
             stream.publish(batch.stamps_ns, np.column_stack(
                 [estimates.innovation_mps2[:, i], nis, estimates.innovation_sigma_mps2[:, i]]))
-            self._nis[i].add(nis)
+            self._nis[i].add(nis, batch.noise_share[:, i])
 
     def _publish_diagnostics(self) -> None:
         now = now_ns(self)

@@ -24,14 +24,32 @@ from scipy.stats import chi2
 from hvtir_vibration.arrays import FloatArray
 
 
-@functools.lru_cache(maxsize=256)
-def nis_band(samples: int) -> tuple[float, float]:
+def squared_neighbour_correlation(noise_share: FloatArray) -> FloatArray:
+    """Of each reading interpolated onto the grid (``observe.grid``), the squared correlation of its
+    innovation with the next one's: both mix the same sample's noise, at a weight w from it
+    w(1 - w) / ((1 - w)² + w²) = (1 - share) / (2 share), ½ midway; squared, that of their NIS."""
+    share = np.asarray(noise_share, dtype=float)
+    correlation: FloatArray = (1.0 - share) / (2.0 * share)
+    return correlation ** 2
+
+
+def nis_band(samples: int, neighbour_correlation_sq: float = 0.0) -> tuple[float, float]:
     """The 95 % band of the mean of ``samples`` one-degree-of-freedom NIS values of a consistent filter.
 
-    Cached: a window's count is its size once full, and scipy's chi2.ppf costs ~0.13 ms a
-    call, which observer_node's diagnostics paid twelve times a period on the executor's thread.
+    Values correlated with their neighbours (squared correlation ``neighbour_correlation_sq``, as
+    interpolated readings are) vary their mean as 1 + 2 of it times as much: the band is that
+    of fewer, independent ones.  Taken as independent, readings half a step off the grid left
+    15 % of one-second means of a landing drawn from the observer's own model outside the 95 %
+    band, against 5 % on the grid (a review's script, 2026-12-25).
     """
-    n = max(int(samples), 1)
+    return _band(max(int(samples), 1), round(float(neighbour_correlation_sq), 3))
+
+
+@functools.lru_cache(maxsize=1024)
+def _band(samples: int, neighbour_correlation_sq: float) -> tuple[float, float]:
+    # cached: a window's count is its size once full, and scipy's chi2.ppf costs ~0.13 ms a call,
+    # which observer_node's diagnostics paid twelve times a period on the executor's thread
+    n = samples / (1.0 + 2.0 * neighbour_correlation_sq)
     return float(chi2.ppf(0.025, n) / n), float(chi2.ppf(0.975, n) / n)
 
 
@@ -60,10 +78,16 @@ class NisWindow:
     def __init__(self, window_s: float, dt_s: float):
         self.size = max(int(round(window_s / dt_s)), 1)
         self._values = np.zeros(0)
+        self._correlation_sq = np.zeros(0)  # each value's with the next (squared_neighbour_correlation)
 
-    def add(self, nis: FloatArray) -> None:
+    def add(self, nis: FloatArray, noise_share: FloatArray | None = None) -> None:
+        """NIS values, and of each reading the share of a sample's noise it keeps (None: every one a sample)."""
         values = np.asarray(nis, dtype=float)
-        self._values = np.concatenate([self._values, values[np.isfinite(values)]])[-self.size:]
+        kept = np.isfinite(values)
+        correlation_sq = (np.zeros(values.shape) if noise_share is None
+                          else squared_neighbour_correlation(noise_share))
+        self._values = np.concatenate([self._values, values[kept]])[-self.size:]
+        self._correlation_sq = np.concatenate([self._correlation_sq, correlation_sq[kept]])[-self.size:]
 
     @property
     def count(self) -> int:
@@ -73,7 +97,8 @@ class NisWindow:
         return float(self._values.mean()) if self._values.size else float("nan")
 
     def band(self) -> tuple[float, float]:
-        return nis_band(self.count)
+        correlation_sq = float(self._correlation_sq.mean()) if self._correlation_sq.size else 0.0
+        return nis_band(self.count, correlation_sq)
 
     def in_band(self) -> bool | None:
         """None until the window is full."""

@@ -32,7 +32,7 @@ from hvtir_vibration.conversions import NS_PER_S
 from hvtir_vibration.model import GRIPPERS, ModelSamples, VibrationModel
 from hvtir_vibration.observe.grid import MAX_GAP_S, SampleBuffer, as_interpolated, side_by_side
 from hvtir_vibration.observe.kalman import ContactForceObserver, ObserverSamples
-from hvtir_vibration.observe.nis import nis_band
+from hvtir_vibration.observe.nis import nis_band, squared_neighbour_correlation
 from hvtir_vibration.observe.system import ObservedSensor, ObserverNoise
 from hvtir_vibration.observe.unbalance import UNBALANCE_ERROR
 from hvtir_vibration.observe.validation import contact_forces, rms_errors
@@ -95,7 +95,9 @@ def observe(
     inside = (grid_s >= window_s[0]) & (grid_s <= window_s[1])
     whole, dynamic = rms_errors(contact_forces(estimates.output), open_loop, inside, model.dt)
     nis = estimates.nis[inside]
-    counts = np.count_nonzero(np.isfinite(nis), axis=0)
+    fused = np.isfinite(nis)
+    counts = np.count_nonzero(fused, axis=0)
+    correlation_sq = np.where(fused, squared_neighbour_correlation(readings.noise_share[inside]), 0.0).sum(axis=0)
     learned = min(int(np.searchsorted(grid_s, window_s[0])), len(grid_s) - 1)
 
     def floats(values: FloatArray) -> tuple[float, ...]:
@@ -104,7 +106,8 @@ def observe(
     return ObservedLanding(
         estimates, open_loop, tuple(p.sensor for p in pairs),
         floats(np.where(counts > 0, np.nansum(nis, axis=0) / np.maximum(counts, 1), np.nan)),
-        tuple(nis_band(int(count)) if count > 0 else (np.nan, np.nan) for count in counts),
+        tuple(nis_band(int(count), float(c / count)) if count > 0 else (np.nan, np.nan)
+              for count, c in zip(counts, correlation_sq)),
         floats(whole), floats(dynamic), floats(contact_forces(estimates.sigma)[inside].mean(axis=0)),
         floats(estimates.unbalance_error[learned]), floats(estimates.unbalance_sigma[learned]),
     )
