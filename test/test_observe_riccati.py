@@ -112,3 +112,18 @@ def test_a_solution_whose_gain_does_not_stabilise_is_never_returned():
         return
     gain = a.f @ np.linalg.solve(a.h @ p @ a.h.T + a.r, a.h @ p).T
     assert np.all(np.isfinite(p)) and np.max(np.abs(np.linalg.eigvals(a.f - gain @ a.h))) < 1.0
+
+
+def test_a_robot_flying_free_has_no_steady_state_and_scipys_solver_is_not_tried(monkeypatch):
+    """Both grippers open, the robot's height is seen by no accelerometer: no stabilising solution
+    exists, and scipy's solver, tried where doubling failed, held the interpreter 1.3 s on the field
+    config for none, at a live observer's first switch into that state."""
+    model = VibrationModel(load_config(shipped_config("hvtir_lab.yaml")), dlpf_cfg=3)
+    free = augmented_system(model, frozenset(), LAB_SENSORS, ObserverNoise(), 3)
+
+    def refused(*args, **kwargs):
+        raise AssertionError("scipy's solver was tried")
+
+    monkeypatch.setattr("scipy.linalg.solve_discrete_are", refused)
+    with pytest.raises(np.linalg.LinAlgError, match="neither stable nor observed"):
+        steady_prior(free.f, free.h, free.q, free.r)

@@ -71,6 +71,9 @@ def steady_prior(f: FloatArray, h: FloatArray, q: FloatArray, r: FloatArray) -> 
                 return p
     unsolved = np.linalg.LinAlgError("no steady state: neither doubling nor scipy's solver finds a stabilising "
                                      "solution of the Riccati equation (none, or too ill-conditioned)")
+    if not _detectable(f, h):  # no solution to look for: scipy's solver held the interpreter 1.3 s for none
+        raise np.linalg.LinAlgError("no steady state: a mode that is neither stable nor observed (the height of a "
+                                    "robot flying free, or the bias of a sensor out)")
     try:
         p = np.asarray(scipy.linalg.solve_discrete_are(f.T, h.T, q, r), dtype=float)
     except (ValueError, np.linalg.LinAlgError):  # its reordering gives up on an ill-conditioned pair
@@ -80,12 +83,33 @@ def steady_prior(f: FloatArray, h: FloatArray, q: FloatArray, r: FloatArray) -> 
     return p
 
 
+#: A mode this close to the unit circle or outside it counts as not stable (a time constant of
+#: 30 years at 1 kHz; the lab robot's roll pendulum, damped only through its couplings, is at
+#: 2e-10), and one whose output is this small a share of its shape as not observed (Hautus' test).
+_MARGINAL = 1e-12
+_UNSEEN = 1e-9
+
+
+def _detectable(f: FloatArray, h: FloatArray) -> bool:
+    """Whether every mode of ``f`` that is not stable shows in ``h`` (Hautus): without, a
+    stabilising Riccati solution cannot exist.  Asked only where doubling found none: LAPACK's
+    eigensolver, like scipy's, holds the interpreter while it runs."""
+    values, vectors = np.linalg.eig(f)
+    scale = np.linalg.norm(h, 2)
+    for k in np.flatnonzero(np.abs(values) >= 1.0 - _MARGINAL):
+        shape = vectors[:, k]
+        if np.linalg.norm(h @ shape) <= _UNSEEN * scale * np.linalg.norm(shape):
+            return False
+    return True
+
+
 def _stabilising(p: FloatArray, f: FloatArray, h: FloatArray, r: FloatArray) -> bool:
-    """Whether ``p`` is finite and its gain's closed loop F − K H is stable."""
+    """Whether ``p`` is finite and its gain's closed loop F − K H is stable, clear of the unit circle:
+    a mode no sensor sees and nothing damps (a robot flying free) stays on it, to round-off either side."""
     if not np.all(np.isfinite(p)):
         return False
     gain = _predictor_gain(p, f, h, r)
-    return bool(np.max(np.abs(np.linalg.eigvals(f - gain @ h))) < 1.0)
+    return bool(np.max(np.abs(np.linalg.eigvals(f - gain @ h))) < 1.0 - _MARGINAL)
 
 
 def _doubled(f: FloatArray, h: FloatArray, q: FloatArray, r: FloatArray) -> FloatArray:
