@@ -302,12 +302,14 @@ def test_a_restart_after_falling_behind_keeps_the_biases_learned(lab):
         for s in LAB_SENSORS:
             force = samples.samples.specific_force(s.point) + (0.2 if s.name == "gripper" else 0.0)
             rig.add_measured(s.name, samples.stamps_ns, np.column_stack([0 * force, 0 * force, force]))
-        rig.tick(now)
-    learned = rig.observer._x[rig.observer.layout.biases].copy()
+        last = rig.tick(now)
+    learned = last.estimates.bias_mps2[-1]  # as reported: the first stage's, less what the unbalance explains
     assert learned[0] == pytest.approx(0.2, abs=0.02)
+    assert rig.observer._unbalance.mean @ rig.observer._unbalance.mean > 0.0  # some error learned, as ever
     batch = rig.tick(now + 2 * rig.stepper.max_catch_up_ns)  # the node stalled for longer than the catch-up
     assert batch.restart is Restart.CLOCK_LEAP
-    np.testing.assert_array_equal(rig.observer._x[rig.observer.layout.biases], learned)
+    # kept as reported: the unbalance stage starts again, and the first stage's alone moved them
+    np.testing.assert_allclose(rig.observer._x[rig.observer.layout.biases], learned, atol=1e-9)
     biases = rig.observer.layout.biases
     assert np.all(np.diag(rig.observer._p)[biases] < 0.01 * ObserverNoise().initial_bias_mps2 ** 2)  # known
     # the rest starts wide, as at a start (the robot went on while the node stalled): its textbook steps

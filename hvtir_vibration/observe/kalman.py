@@ -433,7 +433,7 @@ class ContactForceObserver:
         estimates off by their error meanwhile.
         """
         biases = self.layout.biases
-        learned = (self._x[biases], self._p[biases, biases]) if keep_biases else None
+        learned = self._reported_biases() if keep_biases else None
         filt = self._filters[model.engaged]
         self._u = model.input_row
         self._rests = self._u[REST_INPUTS].copy()
@@ -460,6 +460,15 @@ class ContactForceObserver:
         # the grid counted in whole steps from the start, as the model counts it: a float time that
         # adds each batch's length drifted 3.4 samples off the grid in an hour at epoch times
         self._start_s, self._steps = model.time_s, 0
+
+    def _reported_biases(self) -> tuple[FloatArray, FloatArray]:
+        """The biases as reported (the first stage's, corrected for the unbalance error learned) and
+        their covariance: what a restart keeps, since the unbalance stage starts again.  Keeping the
+        first stage's alone moved a bias shown by 1e-3 m/s² at a restart (unbalance x1.3)."""
+        biases = self.layout.biases
+        to_beta = self._v[biases]  # (q, 2)
+        return (self._x[biases] + to_beta @ self._unbalance.mean,
+                self._p[biases, biases] + to_beta @ self._unbalance.covariance @ to_beta.T)
 
     @property
     def time_s(self) -> float:

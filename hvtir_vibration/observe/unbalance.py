@@ -211,6 +211,12 @@ class UnbalanceRegression:
         mean: FloatArray = _times(_inverse(self._sums[None, :3]), self._sums[None, 3:])[0]
         return mean
 
+    @property
+    def covariance(self) -> FloatArray:
+        """(2, 2) of beta as learned so far."""
+        (a, ab, b), = _inverse(self._sums[None, :3])
+        return np.array([[a, ab], [ab, b]])
+
     def update(self, sensitivity: FloatArray, weight: FloatArray, innovation: FloatArray) -> UnbalanceBelief:
         """Fuse K samples: the first stage's innovations (K, q), their sensitivity S to beta (K, q, 2)
         and their inverse covariance ``weight``, (q, q) or per sample (K, q, q).  q may be 0 (no
