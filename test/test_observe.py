@@ -221,9 +221,9 @@ def test_after_an_outage_the_steady_gain_recovers_as_the_textbook_filter_does(la
 
 
 def test_after_one_sample_missing_the_innovations_variance_is_the_textbook_filters(lab, monkeypatch):
-    """P is steady again only when every state's variance is: over the whole of P (Frobenius) one
-    gripper sample missing left it 0.6 % off, under CONVERGED, while the gripper's innovation
-    variance was 2.4 times its steady one a sample later, and P was set to the steady state."""
+    """The textbook steps after a change in the sensors present are all taken: over the whole of P
+    (Frobenius) one gripper sample missing left it 0.6 % off, under CONVERGED, while the gripper's
+    innovation variance was 2.4 times its steady one a sample later, and P was set to the steady state."""
     _, samples, measured = _noise_free_run(lab, steps=400)
     measured = measured + np.random.default_rng(3).normal(0.0, 0.01, measured.shape)
     measured[300, 0] = np.nan

@@ -72,12 +72,13 @@ from hvtir_vibration.observe.unbalance import (
     sensitivity_system, times_beta,
 )
 
-#: P is back at its steady state when every state's variance is within CONVERGED of its steady
-#: one.  After an outage the disturbance block takes seconds to settle; at 1 % the estimate
-#: differs from the textbook filter's by 0.03 N, at 0.1 % by none.  Taken over the whole of P
-#: (Frobenius norms), the line forces' variances, most of it, hid the sensors' states: one gripper
-#: sample missing left P 0.6 % off while the gripper's innovation variance was 8.6 times its
-#: steady one, and P was then set to the steady state (a review's script, 2026-12-25).
+#: P is back at its steady state when ‖P - P_ss‖ ≤ CONVERGED ‖P_ss‖ (Frobenius).  After an outage
+#: the disturbance block takes seconds to settle; at 1 % the estimate differs from the textbook
+#: filter's by 0.03 N, at 0.1 % by none.  The norm is mostly the line forces' variances, and it
+#: does not see the sensors' own states: one gripper sample missing left P 0.6 % off while the
+#: gripper's innovation variance was 8.6 times its steady one, so it never cuts the TEXTBOOK_STEPS
+#: after a change short (a review's script, 2026-12-25).  Asked of every state's variance instead,
+#: it held the filter off its steady gain for 11 s after a start, not 5, at 4 times the cost.
 CONVERGED = 1e-2
 #: Textbook steps after a start, a contact switch or a change in the sensors present, before
 #: the constant gain of the sensors present takes over: the large early corrections (the
@@ -310,12 +311,10 @@ class _ConstantGain:
         self._carried = _CarryTables(a, closed @ a.f, closed @ a.q @ closed.T + gain @ a.r @ gain.T, block)
 
     def holds(self, p: FloatArray) -> bool:
-        """Whether each state's variance in ``p`` is within ``CONVERGED`` of this steady-state
-        posterior's; never with sensors out, where P has no steady state."""
-        if not self.complete:
-            return False
-        steady = np.diag(self.posterior)
-        return bool(np.all(np.abs(np.diag(p) - steady) <= CONVERGED * steady))
+        """Whether ``p`` is within ``CONVERGED`` of this steady-state posterior (Frobenius norms);
+        never with sensors out, where P has no steady state."""
+        return self.complete and bool(
+            np.linalg.norm(p - self.posterior) <= CONVERGED * np.linalg.norm(self.posterior))
 
     def carry(self, p: FloatArray, count: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         """P+ carried over ``count`` samples of this gain from ``p`` (n, n): each sample's output
@@ -689,7 +688,7 @@ class ContactForceObserver:
                 x, v = x + gain @ out.innovations[i], v - gain @ out.to_beta[i]
             out.states[i], out.sensitivities[i], out.output_variance[i] = x, v, _output_variance(a.outputs, p)
             left -= 1
-            converged = everyone and steady is not None and steady.holds(p)
+            converged = left <= 0 and everyone and steady is not None and steady.holds(p)
             # past its textbook steps a set of sensors present takes its constant gain, if it has one
             if converged or (left == 0 and filt.for_presence(present) is not None):
                 out = out.first(i + 1)
