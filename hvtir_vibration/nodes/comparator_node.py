@@ -115,8 +115,8 @@ class ComparatorNode(Node):
         self._drain_cost_max_s = 0.0
         #: a pair's sliding metrics (~1 ms for 10 s at 1 kHz) are computed once per report, in its
         #: turn: every fourth turn (5.5 times a second) they were half of the comparator's CPU
-        # never longer than a report: rounded up, a drain of 20 ms gave each report of 1 s one in 50
-        # with the sliding metrics of the one before
+        # never longer than a report: rounded to the nearest turn, a drain of 20 ms gave one report in 50
+        # of 1 s the sliding metrics of the one before
         self._sliding_every = max(1, int(settings.report_period_s / (settings.drain_period_s * len(self.pairs))))
         # one pair a drain: short callbacks, since the single executor thread also runs the model's ticks
         self.create_timer(settings.drain_period_s, self._drain)
