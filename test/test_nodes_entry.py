@@ -17,6 +17,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -86,5 +87,34 @@ def test_a_ctrl_c_while_the_nodes_are_built_is_no_error():
 
     try:
         assert spin(built_after_ctrl_c, []) == 0
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+@pytest.mark.parametrize("shut_down", [True, False], ids=["context shut down just after", "no shutdown"])
+def test_an_rclpy_error_while_the_context_is_being_shut_down_is_a_ctrl_c(shut_down):
+    """rclpy's signal thread shuts the context down under the executor: a polled take failed with
+    pybind11's "Unable to convert call argument '0'" while rclpy.ok() still said True, and bringup
+    ended with a traceback, exit 1 (colcon test, the host busy).  The same error with the context
+    left up is a bug, and is raised."""
+    from hvtir_vibration.nodes.runtime import spin
+
+    class Racing(Node):
+
+        def __init__(self) -> None:
+            super().__init__("racing", context=None)
+            self.create_timer(0.01, self._take)
+
+        def _take(self) -> None:
+            if shut_down:
+                threading.Timer(0.05, rclpy.shutdown).start()  # as rclpy's signal thread does, a moment later
+            raise RuntimeError("Unable to convert call argument '0' to Python object")
+
+    try:
+        if shut_down:
+            assert spin(lambda: [Racing()], []) == 0
+        else:
+            with pytest.raises(RuntimeError, match="Unable to convert"):
+                spin(lambda: [Racing()], [])
     finally:
         signal.signal(signal.SIGINT, signal.default_int_handler)

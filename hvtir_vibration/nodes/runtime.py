@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import signal
 import sys
+import time
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Protocol, TypedDict
 
@@ -572,8 +573,11 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
         # surfaced as RCLError "failed to initialize wait set: the given context is not valid",
         # inside a polled subscription's take as pybind11's "Unable to convert call argument '0'
         # to Python object" (both seen on Jazzy, the second in colcon test on 2026-12-21)
-        # (a node built after it: NotInitializedException)
-        if initialised and not rclpy.ok() and (isinstance(exc, RuntimeError) or _from_rclpy(exc)):
+        # (a node built after it: NotInitializedException).  rclpy shuts the context down on a thread
+        # of its own, and a take can fail before rclpy.ok() says so (colcon test, 2026-12-25, the
+        # host busy): a moment is waited for it
+        if initialised and (isinstance(exc, RuntimeError) or _from_rclpy(exc)) and _shut_down_within(
+                CTRL_C_SHUTDOWN_WAIT_S):
             return 0
         if not spinning and _from_rclpy(exc):
             # rclpy refusing what it was given at the start (a params file that is no YAML or not
@@ -596,6 +600,21 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+#: How long (s) an error from rclpy waits for the context to be shut down before it counts as
+#: a Ctrl-C's (rclpy's signal thread shutting the context down under the executor) and not a bug.
+CTRL_C_SHUTDOWN_WAIT_S = 0.5
+
+
+def _shut_down_within(timeout_s: float) -> bool:
+    """Whether rclpy's default context is shut down now or within ``timeout_s``."""
+    deadline = time.monotonic() + timeout_s
+    while rclpy.ok():
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.01)
+    return True
 
 
 def _from_rclpy(error: BaseException) -> bool:
