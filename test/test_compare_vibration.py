@@ -47,12 +47,12 @@ def test_bias_over_the_still_interval_is_removed():
     true = np.where(t > 1.0, np.sin(2 * np.pi * 7.0 * t), 0.0)
     accel = np.zeros((t.size, 3))
     accel[:, 2] = G + 0.37 + true  # a 0.37 m/s² offset on z
-    accel[5, 2] = np.nan  # a bad sample inside the still interval must not spoil the bias
+    accel[500, 2] = np.nan  # a bad sample inside the still interval must not spoil the bias
     meas = MeasuredVibration(Mounting.up_axis("+z"), still_interval_s=(0.1, 0.9))
     assert meas.bias_mps2(t, accel) == pytest.approx(0.37, abs=1e-12)
     vibration = meas(t, accel)
-    assert np.delete(vibration, 5) == pytest.approx(np.delete(true, 5), abs=1e-12)
-    assert math.isnan(vibration[5])
+    assert np.delete(vibration, 500) == pytest.approx(np.delete(true, 500), abs=1e-12)
+    assert math.isnan(vibration[500])
 
 
 def test_streaming_still_bias_matches_the_batch_bias():

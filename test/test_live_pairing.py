@@ -279,6 +279,9 @@ def test_the_landing_bias_is_taken_over_the_hover_replay_finds_in_the_commands()
     assert history.hover_before_ns(T0 + 1150 * MS) is None  # too short a hover before it: no bias
     history.add(T0, np.full(4, 170.0))  # the clock jumped back: the old commands are no hover of the new run
     assert history.hover_before_ns(T0 + 10 * MS) is None
+    for i in range(1, 60):  # the new run's own hover, at another speed from 10 ms on: settled 0.1 s after
+        history.add(T0 + i * 10 * MS, np.full(4, 150.0))
+    assert history.hover_before_ns(T0 + 590 * MS) == (T0 + 110 * MS, T0 + 590 * MS)  # kept, 100 ms
 
 
 def test_a_gap_in_the_prediction_is_skipped_and_counted_not_bridged():
