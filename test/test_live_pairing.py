@@ -323,3 +323,27 @@ def test_a_landing_that_opens_before_the_first_sample_is_summarised_over_the_sam
     # a window older than what the history kept is another matter: its start was dropped
     pair.add_measured(meas_t + 61_000 * MS, as_accel(vibration((meas_t - T0) / 1e9)))
     assert "before the kept history" in pair.summarise((T0 + 60_000 * MS, T0 + 62_000 * MS), None).reason
+
+
+def test_a_prediction_that_starts_again_earlier_pairs_the_measurement_against_its_new_run():
+    """The model restarted with the clock sent back 1 s: its new samples overlap the old run's stamps."""
+    pair = make_pair()
+    pair.add_predicted(grid(2000), as_accel(np.full(2000, 5.0)))  # the first run, to T0 + 2 s
+    new_ns = grid(1500, start=1000)
+    pair.add_predicted(new_ns, as_accel(vibration((new_ns - T0) / 1e9)))
+    meas_ns = T0 + 1500 * MS + 300_000 + np.arange(500) * MS
+    pair.add_measured(meas_ns, as_accel(vibration((meas_ns - T0) / 1e9)))
+    assert pair.drain() == 500  # the old run's 5 m/s² would give an RMSE of 5
+    assert pair.comparator.sliding_metrics().rmse < 2e-3
+
+
+def test_measured_samples_aged_out_of_the_history_unpaired_are_counted():
+    """A measured clock that leaps 5 s ahead: the samples before it age out of a 1 s history unpaired."""
+    pair = make_pair(history_s=1.0, max_wait_s=0.5)
+    pair.add_measured(grid(300), as_accel(np.zeros(300)))  # no prediction for them yet
+    pair.add_measured(grid(10, start=5000), as_accel(np.zeros(10)))
+    pair.add_predicted(grid(20, start=5000), as_accel(np.zeros(20)))
+    pair.drain()
+    c = pair.counters
+    assert (c.paired, c.timed_out) == (10, 300)
+    assert c.paired + c.timed_out + c.before_prediction + c.out_of_order + c.calibrating == c.measured == 310
