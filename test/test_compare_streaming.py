@@ -109,3 +109,16 @@ def test_an_empty_window_raises():
         streaming.sliding_metrics()
     streaming.push(np.array([0.0, 0.001, 0.002]), np.zeros(3), np.ones(3))
     assert streaming.sliding_metrics().n == 3
+
+
+def test_the_sliding_window_never_reaches_back_past_its_length_as_its_ring_wraps():
+    """Uneven chunks with gaps into a ring of 11: the samples the ring drops are the window's oldest."""
+    rng = np.random.default_rng(0)
+    comparator = StreamingComparator(0.010, 1000.0)
+    t = 0.0
+    for _ in range(200):
+        n, gap = int(rng.integers(1, 5)), float(rng.choice([0.001, 0.004]))
+        stamps = t + gap * np.arange(1, n + 1)
+        t = stamps[-1]
+        comparator.push(stamps, rng.normal(size=n), rng.normal(size=n))
+        assert comparator.sliding_metrics().t0_s >= t - 0.010 - 1e-12

@@ -160,3 +160,32 @@ def test_a_chip_further_off_its_rate_than_the_stamps_follow_is_counted(rate_erro
         clock.advance(0.010)
         driver.read_fifo()
     assert (driver.diagnostics.stamps_ahead_of_reads > 0) is ahead
+
+
+@pytest.mark.parametrize("rate_hz", [200.0, 500.0])
+def test_stamps_follow_a_chip_configured_off_the_default_rate(rate_hz):
+    """configure() at another rate rebuilds the stamp clock: kept at 1 kHz, 15 s of reads at
+    200 Hz ended 11.9 s off the chip's sample times."""
+    clock = ManualClock()
+    chip = Mpu6050Emulator(at_rest(), clock=clock, seed=3)
+    driver = Mpu6050(chip, clock=clock, sleep=clock.sleep)
+    driver.configure(sample_rate_hz=rate_hz)
+    stamps = []
+    for _ in range(300):
+        clock.advance(0.05)
+        stamps.append(driver.read_fifo().stamp_s)
+    stamps = np.concatenate(stamps)
+    assert np.median(np.diff(stamps)) == pytest.approx(1.0 / rate_hz, rel=1e-3)
+    assert np.max(np.abs(stamps - chip.fifo_sample_times_s(len(stamps)))) < 0.005  # within a read's span
+
+
+def test_after_a_restart_no_stamp_goes_back_past_the_restart_or_one_already_given():
+    """A FIFO reset (a resync) at 11 ms, then a first read held up 10 ms: its first stamp was 7 ms,
+    behind the 10 ms already issued, with the floor removed."""
+    clock = SampleClock(1e-3)
+    clock.restart(0.0)
+    before = clock.stamp(10, 0.0105, 0.0105)
+    clock.restart(0.0110)
+    after = clock.stamp(10, 0.0115, 0.0215)
+    assert after[0] >= max(0.0110, before[-1])
+    assert np.all(np.diff(after) > 0)
