@@ -275,3 +275,12 @@ def test_sensors_opened_one_after_another_lose_nothing_when_streaming_starts(tmp
     rig.run(300)
     assert [p.lost_samples for p in rig.pollers] == [0, 0, 0]
     assert all(p.published >= 2830 for p in rig.pollers)  # 3 s, less the reset's 0.1 s and the start-up's 0.06
+
+
+def test_a_calibrated_gyro_is_published_less_its_bias(tmp_path):
+    """Estimated and saved, the gyro bias was never checked as taken off what is published."""
+    rig = Rig(tmp_path, offsets=("rotors.unbalance_amplitude*=0.0",), publish_gyro=True)
+    calibration = _calibrated(rig)
+    assert calibration.gyro_bias_rads is not None and np.linalg.norm(calibration.gyro_bias_rads) > 0.005
+    gyro = np.vstack([b.gyro_rads for b in rig.run(50)])
+    assert np.abs(gyro.mean(axis=0)).max() < 0.1 * np.abs(calibration.gyro_bias_rads).max()
