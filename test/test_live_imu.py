@@ -284,3 +284,23 @@ def test_a_calibrated_gyro_is_published_less_its_bias(tmp_path):
     assert calibration.gyro_bias_rads is not None and np.linalg.norm(calibration.gyro_bias_rads) > 0.005
     gyro = np.vstack([b.gyro_rads for b in rig.run(50)])
     assert np.abs(gyro.mean(axis=0)).max() < 0.1 * np.abs(calibration.gyro_bias_rads).max()
+
+
+def test_a_sensors_status_warns_while_uncalibrated_and_of_samples_lost_since_the_last_report(tmp_path):
+    """Only "OK or WARN" was asserted: each WARN could be removed with every test passing."""
+    rig = Rig(tmp_path, offsets=("rotors.unbalance_amplitude*=0.0",))
+    rig.run(20)
+    poller = rig.pollers[0]
+    status = poller.status(rig.now)
+    assert status.level is Level.WARN and status.message == poller.calibration_note
+    _calibrated(rig)
+    poller.status(rig.now)  # a report: what the start lost is behind it
+    rig.run(10)
+    status = poller.status(rig.now)
+    assert (status.level, status.message) == (Level.OK, "streaming")
+    rig.now += 300_000_000  # the next poll held up 300 ms, past the FIFO's 170 ms
+    poller.poll(lambda: rig.now, rig.to_ros_ns)
+    status = poller.status(rig.now)
+    assert status.level is Level.WARN and "samples lost since the last report" in status.message
+    rig.run(10)
+    assert poller.status(rig.now).level is Level.OK  # lost since the last report: none
