@@ -575,9 +575,10 @@ def spin(make_nodes: Callable[[], Sequence[Node]], args: Sequence[str] | None = 
         # to Python object" (both seen on Jazzy, the second in colcon test on 2026-12-21)
         # (a node built after it: NotInitializedException).  rclpy shuts the context down on a thread
         # of its own, and a take can fail before rclpy.ok() says so (colcon test, 2026-12-25, the
-        # host busy): a moment is waited for it
-        if initialised and (isinstance(exc, RuntimeError) or _from_rclpy(exc)) and _shut_down_within(
-                CTRL_C_SHUTDOWN_WAIT_S):
+        # host busy): a moment is waited for it, while spinning only (where that race is), so that
+        # a refusal at the start is told at once
+        wait_s = CTRL_C_SHUTDOWN_WAIT_S if spinning else 0.0
+        if initialised and (isinstance(exc, RuntimeError) or _from_rclpy(exc)) and _shut_down_within(wait_s):
             return 0
         if not spinning and _from_rclpy(exc):
             # rclpy refusing what it was given at the start (a params file that is no YAML or not
